@@ -1,0 +1,103 @@
+//! Solver benches: the full step (FK + Jacobian + gradient + basis + update + correction) of RG,
+//! PG (closed-form and SVD pseudo-inverse) and PS on the paper's 4R arm, and the raw M×M solves.
+//! Compare ratios within one run; absolute times on a shared VM move from run to run.
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use rg_core::kinematics::Kinematics;
+use rg_core::linalg::{closed_form, Factor, SmallLu};
+use rg_core::objective::{JointCoordinates, JointRange};
+use rg_core::planar::Planar;
+use rg_core::resolver::{
+    PinvMethod, ProjectedGradient, PseudoInverse, ReducedGradient, Resolver, ResolverConfig, StepInput,
+};
+use rg_core::{Matrix, Vector};
+
+fn full_step(c: &mut Criterion) {
+    let arm = Planar::<4>::unit();
+    let h = JointRange::<4>::symmetric([90f64.to_radians(); 4], JointCoordinates::PlanarRelative);
+    let q = Vector::<4>::new(15f64, -15.0, 0.0, 90.0).map(f64::to_radians);
+    let p = arm.task(&q);
+    let input = StepInput { q, p_current: p, p_next: p + Vector::<2>::new(-0.002, -0.0015), alpha: 0.1 };
+    let cfg = ResolverConfig::default();
+    let mut g = c.benchmark_group("step_planar4");
+    let mut rg = ReducedGradient::<4, 2, 2>::new(cfg);
+    g.bench_function("rg", |b| b.iter(|| rg.step(&arm, &h, black_box(&input))));
+    let mut pg = ProjectedGradient::<4, 2>::new(cfg);
+    g.bench_function("pg_closed_form", |b| b.iter(|| pg.step(&arm, &h, black_box(&input))));
+    let mut pg_svd = ProjectedGradient::<4, 2> { pinv: PinvMethod::svd(), ..ProjectedGradient::new(cfg) };
+    g.bench_function("pg_svd", |b| b.iter(|| pg_svd.step(&arm, &h, black_box(&input))));
+    let mut ps = PseudoInverse::<4, 2>::new(cfg);
+    g.bench_function("ps", |b| b.iter(|| ps.step(&arm, &h, black_box(&input))));
+    g.finish();
+}
+
+/// The arm linearised at one configuration, `f(q) = p0 + J0 (q − q0)`: no trigonometry, so a
+/// step costs only its linear algebra and basis search (what the paper's comparison is about).
+struct Affine {
+    q0: Vector<4>,
+    p0: Vector<2>,
+    j0: Matrix<2, 4>,
+}
+
+impl Kinematics<4, 2> for Affine {
+    fn task(&self, q: &Vector<4>) -> Vector<2> {
+        self.p0 + self.j0 * (q - self.q0)
+    }
+    fn task_jacobian(&self, q: &Vector<4>) -> (Vector<2>, Matrix<2, 4>) {
+        (self.task(q), self.j0)
+    }
+}
+
+fn algebra(c: &mut Criterion) {
+    let arm = Planar::<4>::unit();
+    let h = JointRange::<4>::symmetric([90f64.to_radians(); 4], JointCoordinates::PlanarRelative);
+    let q = Vector::<4>::new(15f64, -15.0, 0.0, 90.0).map(f64::to_radians);
+    let (p0, j0) = arm.task_jacobian(&q);
+    let lin = Affine { q0: q, p0, j0 };
+    let input = StepInput { q, p_current: p0, p_next: p0 + Vector::<2>::new(-0.002, -0.0015), alpha: 0.1 };
+    let cfg = ResolverConfig::default();
+    let mut g = c.benchmark_group("algebra_planar4");
+    let mut rg = ReducedGradient::<4, 2, 2>::new(cfg);
+    g.bench_function("rg", |b| b.iter(|| rg.step(&lin, &h, black_box(&input))));
+    let mut rg_fixed =
+        ReducedGradient::<4, 2, 2>::new(ResolverConfig { basis: rg_core::basis::BasisPolicy::Fixed, ..cfg });
+    g.bench_function("rg_fixed_basis", |b| b.iter(|| rg_fixed.step(&lin, &h, black_box(&input))));
+    let zero = rg_core::objective::Zero;
+    let mut rg0 = ReducedGradient::<4, 2, 2>::new(cfg);
+    g.bench_function("rg_zero_objective", |b| b.iter(|| rg0.step(&lin, &zero, black_box(&input))));
+    let mut pg = ProjectedGradient::<4, 2>::new(cfg);
+    g.bench_function("pg_closed_form", |b| b.iter(|| pg.step(&lin, &h, black_box(&input))));
+    let mut ps = PseudoInverse::<4, 2>::new(cfg);
+    g.bench_function("ps", |b| b.iter(|| ps.step(&lin, &h, black_box(&input))));
+    g.finish();
+}
+
+fn matrix<const M: usize>() -> Matrix<M, M> {
+    Matrix::<M, M>::from_fn(|i, j| ((i * 7 + j * 3) as f64 + 0.3).sin() + if i == j { 2.0 } else { 0.0 })
+}
+
+fn solves(c: &mut Criterion) {
+    let mut g = c.benchmark_group("solve");
+    let a2 = matrix::<2>();
+    let b2 = Matrix::<2, 3>::from_fn(|i, j| (i + j) as f64);
+    g.bench_function("2x2_closed_form", |b| {
+        b.iter(|| closed_form::try_inverse(black_box(&a2)).map(|(inv, _)| inv * b2))
+    });
+    g.bench_function("2x2_factor", |b| b.iter(|| Factor::try_new(black_box(&a2), 0.0).map(|f| f.solve(&b2))));
+    g.bench_function("2x2_nalgebra_lu", |b| b.iter(|| black_box(a2).lu().solve(&b2)));
+    let a3 = matrix::<3>();
+    let b3 = Matrix::<3, 4>::from_fn(|i, j| (i + j) as f64);
+    g.bench_function("3x3_closed_form", |b| {
+        b.iter(|| closed_form::try_inverse(black_box(&a3)).map(|(inv, _)| inv * b3))
+    });
+    g.bench_function("3x3_nalgebra_lu", |b| b.iter(|| black_box(a3).lu().solve(&b3)));
+    let a6 = matrix::<6>();
+    let b6 = Matrix::<6, 3>::from_fn(|i, j| (i + j) as f64);
+    g.bench_function("6x6_small_lu", |b| b.iter(|| SmallLu::try_new(black_box(&a6)).map(|lu| lu.solve(&b6))));
+    g.bench_function("6x6_nalgebra_lu", |b| b.iter(|| black_box(a6).lu().solve(&b6)));
+    g.finish();
+}
+
+criterion_group!(benches, full_step, algebra, solves);
+criterion_main!(benches);

@@ -1,0 +1,274 @@
+//! The partition `q = (q_a, q_b)`: which `M` joints are *basic* (solved for through `J_a`) and
+//! which `N − M` are *free* (moved along the reduced gradient).
+//!
+//! The paper explores "the whole set of joint variables at each iteration" and takes the basis
+//! with the best-conditioned `J_a`, measured by `|det J_a|` (section 3). [`BasisPolicy::Exhaustive`]
+//! does that over all `C(N, M)` partitions, with a hysteresis factor: exact ties do occur (in the
+//! disc and self-motion scenarios several partitions have the same `|det J_a|`), and switching
+//! between equals only adds kinks to the joint path.
+use core::fmt;
+
+use crate::{linalg, Matrix};
+
+/// A partition of `N` joints: the first `M` entries of [`Basis::order`] are the basic joints
+/// `q_a`, the remaining `N − M` the free joints `q_b`; each group ascending, 0-based.
+#[derive(Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Basis<const N: usize, const M: usize> {
+    order: [usize; N],
+}
+
+impl<const N: usize, const M: usize> Basis<N, M> {
+    /// The basis whose basic joints are `basic` (0-based); `None` unless they are `M` distinct
+    /// indices below `N`.
+    pub fn try_from_basic(basic: &[usize]) -> Option<Self> {
+        if basic.len() != M || M > N {
+            return None;
+        }
+        let mut is_basic = [false; N];
+        for &i in basic {
+            if i >= N || is_basic[i] {
+                return None;
+            }
+            is_basic[i] = true;
+        }
+        let mut order = [0usize; N];
+        let (mut a, mut b) = (0, M);
+        for (i, &flag) in is_basic.iter().enumerate() {
+            if flag {
+                order[a] = i;
+                a += 1;
+            } else {
+                order[b] = i;
+                b += 1;
+            }
+        }
+        Some(Self { order })
+    }
+
+    /// The first basis in lexicographic order: basic joints `0..M`.
+    pub fn first() -> Self {
+        let mut order = [0usize; N];
+        for (i, o) in order.iter_mut().enumerate() {
+            *o = i;
+        }
+        Self { order }
+    }
+
+    /// Basic joints then free joints.
+    pub fn order(&self) -> &[usize; N] {
+        &self.order
+    }
+
+    /// The basic joints `q_a` (0-based, ascending).
+    pub fn basic(&self) -> &[usize] {
+        &self.order[..M]
+    }
+
+    /// The free joints `q_b` (0-based, ascending).
+    pub fn free(&self) -> &[usize] {
+        &self.order[M..]
+    }
+
+    /// `J_a`: the columns of `j` of the basic joints.
+    #[inline]
+    pub fn j_a(&self, j: &Matrix<M, N>) -> Matrix<M, M> {
+        Matrix::<M, M>::from_fn(|r, c| j[(r, self.order[c])])
+    }
+
+    /// `J_b`: the columns of `j` of the free joints (`R = N − M` of them).
+    #[inline]
+    pub fn j_b<const R: usize>(&self, j: &Matrix<M, N>) -> Matrix<M, R> {
+        Matrix::<M, R>::from_fn(|r, c| j[(r, self.order[M + c])])
+    }
+
+    /// The next basis in lexicographic order of the basic set, `None` after the last.
+    fn next(&self) -> Option<Self> {
+        let mut a = [0usize; M];
+        a.copy_from_slice(&self.order[..M]);
+        next_combination::<N, M>(&mut a).then(|| Self::from_sorted_basic(&a))
+    }
+
+    /// The basis of an ascending, in-range basic set (not checked).
+    fn from_sorted_basic(a: &[usize; M]) -> Self {
+        let mut order = [0usize; N];
+        let (mut ia, mut ib) = (0, M);
+        for i in 0..N {
+            if ia < M && a[ia] == i {
+                order[ia] = i;
+                ia += 1;
+            } else {
+                order[ib] = i;
+                ib += 1;
+            }
+        }
+        Self { order }
+    }
+
+    /// Every partition, basic sets in lexicographic order (`C(N, M)` of them).
+    pub fn all() -> impl Iterator<Item = Self> {
+        core::iter::successors(Some(Self::first()), Self::next)
+    }
+}
+
+impl<const N: usize, const M: usize> fmt::Display for Basis<N, M> {
+    /// 1-based basic joints joined by `-`, e.g. `3-4`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (k, i) in self.basic().iter().enumerate() {
+            if k > 0 {
+                f.write_str("-")?;
+            }
+            write!(f, "{}", i + 1)?;
+        }
+        Ok(())
+    }
+}
+
+impl<const N: usize, const M: usize> fmt::Debug for Basis<N, M> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "Basis({self})")
+    }
+}
+
+/// How the basis is chosen at each step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BasisPolicy {
+    /// Search all `C(N, M)` partitions for the largest `|det J_a|`; leave the current basis only
+    /// when the best beats it by the factor `hysteresis` (≥ 1), or when the current one has fallen
+    /// below the degeneracy threshold. Ties go to the first in lexicographic order.
+    Exhaustive {
+        /// Factor the best `|det J_a|` must exceed the current one by to switch.
+        hysteresis: f64,
+    },
+    /// Never change the basis (the initial one, or the first one chosen). Falls back to the
+    /// exhaustive search only when the fixed basis becomes degenerate.
+    Fixed,
+}
+
+impl Default for BasisPolicy {
+    fn default() -> Self {
+        BasisPolicy::Exhaustive { hysteresis: 1.02 }
+    }
+}
+
+/// The outcome of a basis selection.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Selection<const N: usize, const M: usize> {
+    /// The basis to use.
+    pub basis: Basis<N, M>,
+    /// Its `|det J_a|`.
+    pub abs_det: f64,
+    /// Whether it differs from the previous basis.
+    pub changed: bool,
+}
+
+/// Advance an ascending `M`-subset of `0..N` to the next in lexicographic order.
+fn next_combination<const N: usize, const M: usize>(a: &mut [usize; M]) -> bool {
+    let mut i = M;
+    while i > 0 {
+        i -= 1;
+        if a[i] < N - M + i {
+            a[i] += 1;
+            for k in i + 1..M {
+                a[k] = a[k - 1] + 1;
+            }
+            return true;
+        }
+    }
+    false
+}
+
+/// One pass over all partitions: the best basic set and its `|det J_a|` (ties: the first).
+#[inline]
+fn scan<const N: usize, const M: usize>(j: &Matrix<M, N>) -> ([usize; M], f64) {
+    let mut a: [usize; M] = core::array::from_fn(|i| i);
+    let (mut best_a, mut best_d) = (a, -1.0);
+    loop {
+        let d = linalg::det(&Matrix::<M, M>::from_fn(|r, c| j[(r, a[c])])).abs();
+        // `>` keeps the first of equals; a NaN never wins.
+        if d > best_d {
+            best_a = a;
+            best_d = d;
+        }
+        if !next_combination::<N, M>(&mut a) {
+            break;
+        }
+    }
+    (best_a, best_d.max(0.0))
+}
+
+/// The partition with the largest `|det J_a|` (ties: first in lexicographic order).
+pub fn best<const N: usize, const M: usize>(j: &Matrix<M, N>) -> (Basis<N, M>, f64) {
+    let (a, d) = scan(j);
+    (Basis::from_sorted_basic(&a), d)
+}
+
+/// Choose the basis for Jacobian `j` given the `current` one (`None` at the first step).
+pub fn select<const N: usize, const M: usize>(
+    j: &Matrix<M, N>,
+    current: Option<Basis<N, M>>,
+    policy: BasisPolicy,
+    min_abs_det: f64,
+) -> Selection<N, M> {
+    let Some(cur) = current else {
+        let (basis, abs_det) = best(j);
+        return Selection { basis, abs_det, changed: true };
+    };
+    let cur_d = linalg::det(&cur.j_a(j)).abs();
+    let cur_d = if cur_d.is_finite() { cur_d } else { 0.0 };
+    let keep = Selection { basis: cur, abs_det: cur_d, changed: false };
+    let cur_ok = cur_d > min_abs_det;
+    if cur_ok && policy == BasisPolicy::Fixed {
+        return keep;
+    }
+    let (best_a, best_d) = scan(j);
+    let factor = match policy {
+        BasisPolicy::Exhaustive { hysteresis } => hysteresis.max(1.0),
+        BasisPolicy::Fixed => 1.0,
+    };
+    let switch = best_a[..] != *cur.basic() && if cur_ok { best_d > factor * cur_d } else { best_d > cur_d };
+    if switch {
+        Selection { basis: Basis::from_sorted_basic(&best_a), abs_det: best_d, changed: true }
+    } else {
+        // Also when degenerate everywhere: stay, report the (small) determinant.
+        keep
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn enumerates_all_partitions() {
+        assert_eq!(Basis::<4, 2>::all().count(), 6);
+        assert_eq!(Basis::<7, 3>::all().count(), 35);
+        assert_eq!(Basis::<7, 6>::all().count(), 7);
+        let all: [Basis<4, 2>; 6] = {
+            let mut it = Basis::<4, 2>::all();
+            core::array::from_fn(|_| it.next().expect("six"))
+        };
+        assert_eq!(all[0].basic(), &[0, 1]);
+        assert_eq!(all[5].basic(), &[2, 3]);
+        assert_eq!(all[2].free(), &[1, 2]);
+    }
+
+    #[test]
+    fn display_is_one_based() {
+        let b = Basis::<4, 2>::try_from_basic(&[3, 2]).expect("valid");
+        assert_eq!(format!("{b}"), "3-4");
+        assert!(Basis::<4, 2>::try_from_basic(&[1, 1]).is_none());
+        assert!(Basis::<4, 2>::try_from_basic(&[1, 4]).is_none());
+    }
+
+    #[test]
+    fn hysteresis_keeps_ties() {
+        // Columns 0 and 2 are equal, so bases {0,1} and {1,2} tie exactly.
+        let j = Matrix::<2, 3>::new(1.0, 0.0, 1.0, 0.0, 1.0, 0.0);
+        let first = select(&j, None, BasisPolicy::Exhaustive { hysteresis: 1.0 }, 1e-9);
+        assert_eq!(first.basis.basic(), &[0, 1]);
+        let other = Basis::try_from_basic(&[1, 2]).expect("valid");
+        let s = select(&j, Some(other), BasisPolicy::Exhaustive { hysteresis: 1.0 }, 1e-9);
+        assert!(!s.changed);
+        assert_eq!(s.basis, other);
+    }
+}

@@ -1,0 +1,31 @@
+//! `rg-core`: redundancy resolution for robot arms with the Reduced Gradient (RG) method of
+//! De Luca & Oriolo, "The reduced gradient method for solving redundancy in robot arms" (1991),
+//! plus the Projected Gradient (PG, eq 6) and plain pseudo-inverse (PS) baselines.
+//!
+//! Everything here is `no_std`, allocation-free and sized at compile time: `N` joints, `M` task
+//! coordinates and, for RG, `R = N − M` free joints (checked at compile time).
+//!
+//! * [`kinematics::Kinematics`]: forward kinematics and task Jacobian of a chain.
+//! * [`planar::Planar`]: the paper's planar arm (absolute joint angles, eq 24).
+//! * [`objective`]: the objective trait and H1 (eq 25), H2 (eq 26), H3 (eq 27).
+//! * [`linalg`]: the small `M×M` solves (closed form for 2×2 and 3×3, fixed-size pivoted LU above).
+//! * [`basis`]: choice of the basic joints `q_a` (best-conditioned `J_a`, with hysteresis).
+//! * [`resolver`]: [`resolver::ReducedGradient`], [`resolver::ProjectedGradient`],
+//!   [`resolver::PseudoInverse`], one trait, same inputs and diagnostics.
+#![cfg_attr(not(test), no_std)]
+#![deny(missing_docs)]
+
+pub mod basis;
+pub mod kinematics;
+pub mod linalg;
+pub(crate) mod math;
+pub mod objective;
+pub mod planar;
+pub mod resolver;
+
+pub use nalgebra;
+
+/// Column vector of `D` f64 values.
+pub type Vector<const D: usize> = nalgebra::SVector<f64, D>;
+/// `R×C` f64 matrix, stored on the stack.
+pub type Matrix<const R: usize, const C: usize> = nalgebra::SMatrix<f64, R, C>;

@@ -1,0 +1,109 @@
+//! Small `M×M` solves on the stack, chosen by size at compile time.
+//!
+//! nalgebra's generic LU costs ~30 ns on a 2×2 where the closed form costs ~3 ns, enough to make
+//! RG slower than PG. So [`Factor`] uses the closed-form inverse for `M ≤ 3`
+//! ([`closed_form`]) and a fixed-size partially pivoted LU ([`lu::SmallLu`]) above. The `match`
+//! on `M` is on a constant and folds away.
+use crate::{Matrix, Vector};
+
+pub mod closed_form;
+pub mod lu;
+
+pub use lu::SmallLu;
+
+/// A factorisation of a square matrix `A`, ready to solve `A x = b`.
+#[derive(Debug, Clone, Copy)]
+pub enum Factor<const M: usize> {
+    /// Explicit inverse (closed form, `M ≤ 3`) and the determinant.
+    Inverse(Matrix<M, M>, f64),
+    /// Pivoted LU (`M > 3`).
+    Lu(SmallLu<M>),
+}
+
+impl<const M: usize> Factor<M> {
+    /// Factor `a`; `None` when it is singular (`|det| ≤ min_abs_det`) or not finite.
+    #[inline]
+    pub fn try_new(a: &Matrix<M, M>, min_abs_det: f64) -> Option<Self> {
+        let f = match M {
+            1..=3 => {
+                let (inv, det) = closed_form::try_inverse(a)?;
+                Factor::Inverse(inv, det)
+            }
+            _ => Factor::Lu(SmallLu::try_new(a)?),
+        };
+        let d = f.det();
+        (d.is_finite() && d.abs() > min_abs_det).then_some(f)
+    }
+
+    /// `det A`.
+    #[inline]
+    pub fn det(&self) -> f64 {
+        match self {
+            Factor::Inverse(_, d) => *d,
+            Factor::Lu(lu) => lu.det(),
+        }
+    }
+
+    /// `A⁻¹ B` for a block of `K` right-hand sides.
+    #[inline]
+    pub fn solve<const K: usize>(&self, b: &Matrix<M, K>) -> Matrix<M, K> {
+        match self {
+            Factor::Inverse(inv, _) => inv * b,
+            Factor::Lu(lu) => lu.solve(b),
+        }
+    }
+
+    /// `A⁻¹ b`.
+    #[inline]
+    pub fn solve_vec(&self, b: &Vector<M>) -> Vector<M> {
+        self.solve::<1>(b)
+    }
+}
+
+/// `det A`: closed form for `M ≤ 3`, pivoted elimination above.
+#[inline]
+pub fn det<const M: usize>(a: &Matrix<M, M>) -> f64 {
+    match M {
+        1..=3 => closed_form::det(a),
+        _ => SmallLu::try_new(a).map_or(0.0, |lu| lu.det()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample<const M: usize>(seed: f64) -> Matrix<M, M> {
+        Matrix::<M, M>::from_fn(|i, j| ((i * 7 + j * 3) as f64 + seed).sin() + if i == j { 2.0 } else { 0.0 })
+    }
+
+    fn check<const M: usize>(reference_det: impl Fn(&Matrix<M, M>) -> f64) {
+        let a = sample::<M>(0.3);
+        let f = Factor::try_new(&a, 1e-12).expect("regular");
+        let b = Matrix::<M, 2>::from_fn(|i, j| (i + 2 * j) as f64 - 1.5);
+        let x = f.solve(&b);
+        assert!((a * x - b).norm() < 1e-12, "M = {M}");
+        let reference = reference_det(&a);
+        assert!((f.det() - reference).abs() < 1e-12 * reference.abs().max(1.0), "M = {M}");
+        assert!((det(&a) - reference).abs() < 1e-12 * reference.abs().max(1.0));
+    }
+
+    #[test]
+    fn every_size_solves() {
+        check::<1>(|a| a.determinant());
+        check::<2>(|a| a.determinant());
+        check::<3>(|a| a.determinant());
+        check::<4>(|a| a.determinant());
+        check::<6>(|a| a.determinant());
+    }
+
+    #[test]
+    fn singular_is_none() {
+        let a = Matrix::<2, 2>::new(1.0, 2.0, 2.0, 4.0);
+        assert!(Factor::try_new(&a, 1e-12).is_none());
+        let a = Matrix::<6, 6>::zeros();
+        assert!(Factor::try_new(&a, 1e-12).is_none());
+        let a = Matrix::<2, 2>::new(f64::NAN, 0.0, 0.0, 1.0);
+        assert!(Factor::try_new(&a, 1e-12).is_none());
+    }
+}

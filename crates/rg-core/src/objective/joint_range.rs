@@ -1,0 +1,98 @@
+//! H1, joint-range availability (eq 25, after Liégeois).
+use super::Objective;
+use crate::Vector;
+
+/// Which joint coordinates the limits are written in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointCoordinates {
+    /// The limits apply to `q` itself (any chain's own joint coordinates).
+    Direct,
+    /// `q` holds the planar arm's *absolute* angles and the limits apply to the *relative*
+    /// angles `θ_i = q_i − q_{i−1}`, `q_0 = 0` (the paper's eq 25).
+    PlanarRelative,
+}
+
+/// `H1 = −½ Σ ((θ_i − θ̄_i)/(θ_M,i − θ_m,i))²`, maximal (zero) with every joint at mid-range.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointRange<const N: usize> {
+    /// Lower limits `θ_m,i`.
+    pub lower: [f64; N],
+    /// Upper limits `θ_M,i`.
+    pub upper: [f64; N],
+    /// What `q` is and what the limits bound.
+    pub coordinates: JointCoordinates,
+}
+
+impl<const N: usize> JointRange<N> {
+    /// Limits `[−m_i, m_i]`.
+    pub fn symmetric(max: [f64; N], coordinates: JointCoordinates) -> Self {
+        let mut lower = max;
+        for l in lower.iter_mut() {
+            *l = -*l;
+        }
+        Self { lower, upper: max, coordinates }
+    }
+
+    fn theta(&self, q: &Vector<N>, i: usize) -> f64 {
+        match self.coordinates {
+            JointCoordinates::Direct => q[i],
+            JointCoordinates::PlanarRelative if i == 0 => q[0],
+            JointCoordinates::PlanarRelative => q[i] - q[i - 1],
+        }
+    }
+
+    /// `(θ_i − θ̄_i)/(θ_M,i − θ_m,i)²`: minus the derivative of H1's term `i` w.r.t. `θ_i`.
+    fn slope(&self, q: &Vector<N>, i: usize) -> f64 {
+        let range = self.upper[i] - self.lower[i];
+        let centre = 0.5 * (self.upper[i] + self.lower[i]);
+        (self.theta(q, i) - centre) / (range * range)
+    }
+}
+
+impl<const N: usize> Objective<N> for JointRange<N> {
+    fn value(&self, q: &Vector<N>) -> f64 {
+        let mut h = 0.0;
+        for i in 0..N {
+            let range = self.upper[i] - self.lower[i];
+            let centre = 0.5 * (self.upper[i] + self.lower[i]);
+            let u = (self.theta(q, i) - centre) / range;
+            h -= 0.5 * u * u;
+        }
+        h
+    }
+
+    fn gradient(&self, q: &Vector<N>) -> Vector<N> {
+        let mut g = Vector::zeros();
+        for i in 0..N {
+            let s = self.slope(q, i);
+            g[i] -= s;
+            // With relative coordinates θ_i also depends on q_{i−1}, with the opposite sign.
+            if self.coordinates == JointCoordinates::PlanarRelative && i > 0 {
+                g[i - 1] += s;
+            }
+        }
+        g
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::objective::fd::gradient_error;
+
+    #[test]
+    fn gradients_match_finite_differences() {
+        let q = Vector::<4>::new(0.2, -0.5, 1.1, 2.6);
+        for c in [JointCoordinates::Direct, JointCoordinates::PlanarRelative] {
+            let h = JointRange { lower: [-1.0, -2.0, -0.5, -1.5], upper: [1.5, 2.0, 2.5, 1.5], coordinates: c };
+            assert!(gradient_error(&h, &q) < 1e-8, "{c:?}");
+        }
+    }
+
+    #[test]
+    fn maximal_at_mid_range() {
+        let h = JointRange::<3>::symmetric([1.0; 3], JointCoordinates::Direct);
+        assert_eq!(h.value(&Vector::zeros()), 0.0);
+        assert!(h.value(&Vector::<3>::new(0.1, 0.0, 0.0)) < 0.0);
+    }
+}

@@ -1,0 +1,129 @@
+//! Objectives `H(q)` to be *maximised* by the spare degrees of freedom (eq 3).
+//!
+//! Every objective gives its value and its analytic gradient `∇_q H` (no finite differences in
+//! the cycle); tests check each gradient against central differences.
+use crate::Vector;
+
+mod joint_range;
+mod manipulability;
+mod obstacle;
+
+pub use joint_range::{JointCoordinates, JointRange};
+pub use manipulability::PlanarManipulability;
+pub use obstacle::PlanarLinkLineDistance;
+
+/// A scalar criterion of the joint configuration, to be maximised.
+pub trait Objective<const N: usize> {
+    /// `H(q)`.
+    fn value(&self, q: &Vector<N>) -> f64;
+
+    /// `∇_q H(q)` (a column, the paper's `(∂H/∂q)ᵀ`).
+    fn gradient(&self, q: &Vector<N>) -> Vector<N>;
+
+    /// Value and gradient together; override when they share work.
+    #[inline]
+    fn value_gradient(&self, q: &Vector<N>) -> (f64, Vector<N>) {
+        (self.value(q), self.gradient(q))
+    }
+}
+
+/// `H = 0`: no optimisation (what the plain pseudo-inverse does).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Zero;
+
+impl<const N: usize> Objective<N> for Zero {
+    #[inline]
+    fn value(&self, _q: &Vector<N>) -> f64 {
+        0.0
+    }
+    #[inline]
+    fn gradient(&self, _q: &Vector<N>) -> Vector<N> {
+        Vector::zeros()
+    }
+}
+
+/// `H = Σ w_k H_k`, over borrowed terms (no allocation: the caller owns the slice).
+#[derive(Clone, Copy)]
+pub struct WeightedSum<'a, const N: usize> {
+    /// `(w_k, H_k)` pairs.
+    pub terms: &'a [(f64, &'a dyn Objective<N>)],
+}
+
+impl<const N: usize> Objective<N> for WeightedSum<'_, N> {
+    fn value(&self, q: &Vector<N>) -> f64 {
+        self.terms.iter().map(|(w, h)| w * h.value(q)).sum()
+    }
+    fn gradient(&self, q: &Vector<N>) -> Vector<N> {
+        let mut g = Vector::zeros();
+        for (w, h) in self.terms {
+            g += h.gradient(q) * *w;
+        }
+        g
+    }
+    fn value_gradient(&self, q: &Vector<N>) -> (f64, Vector<N>) {
+        let mut v = 0.0;
+        let mut g = Vector::zeros();
+        for (w, h) in self.terms {
+            let (hv, hg) = h.value_gradient(q);
+            v += w * hv;
+            g += hg * *w;
+        }
+        (v, g)
+    }
+}
+
+impl<const N: usize, T: Objective<N> + ?Sized> Objective<N> for &T {
+    #[inline]
+    fn value(&self, q: &Vector<N>) -> f64 {
+        (**self).value(q)
+    }
+    #[inline]
+    fn gradient(&self, q: &Vector<N>) -> Vector<N> {
+        (**self).gradient(q)
+    }
+    #[inline]
+    fn value_gradient(&self, q: &Vector<N>) -> (f64, Vector<N>) {
+        (**self).value_gradient(q)
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod fd {
+    //! Central finite differences for gradient tests.
+    use super::Objective;
+    use crate::Vector;
+
+    /// Largest |analytic − numeric| over the components of the gradient at `q`.
+    pub fn gradient_error<const N: usize>(h: &dyn Objective<N>, q: &Vector<N>) -> f64 {
+        let g = h.gradient(q);
+        let eps = 1e-6;
+        let mut worst: f64 = 0.0;
+        for i in 0..N {
+            let mut qp = *q;
+            let mut qm = *q;
+            qp[i] += eps;
+            qm[i] -= eps;
+            let num = (h.value(&qp) - h.value(&qm)) / (2.0 * eps);
+            worst = worst.max((num - g[i]).abs());
+        }
+        worst
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn weighted_sum_gradient() {
+        let h1 = JointRange::<4>::symmetric([1.5; 4], JointCoordinates::PlanarRelative);
+        let h3 = PlanarManipulability;
+        let terms: [(f64, &dyn Objective<4>); 2] = [(2.0, &h1), (0.5, &h3)];
+        let sum = WeightedSum { terms: &terms };
+        let q = Vector::<4>::new(0.1, 0.7, -0.4, 1.9);
+        assert!(fd::gradient_error(&sum, &q) < 1e-8);
+        let (v, g) = sum.value_gradient(&q);
+        assert!((v - (2.0 * h1.value(&q) + 0.5 * Objective::<4>::value(&h3, &q))).abs() < 1e-15);
+        assert!((g - sum.gradient(&q)).norm() < 1e-15);
+    }
+}

@@ -1,0 +1,241 @@
+//! Redundancy resolvers: one trait, the same inputs and the same diagnostics for all three.
+//!
+//! * [`ReducedGradient`] — the paper's method (eqs 10–15).
+//! * [`ProjectedGradient`] — the classical baseline (eq 6), optional correction `−J⁺ẽ`.
+//! * [`PseudoInverse`] — `dq = J⁺ dp`, no optimisation (the paper's "PS").
+//!
+//! A step maps the current joints `q^k`, the current and next task targets `p^k`, `p^{k+1}`,
+//! an objective `H` and a step size `α` to `q^{k+1} = q^k + dq^k` (eq 4), with
+//! `dp^k = p^{k+1} − p^k` (section 2).
+//!
+//! **Bounded, finite steps.** A step never returns a non-finite `dq` and never moves a joint by
+//! more than [`ResolverConfig::max_joint_step`] (the whole `dq` is scaled, direction kept, the
+//! scale reported). When the arm is singular for the task (no `J_a` with
+//! `|det J_a| > min_abs_det`, or `√det(J Jᵀ)` below it for PG/PS: the nondegeneracy
+//! assumption of section 3 fails) the step is a damped least-squares move toward `p^{k+1}`,
+//! `dq = Jᵀ(J Jᵀ + λ² I)⁻¹ (p^{k+1} − f(q^k))`, whose size is at most `|e| / 2λ`, with status
+//! [`StepStatus::Degenerate`]. Non-finite inputs give `dq = 0` and [`StepStatus::InvalidInput`].
+use crate::basis::{Basis, BasisPolicy};
+use crate::kinematics::Kinematics;
+use crate::linalg::Factor;
+use crate::objective::Objective;
+use crate::{Matrix, Vector};
+
+mod pinv;
+mod projected_gradient;
+mod pseudo_inverse;
+mod reduced_gradient;
+
+pub use pinv::{PinvMethod, SvdPseudoInverse};
+pub use projected_gradient::ProjectedGradient;
+pub use pseudo_inverse::PseudoInverse;
+pub use reduced_gradient::{correction, j_r, reduced_gradient, ReducedGradient};
+
+/// What a step is given.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepInput<const N: usize, const M: usize> {
+    /// Current joints `q^k`.
+    pub q: Vector<N>,
+    /// Current task target `p^k`.
+    pub p_current: Vector<M>,
+    /// Next task target `p^{k+1}`.
+    pub p_next: Vector<M>,
+    /// Step size `α` along the (reduced or projected) gradient; ignored by PS.
+    pub alpha: f64,
+}
+
+/// How a step went.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum StepStatus {
+    /// A regular step.
+    Ok,
+    /// The arm is singular for this task: a damped least-squares step was taken instead.
+    Degenerate,
+    /// An input was not finite: `dq = 0`.
+    InvalidInput,
+}
+
+/// What a step returns: the update and its diagnostics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepOutput<const N: usize, const M: usize> {
+    /// The joint displacement `dq^k`, correction and scaling included.
+    pub dq: Vector<N>,
+    /// `q^{k+1} = q^k + dq^k`.
+    pub q_next: Vector<N>,
+    /// The basis used (RG only).
+    pub basis: Option<Basis<N, M>>,
+    /// Whether the basis differs from the previous step's.
+    pub basis_changed: bool,
+    /// `|det J_a|` of the basis used (RG), or `√det(J Jᵀ)` (PG, PS).
+    pub abs_det: f64,
+    /// `|f(q^k + dq) − p^{k+1}|` before the correction step (the paper's `|ẽ^{k+1}|`).
+    pub task_error_before: f64,
+    /// `|f(q^{k+1}) − p^{k+1}|` after it.
+    pub task_error_after: f64,
+    /// `H(q^k)`.
+    pub objective: f64,
+    /// Factor `≤ 1` applied to `dq` to respect `max_joint_step`.
+    pub scale: f64,
+    /// What happened.
+    pub status: StepStatus,
+}
+
+/// Settings shared by the resolvers.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ResolverConfig {
+    /// Apply the one-step correction (eqs 14–15 for RG, `−J⁺ẽ` for PG). Ignored by PS.
+    pub correction: bool,
+    /// How RG picks the basic joints.
+    pub basis: BasisPolicy,
+    /// Below this `|det J_a|` (RG) or `√det(J Jᵀ)` (PG, PS) the step is [`StepStatus::Degenerate`].
+    pub min_abs_det: f64,
+    /// Damping `λ` of the degenerate fallback.
+    pub damping: f64,
+    /// Largest `|dq_i|` in one step; larger steps are scaled down as a whole.
+    pub max_joint_step: f64,
+}
+
+impl Default for ResolverConfig {
+    fn default() -> Self {
+        Self { correction: true, basis: BasisPolicy::default(), min_abs_det: 1e-4, damping: 0.05, max_joint_step: 0.2 }
+    }
+}
+
+/// A redundancy resolution scheme.
+pub trait Resolver<const N: usize, const M: usize> {
+    /// Short name: `rg`, `pg` or `ps`.
+    fn name(&self) -> &'static str;
+
+    /// One iteration `q^k → q^{k+1}`.
+    fn step<K, O>(&mut self, kin: &K, objective: &O, input: &StepInput<N, M>) -> StepOutput<N, M>
+    where
+        K: Kinematics<N, M> + ?Sized,
+        O: Objective<N> + ?Sized;
+
+    /// Forget state carried between steps (RG's current basis).
+    fn reset(&mut self);
+}
+
+fn inputs_finite<const N: usize, const M: usize>(input: &StepInput<N, M>) -> bool {
+    input.q.iter().chain(input.p_current.iter()).chain(input.p_next.iter()).all(|v| v.is_finite())
+        && input.alpha.is_finite()
+}
+
+/// The answer to non-finite input: stay put.
+fn invalid<const N: usize, const M: usize>(input: &StepInput<N, M>) -> StepOutput<N, M> {
+    StepOutput {
+        dq: Vector::zeros(),
+        q_next: input.q,
+        basis: None,
+        basis_changed: false,
+        abs_det: 0.0,
+        task_error_before: f64::INFINITY,
+        task_error_after: f64::INFINITY,
+        objective: 0.0,
+        scale: 0.0,
+        status: StepStatus::InvalidInput,
+    }
+}
+
+/// Scale `dq` so that no `|dq_i|` exceeds `max`; returns the scale (1 when untouched, 0 when
+/// `dq` was not finite and has been zeroed).
+fn limit_step<const N: usize>(dq: &mut Vector<N>, max: f64) -> f64 {
+    if !dq.iter().all(|v| v.is_finite()) {
+        *dq = Vector::zeros();
+        return 0.0;
+    }
+    let largest = dq.amax();
+    if largest > max {
+        let s = max / largest;
+        *dq *= s;
+        s
+    } else {
+        1.0
+    }
+}
+
+/// Damped least squares `Jᵀ (J Jᵀ + λ² I)⁻¹ e`: the fallback at singular configurations.
+fn damped_least_squares<const N: usize, const M: usize>(j: &Matrix<M, N>, e: &Vector<M>, damping: f64) -> Vector<N> {
+    let a = j * j.transpose() + Matrix::<M, M>::identity() * (damping * damping);
+    match Factor::try_new(&a, 0.0) {
+        Some(f) => j.transpose() * f.solve_vec(e),
+        None => Vector::zeros(),
+    }
+}
+
+/// Builds the output once `dq` is known: limits it, and measures the task error after it.
+#[allow(clippy::too_many_arguments)]
+fn finish<K, const N: usize, const M: usize>(
+    kin: &K,
+    config: &ResolverConfig,
+    input: &StepInput<N, M>,
+    mut dq: Vector<N>,
+    task_error_before: f64,
+    objective: f64,
+    abs_det: f64,
+    status: StepStatus,
+) -> StepOutput<N, M>
+where
+    K: Kinematics<N, M> + ?Sized,
+{
+    let scale = limit_step(&mut dq, config.max_joint_step);
+    let q_next = input.q + dq;
+    let task_error_after = kin.task_delta(&input.p_next, &kin.task(&q_next)).norm();
+    StepOutput {
+        dq,
+        q_next,
+        basis: None,
+        basis_changed: false,
+        abs_det,
+        task_error_before,
+        task_error_after,
+        objective,
+        scale,
+        status,
+    }
+}
+
+/// The degenerate-configuration step (see the module docs).
+fn degenerate<K, const N: usize, const M: usize>(
+    kin: &K,
+    config: &ResolverConfig,
+    input: &StepInput<N, M>,
+    p: &Vector<M>,
+    j: &Matrix<M, N>,
+    objective: f64,
+    abs_det: f64,
+) -> StepOutput<N, M>
+where
+    K: Kinematics<N, M> + ?Sized,
+{
+    let e = kin.task_delta(p, &input.p_next);
+    let dq = damped_least_squares(j, &e, config.damping);
+    let before = kin.task_delta(&input.p_next, &kin.task(&(input.q + dq))).norm();
+    finish(kin, config, input, dq, before, objective, abs_det, StepStatus::Degenerate)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn limit_step_scales_uniformly() {
+        let mut dq = Vector::<3>::new(0.4, -0.1, 0.0);
+        let s = limit_step(&mut dq, 0.2);
+        assert!((s - 0.5).abs() < 1e-15);
+        assert!((dq - Vector::<3>::new(0.2, -0.05, 0.0)).norm() < 1e-15);
+        let mut bad = Vector::<3>::new(f64::NAN, 0.0, 0.0);
+        assert_eq!(limit_step(&mut bad, 0.2), 0.0);
+        assert_eq!(bad, Vector::<3>::zeros());
+    }
+
+    #[test]
+    fn damped_least_squares_is_bounded_at_a_singularity() {
+        // Stretched arm: J has rank 1.
+        let j = Matrix::<2, 3>::new(0.0, 0.0, 0.0, 1.0, 1.0, 1.0);
+        let e = Vector::<2>::new(1.0, 0.0);
+        let dq = damped_least_squares(&j, &e, 0.05);
+        assert!(dq.iter().all(|v| v.is_finite()));
+        assert!(dq.norm() <= e.norm() / (2.0 * 0.05) + 1e-12);
+    }
+}

@@ -1,0 +1,60 @@
+//! The Projected Gradient resolver (eq 6), the classical baseline.
+//!
+//! `dq = J⁺ dp + α (I − J⁺J) ∇H`, evaluated as `J⁺ (dp − α J ∇H) + α ∇H` so that neither the
+//! `N×N` projector nor, with [`PinvMethod::NormalEquations`], `J⁺` itself is formed. With the
+//! correction on (the default), `−J⁺ ẽ` with `ẽ = f(q + dq) − p^{k+1}` is added, the analogue of
+//! RG's eq 14.
+use super::pinv::{Pinv, PinvMethod};
+use super::{degenerate, finish, inputs_finite, invalid, Resolver, ResolverConfig, StepInput, StepOutput, StepStatus};
+use crate::kinematics::Kinematics;
+use crate::objective::Objective;
+
+/// The PG resolver.
+#[derive(Debug, Clone, Copy)]
+pub struct ProjectedGradient<const N: usize, const M: usize> {
+    /// Settings (the basis policy is unused).
+    pub config: ResolverConfig,
+    /// How `J⁺` is obtained.
+    pub pinv: PinvMethod<N, M>,
+}
+
+impl<const N: usize, const M: usize> ProjectedGradient<N, M> {
+    /// PG with `J⁺ = Jᵀ (J Jᵀ)⁻¹`.
+    pub fn new(config: ResolverConfig) -> Self {
+        Self { config, pinv: PinvMethod::NormalEquations }
+    }
+}
+
+impl<const N: usize, const M: usize> Resolver<N, M> for ProjectedGradient<N, M> {
+    fn name(&self) -> &'static str {
+        "pg"
+    }
+
+    /// One PG iteration (eq 6).
+    fn step<K, O>(&mut self, kin: &K, objective: &O, input: &StepInput<N, M>) -> StepOutput<N, M>
+    where
+        K: Kinematics<N, M> + ?Sized,
+        O: Objective<N> + ?Sized,
+    {
+        if !inputs_finite(input) {
+            return invalid(input);
+        }
+        let cfg = self.config;
+        let (p, j) = kin.task_jacobian(&input.q);
+        let (h, grad) = objective.value_gradient(&input.q);
+        let (pinv, manip) = Pinv::try_new(&self.pinv, &j, cfg.min_abs_det);
+        let Some(pinv) = pinv.filter(|_| grad.iter().all(|g| g.is_finite())) else {
+            return degenerate(kin, &cfg, input, &p, &j, h, manip);
+        };
+        let dp = kin.task_delta(&input.p_current, &input.p_next);
+        let g = grad * input.alpha;
+        let mut dq = pinv.apply(&(dp - j * g)) + g;
+        let e_tilde = kin.task_delta(&input.p_next, &kin.task(&(input.q + dq)));
+        if cfg.correction {
+            dq -= pinv.apply(&e_tilde);
+        }
+        finish(kin, &cfg, input, dq, e_tilde.norm(), h, manip, StepStatus::Ok)
+    }
+
+    fn reset(&mut self) {}
+}

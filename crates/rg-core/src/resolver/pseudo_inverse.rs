@@ -1,0 +1,52 @@
+//! The plain pseudo-inverse resolver "PS": `dq = J⁺ dp`, the minimum-norm displacement, no
+//! optimisation and no correction (the paper's comparison curve in figs 2–3).
+use super::pinv::{Pinv, PinvMethod};
+use super::{degenerate, finish, inputs_finite, invalid, Resolver, ResolverConfig, StepInput, StepOutput, StepStatus};
+use crate::kinematics::Kinematics;
+use crate::objective::Objective;
+
+/// The PS resolver. The objective is only evaluated (reported), never followed.
+#[derive(Debug, Clone, Copy)]
+pub struct PseudoInverse<const N: usize, const M: usize> {
+    /// Settings (only `min_abs_det`, `damping` and `max_joint_step` apply).
+    pub config: ResolverConfig,
+    /// How `J⁺` is obtained.
+    pub pinv: PinvMethod<N, M>,
+}
+
+impl<const N: usize, const M: usize> PseudoInverse<N, M> {
+    /// PS with `J⁺ = Jᵀ (J Jᵀ)⁻¹`.
+    pub fn new(config: ResolverConfig) -> Self {
+        Self { config, pinv: PinvMethod::NormalEquations }
+    }
+}
+
+impl<const N: usize, const M: usize> Resolver<N, M> for PseudoInverse<N, M> {
+    fn name(&self) -> &'static str {
+        "ps"
+    }
+
+    /// `dq = J⁺ dp` (eq 6 without its null-space term).
+    fn step<K, O>(&mut self, kin: &K, objective: &O, input: &StepInput<N, M>) -> StepOutput<N, M>
+    where
+        K: Kinematics<N, M> + ?Sized,
+        O: Objective<N> + ?Sized,
+    {
+        if !inputs_finite(input) {
+            return invalid(input);
+        }
+        let cfg = self.config;
+        let (p, j) = kin.task_jacobian(&input.q);
+        let h = objective.value(&input.q);
+        let (pinv, manip) = Pinv::try_new(&self.pinv, &j, cfg.min_abs_det);
+        let Some(pinv) = pinv else {
+            return degenerate(kin, &cfg, input, &p, &j, h, manip);
+        };
+        let dp = kin.task_delta(&input.p_current, &input.p_next);
+        let dq = pinv.apply(&dp);
+        let before = kin.task_delta(&input.p_next, &kin.task(&(input.q + dq))).norm();
+        finish(kin, &cfg, input, dq, before, h, manip, StepStatus::Ok)
+    }
+
+    fn reset(&mut self) {}
+}

@@ -1,0 +1,33 @@
+//! Errors of loading and checking configuration files.
+use std::path::PathBuf;
+
+/// A configuration file could not be used. Every variant names the file; `Invalid` names the key.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    /// The file could not be read.
+    #[error("cannot read {path}: {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The file is not valid TOML for this schema (unknown key, wrong type, missing key).
+    #[error("{path}: {message}")]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// The parser's message, with line, column and key.
+        message: String,
+    },
+    /// A key has a value outside its allowed range.
+    #[error("{path}: `{key}` {message}")]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// Dotted key, e.g. `resolver.hysteresis`.
+        key: String,
+        /// What is wrong and what is allowed.
+        message: String,
+    },
+}

@@ -1,0 +1,89 @@
+//! The qualitative results of the paper's section 5, each as an assertion on our runs of the
+//! scenarios in `config/paper/`.
+mod common;
+
+use common::run;
+use rg_harness::paper::Method;
+
+#[test]
+fn fig2_ps_violates_the_fourth_joint_limit_and_pg_rg_do_not() {
+    let ps = run("fig2", Method::Ps).summary;
+    assert!(ps.joint_limit_violated, "PS stays feasible: {ps:?}");
+    assert!(ps.max_abs_theta_deg[3] > 90.0 + 1.0, "PS joint 4 peaks at {}°", ps.max_abs_theta_deg[3]);
+    for m in [Method::Pg, Method::Rg] {
+        let s = run("fig2", m).summary;
+        assert!(!s.joint_limit_violated, "{m:?} violates a limit: {s:?}");
+        assert!(s.max_abs_theta_deg.iter().all(|t| *t <= 90.0 + 1e-9), "{m:?}: {:?}", s.max_abs_theta_deg);
+    }
+}
+
+#[test]
+fn fig2_rg_drives_joint_4_off_its_limit_sooner_than_pg() {
+    let rg = run("fig2", Method::Rg);
+    let pg = run("fig2", Method::Pg);
+    let (k_rg, k_pg) = (rg.summary.first_sample_off_limit[3], pg.summary.first_sample_off_limit[3]);
+    let (k_rg, k_pg) = (k_rg.expect("RG leaves the limit"), k_pg.expect("PG leaves the limit"));
+    assert!(k_rg < k_pg, "RG leaves at sample {k_rg}, PG at {k_pg}");
+    // And it stays further from the limit over the first part of the path.
+    for k in 1..=30 {
+        assert!(rg.samples[k].theta[3] < pg.samples[k].theta[3], "sample {k}");
+    }
+}
+
+#[test]
+fn fig2_basis_changes_and_the_task_error_stays_small_with_correction() {
+    let rg = run("fig2", Method::Rg).summary;
+    assert!(rg.basis_changes >= 1, "{rg:?}");
+    assert!(rg.max_task_error < 1e-4, "max task error {}", rg.max_task_error);
+    assert_eq!(rg.degenerate_steps, 0);
+    // The first basis is the best-conditioned one at the start, (q3, q4): |det J_a| = 1.
+    assert_eq!(run("fig2", Method::Rg).samples[0].basis, "3-4");
+}
+
+#[test]
+fn fig2_correction_is_what_keeps_the_path() {
+    let mut sc = common::scenario("fig2");
+    sc.resolver.correction = false;
+    let open = rg_harness::paper::run(&sc, Method::Rg).summary;
+    let closed = run("fig2", Method::Rg).summary;
+    assert!(
+        closed.final_task_error < open.final_task_error / 10.0,
+        "{} vs {}",
+        closed.final_task_error,
+        open.final_task_error
+    );
+}
+
+#[test]
+fn fig4_ps_hits_the_disc_and_rg_does_not() {
+    let ps = run("fig4", Method::Ps).summary;
+    let rg = run("fig4", Method::Rg).summary;
+    let ps_d = ps.min_link_obstacle_distance.expect("fig4 has a disc");
+    let rg_d = rg.min_link_obstacle_distance.expect("fig4 has a disc");
+    assert!(ps_d[3] < 0.0, "PS link 4 clearance {}", ps_d[3]);
+    assert!(rg_d.iter().all(|d| *d > 0.0), "RG clearances {rg_d:?}");
+    assert!(rg.max_task_error < 5e-3, "RG task error {}", rg.max_task_error);
+}
+
+#[test]
+fn fig6_both_reach_maximum_manipulability_and_rg_in_about_half_the_iterations() {
+    let rg = run("fig6", Method::Rg);
+    let pg = run("fig6", Method::Pg);
+    let target = [-45.0f64, 45.0, 135.0, -135.0];
+    for r in [&rg, &pg] {
+        let last = r.samples.last().expect("samples");
+        for (q, t) in last.q.iter().zip(target) {
+            let d = (q.to_degrees() - t).rem_euclid(360.0);
+            assert!(d.min(360.0 - d) < 0.01, "{:?}: {:?}", r.summary.method, last.q);
+        }
+        assert!((r.summary.h_final - 3.0).abs() < 1e-9);
+        assert!(r.summary.max_task_error < 1e-9, "the end effector must stay at the origin");
+    }
+    let (k_rg, k_pg) = (rg.summary.iterations_to_converge.expect("RG"), pg.summary.iterations_to_converge.expect("PG"));
+    let ratio = k_rg as f64 / k_pg as f64;
+    assert!((0.35..=0.65).contains(&ratio), "RG {k_rg} vs PG {k_pg} iterations: ratio {ratio}");
+    assert!(rg.summary.iterations_to_99pct < pg.summary.iterations_to_99pct);
+    // The basic joints are (q1, q4) throughout, as in the paper.
+    assert_eq!(rg.summary.basis_changes, 0);
+    assert!(rg.samples.iter().all(|s| s.basis == "1-4"));
+}

@@ -1,0 +1,173 @@
+//! Properties of the resolvers that hold at every configuration, checked at random ones.
+use proptest::prelude::*;
+use rg_core::basis::{Basis, BasisPolicy};
+use rg_core::kinematics::Kinematics;
+use rg_core::objective::{JointCoordinates, JointRange, Objective};
+use rg_core::planar::Planar;
+use rg_core::resolver::{ProjectedGradient, PseudoInverse, ReducedGradient, Resolver, ResolverConfig, StepInput};
+use rg_core::{Matrix, Vector};
+
+/// `H = cᵀ q`: a constant, arbitrary gradient.
+struct Linear<const N: usize>(Vector<N>);
+impl<const N: usize> Objective<N> for Linear<N> {
+    fn value(&self, q: &Vector<N>) -> f64 {
+        self.0.dot(q)
+    }
+    fn gradient(&self, _q: &Vector<N>) -> Vector<N> {
+        self.0
+    }
+}
+
+fn raw() -> ResolverConfig {
+    ResolverConfig { correction: false, max_joint_step: f64::INFINITY, ..ResolverConfig::default() }
+}
+
+fn angles<const N: usize>() -> impl Strategy<Value = Vector<N>> {
+    proptest::array::uniform::<_, N>(-3.1f64..3.1).prop_map(|a| Vector::<N>::from_fn(|i, _| a[i]))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(512))]
+
+    /// Eq 22: for one degree of redundancy (the 3R arm of Example 1, self-motion), PG and RG
+    /// move along the same direction, `dq_PG = β dq_RG` with `β = det²J_a / det(J Jᵀ)` (eq 23).
+    #[test]
+    fn eq22_pg_is_beta_times_rg_for_one_degree_of_redundancy(
+        q in angles::<3>(), c in angles::<3>(), l in proptest::array::uniform3(0.3f64..2.0)
+    ) {
+        let arm = Planar::new(l);
+        let (p, j) = arm.task_jacobian(&q);
+        let mut rg = ReducedGradient::<3, 2, 1>::new(raw());
+        let mut pg = ProjectedGradient::<3, 2>::new(raw());
+        let h = Linear(c);
+        let input = StepInput { q, p_current: p, p_next: p, alpha: 0.1 };
+        let a = rg.step(&arm, &h, &input);
+        let b = pg.step(&arm, &h, &input);
+        prop_assume!(a.status == rg_core::resolver::StepStatus::Ok && b.status == a.status);
+        let basis = a.basis.expect("RG reports its basis");
+        let det_ja = basis.j_a(&j).determinant();
+        let beta = det_ja * det_ja / (j * j.transpose()).determinant();
+        prop_assert!(beta <= 1.0 + 1e-12);
+        let scale = a.dq.norm().max(1e-12);
+        prop_assert!((b.dq - a.dq * beta).norm() <= 1e-9 * scale, "PG {:?} RG {:?} beta {}", b.dq, a.dq, beta);
+    }
+
+    /// First-order feasibility (eq 7): before the correction, `J dq = dp` for RG, PG and PS.
+    #[test]
+    fn first_order_feasibility(q in angles::<4>(), c in angles::<4>(), dp in proptest::array::uniform2(-0.05f64..0.05)) {
+        let arm = Planar::<4>::unit();
+        let (p, j) = arm.task_jacobian(&q);
+        let dp = Vector::<2>::new(dp[0], dp[1]);
+        let input = StepInput { q, p_current: p, p_next: p + dp, alpha: 0.1 };
+        let h = Linear(c);
+        let outs = [
+            ReducedGradient::<4, 2, 2>::new(raw()).step(&arm, &h, &input),
+            ProjectedGradient::<4, 2>::new(raw()).step(&arm, &h, &input),
+            PseudoInverse::<4, 2>::new(raw()).step(&arm, &h, &input),
+        ];
+        for o in outs {
+            prop_assume!(o.status == rg_core::resolver::StepStatus::Ok);
+            prop_assert!((j * o.dq - dp).norm() < 1e-9, "{:?}", o);
+        }
+    }
+
+    /// The gradient term is not silently dead: with a nonzero gradient RG's step differs from PS's
+    /// while producing the same task motion.
+    #[test]
+    fn gradient_term_applies(q in angles::<4>(), c in angles::<4>()) {
+        let arm = Planar::<4>::unit();
+        let (p, _) = arm.task_jacobian(&q);
+        let dp = Vector::<2>::new(0.01, -0.02);
+        let input = StepInput { q, p_current: p, p_next: p + dp, alpha: 0.1 };
+        let h = Linear(c);
+        let rg = ReducedGradient::<4, 2, 2>::new(raw()).step(&arm, &h, &input);
+        let ps = PseudoInverse::<4, 2>::new(raw()).step(&arm, &h, &input);
+        prop_assume!(rg.status == rg_core::resolver::StepStatus::Ok && ps.status == rg.status);
+        let (_, j) = arm.task_jacobian(&q);
+        // The null-space part of the gradient is what RG adds; skip gradients with none.
+        let free_part = c - j.transpose() * (j * j.transpose()).try_inverse().expect("regular") * (j * c);
+        prop_assume!(free_part.norm() > 1e-3);
+        prop_assert!((rg.dq - ps.dq).norm() > 1e-6);
+        prop_assert!((j * rg.dq - j * ps.dq).norm() < 1e-9);
+    }
+
+    /// Every step is finite and bounded, whatever the configuration (singular ones included).
+    #[test]
+    fn steps_are_finite_and_bounded(q in angles::<4>(), dp in proptest::array::uniform2(-5.0f64..5.0)) {
+        let arm = Planar::<4>::unit();
+        let p = arm.task(&q);
+        let input = StepInput { q, p_current: p, p_next: p + Vector::<2>::new(dp[0], dp[1]), alpha: 0.1 };
+        let h = JointRange::<4>::symmetric([1.5; 4], JointCoordinates::PlanarRelative);
+        let cfg = ResolverConfig::default();
+        let outs = [
+            ReducedGradient::<4, 2, 2>::new(cfg).step(&arm, &h, &input),
+            ProjectedGradient::<4, 2>::new(cfg).step(&arm, &h, &input),
+            PseudoInverse::<4, 2>::new(cfg).step(&arm, &h, &input),
+        ];
+        for o in outs {
+            prop_assert!(o.dq.iter().all(|v| v.is_finite() && v.abs() <= cfg.max_joint_step + 1e-12));
+        }
+    }
+}
+
+/// Example 1 worked out: with `q_a = (q1, q2)`, `J_R = [s_{2−3}, s_{3−1}]ᵀ / s_{2−1}` (eq 19) and the
+/// RG step is `[J_a⁻¹; 0] dp + n nᵀ ∇H` with `n = [−s_{2−3}, −s_{3−1}, s_{2−1}]ᵀ / s_{2−1}`, so the
+/// scalar in front of the dyad is `1/s²_{2−1}`. **The paper prints `1/s_{2−1}`: a misprint**
+/// (`n nᵀ` carries the factor twice); this test pins the correct one.
+#[test]
+fn example1_closed_form_and_the_misprinted_factor() {
+    let arm = Planar::<3>::unit();
+    let q = Vector::<3>::new(0.3, 1.4, -0.8);
+    let (p, j) = arm.task_jacobian(&q);
+    let s = |a: usize, b: usize| (q[a] - q[b]).sin();
+    let basis = Basis::<3, 2>::try_from_basic(&[0, 1]).expect("valid");
+    let mut rg = ReducedGradient::<3, 2, 1>::new(ResolverConfig { basis: BasisPolicy::Fixed, ..raw() })
+        .with_initial_basis(basis);
+    let c = Vector::<3>::new(0.7, -0.2, 0.4);
+    let dp = Vector::<2>::new(0.01, 0.02);
+    let out = rg.step(&arm, &Linear(c), &StepInput { q, p_current: p, p_next: p + dp, alpha: 1.0 });
+
+    let j_a = Matrix::<2, 2>::new(j[(0, 0)], j[(0, 1)], j[(1, 0)], j[(1, 1)]);
+    let j_r = j_a.try_inverse().expect("regular") * Vector::<2>::new(j[(0, 2)], j[(1, 2)]);
+    assert!((j_r - Vector::<2>::new(s(1, 2), s(2, 0)) / s(1, 0)).norm() < 1e-12, "eq 19");
+
+    let n = Vector::<3>::new(-s(1, 2), -s(2, 0), s(1, 0));
+    let task = j_a.try_inverse().expect("regular") * dp;
+    let expected = Vector::<3>::new(task[0], task[1], 0.0) + n * n.dot(&c) / (s(1, 0) * s(1, 0));
+    assert!((out.dq - expected).norm() < 1e-12, "RG {:?} vs closed form {:?}", out.dq, expected);
+    let misprinted = Vector::<3>::new(task[0], task[1], 0.0) + n * n.dot(&c) / s(1, 0);
+    assert!((out.dq - misprinted).norm() > 1e-3);
+}
+
+/// Non-finite input never reaches the output.
+#[test]
+fn non_finite_input_is_refused() {
+    let arm = Planar::<4>::unit();
+    let q = Vector::<4>::new(0.1, 0.2, 0.3, 0.4);
+    let p = arm.task(&q);
+    let h = Linear(Vector::<4>::new(1.0, 0.0, 0.0, 0.0));
+    let mut rg = ReducedGradient::<4, 2, 2>::new(ResolverConfig::default());
+    let out = rg.step(&arm, &h, &StepInput { q, p_current: p, p_next: Vector::<2>::new(f64::NAN, 0.0), alpha: 0.1 });
+    assert_eq!(out.status, rg_core::resolver::StepStatus::InvalidInput);
+    assert_eq!(out.q_next, q);
+    assert_eq!(out.dq, Vector::<4>::zeros());
+}
+
+/// At a singular configuration (stretched arm) RG reports `Degenerate` and moves boundedly.
+#[test]
+fn degenerate_configuration_gives_a_bounded_step() {
+    let arm = Planar::<4>::unit();
+    let q = Vector::<4>::zeros();
+    let p = arm.task(&q);
+    let h = JointRange::<4>::symmetric([1.5; 4], JointCoordinates::PlanarRelative);
+    let cfg = ResolverConfig::default();
+    let input = StepInput { q, p_current: p, p_next: p + Vector::<2>::new(0.5, 0.0), alpha: 0.1 };
+    for out in [
+        ReducedGradient::<4, 2, 2>::new(cfg).step(&arm, &h, &input),
+        ProjectedGradient::<4, 2>::new(cfg).step(&arm, &h, &input),
+        PseudoInverse::<4, 2>::new(cfg).step(&arm, &h, &input),
+    ] {
+        assert_eq!(out.status, rg_core::resolver::StepStatus::Degenerate);
+        assert!(out.dq.iter().all(|v| v.is_finite() && v.abs() <= cfg.max_joint_step));
+    }
+}
