@@ -1,0 +1,15 @@
+//! `rg-ipc`: the contract between the controller, the plant (or a real servo driver) and the
+//! harness, over iceoryx2 publish-subscribe in shared memory.
+//!
+//! * [`messages`]: the `#[repr(C)]` payloads, fixed capacity ([`MAX_JOINTS`], [`MAX_TASK`]) with
+//!   explicit counts, a layout version, sequence numbers and CLOCK_MONOTONIC nanosecond stamps.
+//!   The field-by-field layout, for a C or C++ peer, is documented there and tested with
+//!   `core::mem::offset_of!`.
+//! * [`names`]: service names `rg/<instance>/<topic>`.
+#![deny(missing_docs)]
+
+pub mod messages;
+pub mod names;
+
+pub use messages::{ControllerTelemetry, JointReference, JointState, Setpoint, LAYOUT_VERSION, MAX_JOINTS, MAX_TASK};
+pub use names::{InstanceError, ServiceNames, Topic};

@@ -1,0 +1,316 @@
+//! The messages, `#[repr(C)]`, fixed size, no pointers: what a C or C++ peer (iceoryx2's C/C++
+//! bindings) must lay out byte for byte. Little-endian, natural alignment, no implicit padding
+//! (every gap is an explicit `_reserved` field, written as zero).
+//!
+//! Common rules:
+//! * `layout_version` is [`LAYOUT_VERSION`]; a receiver refuses any other value.
+//! * Counts (`task_dim`, `joint_count`) say how many leading array entries are valid; the rest
+//!   are zero.
+//! * `seq` starts at 1 and increases by one per message of that publisher.
+//! * Times are CLOCK_MONOTONIC nanoseconds of the machine (shared memory means one machine).
+//! * Joint angles are the robot model's joint coordinates in radians (for a planar arm in the
+//!   paper's absolute angles; see `rg_core::planar`).
+//!
+//! Byte offsets (tested below):
+//!
+//! | message | field | offset | type |
+//! |---|---|---|---|
+//! | `Setpoint` (136 B) | layout_version | 0 | u32 |
+//! | | task_dim | 4 | u32 |
+//! | | seq | 8 | u64 |
+//! | | stamp_ns | 16 | u64 |
+//! | | flags | 24 | u32 ([`Setpoint::FLAG_FEED_FORWARD`]) |
+//! | | _reserved | 28 | u32 |
+//! | | target | 32 | [f64; 6] |
+//! | | feed_forward | 80 | [f64; 6] (task velocity, units/s) |
+//! | | _reserved2 | 128 | u64 |
+//! | `JointReference` (168 B) | layout_version | 0 | u32 |
+//! | | joint_count | 4 | u32 |
+//! | | seq | 8 | u64 |
+//! | | setpoint_seq | 16 | u64 (0: none yet) |
+//! | | setpoint_stamp_ns | 24 | u64 |
+//! | | cycle_start_ns | 32 | u64 |
+//! | | publish_ns | 40 | u64 |
+//! | | status | 48 | u32 (bits, [`status`]) |
+//! | | basis_mask | 52 | u32 (bit i: joint i is basic) |
+//! | | objective | 56 | f64 |
+//! | | task_error | 64 | f64 |
+//! | | q_ref | 72 | [f64; 8] |
+//! | | _reserved | 136 | [u64; 4] |
+//! | `JointState` (112 B) | layout_version | 0 | u32 |
+//! | | joint_count | 4 | u32 |
+//! | | seq | 8 | u64 |
+//! | | stamp_ns | 16 | u64 |
+//! | | reference_seq | 24 | u64 (the reference this state reflects) |
+//! | | q | 32 | [f64; 8] |
+//! | | status | 96 | u32 (0 = ok; driver-defined bits above) |
+//! | | _reserved | 100 | u32 |
+//! | | _reserved2 | 104 | u64 |
+//! | `ControllerTelemetry` (96 B) | layout_version | 0 | u32 |
+//! | | status | 4 | u32 |
+//! | | cycle | 8 | u64 |
+//! | | cycle_start_ns | 16 | u64 |
+//! | | wakeup_lateness_ns | 24 | i64 |
+//! | | compute_ns | 32 | u64 |
+//! | | overruns | 40 | u64 (periods skipped so far) |
+//! | | allocations | 48 | u64 (allocations inside steady-state cycles so far) |
+//! | | setpoint_age_ns | 56 | u64 |
+//! | | guard_trips | 64 | u64 |
+//! | | _reserved | 72 | [u64; 3] |
+use iceoryx2::prelude::ZeroCopySend;
+
+/// Version of this layout; bumped on any change to it.
+pub const LAYOUT_VERSION: u32 = 1;
+/// Capacity of the joint arrays.
+pub const MAX_JOINTS: usize = 8;
+/// Capacity of the task arrays.
+pub const MAX_TASK: usize = 6;
+
+/// Status bits of [`JointReference::status`] and [`ControllerTelemetry::status`].
+pub mod status {
+    /// The step was regular.
+    pub const OK: u32 = 0;
+    /// No setpoint received yet: holding the start posture.
+    pub const NO_SETPOINT: u32 = 1 << 0;
+    /// The newest setpoint is older than the configured timeout: holding.
+    pub const STALE: u32 = 1 << 1;
+    /// The setpoint was refused (non-finite, wrong layout or counts, unreachable, a jump).
+    pub const SETPOINT_REJECTED: u32 = 1 << 2;
+    /// The arm is singular for the task: damped least-squares step.
+    pub const DEGENERATE: u32 = 1 << 3;
+    /// The step was scaled down to respect the joint velocity limit.
+    pub const VELOCITY_LIMITED: u32 = 1 << 4;
+    /// A joint reference was clamped to its hard limit.
+    pub const POSITION_CLAMPED: u32 = 1 << 5;
+    /// No joint state within the timeout (closed loop): integrating the own reference.
+    pub const PLANT_LOST: u32 = 1 << 6;
+    /// The output guard refused the computed reference; the previous one was repeated.
+    pub const GUARD_TRIPPED: u32 = 1 << 7;
+    /// Periods were skipped before this cycle.
+    pub const OVERRUN: u32 = 1 << 8;
+    /// Latched fault: holding until reset.
+    pub const FAULT: u32 = 1 << 9;
+    /// The controller is shutting down; this is its last reference.
+    pub const SHUTDOWN: u32 = 1 << 10;
+}
+
+/// A task-space target for the controller.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[type_name("rg::Setpoint")]
+pub struct Setpoint {
+    /// [`LAYOUT_VERSION`].
+    pub layout_version: u32,
+    /// Valid entries of `target` (the task's M).
+    pub task_dim: u32,
+    /// Sequence number, from 1.
+    pub seq: u64,
+    /// Publish time, CLOCK_MONOTONIC ns.
+    pub stamp_ns: u64,
+    /// Bits: [`Setpoint::FLAG_FEED_FORWARD`].
+    pub flags: u32,
+    /// Zero.
+    pub _reserved: u32,
+    /// Task target `p`.
+    pub target: [f64; MAX_TASK],
+    /// Task velocity feed-forward (valid with `FLAG_FEED_FORWARD`).
+    pub feed_forward: [f64; MAX_TASK],
+    /// Zero.
+    pub _reserved2: u64,
+}
+
+impl Setpoint {
+    /// `feed_forward` is valid.
+    pub const FLAG_FEED_FORWARD: u32 = 1;
+
+    /// A setpoint with the given target (its length is `task_dim`; at most [`MAX_TASK`] used).
+    pub fn new(seq: u64, stamp_ns: u64, target: &[f64]) -> Self {
+        let dim = target.len().min(MAX_TASK);
+        let mut t = [0.0; MAX_TASK];
+        t[..dim].copy_from_slice(&target[..dim]);
+        Self {
+            layout_version: LAYOUT_VERSION,
+            task_dim: dim as u32,
+            seq,
+            stamp_ns,
+            flags: 0,
+            _reserved: 0,
+            target: t,
+            feed_forward: [0.0; MAX_TASK],
+            _reserved2: 0,
+        }
+    }
+}
+
+/// The controller's joint reference for the servos.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[type_name("rg::JointReference")]
+pub struct JointReference {
+    /// [`LAYOUT_VERSION`].
+    pub layout_version: u32,
+    /// Valid entries of `q_ref`.
+    pub joint_count: u32,
+    /// Sequence number, from 1 (one per controller cycle).
+    pub seq: u64,
+    /// The setpoint this reference answers (0: none yet).
+    pub setpoint_seq: u64,
+    /// That setpoint's `stamp_ns`.
+    pub setpoint_stamp_ns: u64,
+    /// When the cycle woke, CLOCK_MONOTONIC ns.
+    pub cycle_start_ns: u64,
+    /// When this was published.
+    pub publish_ns: u64,
+    /// [`status`] bits.
+    pub status: u32,
+    /// Bit `i` set: joint `i` is basic (RG).
+    pub basis_mask: u32,
+    /// `H(q)`.
+    pub objective: f64,
+    /// `|f(q_ref) − p|`.
+    pub task_error: f64,
+    /// Joint reference, rad.
+    pub q_ref: [f64; MAX_JOINTS],
+    /// Zero.
+    pub _reserved: [u64; 4],
+}
+
+/// Measured joint state from the plant or servo driver.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[type_name("rg::JointState")]
+pub struct JointState {
+    /// [`LAYOUT_VERSION`].
+    pub layout_version: u32,
+    /// Valid entries of `q`.
+    pub joint_count: u32,
+    /// Sequence number, from 1.
+    pub seq: u64,
+    /// Measurement time, CLOCK_MONOTONIC ns.
+    pub stamp_ns: u64,
+    /// The newest reference `seq` applied when this was measured (0: none).
+    pub reference_seq: u64,
+    /// Measured joints, rad.
+    pub q: [f64; MAX_JOINTS],
+    /// 0 = ok; driver-defined error bits otherwise.
+    pub status: u32,
+    /// Zero.
+    pub _reserved: u32,
+    /// Zero.
+    pub _reserved2: u64,
+}
+
+/// Per-cycle timing and health of the controller.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[type_name("rg::ControllerTelemetry")]
+pub struct ControllerTelemetry {
+    /// [`LAYOUT_VERSION`].
+    pub layout_version: u32,
+    /// [`status`] bits of this cycle.
+    pub status: u32,
+    /// Cycle number, from 1 (equals the reference `seq`).
+    pub cycle: u64,
+    /// When the cycle woke.
+    pub cycle_start_ns: u64,
+    /// Wake-up minus programmed deadline (what cyclictest measures).
+    pub wakeup_lateness_ns: i64,
+    /// Publish minus wake-up.
+    pub compute_ns: u64,
+    /// Periods skipped so far.
+    pub overruns: u64,
+    /// Allocations inside steady-state cycles so far (must stay 0).
+    pub allocations: u64,
+    /// Age of the setpoint used, at wake-up.
+    pub setpoint_age_ns: u64,
+    /// Output-guard trips so far.
+    pub guard_trips: u64,
+    /// Zero.
+    pub _reserved: [u64; 3],
+}
+
+macro_rules! zeroed {
+    ($($t:ty),*) => {$(
+        impl Default for $t {
+            /// All zero but `layout_version`.
+            fn default() -> Self {
+                // SAFETY: every field is an integer, a float or an array of them: all-zero is valid.
+                let mut m: Self = unsafe { core::mem::zeroed() };
+                m.layout_version = LAYOUT_VERSION;
+                m
+            }
+        }
+    )*};
+}
+zeroed!(Setpoint, JointReference, JointState, ControllerTelemetry);
+
+#[cfg(test)]
+mod tests {
+    use core::mem::{align_of, offset_of, size_of};
+
+    use super::*;
+
+    #[test]
+    fn setpoint_layout() {
+        assert_eq!(size_of::<Setpoint>(), 136);
+        assert_eq!(align_of::<Setpoint>(), 8);
+        assert_eq!(offset_of!(Setpoint, layout_version), 0);
+        assert_eq!(offset_of!(Setpoint, task_dim), 4);
+        assert_eq!(offset_of!(Setpoint, seq), 8);
+        assert_eq!(offset_of!(Setpoint, stamp_ns), 16);
+        assert_eq!(offset_of!(Setpoint, flags), 24);
+        assert_eq!(offset_of!(Setpoint, target), 32);
+        assert_eq!(offset_of!(Setpoint, feed_forward), 80);
+        assert_eq!(offset_of!(Setpoint, _reserved2), 128);
+    }
+
+    #[test]
+    fn joint_reference_layout() {
+        assert_eq!(size_of::<JointReference>(), 168);
+        assert_eq!(offset_of!(JointReference, joint_count), 4);
+        assert_eq!(offset_of!(JointReference, seq), 8);
+        assert_eq!(offset_of!(JointReference, setpoint_seq), 16);
+        assert_eq!(offset_of!(JointReference, setpoint_stamp_ns), 24);
+        assert_eq!(offset_of!(JointReference, cycle_start_ns), 32);
+        assert_eq!(offset_of!(JointReference, publish_ns), 40);
+        assert_eq!(offset_of!(JointReference, status), 48);
+        assert_eq!(offset_of!(JointReference, basis_mask), 52);
+        assert_eq!(offset_of!(JointReference, objective), 56);
+        assert_eq!(offset_of!(JointReference, task_error), 64);
+        assert_eq!(offset_of!(JointReference, q_ref), 72);
+        assert_eq!(offset_of!(JointReference, _reserved), 136);
+    }
+
+    #[test]
+    fn joint_state_layout() {
+        assert_eq!(size_of::<JointState>(), 112);
+        assert_eq!(offset_of!(JointState, seq), 8);
+        assert_eq!(offset_of!(JointState, stamp_ns), 16);
+        assert_eq!(offset_of!(JointState, reference_seq), 24);
+        assert_eq!(offset_of!(JointState, q), 32);
+        assert_eq!(offset_of!(JointState, status), 96);
+        assert_eq!(offset_of!(JointState, _reserved2), 104);
+    }
+
+    #[test]
+    fn telemetry_layout() {
+        assert_eq!(size_of::<ControllerTelemetry>(), 96);
+        assert_eq!(offset_of!(ControllerTelemetry, status), 4);
+        assert_eq!(offset_of!(ControllerTelemetry, cycle), 8);
+        assert_eq!(offset_of!(ControllerTelemetry, cycle_start_ns), 16);
+        assert_eq!(offset_of!(ControllerTelemetry, wakeup_lateness_ns), 24);
+        assert_eq!(offset_of!(ControllerTelemetry, compute_ns), 32);
+        assert_eq!(offset_of!(ControllerTelemetry, overruns), 40);
+        assert_eq!(offset_of!(ControllerTelemetry, allocations), 48);
+        assert_eq!(offset_of!(ControllerTelemetry, setpoint_age_ns), 56);
+        assert_eq!(offset_of!(ControllerTelemetry, guard_trips), 64);
+        assert_eq!(offset_of!(ControllerTelemetry, _reserved), 72);
+    }
+
+    #[test]
+    fn defaults_carry_the_version() {
+        assert_eq!(JointReference::default().layout_version, LAYOUT_VERSION);
+        let s = Setpoint::new(3, 10, &[1.0, 2.0]);
+        assert_eq!((s.task_dim, s.target[1], s.target[2]), (2, 2.0, 0.0));
+    }
+}
