@@ -75,6 +75,7 @@ impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedG
         "rg"
     }
 
+    /// One RG iteration: basis, `J_R`, eqs 10–12, then the correction of eqs 14–15.
     fn step<K, O>(&mut self, kin: &K, objective: &O, input: &StepInput<N, M>) -> StepOutput<N, M>
     where
         K: Kinematics<N, M> + ?Sized,
