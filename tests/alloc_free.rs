@@ -1,11 +1,12 @@
 //! The resolvers allocate nothing: a counting global allocator around 100 000 steps reads 0.
-//! (One test in this binary, so no other test thread allocates meanwhile.)
+//! The count is the test thread's own (`thread_allocations`): libtest's main thread allocates
+//! lazily at scheduling-dependent times, which a process-wide count would pick up.
 use rg_core::kinematics::Kinematics;
 use rg_core::objective::{JointCoordinates, JointRange};
 use rg_core::planar::Planar;
 use rg_core::resolver::{ProjectedGradient, PseudoInverse, ReducedGradient, Resolver, ResolverConfig, StepInput};
 use rg_core::Vector;
-use rg_rt::alloc_counter::{allocations, CountingAllocator};
+use rg_rt::alloc_counter::{allocations, thread_allocations, CountingAllocator};
 
 #[global_allocator]
 static ALLOC: CountingAllocator = CountingAllocator;
@@ -17,7 +18,7 @@ fn steps<Rv: Resolver<4, 2>>(mut resolver: Rv, count: usize) -> (u64, Vector<4>)
     let mut q = Vector::<4>::new(15f64, -15.0, 0.0, 90.0).map(f64::to_radians);
     let a = arm.task(&q);
     let b = Vector::<2>::new(2.5, 0.7);
-    let before = allocations();
+    let before = thread_allocations();
     for k in 0..count {
         let s = |k: usize| {
             let t = (k % 400) as f64 / 199.0;
@@ -30,15 +31,16 @@ fn steps<Rv: Resolver<4, 2>>(mut resolver: Rv, count: usize) -> (u64, Vector<4>)
         let input = StepInput { q, p_current: a + (b - a) * s(k), p_next: a + (b - a) * s(k + 1), alpha: 0.1 };
         q = std::hint::black_box(resolver.step(&arm, &h, &input)).q_next;
     }
-    (allocations() - before, q)
+    (thread_allocations() - before, q)
 }
 
 #[test]
 fn hundred_thousand_steps_allocate_nothing() {
     // The counter works: it sees an allocation made on purpose.
-    let before = allocations();
+    let (before, before_thread) = (allocations(), thread_allocations());
     let v = std::hint::black_box(vec![1u8; 64]);
     assert!(allocations() > before, "the counting allocator is not installed");
+    assert_eq!(thread_allocations(), before_thread + 1, "the thread counter missed the allocation");
     drop(v);
 
     let cfg = ResolverConfig::default();
