@@ -128,17 +128,7 @@ impl Setpoint {
         let dim = target.len().min(MAX_TASK);
         let mut t = [0.0; MAX_TASK];
         t[..dim].copy_from_slice(&target[..dim]);
-        Self {
-            layout_version: LAYOUT_VERSION,
-            task_dim: dim as u32,
-            seq,
-            stamp_ns,
-            flags: 0,
-            _reserved: 0,
-            target: t,
-            feed_forward: [0.0; MAX_TASK],
-            _reserved2: 0,
-        }
+        Self { task_dim: dim as u32, seq, stamp_ns, target: t, ..Self::default() }
     }
 }
 

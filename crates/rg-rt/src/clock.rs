@@ -69,6 +69,11 @@ pub fn advance(candidate_ns: u64, now_ns: u64, period_ns: u64) -> (u64, u64) {
     (candidate_ns + skipped * period_ns, skipped)
 }
 
+/// A period in nanoseconds, at least 1.
+fn period_ns(period: Duration) -> u64 {
+    period.as_nanos().max(1) as u64
+}
+
 /// A fixed-rate clock with absolute deadlines.
 #[derive(Debug, Clone)]
 pub struct PeriodicClock {
@@ -83,14 +88,13 @@ pub struct PeriodicClock {
 impl PeriodicClock {
     /// A clock whose first deadline is one period from now.
     pub fn new(period: Duration) -> Self {
-        let period_ns = period.as_nanos().max(1) as u64;
-        Self::starting_at(period, monotonic_ns() + period_ns)
+        Self::starting_at(period, monotonic_ns() + period_ns(period))
     }
 
     /// A clock whose first deadline is `first_deadline_ns`.
     pub fn starting_at(period: Duration, first_deadline_ns: u64) -> Self {
         Self {
-            period_ns: period.as_nanos().max(1) as u64,
+            period_ns: period_ns(period),
             spin_ns: 0,
             next_ns: first_deadline_ns,
             cycle: 0,
