@@ -8,6 +8,8 @@ use rg_core::resolver::{ProjectedGradient, PseudoInverse, ReducedGradient, Resol
 use rg_core::Vector;
 use rg_rt::alloc_counter::{allocations, thread_allocations, CountingAllocator};
 
+mod common;
+
 #[global_allocator]
 static ALLOC: CountingAllocator = CountingAllocator;
 
@@ -51,4 +53,76 @@ fn hundred_thousand_steps_allocate_nothing() {
     assert_eq!(pg, 0, "PG allocated");
     let (ps, _) = steps(PseudoInverse::<4, 2>::new(cfg), 100_000);
     assert_eq!(ps, 0, "PS allocated");
+}
+
+/// The whole control cycle as the controller runs it: receive the newest setpoint and joint
+/// state from iceoryx2, one `Controller::cycle`, publish the reference, notify, publish
+/// telemetry; and on the other side a peer that publishes setpoints and states and drains
+/// references. All in this thread, over real shared memory, 100 000 times: 0 allocations once
+/// the peers are connected (the first exchanges, where iceoryx2 maps the peers' segments, are
+/// the connection allocations the controller counts apart).
+#[test]
+fn hundred_thousand_ipc_cycles_allocate_nothing() {
+    use rg_controller::cycle::Controller;
+    use rg_controller::scenario::Method;
+    use rg_controller::Mode;
+    use rg_ipc::ports::{self, Services};
+    use rg_ipc::{ControllerTelemetry, JointReference, JointState, ServiceNames, Setpoint};
+
+    let sc = rg_controller::scenario::Scenario::load(&common::config_dir().join("paper/fig2.toml")).expect("fig2");
+    let names = ServiceNames::new(&format!("alloc_{}", std::process::id())).expect("name");
+    let node = ports::open_node("alloc-free-test").expect("node");
+    let services = Services::open(&node, &names).expect("services");
+    // Controller side.
+    let setpoint_sub = ports::subscriber(&services.setpoint, Services::SETPOINT_BUFFER).expect("sub");
+    let state_sub = ports::subscriber(&services.state, 4).expect("sub");
+    let reference_pub = ports::publisher(&services.reference).expect("pub");
+    let telemetry_pub = ports::publisher(&services.telemetry).expect("pub");
+    let reference_ready = ports::notifier(&services.reference_ready).expect("notifier");
+    // Peer side (harness + plant).
+    let setpoint_pub = ports::publisher(&services.setpoint).expect("pub");
+    let state_pub = ports::publisher(&services.state).expect("pub");
+    let reference_sub = ports::subscriber(&services.reference, 64).expect("sub");
+    let telemetry_sub = ports::subscriber(&services.telemetry, 64).expect("sub");
+    let listener = ports::listener(&services.reference_ready).expect("listener");
+
+    let mut controller = Controller::<4, 2>::new(&sc, Method::Rg, Mode::ClosedLoop, sc.alpha, u64::MAX);
+    let p0 = sc.p0::<4>();
+    let mut reference = JointReference::default();
+    let mut telemetry = ControllerTelemetry::default();
+    let mut state = JointState { joint_count: 4, ..JointState::default() };
+    state.q[..4].copy_from_slice(sc.start::<4>().as_slice());
+    let mut one = |k: u64, reference: &mut JointReference| {
+        let idx = rg_harness::live::sample_index(k, sc.samples);
+        let t = sc.target(&p0, idx);
+        ports::send(&setpoint_pub, Setpoint::new(k, k, &[t[0], t[1]])).expect("setpoint");
+        ports::send(&state_pub, state).expect("state");
+        let sp = ports::newest(&setpoint_sub);
+        let st = ports::newest(&state_sub);
+        controller.cycle(k, sp.as_ref(), st.as_ref(), reference);
+        ports::send(&reference_pub, *reference).expect("reference");
+        let _ = reference_ready.notify();
+        telemetry.cycle = reference.seq;
+        ports::send(&telemetry_pub, telemetry).expect("telemetry");
+        let _ = listener.try_wait_all(|_| {});
+        let r = ports::newest(&reference_sub).expect("a reference arrived");
+        let _ = ports::newest(&telemetry_sub);
+        state.q = r.q_ref;
+        state.seq += 1;
+        state.reference_seq = r.seq;
+        r
+    };
+    for k in 1..=10 {
+        one(k, &mut reference);
+    }
+    let before = thread_allocations();
+    let mut last = JointReference::default();
+    for k in 11..=100_010 {
+        last = one(k, &mut reference);
+    }
+    let allocated = thread_allocations() - before;
+    assert_eq!(allocated, 0, "the IPC control cycle allocated");
+    assert_eq!(last.seq, 100_010);
+    assert!(last.q_ref.iter().all(|v| v.is_finite()));
+    assert!(last.task_error < 1e-4, "{}", last.task_error);
 }

@@ -20,3 +20,41 @@ pub fn scenario(name: &str) -> Scenario {
 pub fn run(name: &str, method: Method) -> Run {
     rg_harness::paper::run(&scenario(name), method)
 }
+
+/// The directory holding the workspace's binaries for the profile this test was built with
+/// (`target/<profile>/`, the parent of the test's `deps/`). `cargo nextest run --workspace` and
+/// `cargo test --workspace` build them first; when one is missing (a single test target was
+/// built) it is built here.
+pub fn bin_dir() -> PathBuf {
+    let exe = std::env::current_exe().expect("test executable");
+    let dir = exe.parent().and_then(|d| d.parent()).expect("target/<profile>").to_path_buf();
+    let bins = ["rg-controller", "rg-plant", "rg-harness"];
+    if bins.iter().any(|b| !dir.join(b).is_file()) {
+        static BUILD: std::sync::Once = std::sync::Once::new();
+        BUILD.call_once(|| {
+            let release = dir.file_name().is_some_and(|n| n == "release");
+            let mut cmd = std::process::Command::new(env!("CARGO"));
+            cmd.args(["build", "-p", "rg-controller", "-p", "rg-plant", "-p", "rg-harness"]);
+            if release {
+                cmd.arg("--release");
+            }
+            let status = cmd.current_dir(env!("CARGO_MANIFEST_DIR")).status().expect("cargo build");
+            assert!(status.success(), "building the binaries failed");
+        });
+    }
+    dir
+}
+
+/// A fresh, empty temporary directory for test `name`.
+pub fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("rg-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("temp dir");
+    d
+}
+
+/// An instance name no other test (or parallel run) uses.
+pub fn unique_instance(name: &str) -> String {
+    let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.subsec_nanos());
+    format!("test_{name}_{}_{nanos}", std::process::id())
+}

@@ -1,11 +1,12 @@
 //! `rg-harness`: scenarios, measurement and reports for the reduced-gradient controller.
 //!
 //! * [`paper`]: the paper's section-5 scenarios run offline (no IPC), with CSV, JSON and plots.
+//! * [`live`]: `rg-harness run`, the three processes over iceoryx2, and its report.
 //! * [`plot`]: PNG figures in the style of the paper's.
 #![deny(missing_docs)]
 
-pub mod error;
+pub mod live;
 pub mod paper;
 pub mod plot;
 
-pub use error::ConfigError;
+pub use rg_controller::ConfigError;

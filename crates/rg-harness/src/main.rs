@@ -26,6 +26,25 @@ enum MethodArg {
 
 #[derive(Subcommand)]
 enum Command {
+    /// The main job: start rg-controller and rg-plant, stream the configured scenario as
+    /// setpoints over iceoryx2, measure, stop them, and report.
+    Run {
+        /// System configuration.
+        #[arg(long, default_value = "config/default.toml")]
+        config: PathBuf,
+        /// Output directory (report.json, trajectory.csv).
+        #[arg(long, default_value = "runs/latest")]
+        out: PathBuf,
+        /// Streaming time in seconds (overrides `harness.duration_s`).
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Instance name (overrides `instance`; services rg/<instance>/…).
+        #[arg(long)]
+        instance: Option<String>,
+        /// Directory of rg-controller and rg-plant (default: next to rg-harness, or $RG_BIN_DIR).
+        #[arg(long)]
+        bin_dir: Option<PathBuf>,
+    },
     /// Reproduce one of the paper's section-5 examples offline (no IPC).
     Paper {
         /// `fig2`, `fig4`, `fig6` (read from `<config-dir>/paper/`), or a path to a scenario file.
@@ -55,6 +74,30 @@ fn main() {
 fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Paper { scenario, method, out, config_dir } => paper_cmd(&scenario, method, &out, &config_dir),
+        Command::Run { config, out, duration, instance, bin_dir } => {
+            let opts =
+                rg_harness::live::LiveOptions { config, out: out.clone(), duration_s: duration, instance, bin_dir };
+            let report = rg_harness::live::run(&opts)?;
+            println!("{}", rg_harness::live::table(&report));
+            println!("wrote {}", out.display());
+            let mut problems = Vec::new();
+            if report.controller_exit != 0 {
+                problems.push(format!("rg-controller exited with {}", report.controller_exit));
+            }
+            if report.plant_exit != 0 {
+                problems.push(format!("rg-plant exited with {}", report.plant_exit));
+            }
+            if report.references_missing > 0 {
+                problems.push(format!("{} references never arrived", report.references_missing));
+            }
+            if report.allocations_in_cycle > 0 {
+                problems.push(format!("{} allocations in steady-state cycles", report.allocations_in_cycle));
+            }
+            if !problems.is_empty() {
+                anyhow::bail!("{}", problems.join("; "));
+            }
+            Ok(())
+        }
     }
 }
 

@@ -6,10 +6,13 @@
 //!   The field-by-field layout, for a C or C++ peer, is documented there and tested with
 //!   `core::mem::offset_of!`.
 //! * [`names`]: service names `rg/<instance>/<topic>`.
+//! * [`ports`]: node and port set-up with each service's settings fixed in one place, dead-node
+//!   clean-up, and the allocation-free `newest` / `send` helpers the cycle uses.
 #![deny(missing_docs)]
 
 pub mod messages;
 pub mod names;
+pub mod ports;
 
 pub use messages::{ControllerTelemetry, JointReference, JointState, Setpoint, LAYOUT_VERSION, MAX_JOINTS, MAX_TASK};
-pub use names::{InstanceError, ServiceNames, Topic};
+pub use names::{EventTopic, InstanceError, ServiceNames, Topic};

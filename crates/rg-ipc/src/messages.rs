@@ -45,7 +45,7 @@
 //! | | q | 32 | [f64; 8] |
 //! | | status | 96 | u32 (0 = ok; driver-defined bits above) |
 //! | | _reserved | 100 | u32 |
-//! | | _reserved2 | 104 | u64 |
+//! | | reference_received_ns | 104 | u64 (when that reference was taken in; 0: none) |
 //! | `ControllerTelemetry` (96 B) | layout_version | 0 | u32 |
 //! | | status | 4 | u32 |
 //! | | cycle | 8 | u64 |
@@ -56,7 +56,9 @@
 //! | | allocations | 48 | u64 (allocations inside steady-state cycles so far) |
 //! | | setpoint_age_ns | 56 | u64 |
 //! | | guard_trips | 64 | u64 |
-//! | | _reserved | 72 | [u64; 3] |
+//! | | connection_allocations | 72 | u64 (allocations made by iceoryx2 when a peer (re)connected) |
+//! | | longest_skip | 80 | u64 (most periods skipped at once) |
+//! | | _reserved | 88 | u64 |
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Version of this layout; bumped on any change to it.
@@ -186,8 +188,8 @@ pub struct JointState {
     pub status: u32,
     /// Zero.
     pub _reserved: u32,
-    /// Zero.
-    pub _reserved2: u64,
+    /// When the plant took in reference `reference_seq`, CLOCK_MONOTONIC ns (0: none yet).
+    pub reference_received_ns: u64,
 }
 
 /// Per-cycle timing and health of the controller.
@@ -215,8 +217,14 @@ pub struct ControllerTelemetry {
     pub setpoint_age_ns: u64,
     /// Output-guard trips so far.
     pub guard_trips: u64,
+    /// Allocations iceoryx2 made inside cycles in which a peer (re)connected, so far. These
+    /// happen once per connection (iceoryx2 maps the new peer's segment) and are counted apart
+    /// from `allocations`.
+    pub connection_allocations: u64,
+    /// The most periods skipped at once so far.
+    pub longest_skip: u64,
     /// Zero.
-    pub _reserved: [u64; 3],
+    pub _reserved: u64,
 }
 
 macro_rules! zeroed {
@@ -279,7 +287,7 @@ mod tests {
         assert_eq!(offset_of!(JointState, reference_seq), 24);
         assert_eq!(offset_of!(JointState, q), 32);
         assert_eq!(offset_of!(JointState, status), 96);
-        assert_eq!(offset_of!(JointState, _reserved2), 104);
+        assert_eq!(offset_of!(JointState, reference_received_ns), 104);
     }
 
     #[test]
@@ -294,7 +302,9 @@ mod tests {
         assert_eq!(offset_of!(ControllerTelemetry, allocations), 48);
         assert_eq!(offset_of!(ControllerTelemetry, setpoint_age_ns), 56);
         assert_eq!(offset_of!(ControllerTelemetry, guard_trips), 64);
-        assert_eq!(offset_of!(ControllerTelemetry, _reserved), 72);
+        assert_eq!(offset_of!(ControllerTelemetry, connection_allocations), 72);
+        assert_eq!(offset_of!(ControllerTelemetry, longest_skip), 80);
+        assert_eq!(offset_of!(ControllerTelemetry, _reserved), 88);
     }
 
     #[test]

@@ -30,6 +30,25 @@ impl Topic {
     }
 }
 
+/// The two event services (wake-ups that go with the publish-subscribe topics).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum EventTopic {
+    /// Notified by the setpoint publisher after each setpoint (wakes a `triggered` controller).
+    SetpointReady,
+    /// Notified by the controller after each reference.
+    ReferenceReady,
+}
+
+impl EventTopic {
+    /// The last path element.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            EventTopic::SetpointReady => "setpoint_ready",
+            EventTopic::ReferenceReady => "reference_ready",
+        }
+    }
+}
+
 /// Why an instance name was refused.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum InstanceError {
@@ -76,6 +95,11 @@ impl ServiceNames {
     /// `rg/<instance>/<topic>`.
     pub fn service(&self, topic: Topic) -> String {
         format!("rg/{}/{}", self.instance, topic.as_str())
+    }
+
+    /// `rg/<instance>/<event>`.
+    pub fn event(&self, event: EventTopic) -> String {
+        format!("rg/{}/{}", self.instance, event.as_str())
     }
 }
 

@@ -5,8 +5,10 @@
 //! * [`sched`]: pin a thread to a core, SCHED_FIFO, `mlockall`, a pre-faulted stack.
 //! * [`alloc_counter`]: a counting global allocator, so a process can prove (and report) that
 //!   its control cycle allocates nothing.
+//! * [`signal`]: SIGINT/SIGTERM as a flag the cycle polls.
 #![deny(missing_docs)]
 
 pub mod alloc_counter;
 pub mod clock;
 pub mod sched;
+pub mod signal;

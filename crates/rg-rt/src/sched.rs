@@ -66,6 +66,18 @@ pub fn lock_memory() -> Result<(), RtError> {
     }
 }
 
+/// Set the calling thread's timer slack (how late the kernel may fire its timers to batch
+/// wake-ups; 50 µs by default for normal threads, ignored for SCHED_FIFO).
+pub fn set_timer_slack_ns(ns: u64) -> Result<(), std::io::Error> {
+    // SAFETY: prctl with PR_SET_TIMERSLACK takes one integer argument.
+    let rc = unsafe { libc::prctl(libc::PR_SET_TIMERSLACK, ns as libc::c_ulong, 0, 0, 0) };
+    if rc == 0 {
+        Ok(())
+    } else {
+        Err(std::io::Error::last_os_error())
+    }
+}
+
 /// Touch `bytes` of stack below the caller so those pages are mapped before the cycle starts.
 #[inline(never)]
 pub fn prefault_stack<const BYTES: usize>() {
@@ -88,6 +100,7 @@ mod tests {
         assert!(matches!(pin_to_core(10_000), Err(RtError::Pin { .. })));
         assert!(core_count() >= 1);
         prefault_stack::<{ 64 * 1024 }>();
+        set_timer_slack_ns(1).expect("timer slack is unprivileged");
         if let Err(e) = set_fifo(0) {
             // Priority 0 is invalid for FIFO: always refused, with the OS's reason.
             assert!(e.to_string().contains("SCHED_FIFO"));

@@ -1,0 +1,354 @@
+//! The system configuration (`config/default.toml` and friends), read by all three processes.
+//!
+//! ```toml
+//! instance = "default"           # services rg/<instance>/<topic>
+//! scenario = "paper/fig2.toml"   # arm, start, path, objective; relative to this file
+//!
+//! [controller]                   # rg-controller
+//! rate_hz = 1000.0
+//! mode = "open_loop"             # open_loop | closed_loop | triggered
+//! method = "rg"                  # rg | pg | ps
+//! # alpha = 0.1                  # gradient step per cycle; default: the scenario's α
+//! # cpu = 1                      # pin the cycle thread; default: not pinned
+//! fifo_priority = 0              # 1–99: SCHED_FIFO (a warning if refused); 0: normal
+//! lock_memory = true             # mlockall (a warning if refused)
+//! spin_us = 0                    # busy-wait the last µs before each deadline (never under FIFO by default)
+//! state_timeout_ms = 20.0        # closed loop: no joint state for this long → own reference, PLANT_LOST
+//!
+//! [plant]                        # rg-plant
+//! rate_hz = 1000.0
+//! model = "ideal"                # ideal (q = q_ref) | servo (critically damped, limited)
+//! bandwidth_hz = 10.0            # servo: natural frequency
+//! max_velocity = 3.0             # servo: rad/s
+//! max_acceleration = 30.0        # servo: rad/s²
+//!
+//! [harness]                      # rg-harness run
+//! duration_s = 5.0
+//! setpoint_rate_hz = 1000.0      # one path sample per setpoint; the path runs forth and back
+//! lock_step = false              # wait for each setpoint's reference before the next one
+//! # passes = 1                   # stop after this many legs of the path instead of duration_s
+//! ```
+//!
+//! Every table and key is optional but `scenario`; unknown keys are refused. Errors name the
+//! file and the dotted key, with the allowed range.
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::scenario::{Method, Scenario};
+use crate::ConfigError;
+
+/// How the controller closes its loop and when it cycles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// The paper's kinematic scheme: `q^{k+1} = q^k + dq^k` on the controller's own reference.
+    OpenLoop,
+    /// `q^k` is the plant's newest measured state (own reference while none is fresh).
+    ClosedLoop,
+    /// Open loop, but one cycle per arriving setpoint instead of on the clock (for latency
+    /// benchmarking and lock-step runs).
+    Triggered,
+}
+
+impl Mode {
+    /// `open_loop`, `closed_loop` or `triggered`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Mode::OpenLoop => "open_loop",
+            Mode::ClosedLoop => "closed_loop",
+            Mode::Triggered => "triggered",
+        }
+    }
+}
+
+/// The servo model of the plant.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlantModel {
+    /// `q = q_ref` at each plant tick.
+    Ideal,
+    /// Per joint a critically damped second-order servo with velocity and acceleration limits.
+    Servo,
+}
+
+/// `[controller]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerConfig {
+    /// Cycle rate, Hz.
+    pub rate_hz: f64,
+    /// Loop mode.
+    pub mode: Mode,
+    /// Resolver.
+    pub method: Method,
+    /// Gradient step per cycle; the scenario's α when absent.
+    pub alpha: Option<f64>,
+    /// Core to pin the cycle thread to.
+    pub cpu: Option<usize>,
+    /// SCHED_FIFO priority (0: normal scheduling).
+    pub fifo_priority: i32,
+    /// `mlockall`.
+    pub lock_memory: bool,
+    /// Busy-wait before each deadline, µs.
+    pub spin_us: u64,
+    /// Closed loop: age after which a joint state no longer counts, ms.
+    pub state_timeout_ms: f64,
+}
+
+impl Default for ControllerConfig {
+    fn default() -> Self {
+        Self {
+            rate_hz: 1000.0,
+            mode: Mode::OpenLoop,
+            method: Method::Rg,
+            alpha: None,
+            cpu: None,
+            fifo_priority: 0,
+            lock_memory: true,
+            spin_us: 0,
+            state_timeout_ms: 20.0,
+        }
+    }
+}
+
+/// `[plant]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlantConfig {
+    /// Tick rate, Hz.
+    pub rate_hz: f64,
+    /// Servo model.
+    pub model: PlantModel,
+    /// Servo natural frequency, Hz.
+    pub bandwidth_hz: f64,
+    /// Servo velocity limit, rad/s.
+    pub max_velocity: f64,
+    /// Servo acceleration limit, rad/s².
+    pub max_acceleration: f64,
+}
+
+impl Default for PlantConfig {
+    fn default() -> Self {
+        Self {
+            rate_hz: 1000.0,
+            model: PlantModel::Ideal,
+            bandwidth_hz: 10.0,
+            max_velocity: 3.0,
+            max_acceleration: 30.0,
+        }
+    }
+}
+
+/// `[harness]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HarnessConfig {
+    /// Run length, s.
+    pub duration_s: f64,
+    /// Setpoint rate, Hz (one path sample each).
+    pub setpoint_rate_hz: f64,
+    /// Wait for each setpoint's reference before sending the next.
+    pub lock_step: bool,
+    /// Stop after this many legs of the path (forth = 1, forth and back = 2) instead of after
+    /// `duration_s`.
+    pub passes: Option<u32>,
+}
+
+impl Default for HarnessConfig {
+    fn default() -> Self {
+        Self { duration_s: 5.0, setpoint_rate_hz: 1000.0, lock_step: false, passes: None }
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct File {
+    #[serde(default = "default_instance")]
+    instance: String,
+    scenario: PathBuf,
+    #[serde(default)]
+    controller: ControllerConfig,
+    #[serde(default)]
+    plant: PlantConfig,
+    #[serde(default)]
+    harness: HarnessConfig,
+}
+
+fn default_instance() -> String {
+    "default".into()
+}
+
+/// A loaded and checked system configuration.
+#[derive(Debug, Clone)]
+pub struct SystemConfig {
+    /// The file it came from.
+    pub path: PathBuf,
+    /// Instance name (checked by `rg_ipc::ServiceNames`).
+    pub instance: String,
+    /// The scenario file (resolved against the config file's directory).
+    pub scenario_path: PathBuf,
+    /// The scenario.
+    pub scenario: Scenario,
+    /// `[controller]`.
+    pub controller: ControllerConfig,
+    /// `[plant]`.
+    pub plant: PlantConfig,
+    /// `[harness]`.
+    pub harness: HarnessConfig,
+}
+
+/// Highest rate any process accepts, Hz.
+pub const MAX_RATE_HZ: f64 = 100_000.0;
+
+impl SystemConfig {
+    /// Read and check `path` and the scenario it names.
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read { path: path.into(), source })?;
+        Self::parse(&text, path)
+    }
+
+    /// Parse and check config text; `path` locates the scenario and is used in messages.
+    pub fn parse(text: &str, path: &Path) -> Result<Self, ConfigError> {
+        let file: File =
+            toml::from_str(text).map_err(|e| ConfigError::Parse { path: path.into(), message: e.to_string() })?;
+        let bad =
+            |key: &str, message: String| Err(ConfigError::Invalid { path: path.into(), key: key.into(), message });
+        if let Err(e) = rg_ipc::ServiceNames::new(&file.instance) {
+            return bad("instance", e.to_string());
+        }
+        let rate = |key: &str, v: f64| {
+            if v.is_finite() && v > 0.0 && v <= MAX_RATE_HZ {
+                Ok(())
+            } else {
+                Err(ConfigError::Invalid {
+                    path: path.into(),
+                    key: key.into(),
+                    message: format!("is {v}; allowed > 0 to {MAX_RATE_HZ}"),
+                })
+            }
+        };
+        let c = &file.controller;
+        rate("controller.rate_hz", c.rate_hz)?;
+        if let Some(a) = c.alpha {
+            if !(a.is_finite() && a > 0.0) {
+                return bad("controller.alpha", format!("is {a}; must be finite and > 0"));
+            }
+        }
+        if !(0..=99).contains(&c.fifo_priority) {
+            return bad("controller.fifo_priority", format!("is {}; allowed 0 (off) to 99", c.fifo_priority));
+        }
+        let period_us = 1e6 / c.rate_hz;
+        if c.spin_us as f64 >= period_us {
+            return bad(
+                "controller.spin_us",
+                format!("is {}; must be below the period ({period_us:.0} µs)", c.spin_us),
+            );
+        }
+        if !(c.state_timeout_ms.is_finite() && c.state_timeout_ms > 0.0) {
+            return bad("controller.state_timeout_ms", format!("is {}; must be > 0", c.state_timeout_ms));
+        }
+        let p = &file.plant;
+        rate("plant.rate_hz", p.rate_hz)?;
+        for (key, v) in [
+            ("plant.bandwidth_hz", p.bandwidth_hz),
+            ("plant.max_velocity", p.max_velocity),
+            ("plant.max_acceleration", p.max_acceleration),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(key, format!("is {v}; must be finite and > 0"));
+            }
+        }
+        if p.bandwidth_hz * 2.0 * core::f64::consts::PI / p.rate_hz > 0.5 {
+            return bad(
+                "plant.bandwidth_hz",
+                format!(
+                    "is {}; at most rate_hz / 4π ({:.1}) for a stable servo",
+                    p.bandwidth_hz,
+                    p.rate_hz / 4.0 / core::f64::consts::PI
+                ),
+            );
+        }
+        let h = &file.harness;
+        if !(h.duration_s.is_finite() && h.duration_s > 0.0 && h.duration_s <= 86_400.0) {
+            return bad("harness.duration_s", format!("is {}; allowed > 0 to 86400", h.duration_s));
+        }
+        rate("harness.setpoint_rate_hz", h.setpoint_rate_hz)?;
+        if h.passes == Some(0) {
+            return bad("harness.passes", "is 0; allowed ≥ 1 (or leave it out)".into());
+        }
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let scenario_path = dir.join(&file.scenario);
+        let scenario = Scenario::load(&scenario_path)?;
+        Ok(Self {
+            path: path.into(),
+            instance: file.instance,
+            scenario_path,
+            scenario,
+            controller: file.controller,
+            plant: file.plant,
+            harness: file.harness,
+        })
+    }
+
+    /// The gradient step per cycle.
+    pub fn alpha(&self) -> f64 {
+        self.controller.alpha.unwrap_or(self.scenario.alpha)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<SystemConfig, ConfigError> {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/test.toml");
+        SystemConfig::parse(text, &dir)
+    }
+
+    #[test]
+    fn defaults_fill_missing_tables() {
+        let c = parse("scenario = \"paper/fig2.toml\"").expect("valid");
+        assert_eq!(c.instance, "default");
+        assert_eq!(c.controller.rate_hz, 1000.0);
+        assert_eq!(c.controller.mode, Mode::OpenLoop);
+        assert_eq!(c.alpha(), c.scenario.alpha);
+        assert_eq!(c.scenario.name, "fig2");
+    }
+
+    #[test]
+    fn bad_fields_are_named() {
+        let cases = [
+            ("[controller]\nrate_hz = 0.0", "controller.rate_hz"),
+            ("[controller]\nalpha = -1.0", "controller.alpha"),
+            ("[controller]\nfifo_priority = 120", "controller.fifo_priority"),
+            ("[controller]\nspin_us = 5000", "controller.spin_us"),
+            ("[plant]\nmax_velocity = 0.0", "plant.max_velocity"),
+            ("[plant]\nbandwidth_hz = 900.0", "plant.bandwidth_hz"),
+            ("[harness]\nduration_s = -1.0", "harness.duration_s"),
+            ("instance = \"a/b\"", "instance"),
+        ];
+        for (extra, key) in cases {
+            let text = format!("scenario = \"paper/fig2.toml\"\n{extra}");
+            match parse(&text) {
+                Err(ConfigError::Invalid { key: k, .. }) => assert_eq!(k, key, "{extra}"),
+                other => panic!("{extra}: {other:?}"),
+            }
+        }
+    }
+
+    #[test]
+    fn unknown_keys_and_wrong_types_are_refused() {
+        for text in [
+            "scenario = \"paper/fig2.toml\"\n[controller]\nrate = 5.0",
+            "scenario = \"paper/fig2.toml\"\n[controller]\nmode = \"fast\"",
+            "scenario = \"paper/fig2.toml\"\n[plant]\nrate_hz = \"fast\"",
+            "scenari = \"paper/fig2.toml\"",
+        ] {
+            let e = parse(text).expect_err(text);
+            assert!(matches!(e, ConfigError::Parse { .. }), "{text}: {e}");
+        }
+        let missing = parse("scenario = \"paper/nope.toml\"").expect_err("missing scenario");
+        assert!(matches!(missing, ConfigError::Read { .. }), "{missing}");
+    }
+}

@@ -1,0 +1,245 @@
+//! `rg-controller --config FILE`: the fixed-rate (or setpoint-triggered) controller process.
+//!
+//! Start-up (allocation allowed): load and check the configuration (exit 2 on a bad file,
+//! before any shared memory is created), clean dead iceoryx2 nodes, create the node and the
+//! ports, build the resolver, preallocate histograms, pre-fault the stack, pin, raise the
+//! priority, lock memory. Then the cycle, which allocates nothing in steady state:
+//! wait for the deadline (or the setpoint event) → newest setpoint → newest joint state → one
+//! resolver step → publish the reference (+ notify) → record timing → publish telemetry.
+//!
+//! **Allocations.** The global allocator counts per thread. A cycle's allocations are counted
+//! as *connection* allocations when a peer (re)connected within the last few cycles (iceoryx2
+//! maps the new peer's segment inside the next send/receive, a few dozen allocations once per
+//! connection) and as *steady-state* allocations otherwise. Steady-state must be 0; both are
+//! in the telemetry and the exit summary.
+//!
+//! SIGINT/SIGTERM: the cycle in progress finishes, a final reference and telemetry with the
+//! `SHUTDOWN` bit are published, a summary is printed, exit code 0.
+use std::path::PathBuf;
+use std::time::Duration;
+
+use anyhow::{bail, Context as _};
+use clap::Parser;
+use rg_controller::config::Mode;
+use rg_controller::cycle::Controller;
+use rg_controller::stats::LatencyHistogram;
+use rg_controller::SystemConfig;
+use rg_ipc::messages::status;
+use rg_ipc::ports::{self, Services};
+use rg_ipc::{ControllerTelemetry, JointReference, ServiceNames};
+use rg_rt::alloc_counter::{thread_allocations, CountingAllocator};
+use rg_rt::clock::{monotonic_ns, PeriodicClock};
+
+#[global_allocator]
+static ALLOCATOR: CountingAllocator = CountingAllocator;
+
+#[derive(Parser)]
+#[command(name = "rg-controller", version, about = "Fixed-rate Reduced Gradient controller over iceoryx2")]
+struct Cli {
+    /// System configuration file.
+    #[arg(long, default_value = "config/default.toml")]
+    config: PathBuf,
+    /// Override the configuration's `instance` (service names `rg/<instance>/…`).
+    #[arg(long)]
+    instance: Option<String>,
+}
+
+fn main() {
+    let cli = Cli::parse();
+    match run(&cli) {
+        Ok(()) => {}
+        Err(e) => {
+            eprintln!("rg-controller: error: {e:#}");
+            let config_error = e.chain().any(|c| c.downcast_ref::<rg_controller::ConfigError>().is_some());
+            std::process::exit(if config_error { 2 } else { 1 });
+        }
+    }
+}
+
+fn run(cli: &Cli) -> anyhow::Result<()> {
+    let mut cfg = SystemConfig::load(&cli.config)?;
+    if let Some(i) = &cli.instance {
+        cfg.instance.clone_from(i);
+    }
+    let names = ServiceNames::new(&cfg.instance).map_err(|e| rg_controller::ConfigError::Invalid {
+        path: cfg.path.clone(),
+        key: "instance (--instance)".into(),
+        message: e.to_string(),
+    })?;
+    rg_rt::signal::install_termination_handler().context("installing the SIGINT/SIGTERM handler")?;
+    ports::quiet_logs();
+    match cfg.scenario.joints() {
+        3 => run_n::<3, 1>(&cfg, &names),
+        4 => run_n::<4, 2>(&cfg, &names),
+        5 => run_n::<5, 3>(&cfg, &names),
+        6 => run_n::<6, 4>(&cfg, &names),
+        n => bail!("{} joints are not supported (3 to 6)", n),
+    }
+}
+
+/// Cycles after a connection change whose allocations are counted as connection allocations.
+const CONNECTION_WINDOW: u32 = 3;
+
+fn warn(what: &str, e: impl std::fmt::Display) {
+    eprintln!("rg-controller: warning: {what}: {e} (continuing without it)");
+}
+
+fn run_n<const N: usize, const R: usize>(cfg: &SystemConfig, names: &ServiceNames) -> anyhow::Result<()> {
+    let c = &cfg.controller;
+    let node = ports::open_node(&format!("rg-controller.{}", names.instance())).context("creating the node")?;
+    let services = Services::open(&node, names).context("opening the services")?;
+    let setpoint_sub = ports::subscriber(&services.setpoint, Services::SETPOINT_BUFFER)?;
+    let state_sub = ports::subscriber(&services.state, 4)?;
+    let reference_pub = ports::publisher(&services.reference)
+        .context("another rg-controller seems to run on this instance (one controller per instance)")?;
+    let telemetry_pub = ports::publisher(&services.telemetry)?;
+    let reference_ready = ports::notifier(&services.reference_ready)?;
+    // Only a triggered controller listens (an unread listener would fill up and make the
+    // harness's notifications fail).
+    let setpoint_ready =
+        if c.mode == Mode::Triggered { Some(ports::listener(&services.setpoint_ready)?) } else { None };
+
+    let state_timeout_ns = (c.state_timeout_ms * 1e6) as u64;
+    let mut controller = Controller::<N, R>::new(&cfg.scenario, c.method, c.mode, cfg.alpha(), state_timeout_ns);
+    let mut wakeup = LatencyHistogram::new();
+    let mut compute = LatencyHistogram::new();
+    let mut setpoint_age = LatencyHistogram::new();
+
+    rg_rt::sched::prefault_stack::<{ 256 * 1024 }>();
+    if let Err(e) = rg_rt::sched::set_timer_slack_ns(1) {
+        warn("timer slack", e);
+    }
+    let mut granted = Vec::new();
+    if let Some(cpu) = c.cpu {
+        match rg_rt::sched::pin_to_core(cpu) {
+            Ok(()) => granted.push(format!("pinned to core {cpu}")),
+            Err(e) => warn("pinning", e),
+        }
+    }
+    if c.fifo_priority > 0 {
+        match rg_rt::sched::set_fifo(c.fifo_priority) {
+            Ok(()) => granted.push(format!("SCHED_FIFO {}", c.fifo_priority)),
+            Err(e) => warn("real-time priority", e),
+        }
+    }
+    if c.lock_memory {
+        match rg_rt::sched::lock_memory() {
+            Ok(()) => granted.push("memory locked".into()),
+            Err(e) => warn("memory locking", e),
+        }
+    }
+    eprintln!(
+        "rg-controller: instance {} · {} joints · {} · {} · {} Hz{}",
+        names.instance(),
+        N,
+        c.method.as_str(),
+        c.mode.as_str(),
+        c.rate_hz,
+        if granted.is_empty() { String::new() } else { format!(" · {}", granted.join(", ")) }
+    );
+
+    let period = Duration::from_secs_f64(1.0 / c.rate_hz);
+    let mut clock = PeriodicClock::new(period).with_spin(Duration::from_micros(c.spin_us));
+    let mut reference = JointReference::default();
+    let mut telemetry = ControllerTelemetry::default();
+    let mut steady_allocations: u64 = 0;
+    let mut connection_allocations: u64 = 0;
+    let mut send_failures: u64 = 0;
+    let mut fingerprint = services.connection_fingerprint();
+    let mut window = CONNECTION_WINDOW;
+    let mut cycles: u64 = 0;
+
+    // ---- the cycle: no allocation, no lock, no panic from here to the loop's end ----
+    loop {
+        let (now, lateness, skipped) = if let Some(listener) = &setpoint_ready {
+            let _ = listener.timed_wait_all(|_| {}, Duration::from_millis(10));
+            (monotonic_ns(), 0i64, 0u64)
+        } else {
+            let tick = clock.wait();
+            (tick.woke_ns, tick.lateness_ns(), tick.skipped)
+        };
+        if rg_rt::signal::termination_requested() {
+            break;
+        }
+        let a0 = thread_allocations();
+        let setpoint = ports::newest(&setpoint_sub);
+        let state = ports::newest(&state_sub);
+        if c.mode == Mode::Triggered && setpoint.is_none() {
+            continue;
+        }
+        let report = controller.cycle(now, setpoint.as_ref(), state.as_ref(), &mut reference);
+        if skipped > 0 {
+            reference.status |= status::OVERRUN;
+        }
+        reference.publish_ns = monotonic_ns();
+        if ports::send(&reference_pub, reference).is_err() {
+            send_failures += 1;
+        }
+        let compute_ns = reference.publish_ns.saturating_sub(now);
+        let _ = reference_ready.notify();
+        cycles += 1;
+        compute.record(compute_ns);
+        if c.mode != Mode::Triggered {
+            wakeup.record_signed(lateness);
+        }
+        let age =
+            if controller.setpoint_stamp_ns() > 0 { now.saturating_sub(controller.setpoint_stamp_ns()) } else { 0 };
+        if report.new_setpoint {
+            setpoint_age.record(age);
+        }
+        telemetry.status = reference.status;
+        telemetry.cycle = reference.seq;
+        telemetry.cycle_start_ns = now;
+        telemetry.wakeup_lateness_ns = lateness;
+        telemetry.compute_ns = compute_ns;
+        telemetry.overruns = clock.overruns();
+        telemetry.longest_skip = clock.longest_skip();
+        telemetry.allocations = steady_allocations;
+        telemetry.connection_allocations = connection_allocations;
+        telemetry.setpoint_age_ns = age;
+        telemetry.guard_trips = controller.guard_trips();
+        if ports::send(&telemetry_pub, telemetry).is_err() {
+            send_failures += 1;
+        }
+        let now_fingerprint = services.connection_fingerprint();
+        if now_fingerprint != fingerprint {
+            fingerprint = now_fingerprint;
+            window = CONNECTION_WINDOW;
+        }
+        let allocated = thread_allocations() - a0;
+        if window > 0 {
+            connection_allocations += allocated;
+            window -= 1;
+        } else {
+            steady_allocations += allocated;
+        }
+    }
+    // ---- end of the cycle ----
+
+    let now = monotonic_ns();
+    let last = controller.shutdown_reference(now);
+    let _ = ports::send(&reference_pub, JointReference { publish_ns: monotonic_ns(), ..last });
+    let _ = reference_ready.notify();
+    telemetry.status = last.status;
+    telemetry.cycle = last.seq;
+    telemetry.cycle_start_ns = now;
+    telemetry.allocations = steady_allocations;
+    telemetry.connection_allocations = connection_allocations;
+    telemetry.overruns = clock.overruns();
+    let _ = ports::send(&telemetry_pub, telemetry);
+
+    eprintln!(
+        "rg-controller: stopped after {cycles} cycles · overruns {} (longest skip {}) · allocations in steady-state cycles {steady_allocations}, at (re)connections {connection_allocations} · guard trips {} · send failures {send_failures}",
+        clock.overruns(),
+        clock.longest_skip(),
+        controller.guard_trips(),
+    );
+    if !wakeup.is_empty() {
+        eprintln!("rg-controller: wake-up lateness {}", wakeup.percentiles().line_us());
+    }
+    eprintln!("rg-controller: compute (wake → published) {}", compute.percentiles().line_us());
+    if !setpoint_age.is_empty() {
+        eprintln!("rg-controller: setpoint age at use {}", setpoint_age.percentiles().line_us());
+    }
+    Ok(())
+}

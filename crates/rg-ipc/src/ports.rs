@@ -1,0 +1,363 @@
+//! Port set-up: the one place that fixes each service's settings, so that whichever process
+//! comes first creates the service the others expect.
+//!
+//! Every process calls [`open_node`] (which first removes what dead nodes left behind, e.g.
+//! after `kill -9`) and then [`Services::open`]. Ports are `ipc::Service` ports: single-threaded
+//! (not `Send`), so create them on the thread that uses them; they take no lock per call.
+//!
+//! | service | payload | publishers | subscribers | buffer per subscriber | history |
+//! |---|---|---|---|---|---|
+//! | `rg/<i>/setpoint` | [`Setpoint`] | 2 | 4 | [`Services::SETPOINT_BUFFER`] | 1 |
+//! | `rg/<i>/reference` | [`JointReference`] | **1** (one controller per instance) | 4 | [`Services::RECORD_BUFFER`] | 1 |
+//! | `rg/<i>/state` | [`JointState`] | **1** (one plant or driver) | 4 | [`Services::RECORD_BUFFER`] | 1 |
+//! | `rg/<i>/telemetry` | [`ControllerTelemetry`] | 1 | 4 | [`Services::RECORD_BUFFER`] | 0 |
+//! | `rg/<i>/setpoint_ready` | event | 2 | 2 | – | – |
+//! | `rg/<i>/reference_ready` | event | 1 | 4 | – | – |
+//!
+//! All publish-subscribe services overwrite the oldest sample when a subscriber's buffer is
+//! full (`safe_overflow`): a slow reader never blocks the controller. A reader that wants only
+//! the newest sample drains its subscriber (see [`newest`]). The large buffers let a recorder
+//! (the harness) survive a stall of a few seconds of its own without losing a sample.
+//!
+//! The events are the wake-up path: the harness notifies `setpoint_ready` after each setpoint
+//! (the controller's `triggered` mode blocks on it); the controller notifies `reference_ready`
+//! after each reference, so a driver or recorder can block instead of polling.
+use iceoryx2::node::{Node, NodeBuilder, NodeCreationFailure, NodeListFailure};
+use iceoryx2::port::listener::{Listener, ListenerCreateError};
+use iceoryx2::port::notifier::{Notifier, NotifierCreateError};
+use iceoryx2::port::publisher::{Publisher, PublisherCreateError};
+use iceoryx2::port::subscriber::{Subscriber, SubscriberCreateError};
+use iceoryx2::prelude::*;
+use iceoryx2::service::builder::event::EventOpenOrCreateError;
+use iceoryx2::service::builder::publish_subscribe::PublishSubscribeOpenOrCreateError;
+use iceoryx2::service::port_factory::{event, publish_subscribe};
+
+use crate::{ControllerTelemetry, JointReference, JointState, ServiceNames, Setpoint};
+
+/// The service type of every port: inter-process, single-threaded ports.
+pub type Ipc = ipc::Service;
+/// A publish-subscribe service of this project.
+pub type PubSub<T> = publish_subscribe::PortFactory<Ipc, T, ()>;
+/// An event service of this project.
+pub type Event = event::PortFactory<Ipc>;
+
+/// Why a node could not be created.
+#[derive(Debug, thiserror::Error)]
+pub enum NodeError {
+    /// The node name is not a valid iceoryx2 node name.
+    #[error("invalid node name {0:?}")]
+    Name(String),
+    /// iceoryx2 refused to create the node.
+    #[error("cannot create the iceoryx2 node: {0:?}")]
+    Create(NodeCreationFailure),
+    /// The node list could not be read during the dead-node clean-up.
+    #[error("cannot list iceoryx2 nodes: {0:?}")]
+    List(NodeListFailure),
+}
+
+/// Why a service could not be opened or created.
+#[derive(Debug, thiserror::Error)]
+pub enum ServiceError {
+    /// The service name was refused.
+    #[error("invalid service name {0:?}")]
+    Name(String),
+    /// A publish-subscribe service exists with other settings or payload, or cannot be made.
+    #[error("service {service}: {source:?}")]
+    PubSub {
+        /// The service name.
+        service: String,
+        /// iceoryx2's reason.
+        source: PublishSubscribeOpenOrCreateError,
+    },
+    /// An event service exists with other settings, or cannot be made.
+    #[error("service {service}: {source:?}")]
+    Event {
+        /// The service name.
+        service: String,
+        /// iceoryx2's reason.
+        source: EventOpenOrCreateError,
+    },
+}
+
+/// Why a port could not be created.
+#[derive(Debug, thiserror::Error)]
+pub enum PortError {
+    /// No publisher: usually the service's publisher limit is reached (e.g. a second
+    /// controller on the same instance).
+    #[error("cannot create a publisher on {service}: {source:?} (is another process already publishing there?)")]
+    Publisher {
+        /// The service name.
+        service: String,
+        /// iceoryx2's reason.
+        source: PublisherCreateError,
+    },
+    /// No subscriber.
+    #[error("cannot create a subscriber on {service}: {source:?}")]
+    Subscriber {
+        /// The service name.
+        service: String,
+        /// iceoryx2's reason.
+        source: SubscriberCreateError,
+    },
+    /// No notifier.
+    #[error("cannot create a notifier on {service}: {source:?}")]
+    Notifier {
+        /// The service name.
+        service: String,
+        /// iceoryx2's reason.
+        source: NotifierCreateError,
+    },
+    /// No listener.
+    #[error("cannot create a listener on {service}: {source:?}")]
+    Listener {
+        /// The service name.
+        service: String,
+        /// iceoryx2's reason.
+        source: ListenerCreateError,
+    },
+}
+
+/// iceoryx2 logs warnings and up by default, at length; keep errors only unless the
+/// `IOX2_LOG_LEVEL` environment variable says otherwise (`Trace` … `Fatal`).
+pub fn quiet_logs() {
+    set_log_level_from_env_or(LogLevel::Error);
+}
+
+/// Remove the resources of dead nodes (processes that were killed); returns how many nodes
+/// were cleaned and how many could not be.
+pub fn cleanup_dead_nodes() -> (u64, u64) {
+    let state = Node::<Ipc>::try_cleanup_dead_nodes(Config::global_config());
+    (state.cleanups, state.failed_cleanups)
+}
+
+/// A node named `name` (e.g. `rg-controller/<instance>`), after cleaning dead nodes.
+///
+/// iceoryx2's own signal handling is turned off: the binaries install their own
+/// SIGINT/SIGTERM flag (`rg_rt::signal`) so the cycle decides when to stop.
+pub fn open_node(name: &str) -> Result<Node<Ipc>, NodeError> {
+    cleanup_dead_nodes();
+    let node_name: NodeName = name.try_into().map_err(|_| NodeError::Name(name.to_owned()))?;
+    NodeBuilder::new()
+        .name(&node_name)
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<Ipc>()
+        .map_err(NodeError::Create)
+}
+
+/// The services of one instance.
+#[derive(Debug)]
+pub struct Services {
+    /// The instance's names.
+    pub names: ServiceNames,
+    /// Setpoints.
+    pub setpoint: PubSub<Setpoint>,
+    /// Joint references.
+    pub reference: PubSub<JointReference>,
+    /// Joint states.
+    pub state: PubSub<JointState>,
+    /// Telemetry.
+    pub telemetry: PubSub<ControllerTelemetry>,
+    /// "A setpoint was published."
+    pub setpoint_ready: Event,
+    /// "A reference was published."
+    pub reference_ready: Event,
+}
+
+/// Which services [`Services::open`] works on (for messages).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Setpoint,
+    Record { history: usize, max_publishers: usize },
+}
+
+impl Services {
+    /// Buffer of each subscriber of `setpoint`.
+    pub const SETPOINT_BUFFER: usize = 16;
+    /// Buffer of each subscriber of `reference`, `state` and `telemetry` (4 s at 1 kHz).
+    pub const RECORD_BUFFER: usize = 4096;
+    /// Subscribers per publish-subscribe service.
+    pub const MAX_SUBSCRIBERS: usize = 4;
+    /// Nodes per service.
+    pub const MAX_NODES: usize = 16;
+
+    /// Open (or create) every service of `names`.
+    pub fn open(node: &Node<Ipc>, names: &ServiceNames) -> Result<Self, ServiceError> {
+        Ok(Self {
+            setpoint: pubsub(node, names.service(crate::Topic::Setpoint), Kind::Setpoint)?,
+            reference: pubsub(
+                node,
+                names.service(crate::Topic::Reference),
+                Kind::Record { history: 1, max_publishers: 1 },
+            )?,
+            state: pubsub(node, names.service(crate::Topic::State), Kind::Record { history: 1, max_publishers: 1 })?,
+            telemetry: pubsub(
+                node,
+                names.service(crate::Topic::Telemetry),
+                Kind::Record { history: 0, max_publishers: 1 },
+            )?,
+            setpoint_ready: event(node, names.event(crate::names::EventTopic::SetpointReady), 2)?,
+            reference_ready: event(node, names.event(crate::names::EventTopic::ReferenceReady), 1)?,
+            names: names.clone(),
+        })
+    }
+
+    /// Number of ports connected to every service, a cheap fingerprint: when it changes between
+    /// two points of a cycle, a peer (re)connected in between.
+    pub fn connection_fingerprint(&self) -> usize {
+        let d = |a: usize, b: usize| a * 31 + b;
+        let s = self.setpoint.dynamic_config();
+        let r = self.reference.dynamic_config();
+        let j = self.state.dynamic_config();
+        let t = self.telemetry.dynamic_config();
+        [
+            d(s.number_of_publishers(), s.number_of_subscribers()),
+            d(r.number_of_publishers(), r.number_of_subscribers()),
+            d(j.number_of_publishers(), j.number_of_subscribers()),
+            d(t.number_of_publishers(), t.number_of_subscribers()),
+        ]
+        .iter()
+        .fold(0usize, |acc, v| acc.wrapping_mul(1009).wrapping_add(*v))
+    }
+}
+
+fn pubsub<T: core::fmt::Debug + ZeroCopySend + 'static>(
+    node: &Node<Ipc>,
+    name: String,
+    kind: Kind,
+) -> Result<PubSub<T>, ServiceError> {
+    let service_name: ServiceName = name.as_str().try_into().map_err(|_| ServiceError::Name(name.clone()))?;
+    let (buffer, history, max_publishers) = match kind {
+        Kind::Setpoint => (Services::SETPOINT_BUFFER, 1, 2),
+        Kind::Record { history, max_publishers } => (Services::RECORD_BUFFER, history, max_publishers),
+    };
+    node.service_builder(&service_name)
+        .publish_subscribe::<T>()
+        .max_publishers(max_publishers)
+        .max_subscribers(Services::MAX_SUBSCRIBERS)
+        .max_nodes(Services::MAX_NODES)
+        .history_size(history)
+        .subscriber_max_buffer_size(buffer)
+        .subscriber_max_borrowed_samples(2)
+        .enable_safe_overflow(true)
+        .open_or_create()
+        .map_err(|source| ServiceError::PubSub { service: name, source })
+}
+
+fn event(node: &Node<Ipc>, name: String, max_notifiers: usize) -> Result<Event, ServiceError> {
+    let service_name: ServiceName = name.as_str().try_into().map_err(|_| ServiceError::Name(name.clone()))?;
+    node.service_builder(&service_name)
+        .event()
+        .max_notifiers(max_notifiers)
+        .max_listeners(4)
+        .max_nodes(Services::MAX_NODES)
+        .open_or_create()
+        .map_err(|source| ServiceError::Event { service: name, source })
+}
+
+/// A publisher on `service` that may hold 2 loans.
+pub fn publisher<T: core::fmt::Debug + ZeroCopySend + 'static>(
+    service: &PubSub<T>,
+) -> Result<Publisher<Ipc, T, ()>, PortError> {
+    service
+        .publisher_builder()
+        .max_loaned_samples(2)
+        .create()
+        .map_err(|source| PortError::Publisher { service: service.name().as_str().to_owned(), source })
+}
+
+/// A subscriber on `service` with a buffer of `buffer` samples (at most the service's).
+pub fn subscriber<T: core::fmt::Debug + ZeroCopySend + 'static>(
+    service: &PubSub<T>,
+    buffer: usize,
+) -> Result<Subscriber<Ipc, T, ()>, PortError> {
+    service
+        .subscriber_builder()
+        .buffer_size(buffer)
+        .create()
+        .map_err(|source| PortError::Subscriber { service: service.name().as_str().to_owned(), source })
+}
+
+/// A notifier on `service`.
+pub fn notifier(service: &Event) -> Result<Notifier<Ipc>, PortError> {
+    service
+        .notifier_builder()
+        .create()
+        .map_err(|source| PortError::Notifier { service: service.name().as_str().to_owned(), source })
+}
+
+/// A listener on `service`.
+pub fn listener(service: &Event) -> Result<Listener<Ipc>, PortError> {
+    service
+        .listener_builder()
+        .create()
+        .map_err(|source| PortError::Listener { service: service.name().as_str().to_owned(), source })
+}
+
+/// Drain `subscriber` and copy out the newest sample, if any arrived. Allocation-free; a
+/// receive error counts as "nothing new".
+#[inline]
+pub fn newest<T: core::fmt::Debug + ZeroCopySend + Copy + 'static>(subscriber: &Subscriber<Ipc, T, ()>) -> Option<T> {
+    let mut last = None;
+    while let Ok(Some(sample)) = subscriber.receive() {
+        last = Some(*sample.payload());
+    }
+    last
+}
+
+/// Why a message was not published.
+#[derive(Debug, Clone, Copy, thiserror::Error)]
+pub enum SendError {
+    /// No sample could be loaned (all loaned, or the segment is exhausted).
+    #[error("loan failed: {0:?}")]
+    Loan(iceoryx2::port::LoanError),
+    /// The loaned sample could not be delivered.
+    #[error("send failed: {0:?}")]
+    Send(iceoryx2::port::SendError),
+}
+
+/// Publish `value` by loan → write → send (the path that allocates nothing in iceoryx2 0.9.3);
+/// returns the number of subscribers reached.
+#[inline]
+pub fn send<T: core::fmt::Debug + ZeroCopySend + Copy + 'static>(
+    publisher: &Publisher<Ipc, T, ()>,
+    value: T,
+) -> Result<usize, SendError> {
+    let sample = publisher.loan_uninit().map_err(SendError::Loan)?;
+    let sample = sample.write_payload(value);
+    sample.send().map_err(SendError::Send)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_reference_round_trips_through_shared_memory() {
+        let names = ServiceNames::new(&format!("test_ports_{}", std::process::id())).expect("name");
+        let node = open_node("rg-ipc-test").expect("node");
+        let services = Services::open(&node, &names).expect("services");
+        let sub = subscriber(&services.reference, 8).expect("subscriber");
+        let publ = publisher(&services.reference).expect("publisher");
+        // A second publisher on the reference service is refused: one controller per instance.
+        assert!(matches!(publisher(&services.reference), Err(PortError::Publisher { .. })));
+        for seq in 1..=3 {
+            let r = JointReference { seq, ..JointReference::default() };
+            send(&publ, r).expect("send");
+        }
+        let mut seen = vec![];
+        while let Ok(Some(s)) = sub.receive() {
+            seen.push(s.seq);
+        }
+        assert_eq!(seen, [1, 2, 3]);
+        send(&publ, JointReference { seq: 4, ..JointReference::default() }).expect("send");
+        send(&publ, JointReference { seq: 5, ..JointReference::default() }).expect("send");
+        assert_eq!(newest(&sub).map(|r| r.seq), Some(5));
+        assert_eq!(newest(&sub), None);
+        let l = listener(&services.reference_ready).expect("listener");
+        let n = notifier(&services.reference_ready).expect("notifier");
+        n.notify().expect("notify");
+        let mut ids = 0;
+        l.timed_wait_all(|_| ids += 1, core::time::Duration::from_millis(100)).expect("wait");
+        assert_eq!(ids, 1);
+    }
+}

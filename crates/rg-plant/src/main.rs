@@ -1,0 +1,103 @@
+//! `rg-plant --config FILE`: the loopback plant. At the plant's rate it takes the newest joint
+//! reference, advances the servo model one period and publishes the joint state, with the
+//! reference it reflects and when that reference was taken in. Before the first reference it
+//! holds the scenario's start posture. Exit 2 on a bad configuration; SIGINT/SIGTERM: exit 0.
+use std::path::PathBuf;
+use std::time::Duration;
+
+use anyhow::Context as _;
+use clap::Parser;
+use rg_controller::SystemConfig;
+use rg_ipc::ports::{self, Services};
+use rg_ipc::{JointState, ServiceNames, LAYOUT_VERSION};
+use rg_plant::Servo;
+use rg_rt::clock::PeriodicClock;
+
+#[derive(Parser)]
+#[command(name = "rg-plant", version, about = "Loopback robot plant over iceoryx2")]
+struct Cli {
+    /// System configuration file (the `[plant]` table and the scenario's arm).
+    #[arg(long, default_value = "config/default.toml")]
+    config: PathBuf,
+    /// Override the configuration's `instance`.
+    #[arg(long)]
+    instance: Option<String>,
+}
+
+/// `JointState::status` bit: the newest reference was refused (layout, count or non-finite).
+const REFERENCE_REFUSED: u32 = 1;
+
+fn main() {
+    let cli = Cli::parse();
+    if let Err(e) = run(&cli) {
+        eprintln!("rg-plant: error: {e:#}");
+        let config_error = e.chain().any(|c| c.downcast_ref::<rg_controller::ConfigError>().is_some());
+        std::process::exit(if config_error { 2 } else { 1 });
+    }
+}
+
+fn run(cli: &Cli) -> anyhow::Result<()> {
+    let mut cfg = SystemConfig::load(&cli.config)?;
+    if let Some(i) = &cli.instance {
+        cfg.instance.clone_from(i);
+    }
+    let names = ServiceNames::new(&cfg.instance).map_err(|e| rg_controller::ConfigError::Invalid {
+        path: cfg.path.clone(),
+        key: "instance (--instance)".into(),
+        message: e.to_string(),
+    })?;
+    rg_rt::signal::install_termination_handler().context("installing the SIGINT/SIGTERM handler")?;
+    ports::quiet_logs();
+    let _ = rg_rt::sched::set_timer_slack_ns(1);
+    let node = ports::open_node(&format!("rg-plant.{}", names.instance())).context("creating the node")?;
+    let services = Services::open(&node, &names).context("opening the services")?;
+    let reference_sub = ports::subscriber(&services.reference, 4)?;
+    let state_pub =
+        ports::publisher(&services.state).context("another plant or servo driver seems to publish on this instance")?;
+    let q0: Vec<f64> = cfg.scenario.start_deg.iter().map(|d| d.to_radians()).collect();
+    let mut servo = Servo::new(&cfg.plant, &q0);
+    let n = servo.joints();
+    eprintln!(
+        "rg-plant: instance {} · {n} joints · {:?} · {} Hz",
+        names.instance(),
+        cfg.plant.model,
+        cfg.plant.rate_hz
+    );
+
+    let mut clock = PeriodicClock::new(Duration::from_secs_f64(1.0 / cfg.plant.rate_hz));
+    let mut state = JointState { joint_count: n as u32, ..JointState::default() };
+    let mut refused: u64 = 0;
+    let mut target = *servo.q();
+    while !rg_rt::signal::termination_requested() {
+        let tick = clock.wait();
+        state.status = 0;
+        match ports::newest(&reference_sub) {
+            Some(r)
+                if r.layout_version == LAYOUT_VERSION
+                    && r.joint_count as usize == n
+                    && r.q_ref[..n].iter().all(|v| v.is_finite()) =>
+            {
+                target = r.q_ref;
+                state.reference_seq = r.seq;
+                state.reference_received_ns = tick.woke_ns;
+            }
+            Some(_) => {
+                refused += 1;
+                state.status = REFERENCE_REFUSED;
+            }
+            None => {}
+        }
+        // Without a new reference the servo keeps tracking the last one.
+        servo.tick(&target);
+        state.seq += 1;
+        state.stamp_ns = rg_rt::clock::monotonic_ns();
+        state.q = *servo.q();
+        let _ = ports::send(&state_pub, state);
+    }
+    eprintln!(
+        "rg-plant: stopped after {} ticks · overruns {} · refused references {refused}",
+        state.seq,
+        clock.overruns()
+    );
+    Ok(())
+}

@@ -1,0 +1,192 @@
+//! The three real binaries as separate processes over real iceoryx2 shared memory, each test on
+//! its own instance name so parallel runs do not collide. Nothing here asserts a time: the VM
+//! stalls at times, and skipped periods are counted, not failures.
+use std::path::Path;
+use std::process::Command;
+
+use serde_json::Value;
+
+mod common;
+
+fn harness_run(config: &Path, instance: &str, out: &Path, extra: &[&str]) -> Value {
+    let bins = common::bin_dir();
+    let output = Command::new(bins.join("rg-harness"))
+        .arg("run")
+        .arg("--config")
+        .arg(config)
+        .args(["--instance", instance, "--out"])
+        .arg(out)
+        .arg("--bin-dir")
+        .arg(&bins)
+        .args(extra)
+        .output()
+        .expect("start rg-harness");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(output.status.success(), "rg-harness run failed: {}\n{stdout}\n{stderr}", output.status);
+    let text = std::fs::read_to_string(out.join("report.json")).expect("report.json");
+    serde_json::from_str(&text).expect("report.json is JSON")
+}
+
+fn u(v: &Value, key: &str) -> u64 {
+    v.pointer(key).and_then(Value::as_u64).unwrap_or_else(|| panic!("{key} missing in {v:#}"))
+}
+
+fn f(v: &Value, key: &str) -> f64 {
+    v.pointer(key).and_then(Value::as_f64).unwrap_or_else(|| panic!("{key} missing in {v:#}"))
+}
+
+fn check_clean_run(report: &Value) {
+    assert_eq!(u(report, "/controller_exit"), 0);
+    assert_eq!(u(report, "/plant_exit"), 0);
+    assert_eq!(u(report, "/references_missing"), 0, "every cycle's reference reached the harness");
+    let cycles = u(report, "/cycles");
+    assert!(cycles > 100, "{cycles} cycles");
+    assert_eq!(u(report, "/references_received"), cycles + 1, "every cycle plus the SHUTDOWN reference");
+    assert_eq!(u(report, "/allocations_in_cycle"), 0, "steady-state cycles allocated");
+    assert_eq!(u(report, "/joint_limit_violations"), 0);
+    assert_eq!(u(report, "/guard_trips"), 0);
+    assert!(u(report, "/setpoints_answered") > 0);
+    assert!(u(report, "/states_received") > 0, "the plant published");
+    assert_eq!(u(report, "/status_counts/shutdown"), 1);
+    for key in ["setpoint_to_reference", "compute", "reference_to_plant"] {
+        for p in ["p50", "p99", "p999", "max", "count"] {
+            u(report, &format!("/latency_ns/{key}/{p}"));
+        }
+    }
+}
+
+#[test]
+fn default_job_runs_cleanly_over_shared_memory() {
+    let out = common::temp_dir("live-default");
+    let config = common::config_dir().join("default.toml");
+    let report = harness_run(&config, &common::unique_instance("default"), &out, &["--duration", "3"]);
+    check_clean_run(&report);
+    assert!(f(&report, "/tracking/max_task_error") < 1e-4, "{report:#}");
+    for p in ["p50", "p99", "p999", "max"] {
+        u(&report, &format!("/jitter_ns/wakeup/{p}"));
+    }
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).expect("trajectory.csv");
+    assert!(csv.starts_with("k,q1,q2,q3,q4,theta1,theta2,theta3,theta4,px,py,H,basis,task_error\n"));
+    assert_eq!(csv.lines().count() as u64, u(&report, "/cycles") + 2, "header, k = 0, one row per cycle");
+}
+
+#[test]
+fn closed_loop_with_a_servo_plant_stays_bounded() {
+    let dir = common::temp_dir("live-closed");
+    let config = dir.join("closed.toml");
+    let paper = common::config_dir().join("paper/fig2.toml");
+    std::fs::write(
+        &config,
+        format!(
+            "scenario = {paper:?}\n[controller]\nmode = \"closed_loop\"\n[plant]\nmodel = \"servo\"\nbandwidth_hz = 20.0\n[harness]\nduration_s = 2.0\nsetpoint_rate_hz = 200.0\n"
+        ),
+    )
+    .expect("config");
+    let report = harness_run(&config, &common::unique_instance("closed"), &dir.join("out"), &[]);
+    check_clean_run(&report);
+    // The servo lags the reference, so the task error is larger than in open loop, but bounded.
+    assert!(f(&report, "/tracking/max_task_error") < 0.1, "{report:#}");
+}
+
+#[test]
+fn live_equals_offline() {
+    let out = common::temp_dir("live-lockstep");
+    let config = common::config_dir().join("lockstep_fig2.toml");
+    let report = harness_run(&config, &common::unique_instance("lockstep"), &out.join("live"), &[]);
+    assert_eq!(u(&report, "/controller_exit"), 0);
+    assert_eq!(u(&report, "/cycles"), 199, "one cycle per path sample");
+    assert_eq!(u(&report, "/allocations_in_cycle"), 0);
+    let offline = out.join("offline");
+    let status = Command::new(common::bin_dir().join("rg-harness"))
+        .args(["paper", "--scenario", "fig2", "--method", "rg", "--config-dir"])
+        .arg(common::config_dir())
+        .arg("--out")
+        .arg(&offline)
+        .status()
+        .expect("rg-harness paper");
+    assert!(status.success());
+    let read = |p: &Path| -> Vec<Vec<String>> {
+        std::fs::read_to_string(p.join("trajectory.csv"))
+            .expect("trajectory.csv")
+            .lines()
+            .map(|l| l.split(',').map(str::to_owned).collect())
+            .collect()
+    };
+    let (live, off) = (read(&out.join("live")), read(&offline));
+    assert_eq!(live[0], off[0], "same columns");
+    assert_eq!(live.len(), off.len(), "same samples");
+    for (a, b) in live.iter().zip(&off).skip(1) {
+        assert_eq!(a[0], b[0], "k");
+        for i in 1..=8 {
+            let (x, y): (f64, f64) = (a[i].parse().expect("float"), b[i].parse().expect("float"));
+            assert!((x - y).abs() <= 1e-12, "k = {}, column {i}: live {x} vs offline {y}", a[0]);
+        }
+        assert_eq!(a[12], b[12], "basis at k = {}", a[0]);
+    }
+}
+
+#[test]
+fn a_bad_config_is_refused_with_the_key_and_exit_code_2() {
+    let dir = common::temp_dir("live-badconfig");
+    let config = dir.join("bad.toml");
+    let paper = common::config_dir().join("paper/fig2.toml");
+    std::fs::write(&config, format!("scenario = {paper:?}\n[controller]\nrate_hz = 0.0\n")).expect("config");
+    for bin in ["rg-controller", "rg-plant"] {
+        let out = Command::new(common::bin_dir().join(bin))
+            .arg("--config")
+            .arg(&config)
+            .args(["--instance", &common::unique_instance("bad")])
+            .output()
+            .expect("start");
+        assert_eq!(out.status.code(), Some(2), "{bin}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("controller.rate_hz") && err.contains("bad.toml"), "{bin}: {err}");
+    }
+}
+
+#[test]
+fn a_second_controller_on_the_same_instance_refuses() {
+    let instance = common::unique_instance("second");
+    let config = common::config_dir().join("default.toml");
+    let bins = common::bin_dir();
+    let mut first = Command::new(bins.join("rg-controller"))
+        .arg("--config")
+        .arg(&config)
+        .args(["--instance", &instance])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("first controller");
+    // Wait until the first one is up: its reference publisher exists.
+    {
+        use iceoryx2::prelude::PortFactory as _;
+        let names = rg_ipc::ServiceNames::new(&instance).expect("name");
+        let node = rg_ipc::ports::open_node("second-controller-test").expect("node");
+        let services = rg_ipc::ports::Services::open(&node, &names).expect("services");
+        let mut up = false;
+        for _ in 0..400 {
+            if services.reference.dynamic_config().number_of_publishers() >= 1 {
+                up = true;
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(25));
+        }
+        assert!(up, "the first controller did not come up");
+    }
+    let out = Command::new(bins.join("rg-controller"))
+        .arg("--config")
+        .arg(&config)
+        .args(["--instance", &instance])
+        .output()
+        .expect("second controller");
+    // SAFETY: kill(2) on our child.
+    unsafe { libc::kill(first.id() as i32, libc::SIGTERM) };
+    let status = first.wait().expect("first exits");
+    assert!(status.success(), "the first controller exits 0 on SIGTERM: {status}");
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("another rg-controller"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
