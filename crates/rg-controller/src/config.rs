@@ -291,6 +291,22 @@ impl SystemConfig {
         })
     }
 
+    /// [`SystemConfig::load`], then `instance` (a command-line override) in place of the
+    /// file's, and the instance's service names. An invalid override is an error naming the
+    /// flag.
+    pub fn load_for(path: &Path, instance: Option<&str>) -> Result<(Self, rg_ipc::ServiceNames), ConfigError> {
+        let mut cfg = Self::load(path)?;
+        if let Some(i) = instance {
+            cfg.instance = i.to_owned();
+        }
+        let names = rg_ipc::ServiceNames::new(&cfg.instance).map_err(|e| ConfigError::Invalid {
+            path: cfg.path.clone(),
+            key: "instance (--instance)".into(),
+            message: e.to_string(),
+        })?;
+        Ok((cfg, names))
+    }
+
     /// The gradient step per cycle.
     pub fn alpha(&self) -> f64 {
         self.controller.alpha.unwrap_or(self.scenario.alpha)

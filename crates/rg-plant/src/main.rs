@@ -9,7 +9,7 @@ use anyhow::Context as _;
 use clap::Parser;
 use rg_controller::SystemConfig;
 use rg_ipc::ports::{self, Services};
-use rg_ipc::{JointState, ServiceNames, LAYOUT_VERSION};
+use rg_ipc::{JointState, LAYOUT_VERSION};
 use rg_plant::Servo;
 use rg_rt::clock::PeriodicClock;
 
@@ -37,15 +37,7 @@ fn main() {
 }
 
 fn run(cli: &Cli) -> anyhow::Result<()> {
-    let mut cfg = SystemConfig::load(&cli.config)?;
-    if let Some(i) = &cli.instance {
-        cfg.instance.clone_from(i);
-    }
-    let names = ServiceNames::new(&cfg.instance).map_err(|e| rg_controller::ConfigError::Invalid {
-        path: cfg.path.clone(),
-        key: "instance (--instance)".into(),
-        message: e.to_string(),
-    })?;
+    let (cfg, names) = SystemConfig::load_for(&cli.config, cli.instance.as_deref())?;
     rg_rt::signal::install_termination_handler().context("installing the SIGINT/SIGTERM handler")?;
     ports::quiet_logs();
     let _ = rg_rt::sched::set_timer_slack_ns(1);

@@ -21,11 +21,11 @@ use rg_controller::config::Mode;
 use rg_controller::scenario::PathSpec;
 use rg_controller::SystemConfig;
 use rg_ipc::ports::{self, Services};
-use rg_ipc::{ControllerTelemetry, JointReference, JointState, ServiceNames, Setpoint};
+use rg_ipc::{ControllerTelemetry, JointReference, JointState, Setpoint};
 use rg_rt::clock::monotonic_ns;
 
 mod report;
-pub use report::{status_names, table, LiveReport, Measured};
+pub use report::{status_names, table, LiveReport};
 
 /// What `rg-harness run` was asked to do.
 #[derive(Debug, Clone)]
@@ -72,7 +72,34 @@ fn bin_dir(opts: &LiveOptions) -> anyhow::Result<PathBuf> {
         return Ok(PathBuf::from(d));
     }
     let exe = std::env::current_exe().context("locating rg-harness")?;
-    Ok(exe.parent().map(Path::to_path_buf).unwrap_or_default())
+    let dir = exe.parent().map(Path::to_path_buf).unwrap_or_default();
+    build_siblings(&dir)?;
+    Ok(dir)
+}
+
+/// Under `cargo run` (which builds only rg-harness), build rg-controller and rg-plant with the
+/// same profile first, so README command one needs nothing else and never runs stale
+/// binaries. A no-op when they are up to date; skipped outside cargo.
+fn build_siblings(dir: &Path) -> anyhow::Result<()> {
+    let (Some(cargo), Some(manifest_dir)) = (std::env::var_os("CARGO"), std::env::var_os("CARGO_MANIFEST_DIR")) else {
+        return Ok(());
+    };
+    let profile = dir.file_name().and_then(|n| n.to_str()).unwrap_or_default();
+    let mut cmd = Command::new(cargo);
+    cmd.args(["build", "--quiet", "-p", "rg-controller", "-p", "rg-plant"]);
+    match profile {
+        "release" => {
+            cmd.arg("--release");
+        }
+        "debug" => {}
+        _ => return Ok(()),
+    }
+    let status =
+        cmd.current_dir(manifest_dir).status().context("running cargo build for rg-controller and rg-plant")?;
+    if !status.success() {
+        bail!("cargo build -p rg-controller -p rg-plant failed ({status})");
+    }
+    Ok(())
 }
 
 /// A child that is killed if the harness leaves early.
@@ -168,21 +195,13 @@ impl Ports {
 
 /// Run the configured scenario live and write the report into `opts.out`.
 pub fn run(opts: &LiveOptions) -> anyhow::Result<LiveReport> {
-    let mut cfg = SystemConfig::load(&opts.config)?;
-    if let Some(i) = &opts.instance {
-        cfg.instance.clone_from(i);
-    }
+    let (mut cfg, names) = SystemConfig::load_for(&opts.config, opts.instance.as_deref())?;
     if let Some(d) = opts.duration_s {
         if !(d.is_finite() && d > 0.0) {
             bail!("--duration must be > 0 s, got {d}");
         }
         cfg.harness.duration_s = d;
     }
-    let names = ServiceNames::new(&cfg.instance).map_err(|e| rg_controller::ConfigError::Invalid {
-        path: cfg.path.clone(),
-        key: "instance (--instance)".into(),
-        message: e.to_string(),
-    })?;
     let dir = bin_dir(opts)?;
     ports::quiet_logs();
     let _ = rg_rt::sched::set_timer_slack_ns(1);

@@ -23,28 +23,8 @@ use serde::Serialize;
 
 use super::Recording;
 
-/// Latency percentiles as reported.
-#[derive(Debug, Clone, Copy, Serialize)]
-pub struct Measured {
-    /// Median, ns.
-    pub p50: u64,
-    /// 90th percentile, ns.
-    pub p90: u64,
-    /// 99th percentile, ns.
-    pub p99: u64,
-    /// 99.9th percentile, ns.
-    pub p999: u64,
-    /// Largest, ns.
-    pub max: u64,
-    /// Number of values.
-    pub count: u64,
-}
-
-impl From<Percentiles> for Measured {
-    fn from(p: Percentiles) -> Self {
-        Self { p50: p.p50, p90: p.p90, p99: p.p99, p999: p.p999, max: p.max, count: p.count }
-    }
-}
+/// Latency percentiles as reported (ns).
+pub type Measured = Percentiles;
 
 /// `latency_ns`.
 #[derive(Debug, Clone, Serialize)]
@@ -264,11 +244,11 @@ pub fn build(
         setpoint_periods_skipped: rec.setpoint_periods_skipped,
         states_received: rec.states.len() as u64,
         latency_ns: Latencies {
-            setpoint_to_reference: e2e.percentiles().into(),
-            compute: compute.percentiles().into(),
-            reference_to_plant: to_plant.percentiles().into(),
+            setpoint_to_reference: e2e.percentiles(),
+            compute: compute.percentiles(),
+            reference_to_plant: to_plant.percentiles(),
         },
-        jitter_ns: Jitter { wakeup: wakeup.percentiles().into() },
+        jitter_ns: Jitter { wakeup: wakeup.percentiles() },
         tracking: Tracking { max_task_error: max_err, final_task_error: final_err },
         joint_limit_violations: violations,
         status_counts,
