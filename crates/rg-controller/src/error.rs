@@ -31,3 +31,15 @@ pub enum ConfigError {
         message: String,
     },
 }
+
+impl ConfigError {
+    /// The process exit code for `error`: 2 when a [`ConfigError`] is in its chain (a bad
+    /// configuration, refused before any shared memory exists), else 1.
+    pub fn exit_code(error: &anyhow::Error) -> i32 {
+        if error.chain().any(|c| c.downcast_ref::<ConfigError>().is_some()) {
+            2
+        } else {
+            1
+        }
+    }
+}

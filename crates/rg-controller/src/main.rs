@@ -50,8 +50,7 @@ fn main() {
         Ok(()) => {}
         Err(e) => {
             eprintln!("rg-controller: error: {e:#}");
-            let config_error = e.chain().any(|c| c.downcast_ref::<rg_controller::ConfigError>().is_some());
-            std::process::exit(if config_error { 2 } else { 1 });
+            std::process::exit(rg_controller::ConfigError::exit_code(&e));
         }
     }
 }

@@ -13,6 +13,20 @@ use serde::{Deserialize, Serialize};
 
 use crate::ConfigError;
 
+/// Call `$f::<N>($sc, $q)` for the scenario's joint count N (3 to 6) when `$q` has N entries,
+/// else `$fallback`.
+macro_rules! by_joints {
+    ($sc:expr, $q:expr, $f:ident, $fallback:expr) => {
+        match ($sc.joints(), $q.len() == $sc.joints()) {
+            (3, true) => $f::<3>($sc, $q),
+            (4, true) => $f::<4>($sc, $q),
+            (5, true) => $f::<5>($sc, $q),
+            (6, true) => $f::<6>($sc, $q),
+            _ => $fallback,
+        }
+    };
+}
+
 /// A paper scenario, as written in `config/paper/*.toml`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -292,18 +306,36 @@ impl Scenario {
         self.arm::<N>().task(&self.start::<N>())
     }
 
-    /// `H(q)` of the scenario's objective for absolute angles `q` (one per joint).
+    /// The start posture `q^0` as a slice-friendly `Vec` (absolute angles, rad).
+    pub fn start_rad(&self) -> Vec<f64> {
+        self.start_deg.iter().map(|d| d.to_radians()).collect()
+    }
+
+    /// `H(q)` of the scenario's objective for absolute angles `q` (one per joint; NaN if the
+    /// count is wrong).
     pub fn objective_at(&self, q: &[f64]) -> f64 {
         fn eval<const N: usize>(sc: &Scenario, q: &[f64]) -> f64 {
             objective::<N>(sc).value(&Vector::<N>::from_fn(|i, _| q[i]))
         }
-        match (self.joints(), q.len() == self.joints()) {
-            (3, true) => eval::<3>(self, q),
-            (4, true) => eval::<4>(self, q),
-            (5, true) => eval::<5>(self, q),
-            (6, true) => eval::<6>(self, q),
-            _ => f64::NAN,
+        by_joints!(self, q, eval, f64::NAN)
+    }
+
+    /// `f(q)`, the end effector of the scenario's arm at absolute angles `q` (the same
+    /// `Planar::task` the controller uses; NaN if the count is wrong).
+    pub fn task_at(&self, q: &[f64]) -> [f64; 2] {
+        fn eval<const N: usize>(sc: &Scenario, q: &[f64]) -> [f64; 2] {
+            let p = sc.arm::<N>().task(&Vector::<N>::from_fn(|i, _| q[i]));
+            [p[0], p[1]]
         }
+        by_joints!(self, q, eval, [f64::NAN; 2])
+    }
+
+    /// Relative angles `θ` of absolute angles `q` (`rg_core::planar::to_relative`).
+    pub fn relative_at(&self, q: &[f64]) -> Vec<f64> {
+        fn eval<const N: usize>(_: &Scenario, q: &[f64]) -> Vec<f64> {
+            rg_core::planar::to_relative(&Vector::<N>::from_fn(|i, _| q[i])).iter().copied().collect()
+        }
+        by_joints!(self, q, eval, vec![f64::NAN; q.len()])
     }
 
     /// RG's initial basis, if the scenario gives one.

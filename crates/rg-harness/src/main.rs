@@ -66,8 +66,7 @@ fn main() {
     let cli = Cli::parse();
     if let Err(e) = dispatch(cli) {
         eprintln!("rg-harness: {e:#}");
-        let config_error = e.chain().any(|c| c.downcast_ref::<rg_harness::ConfigError>().is_some());
-        std::process::exit(if config_error { 2 } else { 1 });
+        std::process::exit(rg_harness::ConfigError::exit_code(&e));
     }
 }
 

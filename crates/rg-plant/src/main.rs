@@ -31,8 +31,7 @@ fn main() {
     let cli = Cli::parse();
     if let Err(e) = run(&cli) {
         eprintln!("rg-plant: error: {e:#}");
-        let config_error = e.chain().any(|c| c.downcast_ref::<rg_controller::ConfigError>().is_some());
-        std::process::exit(if config_error { 2 } else { 1 });
+        std::process::exit(rg_controller::ConfigError::exit_code(&e));
     }
 }
 
@@ -46,8 +45,7 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
     let reference_sub = ports::subscriber(&services.reference, 4)?;
     let state_pub =
         ports::publisher(&services.state).context("another plant or servo driver seems to publish on this instance")?;
-    let q0: Vec<f64> = cfg.scenario.start_deg.iter().map(|d| d.to_radians()).collect();
-    let mut servo = Servo::new(&cfg.plant, &q0);
+    let mut servo = Servo::new(&cfg.plant, &cfg.scenario.start_rad());
     let n = servo.joints();
     eprintln!(
         "rg-plant: instance {} · {n} joints · {:?} · {} Hz",

@@ -18,7 +18,6 @@ use std::time::{Duration, Instant};
 use anyhow::{bail, Context as _};
 use iceoryx2::service::port_factory::PortFactory as _;
 use rg_controller::config::Mode;
-use rg_controller::scenario::PathSpec;
 use rg_controller::SystemConfig;
 use rg_ipc::ports::{self, Services};
 use rg_ipc::{ControllerTelemetry, JointReference, JointState, Setpoint};
@@ -272,15 +271,10 @@ pub fn run(opts: &LiveOptions) -> anyhow::Result<LiveReport> {
 
 fn stream(cfg: &SystemConfig, p: &Ports, rec: &mut Recording, children: &mut [&mut Guard]) -> anyhow::Result<()> {
     let sc = &cfg.scenario;
-    let lengths = &sc.link_lengths;
-    let q0: Vec<f64> = sc.start_deg.iter().map(|d| d.to_radians()).collect();
-    let p0 = report::forward(lengths, &q0);
+    let p0 = sc.task_at(&sc.start_rad());
     let p0 = rg_core::Vector::<2>::new(p0[0], p0[1]);
     let target = |n: u64| -> [f64; 2] {
-        let t = match sc.path {
-            PathSpec::Hold => p0,
-            PathSpec::Line { .. } => sc.target(&p0, sample_index(n, sc.samples)),
-        };
+        let t = sc.target(&p0, sample_index(n, sc.samples));
         [t[0], t[1]]
     };
     let h = &cfg.harness;

@@ -128,16 +128,6 @@ pub fn status_names(bits: u32) -> impl Iterator<Item = &'static str> {
     NAMES.into_iter().filter(move |(b, _)| bits & b != 0).map(|(_, n)| n)
 }
 
-/// End-effector position of a planar arm with absolute angles `q`.
-pub fn forward(lengths: &[f64], q: &[f64]) -> [f64; 2] {
-    lengths.iter().zip(q).fold([0.0, 0.0], |p, (l, a)| [p[0] + l * a.cos(), p[1] + l * a.sin()])
-}
-
-/// Relative angles of absolute angles `q`.
-pub fn relative(q: &[f64]) -> Vec<f64> {
-    (0..q.len()).map(|i| if i == 0 { q[0] } else { q[i] - q[i - 1] }).collect()
-}
-
 /// Build the report from a recording.
 pub fn build(
     cfg: &SystemConfig,
@@ -170,10 +160,8 @@ pub fn build(
     let mut final_err = 0.0;
     let mut violations = 0;
     let limits = cfg.scenario.limits.as_ref().map(|l| {
-        (
-            l.theta_min_deg.iter().map(|d| d.to_radians()).collect::<Vec<_>>(),
-            l.theta_max_deg.iter().map(|d| d.to_radians()).collect::<Vec<_>>(),
-        )
+        let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>();
+        (rad(&l.theta_min_deg), rad(&l.theta_max_deg))
     });
     for (r, _) in &rec.references {
         if let Some(slot) = publish_by_seq.get_mut(r.seq as usize) {
@@ -199,7 +187,7 @@ pub fn build(
             final_err = r.task_error;
         }
         if let Some((lo, hi)) = &limits {
-            let theta = relative(&r.q_ref[..n]);
+            let theta = cfg.scenario.relative_at(&r.q_ref[..n]);
             if (0..n).any(|i| theta[i] < lo[i] - 1e-9 || theta[i] > hi[i] + 1e-9) {
                 violations += 1;
             }
@@ -268,14 +256,14 @@ pub fn write(report: &LiveReport, cfg: &SystemConfig, rec: &Recording, out: &Pat
     let n = sc.joints();
     let mut csv = crate::paper::csv_header(n);
     csv.push('\n');
-    let q0: Vec<f64> = sc.start_deg.iter().map(|d| d.to_radians()).collect();
+    let q0 = sc.start_rad();
     let h0 = sc.objective_at(&q0);
     let mut row = |k: u64, q: &[f64], h: f64, basis: &str, err: f64| -> anyhow::Result<()> {
         write!(csv, "{k}")?;
-        for v in q.iter().chain(&relative(q)) {
+        for v in q.iter().chain(&sc.relative_at(q)) {
             write!(csv, ",{v}")?;
         }
-        let p = forward(&sc.link_lengths, q);
+        let p = sc.task_at(q);
         writeln!(csv, ",{},{},{},{},{}", p[0], p[1], h, basis, err)?;
         Ok(())
     };
