@@ -63,9 +63,9 @@ fn hundred_thousand_steps_allocate_nothing() {
 /// the connection allocations the controller counts apart).
 #[test]
 fn hundred_thousand_ipc_cycles_allocate_nothing() {
-    use rg_controller::cycle::Controller;
+    use rg_controller::config::{ControllerConfig, Mode};
+    use rg_controller::cycle::{Controller, Settings};
     use rg_controller::scenario::Method;
-    use rg_controller::Mode;
     use rg_ipc::ports::{self, Services};
     use rg_ipc::{ControllerTelemetry, JointReference, JointState, ServiceNames, Setpoint};
 
@@ -86,7 +86,14 @@ fn hundred_thousand_ipc_cycles_allocate_nothing() {
     let telemetry_sub = ports::subscriber(&services.telemetry, 64).expect("sub");
     let listener = ports::listener(&services.reference_ready).expect("listener");
 
-    let mut controller = Controller::<4, 2>::new(&sc, Method::Rg, Mode::ClosedLoop, sc.alpha, u64::MAX);
+    // The paper-replay limits of config/default.toml; `now` advances 1 ns per cycle here.
+    let c = ControllerConfig {
+        mode: Mode::ClosedLoop,
+        max_joint_velocity: 250.0,
+        max_task_speed: 50.0,
+        ..ControllerConfig::default()
+    };
+    let mut controller = Controller::<4, 2>::new(&sc, Method::Rg, Settings::new(&c, sc.alpha), None);
     let p0 = sc.p0::<4>();
     let mut reference = JointReference::default();
     let mut telemetry = ControllerTelemetry::default();
@@ -99,7 +106,7 @@ fn hundred_thousand_ipc_cycles_allocate_nothing() {
         ports::send(&state_pub, state).expect("state");
         let sp = ports::newest(&setpoint_sub);
         let st = ports::newest(&state_sub);
-        controller.cycle(k, sp.as_ref(), st.as_ref(), reference);
+        controller.cycle(k, 0, sp.as_ref(), st.as_ref(), reference);
         ports::send(&reference_pub, *reference).expect("reference");
         let _ = reference_ready.notify();
         telemetry.cycle = reference.seq;

@@ -22,14 +22,13 @@ pub fn run(name: &str, method: Method) -> Run {
 }
 
 /// The directory holding the workspace's binaries for the profile this test was built with
-/// (`target/<profile>/`, the parent of the test's `deps/`). `cargo nextest run --workspace` and
-/// `cargo test --workspace` build them first; when one is missing (a single test target was
-/// built) it is built here.
+/// (`target/<profile>/`, the parent of the test's `deps/`), brought up to date first: cargo
+/// builds a package's binaries for its own integration tests only, so `rg-controller` and
+/// `rg-plant` could otherwise be missing or stale. Up to date, the build is a no-op.
 pub fn bin_dir() -> PathBuf {
     let exe = std::env::current_exe().expect("test executable");
     let dir = exe.parent().and_then(|d| d.parent()).expect("target/<profile>").to_path_buf();
-    let bins = ["rg-controller", "rg-plant", "rg-harness"];
-    if bins.iter().any(|b| !dir.join(b).is_file()) {
+    {
         static BUILD: std::sync::Once = std::sync::Once::new();
         BUILD.call_once(|| {
             let release = dir.file_name().is_some_and(|n| n == "release");
@@ -38,6 +37,7 @@ pub fn bin_dir() -> PathBuf {
             if release {
                 cmd.arg("--release");
             }
+            cmd.arg("--quiet");
             let status = cmd.current_dir(env!("CARGO_MANIFEST_DIR")).status().expect("cargo build");
             assert!(status.success(), "building the binaries failed");
         });

@@ -14,6 +14,12 @@
 //! lock_memory = true             # mlockall (a warning if refused)
 //! spin_us = 0                    # busy-wait the last µs before each deadline (never under FIFO by default)
 //! state_timeout_ms = 20.0        # closed loop: no joint state for this long → own reference, PLANT_LOST
+//! plant_lost_cycles = 20         # closed loop: this many PLANT_LOST cycles in a row latch FAULT (like libfranka)
+//! setpoint_timeout_ms = 100.0    # no valid setpoint for this long → hold the posture, STALE
+//! max_task_speed = 1.0           # task units/s: a farther setpoint is approached at this speed
+//! max_joint_velocity = 3.0       # rad/s: no joint reference moves faster (the output guard's bound)
+//! overrun_fault_periods = 0      # > 0: an overrun burst skipping more periods latches FAULT; 0: never
+//! fault_reset = "command"        # command (a setpoint with FLAG_RESET clears a fault) | restart
 //!
 //! [plant]                        # rg-plant
 //! rate_hz = 1000.0
@@ -62,6 +68,16 @@ impl Mode {
     }
 }
 
+/// How a latched fault is cleared.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FaultReset {
+    /// A setpoint carrying `Setpoint::FLAG_RESET`, once the cause is gone.
+    Command,
+    /// Only a restart of the controller.
+    Restart,
+}
+
 /// The servo model of the plant.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -94,6 +110,18 @@ pub struct ControllerConfig {
     pub spin_us: u64,
     /// Closed loop: age after which a joint state no longer counts, ms.
     pub state_timeout_ms: f64,
+    /// Closed loop: consecutive `PLANT_LOST` cycles (after a first state) that latch a fault.
+    pub plant_lost_cycles: u32,
+    /// Age of the newest valid setpoint after which the posture is held (`STALE`), ms.
+    pub setpoint_timeout_ms: f64,
+    /// Fastest task-space motion of the target, task units/s.
+    pub max_task_speed: f64,
+    /// Fastest joint motion of the reference, rad/s.
+    pub max_joint_velocity: f64,
+    /// Periods an overrun burst may skip before a fault latches (0: never).
+    pub overrun_fault_periods: u64,
+    /// How a latched fault is cleared.
+    pub fault_reset: FaultReset,
 }
 
 impl Default for ControllerConfig {
@@ -108,6 +136,12 @@ impl Default for ControllerConfig {
             lock_memory: true,
             spin_us: 0,
             state_timeout_ms: 20.0,
+            plant_lost_cycles: 20,
+            setpoint_timeout_ms: 100.0,
+            max_task_speed: 1.0,
+            max_joint_velocity: 3.0,
+            overrun_fault_periods: 0,
+            fault_reset: FaultReset::Command,
         }
     }
 }
@@ -245,8 +279,18 @@ impl SystemConfig {
                 format!("is {}; must be below the period ({period_us:.0} µs)", c.spin_us),
             );
         }
-        if !(c.state_timeout_ms.is_finite() && c.state_timeout_ms > 0.0) {
-            return bad("controller.state_timeout_ms", format!("is {}; must be > 0", c.state_timeout_ms));
+        for (key, v) in [
+            ("controller.state_timeout_ms", c.state_timeout_ms),
+            ("controller.setpoint_timeout_ms", c.setpoint_timeout_ms),
+            ("controller.max_task_speed", c.max_task_speed),
+            ("controller.max_joint_velocity", c.max_joint_velocity),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(key, format!("is {v}; must be finite and > 0"));
+            }
+        }
+        if c.plant_lost_cycles == 0 {
+            return bad("controller.plant_lost_cycles", "is 0; allowed ≥ 1".into());
         }
         let p = &file.plant;
         rate("plant.rate_hz", p.rate_hz)?;
@@ -339,6 +383,15 @@ mod tests {
             ("[controller]\nalpha = -1.0", "controller.alpha"),
             ("[controller]\nfifo_priority = 120", "controller.fifo_priority"),
             ("[controller]\nspin_us = 5000", "controller.spin_us"),
+            ("[controller]\nstate_timeout_ms = 0.0", "controller.state_timeout_ms"),
+            ("[controller]\nsetpoint_timeout_ms = -5.0", "controller.setpoint_timeout_ms"),
+            ("[controller]\nmax_task_speed = 0.0", "controller.max_task_speed"),
+            ("[controller]\nmax_joint_velocity = inf", "controller.max_joint_velocity"),
+            ("[controller]\nplant_lost_cycles = 0", "controller.plant_lost_cycles"),
+            ("[controller]\nalpha = 0.0", "controller.alpha"),
+            ("[plant]\nrate_hz = 0.0", "plant.rate_hz"),
+            ("[harness]\nsetpoint_rate_hz = 1e9", "harness.setpoint_rate_hz"),
+            ("[harness]\npasses = 0", "harness.passes"),
             ("[plant]\nmax_velocity = 0.0", "plant.max_velocity"),
             ("[plant]\nbandwidth_hz = 900.0", "plant.bandwidth_hz"),
             ("[harness]\nduration_s = -1.0", "harness.duration_s"),
@@ -359,6 +412,8 @@ mod tests {
             "scenario = \"paper/fig2.toml\"\n[controller]\nrate = 5.0",
             "scenario = \"paper/fig2.toml\"\n[controller]\nmode = \"fast\"",
             "scenario = \"paper/fig2.toml\"\n[plant]\nrate_hz = \"fast\"",
+            "scenario = \"paper/fig2.toml\"\n[controller]\nfault_reset = \"never\"",
+            "scenario = \"paper/fig2.toml\"\n[controller]\nplant_lost_cycles = -1",
             "scenari = \"paper/fig2.toml\"",
         ] {
             let e = parse(text).expect_err(text);

@@ -2,15 +2,25 @@
 //! newest setpoint and joint state (if any arrived), returns the joint reference to publish.
 //! It allocates nothing, takes no lock and does not panic (tested in `tests/alloc_free.rs`).
 //!
-//! Per cycle, with `p^k` the target the current reference answers:
-//! 1. A new setpoint is checked (layout version, `task_dim = 2`, finite target); a bad one is
-//!    refused with `SETPOINT_REJECTED` and the previous target kept. Its target is `p^{k+1}`;
-//!    without one, `p^{k+1} = p^k` (the arm holds its end effector while RG/PG keep climbing H).
-//! 2. `q^k` is the controller's own reference (open loop, triggered), or the newest measured
-//!    state if it is fresh (closed loop; else the own reference and `PLANT_LOST`).
-//! 3. Before the first accepted setpoint the posture is held: `dq = 0`, `NO_SETPOINT`.
-//! 4. One resolver step `q^{k+1} = q^k + dq^k` (eq 4) toward `p^{k+1}`.
-//! 5. A last guard: a non-finite result keeps the previous reference (`GUARD_TRIPPED`).
+//! Per cycle, with `p^k` the target the current reference answers (the checks themselves are
+//! in [`crate::safety`]):
+//! 1. Overruns before this cycle are counted; a long burst latches [`fault::OVERRUNS`] if
+//!    configured.
+//! 2. A new setpoint is checked; a refused one sets `SETPOINT_REJECTED` and its
+//!    [`setpoint_check`] code, and the previous goal is kept. `FLAG_RESET` on an accepted one
+//!    clears a latched fault whose cause is gone (with `fault_reset = "command"`).
+//! 3. `q^k` is the controller's own reference (open loop, triggered), or the newest measured
+//!    state if it is fresh (closed loop). Without a fresh state: the own reference and
+//!    `PLANT_LOST`; after `plant_lost_cycles` such cycles in a row (counted once a first state
+//!    arrived) [`fault::PLANT_LOST`] latches.
+//! 4. The posture is held (`q^{k+1} = q^k_ref`, no resolver step) while a fault is latched
+//!    (`FAULT`), before the first accepted setpoint (`NO_SETPOINT`), and when the newest valid
+//!    setpoint is older than `setpoint_timeout` (`STALE`). Holding keeps the previous
+//!    *reference*, not the measured state, so the output never jumps.
+//! 5. Else one resolver step `q^{k+1} = q^k + dq^k` (eq 4) toward `p^{k+1}`, the goal limited
+//!    to the maximum task speed (`TARGET_LIMITED`).
+//! 6. Hard-limit clamp and velocity scaling against the previous reference, then the output
+//!    guard; a guard trip repeats the previous reference (`GUARD_TRIPPED`).
 use rg_core::kinematics::Kinematics;
 use rg_core::objective::Objective;
 use rg_core::planar::Planar;
@@ -18,10 +28,11 @@ use rg_core::resolver::{
     ProjectedGradient, PseudoInverse, ReducedGradient, Resolver, ResolverConfig, StepInput, StepStatus,
 };
 use rg_core::Vector;
-use rg_ipc::messages::status;
+use rg_ipc::messages::{fault, setpoint_check, status};
 use rg_ipc::{JointReference, JointState, Setpoint, LAYOUT_VERSION, MAX_JOINTS};
 
-use crate::config::Mode;
+use crate::config::{ControllerConfig, FaultReset, Mode};
+use crate::safety::{check_setpoint, limit_target, OutputLimits, OverrunMonitor, Reach};
 use crate::scenario::{objective, resolver_config, Method, Scenario, ScenarioObjective};
 
 /// One of the three resolvers, chosen at start-up.
@@ -35,24 +46,71 @@ pub enum AnyResolver<const N: usize, const R: usize> {
     Ps(PseudoInverse<N, 2>),
 }
 
+/// The controller's settings, in cycle units (from `[controller]` and the rate).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    /// Loop mode.
+    pub mode: Mode,
+    /// Gradient step per cycle.
+    pub alpha: f64,
+    /// Closed loop: a joint state older than this is not used, ns.
+    pub state_timeout_ns: u64,
+    /// Closed loop: consecutive `PLANT_LOST` cycles that latch a fault.
+    pub plant_lost_cycles: u32,
+    /// No valid setpoint for this long: hold, ns.
+    pub setpoint_timeout_ns: u64,
+    /// Largest target motion per cycle, task units.
+    pub max_task_step: f64,
+    /// Largest joint reference motion per cycle, rad.
+    pub max_joint_step: f64,
+    /// Overrun-burst limit in periods (0: off).
+    pub overrun_fault_periods: u64,
+    /// How a fault is cleared.
+    pub fault_reset: FaultReset,
+}
+
+impl Settings {
+    /// Settings of `[controller]` with gradient step `alpha`.
+    pub fn new(c: &ControllerConfig, alpha: f64) -> Self {
+        let period_s = 1.0 / c.rate_hz;
+        Self {
+            mode: c.mode,
+            alpha,
+            state_timeout_ns: (c.state_timeout_ms * 1e6) as u64,
+            plant_lost_cycles: c.plant_lost_cycles,
+            setpoint_timeout_ns: (c.setpoint_timeout_ms * 1e6) as u64,
+            max_task_step: c.max_task_speed * period_s,
+            max_joint_step: c.max_joint_velocity * period_s,
+            overrun_fault_periods: c.overrun_fault_periods,
+            fault_reset: c.fault_reset,
+        }
+    }
+}
+
 /// The controller state of an `N`-joint planar arm (`R = N − 2`).
 #[derive(Debug, Clone)]
 pub struct Controller<const N: usize, const R: usize> {
     arm: Planar<N>,
     objective: ScenarioObjective<N>,
     resolver: AnyResolver<N, R>,
-    mode: Mode,
-    alpha: f64,
-    state_timeout_ns: u64,
-    /// Own reference `q^k` (the paper's absolute angles).
+    settings: Settings,
+    reach: Reach,
+    limits: OutputLimits<N>,
+    overruns: OverrunMonitor,
+    /// Own reference `q^k` (the paper's absolute angles): the last one published.
     q: Vector<N>,
     /// The target the reference answers, `p^k`.
     p: Vector<2>,
+    /// The newest accepted setpoint's target (approached at the maximum task speed).
+    goal: Vector<2>,
     setpoint_seq: u64,
     setpoint_stamp_ns: u64,
-    have_setpoint: bool,
+    setpoint_ns: Option<u64>,
+    check: u32,
     q_measured: Vector<N>,
     measured_ns: Option<u64>,
+    lost_cycles: u32,
+    fault: u32,
     seq: u64,
     guard_trips: u64,
 }
@@ -69,10 +127,14 @@ pub struct CycleReport {
 impl<const N: usize, const R: usize> Controller<N, R> {
     const SIZES_OK: () = assert!(N == R + 2 && N <= MAX_JOINTS, "R must be N − 2 and N ≤ MAX_JOINTS");
 
-    /// A controller for `scenario`'s arm and objective, starting at its start posture.
-    pub fn new(scenario: &Scenario, method: Method, mode: Mode, alpha: f64, state_timeout_ns: u64) -> Self {
+    /// A controller for `scenario`'s arm and objective, starting at `start` (the measured
+    /// posture of a running plant, else the scenario's start posture).
+    pub fn new(scenario: &Scenario, method: Method, settings: Settings, start: Option<Vector<N>>) -> Self {
         #[allow(clippy::let_unit_value)]
         let () = Self::SIZES_OK;
+        // The resolver keeps the paper's own step bound; the velocity limit is applied after it,
+        // against the previous reference (the same thing in open loop; in closed loop it lets
+        // the reference lead the lagging measured state by as much as the servo needs).
         let config: ResolverConfig = resolver_config(scenario, method);
         let resolver = match method {
             Method::Rg => {
@@ -86,21 +148,28 @@ impl<const N: usize, const R: usize> Controller<N, R> {
             Method::Ps => AnyResolver::Ps(PseudoInverse::new(config)),
         };
         let arm = scenario.arm::<N>();
-        let q = scenario.start::<N>();
+        let (r_min, r_max) = arm.reach();
+        let q = start.filter(|q| q.iter().all(|v| v.is_finite())).unwrap_or_else(|| scenario.start::<N>());
+        let p = arm.task(&q);
         Self {
-            p: arm.task(&q),
+            p,
+            goal: p,
             arm,
             objective: objective::<N>(scenario),
             resolver,
-            mode,
-            alpha,
-            state_timeout_ns,
+            settings,
+            reach: Reach { r_min, r_max },
+            limits: OutputLimits { hard: scenario.limits_rad::<N>(), max_step: settings.max_joint_step },
+            overruns: OverrunMonitor::new(settings.overrun_fault_periods),
             q,
             setpoint_seq: 0,
             setpoint_stamp_ns: 0,
-            have_setpoint: false,
+            setpoint_ns: None,
+            check: setpoint_check::OK,
             q_measured: q,
             measured_ns: None,
+            lost_cycles: 0,
+            fault: fault::NONE,
             seq: 0,
             guard_trips: 0,
         }
@@ -116,6 +185,16 @@ impl<const N: usize, const R: usize> Controller<N, R> {
         self.guard_trips
     }
 
+    /// The latched [`fault`] code (0: none).
+    pub fn fault(&self) -> u32 {
+        self.fault
+    }
+
+    /// The [`setpoint_check`] code of the newest setpoint received.
+    pub fn setpoint_check(&self) -> u32 {
+        self.check
+    }
+
     /// Stamp of the setpoint the reference answers (0: none).
     pub fn setpoint_stamp_ns(&self) -> u64 {
         self.setpoint_stamp_ns
@@ -125,7 +204,14 @@ impl<const N: usize, const R: usize> Controller<N, R> {
     pub fn shutdown_reference(&mut self, now_ns: u64) -> JointReference {
         self.seq += 1;
         let mut r = JointReference::default();
-        self.fill(&mut r, now_ns, status::SHUTDOWN | if self.have_setpoint { 0 } else { status::NO_SETPOINT }, 0);
+        let mut bits = status::SHUTDOWN;
+        if self.setpoint_ns.is_none() {
+            bits |= status::NO_SETPOINT;
+        }
+        if self.fault != fault::NONE {
+            bits |= status::FAULT;
+        }
+        self.fill(&mut r, now_ns, bits, 0);
         r
     }
 
@@ -137,19 +223,13 @@ impl<const N: usize, const R: usize> Controller<N, R> {
         r.cycle_start_ns = now_ns;
         r.status = status_bits;
         r.basis_mask = basis_mask;
+        r.setpoint_check = self.check;
+        r.fault = self.fault;
         r.objective = self.objective.value(&self.q);
         r.task_error = (self.arm.task(&self.q) - self.p).norm();
         for i in 0..N {
             r.q_ref[i] = self.q[i];
         }
-    }
-
-    fn accept(setpoint: &Setpoint) -> Option<Vector<2>> {
-        let ok = setpoint.layout_version == LAYOUT_VERSION
-            && setpoint.task_dim == 2
-            && setpoint.target[0].is_finite()
-            && setpoint.target[1].is_finite();
-        ok.then(|| Vector::<2>::new(setpoint.target[0], setpoint.target[1]))
     }
 
     fn take_state(&mut self, state: &JointState, now_ns: u64) {
@@ -163,47 +243,94 @@ impl<const N: usize, const R: usize> Controller<N, R> {
         }
     }
 
-    /// Run one cycle at `now_ns` and write the reference into `out` (its `publish_ns` is left
-    /// for the caller to stamp).
+    /// Run one cycle at `now_ns`, `skipped` periods after the previous one should have run,
+    /// and write the reference into `out` (its `publish_ns` is left for the caller to stamp).
     pub fn cycle(
         &mut self,
         now_ns: u64,
+        skipped: u64,
         setpoint: Option<&Setpoint>,
         state: Option<&JointState>,
         out: &mut JointReference,
     ) -> CycleReport {
+        let s = self.settings;
         let mut bits = 0;
+        if skipped > 0 {
+            bits |= status::OVERRUN;
+            if self.overruns.record(now_ns, skipped) && self.fault == fault::NONE {
+                self.fault = fault::OVERRUNS;
+            }
+        }
         let mut new_setpoint = false;
-        let mut p_next = self.p;
+        let mut reset = false;
         if let Some(sp) = setpoint {
-            match Self::accept(sp) {
-                Some(p) => {
-                    p_next = p;
+            match check_setpoint(sp, &self.reach) {
+                Ok(goal) => {
+                    self.check = setpoint_check::OK;
+                    self.goal = goal;
                     new_setpoint = true;
-                    self.have_setpoint = true;
+                    reset = sp.flags & Setpoint::FLAG_RESET != 0;
+                    self.setpoint_ns = Some(now_ns);
                     self.setpoint_seq = sp.seq;
                     self.setpoint_stamp_ns = sp.stamp_ns;
                 }
-                None => bits |= status::SETPOINT_REJECTED,
+                Err(code) => {
+                    self.check = code;
+                    bits |= status::SETPOINT_REJECTED;
+                }
             }
         }
         if let Some(st) = state {
             self.take_state(st, now_ns);
         }
+        let fresh = self.measured_ns.is_some_and(|t| now_ns.saturating_sub(t) <= s.state_timeout_ns);
         let mut q_k = self.q;
-        if self.mode == Mode::ClosedLoop {
-            match self.measured_ns {
-                Some(t) if now_ns.saturating_sub(t) <= self.state_timeout_ns => q_k = self.q_measured,
-                _ => bits |= status::PLANT_LOST,
+        if s.mode == Mode::ClosedLoop {
+            if fresh {
+                q_k = self.q_measured;
+                self.lost_cycles = 0;
+            } else {
+                bits |= status::PLANT_LOST;
+                if self.measured_ns.is_some() {
+                    self.lost_cycles = self.lost_cycles.saturating_add(1);
+                    if self.lost_cycles >= s.plant_lost_cycles && self.fault == fault::NONE {
+                        self.fault = fault::PLANT_LOST;
+                    }
+                }
+            }
+        }
+        if reset && self.fault != fault::NONE && s.fault_reset == FaultReset::Command {
+            let cause_gone = self.fault != fault::PLANT_LOST || fresh;
+            if cause_gone {
+                self.fault = fault::NONE;
+                self.overruns.reset();
+                self.lost_cycles = 0;
             }
         }
         self.seq += 1;
+        let stale = self.setpoint_ns.is_some_and(|t| now_ns.saturating_sub(t) > s.setpoint_timeout_ns);
         let mut basis_mask = 0;
-        if !self.have_setpoint {
+        let hold = if self.fault != fault::NONE {
+            bits |= status::FAULT;
+            true
+        } else if self.setpoint_ns.is_none() {
             bits |= status::NO_SETPOINT;
-            self.q = q_k;
+            true
+        } else if stale {
+            bits |= status::STALE;
+            true
         } else {
-            let input = StepInput { q: q_k, p_current: self.p, p_next, alpha: self.alpha };
+            false
+        };
+        if !hold {
+            let (p_next, limited) = limit_target(&self.p, &self.goal, s.max_task_step);
+            if limited {
+                bits |= status::TARGET_LIMITED;
+                if self.check == setpoint_check::OK {
+                    self.check = setpoint_check::JUMP;
+                }
+            }
+            let input = StepInput { q: q_k, p_current: self.p, p_next, alpha: s.alpha };
             let out_step = match &mut self.resolver {
                 AnyResolver::Rg(r) => r.step(&self.arm, &self.objective, &input),
                 AnyResolver::Pg(r) => r.step(&self.arm, &self.objective, &input),
@@ -212,7 +339,8 @@ impl<const N: usize, const R: usize> Controller<N, R> {
             match out_step.status {
                 StepStatus::Ok => {}
                 StepStatus::Degenerate => bits |= status::DEGENERATE,
-                StepStatus::InvalidInput => bits |= status::FAULT,
+                // Inputs are checked above; were one not finite, dq = 0 and the guard decides.
+                StepStatus::InvalidInput => {}
             }
             if out_step.scale < 1.0 {
                 bits |= status::VELOCITY_LIMITED;
@@ -222,8 +350,10 @@ impl<const N: usize, const R: usize> Controller<N, R> {
                     basis_mask |= 1 << i;
                 }
             }
-            if out_step.q_next.iter().all(|v| v.is_finite()) {
-                self.q = out_step.q_next;
+            let (q_next, limit_bits) = self.limits.limit(&self.q, &out_step.q_next);
+            bits |= limit_bits;
+            if self.limits.guard(&self.q, &q_next) {
+                self.q = q_next;
                 self.p = p_next;
             } else {
                 bits |= status::GUARD_TRIPPED;
@@ -244,50 +374,172 @@ mod tests {
         Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/paper/fig2.toml")).expect("fig2")
     }
 
+    /// 1 kHz, the paper's step sizes allowed (as the paper-replay configs do).
+    fn settings(mode: Mode) -> Settings {
+        let c = ControllerConfig { mode, max_joint_velocity: 250.0, max_task_speed: 50.0, ..Default::default() };
+        Settings::new(&c, 0.1)
+    }
+
+    fn controller(mode: Mode) -> Controller<4, 2> {
+        Controller::new(&fig2(), Method::Rg, settings(mode), None)
+    }
+
+    const MS: u64 = 1_000_000;
+
+    fn state_at(q: &Vector<4>) -> JointState {
+        let mut st = JointState { joint_count: 4, ..JointState::default() };
+        st.q[..4].copy_from_slice(q.as_slice());
+        st
+    }
+
     #[test]
     fn holds_before_the_first_setpoint_and_refuses_bad_ones() {
-        let sc = fig2();
-        let mut c = Controller::<4, 2>::new(&sc, Method::Rg, Mode::OpenLoop, sc.alpha, 1_000_000);
+        let mut c = controller(Mode::OpenLoop);
         let q0 = *c.q();
         let mut r = JointReference::default();
-        let rep = c.cycle(1, None, None, &mut r);
+        let rep = c.cycle(1, 0, None, None, &mut r);
         assert_eq!(rep.status, status::NO_SETPOINT);
         assert_eq!(*c.q(), q0);
         assert_eq!(r.seq, 1);
         let bad = Setpoint::new(1, 1, &[f64::NAN, 0.0]);
-        let rep = c.cycle(2, Some(&bad), None, &mut r);
+        let rep = c.cycle(2, 0, Some(&bad), None, &mut r);
         assert_eq!(rep.status, status::NO_SETPOINT | status::SETPOINT_REJECTED);
+        assert_eq!(r.setpoint_check, setpoint_check::NON_FINITE);
         assert_eq!(*c.q(), q0);
-        let mut wrong = Setpoint::new(2, 1, &[1.0, 1.0]);
-        wrong.task_dim = 3;
-        assert_ne!(c.cycle(3, Some(&wrong), None, &mut r).status & status::SETPOINT_REJECTED, 0);
-        assert!(r.q_ref.iter().all(|v| v.is_finite()));
+        let wrong = Setpoint::new(2, 1, &[1.0, 1.0, 0.0]);
+        c.cycle(3, 0, Some(&wrong), None, &mut r);
+        assert_eq!(r.setpoint_check, setpoint_check::WRONG_DIMENSION);
+        c.cycle(4, 0, Some(&Setpoint::new(3, 1, &[10.0, 0.0])), None, &mut r);
+        assert_eq!(r.setpoint_check, setpoint_check::UNREACHABLE);
+        assert_eq!(*c.q(), q0);
     }
 
     #[test]
     fn matches_the_offline_step() {
         let sc = fig2();
-        let mut c = Controller::<4, 2>::new(&sc, Method::Rg, Mode::OpenLoop, sc.alpha, 1_000_000);
+        let mut c = controller(Mode::OpenLoop);
         let p0 = sc.p0::<4>();
         let target = sc.target(&p0, 1);
         let mut r = JointReference::default();
-        let rep = c.cycle(10, Some(&Setpoint::new(1, 5, &[target[0], target[1]])), None, &mut r);
+        let rep = c.cycle(10, 0, Some(&Setpoint::new(1, 5, &[target[0], target[1]])), None, &mut r);
         assert!(rep.new_setpoint);
-        assert_eq!(r.setpoint_seq, 1);
-        assert_eq!(r.setpoint_stamp_ns, 5);
+        assert_eq!((r.setpoint_seq, r.setpoint_stamp_ns, r.status), (1, 5, 0));
         assert!(r.task_error < 1e-4, "{}", r.task_error);
         assert_ne!(r.basis_mask, 0);
     }
 
     #[test]
-    fn closed_loop_without_state_reports_plant_lost() {
-        let sc = fig2();
-        let mut c = Controller::<4, 2>::new(&sc, Method::Rg, Mode::ClosedLoop, sc.alpha, 1_000);
+    fn a_jump_is_approached_at_the_maximum_task_speed() {
+        let mut c = controller(Mode::OpenLoop);
+        let p0 = c.arm.task(c.q());
+        let far = p0 + Vector::<2>::new(-0.5, 0.0); // 0.5 away; 50 units/s at 1 kHz: 0.05 per cycle
         let mut r = JointReference::default();
-        assert_ne!(c.cycle(10, None, None, &mut r).status & status::PLANT_LOST, 0);
-        let mut st = JointState { joint_count: 4, ..JointState::default() };
-        st.q[..4].copy_from_slice(c.q().as_slice());
-        assert_eq!(c.cycle(20, None, Some(&st), &mut r).status & status::PLANT_LOST, 0);
-        assert_ne!(c.cycle(5_000, None, None, &mut r).status & status::PLANT_LOST, 0);
+        let mut prev = *c.q();
+        let sp = Setpoint::new(1, 0, &[far[0], far[1]]);
+        for k in 0..10u64 {
+            let rep = c.cycle(k * MS, 0, (k == 0).then_some(&sp), None, &mut r);
+            assert_ne!(rep.status & status::TARGET_LIMITED, 0, "cycle {k}");
+            assert_eq!(r.setpoint_check, setpoint_check::JUMP);
+            assert!(((c.p - p0).norm() - 0.05 * (k + 1) as f64).abs() < 1e-12);
+            assert!((c.q() - prev).amax() <= 0.25 + 1e-12);
+            prev = *c.q();
+        }
+        let rep = c.cycle(10 * MS, 0, None, None, &mut r);
+        assert_eq!(rep.status & status::TARGET_LIMITED, 0, "reached");
+        assert_eq!(c.p, far);
+    }
+
+    #[test]
+    fn stale_setpoints_hold_the_posture_and_resume_smoothly() {
+        let mut c = controller(Mode::OpenLoop);
+        let p0 = c.arm.task(c.q());
+        let mut r = JointReference::default();
+        c.cycle(0, 0, Some(&Setpoint::new(1, 0, &[p0[0], p0[1]])), None, &mut r);
+        c.cycle(50 * MS, 0, None, None, &mut r);
+        assert_eq!(r.status & status::STALE, 0, "50 ms < 100 ms timeout");
+        let held = *c.q();
+        let rep = c.cycle(101 * MS, 0, None, None, &mut r);
+        assert_eq!(rep.status, status::STALE);
+        assert_eq!(*c.q(), held, "held, no self-motion");
+        // The stream resumes 0.3 away: approached at the task speed, continuously.
+        let next = p0 + Vector::<2>::new(-0.3, 0.0);
+        let rep = c.cycle(200 * MS, 0, Some(&Setpoint::new(2, 0, &[next[0], next[1]])), None, &mut r);
+        assert_eq!(rep.status & status::STALE, 0);
+        assert_ne!(rep.status & status::TARGET_LIMITED, 0);
+    }
+
+    #[test]
+    fn a_lost_plant_latches_a_fault_that_a_reset_clears() {
+        let mut c = controller(Mode::ClosedLoop);
+        let mut r = JointReference::default();
+        // Before any state: PLANT_LOST, own reference, never a fault.
+        for k in 0..50 {
+            assert_eq!(c.cycle(k * MS, 0, None, None, &mut r).status & status::FAULT, 0);
+        }
+        let q = *c.q();
+        let p0 = c.arm.task(&q);
+        let sp = Setpoint::new(1, 0, &[p0[0], p0[1]]);
+        let rep = c.cycle(100 * MS, 0, Some(&sp), Some(&state_at(&q)), &mut r);
+        assert_eq!(rep.status & status::PLANT_LOST, 0);
+        // 20 ms state timeout, then 20 PLANT_LOST cycles latch.
+        let mut latched_at = None;
+        for k in 101..160 {
+            let rep = c.cycle(k * MS, 0, None, None, &mut r);
+            if rep.status & status::FAULT != 0 {
+                latched_at.get_or_insert(k);
+            }
+        }
+        assert_eq!(latched_at, Some(140), "timeout at 120 ms, 20th lost cycle at 140 ms");
+        assert_eq!(r.fault, fault::PLANT_LOST);
+        let held = *c.q();
+        // A reset without the plant back does nothing.
+        let reset = Setpoint { flags: Setpoint::FLAG_RESET, ..Setpoint::new(2, 0, &[p0[0], p0[1]]) };
+        assert_ne!(c.cycle(160 * MS, 0, Some(&reset), None, &mut r).status & status::FAULT, 0);
+        // The plant returns: still latched until the reset.
+        assert_ne!(c.cycle(161 * MS, 0, None, Some(&state_at(&held)), &mut r).status & status::FAULT, 0);
+        assert_eq!(*c.q(), held);
+        let rep = c.cycle(162 * MS, 0, Some(&reset), Some(&state_at(&held)), &mut r);
+        assert_eq!(rep.status & (status::FAULT | status::PLANT_LOST), 0);
+        assert_eq!(r.fault, fault::NONE);
+    }
+
+    #[test]
+    fn restart_only_faults_ignore_the_reset_flag() {
+        let c = ControllerConfig { fault_reset: FaultReset::Restart, overrun_fault_periods: 5, ..Default::default() };
+        let mut c = Controller::<4, 2>::new(&fig2(), Method::Rg, Settings::new(&c, 0.1), None);
+        let mut r = JointReference::default();
+        assert_ne!(c.cycle(MS, 6, None, None, &mut r).status & status::FAULT, 0);
+        assert_eq!(r.fault, fault::OVERRUNS);
+        let p = c.p;
+        let reset = Setpoint { flags: Setpoint::FLAG_RESET, ..Setpoint::new(1, 0, &[p[0], p[1]]) };
+        assert_ne!(c.cycle(2 * MS, 0, Some(&reset), None, &mut r).status & status::FAULT, 0);
+    }
+
+    #[test]
+    fn a_closed_loop_state_far_away_moves_the_reference_at_the_velocity_limit() {
+        let mut c = Controller::<4, 2>::new(
+            &fig2(),
+            Method::Rg,
+            Settings::new(&ControllerConfig { mode: Mode::ClosedLoop, ..Default::default() }, 0.1),
+            None,
+        );
+        let mut r = JointReference::default();
+        let q0 = *c.q();
+        let p0 = c.arm.task(&q0);
+        let far = q0 + Vector::<4>::new(0.3, 0.0, 0.0, -0.5);
+        let sp = Setpoint::new(1, 0, &[p0[0], p0[1]]);
+        let rep = c.cycle(0, 0, Some(&sp), Some(&state_at(&far)), &mut r);
+        assert_ne!(rep.status & status::VELOCITY_LIMITED, 0);
+        assert!((c.q() - q0).amax() <= 3e-3 * (1.0 + 1e-9), "3 rad/s at 1 kHz");
+        assert_eq!(c.guard_trips(), 0);
+    }
+
+    #[test]
+    fn starts_at_the_measured_posture_when_given_one() {
+        let q = Vector::<4>::new(0.1, 0.2, 0.3, 0.4);
+        let c = Controller::<4, 2>::new(&fig2(), Method::Rg, settings(Mode::OpenLoop), Some(q));
+        assert_eq!(*c.q(), q);
+        let c = Controller::<4, 2>::new(&fig2(), Method::Rg, settings(Mode::OpenLoop), Some(Vector::repeat(f64::NAN)));
+        assert_eq!(*c.q(), fig2().start::<4>());
     }
 }

@@ -4,6 +4,7 @@
 //! * [`config`]: the system configuration file (`config/default.toml`).
 //! * [`scenario`]: the paper's scenarios (`config/paper/*.toml`): arm, path, objective.
 //! * [`cycle`]: the control cycle's mathematics, transport-free and allocation-free.
+//! * [`safety`]: setpoint checks, target and output limits, the output guard, overrun faults.
 //! * [`stats`]: the preallocated latency histograms the binaries record into.
 //!
 //! The binary `rg-controller` wires these to iceoryx2 (see `src/main.rs`).
@@ -12,6 +13,7 @@
 pub mod config;
 pub mod cycle;
 pub mod error;
+pub mod safety;
 pub mod scenario;
 pub mod stats;
 

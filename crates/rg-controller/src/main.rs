@@ -2,8 +2,9 @@
 //!
 //! Start-up (allocation allowed): load and check the configuration (exit 2 on a bad file,
 //! before any shared memory is created), clean dead iceoryx2 nodes, create the node and the
-//! ports, build the resolver, preallocate histograms, pre-fault the stack, pin, raise the
-//! priority, lock memory. Then the cycle, which allocates nothing in steady state:
+//! ports, take the start posture (the running plant's newest joint state if there is one, so a
+//! restarted controller continues from where the robot is; else the scenario's), build the
+//! resolver, preallocate histograms, pre-fault the stack, pin, raise the priority, lock memory. Then the cycle, which allocates nothing in steady state:
 //! wait for the deadline (or the setpoint event) → newest setpoint → newest joint state → one
 //! resolver step → publish the reference (+ notify) → record timing → publish telemetry.
 //!
@@ -21,10 +22,9 @@ use std::time::Duration;
 use anyhow::{bail, Context as _};
 use clap::Parser;
 use rg_controller::config::Mode;
-use rg_controller::cycle::Controller;
+use rg_controller::cycle::{Controller, Settings};
 use rg_controller::stats::LatencyHistogram;
 use rg_controller::SystemConfig;
-use rg_ipc::messages::status;
 use rg_ipc::ports::{self, Services};
 use rg_ipc::{ControllerTelemetry, JointReference, ServiceNames};
 use rg_rt::alloc_counter::{thread_allocations, CountingAllocator};
@@ -90,8 +90,12 @@ fn run_n<const N: usize, const R: usize>(cfg: &SystemConfig, names: &ServiceName
     let setpoint_ready =
         if c.mode == Mode::Triggered { Some(ports::listener(&services.setpoint_ready)?) } else { None };
 
-    let state_timeout_ns = (c.state_timeout_ms * 1e6) as u64;
-    let mut controller = Controller::<N, R>::new(&cfg.scenario, c.method, c.mode, cfg.alpha(), state_timeout_ns);
+    let settings = Settings::new(c, cfg.alpha());
+    // A running plant or servo driver tells where the robot is: start there.
+    let start = ports::first_sample(&services.state, &state_sub, Duration::from_millis(200))
+        .filter(|s| s.layout_version == rg_ipc::LAYOUT_VERSION && s.joint_count as usize == N)
+        .map(|s| rg_core::Vector::<N>::from_fn(|i, _| s.q[i]));
+    let mut controller = Controller::<N, R>::new(&cfg.scenario, c.method, settings, start);
     let mut wakeup = LatencyHistogram::new();
     let mut compute = LatencyHistogram::new();
     let mut setpoint_age = LatencyHistogram::new();
@@ -120,12 +124,13 @@ fn run_n<const N: usize, const R: usize>(cfg: &SystemConfig, names: &ServiceName
         }
     }
     eprintln!(
-        "rg-controller: instance {} · {} joints · {} · {} · {} Hz{}",
+        "rg-controller: instance {} · {} joints · {} · {} · {} Hz · start {}{}",
         names.instance(),
         N,
         c.method.as_str(),
         c.mode.as_str(),
         c.rate_hz,
+        if start.is_some() { "at the plant's joint state" } else { "at the scenario's posture" },
         if granted.is_empty() { String::new() } else { format!(" · {}", granted.join(", ")) }
     );
 
@@ -139,6 +144,7 @@ fn run_n<const N: usize, const R: usize>(cfg: &SystemConfig, names: &ServiceName
     let mut fingerprint = services.connection_fingerprint();
     let mut window = CONNECTION_WINDOW;
     let mut cycles: u64 = 0;
+    let mut last_cycle_ns = monotonic_ns();
 
     // ---- the cycle: no allocation, no lock, no panic from here to the loop's end ----
     loop {
@@ -155,13 +161,16 @@ fn run_n<const N: usize, const R: usize>(cfg: &SystemConfig, names: &ServiceName
         let a0 = thread_allocations();
         let setpoint = ports::newest(&setpoint_sub);
         let state = ports::newest(&state_sub);
-        if c.mode == Mode::Triggered && setpoint.is_none() {
+        // Triggered: one cycle per setpoint, and a holding (STALE) cycle when none came for the
+        // setpoint timeout, so a reader still sees the controller alive.
+        if c.mode == Mode::Triggered
+            && setpoint.is_none()
+            && now.saturating_sub(last_cycle_ns) <= settings.setpoint_timeout_ns
+        {
             continue;
         }
-        let report = controller.cycle(now, setpoint.as_ref(), state.as_ref(), &mut reference);
-        if skipped > 0 {
-            reference.status |= status::OVERRUN;
-        }
+        last_cycle_ns = now;
+        let report = controller.cycle(now, skipped, setpoint.as_ref(), state.as_ref(), &mut reference);
         reference.publish_ns = monotonic_ns();
         if ports::send(&reference_pub, reference).is_err() {
             send_failures += 1;
@@ -189,6 +198,8 @@ fn run_n<const N: usize, const R: usize>(cfg: &SystemConfig, names: &ServiceName
         telemetry.connection_allocations = connection_allocations;
         telemetry.setpoint_age_ns = age;
         telemetry.guard_trips = controller.guard_trips();
+        telemetry.setpoint_check = controller.setpoint_check();
+        telemetry.fault = controller.fault();
         if ports::send(&telemetry_pub, telemetry).is_err() {
             send_failures += 1;
         }
@@ -217,6 +228,7 @@ fn run_n<const N: usize, const R: usize>(cfg: &SystemConfig, names: &ServiceName
     telemetry.allocations = steady_allocations;
     telemetry.connection_allocations = connection_allocations;
     telemetry.overruns = clock.overruns();
+    telemetry.fault = controller.fault();
     let _ = ports::send(&telemetry_pub, telemetry);
 
     eprintln!(

@@ -232,6 +232,31 @@ impl Scenario {
                 }
             }
         }
+        if let Some(l) = &self.limits {
+            let mut previous = 0.0;
+            for (i, q) in self.start_deg.iter().enumerate() {
+                let theta = q - previous;
+                previous = *q;
+                if theta < l.theta_min_deg[i] - 1e-9 || theta > l.theta_max_deg[i] + 1e-9 {
+                    return bad(
+                        "start_deg",
+                        format!(
+                            "joint {}: relative angle {theta}° is outside [limits] {}° to {}°",
+                            i + 1,
+                            l.theta_min_deg[i],
+                            l.theta_max_deg[i]
+                        ),
+                    );
+                }
+            }
+        }
+        if let PathSpec::Line { to } = self.path {
+            let (r_min, r_max) = rg_core::planar::reach(&self.link_lengths);
+            let r = (to[0] * to[0] + to[1] * to[1]).sqrt();
+            if r > r_max || r < r_min {
+                return bad("path.to", format!("is {r} from the base; the arm reaches {r_min} to {r_max}"));
+            }
+        }
         if let Some(d) = &self.obstacle {
             if !(d.radius.is_finite() && d.radius > 0.0) || d.centre.iter().any(|v| !v.is_finite()) {
                 return bad("obstacle", "needs a finite centre and a radius > 0".into());

@@ -25,6 +25,13 @@ impl<const N: usize> Planar<N> {
         Self { lengths: [1.0; N] }
     }
 
+    /// The reachable workspace ignoring joint limits: the annulus `r_min ≤ |p| ≤ r_max` about
+    /// the base, with `r_max = Σ l_i` and `r_min = max(0, 2·max l_i − Σ l_i)` (the longest link
+    /// folded back against all the others). Returns `(r_min, r_max)`.
+    pub fn reach(&self) -> (f64, f64) {
+        reach(&self.lengths)
+    }
+
     /// Positions of the base, every joint and the end effector: `points[0]` is the base (origin),
     /// `points[i]` the far end of link `i` (1-based), `points[N]` the end effector.
     /// `N + 1` points are written into `out`, which must hold at least that many.
@@ -71,6 +78,18 @@ impl<const N: usize> Kinematics<N, 2> for Planar<N> {
     }
 }
 
+/// [`Planar::reach`] of an arm with the given link lengths, for callers without a const `N`.
+pub fn reach(lengths: &[f64]) -> (f64, f64) {
+    let mut sum = 0.0;
+    let mut longest: f64 = 0.0;
+    for &l in lengths {
+        let l = l.abs();
+        sum += l;
+        longest = longest.max(l);
+    }
+    ((2.0 * longest - sum).max(0.0), sum)
+}
+
 /// Relative angles `θ_i = q_i − q_{i−1}` (with `q_0 = 0`) from absolute angles `q`.
 pub fn to_relative<const N: usize>(q: &Vector<N>) -> Vector<N> {
     let mut theta = *q;
@@ -92,6 +111,17 @@ pub fn to_absolute<const N: usize>(theta: &Vector<N>) -> Vector<N> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn reach_is_the_annulus() {
+        assert_eq!(Planar::<4>::unit().reach(), (0.0, 4.0));
+        assert_eq!(Planar::new([3.0, 1.0, 0.5]).reach(), (1.5, 4.5));
+        // The extremes are attained: stretched, and the long link folded back.
+        let arm = Planar::new([3.0, 1.0, 0.5]);
+        let stretched = arm.task(&Vector::<3>::zeros()).norm();
+        let folded = arm.task(&Vector::<3>::new(0.0, core::f64::consts::PI, core::f64::consts::PI)).norm();
+        assert!((stretched - 4.5).abs() < 1e-12 && (folded - 1.5).abs() < 1e-12);
+    }
 
     #[test]
     fn relative_absolute_round_trip() {

@@ -19,7 +19,7 @@
 //! | | task_dim | 4 | u32 |
 //! | | seq | 8 | u64 |
 //! | | stamp_ns | 16 | u64 |
-//! | | flags | 24 | u32 ([`Setpoint::FLAG_FEED_FORWARD`]) |
+//! | | flags | 24 | u32 ([`Setpoint::FLAG_FEED_FORWARD`], [`Setpoint::FLAG_RESET`]) |
 //! | | _reserved | 28 | u32 |
 //! | | target | 32 | [f64; 6] |
 //! | | feed_forward | 80 | [f64; 6] (task velocity, units/s) |
@@ -36,7 +36,9 @@
 //! | | objective | 56 | f64 |
 //! | | task_error | 64 | f64 |
 //! | | q_ref | 72 | [f64; 8] |
-//! | | _reserved | 136 | [u64; 4] |
+//! | | setpoint_check | 136 | u32 ([`setpoint_check`]: why the newest setpoint was refused or limited) |
+//! | | fault | 140 | u32 ([`fault`]: the latched fault, 0: none) |
+//! | | _reserved | 144 | [u64; 3] |
 //! | `JointState` (112 B) | layout_version | 0 | u32 |
 //! | | joint_count | 4 | u32 |
 //! | | seq | 8 | u64 |
@@ -58,11 +60,13 @@
 //! | | guard_trips | 64 | u64 |
 //! | | connection_allocations | 72 | u64 (allocations made by iceoryx2 when a peer (re)connected) |
 //! | | longest_skip | 80 | u64 (most periods skipped at once) |
-//! | | _reserved | 88 | u64 |
+//! | | setpoint_check | 88 | u32 (as in `JointReference`) |
+//! | | fault | 92 | u32 (as in `JointReference`) |
 use iceoryx2::prelude::ZeroCopySend;
 
-/// Version of this layout; bumped on any change to it.
-pub const LAYOUT_VERSION: u32 = 1;
+/// Version of this layout; bumped on any change to it (2: `setpoint_check` and `fault` took
+/// reserved space in `JointReference` and `ControllerTelemetry`).
+pub const LAYOUT_VERSION: u32 = 2;
 /// Capacity of the joint arrays.
 pub const MAX_JOINTS: usize = 8;
 /// Capacity of the task arrays.
@@ -94,6 +98,39 @@ pub mod status {
     pub const FAULT: u32 = 1 << 9;
     /// The controller is shutting down; this is its last reference.
     pub const SHUTDOWN: u32 = 1 << 10;
+    /// The setpoint jumped farther than the maximum task speed allows: the target moves toward
+    /// it at that speed.
+    pub const TARGET_LIMITED: u32 = 1 << 11;
+}
+
+/// Codes of `setpoint_check`: what the controller found wrong with the newest setpoint it
+/// received (0 while the newest one was fine). With a refusal the previous target is held.
+pub mod setpoint_check {
+    /// Accepted as it is.
+    pub const OK: u32 = 0;
+    /// `layout_version` is not [`super::LAYOUT_VERSION`]: refused.
+    pub const WRONG_VERSION: u32 = 1;
+    /// `task_dim` is not the task's M: refused.
+    pub const WRONG_DIMENSION: u32 = 2;
+    /// A target entry is NaN or infinite: refused.
+    pub const NON_FINITE: u32 = 3;
+    /// The target lies outside the arm's reachable workspace: refused.
+    pub const UNREACHABLE: u32 = 4;
+    /// The target is farther from the current one than the maximum task speed allows in one
+    /// period: accepted, approached at that speed (`TARGET_LIMITED`).
+    pub const JUMP: u32 = 5;
+}
+
+/// Codes of `fault`: why the controller latched [`status::FAULT`]. While latched it holds
+/// its posture; a setpoint with [`Setpoint::FLAG_RESET`] clears the latch once the cause is
+/// gone (or only a restart does, as configured).
+pub mod fault {
+    /// No fault.
+    pub const NONE: u32 = 0;
+    /// Closed loop: the joint state stayed away for the configured number of cycles.
+    pub const PLANT_LOST: u32 = 1;
+    /// Overruns skipped more periods in a burst than the configured limit.
+    pub const OVERRUNS: u32 = 2;
 }
 
 /// A task-space target for the controller.
@@ -124,6 +161,9 @@ pub struct Setpoint {
 impl Setpoint {
     /// `feed_forward` is valid.
     pub const FLAG_FEED_FORWARD: u32 = 1;
+    /// Clear a latched fault (when its cause is gone and the controller allows resets). The
+    /// target is used as usual.
+    pub const FLAG_RESET: u32 = 2;
 
     /// A setpoint with the given target (its length is `task_dim`; at most [`MAX_TASK`] used).
     pub fn new(seq: u64, stamp_ns: u64, target: &[f64]) -> Self {
@@ -163,8 +203,12 @@ pub struct JointReference {
     pub task_error: f64,
     /// Joint reference, rad.
     pub q_ref: [f64; MAX_JOINTS],
+    /// [`setpoint_check`] code of the newest setpoint received.
+    pub setpoint_check: u32,
+    /// [`fault`] code of the latched fault (0: none).
+    pub fault: u32,
     /// Zero.
-    pub _reserved: [u64; 4],
+    pub _reserved: [u64; 3],
 }
 
 /// Measured joint state from the plant or servo driver.
@@ -223,8 +267,10 @@ pub struct ControllerTelemetry {
     pub connection_allocations: u64,
     /// The most periods skipped at once so far.
     pub longest_skip: u64,
-    /// Zero.
-    pub _reserved: u64,
+    /// [`setpoint_check`] code of the newest setpoint received.
+    pub setpoint_check: u32,
+    /// [`fault`] code of the latched fault (0: none).
+    pub fault: u32,
 }
 
 macro_rules! zeroed {
@@ -276,7 +322,9 @@ mod tests {
         assert_eq!(offset_of!(JointReference, objective), 56);
         assert_eq!(offset_of!(JointReference, task_error), 64);
         assert_eq!(offset_of!(JointReference, q_ref), 72);
-        assert_eq!(offset_of!(JointReference, _reserved), 136);
+        assert_eq!(offset_of!(JointReference, setpoint_check), 136);
+        assert_eq!(offset_of!(JointReference, fault), 140);
+        assert_eq!(offset_of!(JointReference, _reserved), 144);
     }
 
     #[test]
@@ -304,7 +352,8 @@ mod tests {
         assert_eq!(offset_of!(ControllerTelemetry, guard_trips), 64);
         assert_eq!(offset_of!(ControllerTelemetry, connection_allocations), 72);
         assert_eq!(offset_of!(ControllerTelemetry, longest_skip), 80);
-        assert_eq!(offset_of!(ControllerTelemetry, _reserved), 88);
+        assert_eq!(offset_of!(ControllerTelemetry, setpoint_check), 88);
+        assert_eq!(offset_of!(ControllerTelemetry, fault), 92);
     }
 
     #[test]

@@ -293,6 +293,29 @@ pub fn listener(service: &Event) -> Result<Listener<Ipc>, PortError> {
         .map_err(|source| PortError::Listener { service: service.name().as_str().to_owned(), source })
 }
 
+/// The newest sample of `service` at start-up, if the service has a publisher: polls `subscriber`
+/// for up to `timeout` (a late-joining subscriber gets the history sample, or the publisher's
+/// next one). `None` at once when nobody publishes. For start-up only: it sleeps.
+pub fn first_sample<T: core::fmt::Debug + ZeroCopySend + Copy + 'static>(
+    service: &PubSub<T>,
+    subscriber: &Subscriber<Ipc, T, ()>,
+    timeout: std::time::Duration,
+) -> Option<T> {
+    if service.dynamic_config().number_of_publishers() == 0 {
+        return None;
+    }
+    let until = std::time::Instant::now() + timeout;
+    loop {
+        if let Some(v) = newest(subscriber) {
+            return Some(v);
+        }
+        if std::time::Instant::now() >= until {
+            return None;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+}
+
 /// Drain `subscriber` and copy out the newest sample, if any arrived. Allocation-free; a
 /// receive error counts as "nothing new".
 #[inline]

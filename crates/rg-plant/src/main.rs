@@ -1,7 +1,9 @@
 //! `rg-plant --config FILE`: the loopback plant. At the plant's rate it takes the newest joint
 //! reference, advances the servo model one period and publishes the joint state, with the
-//! reference it reflects and when that reference was taken in. Before the first reference it
-//! holds the scenario's start posture. Exit 2 on a bad configuration; SIGINT/SIGTERM: exit 0.
+//! reference it reflects and when that reference was taken in. It starts at the running
+//! controller's newest reference if there is one (an emulated robot does not move when its
+//! driver restarts), else at the scenario's start posture, and holds that until a reference
+//! arrives. Exit 2 on a bad configuration; SIGINT/SIGTERM: exit 0.
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -45,13 +47,21 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
     let reference_sub = ports::subscriber(&services.reference, 4)?;
     let state_pub =
         ports::publisher(&services.state).context("another plant or servo driver seems to publish on this instance")?;
-    let mut servo = Servo::new(&cfg.plant, &cfg.scenario.start_rad());
-    let n = servo.joints();
+    let n = cfg.scenario.joints();
+    let resumed = ports::first_sample(&services.reference, &reference_sub, Duration::from_millis(200)).filter(|r| {
+        r.layout_version == LAYOUT_VERSION && r.joint_count as usize == n && r.q_ref[..n].iter().all(|v| v.is_finite())
+    });
+    let start = match &resumed {
+        Some(r) => r.q_ref[..n].to_vec(),
+        None => cfg.scenario.start_rad(),
+    };
+    let mut servo = Servo::new(&cfg.plant, &start);
     eprintln!(
-        "rg-plant: instance {} · {n} joints · {:?} · {} Hz",
+        "rg-plant: instance {} · {n} joints · {:?} · {} Hz · start {}",
         names.instance(),
         cfg.plant.model,
-        cfg.plant.rate_hz
+        cfg.plant.rate_hz,
+        if resumed.is_some() { "at the controller's newest reference" } else { "at the scenario's posture" }
     );
 
     let mut clock = PeriodicClock::new(Duration::from_secs_f64(1.0 / cfg.plant.rate_hz));
