@@ -9,9 +9,15 @@
 //! resolver step → publish the reference (+ notify) → record timing → publish telemetry.
 //!
 //! **Allocations.** The global allocator counts per thread. A cycle's allocations are counted
-//! as *connection* allocations when a peer (re)connected within the last few cycles (iceoryx2
-//! maps the new peer's segment inside the next send/receive, a few dozen allocations once per
-//! connection) and as *steady-state* allocations otherwise. Steady-state must be 0; both are
+//! as *connection* allocations when a connection event happened within [`CONNECTION_WINDOW`]
+//! cycles before or after it, and as *steady-state* allocations otherwise. An event is a
+//! change in the number of ports, or the first setpoint or joint state from a publisher not
+//! heard from before. (iceoryx2 maps a new peer's segments in the first send/receive that
+//! meets it, a few dozen allocations once per connection. A peer restarted after `kill -9`
+//! removes its dead predecessor's ports and adds its own, possibly between two cycles, so the
+//! port counts may not change; its first sample arrives a few cycles later, hence the window
+//! looks back as well.) Steady-state allocations are therefore judged, and reported in the
+//! telemetry, `CONNECTION_WINDOW` cycles late. Steady-state must be 0; both are
 //! in the telemetry and the exit summary.
 //!
 //! SIGINT/SIGTERM: the cycle in progress finishes, a final reference and telemetry with the
@@ -68,8 +74,8 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
     }
 }
 
-/// Cycles after a connection change whose allocations are counted as connection allocations.
-const CONNECTION_WINDOW: u32 = 3;
+/// Cycles before and after a connection event whose allocations are connection allocations.
+const CONNECTION_WINDOW: u32 = 16;
 
 fn warn(what: &str, e: impl std::fmt::Display) {
     eprintln!("rg-controller: warning: {what}: {e} (continuing without it)");
@@ -143,8 +149,14 @@ fn run_n<const N: usize, const R: usize>(cfg: &SystemConfig, names: &ServiceName
     let mut send_failures: u64 = 0;
     let mut fingerprint = services.connection_fingerprint();
     let mut window = CONNECTION_WINDOW;
+    // Allocations of the last CONNECTION_WINDOW cycles not yet judged (look-back).
+    let mut unjudged = [0u64; CONNECTION_WINDOW as usize];
+    let mut slot = 0usize;
+    // The publishers the newest setpoint and state came from.
+    let (mut setpoint_origin, mut state_origin) = (0u128, 0u128);
     let mut cycles: u64 = 0;
     let mut last_cycle_ns = monotonic_ns();
+    let mut first_steady_allocation: Option<u64> = None;
 
     // ---- the cycle: no allocation, no lock, no panic from here to the loop's end ----
     loop {
@@ -159,8 +171,19 @@ fn run_n<const N: usize, const R: usize>(cfg: &SystemConfig, names: &ServiceName
             break;
         }
         let a0 = thread_allocations();
-        let setpoint = ports::newest(&setpoint_sub);
-        let state = ports::newest(&state_sub);
+        let setpoint_in = ports::newest_with_origin(&setpoint_sub);
+        let state_in = ports::newest_with_origin(&state_sub);
+        let mut new_peer = false;
+        if let Some((_, id)) = setpoint_in {
+            new_peer |= id != setpoint_origin;
+            setpoint_origin = id;
+        }
+        if let Some((_, id)) = state_in {
+            new_peer |= id != state_origin;
+            state_origin = id;
+        }
+        let setpoint = setpoint_in.map(|(v, _)| v);
+        let state = state_in.map(|(v, _)| v);
         // Triggered: one cycle per setpoint, and a holding (STALE) cycle when none came for the
         // setpoint timeout, so a reader still sees the controller alive.
         if c.mode == Mode::Triggered
@@ -204,19 +227,30 @@ fn run_n<const N: usize, const R: usize>(cfg: &SystemConfig, names: &ServiceName
             send_failures += 1;
         }
         let now_fingerprint = services.connection_fingerprint();
-        if now_fingerprint != fingerprint {
-            fingerprint = now_fingerprint;
+        let event = new_peer || now_fingerprint != fingerprint;
+        fingerprint = now_fingerprint;
+        let allocated = thread_allocations() - a0;
+        if event {
+            connection_allocations += unjudged.iter().sum::<u64>();
+            unjudged = [0; CONNECTION_WINDOW as usize];
             window = CONNECTION_WINDOW;
         }
-        let allocated = thread_allocations() - a0;
+        let mut judge_later = 0;
         if window > 0 {
             connection_allocations += allocated;
             window -= 1;
         } else {
-            steady_allocations += allocated;
+            judge_later = allocated;
         }
+        let evicted = core::mem::replace(&mut unjudged[slot], judge_later);
+        slot = (slot + 1) % unjudged.len();
+        if evicted > 0 && first_steady_allocation.is_none() {
+            first_steady_allocation = Some(reference.seq.saturating_sub(u64::from(CONNECTION_WINDOW)));
+        }
+        steady_allocations += evicted;
     }
     // ---- end of the cycle ----
+    steady_allocations += unjudged.iter().sum::<u64>();
 
     let now = monotonic_ns();
     let last = controller.shutdown_reference(now);
@@ -237,6 +271,9 @@ fn run_n<const N: usize, const R: usize>(cfg: &SystemConfig, names: &ServiceName
         clock.longest_skip(),
         controller.guard_trips(),
     );
+    if let Some(seq) = first_steady_allocation {
+        eprintln!("rg-controller: first steady-state allocation in cycle {seq}");
+    }
     if !wakeup.is_empty() {
         eprintln!("rg-controller: wake-up lateness {}", wakeup.percentiles().line_us());
     }

@@ -44,6 +44,14 @@ enum Command {
         /// Directory of rg-controller and rg-plant (default: next to rg-harness, or $RG_BIN_DIR).
         #[arg(long)]
         bin_dir: Option<PathBuf>,
+        /// Start nothing: stream to the controller and plant (or servo driver) already running
+        /// on the instance, and leave them running.
+        #[arg(long)]
+        attach: bool,
+        /// Fault injection, `KIND@START[+LENGTH],…` in seconds of streaming; kinds nan, inf,
+        /// huge, unreachable, wrong_version, wrong_dim, jump, pause, reset (README "Safety").
+        #[arg(long)]
+        inject: Option<String>,
     },
     /// Reproduce one of the paper's section-5 examples offline (no IPC).
     Paper {
@@ -73,18 +81,35 @@ fn main() {
 fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Paper { scenario, method, out, config_dir } => paper_cmd(&scenario, method, &out, &config_dir),
-        Command::Run { config, out, duration, instance, bin_dir } => {
-            let opts =
-                rg_harness::live::LiveOptions { config, out: out.clone(), duration_s: duration, instance, bin_dir };
+        Command::Run { config, out, duration, instance, bin_dir, attach, inject } => {
+            let opts = rg_harness::live::LiveOptions {
+                config,
+                out: out.clone(),
+                duration_s: duration,
+                instance,
+                bin_dir,
+                attach,
+                inject,
+            };
             let report = rg_harness::live::run(&opts)?;
             println!("{}", rg_harness::live::table(&report));
             println!("wrote {}", out.display());
             let mut problems = Vec::new();
-            if report.controller_exit != 0 {
-                problems.push(format!("rg-controller exited with {}", report.controller_exit));
+            if let Some(code) = report.controller_exit.filter(|c| *c != 0) {
+                problems.push(format!("rg-controller exited with {code}"));
             }
-            if report.plant_exit != 0 {
-                problems.push(format!("rg-plant exited with {}", report.plant_exit));
+            if let Some(code) = report.plant_exit.filter(|c| *c != 0) {
+                problems.push(format!("rg-plant exited with {code}"));
+            }
+            let s = &report.safety;
+            if s.non_finite_references > 0 || s.step_violations > 0 || report.guard_trips > 0 {
+                problems.push(format!(
+                    "unsafe references: {} non-finite, {} steps over the bound, {} guard trips",
+                    s.non_finite_references, s.step_violations, report.guard_trips
+                ));
+            }
+            if report.joint_limit_violations > 0 {
+                problems.push(format!("{} references outside the joint limits", report.joint_limit_violations));
             }
             if report.references_missing > 0 {
                 problems.push(format!("{} references never arrived", report.references_missing));

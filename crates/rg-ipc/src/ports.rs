@@ -320,9 +320,17 @@ pub fn first_sample<T: core::fmt::Debug + ZeroCopySend + Copy + 'static>(
 /// receive error counts as "nothing new".
 #[inline]
 pub fn newest<T: core::fmt::Debug + ZeroCopySend + Copy + 'static>(subscriber: &Subscriber<Ipc, T, ()>) -> Option<T> {
+    newest_with_origin(subscriber).map(|(v, _)| v)
+}
+
+/// [`newest`], with the unique id of the publisher that sent it (a new id means a new peer:
+/// iceoryx2 mapped its data segment while receiving). Allocates nothing in steady state.
+pub fn newest_with_origin<T: core::fmt::Debug + ZeroCopySend + Copy + 'static>(
+    subscriber: &Subscriber<Ipc, T, ()>,
+) -> Option<(T, u128)> {
     let mut last = None;
     while let Ok(Some(sample)) = subscriber.receive() {
-        last = Some(*sample.payload());
+        last = Some((*sample.payload(), sample.header().publisher_id().value()));
     }
     last
 }

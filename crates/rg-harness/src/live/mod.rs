@@ -11,6 +11,11 @@
 //! drains references, joint states and telemetry, stamping each reference on receipt. At the
 //! end it sends SIGTERM to both children, collects the controller's final (`SHUTDOWN`)
 //! reference, checks both exit codes and writes the report.
+//!
+//! The children get `PR_SET_PDEATHSIG = SIGTERM`: if the harness itself dies (even by
+//! SIGKILL) they stop cleanly instead of running on. With `--attach` the harness spawns nothing
+//! and streams to a controller and plant already running on the instance (or a servo driver);
+//! with `--inject` it replaces setpoints by bad ones on a schedule ([`inject`]).
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command};
 use std::time::{Duration, Instant};
@@ -23,6 +28,7 @@ use rg_ipc::ports::{self, Services};
 use rg_ipc::{ControllerTelemetry, JointReference, JointState, Setpoint};
 use rg_rt::clock::monotonic_ns;
 
+pub mod inject;
 mod report;
 pub use report::{status_names, table, LiveReport};
 
@@ -39,6 +45,10 @@ pub struct LiveOptions {
     pub instance: Option<String>,
     /// Where `rg-controller` and `rg-plant` are (default: next to this executable).
     pub bin_dir: Option<PathBuf>,
+    /// Spawn nothing: stream to the controller and plant already running on the instance.
+    pub attach: bool,
+    /// Fault-injection schedule ([`inject`]).
+    pub inject: Option<String>,
 }
 
 /// Everything received during a run.
@@ -109,11 +119,22 @@ struct Guard {
 
 impl Guard {
     fn spawn(name: &'static str, dir: &Path, config: &Path, instance: &str) -> anyhow::Result<Self> {
+        use std::os::unix::process::CommandExt as _;
         let exe = dir.join(name);
-        let child =
-            Command::new(&exe).arg("--config").arg(config).arg("--instance").arg(instance).spawn().with_context(
-                || format!("starting {} (build it with `cargo build --release --workspace`)", exe.display()),
-            )?;
+        let mut cmd = Command::new(&exe);
+        cmd.arg("--config").arg(config).arg("--instance").arg(instance);
+        // SAFETY: prctl(2) is async-signal-safe; nothing else runs between fork and exec.
+        unsafe {
+            cmd.pre_exec(|| {
+                if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM as libc::c_ulong, 0, 0, 0) != 0 {
+                    return Err(std::io::Error::last_os_error());
+                }
+                Ok(())
+            });
+        }
+        let child = cmd.spawn().with_context(|| {
+            format!("starting {} (build it with `cargo build --release --workspace`)", exe.display())
+        })?;
         Ok(Self { name, child: Some(child) })
     }
 
@@ -185,7 +206,10 @@ impl Ports {
     }
 
     fn send_setpoint(&self, seq: u64, target: &[f64; 2]) -> anyhow::Result<()> {
-        let sp = Setpoint::new(seq, monotonic_ns(), target);
+        self.send_raw(Setpoint::new(seq, monotonic_ns(), target))
+    }
+
+    fn send_raw(&self, sp: Setpoint) -> anyhow::Result<()> {
         ports::send(&self.setpoint_pub, sp).context("publishing a setpoint")?;
         let _ = self.setpoint_ready.notify();
         Ok(())
@@ -201,7 +225,14 @@ pub fn run(opts: &LiveOptions) -> anyhow::Result<LiveReport> {
         }
         cfg.harness.duration_s = d;
     }
-    let dir = bin_dir(opts)?;
+    let mut schedule = match &opts.inject {
+        Some(spec) => inject::Schedule::parse(spec)?,
+        None => inject::Schedule::default(),
+    };
+    if !schedule.is_empty() && cfg.harness.lock_step {
+        bail!("--inject needs a streaming run (harness.lock_step = false)");
+    }
+    let dir = if opts.attach { PathBuf::new() } else { bin_dir(opts)? };
     ports::quiet_logs();
     let _ = rg_rt::sched::set_timer_slack_ns(1);
 
@@ -218,8 +249,11 @@ pub fn run(opts: &LiveOptions) -> anyhow::Result<LiveReport> {
     };
 
     let config_path = std::fs::canonicalize(&cfg.path).unwrap_or_else(|_| cfg.path.clone());
-    let mut controller = Guard::spawn("rg-controller", &dir, &config_path, names.instance())?;
-    let mut plant = Guard::spawn("rg-plant", &dir, &config_path, names.instance())?;
+    let mut children = Vec::new();
+    if !opts.attach {
+        children.push(Guard::spawn("rg-controller", &dir, &config_path, names.instance())?);
+        children.push(Guard::spawn("rg-plant", &dir, &config_path, names.instance())?);
+    }
 
     // Ready: the controller subscribed to setpoints and publishes references; the plant publishes states.
     let ready_by = Instant::now() + Duration::from_secs(20);
@@ -231,7 +265,7 @@ pub fn run(opts: &LiveOptions) -> anyhow::Result<LiveReport> {
         if sp.number_of_subscribers() >= 1 && rf.number_of_publishers() >= 1 && st.number_of_publishers() >= 1 {
             break;
         }
-        for g in [&mut controller, &mut plant] {
+        for g in children.iter_mut() {
             if let Some(status) = g.exited() {
                 bail!("{} exited during start-up with {status}", g.name);
             }
@@ -241,10 +275,16 @@ pub fn run(opts: &LiveOptions) -> anyhow::Result<LiveReport> {
         }
         p.drain(&mut rec, Duration::from_millis(2));
     }
-    eprintln!("rg-harness: instance {} ready; streaming {}", names.instance(), cfg.scenario.name);
+    eprintln!(
+        "rg-harness: instance {} ready{}; streaming {}",
+        names.instance(),
+        if opts.attach { " (attached)" } else { "" },
+        cfg.scenario.name
+    );
 
     let started = Instant::now();
-    stream(&cfg, &p, &mut rec, &mut [&mut controller, &mut plant])?;
+    let mut refs: Vec<&mut Guard> = children.iter_mut().collect();
+    stream(&cfg, &p, &mut rec, &mut refs, &mut schedule)?;
     let streamed_s = started.elapsed().as_secs_f64();
 
     // Let the last references arrive, then stop the children.
@@ -252,16 +292,23 @@ pub fn run(opts: &LiveOptions) -> anyhow::Result<LiveReport> {
     while Instant::now() < settle {
         p.drain(&mut rec, Duration::from_millis(5));
     }
-    controller.terminate();
-    plant.terminate();
-    let deadline = Instant::now() + Duration::from_secs(5);
-    while Instant::now() < deadline
-        && rec.references.last().is_none_or(|(r, _)| r.status & rg_ipc::messages::status::SHUTDOWN == 0)
-    {
-        p.drain(&mut rec, Duration::from_millis(5));
+    let (mut controller_exit, mut plant_exit) = (None, None);
+    if !opts.attach {
+        for g in &children {
+            g.terminate();
+        }
+        let deadline = Instant::now() + Duration::from_secs(5);
+        while Instant::now() < deadline
+            && rec.references.last().is_none_or(|(r, _)| r.status & rg_ipc::messages::status::SHUTDOWN == 0)
+        {
+            p.drain(&mut rec, Duration::from_millis(5));
+        }
+        let mut it = children.into_iter();
+        if let (Some(c), Some(pl)) = (it.next(), it.next()) {
+            controller_exit = Some(c.wait(Duration::from_secs(5))?);
+            plant_exit = Some(pl.wait(Duration::from_secs(5))?);
+        }
     }
-    let controller_exit = controller.wait(Duration::from_secs(5))?;
-    let plant_exit = plant.wait(Duration::from_secs(5))?;
     p.drain(&mut rec, Duration::ZERO);
 
     let report = report::build(&cfg, &rec, streamed_s, controller_exit, plant_exit);
@@ -269,7 +316,14 @@ pub fn run(opts: &LiveOptions) -> anyhow::Result<LiveReport> {
     Ok(report)
 }
 
-fn stream(cfg: &SystemConfig, p: &Ports, rec: &mut Recording, children: &mut [&mut Guard]) -> anyhow::Result<()> {
+fn stream(
+    cfg: &SystemConfig,
+    p: &Ports,
+    rec: &mut Recording,
+    children: &mut [&mut Guard],
+    schedule: &mut inject::Schedule,
+) -> anyhow::Result<()> {
+    let reach = rg_core::planar::reach(&cfg.scenario.link_lengths).1;
     let sc = &cfg.scenario;
     let p0 = sc.task_at(&sc.start_rad());
     let p0 = rg_core::Vector::<2>::new(p0[0], p0[1]);
@@ -315,14 +369,21 @@ fn stream(cfg: &SystemConfig, p: &Ports, rec: &mut Recording, children: &mut [&m
         return Ok(());
     }
     let period_ns = (1e9 / h.setpoint_rate_hz) as u64;
-    let mut deadline = monotonic_ns() + period_ns;
+    let t0 = monotonic_ns();
+    let mut deadline = t0 + period_ns;
     let mut n = 0;
     while n < total {
         let now = monotonic_ns();
         if now >= deadline {
             n += 1;
-            p.send_setpoint(n, &target(n))?;
-            rec.setpoints_sent += 1;
+            let regular = Setpoint::new(n, monotonic_ns(), &target(n));
+            match schedule.apply((now - t0) as f64 * 1e-9, regular, reach) {
+                inject::Action::Send(sp) => {
+                    p.send_raw(sp)?;
+                    rec.setpoints_sent += 1;
+                }
+                inject::Action::Skip => {}
+            }
             let (next, skipped) = rg_rt::clock::advance(deadline, monotonic_ns(), period_ns);
             // One setpoint per deadline: if the harness fell behind by whole periods it skips
             // them (counted) rather than sending a burst.

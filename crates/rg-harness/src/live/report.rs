@@ -104,15 +104,72 @@ pub struct LiveReport {
     pub joint_limit_violations: u64,
     /// References per status bit name (`ok` for none).
     pub status_counts: BTreeMap<String, u64>,
-    /// Exit code of `rg-controller`.
-    pub controller_exit: i32,
-    /// Exit code of `rg-plant`.
-    pub plant_exit: i32,
+    /// Counts of the references' `setpoint_check` and `fault` codes.
+    pub faults: Faults,
+    /// What the references did, checked against the controller's own bounds.
+    pub safety: Safety,
+    /// Controller runs seen (a restart on the instance starts a new `seq` count).
+    pub controller_runs: u64,
+    /// Status bit names of the last regular (not `SHUTDOWN`) reference.
+    pub last_status: Vec<String>,
+    /// Its latched fault (`none`, `plant_lost`, `overruns`).
+    pub last_fault: String,
+    /// Exit code of `rg-controller` (`null` with `--attach`).
+    pub controller_exit: Option<i32>,
+    /// Exit code of `rg-plant` (`null` with `--attach`).
+    pub plant_exit: Option<i32>,
+}
+
+/// `faults`: references per code (only codes that occurred).
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Faults {
+    /// Per `setpoint_check` code name (`ok` excluded).
+    pub setpoint_check: BTreeMap<String, u64>,
+    /// Per latched `fault` code name (`none` excluded).
+    pub fault: BTreeMap<String, u64>,
+}
+
+/// `safety`: every reference received, in arrival order (across controller restarts).
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Safety {
+    /// References with a non-finite joint value (must be 0).
+    pub non_finite_references: u64,
+    /// Largest `|Δq_i|` between consecutive references, per cycle (rad).
+    pub max_joint_step: f64,
+    /// The bound: `max_joint_velocity / rate_hz` (rad).
+    pub allowed_joint_step: f64,
+    /// Consecutive references farther apart than the bound allows (must be 0).
+    pub step_violations: u64,
+}
+
+/// Name of a `setpoint_check` code.
+pub fn setpoint_check_name(code: u32) -> &'static str {
+    use rg_ipc::messages::setpoint_check as c;
+    match code {
+        c::OK => "ok",
+        c::WRONG_VERSION => "wrong_version",
+        c::WRONG_DIMENSION => "wrong_dimension",
+        c::NON_FINITE => "non_finite",
+        c::UNREACHABLE => "unreachable",
+        c::JUMP => "jump",
+        _ => "unknown",
+    }
+}
+
+/// Name of a `fault` code.
+pub fn fault_name(code: u32) -> &'static str {
+    use rg_ipc::messages::fault as f;
+    match code {
+        f::NONE => "none",
+        f::PLANT_LOST => "plant_lost",
+        f::OVERRUNS => "overruns",
+        _ => "unknown",
+    }
 }
 
 /// The names of the status bits, in bit order.
 pub fn status_names(bits: u32) -> impl Iterator<Item = &'static str> {
-    const NAMES: [(u32, &str); 11] = [
+    const NAMES: [(u32, &str); 12] = [
         (status::NO_SETPOINT, "no_setpoint"),
         (status::STALE, "stale"),
         (status::SETPOINT_REJECTED, "setpoint_rejected"),
@@ -124,6 +181,7 @@ pub fn status_names(bits: u32) -> impl Iterator<Item = &'static str> {
         (status::OVERRUN, "overrun"),
         (status::FAULT, "fault"),
         (status::SHUTDOWN, "shutdown"),
+        (status::TARGET_LIMITED, "target_limited"),
     ];
     NAMES.into_iter().filter(move |(b, _)| bits & b != 0).map(|(_, n)| n)
 }
@@ -133,20 +191,52 @@ pub fn build(
     cfg: &SystemConfig,
     rec: &Recording,
     duration_s: f64,
-    controller_exit: i32,
-    plant_exit: i32,
+    controller_exit: Option<i32>,
+    plant_exit: Option<i32>,
 ) -> LiveReport {
     let n = cfg.scenario.joints();
     let regular: Vec<_> =
         rec.references.iter().filter(|(r, _)| r.status & status::SHUTDOWN == 0).map(|(r, t)| (*r, *t)).collect();
     let last_seq = rec.references.iter().map(|(r, _)| r.seq).max().unwrap_or(0);
-    let mut seen = vec![false; last_seq as usize + 1];
+    // A controller run is a stretch of increasing `seq` (a restart begins again at 1); within
+    // each, every `seq` between the first and the last received must have arrived.
+    let mut missing = 0;
+    let mut controller_runs = 0;
+    let mut safety =
+        Safety { allowed_joint_step: cfg.controller.max_joint_velocity / cfg.controller.rate_hz, ..Safety::default() };
+    let mut faults = Faults::default();
+    let mut previous: Option<&JointReference> = None;
     for (r, _) in &rec.references {
-        if let Some(s) = seen.get_mut(r.seq as usize) {
-            *s = true;
+        let q = &r.q_ref[..n];
+        if q.iter().any(|v| !v.is_finite()) {
+            safety.non_finite_references += 1;
         }
+        let cycles_apart = match previous {
+            Some(p) if r.seq > p.seq => {
+                missing += r.seq - p.seq - 1;
+                r.seq - p.seq
+            }
+            Some(p) if r.seq == p.seq => 1, // the SHUTDOWN reference repeats none; be lenient
+            _ => {
+                controller_runs += 1;
+                1
+            }
+        };
+        if let Some(p) = previous {
+            let step = q.iter().zip(&p.q_ref[..n]).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            safety.max_joint_step = safety.max_joint_step.max(step);
+            if step > safety.allowed_joint_step * cycles_apart as f64 * (1.0 + 1e-9) {
+                safety.step_violations += 1;
+            }
+        }
+        if r.setpoint_check != 0 {
+            *faults.setpoint_check.entry(setpoint_check_name(r.setpoint_check).into()).or_insert(0) += 1;
+        }
+        if r.fault != 0 {
+            *faults.fault.entry(fault_name(r.fault).into()).or_insert(0) += 1;
+        }
+        previous = Some(r);
     }
-    let missing = seen.iter().skip(1).filter(|s| !**s).count() as u64;
 
     let mut e2e = LatencyHistogram::new();
     let mut compute = LatencyHistogram::new();
@@ -240,6 +330,14 @@ pub fn build(
         tracking: Tracking { max_task_error: max_err, final_task_error: final_err },
         joint_limit_violations: violations,
         status_counts,
+        faults,
+        safety,
+        controller_runs,
+        last_status: regular
+            .last()
+            .map(|(r, _)| status_names(r.status).map(String::from).collect())
+            .unwrap_or_default(),
+        last_fault: fault_name(regular.last().map_or(0, |(r, _)| r.fault)).into(),
         controller_exit,
         plant_exit,
     }
@@ -326,10 +424,21 @@ pub fn table(report: &LiveReport) -> String {
             m.count
         );
     }
-    let _ = write!(
+    let _ = writeln!(
         s,
         "tracking: max task error {:.2e} · joint-limit violations {} · status {:?}",
         report.tracking.max_task_error, report.joint_limit_violations, report.status_counts
+    );
+    let _ = write!(
+        s,
+        "safety: guard trips {} · non-finite references {} · largest joint step {:.2e} rad (bound {:.2e}, exceeded {}) · setpoint checks {:?} · faults {:?}",
+        report.guard_trips,
+        report.safety.non_finite_references,
+        report.safety.max_joint_step,
+        report.safety.allowed_joint_step,
+        report.safety.step_violations,
+        report.faults.setpoint_check,
+        report.faults.fault
     );
     s
 }

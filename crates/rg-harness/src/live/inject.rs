@@ -1,0 +1,190 @@
+//! Fault injection for `rg-harness run --inject SPEC`: bad setpoints, pauses of the stream and
+//! reset commands at given times of the streaming phase.
+//!
+//! `SPEC` is a comma-separated list of `KIND@START[+LENGTH]`, times in seconds from the start
+//! of streaming; without `+LENGTH` the injection replaces one setpoint. Kinds:
+//!
+//! | kind | what is sent instead of the path sample |
+//! |---|---|
+//! | `nan` | target `(NaN, y)` |
+//! | `inf` | target `(+∞, −∞)` |
+//! | `huge` | target `(1e300, 1e300)` (finite, unreachable) |
+//! | `unreachable` | target twice the arm's reach away |
+//! | `wrong_version` | a setpoint with `layout_version = 0` |
+//! | `wrong_dim` | a setpoint with `task_dim = 3` |
+//! | `jump` | the path sample pulled 15 % toward the base (reachable, far) |
+//! | `pause` | nothing: the stream stops (and resumes further along the path) |
+//! | `reset` | the path sample with `FLAG_RESET` |
+use anyhow::{bail, Context as _};
+use rg_ipc::Setpoint;
+
+/// What an injection does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// NaN target.
+    Nan,
+    /// Infinite target.
+    Inf,
+    /// 1e300 target.
+    Huge,
+    /// Beyond the reach.
+    Unreachable,
+    /// `layout_version = 0`.
+    WrongVersion,
+    /// `task_dim = 3`.
+    WrongDim,
+    /// A reachable target far from the path.
+    Jump,
+    /// No setpoints.
+    Pause,
+    /// `FLAG_RESET`.
+    Reset,
+}
+
+impl Kind {
+    fn parse(s: &str) -> Option<Self> {
+        Some(match s {
+            "nan" => Self::Nan,
+            "inf" => Self::Inf,
+            "huge" => Self::Huge,
+            "unreachable" => Self::Unreachable,
+            "wrong_version" => Self::WrongVersion,
+            "wrong_dim" => Self::WrongDim,
+            "jump" => Self::Jump,
+            "pause" => Self::Pause,
+            "reset" => Self::Reset,
+            _ => return None,
+        })
+    }
+}
+
+/// One scheduled injection.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Injection {
+    /// What.
+    pub kind: Kind,
+    /// From, s after streaming began.
+    pub start_s: f64,
+    /// For how long, s (0: one setpoint).
+    pub length_s: f64,
+}
+
+/// A parsed `--inject` schedule.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Schedule {
+    items: Vec<Injection>,
+    /// Whether the one-setpoint injection `i` was sent already.
+    done: Vec<bool>,
+}
+
+/// What to send at one setpoint deadline.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Action {
+    /// This setpoint.
+    Send(Setpoint),
+    /// Nothing (a pause).
+    Skip,
+}
+
+impl Schedule {
+    /// Parse `KIND@START[+LENGTH],…`.
+    pub fn parse(spec: &str) -> anyhow::Result<Self> {
+        let mut items = Vec::new();
+        for part in spec.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+            let (kind, when) =
+                part.split_once('@').with_context(|| format!("--inject {part:?}: expected KIND@START"))?;
+            let kind = Kind::parse(kind).with_context(|| {
+                format!("--inject {part:?}: unknown kind {kind:?} (nan, inf, huge, unreachable, wrong_version, wrong_dim, jump, pause, reset)")
+            })?;
+            let (start, length) = match when.split_once('+') {
+                Some((a, b)) => (a, Some(b)),
+                None => (when, None),
+            };
+            let num = |s: &str| -> anyhow::Result<f64> {
+                let v: f64 =
+                    s.parse().with_context(|| format!("--inject {part:?}: {s:?} is not a number of seconds"))?;
+                if !(v.is_finite() && v >= 0.0) {
+                    bail!("--inject {part:?}: times must be ≥ 0");
+                }
+                Ok(v)
+            };
+            items.push(Injection { kind, start_s: num(start)?, length_s: length.map(num).transpose()?.unwrap_or(0.0) });
+        }
+        let done = vec![false; items.len()];
+        Ok(Self { items, done })
+    }
+
+    /// Whether nothing is scheduled.
+    pub fn is_empty(&self) -> bool {
+        self.items.is_empty()
+    }
+
+    /// The end of the last injection, s.
+    pub fn end_s(&self) -> f64 {
+        self.items.iter().map(|i| i.start_s + i.length_s).fold(0.0, f64::max)
+    }
+
+    /// What to send at `t_s` into the stream, given the regular setpoint and the arm's reach.
+    pub fn apply(&mut self, t_s: f64, regular: Setpoint, reach: f64) -> Action {
+        for (i, item) in self.items.iter().enumerate() {
+            let active = if item.length_s > 0.0 {
+                t_s >= item.start_s && t_s < item.start_s + item.length_s
+            } else {
+                t_s >= item.start_s && !self.done[i]
+            };
+            if !active {
+                continue;
+            }
+            self.done[i] = true;
+            let mut sp = regular;
+            match item.kind {
+                Kind::Nan => sp.target[0] = f64::NAN,
+                Kind::Inf => {
+                    sp.target[0] = f64::INFINITY;
+                    sp.target[1] = f64::NEG_INFINITY;
+                }
+                Kind::Huge => {
+                    sp.target[0] = 1e300;
+                    sp.target[1] = 1e300;
+                }
+                Kind::Unreachable => {
+                    sp.target[0] = 2.0 * reach;
+                    sp.target[1] = 0.0;
+                }
+                Kind::WrongVersion => sp.layout_version = 0,
+                Kind::WrongDim => sp.task_dim = 3,
+                Kind::Jump => {
+                    sp.target[0] *= 0.85;
+                    sp.target[1] *= 0.85;
+                }
+                Kind::Pause => return Action::Skip,
+                Kind::Reset => sp.flags |= Setpoint::FLAG_RESET,
+            }
+            return Action::Send(sp);
+        }
+        Action::Send(regular)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_and_applies_a_schedule() {
+        let mut s = Schedule::parse("nan@0.5, pause@1+0.2,jump@2+0.01").expect("spec");
+        assert!((s.end_s() - 2.01).abs() < 1e-12);
+        let regular = Setpoint::new(1, 0, &[2.0, 1.0]);
+        assert_eq!(s.apply(0.1, regular, 4.0), Action::Send(regular));
+        let Action::Send(bad) = s.apply(0.6, regular, 4.0) else { panic!("sent") };
+        assert!(bad.target[0].is_nan());
+        assert_eq!(s.apply(0.7, regular, 4.0), Action::Send(regular), "once");
+        assert_eq!(s.apply(1.1, regular, 4.0), Action::Skip);
+        assert_eq!(s.apply(1.3, regular, 4.0), Action::Send(regular));
+        let Action::Send(j) = s.apply(2.005, regular, 4.0) else { panic!("sent") };
+        assert!((j.target[0] - 1.7).abs() < 1e-12);
+        for bad in ["nan", "x@1", "nan@-1", "nan@1+x"] {
+            assert!(Schedule::parse(bad).is_err(), "{bad}");
+        }
+    }
+}

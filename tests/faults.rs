@@ -1,0 +1,317 @@
+//! Faults and bad input with the real binaries over real shared memory (README "Safety"). Each
+//! test runs on its own instance. Every run's report is checked for the same safety facts:
+//! every reference finite, inside the joint limits, no joint moving more than
+//! `max_joint_velocity / rate_hz` between consecutive references (across restarts too), no
+//! guard trip, no reference lost, and the controller still cycling. Times in these tests are
+//! schedules, never assertions: the VM stalls.
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use serde_json::Value;
+
+mod common;
+
+/// A child process that is killed if the test ends early (a failed assertion), so no binary
+/// outlives its test.
+struct Kid(Child);
+
+impl Drop for Kid {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn u(v: &Value, key: &str) -> u64 {
+    v.pointer(key).and_then(Value::as_u64).unwrap_or_else(|| panic!("{key} missing in {v:#}"))
+}
+
+fn count(v: &Value, key: &str) -> u64 {
+    v.pointer(key).and_then(Value::as_u64).unwrap_or(0)
+}
+
+fn read_report(out: &Path) -> Value {
+    let text = std::fs::read_to_string(out.join("report.json")).expect("report.json");
+    serde_json::from_str(&text).expect("report.json is JSON")
+}
+
+fn check_safe(report: &Value) {
+    assert_eq!(u(report, "/safety/non_finite_references"), 0, "{report:#}");
+    assert_eq!(u(report, "/safety/step_violations"), 0, "{report:#}");
+    assert_eq!(u(report, "/guard_trips"), 0, "{report:#}");
+    assert_eq!(u(report, "/joint_limit_violations"), 0, "{report:#}");
+    assert_eq!(u(report, "/references_missing"), 0, "{report:#}");
+    assert_eq!(u(report, "/allocations_in_cycle"), 0, "{report:#}");
+    assert!(u(report, "/cycles") > 100, "the controller kept cycling: {report:#}");
+}
+
+/// A config for `scenario` with extra `[controller]` lines (paper-replay limits included).
+fn write_config(dir: &Path, name: &str, controller: &str, plant: &str) -> PathBuf {
+    let paper = common::config_dir().join("paper/fig2.toml");
+    let path = dir.join(name);
+    std::fs::write(
+        &path,
+        format!(
+            "scenario = {paper:?}\n[controller]\nmax_joint_velocity = 250.0\nmax_task_speed = 50.0\n{controller}\n[plant]\n{plant}\n[harness]\nsetpoint_rate_hz = 1000.0\n"
+        ),
+    )
+    .expect("config");
+    path
+}
+
+/// One of the binaries on `instance`, its stderr into `dir/<name>.<n>.log`.
+fn spawn(dir: &Path, bin: &str, config: &Path, instance: &str, tag: &str) -> Kid {
+    let log = std::fs::File::create(dir.join(format!("{bin}.{tag}.log"))).expect("log");
+    Kid(Command::new(common::bin_dir().join(bin))
+        .arg("--config")
+        .arg(config)
+        .args(["--instance", instance])
+        .stderr(log)
+        .spawn()
+        .unwrap_or_else(|e| panic!("{bin}: {e}")))
+}
+
+/// `rg-harness run --attach` in the background.
+fn attach(dir: &Path, config: &Path, instance: &str, out: &str, duration: &str, inject: Option<&str>) -> Kid {
+    let log = std::fs::File::create(dir.join(format!("{out}.log"))).expect("log");
+    let mut cmd = Command::new(common::bin_dir().join("rg-harness"));
+    cmd.arg("run")
+        .arg("--attach")
+        .arg("--config")
+        .arg(config)
+        .args(["--instance", instance, "--duration", duration, "--out"])
+        .arg(dir.join(out))
+        .stdout(Stdio::null())
+        .stderr(log);
+    if let Some(spec) = inject {
+        cmd.args(["--inject", spec]);
+    }
+    Kid(cmd.spawn().expect("rg-harness"))
+}
+
+fn finish(mut child: Kid, dir: &Path, out: &str) -> Value {
+    let status = child.0.wait().expect("harness exits");
+    let log = std::fs::read_to_string(dir.join(format!("{out}.log"))).unwrap_or_default();
+    assert!(status.success(), "rg-harness {out}: {status}\n{log}");
+    read_report(&dir.join(out))
+}
+
+fn signal(child: &Kid, sig: i32) {
+    // SAFETY: kill(2) on our own child.
+    unsafe { libc::kill(child.0.id() as i32, sig) };
+}
+
+fn stop(mut child: Kid) {
+    signal(&child, libc::SIGTERM);
+    let _ = child.0.wait();
+}
+
+/// Until `instance` has a reference publisher and a state publisher.
+fn wait_up(instance: &str, what: &str) -> Duration {
+    use iceoryx2::prelude::PortFactory as _;
+    let start = Instant::now();
+    let names = rg_ipc::ServiceNames::new(instance).expect("name");
+    let node = rg_ipc::ports::open_node(&format!("faults-test-{}", std::process::id())).expect("node");
+    let services = rg_ipc::ports::Services::open(&node, &names).expect("services");
+    while start.elapsed() < Duration::from_secs(30) {
+        if services.reference.dynamic_config().number_of_publishers() >= 1
+            && services.state.dynamic_config().number_of_publishers() >= 1
+        {
+            return start.elapsed();
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    panic!("{what} did not come up on {instance}");
+}
+
+#[test]
+fn bad_setpoints_are_refused_and_the_reference_stays_safe() {
+    let dir = common::temp_dir("faults-inject");
+    let out = dir.join("out");
+    let spec = "nan@0.3,inf@0.5,huge@0.7,unreachable@0.9,wrong_version@1.0,wrong_dim@1.1,jump@1.3+0.05,pause@1.8+0.3";
+    let output = Command::new(common::bin_dir().join("rg-harness"))
+        .arg("run")
+        .arg("--config")
+        .arg(common::config_dir().join("default.toml"))
+        .args(["--instance", &common::unique_instance("inject"), "--duration", "3", "--inject", spec, "--out"])
+        .arg(&out)
+        .arg("--bin-dir")
+        .arg(common::bin_dir())
+        .output()
+        .expect("rg-harness");
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let report = read_report(&out);
+    check_safe(&report);
+    assert_eq!(u(&report, "/controller_exit"), 0);
+    for code in ["non_finite", "unreachable", "wrong_version", "wrong_dimension", "jump"] {
+        assert!(count(&report, &format!("/faults/setpoint_check/{code}")) > 0, "{code}: {report:#}");
+    }
+    assert!(count(&report, "/status_counts/setpoint_rejected") >= 6, "{report:#}");
+    assert!(count(&report, "/status_counts/stale") > 0, "the 300 ms pause outlasts the 100 ms timeout");
+    assert!(count(&report, "/status_counts/target_limited") > 0);
+    assert!(count(&report, "/setpoints_answered") > 2000, "it resumed after the pause: {report:#}");
+}
+
+#[test]
+fn a_killed_plant_latches_plant_lost_until_a_reset_after_its_restart() {
+    let dir = common::temp_dir("faults-plant");
+    let instance = common::unique_instance("plantkill");
+    let config = write_config(&dir, "closed.toml", "mode = \"closed_loop\"", "model = \"ideal\"");
+    let controller = spawn(&dir, "rg-controller", &config, &instance, "1");
+    let plant = spawn(&dir, "rg-plant", &config, &instance, "1");
+    wait_up(&instance, "controller and plant");
+    let harness = attach(&dir, &config, &instance, "run", "3.5", Some("reset@3.0"));
+    std::thread::sleep(Duration::from_millis(1000));
+    signal(&plant, libc::SIGKILL);
+    let mut plant = plant;
+    let _ = plant.0.wait();
+    std::thread::sleep(Duration::from_millis(500));
+    let plant = spawn(&dir, "rg-plant", &config, &instance, "2");
+    let report = finish(harness, &dir, "run");
+    stop(plant);
+    stop(controller);
+    check_safe(&report);
+    assert!(count(&report, "/status_counts/plant_lost") >= 20, "{report:#}");
+    assert!(count(&report, "/faults/fault/plant_lost") > 0, "latched: {report:#}");
+    assert_eq!(report["last_fault"], "none", "the reset cleared it: {report:#}");
+    assert_eq!(u(&report, "/controller_runs"), 1);
+    let plant_log = std::fs::read_to_string(dir.join("rg-plant.2.log")).unwrap_or_default();
+    assert!(plant_log.contains("at the controller's newest reference"), "{plant_log}");
+}
+
+#[test]
+fn a_killed_controller_restarts_on_the_same_instance_from_the_plants_posture() {
+    let dir = common::temp_dir("faults-controller");
+    let instance = common::unique_instance("ctlkill");
+    let config = write_config(&dir, "open.toml", "mode = \"open_loop\"", "model = \"ideal\"");
+    let controller = spawn(&dir, "rg-controller", &config, &instance, "1");
+    let plant = spawn(&dir, "rg-plant", &config, &instance, "1");
+    wait_up(&instance, "controller and plant");
+    let harness = attach(&dir, &config, &instance, "run", "3", None);
+    std::thread::sleep(Duration::from_millis(1000));
+    let mut controller = controller;
+    signal(&controller, libc::SIGKILL);
+    let _ = controller.0.wait();
+    let restart = Instant::now();
+    let controller = spawn(&dir, "rg-controller", &config, &instance, "2");
+    let up = wait_up(&instance, "the restarted controller");
+    eprintln!("restarted controller publishing after {:?} (from spawn)", restart.elapsed().min(up));
+    let report = finish(harness, &dir, "run");
+    stop(controller);
+    stop(plant);
+    check_safe(&report);
+    assert_eq!(u(&report, "/controller_runs"), 2, "{report:#}");
+    let log = std::fs::read_to_string(dir.join("rg-controller.2.log")).unwrap_or_default();
+    assert!(log.contains("start at the plant's joint state"), "{log}");
+}
+
+#[test]
+fn a_killed_harness_leaves_the_controller_holding_and_the_next_one_resumes() {
+    let dir = common::temp_dir("faults-harness");
+    let instance = common::unique_instance("harnesskill");
+    let config = write_config(&dir, "open.toml", "mode = \"open_loop\"", "model = \"ideal\"");
+    let controller = spawn(&dir, "rg-controller", &config, &instance, "1");
+    let plant = spawn(&dir, "rg-plant", &config, &instance, "1");
+    wait_up(&instance, "controller and plant");
+    let mut first = attach(&dir, &config, &instance, "first", "10", None);
+    std::thread::sleep(Duration::from_millis(1000));
+    signal(&first, libc::SIGKILL);
+    let _ = first.0.wait();
+    std::thread::sleep(Duration::from_millis(300));
+    let second = attach(&dir, &config, &instance, "second", "1.5", None);
+    let report = finish(second, &dir, "second");
+    stop(controller);
+    stop(plant);
+    check_safe(&report);
+    assert!(count(&report, "/status_counts/stale") >= 1, "held while no harness streamed: {report:#}");
+    assert!(count(&report, "/setpoints_answered") > 500, "{report:#}");
+}
+
+#[test]
+fn a_killed_harness_takes_its_children_down_cleanly() {
+    use iceoryx2::prelude::PortFactory as _;
+    let dir = common::temp_dir("faults-orphans");
+    let instance = common::unique_instance("orphans");
+    let mut harness = Kid(Command::new(common::bin_dir().join("rg-harness"))
+        .arg("run")
+        .arg("--config")
+        .arg(common::config_dir().join("default.toml"))
+        .args(["--instance", &instance, "--duration", "20", "--out"])
+        .arg(dir.join("out"))
+        .arg("--bin-dir")
+        .arg(common::bin_dir())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("rg-harness"));
+    wait_up(&instance, "the harness's children");
+    signal(&harness, libc::SIGKILL);
+    let _ = harness.0.wait();
+    let names = rg_ipc::ServiceNames::new(&instance).expect("name");
+    let node = rg_ipc::ports::open_node("faults-orphans-test").expect("node");
+    let services = rg_ipc::ports::Services::open(&node, &names).expect("services");
+    let start = Instant::now();
+    while services.reference.dynamic_config().number_of_publishers() > 0
+        || services.state.dynamic_config().number_of_publishers() > 0
+    {
+        assert!(start.elapsed() < Duration::from_secs(30), "the children outlived the harness");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
+#[test]
+fn an_overrun_burst_latches_a_fault_that_a_reset_clears() {
+    let dir = common::temp_dir("faults-overrun");
+    let instance = common::unique_instance("overrun");
+    let config = write_config(&dir, "overrun.toml", "overrun_fault_periods = 100", "model = \"ideal\"");
+    let controller = spawn(&dir, "rg-controller", &config, &instance, "1");
+    let plant = spawn(&dir, "rg-plant", &config, &instance, "1");
+    wait_up(&instance, "controller and plant");
+    let harness = attach(&dir, &config, &instance, "run", "3", Some("reset@2.6"));
+    std::thread::sleep(Duration::from_millis(800));
+    // Freeze the controller for 300 ms: one overrun of ~300 periods.
+    signal(&controller, libc::SIGSTOP);
+    std::thread::sleep(Duration::from_millis(300));
+    signal(&controller, libc::SIGCONT);
+    let report = finish(harness, &dir, "run");
+    stop(controller);
+    stop(plant);
+    check_safe(&report);
+    assert!(u(&report, "/longest_skip") >= 100, "{report:#}");
+    assert!(count(&report, "/faults/fault/overruns") > 0, "{report:#}");
+    assert_eq!(report["last_fault"], "none", "{report:#}");
+}
+
+#[test]
+fn under_a_busy_neighbour_the_guard_never_trips() {
+    // The stress run of README "Safety": the other core busy (here a spinning thread; the README
+    // shows the stress-ng command) while the default job runs. Overruns are counted, not judged.
+    let stop_spin = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let flag = stop_spin.clone();
+    let spinner = std::thread::spawn(move || {
+        let mut x: u64 = 0;
+        while !flag.load(std::sync::atomic::Ordering::Relaxed) {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1);
+            std::hint::black_box(x);
+        }
+    });
+    let dir = common::temp_dir("faults-stress");
+    let out = dir.join("out");
+    let output = Command::new(common::bin_dir().join("rg-harness"))
+        .arg("run")
+        .arg("--config")
+        .arg(common::config_dir().join("default.toml"))
+        .args(["--instance", &common::unique_instance("stress"), "--duration", "3", "--out"])
+        .arg(&out)
+        .arg("--bin-dir")
+        .arg(common::bin_dir())
+        .output()
+        .expect("rg-harness");
+    stop_spin.store(true, std::sync::atomic::Ordering::Relaxed);
+    let _ = spinner.join();
+    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    let report = read_report(&out);
+    check_safe(&report);
+    eprintln!("stress: overruns {} (longest {})", u(&report, "/overruns"), u(&report, "/longest_skip"));
+}
