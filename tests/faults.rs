@@ -189,14 +189,29 @@ fn a_killed_controller_restarts_on_the_same_instance_from_the_plants_posture() {
     let plant = spawn(&dir, "rg-plant", &config, &instance, "1");
     wait_up(&instance, "controller and plant");
     let harness = attach(&dir, &config, &instance, "run", "3", None);
+    // Watch the references to see when the restarted controller's first one (seq 1) arrives.
+    let names = rg_ipc::ServiceNames::new(&instance).expect("name");
+    let node = rg_ipc::ports::open_node("faults-restart-watch").expect("node");
+    let services = rg_ipc::ports::Services::open(&node, &names).expect("services");
+    let watch = rg_ipc::ports::subscriber(&services.reference, rg_ipc::ports::Services::RECORD_BUFFER).expect("sub");
     std::thread::sleep(Duration::from_millis(1000));
     let mut controller = controller;
     signal(&controller, libc::SIGKILL);
     let _ = controller.0.wait();
+    while rg_ipc::ports::newest(&watch).is_some() {}
     let restart = Instant::now();
     let controller = spawn(&dir, "rg-controller", &config, &instance, "2");
-    let up = wait_up(&instance, "the restarted controller");
-    eprintln!("restarted controller publishing after {:?} (from spawn)", restart.elapsed().min(up));
+    loop {
+        if let Ok(Some(r)) = watch.receive() {
+            if r.seq == 1 {
+                break;
+            }
+        }
+        assert!(restart.elapsed() < Duration::from_secs(30), "the restarted controller never published");
+        std::thread::sleep(Duration::from_micros(200));
+    }
+    // Reported, not asserted (the VM stalls): README "Safety" quotes it.
+    eprintln!("restarted controller: first reference {:?} after spawn", restart.elapsed());
     let report = finish(harness, &dir, "run");
     stop(controller);
     stop(plant);

@@ -428,3 +428,43 @@ pub fn resolver_config(sc: &Scenario, method: Method) -> ResolverConfig {
         ..ResolverConfig::default()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const FIG2: &str = include_str!("../../../config/paper/fig2.toml");
+
+    fn key_of(text: &str) -> String {
+        match Scenario::parse(text, Path::new("s.toml")) {
+            Err(ConfigError::Invalid { key, .. }) => key,
+            other => panic!("expected a refusal: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn the_shipped_scenario_is_valid() {
+        assert!(Scenario::parse(FIG2, Path::new("fig2.toml")).is_ok());
+    }
+
+    #[test]
+    fn bad_scenarios_name_the_key() {
+        let cases = [
+            ("theta_max_deg = [90.0, 90.0, 90.0, 90.0]", "theta_max_deg = [90.0, -95.0, 90.0, 90.0]", "limits"),
+            ("start_deg = [15.0, -15.0, 0.0, 90.0]", "start_deg = [15.0, -15.0, 0.0, 100.0]", "start_deg"),
+            ("to = [2.5, 0.7]", "to = [4.5, 0.7]", "path.to"),
+            (
+                "link_lengths = [1.0, 1.0, 1.0, 1.0]",
+                "link_lengths = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]",
+                "link_lengths",
+            ),
+            ("link_lengths = [1.0, 1.0, 1.0, 1.0]", "link_lengths = [1.0, 1.0, 0.0, 1.0]", "link_lengths"),
+            ("alpha = 0.1", "alpha = 0.0", "alpha"),
+            ("hysteresis = 1.01", "hysteresis = 0.5", "resolver.hysteresis"),
+        ];
+        for (from, to, key) in cases {
+            assert!(FIG2.contains(from), "{from}");
+            assert_eq!(key_of(&FIG2.replacen(from, to, 1)), key, "{to}");
+        }
+    }
+}
