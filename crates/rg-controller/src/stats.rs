@@ -87,6 +87,44 @@ impl LatencyHistogram {
     pub fn histogram(&self) -> &Histogram<u64> {
         &self.h
     }
+
+    /// Add every value of `other`.
+    pub fn add(&mut self, other: &LatencyHistogram) {
+        // Same bounds on both sides, so adding cannot fail.
+        let _ = self.h.add(&other.h);
+    }
+
+    /// The percentile distribution in HdrHistogram's text format (`.hgrm`, what
+    /// `HistogramLogAnalyzer` and the online HdrHistogram plotter read), values in µs, 5 ticks
+    /// per half distance, as Java's `outputPercentileDistribution(out, 5, 1000.0)` writes it.
+    pub fn hgrm_us(&self) -> String {
+        use std::fmt::Write as _;
+        let mut s = String::new();
+        let _ = writeln!(s, "{:>12} {:>14} {:>10} {:>14}\n", "Value", "Percentile", "TotalCount", "1/(1-Percentile)");
+        let mut total = 0u64;
+        if !self.h.is_empty() {
+            for v in self.h.iter_quantiles(5) {
+                total += v.count_since_last_iteration();
+                let q = v.quantile_iterated_to();
+                let value = self.h.highest_equivalent(v.value_iterated_to()) as f64 / 1e3;
+                if q < 1.0 {
+                    let _ = writeln!(s, "{value:12.3} {q:2.12} {total:10} {:14.2}", 1.0 / (1.0 - q));
+                } else {
+                    let _ = writeln!(s, "{value:12.3} {q:2.12} {total:10}");
+                }
+            }
+        }
+        let _ =
+            writeln!(s, "#[Mean    = {:12.3}, StdDeviation   = {:12.3}]", self.h.mean() / 1e3, self.h.stdev() / 1e3);
+        let _ = writeln!(s, "#[Max     = {:12.3}, Total count    = {:12}]", self.h.max() as f64 / 1e3, self.h.len());
+        let _ = writeln!(
+            s,
+            "#[Buckets = {:12}, SubBuckets     = {:12}]",
+            self.h.buckets(),
+            self.h.distinct_values() / self.h.buckets().max(1) as usize
+        );
+        s
+    }
 }
 
 impl Percentiles {
@@ -123,6 +161,20 @@ mod tests {
         assert!(near(p.p99, 9_900_000), "{p:?}");
         assert!(near(p.p999, 9_990_000), "{p:?}");
         assert!(near(p.max, 10_000_000), "{p:?}");
+        let hgrm = h.hgrm_us();
+        let rows: Vec<Vec<f64>> = hgrm
+            .lines()
+            .skip(2)
+            .take_while(|l| !l.starts_with('#'))
+            .map(|l| l.split_whitespace().map(|v| v.parse().expect("number")).collect())
+            .collect();
+        assert!(rows.len() > 20);
+        let last = rows.last().expect("rows");
+        assert_eq!((last[1], last[2]), (1.0, 10_000.0), "ends at percentile 1 with every value");
+        assert!(rows.windows(2).all(|w| w[0][0] <= w[1][0] && w[0][1] <= w[1][1]), "monotone");
+        let median = rows.iter().find(|r| r[1] >= 0.5).expect("median row");
+        assert!((median[0] - 5000.0).abs() < 5.0, "{median:?} (µs)");
+        assert!(hgrm.contains("#[Max     =") && hgrm.contains("Total count    =        10000"));
         h.record_signed(-5);
         h.record(u64::MAX);
         assert_eq!(h.len(), 10_002);

@@ -5,6 +5,7 @@
 //! * [`plot`]: PNG figures in the style of the paper's.
 #![deny(missing_docs)]
 
+pub mod bench;
 pub mod live;
 pub mod paper;
 pub mod plot;

@@ -53,6 +53,37 @@ enum Command {
         #[arg(long)]
         inject: Option<String>,
     },
+    /// Latency and jitter suite: fixed-rate at 1 kHz and 10 kHz with an OS-floor probe alongside,
+    /// triggered, and a raw iceoryx2 ping-pong floor; one report (README "Measuring").
+    Bench {
+        /// System configuration of the fixed-rate job.
+        #[arg(long, default_value = "config/default.toml")]
+        config: PathBuf,
+        /// Output directory.
+        #[arg(long, default_value = "runs/bench")]
+        out: PathBuf,
+        /// Seconds per phase.
+        #[arg(long, default_value_t = 10.0)]
+        duration: f64,
+        /// Fixed-rate phase rate(s) in Hz, comma-separated (default 1000,10000).
+        #[arg(long, value_delimiter = ',')]
+        rate: Vec<f64>,
+        /// Instance prefix (services rg/<prefix>_<phase>/…).
+        #[arg(long, default_value = "bench")]
+        instance: String,
+        /// Directory of rg-controller and rg-plant.
+        #[arg(long)]
+        bin_dir: Option<PathBuf>,
+    },
+    /// The IPC floor's echo process (started by `bench`): answers each setpoint at once.
+    Echo {
+        /// Instance to serve.
+        #[arg(long)]
+        instance: String,
+        /// Pin to this core.
+        #[arg(long)]
+        cpu: Option<usize>,
+    },
     /// Reproduce one of the paper's section-5 examples offline (no IPC).
     Paper {
         /// `fig2`, `fig4`, `fig6` (read from `<config-dir>/paper/`), or a path to a scenario file.
@@ -80,6 +111,22 @@ fn main() {
 
 fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
+        Command::Echo { instance, cpu } => rg_harness::bench::floor::echo(&instance, cpu),
+        Command::Bench { config, out, duration, rate, instance, bin_dir } => {
+            let rates_hz = if rate.is_empty() { vec![1000.0, 10_000.0] } else { rate };
+            let opts = rg_harness::bench::BenchOptions {
+                config,
+                out: out.clone(),
+                duration_s: duration,
+                rates_hz,
+                instance,
+                bin_dir,
+            };
+            let report = rg_harness::bench::run(&opts)?;
+            println!("{}", rg_harness::bench::table(&report));
+            println!("wrote {}", out.display());
+            Ok(())
+        }
         Command::Paper { scenario, method, out, config_dir } => paper_cmd(&scenario, method, &out, &config_dir),
         Command::Run { config, out, duration, instance, bin_dir, attach, inject } => {
             let opts = rg_harness::live::LiveOptions {

@@ -216,8 +216,61 @@ impl Ports {
     }
 }
 
+/// What the operating system granted the controller process (read from outside, so it is what
+/// the process really got, not what it asked for).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Granted {
+    /// Its scheduling policy is SCHED_FIFO.
+    pub fifo: bool,
+    /// Its CPU affinity is a single core.
+    pub pinned: bool,
+    /// It has locked memory (`VmLck > 0`).
+    pub memory_locked: bool,
+}
+
+impl Granted {
+    /// Read for process `pid`.
+    pub fn of(pid: u32) -> Self {
+        let pid = pid as libc::pid_t;
+        // SAFETY: plain queries about another process; the cpu set is a local value.
+        let fifo = unsafe { libc::sched_getscheduler(pid) } == libc::SCHED_FIFO;
+        let pinned = unsafe {
+            let mut set: libc::cpu_set_t = core::mem::zeroed();
+            libc::sched_getaffinity(pid, core::mem::size_of::<libc::cpu_set_t>(), &mut set) == 0
+                && libc::CPU_COUNT(&set) == 1
+        };
+        let memory_locked = std::fs::read_to_string(format!("/proc/{pid}/status"))
+            .ok()
+            .and_then(|s| {
+                s.lines()
+                    .find(|l| l.starts_with("VmLck:"))
+                    .and_then(|l| l.split_whitespace().nth(1)?.parse::<u64>().ok())
+            })
+            .is_some_and(|kb| kb > 0);
+        Self { fifo, pinned, memory_locked }
+    }
+}
+
 /// Run the configured scenario live and write the report into `opts.out`.
 pub fn run(opts: &LiveOptions) -> anyhow::Result<LiveReport> {
+    run_recorded(opts).map(|r| r.report)
+}
+
+/// A finished live run with everything it received.
+#[derive(Debug)]
+pub struct Finished {
+    /// The report (also written to `opts.out`).
+    pub report: LiveReport,
+    /// Every message received.
+    pub recording: Recording,
+    /// The configuration as run.
+    pub config: SystemConfig,
+    /// What the controller process was granted (`None` with `--attach`).
+    pub granted: Option<Granted>,
+}
+
+/// [`run`], keeping the recording.
+pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
     let (mut cfg, names) = SystemConfig::load_for(&opts.config, opts.instance.as_deref())?;
     if let Some(d) = opts.duration_s {
         if !(d.is_finite() && d > 0.0) {
@@ -286,6 +339,8 @@ pub fn run(opts: &LiveOptions) -> anyhow::Result<LiveReport> {
     let mut refs: Vec<&mut Guard> = children.iter_mut().collect();
     stream(&cfg, &p, &mut rec, &mut refs, &mut schedule)?;
     let streamed_s = started.elapsed().as_secs_f64();
+    // Read at the end of streaming: the controller asks for these after creating its ports.
+    let granted = children.first().and_then(|g| g.child.as_ref()).map(|c| Granted::of(c.id()));
 
     // Let the last references arrive, then stop the children.
     let settle = Instant::now() + Duration::from_millis(50);
@@ -313,7 +368,7 @@ pub fn run(opts: &LiveOptions) -> anyhow::Result<LiveReport> {
 
     let report = report::build(&cfg, &rec, streamed_s, controller_exit, plant_exit);
     report::write(&report, &cfg, &rec, &opts.out)?;
-    Ok(report)
+    Ok(Finished { report, recording: rec, config: cfg, granted })
 }
 
 fn stream(

@@ -1,0 +1,472 @@
+//! `rg-harness bench`: latency and jitter against the floors the OS and the transport impose
+//! in the same run (README "Measuring").
+//!
+//! Phases, each `duration` seconds, one after the other on the same machine:
+//! 1. **fixed-rate** at 1 kHz and 10 kHz (or `--rate`): the configured job with the controller
+//!    clocked, an [OS-floor probe](probe) at the same rate and with the same pinning and priority
+//!    running alongside;
+//! 2. **triggered**: controller in `triggered` mode (one cycle per arriving setpoint), setpoints
+//!    at `harness.setpoint_rate_hz`, so end-to-end is processing + IPC only;
+//! 3. **IPC floor**: [`floor`]'s raw ping-pong over the same services and payloads, at the same
+//!    setpoint rate.
+//!
+//! Every quantity goes to a `.hgrm` file; `report.json`, `percentiles.png`,
+//! `wakeup_timeseries.png` and `wakeup_intervals.csv` (per-second p50/p99/max) summarise.
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Duration;
+
+use anyhow::{bail, Context as _};
+use rg_controller::stats::{LatencyHistogram, Percentiles};
+use rg_ipc::messages::status;
+use serde::Serialize;
+
+use crate::live::{self, Finished, Granted};
+
+pub mod floor;
+pub mod machine;
+mod plot;
+pub mod probe;
+
+/// What `rg-harness bench` was asked to do.
+#[derive(Debug, Clone)]
+pub struct BenchOptions {
+    /// System configuration (the job of the fixed-rate phases).
+    pub config: PathBuf,
+    /// Output directory.
+    pub out: PathBuf,
+    /// Seconds per phase.
+    pub duration_s: f64,
+    /// Fixed-rate phases' rates (default 1 kHz and 10 kHz).
+    pub rates_hz: Vec<f64>,
+    /// Instance prefix.
+    pub instance: String,
+    /// Where the binaries are.
+    pub bin_dir: Option<PathBuf>,
+}
+
+/// One fixed-rate phase.
+#[derive(Debug, Clone, Serialize)]
+pub struct FixedRate {
+    /// Controller rate.
+    pub rate_hz: f64,
+    /// Cycles run.
+    pub cycles: u64,
+    /// Periods skipped.
+    pub overruns: u64,
+    /// `overruns / (cycles + overruns)`, percent.
+    pub overrun_percent: f64,
+    /// Controller wake-up lateness (actual − programmed deadline).
+    pub wakeup: Percentiles,
+    /// The OS-floor probe's wake-up lateness, same rate and rules, same time.
+    pub os_floor_wakeup: Percentiles,
+    /// `wakeup.p99 / os_floor_wakeup.p99`.
+    pub wakeup_p99_vs_floor: f64,
+    /// `|start_k − start_{k−1} − T|` over consecutive cycles.
+    pub period_error: Percentiles,
+    /// Wake-up → reference published.
+    pub compute: Percentiles,
+    /// Setpoint publish → its use by the controller.
+    pub setpoint_age: Percentiles,
+    /// Reference published → taken in by the plant (includes the plant's sampling wait).
+    pub hop_to_plant: Percentiles,
+    /// Setpoint published → answering reference received (includes the wait for the next
+    /// cycle, up to one period).
+    pub end_to_end: Percentiles,
+}
+
+/// The triggered phase.
+#[derive(Debug, Clone, Serialize)]
+pub struct Triggered {
+    /// Setpoints answered.
+    pub setpoints: u64,
+    /// Setpoint published → answering reference received: processing + IPC.
+    pub end_to_end: Percentiles,
+    /// Wake-up → reference published.
+    pub compute: Percentiles,
+}
+
+/// `baseline`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Baseline {
+    /// The OS-floor probe at the first fixed rate.
+    pub os_floor_wakeup_ns: Percentiles,
+    /// Raw iceoryx2 ping-pong round trip.
+    pub ipc_floor_ns: Percentiles,
+}
+
+/// `ratio`: the figures we are judged by.
+#[derive(Debug, Clone, Serialize)]
+pub struct Ratio {
+    /// Controller wake-up p99 over the OS floor's, first fixed rate (target ≤ 1.1).
+    pub wakeup_p99_vs_floor: f64,
+    /// Triggered end-to-end p50 over the IPC floor's.
+    pub e2e_p50_vs_ipc_floor: f64,
+    /// Triggered end-to-end p50 minus the IPC floor's p50: what the controller adds (target
+    /// ≤ 1 µs), ns.
+    pub e2e_p50_minus_ipc_floor_ns: i64,
+}
+
+/// `report.json` of a bench run.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchReport {
+    /// Seconds per phase.
+    pub duration_s: f64,
+    /// The machine.
+    pub machine: machine::Machine,
+    /// What the controller was granted (first fixed-rate phase).
+    pub granted: Option<Granted>,
+    /// Why these numbers are not a real-time system's (empty: fit).
+    pub conditions: Vec<String>,
+    /// Fixed-rate phases by rate.
+    pub fixed_rate: Vec<FixedRate>,
+    /// The triggered phase.
+    pub triggered: Triggered,
+    /// Floors.
+    pub baseline: Baseline,
+    /// Ratios.
+    pub ratio: Ratio,
+    /// Files written, relative to the output directory.
+    pub files: Vec<String>,
+}
+
+fn ratio(a: u64, b: u64) -> f64 {
+    if b == 0 {
+        f64::NAN
+    } else {
+        a as f64 / b as f64
+    }
+}
+
+/// Write a phase's config: `base` with `controller`/`harness` keys replaced.
+fn phase_config(base: &Path, dir: &Path, name: &str, set: &[(&str, &str, toml::Value)]) -> anyhow::Result<PathBuf> {
+    let text = std::fs::read_to_string(base).with_context(|| format!("reading {}", base.display()))?;
+    let mut doc: toml::Table = toml::from_str(&text).with_context(|| format!("parsing {}", base.display()))?;
+    let base_dir = base.parent().unwrap_or(Path::new(".")).canonicalize().unwrap_or_default();
+    if let Some(toml::Value::String(s)) = doc.get("scenario").cloned() {
+        doc.insert("scenario".into(), toml::Value::String(base_dir.join(s).to_string_lossy().into_owned()));
+    }
+    for (table, key, value) in set {
+        let t = doc.entry(table.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        if let toml::Value::Table(t) = t {
+            t.insert(key.to_string(), value.clone());
+        }
+    }
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, toml::to_string(&doc)?).with_context(|| format!("writing {}", path.display()))?;
+    Ok(path)
+}
+
+/// Histograms of a fixed-rate or triggered live run.
+struct Measured {
+    wakeup: LatencyHistogram,
+    period_error: LatencyHistogram,
+    compute: LatencyHistogram,
+    setpoint_age: LatencyHistogram,
+    hop: LatencyHistogram,
+    e2e: LatencyHistogram,
+}
+
+fn measure(f: &Finished) -> Measured {
+    let rec = &f.recording;
+    let period_ns = (1e9 / f.config.controller.rate_hz) as i64;
+    let mut m = Measured {
+        wakeup: LatencyHistogram::new(),
+        period_error: LatencyHistogram::new(),
+        compute: LatencyHistogram::new(),
+        setpoint_age: LatencyHistogram::new(),
+        hop: LatencyHistogram::new(),
+        e2e: LatencyHistogram::new(),
+    };
+    let mut telemetry: Vec<_> = rec.telemetry.iter().filter(|t| t.status & status::SHUTDOWN == 0).collect();
+    telemetry.sort_by_key(|t| t.cycle);
+    for (i, t) in telemetry.iter().enumerate() {
+        m.wakeup.record_signed(t.wakeup_lateness_ns);
+        m.compute.record(t.compute_ns);
+        if i > 0 && telemetry[i - 1].cycle + 1 == t.cycle {
+            let dt = t.cycle_start_ns as i64 - telemetry[i - 1].cycle_start_ns as i64;
+            m.period_error.record((dt - period_ns).unsigned_abs());
+        }
+    }
+    let mut publish = BTreeMap::new();
+    let mut answered = 0;
+    for (r, recv) in &rec.references {
+        if r.status & status::SHUTDOWN != 0 {
+            continue;
+        }
+        publish.insert(r.seq, r.publish_ns);
+        if r.setpoint_seq > answered {
+            answered = r.setpoint_seq;
+            m.e2e.record(recv.saturating_sub(r.setpoint_stamp_ns));
+            // Age at use: the first cycle that used this setpoint.
+            m.setpoint_age.record(r.cycle_start_ns.saturating_sub(r.setpoint_stamp_ns));
+        }
+    }
+    let mut last = 0;
+    for s in &rec.states {
+        if s.reference_seq > last {
+            last = s.reference_seq;
+            if let Some(&p) = publish.get(&s.reference_seq) {
+                m.hop.record(s.reference_received_ns.saturating_sub(p));
+            }
+        }
+    }
+    m
+}
+
+/// Write `<out>/<rel>/<name>.hgrm` and list it as `<rel>/<name>.hgrm`.
+fn write_hgrm(out: &Path, rel: &str, files: &mut Vec<String>, name: &str, h: &LatencyHistogram) -> anyhow::Result<()> {
+    let dir = out.join(rel);
+    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    let path = dir.join(format!("{name}.hgrm"));
+    std::fs::write(&path, h.hgrm_us()).with_context(|| format!("writing {}", path.display()))?;
+    files.push(if rel.is_empty() { format!("{name}.hgrm") } else { format!("{rel}/{name}.hgrm") });
+    Ok(())
+}
+
+/// Per-second p50/p99/max of the controller's wake-up lateness, for long runs.
+fn intervals_csv(series: &[(u64, i64)]) -> String {
+    let mut s = String::from("second,count,p50_ns,p99_ns,max_ns\n");
+    let Some(&(t0, _)) = series.first() else { return s };
+    let mut h = LatencyHistogram::new();
+    let mut second = 0u64;
+    for &(t, late) in series {
+        let sec = (t - t0) / 1_000_000_000;
+        if sec != second && !h.is_empty() {
+            let p = h.percentiles();
+            let _ = writeln!(s, "{second},{},{},{},{}", p.count, p.p50, p.p99, p.max);
+            h = LatencyHistogram::new();
+        }
+        second = sec;
+        h.record_signed(late);
+    }
+    if !h.is_empty() {
+        let p = h.percentiles();
+        let _ = writeln!(s, "{second},{},{},{},{}", p.count, p.p50, p.p99, p.max);
+    }
+    s
+}
+
+/// Run the whole suite and write its report into `opts.out`.
+pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
+    if !(opts.duration_s.is_finite() && opts.duration_s > 0.0) {
+        bail!("--duration must be > 0 s, got {}", opts.duration_s);
+    }
+    if opts.rates_hz.iter().any(|r| !(r.is_finite() && *r > 0.0 && *r <= rg_controller::config::MAX_RATE_HZ)) {
+        bail!("--rate must be > 0 and ≤ {} Hz", rg_controller::config::MAX_RATE_HZ);
+    }
+    let base = rg_controller::SystemConfig::load(&opts.config)?;
+    std::fs::create_dir_all(&opts.out).with_context(|| format!("creating {}", opts.out.display()))?;
+    let out = &opts.out;
+    let mut files = Vec::new();
+    let machine = machine::Machine::probe();
+    let c = &base.controller;
+    let d = toml::Value::Float(opts.duration_s);
+    let live_opts = |config: PathBuf, dir: &str, instance: String| live::LiveOptions {
+        config,
+        out: out.join(dir),
+        duration_s: Some(opts.duration_s),
+        instance: Some(instance),
+        bin_dir: opts.bin_dir.clone(),
+        attach: false,
+        inject: None,
+    };
+
+    let mut fixed = Vec::new();
+    let mut granted = None;
+    let mut series_1st = Vec::new();
+    let mut probe_series_1st = Vec::new();
+    let mut curves: Vec<(String, LatencyHistogram)> = Vec::new();
+    for (i, &rate) in opts.rates_hz.iter().enumerate() {
+        let name = format!("fixed_{rate:.0}hz");
+        eprintln!("rg-harness bench: phase {name} ({:.0} s) …", opts.duration_s);
+        let cfg = phase_config(
+            &opts.config,
+            out,
+            &name,
+            &[
+                ("controller", "rate_hz", toml::Value::Float(rate)),
+                ("controller", "mode", toml::Value::String("open_loop".into())),
+                ("harness", "lock_step", toml::Value::Boolean(false)),
+                ("harness", "duration_s", d.clone()),
+            ],
+        )?;
+        let probe = probe::Probe::start(rate, c.cpu, c.fifo_priority, c.lock_memory, opts.duration_s);
+        let finished = live::run_recorded(&live_opts(cfg, &name, format!("{}_{name}", opts.instance)))?;
+        let floor = probe.finish();
+        let m = measure(&finished);
+        for (q, h) in [
+            ("wakeup", &m.wakeup),
+            ("os_floor_wakeup", &floor.wakeup),
+            ("period_error", &m.period_error),
+            ("compute", &m.compute),
+            ("setpoint_age", &m.setpoint_age),
+            ("hop_to_plant", &m.hop),
+            ("end_to_end", &m.e2e),
+        ] {
+            write_hgrm(out, &name, &mut files, q, h)?;
+        }
+        let rep = &finished.report;
+        let total = rep.cycles + rep.overruns;
+        fixed.push(FixedRate {
+            rate_hz: rate,
+            cycles: rep.cycles,
+            overruns: rep.overruns,
+            overrun_percent: if total == 0 { 0.0 } else { 100.0 * rep.overruns as f64 / total as f64 },
+            wakeup: m.wakeup.percentiles(),
+            os_floor_wakeup: floor.wakeup.percentiles(),
+            wakeup_p99_vs_floor: ratio(m.wakeup.percentiles().p99, floor.wakeup.percentiles().p99),
+            period_error: m.period_error.percentiles(),
+            compute: m.compute.percentiles(),
+            setpoint_age: m.setpoint_age.percentiles(),
+            hop_to_plant: m.hop.percentiles(),
+            end_to_end: m.e2e.percentiles(),
+        });
+        curves.push((format!("controller wake-up {rate:.0} Hz"), m.wakeup));
+        curves.push((format!("OS floor {rate:.0} Hz"), floor.wakeup));
+        if i == 0 {
+            granted = finished.granted;
+            let mut t: Vec<_> =
+                finished.recording.telemetry.iter().filter(|t| t.status & status::SHUTDOWN == 0).collect();
+            t.sort_by_key(|t| t.cycle);
+            series_1st = t.iter().map(|t| (t.cycle_start_ns, t.wakeup_lateness_ns)).collect();
+            probe_series_1st = floor.series;
+        }
+    }
+    eprintln!("rg-harness bench: phase triggered ({:.0} s) …", opts.duration_s);
+    let cfg = phase_config(
+        &opts.config,
+        out,
+        "triggered",
+        &[
+            ("controller", "mode", toml::Value::String("triggered".into())),
+            ("harness", "lock_step", toml::Value::Boolean(false)),
+            ("harness", "duration_s", d.clone()),
+        ],
+    )?;
+    // Setpoints at the configured rate (not back to back): the controller is asleep when each
+    // arrives, as it is next to a real setpoint source, and as the echo is for the floor.
+    let triggered = live::run_recorded(&live_opts(cfg, "triggered", format!("{}_triggered", opts.instance)))?;
+    let tm = measure(&triggered);
+    write_hgrm(out, "triggered", &mut files, "end_to_end", &tm.e2e)?;
+    write_hgrm(out, "triggered", &mut files, "compute", &tm.compute)?;
+
+    eprintln!("rg-harness bench: phase ipc_floor ({:.0} s) …", opts.duration_s);
+    let floor_instance = format!("{}_ipcfloor", opts.instance);
+    let exe = std::env::current_exe().context("locating rg-harness")?;
+    let mut echo_cmd = Command::new(exe);
+    echo_cmd.args(["echo", "--instance", &floor_instance]);
+    if let Some(cpu) = c.cpu {
+        // The controller's pinning rule, so the floor's wake-ups cross the same cores.
+        echo_cmd.args(["--cpu", &cpu.to_string()]);
+    }
+    let mut echo = echo_cmd.spawn().context("starting the echo process")?;
+    let rtt = floor::ping(
+        &floor_instance,
+        Duration::from_secs_f64(opts.duration_s),
+        Duration::from_secs_f64(1.0 / base.harness.setpoint_rate_hz),
+    );
+    // SAFETY: kill(2) on our own child.
+    unsafe { libc::kill(echo.id() as libc::pid_t, libc::SIGTERM) };
+    let _ = echo.wait();
+    let rtt = rtt?;
+    write_hgrm(out, "", &mut files, "ipc_floor", &rtt)?;
+
+    let e2e = tm.e2e.percentiles();
+    let ipc = rtt.percentiles();
+    let first = fixed.first().context("no fixed-rate phase")?;
+    let ratio = Ratio {
+        wakeup_p99_vs_floor: first.wakeup_p99_vs_floor,
+        e2e_p50_vs_ipc_floor: ratio(e2e.p50, ipc.p50),
+        e2e_p50_minus_ipc_floor_ns: e2e.p50 as i64 - ipc.p50 as i64,
+    };
+    let baseline = Baseline { os_floor_wakeup_ns: first.os_floor_wakeup, ipc_floor_ns: ipc };
+    curves.push(("triggered end-to-end".into(), tm.e2e));
+    curves.push(("IPC floor (ping-pong)".into(), rtt));
+
+    std::fs::write(out.join("wakeup_intervals.csv"), intervals_csv(&series_1st))?;
+    files.push("wakeup_intervals.csv".into());
+    plot::percentiles(&curves, &out.join("percentiles.png"))?;
+    files.push("percentiles.png".into());
+    plot::timeseries(&series_1st, &probe_series_1st, &out.join("wakeup_timeseries.png"))?;
+    files.push("wakeup_timeseries.png".into());
+    files.push("report.json".into());
+
+    let report = BenchReport {
+        duration_s: opts.duration_s,
+        conditions: machine.conditions(granted),
+        machine,
+        granted,
+        fixed_rate: fixed,
+        triggered: Triggered { setpoints: e2e.count, end_to_end: e2e, compute: tm.compute.percentiles() },
+        baseline,
+        ratio,
+        files,
+    };
+    std::fs::write(out.join("report.json"), serde_json::to_string_pretty(&report)? + "\n")?;
+    Ok(report)
+}
+
+/// The console table.
+pub fn table(r: &BenchReport) -> String {
+    let mut s = String::new();
+    let us = |v: u64| v as f64 / 1e3;
+    let _ = writeln!(
+        s,
+        "{} · {} cores · kernel {} · {:.0} s per phase",
+        r.machine.cpu_model, r.machine.cores, r.machine.kernel, r.duration_s
+    );
+    let _ = writeln!(s, "{:<34} {:>9} {:>9} {:>9} {:>9} {:>9}", "µs", "p50", "p99", "p99.9", "max", "count");
+    let mut row = |name: String, p: &Percentiles| {
+        let _ = writeln!(
+            s,
+            "{:<34} {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>9}",
+            name,
+            us(p.p50),
+            us(p.p99),
+            us(p.p999),
+            us(p.max),
+            p.count
+        );
+    };
+    for f in &r.fixed_rate {
+        row(format!("{:.0} Hz wake-up lateness", f.rate_hz), &f.wakeup);
+        row(format!("{:.0} Hz OS floor (probe)", f.rate_hz), &f.os_floor_wakeup);
+        row(format!("{:.0} Hz period error", f.rate_hz), &f.period_error);
+        row(format!("{:.0} Hz compute", f.rate_hz), &f.compute);
+        row(format!("{:.0} Hz setpoint age", f.rate_hz), &f.setpoint_age);
+        row(format!("{:.0} Hz reference → plant", f.rate_hz), &f.hop_to_plant);
+        row(format!("{:.0} Hz end-to-end (incl. cycle wait)", f.rate_hz), &f.end_to_end);
+    }
+    row("triggered end-to-end".into(), &r.triggered.end_to_end);
+    row("triggered compute".into(), &r.triggered.compute);
+    row("IPC floor (ping-pong round trip)".into(), &r.baseline.ipc_floor_ns);
+    for f in &r.fixed_rate {
+        let _ = writeln!(
+            s,
+            "{:.0} Hz: overruns {} of {} periods ({:.3} %), wake-up p99 / floor p99 = {:.2}",
+            f.rate_hz,
+            f.overruns,
+            f.cycles + f.overruns,
+            f.overrun_percent,
+            f.wakeup_p99_vs_floor
+        );
+    }
+    let _ = writeln!(
+        s,
+        "triggered e2e p50 / IPC floor p50 = {:.2} (controller adds {:.1} µs)",
+        r.ratio.e2e_p50_vs_ipc_floor,
+        r.ratio.e2e_p50_minus_ipc_floor_ns as f64 / 1e3
+    );
+    if r.conditions.is_empty() {
+        let _ = write!(s, "conditions: fit for real-time figures");
+    } else {
+        let _ = write!(s, "conditions (read the figures as ratios only):");
+        for c in &r.conditions {
+            let _ = write!(s, "\n  - {c}");
+        }
+    }
+    s
+}

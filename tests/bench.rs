@@ -1,0 +1,73 @@
+//! `rg-harness bench`, short: every file it promises, and the report's schema. Nothing here
+//! judges a time (the figures are the report's business, read as ratios).
+use std::process::Command;
+
+use serde_json::Value;
+
+mod common;
+
+#[test]
+fn a_short_bench_run_writes_every_file_and_the_report_schema() {
+    let out = common::temp_dir("bench");
+    let output = Command::new(common::bin_dir().join("rg-harness"))
+        .arg("bench")
+        .arg("--config")
+        .arg(common::config_dir().join("default.toml"))
+        .args(["--duration", "1", "--instance", &common::unique_instance("bench"), "--out"])
+        .arg(&out)
+        .arg("--bin-dir")
+        .arg(common::bin_dir())
+        .output()
+        .expect("rg-harness bench");
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(output.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&output.stderr));
+    assert!(stdout.contains("IPC floor") && stdout.contains("conditions"), "{stdout}");
+    let report: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).expect("report.json")).expect("JSON");
+    for key in [
+        "/baseline/os_floor_wakeup_ns/p99",
+        "/baseline/ipc_floor_ns/p50",
+        "/triggered/end_to_end/p50",
+        "/machine/cores",
+        "/granted/pinned",
+    ] {
+        assert!(
+            report.pointer(key).is_some_and(Value::is_u64) || report.pointer(key).is_some_and(Value::is_boolean),
+            "{key}: {report:#}"
+        );
+    }
+    for key in ["/ratio/wakeup_p99_vs_floor", "/ratio/e2e_p50_vs_ipc_floor"] {
+        assert!(report.pointer(key).is_some_and(Value::is_number), "{key}: {report:#}");
+    }
+    assert!(report.pointer("/ratio/e2e_p50_minus_ipc_floor_ns").is_some_and(Value::is_i64));
+    assert!(report["machine"]["cpu_model"].is_string() && report["machine"]["kernel"].is_string());
+    assert!(report["conditions"].is_array());
+    let rates: Vec<f64> = report["fixed_rate"]
+        .as_array()
+        .expect("fixed_rate")
+        .iter()
+        .map(|f| f["rate_hz"].as_f64().expect("rate"))
+        .collect();
+    assert_eq!(rates, [1000.0, 10_000.0]);
+    for f in report["fixed_rate"].as_array().expect("fixed_rate") {
+        for q in ["wakeup", "os_floor_wakeup", "period_error", "compute", "setpoint_age", "hop_to_plant", "end_to_end"]
+        {
+            assert!(f[q]["count"].as_u64().is_some_and(|c| c > 0), "{q}: {f:#}");
+        }
+    }
+    let files = report["files"].as_array().expect("files");
+    assert!(files.len() >= 7 * 2 + 2 + 1 + 4, "{files:?}");
+    for f in files {
+        let path = out.join(f.as_str().expect("name"));
+        let len = std::fs::metadata(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display())).len();
+        assert!(len > 0, "{} is empty", path.display());
+        if path.extension().is_some_and(|e| e == "hgrm") {
+            let text = std::fs::read_to_string(&path).expect("hgrm");
+            assert!(text.trim_start().starts_with("Value") && text.contains("#[Max"), "{}", path.display());
+        }
+    }
+    for png in ["percentiles.png", "wakeup_timeseries.png"] {
+        let bytes = std::fs::read(out.join(png)).expect(png);
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{png}");
+    }
+}
