@@ -58,6 +58,8 @@ pub struct FixedRate {
     pub overruns: u64,
     /// `overruns / (cycles + overruns)`, percent.
     pub overrun_percent: f64,
+    /// The same for the OS-floor probe: what the machine allowed at this rate.
+    pub os_floor_overrun_percent: f64,
     /// Controller wake-up lateness (actual − programmed deadline).
     pub wakeup: Percentiles,
     /// The OS-floor probe's wake-up lateness, same rate and rules, same time.
@@ -310,11 +312,17 @@ pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
         }
         let rep = &finished.report;
         let total = rep.cycles + rep.overruns;
+        let probe_total = floor.series.len() as u64 + floor.overruns;
         fixed.push(FixedRate {
             rate_hz: rate,
             cycles: rep.cycles,
             overruns: rep.overruns,
             overrun_percent: if total == 0 { 0.0 } else { 100.0 * rep.overruns as f64 / total as f64 },
+            os_floor_overrun_percent: if probe_total == 0 {
+                0.0
+            } else {
+                100.0 * floor.overruns as f64 / probe_total as f64
+            },
             wakeup: m.wakeup.percentiles(),
             os_floor_wakeup: floor.wakeup.percentiles(),
             wakeup_p99_vs_floor: ratio(m.wakeup.percentiles().p99, floor.wakeup.percentiles().p99),
@@ -446,11 +454,12 @@ pub fn table(r: &BenchReport) -> String {
     for f in &r.fixed_rate {
         let _ = writeln!(
             s,
-            "{:.0} Hz: overruns {} of {} periods ({:.3} %), wake-up p99 / floor p99 = {:.2}",
+            "{:.0} Hz: overruns {} of {} periods ({:.3} %; the probe's {:.3} %), wake-up p99 / floor p99 = {:.2}",
             f.rate_hz,
             f.overruns,
             f.cycles + f.overruns,
             f.overrun_percent,
+            f.os_floor_overrun_percent,
             f.wakeup_p99_vs_floor
         );
     }
