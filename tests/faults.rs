@@ -125,6 +125,18 @@ fn wait_up(instance: &str, what: &str) -> Duration {
     panic!("{what} did not come up on {instance}");
 }
 
+/// A controller and a plant on a fresh instance, both up: `(dir, instance, config, controller,
+/// plant)`.
+fn system(name: &str, controller: &str) -> (PathBuf, String, PathBuf, Kid, Kid) {
+    let dir = common::temp_dir(&format!("faults-{name}"));
+    let instance = common::unique_instance(name);
+    let config = write_config(&dir, &format!("{name}.toml"), controller, "model = \"ideal\"");
+    let c = spawn(&dir, "rg-controller", &config, &instance, "1");
+    let p = spawn(&dir, "rg-plant", &config, &instance, "1");
+    wait_up(&instance, "controller and plant");
+    (dir, instance, config, c, p)
+}
+
 #[test]
 fn bad_setpoints_are_refused_and_the_reference_stays_safe() {
     let dir = common::temp_dir("faults-inject");
@@ -155,12 +167,7 @@ fn bad_setpoints_are_refused_and_the_reference_stays_safe() {
 
 #[test]
 fn a_killed_plant_latches_plant_lost_until_a_reset_after_its_restart() {
-    let dir = common::temp_dir("faults-plant");
-    let instance = common::unique_instance("plantkill");
-    let config = write_config(&dir, "closed.toml", "mode = \"closed_loop\"", "model = \"ideal\"");
-    let controller = spawn(&dir, "rg-controller", &config, &instance, "1");
-    let plant = spawn(&dir, "rg-plant", &config, &instance, "1");
-    wait_up(&instance, "controller and plant");
+    let (dir, instance, config, controller, plant) = system("plantkill", "mode = \"closed_loop\"");
     let harness = attach(&dir, &config, &instance, "run", "3.5", Some("reset@3.0"));
     std::thread::sleep(Duration::from_millis(1000));
     signal(&plant, libc::SIGKILL);
@@ -182,12 +189,7 @@ fn a_killed_plant_latches_plant_lost_until_a_reset_after_its_restart() {
 
 #[test]
 fn a_killed_controller_restarts_on_the_same_instance_from_the_plants_posture() {
-    let dir = common::temp_dir("faults-controller");
-    let instance = common::unique_instance("ctlkill");
-    let config = write_config(&dir, "open.toml", "mode = \"open_loop\"", "model = \"ideal\"");
-    let controller = spawn(&dir, "rg-controller", &config, &instance, "1");
-    let plant = spawn(&dir, "rg-plant", &config, &instance, "1");
-    wait_up(&instance, "controller and plant");
+    let (dir, instance, config, controller, plant) = system("ctlkill", "mode = \"open_loop\"");
     let harness = attach(&dir, &config, &instance, "run", "3", None);
     // Watch the references to see when the restarted controller's first one (seq 1) arrives.
     let names = rg_ipc::ServiceNames::new(&instance).expect("name");
@@ -223,12 +225,7 @@ fn a_killed_controller_restarts_on_the_same_instance_from_the_plants_posture() {
 
 #[test]
 fn a_killed_harness_leaves_the_controller_holding_and_the_next_one_resumes() {
-    let dir = common::temp_dir("faults-harness");
-    let instance = common::unique_instance("harnesskill");
-    let config = write_config(&dir, "open.toml", "mode = \"open_loop\"", "model = \"ideal\"");
-    let controller = spawn(&dir, "rg-controller", &config, &instance, "1");
-    let plant = spawn(&dir, "rg-plant", &config, &instance, "1");
-    wait_up(&instance, "controller and plant");
+    let (dir, instance, config, controller, plant) = system("harnesskill", "mode = \"open_loop\"");
     let mut first = attach(&dir, &config, &instance, "first", "10", None);
     std::thread::sleep(Duration::from_millis(1000));
     signal(&first, libc::SIGKILL);
@@ -277,12 +274,7 @@ fn a_killed_harness_takes_its_children_down_cleanly() {
 
 #[test]
 fn an_overrun_burst_latches_a_fault_that_a_reset_clears() {
-    let dir = common::temp_dir("faults-overrun");
-    let instance = common::unique_instance("overrun");
-    let config = write_config(&dir, "overrun.toml", "overrun_fault_periods = 100", "model = \"ideal\"");
-    let controller = spawn(&dir, "rg-controller", &config, &instance, "1");
-    let plant = spawn(&dir, "rg-plant", &config, &instance, "1");
-    wait_up(&instance, "controller and plant");
+    let (dir, instance, config, controller, plant) = system("overrun", "overrun_fault_periods = 100");
     let harness = attach(&dir, &config, &instance, "run", "3", Some("reset@2.6"));
     std::thread::sleep(Duration::from_millis(800));
     // Freeze the controller for 300 ms: one overrun of ~300 periods.
