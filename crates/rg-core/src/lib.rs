@@ -7,6 +7,7 @@
 //!
 //! * [`kinematics::Kinematics`]: forward kinematics and task Jacobian of a chain.
 //! * [`planar::Planar`]: the paper's planar arm (absolute joint angles, eq 24).
+//! * [`chain::Chain`]: spatial serial chains (DH, modified DH), FK + geometric Jacobian; Panda, iiwa 14.
 //! * [`objective`]: the objective trait and H1 (eq 25), H2 (eq 26), H3 (eq 27).
 //! * [`linalg`]: the small `M×M` solves (closed form for 2×2 and 3×3, fixed-size pivoted LU above).
 //! * [`basis`]: choice of the basic joints `q_a` (best-conditioned `J_a`, with hysteresis).
@@ -16,6 +17,7 @@
 #![deny(missing_docs)]
 
 pub mod basis;
+pub mod chain;
 pub mod kinematics;
 pub mod linalg;
 pub(crate) mod math;

@@ -1,0 +1,285 @@
+//! Spatial serial chains: `N` revolute joints, each a fixed origin transform followed by a
+//! rotation about the joint frame's z axis, then a tool transform. Forward kinematics (full pose)
+//! and the geometric Jacobian (6×N, base frame, linear rows first) in one O(N) pass, no
+//! allocation.
+//!
+//! Conventions (the joint angle `q_i` enters as `RotZ(q_i)` after the origin):
+//! * modified DH (Craig): `T_i = RotX(α_{i−1})·TransX(a_{i−1})·RotZ(q_i)·TransZ(d_i)`, so the
+//!   origin is `RotX(α)·TransX(a)` and `TransZ(d)` follows the joint rotation — both commute with
+//!   `RotZ`, so the origin is `RotX(α)·TransX(a)·TransZ(d)`.
+//! * standard DH: `T_i = RotZ(q_i)·TransZ(d_i)·TransX(a_i)·RotX(α_i)`: the part after the joint
+//!   rotation becomes the *next* joint's origin (and the last one's goes into the tool).
+//!
+//! Joint `i`'s axis in the base frame is the z axis of the frame right after its origin; the
+//! Jacobian column is `[z_i × (p_e − p_i); z_i]`.
+use crate::math::sin_cos;
+use crate::{Matrix, Vector};
+
+/// A rigid transform: rotation `r` then translation `p` (`x ↦ r·x + p`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transform {
+    /// Rotation.
+    pub r: Matrix<3, 3>,
+    /// Translation.
+    pub p: Vector<3>,
+}
+
+impl Transform {
+    /// The identity.
+    pub fn identity() -> Self {
+        Self { r: Matrix::<3, 3>::identity(), p: Vector::<3>::zeros() }
+    }
+
+    /// `self · other`.
+    #[inline]
+    pub fn then(&self, other: &Transform) -> Transform {
+        Transform { r: self.r * other.r, p: self.r * other.p + self.p }
+    }
+
+    /// Rotation about x by `a`.
+    pub fn rot_x(a: f64) -> Self {
+        let (s, c) = sin_cos(a);
+        Self { r: Matrix::<3, 3>::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c), p: Vector::<3>::zeros() }
+    }
+
+    /// Rotation about z by `a`.
+    pub fn rot_z(a: f64) -> Self {
+        let (s, c) = sin_cos(a);
+        Self { r: Matrix::<3, 3>::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0), p: Vector::<3>::zeros() }
+    }
+
+    /// Translation by `(x, y, z)`.
+    pub fn translation(x: f64, y: f64, z: f64) -> Self {
+        Self { r: Matrix::<3, 3>::identity(), p: Vector::<3>::new(x, y, z) }
+    }
+
+    /// URDF `origin`: translation `xyz`, rotation `rpy` (fixed axes X, then Y, then Z:
+    /// `R = Rz(y)·Ry(p)·Rx(r)`).
+    pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Self {
+        let (sr, cr) = sin_cos(rpy[0]);
+        let (sp, cp) = sin_cos(rpy[1]);
+        let (sy, cy) = sin_cos(rpy[2]);
+        let r = Matrix::<3, 3>::new(
+            cy * cp,
+            cy * sp * sr - sy * cr,
+            cy * sp * cr + sy * sr,
+            sy * cp,
+            sy * sp * sr + cy * cr,
+            sy * sp * cr - cy * sr,
+            -sp,
+            cp * sr,
+            cp * cr,
+        );
+        Self { r, p: Vector::<3>::new(xyz[0], xyz[1], xyz[2]) }
+    }
+}
+
+/// Position and velocity limits of one joint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointLimits {
+    /// Lower position limit, rad.
+    pub lower: f64,
+    /// Upper position limit, rad.
+    pub upper: f64,
+    /// Velocity limit, rad/s.
+    pub velocity: f64,
+}
+
+/// A serial chain of `N` revolute joints.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Chain<const N: usize> {
+    /// Fixed transform from the previous joint's frame (after its rotation) to joint `i`'s frame.
+    pub origins: [Transform; N],
+    /// From the last joint's frame (after its rotation) to the end frame.
+    pub tool: Transform,
+    /// Joint limits.
+    pub limits: [JointLimits; N],
+}
+
+/// The end frame's pose and the geometric Jacobian.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Kinematics6<const N: usize> {
+    /// End frame in the base frame.
+    pub pose: Transform,
+    /// `6×N`: rows 0–2 linear velocity of the end-frame origin, rows 3–5 angular velocity,
+    /// both in the base frame.
+    pub jacobian: Matrix<6, N>,
+}
+
+impl<const N: usize> Chain<N> {
+    /// From modified (Craig) DH parameters `a_{i−1}`, `d_i`, `α_{i−1}`.
+    pub fn from_modified_dh(
+        a: [f64; N],
+        d: [f64; N],
+        alpha: [f64; N],
+        tool: Transform,
+        limits: [JointLimits; N],
+    ) -> Self {
+        let origins = core::array::from_fn(|i| {
+            Transform::rot_x(alpha[i])
+                .then(&Transform::translation(a[i], 0.0, 0.0))
+                .then(&Transform::translation(0.0, 0.0, d[i]))
+        });
+        Self { origins, tool, limits }
+    }
+
+    /// From standard DH parameters `a_i`, `d_i`, `α_i`; `tool` follows frame N.
+    pub fn from_standard_dh(
+        a: [f64; N],
+        d: [f64; N],
+        alpha: [f64; N],
+        tool: Transform,
+        limits: [JointLimits; N],
+    ) -> Self {
+        // The part after joint i's rotation: TransZ(d_i)·TransX(a_i)·RotX(α_i).
+        let after = |i: usize| {
+            Transform::translation(0.0, 0.0, d[i])
+                .then(&Transform::translation(a[i], 0.0, 0.0))
+                .then(&Transform::rot_x(alpha[i]))
+        };
+        let origins = core::array::from_fn(|i| if i == 0 { Transform::identity() } else { after(i - 1) });
+        Self { origins, tool: after(N - 1).then(&tool), limits }
+    }
+
+    /// Pose of the end frame and the geometric Jacobian at `q`, in one pass.
+    pub fn kinematics(&self, q: &Vector<N>) -> Kinematics6<N> {
+        let mut t = Transform::identity();
+        let mut z = [Vector::<3>::zeros(); N];
+        let mut o = [Vector::<3>::zeros(); N];
+        for i in 0..N {
+            t = t.then(&self.origins[i]);
+            z[i] = t.r.column(2).into_owned();
+            o[i] = t.p;
+            t = t.then(&Transform::rot_z(q[i]));
+        }
+        let pose = t.then(&self.tool);
+        let mut jacobian = Matrix::<6, N>::zeros();
+        for i in 0..N {
+            let lin = z[i].cross(&(pose.p - o[i]));
+            for k in 0..3 {
+                jacobian[(k, i)] = lin[k];
+                jacobian[(k + 3, i)] = z[i][k];
+            }
+        }
+        Kinematics6 { pose, jacobian }
+    }
+
+    /// Pose of the end frame only.
+    pub fn pose(&self, q: &Vector<N>) -> Transform {
+        let mut t = Transform::identity();
+        for i in 0..N {
+            t = t.then(&self.origins[i]).then(&Transform::rot_z(q[i]));
+        }
+        t.then(&self.tool)
+    }
+}
+
+const fn lim(deg_lo: f64, deg_hi: f64, vel_deg: f64) -> JointLimits {
+    const D: f64 = core::f64::consts::PI / 180.0;
+    JointLimits { lower: deg_lo * D, upper: deg_hi * D, velocity: vel_deg * D }
+}
+
+/// Franka Emika Panda, modified DH (Craig), end frame = flange (`TransZ(0.107)` after joint 7),
+/// no hand. Joint and velocity limits from Franka's datasheet (rad: ±2.8973, −1.7628…1.7628,
+/// ±2.8973, −3.0718…−0.0698, ±2.8973, −0.0175…3.7525, ±2.8973; rad/s 2.175 ×4, 2.61 ×3).
+pub fn panda() -> Chain<7> {
+    use core::f64::consts::FRAC_PI_2 as H;
+    let r = |lo: f64, hi: f64, v: f64| JointLimits { lower: lo, upper: hi, velocity: v };
+    Chain::from_modified_dh(
+        [0.0, 0.0, 0.0, 0.0825, -0.0825, 0.0, 0.088],
+        [0.333, 0.0, 0.316, 0.0, 0.384, 0.0, 0.0],
+        [0.0, -H, H, H, -H, H, H],
+        Transform::translation(0.0, 0.0, 0.107),
+        [
+            r(-2.8973, 2.8973, 2.175),
+            r(-1.7628, 1.7628, 2.175),
+            r(-2.8973, 2.8973, 2.175),
+            r(-3.0718, -0.0698, 2.175),
+            r(-2.8973, 2.8973, 2.61),
+            r(-0.0175, 3.7525, 2.61),
+            r(-2.8973, 2.8973, 2.61),
+        ],
+    )
+}
+
+/// KUKA LBR iiwa 14 R820, standard DH, end frame = frame 7, no tool. Limits from KUKA's
+/// datasheet: ±170°, ±120°, ±170°, ±120°, ±170°, ±120°, ±175°; 85, 85, 100, 75, 130, 135,
+/// 135 °/s.
+pub fn iiwa14() -> Chain<7> {
+    use core::f64::consts::FRAC_PI_2 as H;
+    Chain::from_standard_dh(
+        [0.0; 7],
+        [0.36, 0.0, 0.42, 0.0, 0.4, 0.0, 0.126],
+        [-H, H, H, -H, -H, H, 0.0],
+        Transform::identity(),
+        [
+            lim(-170.0, 170.0, 85.0),
+            lim(-120.0, 120.0, 85.0),
+            lim(-170.0, 170.0, 100.0),
+            lim(-120.0, 120.0, 75.0),
+            lim(-170.0, 170.0, 130.0),
+            lim(-120.0, 120.0, 135.0),
+            lim(-175.0, 175.0, 135.0),
+        ],
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn q_samples() -> [Vector<7>; 4] {
+        [
+            Vector::<7>::zeros(),
+            Vector::<7>::from_column_slice(&[0.1, -0.4, 0.3, -1.8, 0.2, 1.5, 0.7]),
+            Vector::<7>::from_column_slice(&[-1.2, 0.8, -0.5, -0.9, 1.9, 0.3, -2.0]),
+            Vector::<7>::from_column_slice(&[2.5, -1.5, 2.0, -2.8, -2.5, 3.5, 2.8]),
+        ]
+    }
+
+    #[test]
+    fn home_poses_are_the_datasheet_ones() {
+        let p = panda().pose(&Vector::<7>::zeros());
+        assert!((p.p - Vector::<3>::new(0.088, 0.0, 0.333 + 0.316 + 0.384 - 0.107)).norm() < 1e-12, "{:?}", p.p);
+        let i = iiwa14().pose(&Vector::<7>::zeros());
+        assert!((i.p - Vector::<3>::new(0.0, 0.0, 0.36 + 0.42 + 0.4 + 0.126)).norm() < 1e-12, "{:?}", i.p);
+    }
+
+    /// Central differences of the pose: linear rows from the position, angular rows from
+    /// `vee(dR · Rᵀ)`.
+    #[test]
+    fn the_jacobian_matches_finite_differences() {
+        for chain in [panda(), iiwa14()] {
+            for q in q_samples() {
+                let k = chain.kinematics(&q);
+                assert!((k.pose.p - chain.pose(&q).p).norm() < 1e-14);
+                let h = 1e-6;
+                for j in 0..7 {
+                    let mut qp = q;
+                    let mut qm = q;
+                    qp[j] += h;
+                    qm[j] -= h;
+                    let (tp, tm) = (chain.pose(&qp), chain.pose(&qm));
+                    let dp = (tp.p - tm.p) / (2.0 * h);
+                    let dr = (tp.r - tm.r) / (2.0 * h) * k.pose.r.transpose();
+                    let w = Vector::<3>::new(dr[(2, 1)], dr[(0, 2)], dr[(1, 0)]);
+                    for r in 0..3 {
+                        assert!((k.jacobian[(r, j)] - dp[r]).abs() < 1e-7, "linear ({r}, {j}) at {q:?}");
+                        assert!((k.jacobian[(r + 3, j)] - w[r]).abs() < 1e-7, "angular ({r}, {j}) at {q:?}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn rpy_matches_fixed_axis_composition() {
+        let (r, p, y) = (0.3, -0.7, 1.1);
+        let t = Transform::from_xyz_rpy([1.0, 2.0, 3.0], [r, p, y]);
+        let (sp, cp) = sin_cos(p);
+        let ry = Matrix::<3, 3>::new(cp, 0.0, sp, 0.0, 1.0, 0.0, -sp, 0.0, cp);
+        let expected = Transform::rot_z(y).r * ry * Transform::rot_x(r).r;
+        assert!((t.r - expected).norm() < 1e-15);
+        assert_eq!(t.p, Vector::<3>::new(1.0, 2.0, 3.0));
+    }
+}
