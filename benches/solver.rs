@@ -99,5 +99,16 @@ fn solves(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, full_step, algebra, solves);
+/// FK + geometric Jacobian of the 7-DOF arms (issue 3's anchors: Pinocchio's FK + frame
+/// Jacobian ≈ 0.45 µs, KDL's JntToJac ≈ 1.4 µs on this machine kind).
+fn chains(c: &mut Criterion) {
+    let q = rg_core::Vector::<7>::from_column_slice(&[0.1, -0.4, 0.3, -1.8, 0.2, 1.5, 0.7]);
+    for (name, chain) in [("panda", rg_core::chain::panda()), ("iiwa", rg_core::chain::iiwa14())] {
+        c.bench_function(&format!("chain/{name}/fk_jacobian"), |b| {
+            b.iter(|| chain.kinematics(std::hint::black_box(&q)))
+        });
+    }
+}
+
+criterion_group!(benches, full_step, algebra, solves, chains);
 criterion_main!(benches);

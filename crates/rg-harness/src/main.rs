@@ -84,6 +84,16 @@ enum Command {
         #[arg(long)]
         cpu: Option<usize>,
     },
+    /// Print a model's forward kinematics and geometric Jacobian at `q` as JSON, for checking
+    /// a model: `{"position":[x,y,z],"rotation":[[..],[..],[..]],"jacobian":[[6 rows of N]]}`.
+    Kinematics {
+        /// `panda` or `iiwa` (URDF files: not yet).
+        #[arg(long)]
+        robot: String,
+        /// Joint angles in rad, comma-separated (7 of them).
+        #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+        q: Vec<f64>,
+    },
     /// Reproduce one of the paper's section-5 examples offline (no IPC).
     Paper {
         /// `fig2`, `fig4`, `fig6` (read from `<config-dir>/paper/`), or a path to a scenario file.
@@ -111,6 +121,7 @@ fn main() {
 
 fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
+        Command::Kinematics { robot, q } => kinematics_cmd(&robot, &q),
         Command::Echo { instance, cpu } => rg_harness::bench::floor::echo(&instance, cpu),
         Command::Bench { config, out, duration, rate, instance, bin_dir } => {
             let rates_hz = if rate.is_empty() { vec![1000.0, 10_000.0] } else { rate };
@@ -170,6 +181,28 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
     }
+}
+
+fn kinematics_cmd(robot: &str, q: &[f64]) -> anyhow::Result<()> {
+    let chain = match robot {
+        "panda" => rg_core::chain::panda(),
+        "iiwa" => rg_core::chain::iiwa14(),
+        other => anyhow::bail!("--robot {other:?}: known robots are panda and iiwa"),
+    };
+    if q.len() != 7 || q.iter().any(|v| !v.is_finite()) {
+        anyhow::bail!("--q needs 7 finite joint angles (rad), got {}", q.len());
+    }
+    let k = chain.kinematics(&rg_core::Vector::<7>::from_column_slice(q));
+    let rows = |r: usize, c: usize, f: &dyn Fn(usize, usize) -> f64| -> Vec<Vec<f64>> {
+        (0..r).map(|i| (0..c).map(|j| f(i, j)).collect()).collect()
+    };
+    let json = serde_json::json!({
+        "position": [k.pose.p[0], k.pose.p[1], k.pose.p[2]],
+        "rotation": rows(3, 3, &|i, j| k.pose.r[(i, j)]),
+        "jacobian": rows(6, 7, &|i, j| k.jacobian[(i, j)]),
+    });
+    println!("{json}");
+    Ok(())
 }
 
 fn paper_cmd(scenario: &str, method: MethodArg, out: &Path, config_dir: &Path) -> anyhow::Result<()> {
