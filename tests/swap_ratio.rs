@@ -52,3 +52,58 @@ proptest! {
         check::<7, 6, 1>(&k.jacobian, &basic)?;
     }
 }
+
+fn max_volume_walk<const N: usize, const M: usize>(j: &Matrix<M, N>, start: Basis<N, M>) -> (Basis<N, M>, f64, usize) {
+    use rg_core::basis::{select, BasisPolicy};
+    let policy = BasisPolicy::MaxVolume { hysteresis: 1.0 + 1e-9 };
+    let mut cur = start;
+    let mut d = det(&cur.j_a(j)).abs();
+    for swaps in 0..100 {
+        let s = select(j, Some(cur), policy, 1e-9);
+        if !s.changed {
+            return (cur, d, swaps);
+        }
+        // Each swap raises |det J_a| by the |J_R| entry it took, as the identity says.
+        let now = det(&s.basis.j_a(j)).abs();
+        assert!((now - s.abs_det).abs() <= 1e-9 * now.max(1.0), "reported {} vs {now}", s.abs_det);
+        assert!(now > d, "a swap raised the volume");
+        cur = s.basis;
+        d = now;
+    }
+    panic!("no local maximum after 100 swaps");
+}
+
+proptest! {
+    /// R = 1: every basis is one swap from every other, so one max-volume swap finds the best.
+    #[test]
+    fn max_volume_finds_the_exhaustive_best_for_the_pose_task(q in proptest::array::uniform7(-2.8f64..2.8), pick in 0usize..7) {
+        let k = rg_core::chain::panda().kinematics(&Vector::<7>::from_column_slice(&q));
+        let start = Basis::<7, 6>::all().nth(pick).expect("basis");
+        prop_assume!(det(&start.j_a(&k.jacobian)).abs() > 1e-6);
+        let (_, d, swaps) = max_volume_walk(&k.jacobian, start);
+        let (_, best) = rg_core::basis::best(&k.jacobian);
+        prop_assert!(swaps <= 1);
+        prop_assert!((d - best).abs() <= 1e-9 * best, "{d} vs {best}");
+    }
+
+    /// R = 4: a local maximum (no single swap gains), within M^{M/2} of the global best.
+    #[test]
+    fn max_volume_reaches_a_local_maximum_for_the_position_task(q in proptest::array::uniform7(-2.8f64..2.8), pick in 0usize..35) {
+        let k = rg_core::chain::panda().kinematics(&Vector::<7>::from_column_slice(&q));
+        let j: Matrix<3, 7> = k.jacobian.fixed_rows::<3>(0).into_owned();
+        let start = Basis::<7, 3>::all().nth(pick).expect("basis");
+        prop_assume!(det(&start.j_a(&j)).abs() > 1e-6);
+        let (end, d, _) = max_volume_walk(&j, start);
+        let f = Factor::try_new(&end.j_a(&j), 0.0).expect("invertible");
+        let x = f.solve(&j);
+        for i in 0..3 {
+            for &free in end.free() {
+                prop_assert!(x[(i, free)].abs() <= 1.0 + 1e-6);
+            }
+        }
+        // With every |X| entry ≤ 1, det(J_a_best) / det(J_a_end) = det of the best basis's columns
+        // of X, at most M^{M/2} by Hadamard's inequality.
+        let (_, best) = rg_core::basis::best(&j);
+        prop_assert!(d >= best / 3f64.powf(1.5) - 1e-12, "{d} vs best {best}");
+    }
+}

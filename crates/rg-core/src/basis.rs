@@ -142,6 +142,17 @@ pub enum BasisPolicy {
     /// Never change the basis (the initial one, or the first one chosen). Falls back to the
     /// exhaustive search only when the fixed basis becomes degenerate.
     Fixed,
+    /// Max-volume pivoting: one `M×M` solve instead of `C(N, M)` determinants. With
+    /// `X = J_a⁻¹ J`, `|X[i, f]|` for a free joint `f` is `|J_R[i, j]| = |det J_a'| / |det J_a|`
+    /// for the basis `J_a'` that swaps basic joint `i` for `f` (Cramer's rule; tested in
+    /// `tests/swap_ratio.rs`). The largest entry is taken when it exceeds `hysteresis` (≥ 1):
+    /// one swap per step, each raising `|det J_a|` by that factor, so over steps the basis climbs
+    /// to a local maximum of the volume (for `R = 1` every basis is one swap away: the global
+    /// one). The first step and a degenerate basis use the exhaustive search.
+    MaxVolume {
+        /// Factor a swap must raise `|det J_a|` by.
+        hysteresis: f64,
+    },
 }
 
 impl Default for BasisPolicy {
@@ -220,9 +231,29 @@ pub fn select<const N: usize, const M: usize>(
     if cur_ok && policy == BasisPolicy::Fixed {
         return keep;
     }
+    if let (true, BasisPolicy::MaxVolume { hysteresis }) = (cur_ok, policy) {
+        let Some(f) = linalg::Factor::try_new(&cur.j_a(j), 0.0) else { return keep };
+        let x = f.solve(j);
+        let (mut best, mut at) = (hysteresis.max(1.0), None);
+        for i in 0..M {
+            for &free in cur.free() {
+                let v = x[(i, free)].abs();
+                if v > best {
+                    (best, at) = (v, Some((i, free)));
+                }
+            }
+        }
+        let Some((i, free)) = at else { return keep };
+        let mut basic: [usize; M] = core::array::from_fn(|k| cur.basic()[k]);
+        basic[i] = free;
+        return match Basis::try_from_basic(&basic) {
+            Some(basis) => Selection { basis, abs_det: cur_d * best, changed: true },
+            None => keep,
+        };
+    }
     let (best_a, best_d) = scan(j);
     let factor = match policy {
-        BasisPolicy::Exhaustive { hysteresis } => hysteresis.max(1.0),
+        BasisPolicy::Exhaustive { hysteresis } | BasisPolicy::MaxVolume { hysteresis } => hysteresis.max(1.0),
         BasisPolicy::Fixed => 1.0,
     };
     let switch = best_a[..] != *cur.basic() && if cur_ok { best_d > factor * cur_d } else { best_d > cur_d };
