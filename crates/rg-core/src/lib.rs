@@ -8,6 +8,7 @@
 //! * [`kinematics::Kinematics`]: forward kinematics and task Jacobian of a chain.
 //! * [`planar::Planar`]: the paper's planar arm (absolute joint angles, eq 24).
 //! * [`chain::Chain`]: spatial serial chains (DH, modified DH), FK + geometric Jacobian; Panda, iiwa 14.
+//! * [`task`]: position (M = 3) and pose (M = 6, rotation log map) tasks on a chain.
 //! * [`objective`]: the objective trait and H1 (eq 25), H2 (eq 26), H3 (eq 27).
 //! * [`linalg`]: the small `M×M` solves (closed form for 2×2 and 3×3, fixed-size pivoted LU above).
 //! * [`basis`]: choice of the basic joints `q_a` (best-conditioned `J_a`, with hysteresis).
@@ -24,6 +25,7 @@ pub(crate) mod math;
 pub mod objective;
 pub mod planar;
 pub mod resolver;
+pub mod task;
 
 pub use nalgebra;
 

@@ -1,0 +1,147 @@
+//! Tasks on a spatial [`Chain`]: which rows of the geometric Jacobian count, and how task
+//! coordinates are differenced.
+//!
+//! * [`PositionTask`] (M = 3): the end-frame origin; plain vector differences.
+//! * [`PoseTask`] (M = 6): `[position; φ]` with `φ = log(R)` the rotation vector. Orientations
+//!   are not a vector space, so [`Kinematics::task_delta`] is overridden: the angular part of
+//!   `from → to` is `log(R_to · R_fromᵀ)`, the base-frame rotation vector that takes `R_from` to
+//!   `R_to` — exactly what the geometric Jacobian's angular rows produce per unit time. The log
+//!   map stays well defined near ±π (axis from the symmetric part there).
+use crate::chain::Chain;
+use crate::kinematics::Kinematics;
+use crate::math::{atan2, sin_cos, sqrt};
+use crate::{Matrix, Vector};
+
+/// End-frame position of a chain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PositionTask<const N: usize> {
+    /// The chain.
+    pub chain: Chain<N>,
+}
+
+/// End-frame pose of a chain: `[x, y, z, φx, φy, φz]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoseTask<const N: usize> {
+    /// The chain.
+    pub chain: Chain<N>,
+}
+
+impl<const N: usize> Kinematics<N, 3> for PositionTask<N> {
+    fn task(&self, q: &Vector<N>) -> Vector<3> {
+        self.chain.pose(q).p
+    }
+
+    fn task_jacobian(&self, q: &Vector<N>) -> (Vector<3>, Matrix<3, N>) {
+        let k = self.chain.kinematics(q);
+        (k.pose.p, k.jacobian.fixed_rows::<3>(0).into_owned())
+    }
+}
+
+impl<const N: usize> Kinematics<N, 6> for PoseTask<N> {
+    fn task(&self, q: &Vector<N>) -> Vector<6> {
+        let t = self.chain.pose(q);
+        stack(&t.p, &log_so3(&t.r))
+    }
+
+    fn task_jacobian(&self, q: &Vector<N>) -> (Vector<6>, Matrix<6, N>) {
+        let k = self.chain.kinematics(q);
+        (stack(&k.pose.p, &log_so3(&k.pose.r)), k.jacobian)
+    }
+
+    fn task_delta(&self, from: &Vector<6>, to: &Vector<6>) -> Vector<6> {
+        let dp = to.fixed_rows::<3>(0) - from.fixed_rows::<3>(0);
+        let r_from = exp_so3(&from.fixed_rows::<3>(3).into_owned());
+        let r_to = exp_so3(&to.fixed_rows::<3>(3).into_owned());
+        stack(&dp, &log_so3(&(r_to * r_from.transpose())))
+    }
+}
+
+fn stack(a: &Vector<3>, b: &Vector<3>) -> Vector<6> {
+    Vector::<6>::new(a[0], a[1], a[2], b[0], b[1], b[2])
+}
+
+fn hat(w: &Vector<3>) -> Matrix<3, 3> {
+    Matrix::<3, 3>::new(0.0, -w[2], w[1], w[2], 0.0, -w[0], -w[1], w[0], 0.0)
+}
+
+/// `exp(φ^)`: the rotation by `|φ|` about `φ/|φ|` (Rodrigues).
+pub fn exp_so3(phi: &Vector<3>) -> Matrix<3, 3> {
+    let theta = phi.norm();
+    let k = hat(phi);
+    if theta < 1e-8 {
+        return Matrix::<3, 3>::identity() + k + k * k * 0.5;
+    }
+    let (s, c) = sin_cos(theta);
+    Matrix::<3, 3>::identity() + k * (s / theta) + k * k * ((1.0 - c) / (theta * theta))
+}
+
+/// `log(R)`: the rotation vector `φ` with `|φ| ∈ [0, π]` and `exp(φ^) = R`.
+pub fn log_so3(r: &Matrix<3, 3>) -> Vector<3> {
+    // w = sin θ · axis, cos θ from the trace.
+    let w = Vector::<3>::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]) * 0.5;
+    let c = ((r.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
+    let s = w.norm();
+    let theta = atan2(s, c);
+    if theta < 1e-8 {
+        return w;
+    }
+    if c > -0.9 {
+        return w * (theta / s);
+    }
+    // Near π, w is tiny and ill-conditioned: the axis from B = (R + Rᵀ)/2 − c·I = (1 − c)·a·aᵀ.
+    let b = (r + r.transpose()) * 0.5 - Matrix::<3, 3>::identity() * c;
+    let mut k = 0;
+    for i in 1..3 {
+        if b[(i, i)] > b[(k, k)] {
+            k = i;
+        }
+    }
+    let a_k = sqrt((b[(k, k)] / (1.0 - c)).max(0.0));
+    let mut axis = b.column(k).into_owned() / ((1.0 - c) * a_k);
+    if axis.dot(&w) < 0.0 {
+        axis = -axis;
+    }
+    axis / axis.norm() * theta
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::chain::panda;
+
+    #[test]
+    fn log_inverts_exp_everywhere_including_near_pi() {
+        let axes =
+            [Vector::<3>::new(1.0, 0.0, 0.0), Vector::<3>::new(0.3, -0.5, 0.8), Vector::<3>::new(-0.1, 0.9, 0.2)];
+        for a in axes {
+            let a = a / a.norm();
+            for theta in
+                [0.0, 1e-10, 1e-5, 0.3, 1.5, 2.5, 3.0, core::f64::consts::PI - 1e-7, core::f64::consts::PI - 1e-12]
+            {
+                let r = exp_so3(&(a * theta));
+                let back = exp_so3(&log_so3(&r));
+                assert!((back - r).norm() < 1e-9, "θ = {theta}: {}", (back - r).norm());
+                assert!((log_so3(&r).norm() - theta).abs() < 1e-6, "θ = {theta}");
+            }
+        }
+    }
+
+    /// `task_delta(f(q), f(q + h·e_j)) / h` is column j of the task Jacobian, for both tasks.
+    #[test]
+    fn task_deltas_agree_with_the_jacobians() {
+        let q = Vector::<7>::from_column_slice(&[0.4, -0.3, 0.2, -2.0, 0.5, 1.8, -0.6]);
+        let pose = PoseTask { chain: panda() };
+        let position = PositionTask { chain: panda() };
+        let (f, j) = pose.task_jacobian(&q);
+        let (fp, jp) = position.task_jacobian(&q);
+        let h = 1e-6;
+        for c in 0..7 {
+            let mut qh = q;
+            qh[c] += h;
+            let d = pose.task_delta(&f, &pose.task(&qh)) / h;
+            assert!((d - j.column(c)).norm() < 1e-5, "pose column {c}");
+            let dp = position.task_delta(&fp, &position.task(&qh)) / h;
+            assert!((dp - jp.column(c)).norm() < 1e-5, "position column {c}");
+        }
+    }
+}
