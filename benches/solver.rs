@@ -110,5 +110,48 @@ fn chains(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, full_step, algebra, solves, chains);
+/// Full steps on the Panda (issue 3's anchors on this machine kind: KDL's
+/// ChainIkSolverVel_pinv_nso::CartToJnt ≈ 7.8 µs, nalgebra's 6×7 SVD pseudo-inverse ≈ 3.8 µs).
+fn panda_steps(c: &mut Criterion) {
+    use rg_core::basis::BasisPolicy;
+    use rg_core::task::{PoseTask, PositionTask};
+    let chain = rg_core::chain::panda();
+    let h = JointRange::<7> {
+        lower: core::array::from_fn(|i| chain.limits[i].lower),
+        upper: core::array::from_fn(|i| chain.limits[i].upper),
+        coordinates: JointCoordinates::Direct,
+    };
+    let q = Vector::<7>::from_column_slice(&[0.1, -0.4, 0.3, -1.8, 0.2, 1.5, 0.7]);
+    let cfg = ResolverConfig { basis: BasisPolicy::MaxVolume { hysteresis: 1.05 }, ..ResolverConfig::default() };
+    let pose = PoseTask { chain };
+    let p = pose.task(&q);
+    let mut dp = Vector::<6>::zeros();
+    dp[0] = 1e-4;
+    let input = StepInput { q, p_current: p, p_next: p + dp, alpha: 0.01 };
+    let mut g = c.benchmark_group("panda_pose");
+    let mut rg = ReducedGradient::<7, 6, 1>::new(cfg);
+    g.bench_function("rg", |b| b.iter(|| rg.step(&pose, &h, black_box(&input))));
+    let mut pg = ProjectedGradient::<7, 6>::new(cfg);
+    g.bench_function("pg_normal_equations", |b| b.iter(|| pg.step(&pose, &h, black_box(&input))));
+    let mut pg_svd = ProjectedGradient::<7, 6> { pinv: PinvMethod::svd(), ..ProjectedGradient::new(cfg) };
+    g.bench_function("pg_svd", |b| b.iter(|| pg_svd.step(&pose, &h, black_box(&input))));
+    let mut ps = PseudoInverse::<7, 6>::new(cfg);
+    g.bench_function("ps", |b| b.iter(|| ps.step(&pose, &h, black_box(&input))));
+    g.finish();
+    let position = PositionTask { chain };
+    let p = position.task(&q);
+    let input = StepInput { q, p_current: p, p_next: p + Vector::<3>::new(1e-4, 0.0, 0.0), alpha: 0.01 };
+    let mut g = c.benchmark_group("panda_position");
+    let mut rg = ReducedGradient::<7, 3, 4>::new(cfg);
+    g.bench_function("rg", |b| b.iter(|| rg.step(&position, &h, black_box(&input))));
+    let mut pg = ProjectedGradient::<7, 3>::new(cfg);
+    g.bench_function("pg_normal_equations", |b| b.iter(|| pg.step(&position, &h, black_box(&input))));
+    let mut pg_svd = ProjectedGradient::<7, 3> { pinv: PinvMethod::svd(), ..ProjectedGradient::new(cfg) };
+    g.bench_function("pg_svd", |b| b.iter(|| pg_svd.step(&position, &h, black_box(&input))));
+    let mut ps = PseudoInverse::<7, 3>::new(cfg);
+    g.bench_function("ps", |b| b.iter(|| ps.step(&position, &h, black_box(&input))));
+    g.finish();
+}
+
+criterion_group!(benches, full_step, algebra, solves, chains, panda_steps);
 criterion_main!(benches);
