@@ -5,11 +5,13 @@
 //! * [`scenario`]: the paper's scenarios (`config/paper/*.toml`): arm, path, objective.
 //! * [`cycle`]: the control cycle's mathematics, transport-free and allocation-free.
 //! * [`safety`]: setpoint checks, target and output limits, the output guard, overrun faults.
+//! * [`alloc_judge`]: connection vs steady-state allocations of the cycle.
 //! * [`stats`]: the preallocated latency histograms the binaries record into.
 //!
 //! The binary `rg-controller` wires these to iceoryx2 (see `src/main.rs`).
 #![deny(missing_docs)]
 
+pub mod alloc_judge;
 pub mod config;
 pub mod cycle;
 pub mod error;

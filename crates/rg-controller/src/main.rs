@@ -8,17 +8,14 @@
 //! wait for the deadline (or the setpoint event) → newest setpoint → newest joint state → one
 //! resolver step → publish the reference (+ notify) → record timing → publish telemetry.
 //!
-//! **Allocations.** The global allocator counts per thread. A cycle's allocations are counted
-//! as *connection* allocations when a connection event happened within [`CONNECTION_WINDOW`]
-//! cycles before or after it, and as *steady-state* allocations otherwise. An event is a
-//! change in the number of ports, or the first setpoint or joint state from a publisher not
-//! heard from before. (iceoryx2 maps a new peer's segments in the first send/receive that
-//! meets it, a few dozen allocations once per connection. A peer restarted after `kill -9`
-//! removes its dead predecessor's ports and adds its own, possibly between two cycles, so the
-//! port counts may not change; its first sample arrives a few cycles later, hence the window
-//! looks back as well.) Steady-state allocations are therefore judged, and reported in the
-//! telemetry, `CONNECTION_WINDOW` cycles late. Steady-state must be 0; both are
-//! in the telemetry and the exit summary.
+//! **Allocations.** The global allocator counts per thread, and
+//! [`rg_controller::alloc_judge`] sorts each cycle's allocations into *connection* and
+//! *steady-state* ones. A connection event is a change in the number of ports, or the first
+//! setpoint or joint state from a publisher not heard from before. (A peer restarted after
+//! `kill -9` removes its dead predecessor's ports and adds its own, possibly between two
+//! cycles, so the port counts may not change; its first sample arrives a few cycles later,
+//! hence the judge's window looks back as well.) Steady-state must be 0; both are in the
+//! telemetry and the exit summary.
 //!
 //! SIGINT/SIGTERM: the cycle in progress finishes, a final reference and telemetry with the
 //! `SHUTDOWN` bit are published, a summary is printed, exit code 0.
@@ -27,6 +24,7 @@ use std::time::Duration;
 
 use anyhow::{bail, Context as _};
 use clap::Parser;
+use rg_controller::alloc_judge::AllocationJudge;
 use rg_controller::config::Mode;
 use rg_controller::cycle::{Controller, Settings};
 use rg_controller::stats::LatencyHistogram;
@@ -74,11 +72,30 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
     }
 }
 
-/// Cycles before and after a connection event whose allocations are connection allocations.
-const CONNECTION_WINDOW: u32 = 16;
-
 fn warn(what: &str, e: impl std::fmt::Display) {
     eprintln!("rg-controller: warning: {what}: {e} (continuing without it)");
+}
+
+/// The telemetry fields every sample carries, the last (`SHUTDOWN`) one included: the
+/// reference's status and cycle, and the running counters.
+fn health<const N: usize, const R: usize>(
+    t: &mut ControllerTelemetry,
+    r: &JointReference,
+    now: u64,
+    clock: &PeriodicClock,
+    allocations: &AllocationJudge,
+    controller: &Controller<N, R>,
+) {
+    t.status = r.status;
+    t.cycle = r.seq;
+    t.cycle_start_ns = now;
+    t.overruns = clock.overruns();
+    t.longest_skip = clock.longest_skip();
+    t.allocations = allocations.steady();
+    t.connection_allocations = allocations.connection();
+    t.guard_trips = controller.guard_trips();
+    t.setpoint_check = controller.setpoint_check();
+    t.fault = controller.fault();
 }
 
 fn run_n<const N: usize, const R: usize>(cfg: &SystemConfig, names: &ServiceNames) -> anyhow::Result<()> {
@@ -144,19 +161,13 @@ fn run_n<const N: usize, const R: usize>(cfg: &SystemConfig, names: &ServiceName
     let mut clock = PeriodicClock::new(period).with_spin(Duration::from_micros(c.spin_us));
     let mut reference = JointReference::default();
     let mut telemetry = ControllerTelemetry::default();
-    let mut steady_allocations: u64 = 0;
-    let mut connection_allocations: u64 = 0;
+    let mut allocations = AllocationJudge::new();
     let mut send_failures: u64 = 0;
     let mut fingerprint = services.connection_fingerprint();
-    let mut window = CONNECTION_WINDOW;
-    // Allocations of the last CONNECTION_WINDOW cycles not yet judged (look-back).
-    let mut unjudged = [0u64; CONNECTION_WINDOW as usize];
-    let mut slot = 0usize;
     // The publishers the newest setpoint and state came from.
     let (mut setpoint_origin, mut state_origin) = (0u128, 0u128);
     let mut cycles: u64 = 0;
     let mut last_cycle_ns = monotonic_ns();
-    let mut first_steady_allocation: Option<u64> = None;
 
     // ---- the cycle: no allocation, no lock, no panic from here to the loop's end ----
     loop {
@@ -210,68 +221,37 @@ fn run_n<const N: usize, const R: usize>(cfg: &SystemConfig, names: &ServiceName
         if report.new_setpoint {
             setpoint_age.record(age);
         }
-        telemetry.status = reference.status;
-        telemetry.cycle = reference.seq;
-        telemetry.cycle_start_ns = now;
+        health(&mut telemetry, &reference, now, &clock, &allocations, &controller);
         telemetry.wakeup_lateness_ns = lateness;
         telemetry.compute_ns = compute_ns;
-        telemetry.overruns = clock.overruns();
-        telemetry.longest_skip = clock.longest_skip();
-        telemetry.allocations = steady_allocations;
-        telemetry.connection_allocations = connection_allocations;
         telemetry.setpoint_age_ns = age;
-        telemetry.guard_trips = controller.guard_trips();
-        telemetry.setpoint_check = controller.setpoint_check();
-        telemetry.fault = controller.fault();
         if ports::send(&telemetry_pub, telemetry).is_err() {
             send_failures += 1;
         }
         let now_fingerprint = services.connection_fingerprint();
         let event = new_peer || now_fingerprint != fingerprint;
         fingerprint = now_fingerprint;
-        let allocated = thread_allocations() - a0;
-        if event {
-            connection_allocations += unjudged.iter().sum::<u64>();
-            unjudged = [0; CONNECTION_WINDOW as usize];
-            window = CONNECTION_WINDOW;
-        }
-        let mut judge_later = 0;
-        if window > 0 {
-            connection_allocations += allocated;
-            window -= 1;
-        } else {
-            judge_later = allocated;
-        }
-        let evicted = core::mem::replace(&mut unjudged[slot], judge_later);
-        slot = (slot + 1) % unjudged.len();
-        if evicted > 0 && first_steady_allocation.is_none() {
-            first_steady_allocation = Some(reference.seq.saturating_sub(u64::from(CONNECTION_WINDOW)));
-        }
-        steady_allocations += evicted;
+        allocations.record(reference.seq, thread_allocations() - a0, event);
     }
     // ---- end of the cycle ----
-    steady_allocations += unjudged.iter().sum::<u64>();
+    allocations.finish();
 
     let now = monotonic_ns();
     let last = controller.shutdown_reference(now);
     let _ = ports::send(&reference_pub, JointReference { publish_ns: monotonic_ns(), ..last });
     let _ = reference_ready.notify();
-    telemetry.status = last.status;
-    telemetry.cycle = last.seq;
-    telemetry.cycle_start_ns = now;
-    telemetry.allocations = steady_allocations;
-    telemetry.connection_allocations = connection_allocations;
-    telemetry.overruns = clock.overruns();
-    telemetry.fault = controller.fault();
+    health(&mut telemetry, &last, now, &clock, &allocations, &controller);
     let _ = ports::send(&telemetry_pub, telemetry);
 
     eprintln!(
-        "rg-controller: stopped after {cycles} cycles · overruns {} (longest skip {}) · allocations in steady-state cycles {steady_allocations}, at (re)connections {connection_allocations} · guard trips {} · send failures {send_failures}",
+        "rg-controller: stopped after {cycles} cycles · overruns {} (longest skip {}) · allocations in steady-state cycles {}, at (re)connections {} · guard trips {} · send failures {send_failures}",
         clock.overruns(),
         clock.longest_skip(),
+        allocations.steady(),
+        allocations.connection(),
         controller.guard_trips(),
     );
-    if let Some(seq) = first_steady_allocation {
+    if let Some(seq) = allocations.first_steady_cycle() {
         eprintln!("rg-controller: first steady-state allocation in cycle {seq}");
     }
     if !wakeup.is_empty() {
