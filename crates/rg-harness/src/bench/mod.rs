@@ -12,7 +12,6 @@
 //!
 //! Every quantity goes to a `.hgrm` file; `report.json`, `percentiles.png`,
 //! `wakeup_timeseries.png` and `wakeup_intervals.csv` (per-second p50/p99/max) summarise.
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -23,7 +22,7 @@ use rg_controller::stats::{LatencyHistogram, Percentiles};
 use rg_ipc::messages::status;
 use serde::Serialize;
 
-use crate::live::{self, Finished, Granted};
+use crate::live::{self, Granted};
 
 pub mod floor;
 pub mod machine;
@@ -161,63 +160,6 @@ fn phase_config(base: &Path, dir: &Path, name: &str, set: &[(&str, &str, toml::V
     Ok(path)
 }
 
-/// Histograms of a fixed-rate or triggered live run.
-struct Measured {
-    wakeup: LatencyHistogram,
-    period_error: LatencyHistogram,
-    compute: LatencyHistogram,
-    setpoint_age: LatencyHistogram,
-    hop: LatencyHistogram,
-    e2e: LatencyHistogram,
-}
-
-fn measure(f: &Finished) -> Measured {
-    let rec = &f.recording;
-    let period_ns = (1e9 / f.config.controller.rate_hz) as i64;
-    let mut m = Measured {
-        wakeup: LatencyHistogram::new(),
-        period_error: LatencyHistogram::new(),
-        compute: LatencyHistogram::new(),
-        setpoint_age: LatencyHistogram::new(),
-        hop: LatencyHistogram::new(),
-        e2e: LatencyHistogram::new(),
-    };
-    let mut telemetry: Vec<_> = rec.telemetry.iter().filter(|t| t.status & status::SHUTDOWN == 0).collect();
-    telemetry.sort_by_key(|t| t.cycle);
-    for (i, t) in telemetry.iter().enumerate() {
-        m.wakeup.record_signed(t.wakeup_lateness_ns);
-        m.compute.record(t.compute_ns);
-        if i > 0 && telemetry[i - 1].cycle + 1 == t.cycle {
-            let dt = t.cycle_start_ns as i64 - telemetry[i - 1].cycle_start_ns as i64;
-            m.period_error.record((dt - period_ns).unsigned_abs());
-        }
-    }
-    let mut publish = BTreeMap::new();
-    let mut answered = 0;
-    for (r, recv) in &rec.references {
-        if r.status & status::SHUTDOWN != 0 {
-            continue;
-        }
-        publish.insert(r.seq, r.publish_ns);
-        if r.setpoint_seq > answered {
-            answered = r.setpoint_seq;
-            m.e2e.record(recv.saturating_sub(r.setpoint_stamp_ns));
-            // Age at use: the first cycle that used this setpoint.
-            m.setpoint_age.record(r.cycle_start_ns.saturating_sub(r.setpoint_stamp_ns));
-        }
-    }
-    let mut last = 0;
-    for s in &rec.states {
-        if s.reference_seq > last {
-            last = s.reference_seq;
-            if let Some(&p) = publish.get(&s.reference_seq) {
-                m.hop.record(s.reference_received_ns.saturating_sub(p));
-            }
-        }
-    }
-    m
-}
-
 /// Write `<out>/<rel>/<name>.hgrm` and list it as `<rel>/<name>.hgrm`.
 fn write_hgrm(out: &Path, rel: &str, files: &mut Vec<String>, name: &str, h: &LatencyHistogram) -> anyhow::Result<()> {
     let dir = out.join(rel);
@@ -298,15 +240,15 @@ pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
         let probe = probe::Probe::start(rate, c.cpu, c.fifo_priority, c.lock_memory, opts.duration_s);
         let finished = live::run_recorded(&live_opts(cfg, &name, format!("{}_{name}", opts.instance)))?;
         let floor = probe.finish();
-        let m = measure(&finished);
+        let m = live::histograms(&finished.config, &finished.recording);
         for (q, h) in [
             ("wakeup", &m.wakeup),
             ("os_floor_wakeup", &floor.wakeup),
             ("period_error", &m.period_error),
             ("compute", &m.compute),
             ("setpoint_age", &m.setpoint_age),
-            ("hop_to_plant", &m.hop),
-            ("end_to_end", &m.e2e),
+            ("hop_to_plant", &m.reference_to_plant),
+            ("end_to_end", &m.end_to_end),
         ] {
             write_hgrm(out, &name, &mut files, q, h)?;
         }
@@ -329,8 +271,8 @@ pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
             period_error: m.period_error.percentiles(),
             compute: m.compute.percentiles(),
             setpoint_age: m.setpoint_age.percentiles(),
-            hop_to_plant: m.hop.percentiles(),
-            end_to_end: m.e2e.percentiles(),
+            hop_to_plant: m.reference_to_plant.percentiles(),
+            end_to_end: m.end_to_end.percentiles(),
         });
         curves.push((format!("controller wake-up {rate:.0} Hz"), m.wakeup));
         curves.push((format!("OS floor {rate:.0} Hz"), floor.wakeup));
@@ -357,8 +299,8 @@ pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
     // Setpoints at the configured rate (not back to back): the controller is asleep when each
     // arrives, as it is next to a real setpoint source, and as the echo is for the floor.
     let triggered = live::run_recorded(&live_opts(cfg, "triggered", format!("{}_triggered", opts.instance)))?;
-    let tm = measure(&triggered);
-    write_hgrm(out, "triggered", &mut files, "end_to_end", &tm.e2e)?;
+    let tm = live::histograms(&triggered.config, &triggered.recording);
+    write_hgrm(out, "triggered", &mut files, "end_to_end", &tm.end_to_end)?;
     write_hgrm(out, "triggered", &mut files, "compute", &tm.compute)?;
 
     eprintln!("rg-harness bench: phase ipc_floor ({:.0} s) …", opts.duration_s);
@@ -382,7 +324,7 @@ pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
     let rtt = rtt?;
     write_hgrm(out, "", &mut files, "ipc_floor", &rtt)?;
 
-    let e2e = tm.e2e.percentiles();
+    let e2e = tm.end_to_end.percentiles();
     let ipc = rtt.percentiles();
     let first = fixed.first().context("no fixed-rate phase")?;
     let ratio = Ratio {
@@ -391,7 +333,7 @@ pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
         e2e_p50_minus_ipc_floor_ns: e2e.p50 as i64 - ipc.p50 as i64,
     };
     let baseline = Baseline { os_floor_wakeup_ns: first.os_floor_wakeup, ipc_floor_ns: ipc };
-    curves.push(("triggered end-to-end".into(), tm.e2e));
+    curves.push(("triggered end-to-end".into(), tm.end_to_end));
     curves.push(("IPC floor (ping-pong)".into(), rtt));
 
     std::fs::write(out.join("wakeup_intervals.csv"), intervals_csv(&series_1st))?;

@@ -30,7 +30,7 @@ use rg_rt::clock::monotonic_ns;
 
 pub mod inject;
 mod report;
-pub use report::{status_names, table, LiveReport};
+pub use report::{histograms, status_names, table, Histograms, LiveReport};
 
 /// What `rg-harness run` was asked to do.
 #[derive(Debug, Clone)]

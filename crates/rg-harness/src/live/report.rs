@@ -186,6 +186,78 @@ pub fn status_names(bits: u32) -> impl Iterator<Item = &'static str> {
     NAMES.into_iter().filter(move |(b, _)| bits & b != 0).map(|(_, n)| n)
 }
 
+/// The latency histograms of a recording, shared by the live report and `rg-harness bench`.
+#[derive(Debug)]
+pub struct Histograms {
+    /// Setpoint published → the first reference answering it received.
+    pub end_to_end: LatencyHistogram,
+    /// Setpoint published → the first cycle that used it.
+    pub setpoint_age: LatencyHistogram,
+    /// Cycle wake → reference published (regular references).
+    pub compute: LatencyHistogram,
+    /// Reference published → taken in by the plant.
+    pub reference_to_plant: LatencyHistogram,
+    /// Controller wake-up lateness (fixed-rate modes only; empty when triggered).
+    pub wakeup: LatencyHistogram,
+    /// `|start_k − start_{k−1} − T|` over consecutive cycles (telemetry).
+    pub period_error: LatencyHistogram,
+    /// Setpoints that some reference answered.
+    pub answered: u64,
+}
+
+/// [`Histograms`] of `rec`.
+pub fn histograms(cfg: &SystemConfig, rec: &Recording) -> Histograms {
+    let mut h = Histograms {
+        end_to_end: LatencyHistogram::new(),
+        setpoint_age: LatencyHistogram::new(),
+        compute: LatencyHistogram::new(),
+        reference_to_plant: LatencyHistogram::new(),
+        wakeup: LatencyHistogram::new(),
+        period_error: LatencyHistogram::new(),
+        answered: 0,
+    };
+    let mut publish_by_seq = BTreeMap::new();
+    let mut last_answered = 0;
+    for (r, recv) in &rec.references {
+        publish_by_seq.insert(r.seq, r.publish_ns);
+        if r.status & status::SHUTDOWN != 0 {
+            continue;
+        }
+        h.compute.record(r.publish_ns.saturating_sub(r.cycle_start_ns));
+        if r.setpoint_seq > last_answered {
+            last_answered = r.setpoint_seq;
+            h.answered += 1;
+            h.end_to_end.record(recv.saturating_sub(r.setpoint_stamp_ns));
+            h.setpoint_age.record(r.cycle_start_ns.saturating_sub(r.setpoint_stamp_ns));
+        }
+    }
+    let mut last_ref = 0;
+    for s in &rec.states {
+        if s.reference_seq > last_ref {
+            last_ref = s.reference_seq;
+            if let Some(&published) = publish_by_seq.get(&s.reference_seq) {
+                if published > 0 {
+                    h.reference_to_plant.record(s.reference_received_ns.saturating_sub(published));
+                }
+            }
+        }
+    }
+    let fixed_rate = cfg.controller.mode != rg_controller::Mode::Triggered;
+    let period_ns = (1e9 / cfg.controller.rate_hz) as i64;
+    let mut telemetry: Vec<_> = rec.telemetry.iter().filter(|t| t.status & status::SHUTDOWN == 0).collect();
+    telemetry.sort_by_key(|t| t.cycle);
+    for (i, t) in telemetry.iter().enumerate() {
+        if fixed_rate {
+            h.wakeup.record_signed(t.wakeup_lateness_ns);
+        }
+        if i > 0 && telemetry[i - 1].cycle + 1 == t.cycle {
+            let dt = t.cycle_start_ns as i64 - telemetry[i - 1].cycle_start_ns as i64;
+            h.period_error.record((dt - period_ns).unsigned_abs());
+        }
+    }
+    h
+}
+
 /// Build the report from a recording.
 pub fn build(
     cfg: &SystemConfig,
@@ -197,7 +269,6 @@ pub fn build(
     let n = cfg.scenario.joints();
     let regular: Vec<_> =
         rec.references.iter().filter(|(r, _)| r.status & status::SHUTDOWN == 0).map(|(r, t)| (*r, *t)).collect();
-    let last_seq = rec.references.iter().map(|(r, _)| r.seq).max().unwrap_or(0);
     // A controller run is a stretch of increasing `seq` (a restart begins again at 1); within
     // each, every `seq` between the first and the last received must have arrived.
     let mut missing = 0;
@@ -238,13 +309,7 @@ pub fn build(
         previous = Some(r);
     }
 
-    let mut e2e = LatencyHistogram::new();
-    let mut compute = LatencyHistogram::new();
-    let mut to_plant = LatencyHistogram::new();
-    let mut wakeup = LatencyHistogram::new();
-    let mut last_answered = 0;
-    let mut answered = 0;
-    let mut publish_by_seq = vec![0u64; last_seq as usize + 1];
+    let latency = histograms(cfg, rec);
     let mut status_counts = BTreeMap::new();
     let mut max_err: f64 = 0.0;
     let mut final_err = 0.0;
@@ -254,9 +319,6 @@ pub fn build(
         (rad(&l.theta_min_deg), rad(&l.theta_max_deg))
     });
     for (r, _) in &rec.references {
-        if let Some(slot) = publish_by_seq.get_mut(r.seq as usize) {
-            *slot = r.publish_ns;
-        }
         let names: Vec<_> = status_names(r.status).collect();
         if names.is_empty() {
             *status_counts.entry("ok".to_string()).or_insert(0) += 1;
@@ -265,13 +327,7 @@ pub fn build(
             *status_counts.entry(name.to_string()).or_insert(0) += 1;
         }
     }
-    for (r, recv) in &regular {
-        compute.record(r.publish_ns.saturating_sub(r.cycle_start_ns));
-        if r.setpoint_seq > last_answered {
-            last_answered = r.setpoint_seq;
-            answered += 1;
-            e2e.record(recv.saturating_sub(r.setpoint_stamp_ns));
-        }
+    for (r, _) in &regular {
         if r.setpoint_seq > 0 {
             max_err = max_err.max(r.task_error);
             final_err = r.task_error;
@@ -281,23 +337,6 @@ pub fn build(
             if (0..n).any(|i| theta[i] < lo[i] - 1e-9 || theta[i] > hi[i] + 1e-9) {
                 violations += 1;
             }
-        }
-    }
-    let mut last_ref = 0;
-    for s in &rec.states {
-        if s.reference_seq > last_ref {
-            last_ref = s.reference_seq;
-            if let Some(&published) = publish_by_seq.get(s.reference_seq as usize) {
-                if published > 0 {
-                    to_plant.record(s.reference_received_ns.saturating_sub(published));
-                }
-            }
-        }
-    }
-    let fixed_rate = cfg.controller.mode != rg_controller::Mode::Triggered;
-    for t in &rec.telemetry {
-        if fixed_rate && t.status & status::SHUTDOWN == 0 {
-            wakeup.record_signed(t.wakeup_lateness_ns);
         }
     }
     let last_t = rec.telemetry.iter().max_by_key(|t| t.cycle).copied().unwrap_or_default();
@@ -318,15 +357,15 @@ pub fn build(
         connection_allocations: last_t.connection_allocations,
         guard_trips: last_t.guard_trips,
         setpoints_sent: rec.setpoints_sent,
-        setpoints_answered: answered,
+        setpoints_answered: latency.answered,
         setpoint_periods_skipped: rec.setpoint_periods_skipped,
         states_received: rec.states.len() as u64,
         latency_ns: Latencies {
-            setpoint_to_reference: e2e.percentiles(),
-            compute: compute.percentiles(),
-            reference_to_plant: to_plant.percentiles(),
+            setpoint_to_reference: latency.end_to_end.percentiles(),
+            compute: latency.compute.percentiles(),
+            reference_to_plant: latency.reference_to_plant.percentiles(),
         },
-        jitter_ns: Jitter { wakeup: wakeup.percentiles() },
+        jitter_ns: Jitter { wakeup: latency.wakeup.percentiles() },
         tracking: Tracking { max_task_error: max_err, final_task_error: final_err },
         joint_limit_violations: violations,
         status_counts,
