@@ -72,9 +72,8 @@ pub struct Injection {
 /// A parsed `--inject` schedule.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Schedule {
-    items: Vec<Injection>,
-    /// Whether the one-setpoint injection `i` was sent already.
-    done: Vec<bool>,
+    /// Each injection, and whether a one-setpoint injection was sent already.
+    items: Vec<(Injection, bool)>,
 }
 
 /// What to send at one setpoint deadline.
@@ -108,10 +107,10 @@ impl Schedule {
                 }
                 Ok(v)
             };
-            items.push(Injection { kind, start_s: num(start)?, length_s: length.map(num).transpose()?.unwrap_or(0.0) });
+            let length_s = length.map(num).transpose()?.unwrap_or(0.0);
+            items.push((Injection { kind, start_s: num(start)?, length_s }, false));
         }
-        let done = vec![false; items.len()];
-        Ok(Self { items, done })
+        Ok(Self { items })
     }
 
     /// Whether nothing is scheduled.
@@ -121,21 +120,21 @@ impl Schedule {
 
     /// The end of the last injection, s.
     pub fn end_s(&self) -> f64 {
-        self.items.iter().map(|i| i.start_s + i.length_s).fold(0.0, f64::max)
+        self.items.iter().map(|(i, _)| i.start_s + i.length_s).fold(0.0, f64::max)
     }
 
     /// What to send at `t_s` into the stream, given the regular setpoint and the arm's reach.
     pub fn apply(&mut self, t_s: f64, regular: Setpoint, reach: f64) -> Action {
-        for (i, item) in self.items.iter().enumerate() {
+        for (item, sent) in &mut self.items {
             let active = if item.length_s > 0.0 {
                 t_s >= item.start_s && t_s < item.start_s + item.length_s
             } else {
-                t_s >= item.start_s && !self.done[i]
+                t_s >= item.start_s && !*sent
             };
             if !active {
                 continue;
             }
-            self.done[i] = true;
+            *sent = true;
             let mut sp = regular;
             match item.kind {
                 Kind::Nan => sp.target[0] = f64::NAN,
