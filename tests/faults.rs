@@ -245,6 +245,15 @@ fn a_killed_harness_takes_its_children_down_cleanly() {
     use iceoryx2::prelude::PortFactory as _;
     let dir = common::temp_dir("faults-orphans");
     let instance = common::unique_instance("orphans");
+    // Hold the services open for the whole test: opening them just after the children exit
+    // races with iceoryx2 removing the services their last users left.
+    let names = rg_ipc::ServiceNames::new(&instance).expect("name");
+    let node = rg_ipc::ports::open_node("faults-orphans-test").expect("node");
+    let services = rg_ipc::ports::Services::open(&node, &names).expect("services");
+    let publishers = || {
+        services.reference.dynamic_config().number_of_publishers()
+            + services.state.dynamic_config().number_of_publishers()
+    };
     let mut harness = Kid(Command::new(common::bin_dir().join("rg-harness"))
         .arg("run")
         .arg("--config")
@@ -257,16 +266,15 @@ fn a_killed_harness_takes_its_children_down_cleanly() {
         .stderr(Stdio::null())
         .spawn()
         .expect("rg-harness"));
-    wait_up(&instance, "the harness's children");
+    let start = Instant::now();
+    while publishers() < 2 {
+        assert!(start.elapsed() < Duration::from_secs(30), "the harness's children did not come up");
+        std::thread::sleep(Duration::from_millis(5));
+    }
     signal(&harness, libc::SIGKILL);
     let _ = harness.0.wait();
-    let names = rg_ipc::ServiceNames::new(&instance).expect("name");
-    let node = rg_ipc::ports::open_node("faults-orphans-test").expect("node");
-    let services = rg_ipc::ports::Services::open(&node, &names).expect("services");
     let start = Instant::now();
-    while services.reference.dynamic_config().number_of_publishers() > 0
-        || services.state.dynamic_config().number_of_publishers() > 0
-    {
+    while publishers() > 0 {
         assert!(start.elapsed() < Duration::from_secs(30), "the children outlived the harness");
         std::thread::sleep(Duration::from_millis(10));
     }
