@@ -41,6 +41,7 @@ struct Affine {
 }
 
 impl Kinematics<4, 2> for Affine {
+    rg_core::vector_space_target!(4, 2);
     fn task(&self, q: &Vector<4>) -> Vector<2> {
         self.p0 + self.j0 * (q - self.q0)
     }
@@ -95,6 +96,14 @@ fn solves(c: &mut Criterion) {
     let a6 = matrix::<6>();
     let b6 = Matrix::<6, 3>::from_fn(|i, j| (i + j) as f64);
     g.bench_function("6x6_small_lu", |b| b.iter(|| SmallLu::try_new(black_box(&a6)).map(|lu| lu.solve(&b6))));
+    let order = *SmallLu::try_new(&a6).expect("regular").order();
+    g.bench_function("6x6_small_lu_ordered", |b| {
+        b.iter(|| SmallLu::try_new_ordered(black_box(&a6), &order).map(|lu| lu.solve(&b6)))
+    });
+    g.bench_function("6x6_cholesky_gram", |b| {
+        let gram = a6 * a6.transpose();
+        b.iter(|| rg_core::linalg::SmallCholesky::try_new(black_box(&gram)).map(|c| c.solve(&b6)))
+    });
     g.bench_function("6x6_nalgebra_lu", |b| b.iter(|| black_box(a6).lu().solve(&b6)));
     g.finish();
 }
@@ -112,6 +121,10 @@ fn chains(c: &mut Criterion) {
 
 /// Full steps on the Panda (issue 3's anchors on this machine kind: KDL's
 /// ChainIkSolverVel_pinv_nso::CartToJnt ≈ 7.8 µs, nalgebra's 6×7 SVD pseudo-inverse ≈ 3.8 µs).
+///
+/// Every method runs the same step: FK + Jacobian, objective, basis (RG), update, correction.
+/// `measure_error_after` is off for all of them (the issue's definition of a step; it costs one
+/// more forward kinematics); `rg_with_error_after` shows that cost.
 fn panda_steps(c: &mut Criterion) {
     use rg_core::basis::BasisPolicy;
     use rg_core::task::{PoseTask, PositionTask};
@@ -122,17 +135,24 @@ fn panda_steps(c: &mut Criterion) {
         coordinates: JointCoordinates::Direct,
     };
     let q = Vector::<7>::from_column_slice(&[0.1, -0.4, 0.3, -1.8, 0.2, 1.5, 0.7]);
-    let cfg = ResolverConfig { basis: BasisPolicy::MaxVolume { hysteresis: 1.05 }, ..ResolverConfig::default() };
+    let cfg = ResolverConfig {
+        basis: BasisPolicy::MaxVolume { hysteresis: 1.05 },
+        measure_error_after: false,
+        ..ResolverConfig::default()
+    };
     let pose = PoseTask { chain };
     let p = pose.task(&q);
     let mut dp = Vector::<6>::zeros();
     dp[0] = 1e-4;
+    dp[4] = 1e-4;
     let input = StepInput { q, p_current: p, p_next: p + dp, alpha: 0.01 };
     let mut g = c.benchmark_group("panda_pose");
     let mut rg = ReducedGradient::<7, 6, 1>::new(cfg);
     g.bench_function("rg", |b| b.iter(|| rg.step(&pose, &h, black_box(&input))));
+    let mut rg_after = ReducedGradient::<7, 6, 1>::new(ResolverConfig { measure_error_after: true, ..cfg });
+    g.bench_function("rg_with_error_after", |b| b.iter(|| rg_after.step(&pose, &h, black_box(&input))));
     let mut pg = ProjectedGradient::<7, 6>::new(cfg);
-    g.bench_function("pg_normal_equations", |b| b.iter(|| pg.step(&pose, &h, black_box(&input))));
+    g.bench_function("pg_cholesky", |b| b.iter(|| pg.step(&pose, &h, black_box(&input))));
     let mut pg_svd = ProjectedGradient::<7, 6> { pinv: PinvMethod::svd(), ..ProjectedGradient::new(cfg) };
     g.bench_function("pg_svd", |b| b.iter(|| pg_svd.step(&pose, &h, black_box(&input))));
     let mut ps = PseudoInverse::<7, 6>::new(cfg);
@@ -145,7 +165,7 @@ fn panda_steps(c: &mut Criterion) {
     let mut rg = ReducedGradient::<7, 3, 4>::new(cfg);
     g.bench_function("rg", |b| b.iter(|| rg.step(&position, &h, black_box(&input))));
     let mut pg = ProjectedGradient::<7, 3>::new(cfg);
-    g.bench_function("pg_normal_equations", |b| b.iter(|| pg.step(&position, &h, black_box(&input))));
+    g.bench_function("pg_closed_form", |b| b.iter(|| pg.step(&position, &h, black_box(&input))));
     let mut pg_svd = ProjectedGradient::<7, 3> { pinv: PinvMethod::svd(), ..ProjectedGradient::new(cfg) };
     g.bench_function("pg_svd", |b| b.iter(|| pg_svd.step(&position, &h, black_box(&input))));
     let mut ps = PseudoInverse::<7, 3>::new(cfg);

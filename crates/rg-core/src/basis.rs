@@ -194,7 +194,7 @@ fn scan<const N: usize, const M: usize>(j: &Matrix<M, N>) -> ([usize; M], f64) {
     let mut a: [usize; M] = core::array::from_fn(|i| i);
     let (mut best_a, mut best_d) = (a, -1.0);
     loop {
-        let d = linalg::det(&Matrix::<M, M>::from_fn(|r, c| j[(r, a[c])])).abs();
+        let d = linalg::abs_det(&Matrix::<M, M>::from_fn(|r, c| j[(r, a[c])]));
         // `>` keeps the first of equals; a NaN never wins.
         if d > best_d {
             best_a = a;
@@ -213,6 +213,29 @@ pub fn best<const N: usize, const M: usize>(j: &Matrix<M, N>) -> (Basis<N, M>, f
     (Basis::from_sorted_basic(&a), d)
 }
 
+/// Max-volume pivoting's swap: the basis that trades basic joint `i` for free joint `k` where
+/// `ratio(i, k) = |J_R[i, k]|` (`= |det J_a'| / |det J_a|`) is largest, with that ratio, when it
+/// exceeds `hysteresis` (at least 1); `None` to keep `current`. A NaN ratio never wins.
+pub fn best_swap<const N: usize, const M: usize>(
+    current: &Basis<N, M>,
+    hysteresis: f64,
+    ratio: impl Fn(usize, usize) -> f64,
+) -> Option<(Basis<N, M>, f64)> {
+    let (mut best, mut at) = (hysteresis.max(1.0), None);
+    for i in 0..M {
+        for k in 0..N - M {
+            let v = ratio(i, k);
+            if v > best {
+                (best, at) = (v, Some((i, k)));
+            }
+        }
+    }
+    let (i, k) = at?;
+    let mut basic: [usize; M] = core::array::from_fn(|a| current.basic()[a]);
+    basic[i] = current.free()[k];
+    Basis::try_from_basic(&basic).map(|b| (b, best))
+}
+
 /// Choose the basis for Jacobian `j` given the `current` one (`None` at the first step).
 pub fn select<const N: usize, const M: usize>(
     j: &Matrix<M, N>,
@@ -224,7 +247,7 @@ pub fn select<const N: usize, const M: usize>(
         let (basis, abs_det) = best(j);
         return Selection { basis, abs_det, changed: true };
     };
-    let cur_d = linalg::det(&cur.j_a(j)).abs();
+    let cur_d = linalg::abs_det(&cur.j_a(j));
     let cur_d = if cur_d.is_finite() { cur_d } else { 0.0 };
     let keep = Selection { basis: cur, abs_det: cur_d, changed: false };
     let cur_ok = cur_d > min_abs_det;
@@ -234,20 +257,8 @@ pub fn select<const N: usize, const M: usize>(
     if let (true, BasisPolicy::MaxVolume { hysteresis }) = (cur_ok, policy) {
         let Some(f) = linalg::Factor::try_new(&cur.j_a(j), 0.0) else { return keep };
         let x = f.solve(j);
-        let (mut best, mut at) = (hysteresis.max(1.0), None);
-        for i in 0..M {
-            for &free in cur.free() {
-                let v = x[(i, free)].abs();
-                if v > best {
-                    (best, at) = (v, Some((i, free)));
-                }
-            }
-        }
-        let Some((i, free)) = at else { return keep };
-        let mut basic: [usize; M] = core::array::from_fn(|k| cur.basic()[k]);
-        basic[i] = free;
-        return match Basis::try_from_basic(&basic) {
-            Some(basis) => Selection { basis, abs_det: cur_d * best, changed: true },
+        return match best_swap(&cur, hysteresis, |i, k| x[(i, cur.free()[k])].abs()) {
+            Some((basis, ratio)) => Selection { basis, abs_det: cur_d * ratio, changed: true },
             None => keep,
         };
     }

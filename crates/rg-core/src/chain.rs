@@ -36,6 +36,17 @@ impl Transform {
         Transform { r: self.r * other.r, p: self.r * other.p + self.p }
     }
 
+    /// `self · RotZ(θ)` given `(sin θ, cos θ)`: only the first two columns of the rotation
+    /// change (12 multiplications instead of a full product's 36).
+    #[inline(always)]
+    pub fn then_rot_z(&self, s: f64, c: f64) -> Transform {
+        let (x, y) = (self.r.column(0), self.r.column(1));
+        let mut r = self.r;
+        r.set_column(0, &(x * c + y * s));
+        r.set_column(1, &(y * c - x * s));
+        Transform { r, p: self.p }
+    }
+
     /// Rotation about x by `a`.
     pub fn rot_x(a: f64) -> Self {
         let (s, c) = sin_cos(a);
@@ -150,7 +161,8 @@ impl<const N: usize> Chain<N> {
             t = t.then(&self.origins[i]);
             z[i] = t.r.column(2).into_owned();
             o[i] = t.p;
-            t = t.then(&Transform::rot_z(q[i]));
+            let (s, c) = sin_cos(q[i]);
+            t = t.then_rot_z(s, c);
         }
         let pose = t.then(&self.tool);
         let mut jacobian = Matrix::<6, N>::zeros();
@@ -168,7 +180,8 @@ impl<const N: usize> Chain<N> {
     pub fn pose(&self, q: &Vector<N>) -> Transform {
         let mut t = Transform::identity();
         for i in 0..N {
-            t = t.then(&self.origins[i]).then(&Transform::rot_z(q[i]));
+            let (s, c) = sin_cos(q[i]);
+            t = t.then(&self.origins[i]).then_rot_z(s, c);
         }
         t.then(&self.tool)
     }

@@ -5,12 +5,26 @@ use crate::{Matrix, Vector};
 ///
 /// The joint coordinates are whatever the implementor documents (the planar arm uses the
 /// paper's *absolute* angles); objectives and resolvers only need them to be consistent.
+///
+/// A step compares postures against its targets several times (`dp`, the expected error `ẽ`,
+/// the error after the correction). [`Kinematics::Target`] is a target prepared once for that:
+/// a vector-space task keeps the coordinates, the pose task keeps the rotation matrix, so it
+/// runs the exponential map once per target instead of once per comparison.
 pub trait Kinematics<const N: usize, const M: usize> {
+    /// A task target prepared for repeated comparisons.
+    type Target: Copy;
+
     /// Task coordinates `p = f(q)` (eq 1).
     fn task(&self, q: &Vector<N>) -> Vector<M>;
 
     /// Task coordinates and the `M×N` task Jacobian `J = ∂f/∂q` (eq 2), in one pass.
     fn task_jacobian(&self, q: &Vector<N>) -> (Vector<M>, Matrix<M, N>);
+
+    /// The task Jacobian alone; override when the coordinates cost extra (the pose task's log).
+    #[inline]
+    fn jacobian(&self, q: &Vector<N>) -> Matrix<M, N> {
+        self.task_jacobian(q).1
+    }
 
     /// Displacement in task space that takes `from` to `to`; plain subtraction by default.
     ///
@@ -19,4 +33,35 @@ pub trait Kinematics<const N: usize, const M: usize> {
     fn task_delta(&self, from: &Vector<M>, to: &Vector<M>) -> Vector<M> {
         to - from
     }
+
+    /// Prepare `p` for [`Kinematics::target_delta`] and [`Kinematics::error`].
+    fn target(&self, p: &Vector<M>) -> Self::Target;
+
+    /// `task_delta(from, to)` on prepared targets.
+    fn target_delta(&self, from: &Self::Target, to: &Self::Target) -> Vector<M>;
+
+    /// `f(q) ⊖ target`, i.e. `task_delta(target, f(q))`: how far posture `q` is from `target`.
+    fn error(&self, q: &Vector<N>, target: &Self::Target) -> Vector<M>;
+}
+
+/// The three [`Kinematics`] items of a task whose coordinates form a vector space (the target
+/// is the coordinate vector itself, the delta a subtraction): `vector_space_target!(N, M)` inside
+/// the `impl Kinematics<N, M>`.
+#[macro_export]
+macro_rules! vector_space_target {
+    ($n:expr, $m:expr) => {
+        type Target = $crate::Vector<$m>;
+        #[inline]
+        fn target(&self, p: &$crate::Vector<$m>) -> $crate::Vector<$m> {
+            *p
+        }
+        #[inline]
+        fn target_delta(&self, from: &$crate::Vector<$m>, to: &$crate::Vector<$m>) -> $crate::Vector<$m> {
+            to - from
+        }
+        #[inline]
+        fn error(&self, q: &$crate::Vector<$n>, target: &$crate::Vector<$m>) -> $crate::Vector<$m> {
+            self.task(q) - target
+        }
+    };
 }

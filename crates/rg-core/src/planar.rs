@@ -49,6 +49,8 @@ impl<const N: usize> Planar<N> {
 }
 
 impl<const N: usize> Kinematics<N, 2> for Planar<N> {
+    crate::vector_space_target!(N, 2);
+
     /// `p = Σ l_i (cos q_i, sin q_i)` (eq 16 for N = 3).
     #[inline]
     fn task(&self, q: &Vector<N>) -> Vector<2> {

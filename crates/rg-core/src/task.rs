@@ -7,7 +7,7 @@
 //!   `from → to` is `log(R_to · R_fromᵀ)`, the base-frame rotation vector that takes `R_from` to
 //!   `R_to` — exactly what the geometric Jacobian's angular rows produce per unit time. The log
 //!   map stays well defined near ±π (axis from the symmetric part there).
-use crate::chain::Chain;
+use crate::chain::{Chain, Transform};
 use crate::kinematics::Kinematics;
 use crate::math::{atan2, sin_cos, sqrt};
 use crate::{Matrix, Vector};
@@ -27,6 +27,8 @@ pub struct PoseTask<const N: usize> {
 }
 
 impl<const N: usize> Kinematics<N, 3> for PositionTask<N> {
+    crate::vector_space_target!(N, 3);
+
     fn task(&self, q: &Vector<N>) -> Vector<3> {
         self.chain.pose(q).p
     }
@@ -38,6 +40,9 @@ impl<const N: usize> Kinematics<N, 3> for PositionTask<N> {
 }
 
 impl<const N: usize> Kinematics<N, 6> for PoseTask<N> {
+    /// The target frame: its position and rotation matrix `exp(φ^)`.
+    type Target = Transform;
+
     fn task(&self, q: &Vector<N>) -> Vector<6> {
         let t = self.chain.pose(q);
         stack(&t.p, &log_so3(&t.r))
@@ -48,12 +53,37 @@ impl<const N: usize> Kinematics<N, 6> for PoseTask<N> {
         (stack(&k.pose.p, &log_so3(&k.pose.r)), k.jacobian)
     }
 
-    fn task_delta(&self, from: &Vector<6>, to: &Vector<6>) -> Vector<6> {
-        let dp = to.fixed_rows::<3>(0) - from.fixed_rows::<3>(0);
-        let r_from = exp_so3(&from.fixed_rows::<3>(3).into_owned());
-        let r_to = exp_so3(&to.fixed_rows::<3>(3).into_owned());
-        stack(&dp, &log_so3(&(r_to * r_from.transpose())))
+    /// The Jacobian without the coordinates' log map.
+    #[inline]
+    fn jacobian(&self, q: &Vector<N>) -> Matrix<6, N> {
+        self.chain.kinematics(q).jacobian
     }
+
+    fn task_delta(&self, from: &Vector<6>, to: &Vector<6>) -> Vector<6> {
+        self.target_delta(&self.target(from), &self.target(to))
+    }
+
+    #[inline]
+    fn target(&self, p: &Vector<6>) -> Transform {
+        Transform { r: exp_so3(&p.fixed_rows::<3>(3).into_owned()), p: p.fixed_rows::<3>(0).into_owned() }
+    }
+
+    /// `[p_to − p_from; log(R_to R_fromᵀ)]`.
+    #[inline]
+    fn target_delta(&self, from: &Transform, to: &Transform) -> Vector<6> {
+        frame_delta(from, to)
+    }
+
+    /// `[p(q) − p_t; log(R(q) R_tᵀ)]`: one forward kinematics, one log map.
+    #[inline]
+    fn error(&self, q: &Vector<N>, target: &Transform) -> Vector<6> {
+        frame_delta(target, &self.chain.pose(q))
+    }
+}
+
+#[inline]
+fn frame_delta(from: &Transform, to: &Transform) -> Vector<6> {
+    stack(&(to.p - from.p), &log_so3(&(to.r * from.r.transpose())))
 }
 
 fn stack(a: &Vector<3>, b: &Vector<3>) -> Vector<6> {
@@ -80,7 +110,13 @@ pub fn log_so3(r: &Matrix<3, 3>) -> Vector<3> {
     // w = sin θ · axis, cos θ from the trace.
     let w = Vector::<3>::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]) * 0.5;
     let c = ((r.trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
-    let s = w.norm();
+    let s2 = w.norm_squared();
+    if c > 0.0 && s2 < 1e-4 {
+        // θ < 0.01 (errors and per-cycle steps): θ / sin θ = asin(s)/s as a series in s², no
+        // atan2 or sqrt; the next term, 35 s⁸/1152, is below 1e-17.
+        return w * (1.0 + s2 * (1.0 / 6.0 + s2 * (3.0 / 40.0 + s2 * (5.0 / 112.0))));
+    }
+    let s = sqrt(s2);
     let theta = atan2(s, c);
     if theta < 1e-8 {
         return w;
@@ -115,14 +151,36 @@ mod tests {
             [Vector::<3>::new(1.0, 0.0, 0.0), Vector::<3>::new(0.3, -0.5, 0.8), Vector::<3>::new(-0.1, 0.9, 0.2)];
         for a in axes {
             let a = a / a.norm();
-            for theta in
-                [0.0, 1e-10, 1e-5, 0.3, 1.5, 2.5, 3.0, core::f64::consts::PI - 1e-7, core::f64::consts::PI - 1e-12]
-            {
+            for theta in [
+                0.0,
+                1e-10,
+                1e-5,
+                0.003,
+                0.00999,
+                0.01001,
+                0.3,
+                1.5,
+                2.5,
+                3.0,
+                core::f64::consts::PI - 1e-7,
+                core::f64::consts::PI - 1e-12,
+            ] {
                 let r = exp_so3(&(a * theta));
                 let back = exp_so3(&log_so3(&r));
                 assert!((back - r).norm() < 1e-9, "θ = {theta}: {}", (back - r).norm());
                 assert!((log_so3(&r).norm() - theta).abs() < 1e-6, "θ = {theta}");
             }
+        }
+    }
+
+    /// The small-angle series agrees with the closed form to rounding on both sides of its switch.
+    #[test]
+    fn the_small_angle_log_is_exact_to_rounding() {
+        let a = Vector::<3>::new(0.3, -0.5, 0.8).normalize();
+        for theta in [1e-6, 1e-3, 5e-3, 0.0099, 0.00999999, 0.0100001, 0.011] {
+            let phi = a * theta;
+            let err = (log_so3(&exp_so3(&phi)) - phi).norm();
+            assert!(err < 4e-16 * theta.max(1e-3), "θ = {theta}: {err:e}");
         }
     }
 

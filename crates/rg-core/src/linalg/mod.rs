@@ -2,13 +2,16 @@
 //!
 //! nalgebra's generic LU costs ~30 ns on a 2×2 where the closed form costs ~3 ns, enough to make
 //! RG slower than PG. So [`Factor`] uses the closed-form inverse for `M ≤ 3`
-//! ([`closed_form`]) and a fixed-size partially pivoted LU ([`lu::SmallLu`]) above. The `match`
+//! ([`closed_form`]) and a fixed-size partially pivoted LU ([`lu::SmallLu`]) above;
+//! symmetric positive definite Gram matrices `J Jᵀ` use [`cholesky::SmallCholesky`] above `M = 3`. The `match`
 //! on `M` is on a constant and folds away.
 use crate::{Matrix, Vector};
 
+pub mod cholesky;
 pub mod closed_form;
 pub mod lu;
 
+pub use cholesky::SmallCholesky;
 pub use lu::SmallLu;
 
 /// A factorisation of a square matrix `A`, ready to solve `A x = b`.
@@ -31,8 +34,33 @@ impl<const M: usize> Factor<M> {
             }
             _ => Factor::Lu(SmallLu::try_new(a)?),
         };
-        let d = f.det();
-        (d.is_finite() && d.abs() > min_abs_det).then_some(f)
+        let d = f.abs_det();
+        (d.is_finite() && d > min_abs_det).then_some(f)
+    }
+
+    /// [`Factor::try_new`], trying the row order in `hint` first (see
+    /// [`SmallLu::try_new_ordered`]) and leaving the order used in it. Closed forms ignore it.
+    #[inline]
+    pub fn try_new_hinted(a: &Matrix<M, M>, min_abs_det: f64, hint: &mut [usize; M]) -> Option<Self> {
+        if M <= 3 {
+            return Self::try_new(a, min_abs_det);
+        }
+        let lu = match SmallLu::try_new_ordered(a, hint) {
+            Some(lu) => lu,
+            None => SmallLu::try_new(a)?,
+        };
+        *hint = *lu.order();
+        let d = lu.abs_det();
+        (d.is_finite() && d > min_abs_det).then_some(Factor::Lu(lu))
+    }
+
+    /// `|det A|` (cheaper than [`Factor::det`] for an LU: no permutation sign).
+    #[inline]
+    pub fn abs_det(&self) -> f64 {
+        match self {
+            Factor::Inverse(_, d) => d.abs(),
+            Factor::Lu(lu) => lu.abs_det(),
+        }
     }
 
     /// `det A`.
@@ -53,10 +81,34 @@ impl<const M: usize> Factor<M> {
         }
     }
 
+    /// `(A⁻¹ B, A⁻¹ v)` in one pass.
+    #[inline]
+    pub fn solve_with<const K: usize>(&self, b: &Matrix<M, K>, v: &Vector<M>) -> (Matrix<M, K>, Vector<M>) {
+        match self {
+            Factor::Inverse(inv, _) => (inv * b, inv * v),
+            Factor::Lu(lu) => {
+                let (x, y) = lu.solve_with(b, &core::array::from_fn(|i| v[i]));
+                (x, Vector::<M>::from_column_slice(&y))
+            }
+        }
+    }
+
     /// `A⁻¹ b`.
     #[inline]
     pub fn solve_vec(&self, b: &Vector<M>) -> Vector<M> {
-        self.solve::<1>(b)
+        match self {
+            Factor::Inverse(inv, _) => inv * b,
+            Factor::Lu(lu) => lu.solve_with::<0>(&Matrix::<M, 0>::zeros(), &core::array::from_fn(|i| b[i])).1.into(),
+        }
+    }
+}
+
+/// `|det A|`: closed form for `M ≤ 3`, pivoted elimination above (no permutation sign).
+#[inline]
+pub fn abs_det<const M: usize>(a: &Matrix<M, M>) -> f64 {
+    match M {
+        1..=3 => closed_form::det(a).abs(),
+        _ => SmallLu::try_new(a).map_or(0.0, |lu| lu.abs_det()),
     }
 }
 

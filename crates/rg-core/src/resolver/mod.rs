@@ -70,7 +70,7 @@ pub struct StepOutput<const N: usize, const M: usize> {
     pub abs_det: f64,
     /// `|f(q^k + dq) − p^{k+1}|` before the correction step (the paper's `|ẽ^{k+1}|`).
     pub task_error_before: f64,
-    /// `|f(q^{k+1}) − p^{k+1}|` after it.
+    /// `|f(q^{k+1}) − p^{k+1}|` after it (NaN unless [`ResolverConfig::measure_error_after`]).
     pub task_error_after: f64,
     /// `H(q^k)`.
     pub objective: f64,
@@ -93,11 +93,21 @@ pub struct ResolverConfig {
     pub damping: f64,
     /// Largest `|dq_i|` in one step; larger steps are scaled down as a whole.
     pub max_joint_step: f64,
+    /// Measure [`StepOutput::task_error_after`] (one more forward kinematics per step). Off,
+    /// it reads NaN, "not measured"; the controller leaves it on (its telemetry reports it).
+    pub measure_error_after: bool,
 }
 
 impl Default for ResolverConfig {
     fn default() -> Self {
-        Self { correction: true, basis: BasisPolicy::default(), min_abs_det: 1e-4, damping: 0.05, max_joint_step: 0.2 }
+        Self {
+            correction: true,
+            basis: BasisPolicy::default(),
+            min_abs_det: 1e-4,
+            damping: 0.05,
+            max_joint_step: 0.2,
+            measure_error_after: true,
+        }
     }
 }
 
@@ -169,6 +179,7 @@ fn finish<K, const N: usize, const M: usize>(
     kin: &K,
     config: &ResolverConfig,
     input: &StepInput<N, M>,
+    target: &K::Target,
     mut dq: Vector<N>,
     task_error_before: f64,
     objective: f64,
@@ -180,7 +191,7 @@ where
 {
     let scale = limit_step(&mut dq, config.max_joint_step);
     let q_next = input.q + dq;
-    let task_error_after = kin.task_delta(&input.p_next, &kin.task(&q_next)).norm();
+    let task_error_after = if config.measure_error_after { kin.error(&q_next, target).norm() } else { f64::NAN };
     StepOutput {
         dq,
         q_next,
@@ -196,11 +207,12 @@ where
 }
 
 /// The degenerate-configuration step (see the module docs).
+#[allow(clippy::too_many_arguments)]
 fn degenerate<K, const N: usize, const M: usize>(
     kin: &K,
     config: &ResolverConfig,
     input: &StepInput<N, M>,
-    p: &Vector<M>,
+    target: &K::Target,
     j: &Matrix<M, N>,
     objective: f64,
     abs_det: f64,
@@ -208,10 +220,10 @@ fn degenerate<K, const N: usize, const M: usize>(
 where
     K: Kinematics<N, M> + ?Sized,
 {
-    let e = kin.task_delta(p, &input.p_next);
+    let e = -kin.error(&input.q, target);
     let dq = damped_least_squares(j, &e, config.damping);
-    let before = kin.task_delta(&input.p_next, &kin.task(&(input.q + dq))).norm();
-    finish(kin, config, input, dq, before, objective, abs_det, StepStatus::Degenerate)
+    let before = kin.error(&(input.q + dq), target).norm();
+    finish(kin, config, input, target, dq, before, objective, abs_det, StepStatus::Degenerate)
 }
 
 #[cfg(test)]

@@ -1,12 +1,12 @@
 //! Applying `J⁺` without forming the `N×N` projector, shared by PG and PS.
-use crate::linalg::Factor;
+use crate::linalg::{Factor, SmallCholesky};
 use crate::{Matrix, Vector};
 
 /// How `J⁺` is computed.
 #[derive(Debug, Clone, Copy)]
 pub enum PinvMethod<const N: usize, const M: usize> {
-    /// `J⁺ = Jᵀ (J Jᵀ)⁻¹` with the small closed-form / LU solve of the `M×M` `J Jᵀ`
-    /// (full row rank assumed, section 2).
+    /// `J⁺ = Jᵀ (J Jᵀ)⁻¹`, the `M×M` `J Jᵀ` inverted in closed form (`M ≤ 3`) or factored by
+    /// Cholesky (`M > 3`); full row rank assumed (section 2).
     NormalEquations,
     /// A caller-supplied full pseudo-inverse, e.g. [`SvdPseudoInverse`] (the general,
     /// slower route the paper mentions).
@@ -48,8 +48,35 @@ svd_sizes!(6: 7 8);
 
 /// A ready-to-apply `J⁺` at one configuration.
 pub(crate) enum Pinv<const N: usize, const M: usize> {
-    Normal { jt: Matrix<N, M>, jjt: Factor<M> },
+    Normal { jt: Matrix<N, M>, jjt: Gram<M> },
     Explicit(Matrix<N, M>),
+}
+
+/// A factor of `J Jᵀ`.
+pub(crate) enum Gram<const M: usize> {
+    Closed(Factor<M>),
+    Cholesky(SmallCholesky<M>),
+}
+
+impl<const M: usize> Gram<M> {
+    /// The factor and `√det(J Jᵀ)`; `None` when `J Jᵀ` is singular or not finite.
+    fn try_new(jjt: &Matrix<M, M>) -> Option<(Self, f64)> {
+        if M <= 3 {
+            let f = Factor::try_new(jjt, 0.0)?;
+            Some((Gram::Closed(f), crate::math::sqrt(f.det().max(0.0))))
+        } else {
+            let c = SmallCholesky::try_new(jjt)?;
+            Some((Gram::Cholesky(c), c.sqrt_det()))
+        }
+    }
+
+    #[inline]
+    fn solve_vec(&self, x: &Vector<M>) -> Vector<M> {
+        match self {
+            Gram::Closed(f) => f.solve_vec(x),
+            Gram::Cholesky(c) => c.solve(x),
+        }
+    }
 }
 
 impl<const N: usize, const M: usize> Pinv<N, M> {
@@ -57,13 +84,13 @@ impl<const N: usize, const M: usize> Pinv<N, M> {
     pub(crate) fn try_new(method: &PinvMethod<N, M>, j: &Matrix<M, N>, min_abs_det: f64) -> (Option<Self>, f64) {
         let jt = j.transpose();
         let jjt = j * jt;
-        let gram = crate::linalg::det(&jjt).max(0.0);
-        let manip = crate::math::sqrt(gram);
-        if !(manip.is_finite() && manip > min_abs_det) {
-            return (None, if manip.is_finite() { manip } else { 0.0 });
-        }
+        let (gram, manip) = match Gram::try_new(&jjt) {
+            Some((g, m)) if m.is_finite() => (Some(g), m),
+            _ => (None, 0.0),
+        };
+        let (Some(gram), true) = (gram, manip > min_abs_det) else { return (None, manip) };
         let pinv = match method {
-            PinvMethod::NormalEquations => Factor::try_new(&jjt, 0.0).map(|f| Pinv::Normal { jt, jjt: f }),
+            PinvMethod::NormalEquations => Some(Pinv::Normal { jt, jjt: gram }),
             PinvMethod::Explicit(f) => f(j).filter(|p| p.iter().all(|v| v.is_finite())).map(Pinv::Explicit),
         };
         (pinv, manip)

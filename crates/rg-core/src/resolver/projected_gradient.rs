@@ -40,20 +40,21 @@ impl<const N: usize, const M: usize> Resolver<N, M> for ProjectedGradient<N, M> 
             return invalid(input);
         }
         let cfg = self.config;
-        let (p, j) = kin.task_jacobian(&input.q);
+        let j = kin.jacobian(&input.q);
         let (h, grad) = objective.value_gradient(&input.q);
+        let t_next = kin.target(&input.p_next);
         let (pinv, manip) = Pinv::try_new(&self.pinv, &j, cfg.min_abs_det);
         let Some(pinv) = pinv.filter(|_| grad.iter().all(|g| g.is_finite())) else {
-            return degenerate(kin, &cfg, input, &p, &j, h, manip);
+            return degenerate(kin, &cfg, input, &t_next, &j, h, manip);
         };
-        let dp = kin.task_delta(&input.p_current, &input.p_next);
+        let dp = kin.target_delta(&kin.target(&input.p_current), &t_next);
         let g = grad * input.alpha;
         let mut dq = pinv.apply(&(dp - j * g)) + g;
-        let e_tilde = kin.task_delta(&input.p_next, &kin.task(&(input.q + dq)));
+        let e_tilde = kin.error(&(input.q + dq), &t_next);
         if cfg.correction {
             dq -= pinv.apply(&e_tilde);
         }
-        finish(kin, &cfg, input, dq, e_tilde.norm(), h, manip, StepStatus::Ok)
+        finish(kin, &cfg, input, &t_next, dq, e_tilde.norm(), h, manip, StepStatus::Ok)
     }
 
     fn reset(&mut self) {}

@@ -36,16 +36,17 @@ impl<const N: usize, const M: usize> Resolver<N, M> for PseudoInverse<N, M> {
             return invalid(input);
         }
         let cfg = self.config;
-        let (p, j) = kin.task_jacobian(&input.q);
+        let j = kin.jacobian(&input.q);
         let h = objective.value(&input.q);
+        let t_next = kin.target(&input.p_next);
         let (pinv, manip) = Pinv::try_new(&self.pinv, &j, cfg.min_abs_det);
         let Some(pinv) = pinv else {
-            return degenerate(kin, &cfg, input, &p, &j, h, manip);
+            return degenerate(kin, &cfg, input, &t_next, &j, h, manip);
         };
-        let dp = kin.task_delta(&input.p_current, &input.p_next);
+        let dp = kin.target_delta(&kin.target(&input.p_current), &t_next);
         let dq = pinv.apply(&dp);
-        let before = kin.task_delta(&input.p_next, &kin.task(&(input.q + dq))).norm();
-        finish(kin, &cfg, input, dq, before, h, manip, StepStatus::Ok)
+        let before = kin.error(&(input.q + dq), &t_next).norm();
+        finish(kin, &cfg, input, &t_next, dq, before, h, manip, StepStatus::Ok)
     }
 
     fn reset(&mut self) {}

@@ -9,7 +9,7 @@
 //!
 //! No pseudo-inverse and no `N×N` projector: one `M×M` factorisation per step.
 use super::{degenerate, finish, inputs_finite, invalid, Resolver, ResolverConfig, StepInput, StepOutput, StepStatus};
-use crate::basis::{self, Basis};
+use crate::basis::{self, Basis, BasisPolicy, Selection};
 use crate::kinematics::Kinematics;
 use crate::linalg::Factor;
 use crate::objective::Objective;
@@ -22,6 +22,8 @@ pub struct ReducedGradient<const N: usize, const M: usize, const R: usize> {
     pub config: ResolverConfig,
     basis: Option<Basis<N, M>>,
     initial: Option<Basis<N, M>>,
+    /// Row order of the last `J_a` factor, tried first next time.
+    pivots: [usize; M],
 }
 
 impl<const N: usize, const M: usize, const R: usize> ReducedGradient<N, M, R> {
@@ -31,7 +33,7 @@ impl<const N: usize, const M: usize, const R: usize> ReducedGradient<N, M, R> {
     pub fn new(config: ResolverConfig) -> Self {
         #[allow(clippy::let_unit_value)]
         let () = Self::SIZES;
-        Self { config, basis: None, initial: None }
+        Self { config, basis: None, initial: None, pivots: core::array::from_fn(|i| i) }
     }
 
     /// Start from this basis instead of the best one (e.g. the paper's `(q_1, q_4)` in fig 6,
@@ -70,6 +72,60 @@ pub fn correction<const M: usize>(j_a: &Factor<M>, expected_error: &Vector<M>) -
     -j_a.solve_vec(expected_error)
 }
 
+/// The basis of a step, factored: `J_a`'s factor and `J_R` computed once and shared by the
+/// max-volume check, eqs 10–12 and the correction.
+struct Chosen<const N: usize, const M: usize, const R: usize> {
+    basis: Basis<N, M>,
+    factor: Factor<M>,
+    j_r: Matrix<M, R>,
+    /// `J_a⁻¹ dp`, the first term of eq 12.
+    a_dp: Vector<M>,
+    changed: bool,
+}
+
+impl<const N: usize, const M: usize, const R: usize> Chosen<N, M, R> {
+    /// Factor `basis` at `j` and solve for `J_R` and `J_a⁻¹ dp` in one pass; `None` when its
+    /// `|det J_a|` is not above `min_abs_det`.
+    fn try_new(
+        basis: Basis<N, M>,
+        j: &Matrix<M, N>,
+        dp: &Vector<M>,
+        min_abs_det: f64,
+        changed: bool,
+        pivots: &mut [usize; M],
+    ) -> Option<Self> {
+        let factor = Factor::try_new_hinted(&basis.j_a(j), min_abs_det, pivots)?;
+        let (j_r, a_dp) = factor.solve_with(&basis.j_b::<R>(j), dp);
+        Some(Self { basis, factor, j_r, a_dp, changed })
+    }
+}
+
+impl<const N: usize, const M: usize, const R: usize> ReducedGradient<N, M, R> {
+    /// The basis for `j` (see [`BasisPolicy`]), factored; `Err` with the selection when even the
+    /// best basis is degenerate.
+    ///
+    /// With a current basis, `Fixed` and `MaxVolume` factor it once: max-volume reads its swap
+    /// off the `J_R` the step needs anyway, and only a swap (rare) costs a second factor.
+    fn choose(&mut self, j: &Matrix<M, N>, dp: &Vector<M>) -> Result<Chosen<N, M, R>, Selection<N, M>> {
+        let cfg = self.config;
+        if let (Some(cur), BasisPolicy::Fixed | BasisPolicy::MaxVolume { .. }) = (self.basis, cfg.basis) {
+            if let Some(kept) = Chosen::try_new(cur, j, dp, cfg.min_abs_det, false, &mut self.pivots) {
+                if let BasisPolicy::MaxVolume { hysteresis } = cfg.basis {
+                    let swap = basis::best_swap(&cur, hysteresis, |i, k| kept.j_r[(i, k)].abs());
+                    if let Some(swapped) =
+                        swap.and_then(|(b, _)| Chosen::try_new(b, j, dp, cfg.min_abs_det, true, &mut self.pivots))
+                    {
+                        return Ok(swapped);
+                    }
+                }
+                return Ok(kept);
+            }
+        }
+        let sel = basis::select(j, self.basis, cfg.basis, cfg.min_abs_det);
+        Chosen::try_new(sel.basis, j, dp, cfg.min_abs_det, sel.changed, &mut self.pivots).ok_or(sel)
+    }
+}
+
 impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedGradient<N, M, R> {
     fn name(&self) -> &'static str {
         "rg"
@@ -85,28 +141,32 @@ impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedG
             return invalid(input);
         }
         let cfg = self.config;
-        let (p, j) = kin.task_jacobian(&input.q);
+        let j = kin.jacobian(&input.q);
         let (h, grad) = objective.value_gradient(&input.q);
-        let sel = basis::select(&j, self.basis, cfg.basis, cfg.min_abs_det);
-        let factor = match Factor::try_new(&sel.basis.j_a(&j), cfg.min_abs_det) {
-            Some(f) if grad.iter().all(|g| g.is_finite()) => f,
-            _ => {
-                let mut out = degenerate(kin, &cfg, input, &p, &j, h, sel.abs_det);
+        let t_next = kin.target(&input.p_next);
+        let dp = kin.target_delta(&kin.target(&input.p_current), &t_next);
+        let chosen = if grad.iter().all(|g| g.is_finite()) {
+            self.choose(&j, &dp)
+        } else {
+            Err(basis::select(&j, self.basis, cfg.basis, cfg.min_abs_det))
+        };
+        let had_basis = self.basis.is_some();
+        let Chosen { basis: b, factor, j_r, a_dp, changed } = match chosen {
+            Ok(c) => c,
+            Err(sel) => {
+                let mut out = degenerate(kin, &cfg, input, &t_next, &j, h, sel.abs_det);
                 out.basis = Some(sel.basis);
-                out.basis_changed = sel.changed && self.basis.is_some();
+                out.basis_changed = sel.changed && had_basis;
                 self.basis = Some(sel.basis);
                 return out;
             }
         };
-        let b = sel.basis;
         let order = b.order();
         let grad_a = Vector::<M>::from_fn(|i, _| grad[order[i]]);
         let grad_b = Vector::<R>::from_fn(|i, _| grad[order[M + i]]);
 
-        let j_r = j_r(&factor, &b.j_b::<R>(&j));
         let dq_b = reduced_gradient(&j_r, &grad_a, &grad_b) * input.alpha;
-        let dp = kin.task_delta(&input.p_current, &input.p_next);
-        let mut dq_a = factor.solve_vec(&dp) - j_r * dq_b;
+        let mut dq_a = a_dp - j_r * dq_b;
 
         let scatter = |dq_a: &Vector<M>| {
             let mut dq = Vector::<N>::zeros();
@@ -118,19 +178,20 @@ impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedG
             }
             dq
         };
-        let q_tilde = input.q + scatter(&dq_a);
-        let e_tilde = kin.task_delta(&input.p_next, &kin.task(&q_tilde));
+        let e_tilde = kin.error(&(input.q + scatter(&dq_a)), &t_next);
         if cfg.correction {
             dq_a += correction(&factor, &e_tilde);
         }
-        let mut out = finish(kin, &cfg, input, scatter(&dq_a), e_tilde.norm(), h, sel.abs_det, StepStatus::Ok);
+        let abs_det = factor.abs_det();
+        let mut out = finish(kin, &cfg, input, &t_next, scatter(&dq_a), e_tilde.norm(), h, abs_det, StepStatus::Ok);
         out.basis = Some(b);
-        out.basis_changed = sel.changed && self.basis.is_some();
+        out.basis_changed = changed && had_basis;
         self.basis = Some(b);
         out
     }
 
     fn reset(&mut self) {
         self.basis = self.initial;
+        self.pivots = core::array::from_fn(|i| i);
     }
 }
