@@ -8,6 +8,7 @@
 //! * [`kinematics::Kinematics`]: forward kinematics and task Jacobian of a chain.
 //! * [`planar::Planar`]: the paper's planar arm (absolute joint angles, eq 24).
 //! * [`chain::Chain`]: spatial serial chains (DH, modified DH), FK + geometric Jacobian; Panda, iiwa 14.
+//! * `urdf` (feature `urdf`, std, start-up only): a [`chain::Chain`] from a URDF file.
 //! * [`task`]: position (M = 3) and pose (M = 6, rotation log map) tasks on a chain.
 //! * [`objective`]: the objective trait and H1 (eq 25), H2 (eq 26), H3 (eq 27).
 //! * [`linalg`]: the small `M×M` solves (closed form for 2×2 and 3×3, fixed-size pivoted LU above).
@@ -16,6 +17,9 @@
 //!   [`resolver::PseudoInverse`], one trait, same inputs and diagnostics.
 #![cfg_attr(not(test), no_std)]
 #![deny(missing_docs)]
+
+#[cfg(feature = "urdf")]
+extern crate std;
 
 pub mod basis;
 pub mod chain;
@@ -26,6 +30,8 @@ pub mod objective;
 pub mod planar;
 pub mod resolver;
 pub mod task;
+#[cfg(feature = "urdf")]
+pub mod urdf;
 
 pub use nalgebra;
 

@@ -87,10 +87,11 @@ enum Command {
     /// Print a model's forward kinematics and geometric Jacobian at `q` as JSON, for checking
     /// a model: `{"position":[x,y,z],"rotation":[[..],[..],[..]],"jacobian":[[6 rows of N]]}`.
     Kinematics {
-        /// `panda` or `iiwa` (URDF files: not yet).
+        /// `panda`, `iiwa`, or a URDF file (`PATH.urdf`; its serial chain, see `rg_core::urdf`).
         #[arg(long)]
         robot: String,
-        /// Joint angles in rad, comma-separated (7 of them).
+        /// Joint angles in rad, comma-separated (7 for the built-in arms, the URDF chain's
+        /// joint count for a file, 1 to 8).
         #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
         q: Vec<f64>,
     },
@@ -184,22 +185,46 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
 }
 
 fn kinematics_cmd(robot: &str, q: &[f64]) -> anyhow::Result<()> {
+    if q.iter().any(|v| !v.is_finite()) {
+        anyhow::bail!("--q needs finite joint angles (rad), got {q:?}");
+    }
+    if robot.ends_with(".urdf") {
+        let text = std::fs::read_to_string(robot).with_context(|| format!("reading {robot}"))?;
+        // The chain length is a compile-time constant: one instance per supported length.
+        macro_rules! by_len {
+            ($($n:literal)*) => {
+                match q.len() {
+                    $($n => {
+                        let chain = rg_core::urdf::chain_from_urdf::<$n>(&text, None)
+                            .with_context(|| format!("{robot} as a {}-joint chain", $n))?;
+                        print_kinematics(&chain, q)
+                    })*
+                    n => anyhow::bail!("--q has {n} angles; URDF chains of 1 to 8 joints are supported"),
+                }
+            };
+        }
+        return by_len!(1 2 3 4 5 6 7 8);
+    }
     let chain = match robot {
         "panda" => rg_core::chain::panda(),
         "iiwa" => rg_core::chain::iiwa14(),
-        other => anyhow::bail!("--robot {other:?}: known robots are panda and iiwa"),
+        other => anyhow::bail!("--robot {other:?}: known robots are panda and iiwa, or give a PATH.urdf"),
     };
-    if q.len() != 7 || q.iter().any(|v| !v.is_finite()) {
-        anyhow::bail!("--q needs 7 finite joint angles (rad), got {}", q.len());
+    if q.len() != 7 {
+        anyhow::bail!("--q needs 7 joint angles (rad) for {robot}, got {}", q.len());
     }
-    let k = chain.kinematics(&rg_core::Vector::<7>::from_column_slice(q));
+    print_kinematics(&chain, q)
+}
+
+fn print_kinematics<const N: usize>(chain: &rg_core::chain::Chain<N>, q: &[f64]) -> anyhow::Result<()> {
+    let k = chain.kinematics(&rg_core::Vector::<N>::from_column_slice(q));
     let rows = |r: usize, c: usize, f: &dyn Fn(usize, usize) -> f64| -> Vec<Vec<f64>> {
         (0..r).map(|i| (0..c).map(|j| f(i, j)).collect()).collect()
     };
     let json = serde_json::json!({
         "position": [k.pose.p[0], k.pose.p[1], k.pose.p[2]],
         "rotation": rows(3, 3, &|i, j| k.pose.r[(i, j)]),
-        "jacobian": rows(6, 7, &|i, j| k.jacobian[(i, j)]),
+        "jacobian": rows(6, N, &|i, j| k.jacobian[(i, j)]),
     });
     println!("{json}");
     Ok(())

@@ -13,6 +13,8 @@ pub enum JointCoordinates {
 }
 
 /// `H1 = −½ Σ ((θ_i − θ̄_i)/(θ_M,i − θ_m,i))²`, maximal (zero) with every joint at mid-range.
+///
+/// A joint without a finite range (a URDF `continuous` joint) has no term.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointRange<const N: usize> {
     /// Lower limits `θ_m,i`.
@@ -33,6 +35,15 @@ impl<const N: usize> JointRange<N> {
         Self { lower, upper: max, coordinates }
     }
 
+    /// The limits of a chain's own joints ([`JointCoordinates::Direct`]).
+    pub fn of_chain(chain: &crate::chain::Chain<N>) -> Self {
+        Self {
+            lower: core::array::from_fn(|i| chain.limits[i].lower),
+            upper: core::array::from_fn(|i| chain.limits[i].upper),
+            coordinates: JointCoordinates::Direct,
+        }
+    }
+
     fn theta(&self, q: &Vector<N>, i: usize) -> f64 {
         match self.coordinates {
             JointCoordinates::Direct => q[i],
@@ -44,6 +55,9 @@ impl<const N: usize> JointRange<N> {
     /// `(θ_i − θ̄_i)/(θ_M,i − θ_m,i)²`: minus the derivative of H1's term `i` w.r.t. `θ_i`.
     fn slope(&self, q: &Vector<N>, i: usize) -> f64 {
         let range = self.upper[i] - self.lower[i];
+        if !range.is_finite() {
+            return 0.0;
+        }
         let centre = 0.5 * (self.upper[i] + self.lower[i]);
         (self.theta(q, i) - centre) / (range * range)
     }
@@ -54,6 +68,9 @@ impl<const N: usize> Objective<N> for JointRange<N> {
         let mut h = 0.0;
         for i in 0..N {
             let range = self.upper[i] - self.lower[i];
+            if !range.is_finite() {
+                continue;
+            }
             let centre = 0.5 * (self.upper[i] + self.lower[i]);
             let u = (self.theta(q, i) - centre) / range;
             h -= 0.5 * u * u;
@@ -87,6 +104,18 @@ mod tests {
             let h = JointRange { lower: [-1.0, -2.0, -0.5, -1.5], upper: [1.5, 2.0, 2.5, 1.5], coordinates: c };
             assert!(gradient_error(&h, &q) < 1e-8, "{c:?}");
         }
+    }
+
+    #[test]
+    fn an_unlimited_joint_has_no_term() {
+        let h = JointRange {
+            lower: [-1.0, f64::NEG_INFINITY],
+            upper: [1.0, f64::INFINITY],
+            coordinates: JointCoordinates::Direct,
+        };
+        let q = Vector::<2>::new(0.5, 123.0);
+        assert_eq!(h.value(&q), -0.03125);
+        assert_eq!(h.gradient(&q), Vector::<2>::new(-0.125, 0.0));
     }
 
     #[test]

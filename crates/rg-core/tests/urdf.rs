@@ -1,0 +1,128 @@
+//! The URDF loader: the shipped URDFs against the Robotics Toolbox for Python's own URDF parser
+//! (`fixtures/urdf.txt` from `fixtures/gen_urdf_fixtures.py`), the Panda URDF against the DH
+//! model, and every refusal naming its joint.
+use rg_core::chain::panda;
+use rg_core::urdf::{chain_from_urdf, UrdfError};
+use rg_core::Vector;
+
+const PANDA: &str = include_str!("../../../config/robots/panda.urdf");
+const IIWA: &str = include_str!("../../../config/robots/iiwa14.urdf");
+
+#[test]
+fn shipped_urdfs_match_the_robotics_toolbox() {
+    let text = include_str!("fixtures/urdf.txt");
+    let mut checked = 0;
+    for line in text.lines() {
+        let (file, rest) = line.split_once(' ').expect("file name");
+        let parts: Vec<Vec<f64>> =
+            rest.split('|').map(|p| p.split_whitespace().map(|v| v.parse().expect("number")).collect()).collect();
+        let [q, p, r, j] = [&parts[0], &parts[1], &parts[2], &parts[3]];
+        let chain = match file {
+            "panda.urdf" => chain_from_urdf::<7>(PANDA, None),
+            "iiwa14.urdf" => chain_from_urdf::<7>(IIWA, None),
+            other => panic!("unknown file {other}"),
+        }
+        .expect("loads");
+        let k = chain.kinematics(&Vector::<7>::from_column_slice(q));
+        for i in 0..3 {
+            assert!((k.pose.p[i] - p[i]).abs() < 1e-12, "{file} position {i}");
+            for c in 0..3 {
+                assert!((k.pose.r[(i, c)] - r[3 * i + c]).abs() < 1e-12, "{file} R[{i}][{c}]");
+            }
+        }
+        for row in 0..6 {
+            for col in 0..7 {
+                assert!((k.jacobian[(row, col)] - j[7 * row + col]).abs() < 1e-12, "{file} J[{row}][{col}]");
+            }
+        }
+        checked += 1;
+    }
+    assert_eq!(checked, 16);
+}
+
+#[test]
+fn the_panda_urdf_is_the_dh_model() {
+    let urdf = chain_from_urdf::<7>(PANDA, None).expect("loads");
+    let dh = panda();
+    for q in [[0.0; 7], [0.3, -0.8, 1.1, -2.0, 0.4, 1.9, -1.2], [-2.5, 1.5, -2.2, -0.3, 2.7, 3.5, 2.8]] {
+        let q = Vector::<7>::from_column_slice(&q);
+        let (a, b) = (urdf.kinematics(&q), dh.kinematics(&q));
+        assert!((a.pose.p - b.pose.p).norm() < 1e-14 && (a.pose.r - b.pose.r).norm() < 1e-14);
+        assert!((a.jacobian - b.jacobian).norm() < 1e-14);
+    }
+    for (u, d) in urdf.limits.iter().zip(dh.limits.iter()) {
+        assert_eq!((u.lower, u.upper, u.velocity), (d.lower, d.upper, d.velocity));
+    }
+}
+
+fn robot(joints: &str) -> String {
+    format!("<robot name=\"t\">{joints}</robot>")
+}
+
+fn joint(name: &str, kind: &str, parent: &str, child: &str) -> String {
+    format!(
+        "<joint name=\"{name}\" type=\"{kind}\"><parent link=\"{parent}\"/><child link=\"{child}\"/>\
+         <axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" velocity=\"1\"/></joint>"
+    )
+}
+
+#[test]
+fn refusals_name_the_joint_or_link() {
+    // A gripper's two fingers: a tree.
+    let mut fingers = PANDA.replace("</robot>", "");
+    fingers += &joint("finger_left", "revolute", "panda_link8", "left");
+    fingers += &joint("finger_right", "revolute", "panda_link8", "right");
+    fingers += "</robot>";
+    match chain_from_urdf::<7>(&fingers, None) {
+        Err(UrdfError::Tree { link, joints }) => {
+            assert_eq!(link, "panda_link8");
+            assert_eq!(joints, ["finger_left", "finger_right"]);
+        }
+        other => panic!("{other:?}"),
+    }
+    // Naming a tip picks the branch: then the chain has 8 joints.
+    let err = chain_from_urdf::<7>(&fingers, Some("left")).unwrap_err();
+    assert!(matches!(err, UrdfError::JointCount { found: 8, expected: 7, .. }), "{err}");
+    assert!(chain_from_urdf::<8>(&fingers, Some("left")).is_ok());
+
+    let prismatic = robot(&(joint("j1", "revolute", "a", "b") + &joint("slide", "prismatic", "b", "c")));
+    let err = chain_from_urdf::<2>(&prismatic, None).unwrap_err();
+    assert_eq!(err, UrdfError::Unsupported { joint: "slide".into(), kind: "prismatic".into() });
+    assert!(err.to_string().contains("`slide`"), "{err}");
+
+    let no_limit = robot("<joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/></joint>");
+    assert!(matches!(chain_from_urdf::<1>(&no_limit, None), Err(UrdfError::BadJoint { joint, .. }) if joint == "j"));
+    let bad_xyz = robot(&joint("j", "revolute", "a", "b").replace("<axis xyz=\"0 0 1\"/>", "<origin xyz=\"0 x 0\"/>"));
+    let err = chain_from_urdf::<1>(&bad_xyz, None).unwrap_err();
+    assert!(matches!(&err, UrdfError::BadJoint { joint, .. } if joint == "j"), "{err}");
+    assert!(err.to_string().contains("origin xyz"), "{err}");
+    let reversed =
+        robot(&joint("j", "revolute", "a", "b").replace("lower=\"-1\" upper=\"1\"", "lower=\"1\" upper=\"-1\""));
+    assert!(matches!(chain_from_urdf::<1>(&reversed, None), Err(UrdfError::BadJoint { .. })));
+    assert!(matches!(chain_from_urdf::<1>("<robot", None), Err(UrdfError::Xml(_))));
+    assert!(matches!(chain_from_urdf::<1>("<model/>", None), Err(UrdfError::NotARobot(_))));
+    let cycle = robot(&(joint("j1", "revolute", "a", "b") + &joint("j2", "revolute", "b", "a")));
+    assert!(matches!(chain_from_urdf::<2>(&cycle, None), Err(UrdfError::Roots(_))));
+    assert!(matches!(chain_from_urdf::<7>(PANDA, Some("nowhere")), Err(UrdfError::NoSuchTip(_))));
+}
+
+/// Axes other than +z (the iiwa URDF has ±y) and continuous joints.
+#[test]
+fn any_axis_and_continuous_joints() {
+    let text = robot(
+        "<joint name=\"j\" type=\"continuous\"><origin xyz=\"0.1 0.2 0.3\" rpy=\"0.3 -0.2 0.1\"/>\
+         <parent link=\"a\"/><child link=\"b\"/><axis xyz=\"1 2 -2\"/></joint>\
+         <joint name=\"t\" type=\"fixed\"><origin xyz=\"0.5 0 0\"/><parent link=\"b\"/><child link=\"c\"/></joint>",
+    );
+    let chain = chain_from_urdf::<1>(&text, None).expect("loads");
+    assert!(chain.limits[0].lower == f64::NEG_INFINITY && chain.limits[0].upper == f64::INFINITY);
+    let k = chain.kinematics(&Vector::<1>::new(0.7));
+    // The angular Jacobian is the axis in the base frame: origin rotation times (1, 2, −2)/3.
+    let origin = rg_core::chain::Transform::from_xyz_rpy([0.1, 0.2, 0.3], [0.3, -0.2, 0.1]);
+    let axis = origin.r * Vector::<3>::new(1.0, 2.0, -2.0) / 3.0;
+    assert!((k.jacobian.fixed_view::<3, 1>(3, 0) - axis).norm() < 1e-14);
+    // The tool point turns about that axis through the joint origin.
+    let arm = origin.r * Vector::<3>::new(0.5, 0.0, 0.0);
+    let rot = nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), 0.7);
+    assert!((k.pose.p - (origin.p + rot * arm)).norm() < 1e-14);
+}
