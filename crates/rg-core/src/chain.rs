@@ -117,6 +117,17 @@ pub struct Kinematics6<const N: usize> {
     pub jacobian: Matrix<6, N>,
 }
 
+/// Joint axes and origins along a chain (base frame), with the end pose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frames<const N: usize> {
+    /// Joint `i`'s axis (unit).
+    pub z: [Vector<3>; N],
+    /// A point on joint `i`'s axis: the origin of its frame.
+    pub o: [Vector<3>; N],
+    /// The end frame.
+    pub pose: Transform,
+}
+
 impl<const N: usize> Chain<N> {
     /// From modified (Craig) DH parameters `a_{i−1}`, `d_i`, `α_{i−1}`.
     pub fn from_modified_dh(
@@ -152,8 +163,8 @@ impl<const N: usize> Chain<N> {
         Self { origins, tool: after(N - 1).then(&tool), limits }
     }
 
-    /// Pose of the end frame and the geometric Jacobian at `q`, in one pass.
-    pub fn kinematics(&self, q: &Vector<N>) -> Kinematics6<N> {
+    /// Each joint's axis `z_i` and origin `o_i` in the base frame, and the end pose, at `q`.
+    pub fn frames(&self, q: &Vector<N>) -> Frames<N> {
         let mut t = Transform::identity();
         let mut z = [Vector::<3>::zeros(); N];
         let mut o = [Vector::<3>::zeros(); N];
@@ -164,7 +175,12 @@ impl<const N: usize> Chain<N> {
             let (s, c) = sin_cos(q[i]);
             t = t.then_rot_z(s, c);
         }
-        let pose = t.then(&self.tool);
+        Frames { z, o, pose: t.then(&self.tool) }
+    }
+
+    /// Pose of the end frame and the geometric Jacobian at `q`, in one pass.
+    pub fn kinematics(&self, q: &Vector<N>) -> Kinematics6<N> {
+        let Frames { z, o, pose } = self.frames(q);
         let mut jacobian = Matrix::<6, N>::zeros();
         for i in 0..N {
             let lin = z[i].cross(&(pose.p - o[i]));

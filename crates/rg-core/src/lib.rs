@@ -10,7 +10,8 @@
 //! * [`chain::Chain`]: spatial serial chains (DH, modified DH), FK + geometric Jacobian; Panda, iiwa 14.
 //! * `urdf` (feature `urdf`, std, start-up only): a [`chain::Chain`] from a URDF file.
 //! * [`task`]: position (M = 3) and pose (M = 6, rotation log map) tasks on a chain.
-//! * [`objective`]: the objective trait and H1 (eq 25), H2 (eq 26), H3 (eq 27).
+//! * [`objective`]: the objective trait and H1 (eq 25), H2 (eq 26), H3 (eq 27); for spatial
+//!   chains manipulability `√det(J Jᵀ)` and capsule–sphere clearance, all with analytic gradients.
 //! * [`linalg`]: the small `M×M` solves (closed form for 2×2 and 3×3, fixed-size pivoted LU above).
 //! * [`basis`]: choice of the basic joints `q_a` (best-conditioned `J_a`, with hysteresis).
 //! * [`resolver`]: [`resolver::ReducedGradient`], [`resolver::ProjectedGradient`],

@@ -6,9 +6,19 @@
 //! `q_3 = q_1 + π`, `q_4 = q_2 + π`, and both reduce to multiples of `sin²(q_2 − q_1)`
 //! (3× and 4×), which is the sense in which H3 is "equivalent"; both peak at
 //! `(−45°, 45°, 135°, −135°)`, where `H3 = 3`.
+//!
+//! [`Manipulability`] is Yoshikawa's `w = √det(J Jᵀ)` of a spatial chain's task rows, with its
+//! exact gradient `∂w/∂q_k = w · ⟨(J Jᵀ)⁻¹ J, ∂J/∂q_k⟩` (from `d log det A = tr(A⁻¹ dA)`), where
+//! `∂J/∂q_k` comes from `J` itself (the geometric Jacobian's derivative, e.g. Haviland & Corke
+//! 2023): for column `i`, with `J_v,i`, `z_i` its linear and angular parts,
+//! * linear: `z_k × J_v,i` when `k ≤ i` (joint `k` turns the whole column), `z_i × J_v,k` when
+//!   `k > i` (only the end point moves);
+//! * angular: `z_k × z_i` when `k < i`, else 0.
 use super::Objective;
+use crate::chain::Chain;
+use crate::linalg::SmallCholesky;
 use crate::math::sin_cos;
-use crate::Vector;
+use crate::{Matrix, Vector};
 
 /// `H3 = Σ_{i=1..N−1} sin²(q_{i+1} − q_i)` on absolute angles (eq 27).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -37,10 +47,118 @@ impl<const N: usize> Objective<N> for PlanarManipulability {
     }
 }
 
+/// `w = √det(J_t J_tᵀ)` of a chain, with `J_t` the first `M` rows of the geometric Jacobian:
+/// `M = 3` for a position task, `M = 6` for a pose task.
+///
+/// Zero, with a zero gradient, where `J_t` loses rank (the gradient of `w` does not exist
+/// there). Costs one forward kinematics and `O(N²)` cross products per evaluation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Manipulability<const N: usize, const M: usize> {
+    /// The chain.
+    pub chain: Chain<N>,
+}
+
+impl<const N: usize, const M: usize> Manipulability<N, M> {
+    const ROWS: () = assert!(M == 3 || M == 6, "Manipulability<N, M>: M is 3 (position) or 6 (pose)");
+
+    /// `w` of `chain`'s first `M` Jacobian rows.
+    pub fn new(chain: Chain<N>) -> Self {
+        #[allow(clippy::let_unit_value)]
+        let () = Self::ROWS;
+        Self { chain }
+    }
+}
+
+/// `∂J/∂q_k` of a geometric Jacobian (see the module docs).
+pub fn jacobian_derivative<const N: usize>(j: &Matrix<6, N>, k: usize) -> Matrix<6, N> {
+    let lin = |i: usize| Vector::<3>::new(j[(0, i)], j[(1, i)], j[(2, i)]);
+    let ang = |i: usize| Vector::<3>::new(j[(3, i)], j[(4, i)], j[(5, i)]);
+    let zk = ang(k);
+    let mut h = Matrix::<6, N>::zeros();
+    for i in 0..N {
+        let dv = if k <= i { zk.cross(&lin(i)) } else { ang(i).cross(&lin(k)) };
+        let dw = if k < i { zk.cross(&ang(i)) } else { Vector::<3>::zeros() };
+        for r in 0..3 {
+            h[(r, i)] = dv[r];
+            h[(r + 3, i)] = dw[r];
+        }
+    }
+    h
+}
+
+impl<const N: usize, const M: usize> Objective<N> for Manipulability<N, M> {
+    fn value(&self, q: &Vector<N>) -> f64 {
+        let j = self.chain.kinematics(q).jacobian.fixed_rows::<M>(0).into_owned();
+        SmallCholesky::try_new(&(j * j.transpose())).map_or(0.0, |c| c.sqrt_det())
+    }
+
+    fn gradient(&self, q: &Vector<N>) -> Vector<N> {
+        self.value_gradient(q).1
+    }
+
+    fn value_gradient(&self, q: &Vector<N>) -> (f64, Vector<N>) {
+        let full = self.chain.kinematics(q).jacobian;
+        let j = full.fixed_rows::<M>(0).into_owned();
+        let Some(c) = SmallCholesky::try_new(&(j * j.transpose())) else { return (0.0, Vector::zeros()) };
+        let w = c.sqrt_det();
+        let x = c.solve(&j); // (J Jᵀ)⁻¹ J, so tr(J⁺ H) = ⟨X, H⟩
+        let g = Vector::<N>::from_fn(|k, _| {
+            let h = jacobian_derivative(&full, k);
+            w * x.component_mul(&h.fixed_rows::<M>(0)).sum()
+        });
+        (w, g)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::objective::fd::gradient_error;
+
+    fn panda_q() -> [Vector<7>; 3] {
+        [
+            Vector::<7>::from_column_slice(&[0.1, -0.4, 0.3, -1.8, 0.2, 1.5, 0.7]),
+            Vector::<7>::from_column_slice(&[-1.2, 0.8, -0.5, -0.9, 1.9, 0.3, -2.0]),
+            Vector::<7>::from_column_slice(&[2.5, -1.5, 2.0, -2.8, -2.5, 3.5, 2.8]),
+        ]
+    }
+
+    /// `∂J/∂q_k` against central differences of the Jacobian, both arms.
+    #[test]
+    fn jacobian_derivative_matches_finite_differences() {
+        for chain in [crate::chain::panda(), crate::chain::iiwa14()] {
+            for q in panda_q() {
+                let j = chain.kinematics(&q).jacobian;
+                for k in 0..7 {
+                    let (mut qp, mut qm) = (q, q);
+                    qp[k] += 1e-6;
+                    qm[k] -= 1e-6;
+                    let fd = (chain.kinematics(&qp).jacobian - chain.kinematics(&qm).jacobian) / 2e-6;
+                    assert!((jacobian_derivative(&j, k) - fd).amax() < 1e-8, "k = {k}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn spatial_manipulability_gradient_matches_finite_differences() {
+        let chain = crate::chain::panda();
+        for q in panda_q() {
+            let pose = Manipulability::<7, 6>::new(chain);
+            let position = Manipulability::<7, 3>::new(chain);
+            let (wp, wq) = (pose.value(&q), position.value(&q));
+            assert!(wp > 1e-3 && wq > 1e-3);
+            assert!(gradient_error(&pose, &q) < 1e-7 * wp.max(1.0), "pose at {q:?}");
+            assert!(gradient_error(&position, &q) < 1e-7 * wq.max(1.0), "position at {q:?}");
+            let j = chain.kinematics(&q).jacobian;
+            assert!((wp - (j * j.transpose()).determinant().sqrt()).abs() < 1e-12);
+        }
+        // Stretched arm: singular for the pose task, w = 0 and a zero gradient.
+        let stretched = Vector::<7>::from_column_slice(&[0.0, 0.0, 0.0, -0.0698, 0.0, 0.0, 0.0]);
+        let (w, g) = Manipulability::<7, 6>::new(chain).value_gradient(&Vector::<7>::zeros());
+        assert!(w < 1e-6 && g.iter().all(|v| v.is_finite()), "{w} {g:?}");
+        assert!(Manipulability::<7, 6>::new(chain).value(&stretched) < 0.05);
+    }
 
     #[test]
     fn gradient_matches_finite_differences() {

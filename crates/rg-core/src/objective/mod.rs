@@ -4,12 +4,14 @@
 //! the cycle); tests check each gradient against central differences.
 use crate::Vector;
 
+mod clearance;
 mod joint_range;
 mod manipulability;
 mod obstacle;
 
+pub use clearance::{CapsuleClearance, Sphere};
 pub use joint_range::{JointCoordinates, JointRange};
-pub use manipulability::PlanarManipulability;
+pub use manipulability::{jacobian_derivative, Manipulability, PlanarManipulability};
 pub use obstacle::PlanarLinkLineDistance;
 
 /// A scalar criterion of the joint configuration, to be maximised.
@@ -125,5 +127,22 @@ mod tests {
         let (v, g) = sum.value_gradient(&q);
         assert!((v - (2.0 * h1.value(&q) + 0.5 * Objective::<4>::value(&h3, &q))).abs() < 1e-15);
         assert!((g - sum.gradient(&q)).norm() < 1e-15);
+    }
+
+    /// The spatial objectives sum like the planar ones: H1 + manipulability + clearance on the Panda.
+    #[test]
+    fn spatial_weighted_sum_gradient() {
+        let chain = crate::chain::panda();
+        let h1 = JointRange::of_chain(&chain);
+        let w = Manipulability::<7, 6>::new(chain);
+        let clear = CapsuleClearance {
+            chain,
+            link_radii: [0.06; 7],
+            obstacles: [Sphere { centre: [0.45, 0.2, 0.5], radius: 0.1 }],
+        };
+        let terms: [(f64, &dyn Objective<7>); 3] = [(1.0, &h1), (0.5, &w), (2.0, &clear)];
+        let sum = WeightedSum { terms: &terms };
+        let q = Vector::<7>::from_column_slice(&[0.1, -0.4, 0.3, -1.8, 0.2, 1.5, 0.7]);
+        assert!(fd::gradient_error(&sum, &q) < 1e-6);
     }
 }

@@ -1,0 +1,137 @@
+//! Obstacle clearance of a spatial chain: sphere obstacles against links modelled as capsules.
+//!
+//! Link `i` (0-based) is the segment from joint `i`'s origin `o_i` to the next joint's origin
+//! (the end frame's origin after the last joint), swept by a sphere of radius `r_i` (a capsule;
+//! a zero-length segment is a ball). For obstacle `s` (centre `c`, radius `ρ`) the clearance is
+//! `d = |c − x*| − ρ − r_i`, with `x*` the segment's closest point to `c`, and [`CapsuleClearance`]
+//! is the smallest over all pairs (negative: penetrating).
+//!
+//! Its gradient goes through the point Jacobian of `x*`: holding `x*` fixed on its link (the
+//! distance is minimal over the segment, so sliding along it changes `d` only to second order),
+//! `∂d/∂q_j = −n̂ · (z_j × (x* − o_j))` for the joints `j ≤ i` that move the link, 0 beyond,
+//! with `n̂ = (c − x*)/|c − x*|`. Where the closest pair changes, `H` has a kink (the gradient
+//! of the new closest pair applies), as any min-distance criterion does.
+use super::Objective;
+use crate::chain::Chain;
+use crate::Vector;
+
+/// A sphere obstacle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sphere {
+    /// Centre, base frame.
+    pub centre: [f64; 3],
+    /// Radius.
+    pub radius: f64,
+}
+
+/// `H = min over links i, obstacles s of (|c_s − x*_i| − ρ_s − r_i)`, to be maximised.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CapsuleClearance<const N: usize, const K: usize> {
+    /// The chain.
+    pub chain: Chain<N>,
+    /// Capsule radius of each link.
+    pub link_radii: [f64; N],
+    /// The obstacles.
+    pub obstacles: [Sphere; K],
+}
+
+/// The closest pair: link, clearance, closest point on the link, unit normal towards the centre.
+struct Closest {
+    link: usize,
+    clearance: f64,
+    point: Vector<3>,
+    normal: Vector<3>,
+}
+
+impl<const N: usize, const K: usize> CapsuleClearance<N, K> {
+    fn closest(&self, q: &Vector<N>) -> Option<(Closest, crate::chain::Frames<N>)> {
+        let frames = self.chain.frames(q);
+        let mut best: Option<Closest> = None;
+        for i in 0..N {
+            let a = frames.o[i];
+            let b = if i + 1 < N { frames.o[i + 1] } else { frames.pose.p };
+            let ab = b - a;
+            let len2 = ab.norm_squared();
+            for s in &self.obstacles {
+                let c = Vector::<3>::new(s.centre[0], s.centre[1], s.centre[2]);
+                let t = if len2 > 0.0 { ((c - a).dot(&ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
+                let x = a + ab * t;
+                let dist = (c - x).norm();
+                let clearance = dist - s.radius - self.link_radii[i];
+                if best.as_ref().is_none_or(|b| clearance < b.clearance) {
+                    // At the centre itself the normal is undefined: no preferred direction.
+                    let normal = if dist > 0.0 { (c - x) / dist } else { Vector::<3>::zeros() };
+                    best = Some(Closest { link: i, clearance, point: x, normal });
+                }
+            }
+        }
+        best.map(|b| (b, frames))
+    }
+}
+
+impl<const N: usize, const K: usize> Objective<N> for CapsuleClearance<N, K> {
+    /// The smallest clearance (`+∞` without obstacles).
+    fn value(&self, q: &Vector<N>) -> f64 {
+        self.closest(q).map_or(f64::INFINITY, |(c, _)| c.clearance)
+    }
+
+    fn gradient(&self, q: &Vector<N>) -> Vector<N> {
+        self.value_gradient(q).1
+    }
+
+    fn value_gradient(&self, q: &Vector<N>) -> (f64, Vector<N>) {
+        let Some((c, frames)) = self.closest(q) else { return (f64::INFINITY, Vector::zeros()) };
+        let mut g = Vector::<N>::zeros();
+        for j in 0..=c.link {
+            // Joint `link` turns its own link about o_link, so the segment's start stays put.
+            g[j] = -c.normal.dot(&frames.z[j].cross(&(c.point - frames.o[j])));
+        }
+        (c.clearance, g)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::objective::fd::gradient_error;
+
+    #[test]
+    fn gradient_matches_finite_differences_on_the_panda() {
+        let h = CapsuleClearance {
+            chain: crate::chain::panda(),
+            link_radii: [0.06; 7],
+            obstacles: [
+                Sphere { centre: [0.45, 0.2, 0.5], radius: 0.1 },
+                Sphere { centre: [0.2, -0.4, 0.3], radius: 0.05 },
+            ],
+        };
+        let mut checked = 0;
+        for q in [
+            [0.1, -0.4, 0.3, -1.8, 0.2, 1.5, 0.7],
+            [-0.6, 0.3, 0.5, -2.2, -0.4, 2.0, 0.0],
+            [0.9, 0.6, -0.3, -1.2, 1.0, 1.0, -1.5],
+            [-1.5, -0.2, 0.2, -2.5, 0.3, 2.8, 0.4],
+        ] {
+            let q = Vector::<7>::from_column_slice(&q);
+            let e = gradient_error(&h, &q);
+            assert!(e < 1e-6, "at {q:?}: {e}");
+            assert!(h.value(&q).is_finite());
+            checked += 1;
+        }
+        assert_eq!(checked, 4);
+    }
+
+    #[test]
+    fn is_the_distance_to_a_capsule() {
+        // One straight link along z (the iiwa at rest), a ball 0.5 m to its side.
+        let chain = crate::chain::iiwa14();
+        let h = CapsuleClearance {
+            chain,
+            link_radii: [0.05; 7],
+            obstacles: [Sphere { centre: [0.5, 0.0, 0.6], radius: 0.1 }],
+        };
+        assert!((h.value(&Vector::<7>::zeros()) - (0.5 - 0.1 - 0.05)).abs() < 1e-12);
+        let none = CapsuleClearance::<7, 0> { chain, link_radii: [0.05; 7], obstacles: [] };
+        assert_eq!(none.value(&Vector::<7>::zeros()), f64::INFINITY);
+    }
+}
