@@ -1,5 +1,6 @@
-//! The resolvers on the 7-DOF arms (issue 3, first part): eq 22 for the Panda's 6-D pose task
-//! (R = 1), and 100 000 RG steps on it without an allocation.
+//! The resolvers on the 7-DOF arms (issue 3): eq 22 for the Panda's 6-D pose task (R = 1),
+//! 100 000 RG steps on it without an allocation, the 6-D circle where RG with H1 stays inside
+//! the joint limits and PS leaves them, and bounded steps at singular postures.
 use proptest::prelude::*;
 use rg_core::basis::BasisPolicy;
 use rg_core::chain::panda;
@@ -80,4 +81,128 @@ fn hundred_thousand_rg_steps_on_the_panda_pose_task_allocate_nothing() {
     assert_eq!(thread_allocations() - before, 0, "RG allocated on the Panda");
     assert!(q.iter().all(|v| v.is_finite()));
     assert!(worst < 1e-4, "largest task error {worst}");
+}
+
+/// The 6-D circle on which RG with H1 keeps the Panda strictly inside its limits while PS leaves
+/// them (issue 3).
+///
+/// Why this scenario: the start `(0, −0.8, 0, −2.6, 0, 0.4, 0.8)` has the wrist joint 6 at 0.40
+/// rad, 0.42 rad above its lower limit (−0.0175), and joint 4 at −2.6, 0.47 rad above its lower
+/// limit. The flange then runs a 0.2 m circle in the base yz plane (vertical, through the base),
+/// orientation held, 16 s per lap at 1 kHz (slow enough that no joint ever needs more than its
+/// datasheet velocity: the limiter's scale stays 1). That circle flexes the wrist: PS, the
+/// minimum-norm velocity with no regard for the limits, takes joint 6 through its lower limit in
+/// the first lap, and since PS is not cyclic its drift adds up lap after lap (joints 2 and 7 end
+/// about 2 rad outside). RG spends the one redundant degree of freedom on H1, pulls the joints
+/// toward mid-range and settles on a repeatable path with every joint ≥ 0.1 rad inside.
+#[test]
+fn rg_with_h1_stays_inside_the_limits_on_a_6d_circle_where_ps_leaves_them() {
+    use rg_core::limits::JointLimiter;
+    use rg_core::objective::Zero;
+    use rg_core::resolver::PseudoInverse;
+    let chain = panda();
+    let task = PoseTask { chain };
+    let h = JointRange::of_chain(&chain);
+    let q0 = Vector::<7>::from_column_slice(&[0.0, -0.8, 0.0, -2.6, 0.0, 0.4, 0.8]);
+    let p0 = task.task(&q0);
+    let lap = 16_000;
+    let target = |k: usize| {
+        let a = k as f64 * 2.0 * core::f64::consts::PI / lap as f64;
+        let mut p = p0;
+        p[1] += 0.2 * (a.cos() - 1.0);
+        p[2] += 0.2 * a.sin();
+        p
+    };
+    let margin = |q: &Vector<7>| {
+        (0..7).map(|i| (q[i] - chain.limits[i].lower).min(chain.limits[i].upper - q[i])).fold(f64::INFINITY, f64::min)
+    };
+    let cfg = ResolverConfig { basis: BasisPolicy::MaxVolume { hysteresis: 1.05 }, ..ResolverConfig::default() };
+    let mut rg = ReducedGradient::<7, 6, 1>::new(cfg);
+    let mut ps = PseudoInverse::<7, 6>::new(cfg);
+    let limiter = JointLimiter::new(&chain.limits, 1e-3);
+    let (mut q_rg, mut q_ps) = (q0, q0);
+    let (mut rg_margin, mut ps_margin, mut worst_error, mut min_scale, mut clamps) =
+        (f64::INFINITY, f64::INFINITY, 0f64, 1f64, 0);
+    let mut lap_ends = vec![];
+    for k in 0..3 * lap {
+        let input = StepInput { q: q_rg, p_current: target(k), p_next: target(k + 1), alpha: 0.1 };
+        let mut out = rg.step(&task, &h, &input);
+        assert_eq!(out.status, StepStatus::Ok);
+        clamps += (limiter.apply_to(&q_rg, &mut out) != 0) as usize;
+        min_scale = min_scale.min(out.scale);
+        q_rg = out.q_next;
+        rg_margin = rg_margin.min(margin(&q_rg));
+        worst_error = worst_error.max(task.task_delta(&target(k + 1), &task.task(&q_rg)).norm());
+        q_ps = ps.step(&task, &Zero, &StepInput { q: q_ps, ..input }).q_next;
+        ps_margin = ps_margin.min(margin(&q_ps));
+        if (k + 1) % lap == 0 {
+            lap_ends.push(q_rg);
+        }
+    }
+    assert!(rg_margin > 0.1, "RG came within {rg_margin} rad of a limit");
+    assert!(ps_margin < -1.0, "PS stayed inside (margin {ps_margin})");
+    assert!(worst_error < 1e-7, "RG task error {worst_error}");
+    assert_eq!((clamps, min_scale), (0, 1.0), "the limiter acted on RG");
+    assert!((lap_ends[2] - lap_ends[1]).amax() < 1e-4, "RG's path is not cyclic: {:?}", lap_ends[2] - lap_ends[1]);
+}
+
+/// Degeneracy at the Panda's singular postures: every resolver reports
+/// [`StepStatus::Degenerate`] and takes a bounded, finite damped least-squares step, step after
+/// step, toward a target that keeps moving out of reach.
+///
+/// * Pose task: all joints 0 (arm straight up; axes 1, 3 and 5 collinear, rank 5).
+/// * Position task: the stretched arm, `q4 = −0.46700242`, `q6 = 2.6649506`, the rest 0 (found by
+///   minimising the smallest singular value of the position Jacobian: the flange at full reach,
+///   the lost direction radial from the shoulder, `(0.2526, 0, 0.9676)`). Both inside the limits.
+#[test]
+fn the_stretched_panda_gives_a_status_and_a_bounded_finite_step() {
+    use rg_core::resolver::PseudoInverse;
+    use rg_core::task::PositionTask;
+    let chain = panda();
+    let h = h1();
+    let cfg = ResolverConfig { basis: BasisPolicy::MaxVolume { hysteresis: 1.05 }, ..ResolverConfig::default() };
+    let q0 = Vector::<7>::zeros();
+    fn run<R: Resolver<7, M>, K: Kinematics<7, M>, const M: usize>(
+        mut r: R,
+        kin: &K,
+        h: &JointRange<7>,
+        q0: Vector<7>,
+        beyond: Vector<M>,
+        max_step: f64,
+    ) {
+        // Along `beyond`, further each step.
+        let p0 = kin.task(&q0);
+        let mut q = q0;
+        let mut degenerate = 0;
+        for k in 0..200 {
+            let input = StepInput {
+                q,
+                p_current: p0 + beyond * (k as f64),
+                p_next: p0 + beyond * (k as f64 + 1.0),
+                alpha: 0.05,
+            };
+            let out = r.step(kin, h, &input);
+            assert!(out.dq.iter().all(|v| v.is_finite()) && out.q_next.iter().all(|v| v.is_finite()), "{}", r.name());
+            assert!(out.dq.amax() <= max_step + 1e-12, "{} step {}", r.name(), out.dq.amax());
+            if k == 0 {
+                assert_eq!(out.status, StepStatus::Degenerate, "{} at the singularity", r.name());
+            }
+            degenerate += (out.status == StepStatus::Degenerate) as usize;
+            q = out.q_next;
+        }
+        assert!(degenerate > 0);
+    }
+    let up6 = Vector::<6>::new(0.0, 0.0, 0.01, 0.0, 0.0, 0.0);
+    let stretched = Vector::<7>::from_column_slice(&[0.0, 0.0, 0.0, -0.46700242, 0.0, 2.6649506, 0.0]);
+    let radial = Vector::<3>::new(0.2526, 0.0, 0.9676) * 0.01;
+    let pose = PoseTask { chain };
+    let position = PositionTask { chain };
+    let m = cfg.max_joint_step;
+    run(ReducedGradient::<7, 6, 1>::new(cfg), &pose, &h, q0, up6, m);
+    run(ProjectedGradient::<7, 6>::new(cfg), &pose, &h, q0, up6, m);
+    run(PseudoInverse::<7, 6>::new(cfg), &pose, &h, q0, up6, m);
+    run(ReducedGradient::<7, 3, 4>::new(cfg), &position, &h, stretched, radial, m);
+    run(ReducedGradient::<7, 3, 4>::new(ResolverConfig::default()), &position, &h, stretched, radial, m);
+    run(ProjectedGradient::<7, 3>::new(cfg), &position, &h, stretched, radial, m);
+    run(PseudoInverse::<7, 3>::new(cfg), &position, &h, stretched, radial, m);
 }

@@ -13,6 +13,7 @@
 //! * [`objective`]: the objective trait and H1 (eq 25), H2 (eq 26), H3 (eq 27); for spatial
 //!   chains manipulability `√det(J Jᵀ)` and capsule–sphere clearance, all with analytic gradients.
 //! * [`linalg`]: the small `M×M` solves (closed form for 2×2 and 3×3, fixed-size pivoted LU above).
+//! * [`limits`]: per-period joint velocity scaling and the hard position clamp for a step.
 //! * [`basis`]: choice of the basic joints `q_a` (best-conditioned `J_a`, with hysteresis).
 //! * [`resolver`]: [`resolver::ReducedGradient`], [`resolver::ProjectedGradient`],
 //!   [`resolver::PseudoInverse`], one trait, same inputs and diagnostics.
@@ -25,6 +26,7 @@ extern crate std;
 pub mod basis;
 pub mod chain;
 pub mod kinematics;
+pub mod limits;
 pub mod linalg;
 pub(crate) mod math;
 pub mod objective;
