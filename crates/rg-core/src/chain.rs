@@ -164,6 +164,7 @@ impl<const N: usize> Chain<N> {
     }
 
     /// Each joint's axis `z_i` and origin `o_i` in the base frame, and the end pose, at `q`.
+    #[inline]
     pub fn frames(&self, q: &Vector<N>) -> Frames<N> {
         let mut t = Transform::identity();
         let mut z = [Vector::<3>::zeros(); N];
@@ -179,6 +180,7 @@ impl<const N: usize> Chain<N> {
     }
 
     /// Pose of the end frame and the geometric Jacobian at `q`, in one pass.
+    #[inline]
     pub fn kinematics(&self, q: &Vector<N>) -> Kinematics6<N> {
         let Frames { z, o, pose } = self.frames(q);
         let mut jacobian = Matrix::<6, N>::zeros();
@@ -193,6 +195,7 @@ impl<const N: usize> Chain<N> {
     }
 
     /// Pose of the end frame only.
+    #[inline]
     pub fn pose(&self, q: &Vector<N>) -> Transform {
         let mut t = Transform::identity();
         for i in 0..N {

@@ -175,6 +175,7 @@ fn damped_least_squares<const N: usize, const M: usize>(j: &Matrix<M, N>, e: &Ve
 
 /// Builds the output once `dq` is known: limits it, and measures the task error after it.
 #[allow(clippy::too_many_arguments)]
+#[inline]
 fn finish<K, const N: usize, const M: usize>(
     kin: &K,
     config: &ResolverConfig,
