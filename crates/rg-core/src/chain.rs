@@ -99,12 +99,75 @@ pub struct JointLimits {
 /// A serial chain of `N` revolute joints.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Chain<const N: usize> {
-    /// Fixed transform from the previous joint's frame (after its rotation) to joint `i`'s frame.
-    pub origins: [Transform; N],
-    /// From the last joint's frame (after its rotation) to the end frame.
-    pub tool: Transform,
+    origins: [Origin; N],
+    tool: Transform,
     /// Joint limits.
     pub limits: [JointLimits; N],
+}
+
+/// A joint origin, with the structure of its rotation read once at construction.
+///
+/// DH origins and most URDF ones rotate about x by 0 or ±π/2. Composing with such a rotation
+/// is a relabelling of two columns (one negated), no arithmetic: that takes the 27
+/// multiplications of a 3×3 product off each joint's step of the forward kinematics. Entries
+/// within `1e-14` of 0 or ±1 count as exact (`cos(π/2)` evaluates to `6e-17`); the snapped
+/// matrix is what the chain uses.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Origin {
+    t: Transform,
+    kind: RotKind,
+}
+
+/// The rotation of an [`Origin`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum RotKind {
+    Identity,
+    /// `RotX(π/2)`: columns `(x, y, z) ↦ (x, z, −y)`.
+    XPlus,
+    /// `RotX(−π/2)`: columns `(x, y, z) ↦ (x, −z, y)`.
+    XMinus,
+    General,
+}
+
+impl Origin {
+    fn new(t: Transform) -> Self {
+        let snap = |v: f64| {
+            if v.abs() < 1e-14 {
+                0.0
+            } else if (v.abs() - 1.0).abs() < 1e-14 {
+                v.signum()
+            } else {
+                v
+            }
+        };
+        let r = t.r.map(snap);
+        let id = Matrix::<3, 3>::identity();
+        let x_plus = Matrix::<3, 3>::new(1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0);
+        let kind = if r == id {
+            RotKind::Identity
+        } else if r == x_plus {
+            RotKind::XPlus
+        } else if r == x_plus.transpose() {
+            RotKind::XMinus
+        } else {
+            return Self { t, kind: RotKind::General };
+        };
+        Self { t: Transform { r, p: t.p }, kind }
+    }
+
+    /// `frame · self`.
+    #[inline(always)]
+    fn after(&self, frame: &Transform) -> Transform {
+        let p = frame.r * self.t.p + frame.p;
+        let (x, y, z) = (frame.r.column(0), frame.r.column(1), frame.r.column(2));
+        let r = match self.kind {
+            RotKind::Identity => frame.r,
+            RotKind::XPlus => Matrix::<3, 3>::from_columns(&[x.into_owned(), z.into_owned(), -y]),
+            RotKind::XMinus => Matrix::<3, 3>::from_columns(&[x.into_owned(), -z, y.into_owned()]),
+            RotKind::General => return frame.then(&self.t),
+        };
+        Transform { r, p }
+    }
 }
 
 /// The end frame's pose and the geometric Jacobian.
@@ -129,6 +192,23 @@ pub struct Frames<const N: usize> {
 }
 
 impl<const N: usize> Chain<N> {
+    /// A chain from its joint origins (joint `i`'s frame relative to the previous joint's frame
+    /// after that joint's rotation; the first relative to the base), the tool (end frame
+    /// relative to the last joint's frame after its rotation) and the limits.
+    pub fn new(origins: [Transform; N], tool: Transform, limits: [JointLimits; N]) -> Self {
+        Self { origins: origins.map(Origin::new), tool, limits }
+    }
+
+    /// Joint `i`'s origin, as [`Chain::new`] took it (rounding noise snapped, see `Origin`).
+    pub fn origin(&self, i: usize) -> Option<&Transform> {
+        self.origins.get(i).map(|o| &o.t)
+    }
+
+    /// The tool transform.
+    pub fn tool(&self) -> &Transform {
+        &self.tool
+    }
+
     /// From modified (Craig) DH parameters `a_{i−1}`, `d_i`, `α_{i−1}`.
     pub fn from_modified_dh(
         a: [f64; N],
@@ -142,7 +222,7 @@ impl<const N: usize> Chain<N> {
                 .then(&Transform::translation(a[i], 0.0, 0.0))
                 .then(&Transform::translation(0.0, 0.0, d[i]))
         });
-        Self { origins, tool, limits }
+        Self::new(origins, tool, limits)
     }
 
     /// From standard DH parameters `a_i`, `d_i`, `α_i`; `tool` follows frame N.
@@ -160,7 +240,7 @@ impl<const N: usize> Chain<N> {
                 .then(&Transform::rot_x(alpha[i]))
         };
         let origins = core::array::from_fn(|i| if i == 0 { Transform::identity() } else { after(i - 1) });
-        Self { origins, tool: after(N - 1).then(&tool), limits }
+        Self::new(origins, after(N - 1).then(&tool), limits)
     }
 
     /// Each joint's axis `z_i` and origin `o_i` in the base frame, and the end pose, at `q`.
@@ -170,7 +250,7 @@ impl<const N: usize> Chain<N> {
         let mut z = [Vector::<3>::zeros(); N];
         let mut o = [Vector::<3>::zeros(); N];
         for i in 0..N {
-            t = t.then(&self.origins[i]);
+            t = self.origins[i].after(&t);
             z[i] = t.r.column(2).into_owned();
             o[i] = t.p;
             let (s, c) = sin_cos(q[i]);
@@ -200,7 +280,7 @@ impl<const N: usize> Chain<N> {
         let mut t = Transform::identity();
         for i in 0..N {
             let (s, c) = sin_cos(q[i]);
-            t = t.then(&self.origins[i]).then_rot_z(s, c);
+            t = self.origins[i].after(&t).then_rot_z(s, c);
         }
         t.then(&self.tool)
     }

@@ -268,9 +268,5 @@ pub fn chain_from_urdf<const N: usize>(text: &str, tip: Option<&str>) -> Result<
     if origins.len() != N {
         return Err(UrdfError::JointCount { found: origins.len(), expected: N, names });
     }
-    Ok(Chain {
-        origins: core::array::from_fn(|i| origins[i]),
-        tool: pending,
-        limits: core::array::from_fn(|i| limits[i]),
-    })
+    Ok(Chain::new(core::array::from_fn(|i| origins[i]), pending, core::array::from_fn(|i| limits[i])))
 }
