@@ -86,6 +86,7 @@ struct Chosen<const N: usize, const M: usize, const R: usize> {
 impl<const N: usize, const M: usize, const R: usize> Chosen<N, M, R> {
     /// Factor `basis` at `j` and solve for `J_R` and `J_a⁻¹ dp` in one pass; `None` when its
     /// `|det J_a|` is not above `min_abs_det`.
+    #[inline]
     fn try_new(
         basis: Basis<N, M>,
         j: &Matrix<M, N>,
@@ -106,6 +107,7 @@ impl<const N: usize, const M: usize, const R: usize> ReducedGradient<N, M, R> {
     ///
     /// With a current basis, `Fixed` and `MaxVolume` factor it once: max-volume reads its swap
     /// off the `J_R` the step needs anyway, and only a swap (rare) costs a second factor.
+    #[inline]
     fn choose(&mut self, j: &Matrix<M, N>, dp: &Vector<M>) -> Result<Chosen<N, M, R>, Selection<N, M>> {
         let cfg = self.config;
         if let (Some(cur), BasisPolicy::Fixed | BasisPolicy::MaxVolume { .. }) = (self.basis, cfg.basis) {
