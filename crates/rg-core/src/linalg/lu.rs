@@ -1,10 +1,10 @@
 //! Fixed-size LU decomposition with partial (row) pivoting, `P A = L U`, on the stack.
 //!
 //! Written out for small `M` (the 6×6 `J_a` of a pose task): no allocation, no generic-dimension
-//! machinery. The factors live in plain row arrays `[[f64; M]; M]`, so every loop has constant
-//! bounds, a row swap is an array swap, and the compiler drops the bounds checks (nalgebra's
-//! `(i, j)` indexing of the same loops took ~130 ns for a 6×6, this takes a fraction of it; see
-//! the `solves` bench).
+//! machinery, constant loop bounds. The pivoted decomposition eliminates on a column-major copy
+//! (its pivot search reads a contiguous column); the factors are then kept in row arrays
+//! `[[f64; M]; M]` for the substitutions and for [`SmallLu::try_new_ordered`], which reuses a
+//! previous pivot order and skips the search and the swaps (see the `solve` benches).
 // Index loops mirror the textbook recurrences (and keep constant bounds for the optimiser).
 #![allow(clippy::needless_range_loop)]
 
@@ -45,21 +45,18 @@ pub struct SmallLu<const M: usize> {
 
 impl<const M: usize> SmallLu<M> {
     /// Decompose `a`; `None` when a pivot is exactly zero or not finite.
+    ///
+    /// The elimination runs on the column-major copy (the pivot search reads one contiguous
+    /// column), then the factors are laid out in rows for the solves.
     #[inline]
     pub fn try_new(a: &Matrix<M, M>) -> Option<Self> {
-        let mut lu = [[0.0; M]; M];
-        for (r, row) in lu.iter_mut().enumerate() {
-            for (c, v) in row.iter_mut().enumerate() {
-                *v = a[(r, c)];
-            }
-        }
+        let mut lu = *a;
         let mut perm: [usize; M] = core::array::from_fn(|i| i);
-        let mut inv_diag = [0.0; M];
         for k in 0..M {
             let mut piv = k;
-            let mut best = lu[k][k].abs();
-            for (i, row) in lu.iter().enumerate().skip(k + 1) {
-                let v = row[k].abs();
+            let mut best = lu[(k, k)].abs();
+            for i in k + 1..M {
+                let v = lu[(i, k)].abs();
                 if v > best {
                     best = v;
                     piv = i;
@@ -69,21 +66,21 @@ impl<const M: usize> SmallLu<M> {
                 return None;
             }
             if piv != k {
-                lu.swap(k, piv);
+                lu.swap_rows(k, piv);
                 perm.swap(k, piv);
             }
-            let pivot_row = lu[k];
-            let inv = 1.0 / pivot_row[k];
-            inv_diag[k] = inv;
-            for row in lu.iter_mut().skip(k + 1) {
-                let f = row[k] * inv;
-                row[k] = f;
+            let inv = 1.0 / lu[(k, k)];
+            for i in k + 1..M {
+                let f = lu[(i, k)] * inv;
+                lu[(i, k)] = f;
                 for j in k + 1..M {
-                    row[j] -= f * pivot_row[j];
+                    lu[(i, j)] -= f * lu[(k, j)];
                 }
             }
         }
-        Some(Self { lu, inv_diag, perm })
+        let rows: [[f64; M]; M] = core::array::from_fn(|r| core::array::from_fn(|c| lu[(r, c)]));
+        let inv_diag = core::array::from_fn(|i| 1.0 / rows[i][i]);
+        Some(Self { lu: rows, inv_diag, perm })
     }
 
     /// Decompose `a` in a given row order, without searching for pivots: `None` when a pivot is
