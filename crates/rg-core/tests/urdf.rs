@@ -126,3 +126,50 @@ fn any_axis_and_continuous_joints() {
     let rot = nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), 0.7);
     assert!((k.pose.p - (origin.p + rot * arm)).norm() < 1e-14);
 }
+
+mod bad_input {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(512))]
+
+        /// Any text gives a chain or an error, never a panic.
+        #[test]
+        fn arbitrary_text_never_panics(text in ".{0,400}") {
+            let _ = chain_from_urdf::<7>(&text, None);
+        }
+
+        /// The Panda URDF with one attribute value replaced by junk or an extreme number: a chain
+        /// whose FK is finite, or an error naming a joint — never a panic, never a NaN.
+        #[test]
+        fn a_corrupted_attribute_is_refused_or_harmless(
+            pick in 0usize..200,
+            junk in prop_oneof![
+                Just("nan".to_string()),
+                Just("inf".to_string()),
+                Just("-1e999".to_string()),
+                Just("".to_string()),
+                Just("1 2".to_string()),
+                Just("0 0 0".to_string()),
+                "[a-z ]{0,6}",
+                (-1e6f64..1e6).prop_map(|v| v.to_string()),
+            ],
+        ) {
+            // Replace the value of the `pick`-th attribute (cycling over all of them).
+            let spans: Vec<(usize, usize)> = PANDA.match_indices("=\"").filter_map(|(i, _)| {
+                let start = i + 2;
+                PANDA[start..].find('"').map(|len| (start, start + len))
+            }).collect();
+            let (a, b) = spans[pick % spans.len()];
+            let text = format!("{}{}{}", &PANDA[..a], junk, &PANDA[b..]);
+            match chain_from_urdf::<7>(&text, None) {
+                Ok(chain) => {
+                    let k = chain.kinematics(&Vector::<7>::from_column_slice(&[0.1, -0.3, 0.2, -1.5, 0.1, 1.2, 0.3]));
+                    prop_assert!(k.pose.p.iter().chain(k.jacobian.iter()).all(|v| v.is_finite()));
+                }
+                Err(e) => prop_assert!(!e.to_string().is_empty()),
+            }
+        }
+    }
+}
