@@ -94,15 +94,31 @@ fn hat(w: &Vector<3>) -> Matrix<3, 3> {
     Matrix::<3, 3>::new(0.0, -w[2], w[1], w[2], 0.0, -w[0], -w[1], w[0], 0.0)
 }
 
-/// `exp(φ^)`: the rotation by `|φ|` about `φ/|φ|` (Rodrigues).
+/// `exp(φ^)`: the rotation by `|φ|` about `φ/|φ|` (Rodrigues, written out elementwise:
+/// `R = c I + s [a]× + (1 − c) a aᵀ`).
 pub fn exp_so3(phi: &Vector<3>) -> Matrix<3, 3> {
     let theta = phi.norm();
-    let k = hat(phi);
     if theta < 1e-8 {
+        let k = hat(phi);
         return Matrix::<3, 3>::identity() + k + k * k * 0.5;
     }
     let (s, c) = sin_cos(theta);
-    Matrix::<3, 3>::identity() + k * (s / theta) + k * k * ((1.0 - c) / (theta * theta))
+    let a = phi / theta;
+    let v = 1.0 - c;
+    let (x, y, z) = (a[0], a[1], a[2]);
+    let (xs, ys, zs) = (x * s, y * s, z * s);
+    let (xyv, xzv, yzv) = (x * y * v, x * z * v, y * z * v);
+    Matrix::<3, 3>::new(
+        c + x * x * v,
+        xyv - zs,
+        xzv + ys,
+        xyv + zs,
+        c + y * y * v,
+        yzv - xs,
+        xzv - ys,
+        yzv + xs,
+        c + z * z * v,
+    )
 }
 
 /// `log(R)`: the rotation vector `φ` with `|φ| ∈ [0, π]` and `exp(φ^) = R`.

@@ -198,6 +198,27 @@ impl<const M: usize> SmallLu<M> {
         (Matrix::<M, K>::from_fn(|i, c| x[i][c]), y)
     }
 
+    /// `A⁻¹ v` for one right-hand side.
+    #[inline]
+    pub fn solve_array(&self, v: &[f64; M]) -> [f64; M] {
+        let mut y = [0.0; M];
+        for i in 0..M {
+            let mut t = v[self.perm[i]];
+            for j in 0..i {
+                t -= self.lu[i][j] * y[j];
+            }
+            y[i] = t;
+        }
+        for i in (0..M).rev() {
+            let mut t = y[i];
+            for j in i + 1..M {
+                t -= self.lu[i][j] * y[j];
+            }
+            y[i] = t * self.inv_diag[i];
+        }
+        y
+    }
+
     /// `A⁻¹ B` by forward and back substitution.
     #[inline]
     pub fn solve<const K: usize>(&self, b: &Matrix<M, K>) -> Matrix<M, K> {

@@ -98,7 +98,7 @@ impl<const M: usize> Factor<M> {
     pub fn solve_vec(&self, b: &Vector<M>) -> Vector<M> {
         match self {
             Factor::Inverse(inv, _) => inv * b,
-            Factor::Lu(lu) => lu.solve_with::<0>(&Matrix::<M, 0>::zeros(), &core::array::from_fn(|i| b[i])).1.into(),
+            Factor::Lu(lu) => lu.solve_array(&core::array::from_fn(|i| b[i])).into(),
         }
     }
 }
