@@ -1,6 +1,8 @@
 //! The URDF loader: the shipped URDFs against the Robotics Toolbox for Python's own URDF parser
 //! (`fixtures/urdf.txt` from `fixtures/gen_urdf_fixtures.py`), the Panda URDF against the DH
 //! model, and every refusal naming its joint.
+mod fixture;
+
 use rg_core::chain::panda;
 use rg_core::urdf::{chain_from_urdf, UrdfError};
 use rg_core::Vector;
@@ -10,33 +12,13 @@ const IIWA: &str = include_str!("../../../config/robots/iiwa14.urdf");
 
 #[test]
 fn shipped_urdfs_match_the_robotics_toolbox() {
-    let text = include_str!("fixtures/urdf.txt");
-    let mut checked = 0;
-    for line in text.lines() {
-        let (file, rest) = line.split_once(' ').expect("file name");
-        let parts: Vec<Vec<f64>> =
-            rest.split('|').map(|p| p.split_whitespace().map(|v| v.parse().expect("number")).collect()).collect();
-        let [q, p, r, j] = [&parts[0], &parts[1], &parts[2], &parts[3]];
-        let chain = match file {
-            "panda.urdf" => chain_from_urdf::<7>(PANDA, None),
-            "iiwa14.urdf" => chain_from_urdf::<7>(IIWA, None),
-            other => panic!("unknown file {other}"),
-        }
-        .expect("loads");
-        let k = chain.kinematics(&Vector::<7>::from_column_slice(q));
-        for i in 0..3 {
-            assert!((k.pose.p[i] - p[i]).abs() < 1e-12, "{file} position {i}");
-            for c in 0..3 {
-                assert!((k.pose.r[(i, c)] - r[3 * i + c]).abs() < 1e-12, "{file} R[{i}][{c}]");
-            }
-        }
-        for row in 0..6 {
-            for col in 0..7 {
-                assert!((k.jacobian[(row, col)] - j[7 * row + col]).abs() < 1e-12, "{file} J[{row}][{col}]");
-            }
-        }
-        checked += 1;
-    }
+    let (panda_urdf, iiwa_urdf) = (chain_from_urdf::<7>(PANDA, None), chain_from_urdf::<7>(IIWA, None));
+    let (panda_urdf, iiwa_urdf) = (panda_urdf.expect("loads"), iiwa_urdf.expect("loads"));
+    let checked = fixture::check_all(include_str!("fixtures/urdf.txt"), |file| match file {
+        "panda.urdf" => panda_urdf,
+        "iiwa14.urdf" => iiwa_urdf,
+        other => panic!("unknown file {other}"),
+    });
     assert_eq!(checked, 16);
 }
 
