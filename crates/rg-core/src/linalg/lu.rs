@@ -222,7 +222,12 @@ impl<const M: usize> SmallLu<M> {
     /// `A⁻¹ B` by forward and back substitution.
     #[inline]
     pub fn solve<const K: usize>(&self, b: &Matrix<M, K>) -> Matrix<M, K> {
-        self.solve_with(b, &[0.0; M]).0
+        let mut out = Matrix::<M, K>::zeros();
+        for c in 0..K {
+            let x = self.solve_array(&core::array::from_fn(|i| b[(i, c)]));
+            out.set_column(c, &crate::Vector::<M>::from(x));
+        }
+        out
     }
 }
 
