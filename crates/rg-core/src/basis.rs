@@ -247,7 +247,12 @@ pub fn select<const N: usize, const M: usize>(
         let (basis, abs_det) = best(j);
         return Selection { basis, abs_det, changed: true };
     };
-    let cur_d = linalg::abs_det(&cur.j_a(j));
+    // Max-volume needs the current J_a factored; its |det| then comes with it.
+    let factor = match policy {
+        BasisPolicy::MaxVolume { .. } => linalg::Factor::try_new(&cur.j_a(j), 0.0),
+        _ => None,
+    };
+    let cur_d = factor.as_ref().map_or_else(|| linalg::abs_det(&cur.j_a(j)), |f| f.abs_det());
     let cur_d = if cur_d.is_finite() { cur_d } else { 0.0 };
     let keep = Selection { basis: cur, abs_det: cur_d, changed: false };
     let cur_ok = cur_d > min_abs_det;
@@ -255,9 +260,17 @@ pub fn select<const N: usize, const M: usize>(
         return keep;
     }
     if let (true, BasisPolicy::MaxVolume { hysteresis }) = (cur_ok, policy) {
-        let Some(f) = linalg::Factor::try_new(&cur.j_a(j), 0.0) else { return keep };
-        let x = f.solve(j);
-        return match best_swap(&cur, hysteresis, |i, k| x[(i, cur.free()[k])].abs()) {
+        let Some(f) = factor else { return keep };
+        // J_R column by column: only the free joints' columns of J_a⁻¹ J are read.
+        let free = cur.free();
+        let j_r: [crate::Vector<M>; N] = core::array::from_fn(|k| {
+            if k < free.len() {
+                f.solve_vec(&j.column(free[k]).into_owned())
+            } else {
+                crate::Vector::zeros()
+            }
+        });
+        return match best_swap(&cur, hysteresis, |i, k| j_r[k][i].abs()) {
             Some((basis, ratio)) => Selection { basis, abs_det: cur_d * ratio, changed: true },
             None => keep,
         };
