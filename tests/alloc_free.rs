@@ -61,16 +61,22 @@ fn hundred_thousand_steps_allocate_nothing() {
 /// references. All in this thread, over real shared memory, 100 000 times: 0 allocations once
 /// the peers are connected (the first exchanges, where iceoryx2 maps the peers' segments, are
 /// the connection allocations the controller counts apart).
-#[test]
-fn hundred_thousand_ipc_cycles_allocate_nothing() {
-    use rg_controller::config::{ControllerConfig, Mode};
+fn ipc_cycles<K, O, const N: usize, const M: usize, const R: usize>(
+    sc: &rg_config::Scenario,
+    model: rg_config::Model<K, O, N, M>,
+    tag: &str,
+) -> rg_ipc::JointReference
+where
+    K: rg_core::kinematics::Kinematics<N, M>,
+    O: rg_core::objective::Objective<N>,
+{
+    use rg_config::system::{ControllerConfig, Mode};
+    use rg_config::Method;
     use rg_controller::cycle::{Controller, Settings};
-    use rg_controller::scenario::Method;
     use rg_ipc::ports::{self, Services};
     use rg_ipc::{ControllerTelemetry, JointReference, JointState, ServiceNames, Setpoint};
 
-    let sc = rg_controller::scenario::Scenario::load(&common::config_dir().join("paper/fig2.toml")).expect("fig2");
-    let names = ServiceNames::new(&format!("alloc_{}", std::process::id())).expect("name");
+    let names = ServiceNames::new(&format!("alloc_{tag}_{}", std::process::id())).expect("name");
     let node = ports::open_node("alloc-free-test").expect("node");
     let services = Services::open(&node, &names).expect("services");
     // Controller side.
@@ -93,16 +99,18 @@ fn hundred_thousand_ipc_cycles_allocate_nothing() {
         max_task_speed: 50.0,
         ..ControllerConfig::default()
     };
-    let mut controller = Controller::<4, 2>::new(&sc, Method::Rg, Settings::new(&c, sc.alpha), None);
-    let p0 = sc.p0::<4>();
+    let p0 = model.p0();
+    // The path, sampled before counting (the harness's side of the exchange, not the cycle's).
+    let path: Vec<rg_core::Vector<M>> = (0..sc.samples).map(|k| model.target(&p0, k)).collect();
+    let start = model.start;
+    let mut controller = Controller::<K, O, N, M, R>::new(model, sc, Method::Rg, Settings::new(&c, sc.alpha), None);
     let mut reference = JointReference::default();
     let mut telemetry = ControllerTelemetry::default();
-    let mut state = JointState { joint_count: 4, ..JointState::default() };
-    state.q[..4].copy_from_slice(sc.start::<4>().as_slice());
+    let mut state = JointState { joint_count: N as u32, ..JointState::default() };
+    state.q[..N].copy_from_slice(start.as_slice());
     let mut one = |k: u64, reference: &mut JointReference| {
-        let idx = rg_harness::live::sample_index(k, sc.samples);
-        let t = sc.target(&p0, idx);
-        ports::send(&setpoint_pub, Setpoint::new(k, k, &[t[0], t[1]])).expect("setpoint");
+        let t = &path[rg_harness::live::sample_index(k, sc.samples)];
+        ports::send(&setpoint_pub, Setpoint::new(k, k, t.as_slice())).expect("setpoint");
         ports::send(&state_pub, state).expect("state");
         let sp = ports::newest(&setpoint_sub);
         let st = ports::newest(&state_sub);
@@ -128,8 +136,52 @@ fn hundred_thousand_ipc_cycles_allocate_nothing() {
         last = one(k, &mut reference);
     }
     let allocated = thread_allocations() - before;
-    assert_eq!(allocated, 0, "the IPC control cycle allocated");
+    assert_eq!(allocated, 0, "{tag}: the IPC control cycle allocated");
     assert_eq!(last.seq, 100_010);
     assert!(last.q_ref.iter().all(|v| v.is_finite()));
+    last
+}
+
+#[test]
+fn hundred_thousand_ipc_cycles_allocate_nothing() {
+    let sc = rg_config::Scenario::load(&common::config_dir().join("paper/fig2.toml")).expect("fig2");
+    let last = ipc_cycles::<_, _, 4, 2, 2>(&sc, sc.planar_model::<4>().expect("4 joints"), "fig2");
     assert!(last.task_error < 1e-4, "{}", last.task_error);
+}
+
+/// The same on the Panda's pose task (7 joints, M = 6, the max-volume basis, H1).
+#[test]
+fn hundred_thousand_ipc_cycles_of_the_panda_pose_task_allocate_nothing() {
+    let sc = rg_config::Scenario::load(&common::config_dir().join("robots/panda_circle.toml")).expect("panda");
+    let last = ipc_cycles::<_, _, 7, 6, 1>(&sc, sc.pose_model().expect("pose"), "panda");
+    assert!(
+        last.task_error < 1e-6 && last.orientation_error < 1e-6,
+        "{} m, {} rad",
+        last.task_error,
+        last.orientation_error
+    );
+}
+
+/// The triggered controller's wait: an event pending or a timeout, 0 allocations (iceoryx2
+/// 0.9.3's own `timed_wait_all` allocates once per call, which this wait avoids).
+#[test]
+fn the_event_wait_allocates_nothing() {
+    use rg_ipc::ports::{self, Services};
+    let names = rg_ipc::ServiceNames::new(&format!("alloc_wait_{}", std::process::id())).expect("name");
+    let node = ports::open_node("alloc-wait-test").expect("node");
+    let services = Services::open(&node, &names).expect("services");
+    let listener = ports::listener(&services.setpoint_ready).expect("listener");
+    let notifier = ports::notifier(&services.setpoint_ready).expect("notifier");
+    // Warm up, then count.
+    notifier.notify().expect("notify");
+    assert!(ports::wait_for_event(&listener, std::time::Duration::from_millis(50)));
+    let before = thread_allocations();
+    for _ in 0..1000 {
+        notifier.notify().expect("notify");
+        assert!(ports::wait_for_event(&listener, std::time::Duration::from_millis(50)), "the event arrives");
+    }
+    for _ in 0..5 {
+        assert!(!ports::wait_for_event(&listener, std::time::Duration::from_millis(1)), "a timeout");
+    }
+    assert_eq!(thread_allocations() - before, 0, "the wait allocated");
 }

@@ -44,7 +44,7 @@ fn fig2_basis_changes_and_the_task_error_stays_small_with_correction() {
 fn fig2_correction_is_what_keeps_the_path() {
     let mut sc = common::scenario("fig2");
     sc.resolver.correction = false;
-    let open = rg_harness::paper::run(&sc, Method::Rg).summary;
+    let open = rg_harness::paper::run(&sc, Method::Rg).expect("fig2").summary;
     let closed = run("fig2", Method::Rg).summary;
     assert!(
         closed.final_task_error < open.final_task_error / 10.0,

@@ -1,14 +1,15 @@
-//! Property tests of the safety layer (the CI-sized versions of the `fuzz/` targets): the
-//! setpoint check, the controller fed arbitrary setpoints, states and overruns, and the
-//! configuration parser fed arbitrary text.
+//! Property tests of the safety layer (the CI-sized versions of the `crates/rg-fuzz/` targets):
+//! the setpoint check, the controller fed arbitrary setpoints, states and overruns (the planar
+//! arm and the Panda's pose task), and the configuration parser fed arbitrary text.
 use std::path::Path;
 
 use proptest::prelude::*;
-use rg_controller::config::{ControllerConfig, Mode};
+use rg_config::system::{ControllerConfig, Mode};
+use rg_config::{Method, Model, Scenario, SystemConfig};
 use rg_controller::cycle::{Controller, Settings};
-use rg_controller::safety::{check_setpoint, Reach};
-use rg_controller::scenario::{Method, Scenario};
-use rg_controller::SystemConfig;
+use rg_controller::safety::check_setpoint;
+use rg_core::kinematics::{Kinematics, Reach};
+use rg_core::objective::Objective;
 use rg_ipc::messages::setpoint_check;
 use rg_ipc::{JointReference, JointState, Setpoint};
 
@@ -27,17 +28,18 @@ fn any_f64() -> impl Strategy<Value = f64> {
     ]
 }
 
-fn any_setpoint() -> impl Strategy<Value = Setpoint> {
+/// A setpoint of `dim` coordinates, each `any_f64` scaled by `scale`, with an occasional wrong
+/// dimension or layout version and arbitrary flags.
+fn any_setpoint(dim: u32, scale: f64) -> impl Strategy<Value = Setpoint> {
     (
-        any_f64(),
-        any_f64(),
-        prop_oneof![8 => Just(2u32), 1 => any::<u32>()],
-        prop_oneof![8 => Just(2u32), 1 => any::<u32>()],
+        proptest::collection::vec(any_f64().prop_map(move |v| v * scale), 6),
+        prop_oneof![8 => Just(dim), 1 => any::<u32>()],
+        prop_oneof![8 => Just(rg_ipc::LAYOUT_VERSION), 1 => any::<u32>()],
         any::<u32>(),
     )
-        .prop_map(|(x, y, dim, version, flags)| {
-            let mut sp = Setpoint::new(1, 0, &[x, y]);
-            sp.task_dim = dim;
+        .prop_map(move |(t, dim_sent, version, flags)| {
+            let mut sp = Setpoint::new(1, 0, &t[..dim as usize]);
+            sp.task_dim = dim_sent;
             sp.layout_version = version;
             sp.flags = flags;
             sp
@@ -48,9 +50,9 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
 
     #[test]
-    fn the_setpoint_check_accepts_exactly_the_valid_ones(sp in any_setpoint()) {
-        let reach = Reach { r_min: 0.5, r_max: 4.0 };
-        match check_setpoint(&sp, &reach) {
+    fn the_setpoint_check_accepts_exactly_the_valid_ones(sp in any_setpoint(2, 1.0)) {
+        let reach = Reach { centre: [0.0; 3], r_min: 0.5, r_max: 4.0 };
+        match check_setpoint::<2>(&sp, &reach, 0) {
             Ok(p) => {
                 prop_assert!(p.iter().all(|v| v.is_finite()));
                 prop_assert!(p.norm() <= 4.0 && p.norm() >= 0.5);
@@ -68,6 +70,11 @@ proptest! {
                     setpoint_check::UNREACHABLE
                 };
                 prop_assert_eq!(code, expected);
+                if code == setpoint_check::UNREACHABLE {
+                    // Refused as unreachable only when it really is out of the annulus.
+                    let r = sp.target[0].hypot(sp.target[1]);
+                    prop_assert!(!(0.5..=4.0).contains(&r), "refused a reachable target at r = {}", r);
+                }
             }
         }
     }
@@ -76,71 +83,103 @@ proptest! {
 #[derive(Debug, Clone)]
 enum Event {
     Setpoint(Setpoint),
-    State([f64; 4]),
+    State([f64; 8]),
     Nothing,
     Overrun(u64),
     Pause(u64),
 }
 
-fn any_event() -> impl Strategy<Value = Event> {
+fn any_event(dim: u32, scale: f64) -> impl Strategy<Value = Event> {
     prop_oneof![
-        6 => any_setpoint().prop_map(Event::Setpoint),
-        2 => [any_f64(), any_f64(), any_f64(), any_f64()].prop_map(Event::State),
+        6 => any_setpoint(dim, scale).prop_map(Event::Setpoint),
+        2 => proptest::array::uniform8(any_f64()).prop_map(Event::State),
         2 => Just(Event::Nothing),
         1 => (1u64..500).prop_map(Event::Overrun),
         1 => (1u64..300).prop_map(Event::Pause),
     ]
 }
 
+/// Feed `events` to a controller of `model`: every reference finite, inside the joint limits,
+/// within each joint's velocity bound of the previous one, and the guard never steps in.
+fn drive<K, O, const N: usize, const M: usize, const R: usize>(
+    sc: &Scenario,
+    model: Model<K, O, N, M>,
+    method: Method,
+    closed: bool,
+    events: &[Event],
+) -> Result<(), TestCaseError>
+where
+    K: Kinematics<N, M>,
+    O: Objective<N>,
+{
+    let c = ControllerConfig {
+        mode: if closed { Mode::ClosedLoop } else { Mode::OpenLoop },
+        overrun_fault_periods: 200,
+        ..ControllerConfig::default()
+    };
+    let settings = Settings::new(&c, sc.alpha);
+    let mut ctl = Controller::<K, O, N, M, R>::new(model, sc, method, settings, None);
+    let limiter = *ctl.limiter();
+    let mut prev = *ctl.q();
+    let mut now = 0u64;
+    let mut r = JointReference::default();
+    for e in events {
+        now += 1_000_000;
+        let mut skipped = 0;
+        let (mut sp, mut st) = (None, None);
+        match e {
+            Event::Setpoint(s) => sp = Some(*s),
+            Event::State(q) => {
+                let mut s = JointState { joint_count: N as u32, ..JointState::default() };
+                s.q[..N].copy_from_slice(&q[..N]);
+                st = Some(s);
+            }
+            Event::Nothing => {}
+            Event::Overrun(n) => {
+                skipped = *n;
+                now += n * 1_000_000;
+            }
+            Event::Pause(ms) => now += ms * 1_000_000,
+        }
+        ctl.cycle(now, skipped, sp.as_ref(), st.as_ref(), &mut r);
+        let q = rg_core::Vector::<N>::from_fn(|i, _| r.q_ref[i]);
+        prop_assert!(q.iter().all(|v| v.is_finite()), "{:?}", q);
+        for i in 0..N {
+            let step = (q[i] - prev[i]).abs();
+            prop_assert!(step <= limiter.max_step[i] * (1.0 + 1e-9), "joint {} step {}", i + 1, step);
+        }
+        prop_assert!(limiter.margin(&q) >= -1e-9, "outside the limits: margin {}", limiter.margin(&q));
+        prop_assert!(r.task_error.is_finite() && r.orientation_error.is_finite());
+        prev = q;
+    }
+    prop_assert_eq!(ctl.guard_trips(), 0);
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
 
     /// Whatever arrives, every reference is finite, inside the joint limits and within the
-    /// velocity bound of the previous one, and the guard never has to step in.
+    /// velocity bound of the previous one, and the guard never has to step in: the planar arm.
     #[test]
     fn the_controller_never_publishes_a_bad_reference(
-        events in proptest::collection::vec(any_event(), 1..300),
+        events in proptest::collection::vec(any_event(2, 1.0), 1..300),
         closed in any::<bool>(),
         method in prop_oneof![Just(Method::Rg), Just(Method::Pg), Just(Method::Ps)],
     ) {
         let sc = Scenario::load(&common::config_dir().join("paper/fig2.toml")).expect("fig2");
-        let c = ControllerConfig {
-            mode: if closed { Mode::ClosedLoop } else { Mode::OpenLoop },
-            overrun_fault_periods: 200,
-            ..ControllerConfig::default()
-        };
-        let settings = Settings::new(&c, sc.alpha);
-        let mut ctl = Controller::<4, 2>::new(&sc, method, settings, None);
-        let (lo, hi) = sc.limits_rad::<4>().expect("fig2 has limits");
-        let mut prev = *ctl.q();
-        let mut now = 0u64;
-        let mut r = JointReference::default();
-        for e in &events {
-            now += 1_000_000;
-            let mut skipped = 0;
-            let (mut sp, mut st) = (None, None);
-            match e {
-                Event::Setpoint(s) => sp = Some(*s),
-                Event::State(q) => {
-                    let mut s = JointState { joint_count: 4, ..JointState::default() };
-                    s.q[..4].copy_from_slice(q);
-                    st = Some(s);
-                }
-                Event::Nothing => {}
-                Event::Overrun(n) => { skipped = *n; now += n * 1_000_000; }
-                Event::Pause(ms) => now += ms * 1_000_000,
-            }
-            ctl.cycle(now, skipped, sp.as_ref(), st.as_ref(), &mut r);
-            let q = rg_core::Vector::<4>::from_fn(|i, _| r.q_ref[i]);
-            prop_assert!(q.iter().all(|v| v.is_finite()), "{:?}", q);
-            prop_assert!((q - prev).amax() <= settings.max_joint_step * (1.0 + 1e-9), "step {}", (q - prev).amax());
-            let theta = rg_core::planar::to_relative(&q);
-            for i in 0..4 {
-                prop_assert!(theta[i] >= lo[i] - 1e-9 && theta[i] <= hi[i] + 1e-9, "θ{} = {}", i + 1, theta[i]);
-            }
-            prev = q;
-        }
-        prop_assert_eq!(ctl.guard_trips(), 0);
+        drive::<_, _, 4, 2, 2>(&sc, sc.planar_model::<4>().expect("4 joints"), method, closed, &events)?;
+    }
+
+    /// The same for the Panda's pose task: 6-D setpoints of any norm and rotation.
+    #[test]
+    fn the_panda_controller_never_publishes_a_bad_reference(
+        events in proptest::collection::vec(any_event(6, 0.2), 1..300),
+        closed in any::<bool>(),
+        method in prop_oneof![Just(Method::Rg), Just(Method::Pg), Just(Method::Ps)],
+    ) {
+        let sc = Scenario::load(&common::config_dir().join("robots/panda_circle.toml")).expect("panda");
+        drive::<_, _, 7, 6, 1>(&sc, sc.pose_model().expect("pose"), method, closed, &events)?;
     }
 }
 

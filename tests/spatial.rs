@@ -126,11 +126,12 @@ fn rg_with_h1_stays_inside_the_limits_on_a_6d_circle_where_ps_leaves_them() {
     let mut lap_ends = vec![];
     for k in 0..3 * lap {
         let input = StepInput { q: q_rg, p_current: target(k), p_next: target(k + 1), alpha: 0.1 };
-        let mut out = rg.step(&task, &h, &input);
+        let out = rg.step(&task, &h, &input);
         assert_eq!(out.status, StepStatus::Ok);
-        clamps += (limiter.apply_to(&q_rg, &mut out) != 0) as usize;
-        min_scale = min_scale.min(out.scale);
-        q_rg = out.q_next;
+        let limited = limiter.limit(&q_rg, &out.q_next);
+        clamps += (limited.clamped != 0) as usize;
+        min_scale = min_scale.min(out.scale * limited.scale);
+        q_rg = limited.q_next;
         rg_margin = rg_margin.min(margin(&q_rg));
         worst_error = worst_error.max(task.task_delta(&target(k + 1), &task.task(&q_rg)).norm());
         q_ps = ps.step(&task, &Zero, &StepInput { q: q_ps, ..input }).q_next;

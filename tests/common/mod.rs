@@ -18,7 +18,7 @@ pub fn scenario(name: &str) -> Scenario {
 
 /// Run a paper scenario.
 pub fn run(name: &str, method: Method) -> Run {
-    rg_harness::paper::run(&scenario(name), method)
+    rg_harness::paper::run(&scenario(name), method).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
 /// The directory holding the workspace's binaries for the profile this test was built with

@@ -1,6 +1,8 @@
 //! The control cycle's mathematics, apart from any transport: one call per cycle, given the
 //! newest setpoint and joint state (if any arrived), returns the joint reference to publish.
 //! It allocates nothing, takes no lock and does not panic (tested in `tests/alloc_free.rs`).
+//! One type serves every arm: the paper's planar arm (M = 2) and the spatial chains' position
+//! (M = 3) and pose (M = 6) tasks, built by `rg_config::model`.
 //!
 //! Per cycle, with `p^k` the target the current reference answers (the checks themselves are
 //! in [`crate::safety`]):
@@ -21,30 +23,22 @@
 //!    to the maximum task speed (`TARGET_LIMITED`).
 //! 6. Hard-limit clamp and velocity scaling against the previous reference, then the output
 //!    guard; a guard trip repeats the previous reference (`GUARD_TRIPPED`).
-use rg_core::kinematics::Kinematics;
+//!
+//! The reported task error is the resolver's own error after the step (position and
+//! orientation apart); only when the limiter changed the step does the cycle run one more
+//! forward kinematics for it. A holding cycle keeps the last error and objective.
+use rg_config::model::{AnyResolver, Model};
+use rg_config::system::{ControllerConfig, FaultReset, Mode};
+use rg_config::{Method, Scenario};
+use rg_core::kinematics::{Kinematics, Reach};
+use rg_core::limits::JointLimiter;
 use rg_core::objective::Objective;
-use rg_core::planar::Planar;
-use rg_core::resolver::{
-    ProjectedGradient, PseudoInverse, ReducedGradient, Resolver, ResolverConfig, StepInput, StepStatus,
-};
+use rg_core::resolver::{StepInput, StepStatus};
 use rg_core::Vector;
 use rg_ipc::messages::{fault, setpoint_check, status};
-use rg_ipc::{JointReference, JointState, Setpoint, LAYOUT_VERSION, MAX_JOINTS};
+use rg_ipc::{JointReference, JointState, Setpoint, LAYOUT_VERSION, MAX_JOINTS, MAX_TASK};
 
-use crate::config::{ControllerConfig, FaultReset, Mode};
-use crate::safety::{check_setpoint, limit_target, OutputLimits, OverrunMonitor, Reach};
-use crate::scenario::{objective, resolver_config, Method, Scenario, ScenarioObjective};
-
-/// One of the three resolvers, chosen at start-up.
-#[derive(Debug, Clone)]
-pub enum AnyResolver<const N: usize, const R: usize> {
-    /// Reduced Gradient.
-    Rg(ReducedGradient<N, 2, R>),
-    /// Projected Gradient.
-    Pg(ProjectedGradient<N, 2>),
-    /// Pseudo-inverse.
-    Ps(PseudoInverse<N, 2>),
-}
+use crate::safety::{check_setpoint, limit_target, OverrunMonitor};
 
 /// The controller's settings, in cycle units (from `[controller]` and the rate).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -53,16 +47,20 @@ pub struct Settings {
     pub mode: Mode,
     /// Gradient step per cycle.
     pub alpha: f64,
+    /// Period, s.
+    pub period_s: f64,
     /// Closed loop: a joint state older than this is not used, ns.
     pub state_timeout_ns: u64,
     /// Closed loop: consecutive `PLANT_LOST` cycles that latch a fault.
     pub plant_lost_cycles: u32,
     /// No valid setpoint for this long: hold, ns.
     pub setpoint_timeout_ns: u64,
-    /// Largest target motion per cycle, task units.
+    /// Largest target translation per cycle (m; the planar arm: its unit).
     pub max_task_step: f64,
-    /// Largest joint reference motion per cycle, rad.
-    pub max_joint_step: f64,
+    /// Largest target rotation per cycle, rad.
+    pub max_rotation_step: f64,
+    /// Cap on every joint's velocity, rad/s.
+    pub max_joint_velocity: f64,
     /// Overrun-burst limit in periods (0: off).
     pub overrun_fault_periods: u64,
     /// How a fault is cleared.
@@ -76,33 +74,40 @@ impl Settings {
         Self {
             mode: c.mode,
             alpha,
+            period_s,
             state_timeout_ns: (c.state_timeout_ms * 1e6) as u64,
             plant_lost_cycles: c.plant_lost_cycles,
             setpoint_timeout_ns: (c.setpoint_timeout_ms * 1e6) as u64,
             max_task_step: c.max_task_speed * period_s,
-            max_joint_step: c.max_joint_velocity * period_s,
+            max_rotation_step: c.max_rotation_speed * period_s,
+            max_joint_velocity: c.max_joint_velocity,
             overrun_fault_periods: c.overrun_fault_periods,
             fault_reset: c.fault_reset,
         }
     }
 }
 
-/// The controller state of an `N`-joint planar arm (`R = N − 2`).
+/// The controller state for kinematics `K` (N joints, M task coordinates, R = N − M free
+/// joints) and objective `O`.
 #[derive(Debug, Clone)]
-pub struct Controller<const N: usize, const R: usize> {
-    arm: Planar<N>,
-    objective: ScenarioObjective<N>,
-    resolver: AnyResolver<N, R>,
+pub struct Controller<K, O, const N: usize, const M: usize, const R: usize> {
+    kin: K,
+    objective: O,
+    resolver: AnyResolver<N, M, R>,
     settings: Settings,
     reach: Reach,
-    limits: OutputLimits<N>,
+    rotation_rows: usize,
+    limiter: JointLimiter<N>,
     overruns: OverrunMonitor,
-    /// Own reference `q^k` (the paper's absolute angles): the last one published.
+    /// Own reference `q^k`: the last one published.
     q: Vector<N>,
     /// The target the reference answers, `p^k`.
-    p: Vector<2>,
+    p: Vector<M>,
     /// The newest accepted setpoint's target (approached at the maximum task speed).
-    goal: Vector<2>,
+    goal: Vector<M>,
+    /// `H(q)`, and the position and orientation errors of `q` against `p`.
+    h: f64,
+    errors: (f64, f64),
     setpoint_seq: u64,
     setpoint_stamp_ns: u64,
     setpoint_ns: Option<u64>,
@@ -124,42 +129,44 @@ pub struct CycleReport {
     pub new_setpoint: bool,
 }
 
-impl<const N: usize, const R: usize> Controller<N, R> {
-    const SIZES_OK: () = assert!(N == R + 2 && N <= MAX_JOINTS, "R must be N − 2 and N ≤ MAX_JOINTS");
+impl<K, O, const N: usize, const M: usize, const R: usize> Controller<K, O, N, M, R>
+where
+    K: Kinematics<N, M>,
+    O: Objective<N>,
+{
+    const SIZES_OK: () =
+        assert!(N == R + M && N <= MAX_JOINTS && M <= MAX_TASK, "R must be N − M, N ≤ MAX_JOINTS, M ≤ MAX_TASK");
 
-    /// A controller for `scenario`'s arm and objective, starting at `start` (the measured
-    /// posture of a running plant, else the scenario's start posture).
-    pub fn new(scenario: &Scenario, method: Method, settings: Settings, start: Option<Vector<N>>) -> Self {
+    /// A controller for `model` (built from `scenario`) running `method`, starting at `start`
+    /// (the measured posture of a running plant, else the model's start posture).
+    pub fn new(
+        model: Model<K, O, N, M>,
+        scenario: &Scenario,
+        method: Method,
+        settings: Settings,
+        start: Option<Vector<N>>,
+    ) -> Self {
         #[allow(clippy::let_unit_value)]
         let () = Self::SIZES_OK;
-        // The resolver keeps the paper's own step bound; the velocity limit is applied after it,
+        // The resolver keeps the scenario's own step bound; the joint limiter runs after it,
         // against the previous reference (the same thing in open loop; in closed loop it lets
         // the reference lead the lagging measured state by as much as the servo needs).
-        let config: ResolverConfig = resolver_config(scenario, method);
-        let resolver = match method {
-            Method::Rg => {
-                let mut rg = ReducedGradient::<N, 2, R>::new(config);
-                if let Some(b) = scenario.initial_basis::<N>() {
-                    rg = rg.with_initial_basis(b);
-                }
-                AnyResolver::Rg(rg)
-            }
-            Method::Pg => AnyResolver::Pg(ProjectedGradient::new(config)),
-            Method::Ps => AnyResolver::Ps(PseudoInverse::new(config)),
-        };
-        let arm = scenario.arm::<N>();
-        let (r_min, r_max) = arm.reach();
-        let q = start.filter(|q| q.iter().all(|v| v.is_finite())).unwrap_or_else(|| scenario.start::<N>());
-        let p = arm.task(&q);
+        let resolver = AnyResolver::new(method, scenario.resolver_config(method), model.initial_basis);
+        let q = start.filter(|q| q.iter().all(|v| v.is_finite())).unwrap_or(model.start);
+        let p = model.kinematics.task(&q);
+        let h = model.objective.value(&q);
         Self {
+            limiter: model.bounds.limiter(settings.period_s, settings.max_joint_velocity),
             p,
             goal: p,
-            arm,
-            objective: objective::<N>(scenario),
+            h,
+            errors: (0.0, 0.0),
+            kin: model.kinematics,
+            objective: model.objective,
             resolver,
             settings,
-            reach: Reach { r_min, r_max },
-            limits: OutputLimits { hard: scenario.limits_rad::<N>(), max_step: settings.max_joint_step },
+            reach: model.reach,
+            rotation_rows: model.rotation_rows,
             overruns: OverrunMonitor::new(settings.overrun_fault_periods),
             q,
             setpoint_seq: 0,
@@ -178,6 +185,21 @@ impl<const N: usize, const R: usize> Controller<N, R> {
     /// The current reference `q^k`.
     pub fn q(&self) -> &Vector<N> {
         &self.q
+    }
+
+    /// The target the current reference answers, `p^k`.
+    pub fn p(&self) -> &Vector<M> {
+        &self.p
+    }
+
+    /// The kinematics.
+    pub fn kinematics(&self) -> &K {
+        &self.kin
+    }
+
+    /// The joint limiter (bounds per period).
+    pub fn limiter(&self) -> &JointLimiter<N> {
+        &self.limiter
     }
 
     /// Output-guard trips so far.
@@ -225,11 +247,9 @@ impl<const N: usize, const R: usize> Controller<N, R> {
         r.basis_mask = basis_mask;
         r.setpoint_check = self.check;
         r.fault = self.fault;
-        r.objective = self.objective.value(&self.q);
-        r.task_error = (self.arm.task(&self.q) - self.p).norm();
-        for i in 0..N {
-            r.q_ref[i] = self.q[i];
-        }
+        r.objective = self.h;
+        (r.task_error, r.orientation_error) = self.errors;
+        r.q_ref[..N].copy_from_slice(self.q.as_slice());
     }
 
     fn take_state(&mut self, state: &JointState, now_ns: u64) {
@@ -264,7 +284,7 @@ impl<const N: usize, const R: usize> Controller<N, R> {
         let mut new_setpoint = false;
         let mut reset = false;
         if let Some(sp) = setpoint {
-            match check_setpoint(sp, &self.reach) {
+            match check_setpoint::<M>(sp, &self.reach, self.rotation_rows) {
                 Ok(goal) => {
                     self.check = setpoint_check::OK;
                     self.goal = goal;
@@ -323,55 +343,83 @@ impl<const N: usize, const R: usize> Controller<N, R> {
             false
         };
         if !hold {
-            let (p_next, limited) = limit_target(&self.p, &self.goal, s.max_task_step);
-            if limited {
-                bits |= status::TARGET_LIMITED;
-                if self.check == setpoint_check::OK {
-                    self.check = setpoint_check::JUMP;
-                }
-            }
-            let input = StepInput { q: q_k, p_current: self.p, p_next, alpha: s.alpha };
-            let out_step = match &mut self.resolver {
-                AnyResolver::Rg(r) => r.step(&self.arm, &self.objective, &input),
-                AnyResolver::Pg(r) => r.step(&self.arm, &self.objective, &input),
-                AnyResolver::Ps(r) => r.step(&self.arm, &self.objective, &input),
-            };
-            match out_step.status {
-                StepStatus::Ok => {}
-                StepStatus::Degenerate => bits |= status::DEGENERATE,
-                // Inputs are checked above; were one not finite, dq = 0 and the guard decides.
-                StepStatus::InvalidInput => {}
-            }
-            if out_step.scale < 1.0 {
-                bits |= status::VELOCITY_LIMITED;
-            }
-            if let Some(b) = out_step.basis {
-                for &i in b.basic() {
-                    basis_mask |= 1 << i;
-                }
-            }
-            let (q_next, limit_bits) = self.limits.limit(&self.q, &out_step.q_next);
-            bits |= limit_bits;
-            if self.limits.guard(&self.q, &q_next) {
-                self.q = q_next;
-                self.p = p_next;
-            } else {
-                bits |= status::GUARD_TRIPPED;
-                self.guard_trips += 1;
-            }
+            bits |= self.step(q_k, &mut basis_mask);
         }
         self.fill(out, now_ns, bits, basis_mask);
         CycleReport { status: bits, new_setpoint }
+    }
+
+    /// Steps 5 and 6 of the module docs: the resolver step from `q_k` toward the (speed-limited)
+    /// goal, the joint limiter, the guard. Returns the status bits it set.
+    #[inline]
+    fn step(&mut self, q_k: Vector<N>, basis_mask: &mut u32) -> u32 {
+        let s = self.settings;
+        let mut bits = 0;
+        let (p_next, limited) =
+            limit_target(&self.kin, &self.p, &self.goal, s.max_task_step, s.max_rotation_step, self.rotation_rows);
+        if limited {
+            bits |= status::TARGET_LIMITED;
+            if self.check == setpoint_check::OK {
+                self.check = setpoint_check::JUMP;
+            }
+        }
+        let input = StepInput { q: q_k, p_current: self.p, p_next, alpha: s.alpha };
+        let out = self.resolver.step(&self.kin, &self.objective, &input);
+        match out.status {
+            StepStatus::Ok => {}
+            StepStatus::Degenerate => bits |= status::DEGENERATE,
+            // Inputs are checked above; were one not finite, dq = 0 and the guard decides.
+            StepStatus::InvalidInput => {}
+        }
+        if out.scale < 1.0 {
+            bits |= status::STEP_BOUNDED;
+        }
+        if let Some(b) = out.basis {
+            for &i in b.basic() {
+                *basis_mask |= 1 << i;
+            }
+        }
+        let limited = self.limiter.limit(&self.q, &out.q_next);
+        if limited.clamped != 0 {
+            bits |= status::POSITION_CLAMPED;
+        }
+        if limited.scale < 1.0 {
+            bits |= status::VELOCITY_LIMITED;
+        }
+        if self.limiter.guard(&self.q, &limited.q_next) {
+            let error = if limited.q_next == out.q_next {
+                out.error_after
+            } else {
+                self.kin.error(&limited.q_next, &self.kin.target(&p_next))
+            };
+            self.q = limited.q_next;
+            self.p = p_next;
+            self.errors = rg_config::model::split(&error, self.rotation_rows);
+            self.h = self.objective.value(&self.q);
+        } else {
+            bits |= status::GUARD_TRIPPED;
+            self.guard_trips += 1;
+        }
+        bits
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rg_config::model::ScenarioObjective;
+    use rg_core::planar::Planar;
+    use rg_core::resolver::{ReducedGradient, Resolver};
     use std::path::Path;
+
+    type Fig2 = Controller<Planar<4>, ScenarioObjective<4>, 4, 2, 2>;
 
     fn fig2() -> Scenario {
         Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/paper/fig2.toml")).expect("fig2")
+    }
+
+    fn new(sc: &Scenario, settings: Settings, start: Option<Vector<4>>) -> Fig2 {
+        Controller::new(sc.planar_model::<4>().expect("4 joints"), sc, Method::Rg, settings, start)
     }
 
     /// 1 kHz, the paper's step sizes allowed (as the paper-replay configs do).
@@ -380,8 +428,8 @@ mod tests {
         Settings::new(&c, 0.1)
     }
 
-    fn controller(mode: Mode) -> Controller<4, 2> {
-        Controller::new(&fig2(), Method::Rg, settings(mode), None)
+    fn controller(mode: Mode) -> Fig2 {
+        new(&fig2(), settings(mode), None)
     }
 
     const MS: u64 = 1_000_000;
@@ -418,20 +466,28 @@ mod tests {
     fn matches_the_offline_step() {
         let sc = fig2();
         let mut c = controller(Mode::OpenLoop);
-        let p0 = sc.p0::<4>();
-        let target = sc.target(&p0, 1);
+        let model = sc.planar_model::<4>().expect("4 joints");
+        let p0 = model.p0();
+        let target = model.target(&p0, 1);
         let mut r = JointReference::default();
         let rep = c.cycle(10, 0, Some(&Setpoint::new(1, 5, &[target[0], target[1]])), None, &mut r);
         assert!(rep.new_setpoint);
         assert_eq!((r.setpoint_seq, r.setpoint_stamp_ns, r.status), (1, 5, 0));
-        assert!(r.task_error < 1e-4, "{}", r.task_error);
-        assert_ne!(r.basis_mask, 0);
+        // The same step taken by the bare resolver, as the offline runner takes it: equal bits.
+        let mut rg = ReducedGradient::<4, 2, 2>::new(sc.resolver_config(Method::Rg));
+        let input = StepInput { q: model.start, p_current: p0, p_next: target, alpha: 0.1 };
+        let out = rg.step(&model.kinematics, &model.objective, &input);
+        assert_eq!(&r.q_ref[..4], out.q_next.as_slice());
+        assert_eq!(r.task_error, out.task_error_after);
+        assert_eq!(r.objective, model.objective.value(&out.q_next));
+        let mask = out.basis.expect("RG has a basis").basic().iter().fold(0, |m, i| m | 1 << i);
+        assert_eq!(r.basis_mask, mask);
     }
 
     #[test]
     fn a_jump_is_approached_at_the_maximum_task_speed() {
         let mut c = controller(Mode::OpenLoop);
-        let p0 = c.arm.task(c.q());
+        let p0 = c.kinematics().task(c.q());
         let far = p0 + Vector::<2>::new(-0.5, 0.0); // 0.5 away; 50 units/s at 1 kHz: 0.05 per cycle
         let mut r = JointReference::default();
         let mut prev = *c.q();
@@ -440,19 +496,19 @@ mod tests {
             let rep = c.cycle(k * MS, 0, (k == 0).then_some(&sp), None, &mut r);
             assert_ne!(rep.status & status::TARGET_LIMITED, 0, "cycle {k}");
             assert_eq!(r.setpoint_check, setpoint_check::JUMP);
-            assert!(((c.p - p0).norm() - 0.05 * (k + 1) as f64).abs() < 1e-12);
+            assert!(((c.p() - p0).norm() - 0.05 * (k + 1) as f64).abs() < 1e-12);
             assert!((c.q() - prev).amax() <= 0.25 + 1e-12);
             prev = *c.q();
         }
         let rep = c.cycle(10 * MS, 0, None, None, &mut r);
         assert_eq!(rep.status & status::TARGET_LIMITED, 0, "reached");
-        assert_eq!(c.p, far);
+        assert_eq!(*c.p(), far);
     }
 
     #[test]
     fn stale_setpoints_hold_the_posture_and_resume_smoothly() {
         let mut c = controller(Mode::OpenLoop);
-        let p0 = c.arm.task(c.q());
+        let p0 = c.kinematics().task(c.q());
         let mut r = JointReference::default();
         c.cycle(0, 0, Some(&Setpoint::new(1, 0, &[p0[0], p0[1]])), None, &mut r);
         c.cycle(50 * MS, 0, None, None, &mut r);
@@ -477,7 +533,7 @@ mod tests {
             assert_eq!(c.cycle(k * MS, 0, None, None, &mut r).status & status::FAULT, 0);
         }
         let q = *c.q();
-        let p0 = c.arm.task(&q);
+        let p0 = c.kinematics().task(&q);
         let sp = Setpoint::new(1, 0, &[p0[0], p0[1]]);
         let rep = c.cycle(100 * MS, 0, Some(&sp), Some(&state_at(&q)), &mut r);
         assert_eq!(rep.status & status::PLANT_LOST, 0);
@@ -506,26 +562,22 @@ mod tests {
     #[test]
     fn restart_only_faults_ignore_the_reset_flag() {
         let c = ControllerConfig { fault_reset: FaultReset::Restart, overrun_fault_periods: 5, ..Default::default() };
-        let mut c = Controller::<4, 2>::new(&fig2(), Method::Rg, Settings::new(&c, 0.1), None);
+        let mut c = new(&fig2(), Settings::new(&c, 0.1), None);
         let mut r = JointReference::default();
         assert_ne!(c.cycle(MS, 6, None, None, &mut r).status & status::FAULT, 0);
         assert_eq!(r.fault, fault::OVERRUNS);
-        let p = c.p;
+        let p = *c.p();
         let reset = Setpoint { flags: Setpoint::FLAG_RESET, ..Setpoint::new(1, 0, &[p[0], p[1]]) };
         assert_ne!(c.cycle(2 * MS, 0, Some(&reset), None, &mut r).status & status::FAULT, 0);
     }
 
     #[test]
     fn a_closed_loop_state_far_away_moves_the_reference_at_the_velocity_limit() {
-        let mut c = Controller::<4, 2>::new(
-            &fig2(),
-            Method::Rg,
-            Settings::new(&ControllerConfig { mode: Mode::ClosedLoop, ..Default::default() }, 0.1),
-            None,
-        );
+        let mut c =
+            new(&fig2(), Settings::new(&ControllerConfig { mode: Mode::ClosedLoop, ..Default::default() }, 0.1), None);
         let mut r = JointReference::default();
         let q0 = *c.q();
-        let p0 = c.arm.task(&q0);
+        let p0 = c.kinematics().task(&q0);
         let far = q0 + Vector::<4>::new(0.3, 0.0, 0.0, -0.5);
         let sp = Setpoint::new(1, 0, &[p0[0], p0[1]]);
         let rep = c.cycle(0, 0, Some(&sp), Some(&state_at(&far)), &mut r);
@@ -537,9 +589,9 @@ mod tests {
     #[test]
     fn starts_at_the_measured_posture_when_given_one() {
         let q = Vector::<4>::new(0.1, 0.2, 0.3, 0.4);
-        let c = Controller::<4, 2>::new(&fig2(), Method::Rg, settings(Mode::OpenLoop), Some(q));
+        let c = new(&fig2(), settings(Mode::OpenLoop), Some(q));
         assert_eq!(*c.q(), q);
-        let c = Controller::<4, 2>::new(&fig2(), Method::Rg, settings(Mode::OpenLoop), Some(Vector::repeat(f64::NAN)));
-        assert_eq!(*c.q(), fig2().start::<4>());
+        let c = new(&fig2(), settings(Mode::OpenLoop), Some(Vector::repeat(f64::NAN)));
+        assert_eq!(c.q().as_slice(), fig2().start_rad().as_slice());
     }
 }

@@ -9,7 +9,7 @@
 //! resolver step → publish the reference (+ notify) → record timing → publish telemetry.
 //!
 //! **Allocations.** The global allocator counts per thread, and
-//! [`rg_controller::alloc_judge`] sorts each cycle's allocations into *connection* and
+//! [`rg_rt::alloc_judge`] sorts each cycle's allocations into *connection* and
 //! *steady-state* ones. A connection event is a change in the number of ports, or the first
 //! setpoint or joint state from a publisher not heard from before. (A peer restarted after
 //! `kill -9` removes its dead predecessor's ports and adds its own, possibly between two
@@ -22,17 +22,19 @@
 use std::path::PathBuf;
 use std::time::Duration;
 
-use anyhow::{bail, Context as _};
+use anyhow::Context as _;
 use clap::Parser;
-use rg_controller::alloc_judge::AllocationJudge;
-use rg_controller::config::Mode;
+use rg_config::model::{Model, ModelVisitor};
+use rg_config::{ConfigError, Mode, SystemConfig};
 use rg_controller::cycle::{Controller, Settings};
-use rg_controller::stats::LatencyHistogram;
-use rg_controller::SystemConfig;
+use rg_core::kinematics::Kinematics;
+use rg_core::objective::Objective;
 use rg_ipc::ports::{self, Services};
 use rg_ipc::{ControllerTelemetry, JointReference, ServiceNames};
 use rg_rt::alloc_counter::{thread_allocations, CountingAllocator};
+use rg_rt::alloc_judge::AllocationJudge;
 use rg_rt::clock::{monotonic_ns, PeriodicClock};
+use rg_rt::stats::LatencyHistogram;
 
 #[global_allocator]
 static ALLOCATOR: CountingAllocator = CountingAllocator;
@@ -54,7 +56,7 @@ fn main() {
         Ok(()) => {}
         Err(e) => {
             eprintln!("rg-controller: error: {e:#}");
-            std::process::exit(rg_controller::ConfigError::exit_code(&e));
+            std::process::exit(ConfigError::exit_code(&e));
         }
     }
 }
@@ -63,12 +65,23 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
     let (cfg, names) = SystemConfig::load_for(&cli.config, cli.instance.as_deref())?;
     rg_rt::signal::install_termination_handler().context("installing the SIGINT/SIGTERM handler")?;
     ports::quiet_logs();
-    match cfg.scenario.joints() {
-        3 => run_n::<3, 1>(&cfg, &names),
-        4 => run_n::<4, 2>(&cfg, &names),
-        5 => run_n::<5, 3>(&cfg, &names),
-        6 => run_n::<6, 4>(&cfg, &names),
-        n => bail!("{} joints are not supported (3 to 6)", n),
+    cfg.scenario.visit(Run { cfg: &cfg, names: &names })?
+}
+
+/// The process for the scenario's model, instantiated per shape by `rg_config::model`.
+struct Run<'a> {
+    cfg: &'a SystemConfig,
+    names: &'a ServiceNames,
+}
+
+impl ModelVisitor for Run<'_> {
+    type Output = anyhow::Result<()>;
+    fn visit<K, O, const N: usize, const M: usize, const R: usize>(self, model: Model<K, O, N, M>) -> Self::Output
+    where
+        K: Kinematics<N, M> + Copy + std::fmt::Debug + Send + 'static,
+        O: Objective<N> + Copy + std::fmt::Debug + Send + 'static,
+    {
+        run_model::<K, O, N, M, R>(self.cfg, self.names, model)
     }
 }
 
@@ -78,14 +91,17 @@ fn warn(what: &str, e: impl std::fmt::Display) {
 
 /// The telemetry fields every sample carries, the last (`SHUTDOWN`) one included: the
 /// reference's status and cycle, and the running counters.
-fn health<const N: usize, const R: usize>(
+fn health<K, O, const N: usize, const M: usize, const R: usize>(
     t: &mut ControllerTelemetry,
     r: &JointReference,
     now: u64,
     clock: &PeriodicClock,
     allocations: &AllocationJudge,
-    controller: &Controller<N, R>,
-) {
+    controller: &Controller<K, O, N, M, R>,
+) where
+    K: Kinematics<N, M>,
+    O: Objective<N>,
+{
     t.status = r.status;
     t.cycle = r.seq;
     t.cycle_start_ns = now;
@@ -98,7 +114,15 @@ fn health<const N: usize, const R: usize>(
     t.fault = controller.fault();
 }
 
-fn run_n<const N: usize, const R: usize>(cfg: &SystemConfig, names: &ServiceNames) -> anyhow::Result<()> {
+fn run_model<K, O, const N: usize, const M: usize, const R: usize>(
+    cfg: &SystemConfig,
+    names: &ServiceNames,
+    model: Model<K, O, N, M>,
+) -> anyhow::Result<()>
+where
+    K: Kinematics<N, M>,
+    O: Objective<N>,
+{
     let c = &cfg.controller;
     let node = ports::open_node(&format!("rg-controller.{}", names.instance())).context("creating the node")?;
     let services = Services::open(&node, names).context("opening the services")?;
@@ -118,7 +142,7 @@ fn run_n<const N: usize, const R: usize>(cfg: &SystemConfig, names: &ServiceName
     let start = ports::first_sample(&services.state, &state_sub, Duration::from_millis(200))
         .filter(|s| s.layout_version == rg_ipc::LAYOUT_VERSION && s.joint_count as usize == N)
         .map(|s| rg_core::Vector::<N>::from_fn(|i, _| s.q[i]));
-    let mut controller = Controller::<N, R>::new(&cfg.scenario, c.method, settings, start);
+    let mut controller = Controller::<K, O, N, M, R>::new(model, &cfg.scenario, c.method, settings, start);
     let mut wakeup = LatencyHistogram::new();
     let mut compute = LatencyHistogram::new();
     let mut setpoint_age = LatencyHistogram::new();
@@ -147,9 +171,11 @@ fn run_n<const N: usize, const R: usize>(cfg: &SystemConfig, names: &ServiceName
         }
     }
     eprintln!(
-        "rg-controller: instance {} · {} joints · {} · {} · {} Hz · start {}{}",
+        "rg-controller: instance {} · {} · {} joints, task {} · {} · {} · {} Hz · start {}{}",
         names.instance(),
+        cfg.scenario.name,
         N,
+        M,
         c.method.as_str(),
         c.mode.as_str(),
         c.rate_hz,
@@ -168,11 +194,14 @@ fn run_n<const N: usize, const R: usize>(cfg: &SystemConfig, names: &ServiceName
     let (mut setpoint_origin, mut state_origin) = (0u128, 0u128);
     let mut cycles: u64 = 0;
     let mut last_cycle_ns = monotonic_ns();
+    // Counted from before the wait, and across idle triggered passes (which publish nothing):
+    // each cycle's count holds everything the thread did since the previous cycle's count.
+    let mut a0 = thread_allocations();
 
     // ---- the cycle: no allocation, no lock, no panic from here to the loop's end ----
     loop {
         let (now, lateness, skipped) = if let Some(listener) = &setpoint_ready {
-            let _ = listener.timed_wait_all(|_| {}, Duration::from_millis(10));
+            ports::wait_for_event(listener, Duration::from_millis(10));
             (monotonic_ns(), 0i64, 0u64)
         } else {
             let tick = clock.wait();
@@ -181,7 +210,6 @@ fn run_n<const N: usize, const R: usize>(cfg: &SystemConfig, names: &ServiceName
         if rg_rt::signal::termination_requested() {
             break;
         }
-        let a0 = thread_allocations();
         let setpoint_in = ports::newest_with_origin(&setpoint_sub);
         let state_in = ports::newest_with_origin(&state_sub);
         let mut new_peer = false;
@@ -231,7 +259,9 @@ fn run_n<const N: usize, const R: usize>(cfg: &SystemConfig, names: &ServiceName
         let now_fingerprint = services.connection_fingerprint();
         let event = new_peer || now_fingerprint != fingerprint;
         fingerprint = now_fingerprint;
-        allocations.record(reference.seq, thread_allocations() - a0, event);
+        let a1 = thread_allocations();
+        allocations.record(reference.seq, a1 - a0, event);
+        a0 = a1;
     }
     // ---- end of the cycle ----
     allocations.finish();

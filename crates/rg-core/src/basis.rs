@@ -6,9 +6,24 @@
 //! does that over all `C(N, M)` partitions, with a hysteresis factor: exact ties do occur (in the
 //! disc and self-motion scenarios several partitions have the same `|det J_a|`), and switching
 //! between equals only adds kinks to the joint path.
+//!
+//! **Ties.** Rounding breaks an exact tie at random, so every comparison asks the challenger to
+//! beat the current basis by more than [`TIE`] (relative) on top of the hysteresis: with
+//! hysteresis 1 — the scheme as printed, the best basis at every step — equals keep the current
+//! basis.
 use core::fmt;
 
 use crate::{linalg, Matrix};
+
+/// Relative margin within which two `|det J_a|` count as equal (rounding, not conditioning).
+pub const TIE: f64 = 1e-9;
+
+/// The factor a challenger's `|det J_a|` must exceed the current one's by: the hysteresis (at
+/// least 1) and the tie margin.
+#[inline]
+fn switch_factor(hysteresis: f64) -> f64 {
+    hysteresis.max(1.0) * (1.0 + TIE)
+}
 
 /// A partition of `N` joints: the first `M` entries of [`Basis::order`] are the basic joints
 /// `q_a`, the remaining `N − M` the free joints `q_b`; each group ascending, 0-based.
@@ -221,7 +236,7 @@ pub fn best_swap<const N: usize, const M: usize>(
     hysteresis: f64,
     ratio: impl Fn(usize, usize) -> f64,
 ) -> Option<(Basis<N, M>, f64)> {
-    let (mut best, mut at) = (hysteresis.max(1.0), None);
+    let (mut best, mut at) = (switch_factor(hysteresis), None);
     for i in 0..M {
         for k in 0..N - M {
             let v = ratio(i, k);
@@ -277,8 +292,8 @@ pub fn select<const N: usize, const M: usize>(
     }
     let (best_a, best_d) = scan(j);
     let factor = match policy {
-        BasisPolicy::Exhaustive { hysteresis } | BasisPolicy::MaxVolume { hysteresis } => hysteresis.max(1.0),
-        BasisPolicy::Fixed => 1.0,
+        BasisPolicy::Exhaustive { hysteresis } | BasisPolicy::MaxVolume { hysteresis } => switch_factor(hysteresis),
+        BasisPolicy::Fixed => switch_factor(1.0),
     };
     let switch = best_a[..] != *cur.basic() && if cur_ok { best_d > factor * cur_d } else { best_d > cur_d };
     if switch {
@@ -325,5 +340,10 @@ mod tests {
         let s = select(&j, Some(other), BasisPolicy::Exhaustive { hysteresis: 1.0 }, 1e-9);
         assert!(!s.changed);
         assert_eq!(s.basis, other);
+        // A tie broken by rounding is still a tie.
+        let j = Matrix::<2, 3>::new(1.0 + 1e-15, 0.0, 1.0, 0.0, 1.0, 0.0);
+        assert!(!select(&j, Some(other), BasisPolicy::Exhaustive { hysteresis: 1.0 }, 1e-9).changed);
+        let j = Matrix::<2, 3>::new(1.0 + 1e-6, 0.0, 1.0, 0.0, 1.0, 0.0);
+        assert!(select(&j, Some(other), BasisPolicy::Exhaustive { hysteresis: 1.0 }, 1e-9).changed);
     }
 }

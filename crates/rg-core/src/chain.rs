@@ -274,6 +274,31 @@ impl<const N: usize> Chain<N> {
         Kinematics6 { pose, jacobian }
     }
 
+    /// The reach of the end frame's origin, ignoring joint limits (a sphere; an outer bound).
+    ///
+    /// The distance between consecutive joint origins is fixed (a rigid offset in the previous
+    /// joint's frame), so `|p − o_1| ≤ Σ_{i>1} |t_i| + |t_tool|` by the triangle inequality. The
+    /// centre is the *shoulder*: the second joint's origin when it lies on the first joint's axis
+    /// (then no joint moves it: the Panda's and the iiwa's at 0.333 m and 0.36 m), else the
+    /// first joint's origin.
+    pub fn reach(&self) -> crate::kinematics::Reach {
+        let mut centre = self.origins.first().map_or(Vector::<3>::zeros(), |o| o.t.p);
+        let mut first = 1;
+        if N > 1 {
+            let t1 = self.origins[1].t.p;
+            if t1[0].abs() < 1e-12 && t1[1].abs() < 1e-12 {
+                centre += self.origins[0].t.r.column(2) * t1[2];
+                first = 2;
+            }
+        }
+        let links: f64 = self.origins.iter().skip(first).map(|o| o.t.p.norm()).sum();
+        crate::kinematics::Reach {
+            centre: [centre[0], centre[1], centre[2]],
+            r_min: 0.0,
+            r_max: links + self.tool.p.norm(),
+        }
+    }
+
     /// Pose of the end frame only.
     #[inline]
     pub fn pose(&self, q: &Vector<N>) -> Transform {

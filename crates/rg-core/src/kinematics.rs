@@ -34,6 +34,15 @@ pub trait Kinematics<const N: usize, const M: usize> {
         to - from
     }
 
+    /// The task coordinates reached from `from` by the displacement `delta`: the inverse of
+    /// [`Kinematics::task_delta`] (`task_step(a, task_delta(a, b)) = b` up to rounding); plain
+    /// addition by default. Used to move a target part of the way toward another (a speed
+    /// limit, a path sample between two poses) along the task's own geometry.
+    #[inline]
+    fn task_step(&self, from: &Vector<M>, delta: &Vector<M>) -> Vector<M> {
+        from + delta
+    }
+
     /// Prepare `p` for [`Kinematics::target_delta`] and [`Kinematics::error`].
     fn target(&self, p: &Vector<M>) -> Self::Target;
 
@@ -64,4 +73,34 @@ macro_rules! vector_space_target {
             self.task(q) - target
         }
     };
+}
+
+/// The reachable workspace of an arm, ignoring joint limits: the points whose distance from
+/// `centre` lies in `[r_min, r_max]`. A necessary condition for a target position to be
+/// reachable (the planar arm's annulus is exact; a chain's sphere is an outer bound).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reach {
+    /// Centre, base frame (a planar arm uses the first two entries).
+    pub centre: [f64; 3],
+    /// Smallest reachable distance from the centre.
+    pub r_min: f64,
+    /// Largest reachable distance from the centre.
+    pub r_max: f64,
+}
+
+impl Reach {
+    /// Whether `position` (2 or 3 coordinates; further entries are ignored) lies in the reach.
+    pub fn contains(&self, position: &[f64]) -> bool {
+        let r = self.distance(position);
+        r <= self.r_max && r >= self.r_min
+    }
+
+    /// Distance of `position` (its first 2 or 3 coordinates) from the centre.
+    pub fn distance(&self, position: &[f64]) -> f64 {
+        let mut s = 0.0;
+        for (p, c) in position.iter().take(3).zip(&self.centre) {
+            s += (p - c) * (p - c);
+        }
+        crate::math::sqrt(s)
+    }
 }

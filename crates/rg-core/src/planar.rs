@@ -32,6 +32,12 @@ impl<const N: usize> Planar<N> {
         reach(&self.lengths)
     }
 
+    /// [`Planar::reach`] as a [`crate::kinematics::Reach`] about the base.
+    pub fn workspace(&self) -> crate::kinematics::Reach {
+        let (r_min, r_max) = self.reach();
+        crate::kinematics::Reach { centre: [0.0; 3], r_min, r_max }
+    }
+
     /// Positions of the base, every joint and the end effector: `points[0]` is the base (origin),
     /// `points[i]` the far end of link `i` (1-based), `points[N]` the end effector.
     /// `N + 1` points are written into `out`, which must hold at least that many.

@@ -63,6 +63,13 @@ impl<const N: usize> Kinematics<N, 6> for PoseTask<N> {
         self.target_delta(&self.target(from), &self.target(to))
     }
 
+    /// `[p + dp; log(exp(dφ^) R_from)]`: the rotation part turns about the base-frame vector
+    /// `dφ`, the inverse of [`Kinematics::task_delta`].
+    fn task_step(&self, from: &Vector<6>, delta: &Vector<6>) -> Vector<6> {
+        let r = exp_so3(&delta.fixed_rows::<3>(3).into_owned()) * exp_so3(&from.fixed_rows::<3>(3).into_owned());
+        stack(&(from.fixed_rows::<3>(0) + delta.fixed_rows::<3>(0)), &log_so3(&r))
+    }
+
     #[inline]
     fn target(&self, p: &Vector<6>) -> Transform {
         Transform { r: exp_so3(&p.fixed_rows::<3>(3).into_owned()), p: p.fixed_rows::<3>(0).into_owned() }
@@ -197,6 +204,20 @@ mod tests {
             let phi = a * theta;
             let err = (log_so3(&exp_so3(&phi)) - phi).norm();
             assert!(err < 4e-16 * theta.max(1e-3), "θ = {theta}: {err:e}");
+        }
+    }
+
+    /// `task_step` inverts `task_delta`, also across the ±π seam of the rotation vector.
+    #[test]
+    fn task_step_inverts_task_delta() {
+        let pose = PoseTask { chain: panda() };
+        let a = Vector::<6>::new(0.3, -0.2, 0.5, 0.1, 3.0, -0.4);
+        for b in [Vector::<6>::new(0.1, 0.0, 0.6, -0.2, -3.0, 0.5), Vector::<6>::new(0.3, -0.2, 0.5, 0.0, 0.0, 0.0)] {
+            let back = pose.task_step(&a, &pose.task_delta(&a, &b));
+            assert!((back.fixed_rows::<3>(0) - b.fixed_rows::<3>(0)).norm() < 1e-12);
+            let (rb, rback) =
+                (exp_so3(&b.fixed_rows::<3>(3).into_owned()), exp_so3(&back.fixed_rows::<3>(3).into_owned()));
+            assert!((rb - rback).norm() < 1e-12, "{back}");
         }
     }
 

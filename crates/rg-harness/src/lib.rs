@@ -10,4 +10,4 @@ pub mod live;
 pub mod paper;
 pub mod plot;
 
-pub use rg_controller::ConfigError;
+pub use rg_config::ConfigError;

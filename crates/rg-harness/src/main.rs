@@ -92,12 +92,13 @@ enum Command {
         robot: String,
         /// Joint angles in rad, comma-separated (7 for the built-in arms, the URDF chain's
         /// joint count for a file, 1 to 8).
-        #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         q: Vec<f64>,
     },
     /// Reproduce one of the paper's section-5 examples offline (no IPC).
     Paper {
-        /// `fig2`, `fig4`, `fig6` (read from `<config-dir>/paper/`), or a path to a scenario file.
+        /// `fig2`, `fig4`, `fig6` (read from `<config-dir>/paper/`), a spatial scenario's name
+        /// (`<config-dir>/robots/<name>.toml`, e.g. `panda_circle`), or a path to a scenario file.
         #[arg(long)]
         scenario: String,
         /// Resolver; `all` runs the three into DIR/ps, DIR/pg, DIR/rg plus combined figures.
@@ -207,7 +208,7 @@ fn kinematics_cmd(robot: &str, q: &[f64]) -> anyhow::Result<()> {
     }
     let chain = match robot {
         "panda" => rg_core::chain::panda(),
-        "iiwa" => rg_core::chain::iiwa14(),
+        "iiwa" | "iiwa14" => rg_core::chain::iiwa14(),
         other => anyhow::bail!("--robot {other:?}: known robots are panda and iiwa, or give a PATH.urdf"),
     };
     if q.len() != 7 {
@@ -241,17 +242,19 @@ fn paper_cmd(scenario: &str, method: MethodArg, out: &Path, config_dir: &Path) -
     };
     let mut runs = Vec::new();
     for m in &methods {
-        let run = paper::run(&sc, *m);
+        let run = paper::run(&sc, *m)?;
         let dir = if methods.len() == 1 { out.to_path_buf() } else { out.join(m.as_str()) };
         paper::write_run(&run, &sc, &dir)?;
         let s = &run.summary;
         println!(
-            "{:<5} {:<3} samples {:>5}  max task error {:.2e}  limit violated {:<5}  basis changes {:>3}  H {:.4} -> {:.4}{}{}",
+            "{:<5} {:<3} samples {:>5}  max task error {:.2e}{}  limit violated {:<5} (margin {:.3} rad)  basis changes {:>3}  H {:.4} -> {:.4}{}{}",
             s.scenario,
             s.method.as_str(),
             s.samples,
             s.max_task_error,
+            if sc.task_dim() == 6 { format!(" / {:.2e} rad", s.max_orientation_error) } else { String::new() },
             s.joint_limit_violated,
+            s.min_limit_margin,
             s.basis_changes,
             s.h_initial,
             s.h_final,

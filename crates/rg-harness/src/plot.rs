@@ -44,29 +44,40 @@ fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
 }
 
 /// Draw the figures for `runs` (one or several methods on one scenario) into `dir`:
-/// `joints.png` (relative angles vs sample, Fig 2), `objective.png` (H vs sample, Fig 6) and,
-/// for each run, `arm.png` / `arm_<method>.png` (arm snapshots, Figs 3–5).
+/// `joints.png` (each joint against its limits vs sample; the planar arm's relative angles,
+/// Fig 2), `objective.png` (H vs sample, Fig 6), `task_error.png` (position and orientation
+/// error vs sample) and, for the planar arm, per run `arm.png` / `arm_<method>.png` (arm
+/// snapshots, Figs 3–5).
 pub fn figures(runs: &[Run], scenario: &Scenario, dir: &Path) -> anyhow::Result<()> {
     joints(runs, scenario, &dir.join("joints.png")).context("joints.png")?;
     objective(runs, scenario, &dir.join("objective.png")).context("objective.png")?;
-    for run in runs {
-        let name =
-            if runs.len() == 1 { "arm.png".to_string() } else { format!("arm_{}.png", run.summary.method.as_str()) };
-        arm(run, scenario, &dir.join(&name)).with_context(|| name.clone())?;
+    task_error(runs, scenario, &dir.join("task_error.png")).context("task_error.png")?;
+    if scenario.planar().is_some() {
+        for run in runs {
+            let name = if runs.len() == 1 {
+                "arm.png".to_string()
+            } else {
+                format!("arm_{}.png", run.summary.method.as_str())
+            };
+            arm(run, scenario, &dir.join(&name)).with_context(|| name.clone())?;
+        }
     }
     Ok(())
 }
 
 fn joints(runs: &[Run], sc: &Scenario, path: &Path) -> anyhow::Result<()> {
-    let n = sc.link_lengths.len();
+    let n = sc.joints();
+    let (lower, upper, _) = sc.evaluator()?.bounds();
+    let what = if sc.planar().is_some() { "relative angle" } else { "q" };
     let rows = n.div_ceil(2);
     let root = BitMapBackend::new(path, (1000, 320 * rows as u32)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let panels = root.split_evenly((rows, 2));
     let samples = sc.samples as f64;
     for (i, panel) in panels.iter().enumerate().take(n) {
-        let mut lo = -100.0f64;
-        let mut hi = 100.0f64;
+        let (lim_lo, lim_hi) = (lower[i].to_degrees(), upper[i].to_degrees());
+        let mut lo = if lim_lo.is_finite() { lim_lo - 10.0 } else { -100.0f64 };
+        let mut hi = if lim_hi.is_finite() { lim_hi + 10.0 } else { 100.0f64 };
         for r in runs {
             for s in &r.samples {
                 lo = lo.min(s.theta[i].to_degrees() - 5.0);
@@ -76,7 +87,7 @@ fn joints(runs: &[Run], sc: &Scenario, path: &Path) -> anyhow::Result<()> {
         let mut b = ChartBuilder::on(panel);
         b.margin(10).x_label_area_size(30).y_label_area_size(45);
         if have_font() {
-            b.caption(format!("joint {} (relative angle, deg)", i + 1), ("sans-serif", 18));
+            b.caption(format!("joint {} ({what}, deg) and its limits", i + 1), ("sans-serif", 18));
         }
         let mut chart = b.build_cartesian_2d(0.0..samples, lo..hi).map_err(err)?;
         let mut mesh = chart.configure_mesh();
@@ -84,10 +95,8 @@ fn joints(runs: &[Run], sc: &Scenario, path: &Path) -> anyhow::Result<()> {
             mesh.x_labels(0).y_labels(0);
         }
         mesh.draw().map_err(err)?;
-        if let Some(l) = &sc.limits {
-            for lim in [l.theta_min_deg[i], l.theta_max_deg[i]] {
-                chart.draw_series(LineSeries::new([(0.0, lim), (samples, lim)], BLACK.mix(0.5))).map_err(err)?;
-            }
+        for lim in [lim_lo, lim_hi].into_iter().filter(|l| l.is_finite()) {
+            chart.draw_series(LineSeries::new([(0.0, lim), (samples, lim)], BLACK.mix(0.5))).map_err(err)?;
         }
         for r in runs {
             let c = colour(r.summary.method);
@@ -147,10 +156,53 @@ fn objective(runs: &[Run], sc: &Scenario, path: &Path) -> anyhow::Result<()> {
     root.present().map_err(err)
 }
 
+/// Position error (mm; the planar arm: milli-units) and, for a pose task, orientation error
+/// (deg) vs sample, on a log axis.
+fn task_error(runs: &[Run], sc: &Scenario, path: &Path) -> anyhow::Result<()> {
+    let pose = sc.task_dim() == 6;
+    let root = BitMapBackend::new(path, (900, if pose { 700 } else { 400 })).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let panels = root.split_evenly((if pose { 2 } else { 1 }, 1));
+    type Part = (&'static str, fn(&crate::paper::Sample) -> f64);
+    let parts: [Part; 2] = [
+        ("position error, mm", |s| s.task_error * 1e3),
+        ("orientation error, deg", |s| s.orientation_error.to_degrees()),
+    ];
+    for (panel, (label, value)) in panels.iter().zip(parts) {
+        let hi = runs.iter().flat_map(|r| &r.samples).map(value).fold(1e-9, f64::max) * 2.0;
+        let mut b = ChartBuilder::on(panel);
+        b.margin(10).x_label_area_size(30).y_label_area_size(60);
+        if have_font() {
+            b.caption(format!("{}: {label}", sc.name), ("sans-serif", 18));
+        }
+        let mut chart = b.build_cartesian_2d(0.0..sc.samples as f64, (1e-12f64..hi).log_scale()).map_err(err)?;
+        let mut mesh = chart.configure_mesh();
+        if !have_font() {
+            mesh.x_labels(0).y_labels(0);
+        }
+        mesh.draw().map_err(err)?;
+        for r in runs {
+            let c = colour(r.summary.method);
+            let pts = r.samples.iter().map(|s| (s.k as f64, value(s).max(1e-12)));
+            let series = chart.draw_series(LineSeries::new(pts, c.stroke_width(2))).map_err(err)?;
+            if have_font() {
+                series
+                    .label(r.summary.method.as_str().to_uppercase())
+                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 15, y)], c));
+            }
+        }
+        if have_font() {
+            chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(err)?;
+        }
+    }
+    root.present().map_err(err)
+}
+
 fn arm(run: &Run, sc: &Scenario, path: &Path) -> anyhow::Result<()> {
-    let n = sc.link_lengths.len();
-    let reach: f64 = sc.link_lengths.iter().sum();
-    let arm = Planar::<8>::new(core::array::from_fn(|i| sc.link_lengths.get(i).copied().unwrap_or(0.0)));
+    let Some(planar) = sc.planar() else { return Ok(()) };
+    let n = planar.link_lengths.len();
+    let reach: f64 = planar.link_lengths.iter().sum();
+    let arm = Planar::<8>::new(core::array::from_fn(|i| planar.link_lengths.get(i).copied().unwrap_or(0.0)));
     let root = BitMapBackend::new(path, (700, 700)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let mut b = ChartBuilder::on(&root);
@@ -174,7 +226,7 @@ fn arm(run: &Run, sc: &Scenario, path: &Path) -> anyhow::Result<()> {
         arm.points(&Vector::<8>::from_fn(|i, _| s.q.get(i).copied().unwrap_or(0.0)), &mut pts);
         pts[..=n].iter().for_each(|p| grow(p[0], p[1]));
     }
-    if let Some(d) = &sc.obstacle {
+    if let Some(d) = &planar.obstacle {
         grow(d.centre[0] - d.radius, d.centre[1] - d.radius);
         grow(d.centre[0] + d.radius, d.centre[1] + d.radius);
     }
@@ -186,7 +238,7 @@ fn arm(run: &Run, sc: &Scenario, path: &Path) -> anyhow::Result<()> {
         mesh.x_labels(0).y_labels(0);
     }
     mesh.draw().map_err(err)?;
-    if let Some(d) = &sc.obstacle {
+    if let Some(d) = &planar.obstacle {
         let disc = (0..=64).map(|k| {
             let t = k as f64 / 64.0 * std::f64::consts::TAU;
             (d.centre[0] + d.radius * t.cos(), d.centre[1] + d.radius * t.sin())

@@ -10,6 +10,15 @@
 //! * Times are CLOCK_MONOTONIC nanoseconds of the machine (shared memory means one machine).
 //! * Joint angles are the robot model's joint coordinates in radians (for a planar arm in the
 //!   paper's absolute angles; see `rg_core::planar`).
+//! * **Task coordinates** (`Setpoint::target`), SI units in the robot's base frame:
+//!   * pose task (`task_dim = 6`): `[x, y, z, rx, ry, rz]` of the tool frame, metres and a
+//!     rotation **vector** (axis × angle, radians), the convention of Universal Robots' RTDE.
+//!     Any norm is accepted (it names the rotation `exp([r]×)`; `|r| > π` is the same rotation as
+//!     `r (1 − 2π/|r|)`);
+//!   * position task (`task_dim = 3`): `[x, y, z]`, metres;
+//!   * planar arm (`task_dim = 2`): `[x, y]` in the arm's length unit.
+//! * Task errors: `JointReference::task_error` is the position error (metres, or the planar
+//!   arm's unit) and `orientation_error` the rotation error (rad; 0 for position tasks).
 //!
 //! Byte offsets (tested below):
 //!
@@ -34,11 +43,12 @@
 //! | | status | 48 | u32 (bits, [`status`]) |
 //! | | basis_mask | 52 | u32 (bit i: joint i is basic) |
 //! | | objective | 56 | f64 |
-//! | | task_error | 64 | f64 |
+//! | | task_error | 64 | f64 (position error) |
 //! | | q_ref | 72 | [f64; 8] |
 //! | | setpoint_check | 136 | u32 ([`setpoint_check`]: why the newest setpoint was refused or limited) |
 //! | | fault | 140 | u32 ([`fault`]: the latched fault, 0: none) |
-//! | | _reserved | 144 | [u64; 3] |
+//! | | orientation_error | 144 | f64 (rad) |
+//! | | _reserved | 152 | [u64; 2] |
 //! | `JointState` (112 B) | layout_version | 0 | u32 |
 //! | | joint_count | 4 | u32 |
 //! | | seq | 8 | u64 |
@@ -65,8 +75,9 @@
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Version of this layout; bumped on any change to it (2: `setpoint_check` and `fault` took
-/// reserved space in `JointReference` and `ControllerTelemetry`).
-pub const LAYOUT_VERSION: u32 = 2;
+/// reserved space in `JointReference` and `ControllerTelemetry`; 3: `orientation_error` took
+/// reserved space in `JointReference`, `task_error` became the position error).
+pub const LAYOUT_VERSION: u32 = 3;
 /// Capacity of the joint arrays.
 pub const MAX_JOINTS: usize = 8;
 /// Capacity of the task arrays.
@@ -84,7 +95,7 @@ pub mod status {
     pub const SETPOINT_REJECTED: u32 = 1 << 2;
     /// The arm is singular for the task: damped least-squares step.
     pub const DEGENERATE: u32 = 1 << 3;
-    /// The step was scaled down to respect the joint velocity limit.
+    /// The change of the reference was scaled down to respect a joint velocity limit.
     pub const VELOCITY_LIMITED: u32 = 1 << 4;
     /// A joint reference was clamped to its hard limit.
     pub const POSITION_CLAMPED: u32 = 1 << 5;
@@ -101,6 +112,30 @@ pub mod status {
     /// The setpoint jumped farther than the maximum task speed allows: the target moves toward
     /// it at that speed.
     pub const TARGET_LIMITED: u32 = 1 << 11;
+    /// The resolver's own per-step bound (`[resolver] max_joint_step`) scaled its step down.
+    pub const STEP_BOUNDED: u32 = 1 << 12;
+
+    /// Every bit with its name, in bit order.
+    pub const NAMES: [(u32, &str); 13] = [
+        (NO_SETPOINT, "no_setpoint"),
+        (STALE, "stale"),
+        (SETPOINT_REJECTED, "setpoint_rejected"),
+        (DEGENERATE, "degenerate"),
+        (VELOCITY_LIMITED, "velocity_limited"),
+        (POSITION_CLAMPED, "position_clamped"),
+        (PLANT_LOST, "plant_lost"),
+        (GUARD_TRIPPED, "guard_tripped"),
+        (OVERRUN, "overrun"),
+        (FAULT, "fault"),
+        (SHUTDOWN, "shutdown"),
+        (TARGET_LIMITED, "target_limited"),
+        (STEP_BOUNDED, "step_bounded"),
+    ];
+
+    /// The names of the bits set in `bits`, in bit order.
+    pub fn names(bits: u32) -> impl Iterator<Item = &'static str> {
+        NAMES.into_iter().filter(move |(b, _)| bits & b != 0).map(|(_, n)| n)
+    }
 }
 
 /// Codes of `setpoint_check`: what the controller found wrong with the newest setpoint it
@@ -119,6 +154,19 @@ pub mod setpoint_check {
     /// The target is farther from the current one than the maximum task speed allows in one
     /// period: accepted, approached at that speed (`TARGET_LIMITED`).
     pub const JUMP: u32 = 5;
+
+    /// The code's name (`unknown` for a code not defined here).
+    pub fn name(code: u32) -> &'static str {
+        match code {
+            OK => "ok",
+            WRONG_VERSION => "wrong_version",
+            WRONG_DIMENSION => "wrong_dimension",
+            NON_FINITE => "non_finite",
+            UNREACHABLE => "unreachable",
+            JUMP => "jump",
+            _ => "unknown",
+        }
+    }
 }
 
 /// Codes of `fault`: why the controller latched [`status::FAULT`]. While latched it holds
@@ -131,6 +179,16 @@ pub mod fault {
     pub const PLANT_LOST: u32 = 1;
     /// Overruns skipped more periods in a burst than the configured limit.
     pub const OVERRUNS: u32 = 2;
+
+    /// The code's name (`unknown` for a code not defined here).
+    pub fn name(code: u32) -> &'static str {
+        match code {
+            NONE => "none",
+            PLANT_LOST => "plant_lost",
+            OVERRUNS => "overruns",
+            _ => "unknown",
+        }
+    }
 }
 
 /// A task-space target for the controller.
@@ -199,7 +257,8 @@ pub struct JointReference {
     pub basis_mask: u32,
     /// `H(q)`.
     pub objective: f64,
-    /// `|f(q_ref) − p|`.
+    /// Position error of `q_ref` against the target it answers: metres (the planar arm: its
+    /// length unit).
     pub task_error: f64,
     /// Joint reference, rad.
     pub q_ref: [f64; MAX_JOINTS],
@@ -207,8 +266,10 @@ pub struct JointReference {
     pub setpoint_check: u32,
     /// [`fault`] code of the latched fault (0: none).
     pub fault: u32,
+    /// Orientation error of `q_ref` against the target it answers, rad (0 without orientation).
+    pub orientation_error: f64,
     /// Zero.
-    pub _reserved: [u64; 3],
+    pub _reserved: [u64; 2],
 }
 
 /// Measured joint state from the plant or servo driver.
@@ -324,7 +385,8 @@ mod tests {
         assert_eq!(offset_of!(JointReference, q_ref), 72);
         assert_eq!(offset_of!(JointReference, setpoint_check), 136);
         assert_eq!(offset_of!(JointReference, fault), 140);
-        assert_eq!(offset_of!(JointReference, _reserved), 144);
+        assert_eq!(offset_of!(JointReference, orientation_error), 144);
+        assert_eq!(offset_of!(JointReference, _reserved), 152);
     }
 
     #[test]
@@ -354,6 +416,21 @@ mod tests {
         assert_eq!(offset_of!(ControllerTelemetry, longest_skip), 80);
         assert_eq!(offset_of!(ControllerTelemetry, setpoint_check), 88);
         assert_eq!(offset_of!(ControllerTelemetry, fault), 92);
+    }
+
+    #[test]
+    fn every_code_has_a_name() {
+        assert_eq!(status::names(status::STALE | status::STEP_BOUNDED).collect::<Vec<_>>(), ["stale", "step_bounded"]);
+        let all = status::NAMES.iter().fold(0, |a, (b, _)| a | b);
+        assert_eq!(all.count_ones() as usize, status::NAMES.len(), "one bit per name");
+        assert_eq!(all, (1 << status::NAMES.len()) - 1, "no gaps");
+        for code in 0..=setpoint_check::JUMP {
+            assert_ne!(setpoint_check::name(code), "unknown");
+        }
+        for code in 0..=fault::OVERRUNS {
+            assert_ne!(fault::name(code), "unknown");
+        }
+        assert_eq!(fault::name(99), "unknown");
     }
 
     #[test]

@@ -293,6 +293,24 @@ pub fn listener(service: &Event) -> Result<Listener<Ipc>, PortError> {
         .map_err(|source| PortError::Listener { service: service.name().as_str().to_owned(), source })
 }
 
+/// Wait up to `timeout` for an event on `listener`, then consume every pending event; `true`
+/// when at least one arrived. Allocation-free, for the cycle: it `poll(2)`s the listener's file
+/// descriptor and then drains with `try_wait_all`. (iceoryx2 0.9.3's `timed_wait_all` and
+/// `timed_wait_one` format an error message on every call, one heap allocation per wait, seen
+/// by `tests/alloc_free.rs`; `try_wait_all` and `blocking_wait_all` allocate nothing.)
+pub fn wait_for_event(listener: &Listener<Ipc>, timeout: core::time::Duration) -> bool {
+    // SAFETY: the descriptor is the listener's own, open for the listener's lifetime; poll only
+    // reads it.
+    let fd = unsafe { listener.file_descriptor().native_handle() };
+    let mut pfd = libc::pollfd { fd, events: libc::POLLIN, revents: 0 };
+    let ms = timeout.as_millis().min(i32::MAX as u128) as i32;
+    // SAFETY: one valid pollfd; EINTR and errors fall through to the non-blocking drain.
+    unsafe { libc::poll(&mut pfd, 1, ms) };
+    let mut any = false;
+    let _ = listener.try_wait_all(|_| any = true);
+    any
+}
+
 /// The newest sample of `service` at start-up, if the service has a publisher: polls `subscriber`
 /// for up to `timeout` (a late-joining subscriber gets the history sample, or the publisher's
 /// next one). `None` at once when nobody publishes. For start-up only: it sleeps.

@@ -4,14 +4,15 @@
 //! services a real servo driver uses (it reads `rg/<i>/reference`, publishes `rg/<i>/state`).
 #![deny(missing_docs)]
 
-use rg_controller::config::{PlantConfig, PlantModel};
+use rg_config::system::{PlantConfig, PlantModel};
 use rg_ipc::MAX_JOINTS;
 
 /// The joints of the emulated robot.
 ///
 /// * `Ideal`: `q = q_ref` at each tick.
 /// * `Servo`: per joint `q̈ = ω²(q_ref − q) − 2ω q̇` (critically damped, `ω = 2π·bandwidth`),
-///   `|q̈| ≤ a_max`, `|q̇| ≤ v_max`, integrated semi-implicitly (velocity first) with the plant's
+///   `|q̈| ≤ a_max,i`, `|q̇| ≤ v_max,i` per joint (each joint's limits capped by the plant's
+///   `max_velocity` and `max_acceleration`, see [`Servo::with_joint_limits`]), integrated semi-implicitly (velocity first) with the plant's
 ///   period. The configuration keeps `ω·dt ≤ 0.5`, well inside this integrator's stable range.
 ///   A step large enough to saturate the limits brakes a little late and overshoots by a
 ///   few percent (6 % for a 1 rad step at 3 rad/s, 30 rad/s²: the velocity limit holds the error back while the loop winds up its demand), as a real
@@ -21,8 +22,8 @@ pub struct Servo {
     n: usize,
     model: PlantModel,
     omega: f64,
-    v_max: f64,
-    a_max: f64,
+    v_max: [f64; MAX_JOINTS],
+    a_max: [f64; MAX_JOINTS],
     dt: f64,
     q: [f64; MAX_JOINTS],
     v: [f64; MAX_JOINTS],
@@ -38,12 +39,24 @@ impl Servo {
             n,
             model: config.model,
             omega: 2.0 * core::f64::consts::PI * config.bandwidth_hz,
-            v_max: config.max_velocity,
-            a_max: config.max_acceleration,
+            v_max: [config.max_velocity; MAX_JOINTS],
+            a_max: [config.max_acceleration; MAX_JOINTS],
             dt: 1.0 / config.rate_hz,
             q,
             v: [0.0; MAX_JOINTS],
         }
+    }
+
+    /// Cap joint `i`'s velocity at `velocity[i]` and its acceleration at `acceleration[i]` (the
+    /// robot model's limits; missing entries keep the plant's).
+    pub fn with_joint_limits(mut self, velocity: &[f64], acceleration: &[f64]) -> Self {
+        for (v, l) in self.v_max.iter_mut().zip(velocity) {
+            *v = v.min(*l);
+        }
+        for (a, l) in self.a_max.iter_mut().zip(acceleration) {
+            *a = a.min(*l);
+        }
+        self
     }
 
     /// Number of joints.
@@ -76,8 +89,9 @@ impl Servo {
                 }
                 PlantModel::Servo => {
                     let w = self.omega;
-                    let a = (w * w * (target - self.q[i]) - 2.0 * w * self.v[i]).clamp(-self.a_max, self.a_max);
-                    self.v[i] = (self.v[i] + a * self.dt).clamp(-self.v_max, self.v_max);
+                    let (v_max, a_max) = (self.v_max[i], self.a_max[i]);
+                    let a = (w * w * (target - self.q[i]) - 2.0 * w * self.v[i]).clamp(-a_max, a_max);
+                    self.v[i] = (self.v[i] + a * self.dt).clamp(-v_max, v_max);
                     self.q[i] += self.v[i] * self.dt;
                 }
             }
@@ -127,6 +141,27 @@ mod tests {
         assert!(peak_a < cfg.max_acceleration && peak_v < cfg.max_velocity);
         assert!(peak_q <= size * (1.0 + 1e-3), "overshoot {}", peak_q / size - 1.0);
         assert!((last - size).abs() < 1e-9 * size.max(1.0));
+    }
+
+    #[test]
+    fn each_joint_keeps_its_own_limits() {
+        let cfg = config(PlantModel::Servo);
+        let mut s = Servo::new(&cfg, &[0.0, 0.0]).with_joint_limits(&[1.0, 5.0], &[4.0, 100.0]);
+        let mut r = [0.0; MAX_JOINTS];
+        r[..2].copy_from_slice(&[1.0, 1.0]);
+        let (mut peak, mut prev) = ([0.0f64; 2], [0.0; 2]);
+        for _ in 0..3000 {
+            s.tick(&r);
+            for i in 0..2 {
+                peak[i] = peak[i].max(s.v()[i].abs());
+                assert!(((s.v()[i] - prev[i]) * cfg.rate_hz).abs() <= [4.0, 30.0][i] + 1e-9, "joint {i}");
+                prev[i] = s.v()[i];
+            }
+        }
+        assert!(
+            peak[0] <= 1.0 + 1e-12 && peak[1] <= 3.0 + 1e-12,
+            "{peak:?}: joint 1 its own 1 rad/s, joint 2 the plant's 3"
+        );
     }
 
     #[test]

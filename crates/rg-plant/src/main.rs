@@ -9,7 +9,7 @@ use std::time::Duration;
 
 use anyhow::Context as _;
 use clap::Parser;
-use rg_controller::SystemConfig;
+use rg_config::{ConfigError, SystemConfig};
 use rg_ipc::ports::{self, Services};
 use rg_ipc::{JointState, LAYOUT_VERSION};
 use rg_plant::Servo;
@@ -33,7 +33,7 @@ fn main() {
     let cli = Cli::parse();
     if let Err(e) = run(&cli) {
         eprintln!("rg-plant: error: {e:#}");
-        std::process::exit(rg_controller::ConfigError::exit_code(&e));
+        std::process::exit(ConfigError::exit_code(&e));
     }
 }
 
@@ -55,10 +55,17 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
         Some(r) => r.q_ref[..n].to_vec(),
         None => cfg.scenario.start_rad(),
     };
-    let mut servo = Servo::new(&cfg.plant, &start);
+    let model = cfg.scenario.evaluator()?;
+    let (_, _, velocity) = model.bounds();
+    let acceleration = match &cfg.scenario.arm {
+        rg_config::scenario::Arm::Chain(c) => c.model.acceleration.clone().unwrap_or_default(),
+        rg_config::scenario::Arm::Planar(_) => Vec::new(),
+    };
+    let mut servo = Servo::new(&cfg.plant, &start).with_joint_limits(&velocity, &acceleration);
     eprintln!(
-        "rg-plant: instance {} · {n} joints · {:?} · {} Hz · start {}",
+        "rg-plant: instance {} · {} · {n} joints · {:?} · {} Hz · start {}",
         names.instance(),
+        cfg.scenario.name,
         cfg.plant.model,
         cfg.plant.rate_hz,
         if resumed.is_some() { "at the controller's newest reference" } else { "at the scenario's posture" }

@@ -12,6 +12,25 @@ pub enum JointCoordinates {
     PlanarRelative,
 }
 
+impl JointCoordinates {
+    /// The coordinates the limits bound, of the joint coordinates `q`.
+    pub fn limited<const N: usize>(self, q: &Vector<N>) -> Vector<N> {
+        match self {
+            JointCoordinates::Direct => *q,
+            JointCoordinates::PlanarRelative => crate::planar::to_relative(q),
+        }
+    }
+
+    /// The joint coordinates of the limited coordinates `theta` (the inverse of
+    /// [`JointCoordinates::limited`]).
+    pub fn joints<const N: usize>(self, theta: &Vector<N>) -> Vector<N> {
+        match self {
+            JointCoordinates::Direct => *theta,
+            JointCoordinates::PlanarRelative => crate::planar::to_absolute(theta),
+        }
+    }
+}
+
 /// `H1 = −½ Σ ((θ_i − θ̄_i)/(θ_M,i − θ_m,i))²`, maximal (zero) with every joint at mid-range.
 ///
 /// A joint without a finite range (a URDF `continuous` joint) has no term.

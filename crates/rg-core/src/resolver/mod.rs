@@ -72,6 +72,9 @@ pub struct StepOutput<const N: usize, const M: usize> {
     pub task_error_before: f64,
     /// `|f(q^{k+1}) − p^{k+1}|` after it (NaN unless [`ResolverConfig::measure_error_after`]).
     pub task_error_after: f64,
+    /// The error itself, `f(q^{k+1}) ⊖ p^{k+1}` (NaN unless measured): for the pose task the
+    /// position rows in the task's length unit, the rotation rows in rad.
+    pub error_after: Vector<M>,
     /// `H(q^k)`.
     pub objective: f64,
     /// Factor `≤ 1` applied to `dq` to respect `max_joint_step`.
@@ -141,27 +144,19 @@ fn invalid<const N: usize, const M: usize>(input: &StepInput<N, M>) -> StepOutpu
         abs_det: 0.0,
         task_error_before: f64::INFINITY,
         task_error_after: f64::INFINITY,
+        error_after: Vector::repeat(f64::INFINITY),
         objective: 0.0,
         scale: 0.0,
         status: StepStatus::InvalidInput,
     }
 }
 
-/// Scale `dq` so that no `|dq_i|` exceeds `max`; returns the scale (1 when untouched, 0 when
-/// `dq` was not finite and has been zeroed).
+/// The resolver's own step bound: `dq` scaled as a whole so that no `|dq_i|` exceeds `max`
+/// (the limiter's [`crate::limits::scale_into`] with one bound for every joint); returns the
+/// scale (1 when untouched, 0 when `dq` was not finite and has been zeroed).
+#[inline]
 fn limit_step<const N: usize>(dq: &mut Vector<N>, max: f64) -> f64 {
-    if !dq.iter().all(|v| v.is_finite()) {
-        *dq = Vector::zeros();
-        return 0.0;
-    }
-    let largest = dq.amax();
-    if largest > max {
-        let s = max / largest;
-        *dq *= s;
-        s
-    } else {
-        1.0
-    }
+    crate::limits::scale_into(dq, &[max; N])
 }
 
 /// Damped least squares `Jᵀ (J Jᵀ + λ² I)⁻¹ e`: the fallback at singular configurations.
@@ -192,7 +187,8 @@ where
 {
     let scale = limit_step(&mut dq, config.max_joint_step);
     let q_next = input.q + dq;
-    let task_error_after = if config.measure_error_after { kin.error(&q_next, target).norm() } else { f64::NAN };
+    let error_after = if config.measure_error_after { kin.error(&q_next, target) } else { Vector::repeat(f64::NAN) };
+    let task_error_after = error_after.norm();
     StepOutput {
         dq,
         q_next,
@@ -201,6 +197,7 @@ where
         abs_det,
         task_error_before,
         task_error_after,
+        error_after,
         objective,
         scale,
         status,

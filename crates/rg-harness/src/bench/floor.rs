@@ -10,10 +10,10 @@
 use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
-use rg_controller::stats::LatencyHistogram;
 use rg_ipc::ports::{self, Services};
 use rg_ipc::{JointReference, ServiceNames, Setpoint};
 use rg_rt::clock::monotonic_ns;
+use rg_rt::stats::LatencyHistogram;
 
 /// Run the echo side until SIGINT/SIGTERM, pinned to `cpu` if given (the controller's rule).
 pub fn echo(instance: &str, cpu: Option<usize>) -> anyhow::Result<()> {

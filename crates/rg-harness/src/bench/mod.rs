@@ -18,8 +18,8 @@ use std::process::Command;
 use std::time::Duration;
 
 use anyhow::{bail, Context as _};
-use rg_controller::stats::{LatencyHistogram, Percentiles};
 use rg_ipc::messages::status;
+use rg_rt::stats::{LatencyHistogram, Percentiles};
 use serde::Serialize;
 
 use crate::live::{self, Granted};
@@ -198,10 +198,10 @@ pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
     if !(opts.duration_s.is_finite() && opts.duration_s > 0.0) {
         bail!("--duration must be > 0 s, got {}", opts.duration_s);
     }
-    if opts.rates_hz.iter().any(|r| !(r.is_finite() && *r > 0.0 && *r <= rg_controller::config::MAX_RATE_HZ)) {
-        bail!("--rate must be > 0 and ≤ {} Hz", rg_controller::config::MAX_RATE_HZ);
+    if opts.rates_hz.iter().any(|r| !(r.is_finite() && *r > 0.0 && *r <= rg_config::system::MAX_RATE_HZ)) {
+        bail!("--rate must be > 0 and ≤ {} Hz", rg_config::system::MAX_RATE_HZ);
     }
-    let base = rg_controller::SystemConfig::load(&opts.config)?;
+    let base = rg_config::SystemConfig::load(&opts.config)?;
     std::fs::create_dir_all(&opts.out).with_context(|| format!("creating {}", opts.out.display()))?;
     let out = &opts.out;
     let mut files = Vec::new();

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use anyhow::anyhow;
 use plotters::prelude::*;
-use rg_controller::stats::LatencyHistogram;
+use rg_rt::stats::LatencyHistogram;
 
 use crate::plot::have_font;
 

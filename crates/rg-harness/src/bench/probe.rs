@@ -7,8 +7,8 @@ use std::sync::Arc;
 use std::thread::JoinHandle;
 use std::time::Duration;
 
-use rg_controller::stats::LatencyHistogram;
 use rg_rt::clock::PeriodicClock;
+use rg_rt::stats::LatencyHistogram;
 
 /// What the probe recorded.
 #[derive(Debug)]

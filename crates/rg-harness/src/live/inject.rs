@@ -6,16 +6,17 @@
 //!
 //! | kind | what is sent instead of the path sample |
 //! |---|---|
-//! | `nan` | target `(NaN, y)` |
-//! | `inf` | target `(+∞, −∞)` |
-//! | `huge` | target `(1e300, 1e300)` (finite, unreachable) |
-//! | `unreachable` | target twice the arm's reach away |
+//! | `nan` | target `x = NaN` |
+//! | `inf` | target `x = +∞, y = −∞` |
+//! | `huge` | target `x = y = 1e300` (finite, unreachable) |
+//! | `unreachable` | the position twice the arm's reach from its reach centre |
 //! | `wrong_version` | a setpoint with `layout_version = 0` |
-//! | `wrong_dim` | a setpoint with `task_dim = 3` |
-//! | `jump` | the path sample pulled 15 % toward the base (reachable, far) |
+//! | `wrong_dim` | a setpoint with `task_dim = 3` (2 for a position task) |
+//! | `jump` | the path sample's position pulled 15 % toward the reach centre (reachable, far) |
 //! | `pause` | nothing: the stream stops (and resumes further along the path) |
 //! | `reset` | the path sample with `FLAG_RESET` |
 use anyhow::{bail, Context as _};
+use rg_core::kinematics::Reach;
 use rg_ipc::Setpoint;
 
 /// What an injection does.
@@ -124,7 +125,9 @@ impl Schedule {
     }
 
     /// What to send at `t_s` into the stream, given the regular setpoint and the arm's reach.
-    pub fn apply(&mut self, t_s: f64, regular: Setpoint, reach: f64) -> Action {
+    pub fn apply(&mut self, t_s: f64, regular: Setpoint, reach: &Reach) -> Action {
+        // The position rows: the first three of a pose, all of a position task.
+        let position = (regular.task_dim as usize).min(3);
         for (item, sent) in &mut self.items {
             let active = if item.length_s > 0.0 {
                 t_s >= item.start_s && t_s < item.start_s + item.length_s
@@ -147,14 +150,17 @@ impl Schedule {
                     sp.target[1] = 1e300;
                 }
                 Kind::Unreachable => {
-                    sp.target[0] = 2.0 * reach;
-                    sp.target[1] = 0.0;
+                    for i in 0..position {
+                        sp.target[i] = reach.centre[i];
+                    }
+                    sp.target[0] += 2.0 * reach.r_max;
                 }
                 Kind::WrongVersion => sp.layout_version = 0,
-                Kind::WrongDim => sp.task_dim = 3,
+                Kind::WrongDim => sp.task_dim = if sp.task_dim == 3 { 2 } else { 3 },
                 Kind::Jump => {
-                    sp.target[0] *= 0.85;
-                    sp.target[1] *= 0.85;
+                    for i in 0..position {
+                        sp.target[i] = reach.centre[i] + (sp.target[i] - reach.centre[i]) * 0.85;
+                    }
                 }
                 Kind::Pause => return Action::Skip,
                 Kind::Reset => sp.flags |= Setpoint::FLAG_RESET,
@@ -169,18 +175,20 @@ impl Schedule {
 mod tests {
     use super::*;
 
+    const REACH: Reach = Reach { centre: [0.0; 3], r_min: 0.0, r_max: 4.0 };
+
     #[test]
     fn parses_and_applies_a_schedule() {
         let mut s = Schedule::parse("nan@0.5, pause@1+0.2,jump@2+0.01").expect("spec");
         assert!((s.end_s() - 2.01).abs() < 1e-12);
         let regular = Setpoint::new(1, 0, &[2.0, 1.0]);
-        assert_eq!(s.apply(0.1, regular, 4.0), Action::Send(regular));
-        let Action::Send(bad) = s.apply(0.6, regular, 4.0) else { panic!("sent") };
+        assert_eq!(s.apply(0.1, regular, &REACH), Action::Send(regular));
+        let Action::Send(bad) = s.apply(0.6, regular, &REACH) else { panic!("sent") };
         assert!(bad.target[0].is_nan());
-        assert_eq!(s.apply(0.7, regular, 4.0), Action::Send(regular), "once");
-        assert_eq!(s.apply(1.1, regular, 4.0), Action::Skip);
-        assert_eq!(s.apply(1.3, regular, 4.0), Action::Send(regular));
-        let Action::Send(j) = s.apply(2.005, regular, 4.0) else { panic!("sent") };
+        assert_eq!(s.apply(0.7, regular, &REACH), Action::Send(regular), "once");
+        assert_eq!(s.apply(1.1, regular, &REACH), Action::Skip);
+        assert_eq!(s.apply(1.3, regular, &REACH), Action::Send(regular));
+        let Action::Send(j) = s.apply(2.005, regular, &REACH) else { panic!("sent") };
         assert!((j.target[0] - 1.7).abs() < 1e-12);
         for bad in ["nan", "x@1", "nan@-1", "nan@1+x"] {
             assert!(Schedule::parse(bad).is_err(), "{bad}");

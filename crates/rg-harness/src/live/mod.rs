@@ -22,15 +22,14 @@ use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context as _};
 use iceoryx2::service::port_factory::PortFactory as _;
-use rg_controller::config::Mode;
-use rg_controller::SystemConfig;
+use rg_config::{Mode, SystemConfig};
 use rg_ipc::ports::{self, Services};
 use rg_ipc::{ControllerTelemetry, JointReference, JointState, Setpoint};
 use rg_rt::clock::monotonic_ns;
 
 pub mod inject;
 mod report;
-pub use report::{histograms, status_names, table, Histograms, LiveReport};
+pub use report::{histograms, samples, table, Histograms, LiveReport};
 
 /// What `rg-harness run` was asked to do.
 #[derive(Debug, Clone)]
@@ -205,7 +204,7 @@ impl Ports {
         }
     }
 
-    fn send_setpoint(&self, seq: u64, target: &[f64; 2]) -> anyhow::Result<()> {
+    fn send_setpoint(&self, seq: u64, target: &[f64]) -> anyhow::Result<()> {
         self.send_raw(Setpoint::new(seq, monotonic_ns(), target))
     }
 
@@ -378,14 +377,11 @@ fn stream(
     children: &mut [&mut Guard],
     schedule: &mut inject::Schedule,
 ) -> anyhow::Result<()> {
-    let reach = rg_core::planar::reach(&cfg.scenario.link_lengths).1;
     let sc = &cfg.scenario;
-    let p0 = sc.task_at(&sc.start_rad());
-    let p0 = rg_core::Vector::<2>::new(p0[0], p0[1]);
-    let target = |n: u64| -> [f64; 2] {
-        let t = sc.target(&p0, sample_index(n, sc.samples));
-        [t[0], t[1]]
-    };
+    let model = sc.evaluator()?;
+    let reach = model.reach();
+    // The offline runner's path samples, bit for bit.
+    let target = |n: u64| -> Vec<f64> { model.target(sample_index(n, sc.samples)) };
     let h = &cfg.harness;
     let total = match h.passes {
         Some(passes) => u64::from(passes) * (sc.samples.max(2) - 1) as u64,
@@ -432,7 +428,7 @@ fn stream(
         if now >= deadline {
             n += 1;
             let regular = Setpoint::new(n, monotonic_ns(), &target(n));
-            match schedule.apply((now - t0) as f64 * 1e-9, regular, reach) {
+            match schedule.apply((now - t0) as f64 * 1e-9, regular, &reach) {
                 inject::Action::Send(sp) => {
                     p.send_raw(sp)?;
                     rec.setpoints_sent += 1;

@@ -15,13 +15,14 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::Context as _;
-use rg_controller::stats::{LatencyHistogram, Percentiles};
-use rg_controller::SystemConfig;
-use rg_ipc::messages::status;
+use rg_config::SystemConfig;
+use rg_ipc::messages::{fault, setpoint_check, status};
 use rg_ipc::JointReference;
+use rg_rt::stats::{LatencyHistogram, Percentiles};
 use serde::Serialize;
 
 use super::Recording;
+use crate::paper::{Run, Sample};
 
 /// Latency percentiles as reported (ns).
 pub type Measured = Percentiles;
@@ -44,13 +45,40 @@ pub struct Jitter {
     pub wakeup: Measured,
 }
 
-/// `tracking`.
+/// `tracking`: how the references answered their setpoints.
 #[derive(Debug, Clone, Serialize)]
 pub struct Tracking {
-    /// Largest `|f(q_ref) − p|` over the references that answer a setpoint.
+    /// Largest position error over the references that answer a setpoint (m; the planar arm:
+    /// its unit).
     pub max_task_error: f64,
     /// The same at the last such reference.
     pub final_task_error: f64,
+    /// `max_task_error` in mm.
+    pub max_position_error_mm: f64,
+    /// Largest orientation error, degrees (0 without orientation).
+    pub max_orientation_error_deg: f64,
+    /// The same at the last such reference.
+    pub final_orientation_error_deg: f64,
+    /// Smallest distance of any joint reference to its limit, rad (negative: outside).
+    pub min_limit_margin: f64,
+    /// The objective `H(q_ref)`: first and last regular reference, smallest and largest.
+    pub objective: ObjectiveTrace,
+}
+
+/// `tracking.objective`.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct ObjectiveTrace {
+    /// At the first regular reference.
+    pub first: f64,
+    /// At the last.
+    pub last: f64,
+    /// Smallest.
+    pub min: f64,
+    /// Largest.
+    pub max: f64,
+    /// `[seq, H]` at up to 100 evenly spaced regular references (the whole series is in
+    /// `trajectory.csv`, column `H`, and `objective.png`).
+    pub series: Vec<(u64, f64)>,
 }
 
 /// `report.json`.
@@ -60,6 +88,14 @@ pub struct LiveReport {
     pub instance: String,
     /// Scenario name.
     pub scenario: String,
+    /// The robot (`planar` for the paper's arm; `panda`, `iiwa14`, or the URDF file).
+    pub robot: String,
+    /// Joints N and task coordinates M.
+    pub joints: usize,
+    /// M.
+    pub task_dim: usize,
+    /// Whether the task has an orientation (a pose task).
+    pub orientation: bool,
     /// Resolver.
     pub method: String,
     /// Controller mode.
@@ -100,7 +136,7 @@ pub struct LiveReport {
     pub jitter_ns: Jitter,
     /// Tracking.
     pub tracking: Tracking,
-    /// References with a relative angle outside the scenario's limits.
+    /// References with a joint outside its limits (the planar arm: a relative angle).
     pub joint_limit_violations: u64,
     /// References per status bit name (`ok` for none).
     pub status_counts: BTreeMap<String, u64>,
@@ -140,50 +176,6 @@ pub struct Safety {
     pub allowed_joint_step: f64,
     /// Consecutive references farther apart than the bound allows (must be 0).
     pub step_violations: u64,
-}
-
-/// Name of a `setpoint_check` code.
-pub fn setpoint_check_name(code: u32) -> &'static str {
-    use rg_ipc::messages::setpoint_check as c;
-    match code {
-        c::OK => "ok",
-        c::WRONG_VERSION => "wrong_version",
-        c::WRONG_DIMENSION => "wrong_dimension",
-        c::NON_FINITE => "non_finite",
-        c::UNREACHABLE => "unreachable",
-        c::JUMP => "jump",
-        _ => "unknown",
-    }
-}
-
-/// Name of a `fault` code.
-pub fn fault_name(code: u32) -> &'static str {
-    use rg_ipc::messages::fault as f;
-    match code {
-        f::NONE => "none",
-        f::PLANT_LOST => "plant_lost",
-        f::OVERRUNS => "overruns",
-        _ => "unknown",
-    }
-}
-
-/// The names of the status bits, in bit order.
-pub fn status_names(bits: u32) -> impl Iterator<Item = &'static str> {
-    const NAMES: [(u32, &str); 12] = [
-        (status::NO_SETPOINT, "no_setpoint"),
-        (status::STALE, "stale"),
-        (status::SETPOINT_REJECTED, "setpoint_rejected"),
-        (status::DEGENERATE, "degenerate"),
-        (status::VELOCITY_LIMITED, "velocity_limited"),
-        (status::POSITION_CLAMPED, "position_clamped"),
-        (status::PLANT_LOST, "plant_lost"),
-        (status::GUARD_TRIPPED, "guard_tripped"),
-        (status::OVERRUN, "overrun"),
-        (status::FAULT, "fault"),
-        (status::SHUTDOWN, "shutdown"),
-        (status::TARGET_LIMITED, "target_limited"),
-    ];
-    NAMES.into_iter().filter(move |(b, _)| bits & b != 0).map(|(_, n)| n)
 }
 
 /// The latency histograms of a recording, shared by the live report and `rg-harness bench`.
@@ -242,7 +234,7 @@ pub fn histograms(cfg: &SystemConfig, rec: &Recording) -> Histograms {
             }
         }
     }
-    let fixed_rate = cfg.controller.mode != rg_controller::Mode::Triggered;
+    let fixed_rate = cfg.controller.mode != rg_config::Mode::Triggered;
     let period_ns = (1e9 / cfg.controller.rate_hz) as i64;
     let mut telemetry: Vec<_> = rec.telemetry.iter().filter(|t| t.status & status::SHUTDOWN == 0).collect();
     telemetry.sort_by_key(|t| t.cycle);
@@ -267,6 +259,7 @@ pub fn build(
     plant_exit: Option<i32>,
 ) -> LiveReport {
     let n = cfg.scenario.joints();
+    let model = cfg.scenario.evaluator().ok();
     let regular: Vec<_> =
         rec.references.iter().filter(|(r, _)| r.status & status::SHUTDOWN == 0).map(|(r, t)| (*r, *t)).collect();
     // A controller run is a stretch of increasing `seq` (a restart begins again at 1); within
@@ -301,10 +294,10 @@ pub fn build(
             }
         }
         if r.setpoint_check != 0 {
-            *faults.setpoint_check.entry(setpoint_check_name(r.setpoint_check).into()).or_insert(0) += 1;
+            *faults.setpoint_check.entry(setpoint_check::name(r.setpoint_check).into()).or_insert(0) += 1;
         }
         if r.fault != 0 {
-            *faults.fault.entry(fault_name(r.fault).into()).or_insert(0) += 1;
+            *faults.fault.entry(fault::name(r.fault).into()).or_insert(0) += 1;
         }
         previous = Some(r);
     }
@@ -313,13 +306,12 @@ pub fn build(
     let mut status_counts = BTreeMap::new();
     let mut max_err: f64 = 0.0;
     let mut final_err = 0.0;
+    let (mut max_rot, mut final_rot) = (0f64, 0.0);
     let mut violations = 0;
-    let limits = cfg.scenario.limits.as_ref().map(|l| {
-        let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect::<Vec<_>>();
-        (rad(&l.theta_min_deg), rad(&l.theta_max_deg))
-    });
+    let mut min_margin = f64::INFINITY;
+    let mut objective = ObjectiveTrace { min: f64::INFINITY, max: f64::NEG_INFINITY, ..ObjectiveTrace::default() };
     for (r, _) in &rec.references {
-        let names: Vec<_> = status_names(r.status).collect();
+        let names: Vec<_> = status::names(r.status).collect();
         if names.is_empty() {
             *status_counts.entry("ok".to_string()).or_insert(0) += 1;
         }
@@ -327,22 +319,42 @@ pub fn build(
             *status_counts.entry(name.to_string()).or_insert(0) += 1;
         }
     }
-    for (r, _) in &regular {
+    let every = (regular.len() / 100).max(1);
+    for (i, (r, _)) in regular.iter().enumerate() {
         if r.setpoint_seq > 0 {
             max_err = max_err.max(r.task_error);
             final_err = r.task_error;
+            max_rot = max_rot.max(r.orientation_error);
+            final_rot = r.orientation_error;
         }
-        if let Some((lo, hi)) = &limits {
-            let theta = cfg.scenario.relative_at(&r.q_ref[..n]);
-            if (0..n).any(|i| theta[i] < lo[i] - 1e-9 || theta[i] > hi[i] + 1e-9) {
+        if let Some(m) = &model {
+            let margin = m.limit_margin(&r.q_ref[..n]);
+            min_margin = min_margin.min(margin);
+            if margin < -1e-9 {
                 violations += 1;
             }
+        }
+        if i == 0 {
+            objective.first = r.objective;
+        }
+        objective.last = r.objective;
+        objective.min = objective.min.min(r.objective);
+        objective.max = objective.max.max(r.objective);
+        if i % every == 0 {
+            objective.series.push((r.seq, r.objective));
         }
     }
     let last_t = rec.telemetry.iter().max_by_key(|t| t.cycle).copied().unwrap_or_default();
     LiveReport {
         instance: cfg.instance.clone(),
         scenario: cfg.scenario.name.clone(),
+        robot: match &cfg.scenario.arm {
+            rg_config::scenario::Arm::Planar(_) => "planar".into(),
+            rg_config::scenario::Arm::Chain(c) => c.model.name.clone(),
+        },
+        joints: n,
+        task_dim: cfg.scenario.task_dim(),
+        orientation: cfg.scenario.task_dim() == 6,
         method: cfg.controller.method.as_str().into(),
         mode: cfg.controller.mode.as_str().into(),
         rate_hz: cfg.controller.rate_hz,
@@ -366,7 +378,15 @@ pub fn build(
             reference_to_plant: latency.reference_to_plant.percentiles(),
         },
         jitter_ns: Jitter { wakeup: latency.wakeup.percentiles() },
-        tracking: Tracking { max_task_error: max_err, final_task_error: final_err },
+        tracking: Tracking {
+            max_task_error: max_err,
+            final_task_error: final_err,
+            max_position_error_mm: max_err * 1e3,
+            max_orientation_error_deg: max_rot.to_degrees(),
+            final_orientation_error_deg: final_rot.to_degrees(),
+            min_limit_margin: min_margin,
+            objective,
+        },
         joint_limit_violations: violations,
         status_counts,
         faults,
@@ -374,38 +394,21 @@ pub fn build(
         controller_runs,
         last_status: regular
             .last()
-            .map(|(r, _)| status_names(r.status).map(String::from).collect())
+            .map(|(r, _)| status::names(r.status).map(String::from).collect())
             .unwrap_or_default(),
-        last_fault: fault_name(regular.last().map_or(0, |(r, _)| r.fault)).into(),
+        last_fault: fault::name(regular.last().map_or(0, |(r, _)| r.fault)).into(),
         controller_exit,
         plant_exit,
     }
 }
 
-/// Write `report.json` and `trajectory.csv` (one row per regular reference, `k` = its `seq`,
-/// the start posture as `k = 0`; the offline runner's columns) into `out`.
-pub fn write(report: &LiveReport, cfg: &SystemConfig, rec: &Recording, out: &Path) -> anyhow::Result<()> {
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let json = serde_json::to_string_pretty(report)?;
-    std::fs::write(out.join("report.json"), json + "\n")
-        .with_context(|| format!("writing report in {}", out.display()))?;
+/// The recording as rows of the offline runner: the start posture as `k = 0`, then one row per
+/// regular reference (`k` = its `seq`). As offline, row k's basis is the one of the step
+/// *leaving* sample k, i.e. the basis reported with reference k + 1 (the last row repeats it).
+pub fn samples(cfg: &SystemConfig, rec: &Recording) -> anyhow::Result<Vec<Sample>> {
     let sc = &cfg.scenario;
+    let model = sc.evaluator()?;
     let n = sc.joints();
-    let mut csv = crate::paper::csv_header(n);
-    csv.push('\n');
-    let q0 = sc.start_rad();
-    let h0 = sc.objective_at(&q0);
-    let mut row = |k: u64, q: &[f64], h: f64, basis: &str, err: f64| -> anyhow::Result<()> {
-        write!(csv, "{k}")?;
-        for v in q.iter().chain(&sc.relative_at(q)) {
-            write!(csv, ",{v}")?;
-        }
-        let p = sc.task_at(q);
-        writeln!(csv, ",{},{},{},{},{}", p[0], p[1], h, basis, err)?;
-        Ok(())
-    };
-    // As offline, row k's basis is the one of the step *leaving* sample k, i.e. the basis
-    // reported with reference k + 1 (the last row repeats the last basis).
     let regular: Vec<&JointReference> =
         rec.references.iter().map(|(r, _)| r).filter(|r| r.status & status::SHUTDOWN == 0).collect();
     let basis = |mask: u32| -> String {
@@ -413,11 +416,38 @@ pub fn write(report: &LiveReport, cfg: &SystemConfig, rec: &Recording, out: &Pat
         b.join("-")
     };
     let leaving = |i: usize| regular.get(i).or(regular.last()).map_or(String::new(), |r| basis(r.basis_mask));
-    row(0, &q0, h0, &leaving(0), 0.0)?;
+    let row = |k: u64, q: &[f64], h: f64, basis: String, errors: (f64, f64)| Sample {
+        k: k as usize,
+        q: q.to_vec(),
+        theta: model.limited(q),
+        p: model.task_at(q),
+        h,
+        basis,
+        task_error: errors.0,
+        orientation_error: errors.1,
+    };
+    let q0 = sc.start_rad();
+    let mut rows = vec![row(0, &q0, model.objective_at(&q0), leaving(0), model.errors_at(&q0, &model.target(0)))];
     for (i, r) in regular.iter().enumerate() {
-        row(r.seq, &r.q_ref[..n], r.objective, &leaving(i + 1), r.task_error)?;
+        rows.push(row(r.seq, &r.q_ref[..n], r.objective, leaving(i + 1), (r.task_error, r.orientation_error)));
     }
-    std::fs::write(out.join("trajectory.csv"), csv).with_context(|| format!("writing trajectory in {}", out.display()))
+    Ok(rows)
+}
+
+/// Write `report.json`, `trajectory.csv` (the offline runner's columns, [`samples`]) and the
+/// offline runner's figures of the recording (`joints.png`, `objective.png`, `task_error.png`,
+/// and `arm.png` for the planar arm) into `out`.
+pub fn write(report: &LiveReport, cfg: &SystemConfig, rec: &Recording, out: &Path) -> anyhow::Result<()> {
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let json = serde_json::to_string_pretty(report)?;
+    std::fs::write(out.join("report.json"), json + "\n")
+        .with_context(|| format!("writing report in {}", out.display()))?;
+    let sc = &cfg.scenario;
+    let rows = samples(cfg, rec)?;
+    crate::paper::write_csv(&rows, sc, &out.join("trajectory.csv"))?;
+    let (lower, upper, _) = sc.evaluator()?.bounds();
+    let summary = crate::paper::summarise(sc, cfg.controller.method, &lower, &upper, &rows);
+    crate::plot::figures(&[Run { samples: rows, summary }], sc, out)
 }
 
 /// The console table.
@@ -463,10 +493,18 @@ pub fn table(report: &LiveReport) -> String {
             m.count
         );
     }
+    let t = &report.tracking;
     let _ = writeln!(
         s,
-        "tracking: max task error {:.2e} · joint-limit violations {} · status {:?}",
-        report.tracking.max_task_error, report.joint_limit_violations, report.status_counts
+        "tracking: max position error {:.3} mm ({:.2e}){} · smallest joint-limit margin {:.3} rad · joint-limit violations {} · H {:.4} → {:.4} · status {:?}",
+        t.max_position_error_mm,
+        t.max_task_error,
+        if report.orientation { format!(" · max orientation error {:.4}°", t.max_orientation_error_deg) } else { String::new() },
+        t.min_limit_margin,
+        report.joint_limit_violations,
+        t.objective.first,
+        t.objective.last,
+        report.status_counts
     );
     let _ = write!(
         s,

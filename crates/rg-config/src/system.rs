@@ -16,8 +16,9 @@
 //! state_timeout_ms = 20.0        # closed loop: no joint state for this long → own reference, PLANT_LOST
 //! plant_lost_cycles = 20         # closed loop: this many PLANT_LOST cycles in a row latch FAULT (like libfranka)
 //! setpoint_timeout_ms = 100.0    # no valid setpoint for this long → hold the posture, STALE
-//! max_task_speed = 1.0           # task units/s: a farther setpoint is approached at this speed
-//! max_joint_velocity = 3.0       # rad/s: no joint reference moves faster (the output guard's bound)
+//! max_task_speed = 1.0           # m/s (planar: length unit/s): a farther setpoint is approached at this speed
+//! max_rotation_speed = 1.0       # rad/s: the same for the orientation of a pose task
+//! max_joint_velocity = 3.0       # rad/s: cap on every joint's velocity limit (chains: min with the model's)
 //! overrun_fault_periods = 0      # > 0: an overrun burst skipping more periods latches FAULT; 0: never
 //! fault_reset = "command"        # command (a setpoint with FLAG_RESET clears a fault) | restart
 //!
@@ -114,9 +115,12 @@ pub struct ControllerConfig {
     pub plant_lost_cycles: u32,
     /// Age of the newest valid setpoint after which the posture is held (`STALE`), ms.
     pub setpoint_timeout_ms: f64,
-    /// Fastest task-space motion of the target, task units/s.
+    /// Fastest translation of the target, m/s (the planar arm: its length unit per s).
     pub max_task_speed: f64,
-    /// Fastest joint motion of the reference, rad/s.
+    /// Fastest rotation of a pose task's target, rad/s.
+    pub max_rotation_speed: f64,
+    /// Cap on every joint's velocity limit, rad/s: the planar arm's joints all get it; a chain's
+    /// joint `i` gets `min(model velocity_i, max_joint_velocity)`.
     pub max_joint_velocity: f64,
     /// Periods an overrun burst may skip before a fault latches (0: never).
     pub overrun_fault_periods: u64,
@@ -139,6 +143,7 @@ impl Default for ControllerConfig {
             plant_lost_cycles: 20,
             setpoint_timeout_ms: 100.0,
             max_task_speed: 1.0,
+            max_rotation_speed: 1.0,
             max_joint_velocity: 3.0,
             overrun_fault_periods: 0,
             fault_reset: FaultReset::Command,
@@ -283,6 +288,7 @@ impl SystemConfig {
             ("controller.state_timeout_ms", c.state_timeout_ms),
             ("controller.setpoint_timeout_ms", c.setpoint_timeout_ms),
             ("controller.max_task_speed", c.max_task_speed),
+            ("controller.max_rotation_speed", c.max_rotation_speed),
             ("controller.max_joint_velocity", c.max_joint_velocity),
         ] {
             if !(v.is_finite() && v > 0.0) {
@@ -324,6 +330,7 @@ impl SystemConfig {
         let dir = path.parent().unwrap_or(Path::new("."));
         let scenario_path = dir.join(&file.scenario);
         let scenario = Scenario::load(&scenario_path)?;
+
         Ok(Self {
             path: path.into(),
             instance: file.instance,
