@@ -17,6 +17,8 @@ fn a_short_bench_run_writes_every_file_and_the_report_schema() {
         .arg(&out)
         .arg("--bin-dir")
         .arg(common::bin_dir())
+        .arg("--compare")
+        .arg(common::config_dir().join("panda.toml"))
         .output()
         .expect("rg-harness bench");
     let stdout = String::from_utf8_lossy(&output.stdout);
@@ -55,6 +57,20 @@ fn a_short_bench_run_writes_every_file_and_the_report_schema() {
             assert!(f[q]["count"].as_u64().is_some_and(|c| c > 0), "{q}: {f:#}");
         }
     }
+    // The planar job's compute beside the Panda pose job's, at both rates, in the same run.
+    let jobs: Vec<(String, f64, u64)> = report["compute_by_job"]
+        .as_array()
+        .expect("compute_by_job")
+        .iter()
+        .map(|c| {
+            let count = c["compute"]["count"].as_u64().expect("count");
+            (c["scenario"].as_str().expect("scenario").to_owned(), c["rate_hz"].as_f64().expect("rate"), count)
+        })
+        .collect();
+    let names: Vec<(&str, f64)> = jobs.iter().map(|(s, r, _)| (s.as_str(), *r)).collect();
+    assert_eq!(names, [("fig2", 1000.0), ("fig2", 10_000.0), ("panda_circle", 1000.0), ("panda_circle", 10_000.0)]);
+    assert!(jobs.iter().all(|j| j.2 > 0), "{jobs:?}");
+    assert!(stdout.contains("compute panda_circle (N = 7, M = 6)"), "{stdout}");
     let files = report["files"].as_array().expect("files");
     assert!(files.len() >= 7 * 2 + 2 + 1 + 4, "{files:?}");
     for f in files {

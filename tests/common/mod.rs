@@ -1,7 +1,10 @@
 //! Shared helpers of the cross-crate tests.
 #![allow(dead_code)]
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use serde_json::Value;
 
 use rg_harness::paper::{Method, Run, Scenario};
 
@@ -57,4 +60,58 @@ pub fn temp_dir(name: &str) -> PathBuf {
 pub fn unique_instance(name: &str) -> String {
     let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.subsec_nanos());
     format!("test_{name}_{}_{nanos}", std::process::id())
+}
+
+/// `rg-harness run --config CONFIG --instance I --out OUT EXTRA…` with the real binaries; its
+/// `report.json`. Panics (with the output) unless the run succeeds.
+pub fn harness_run(config: &Path, instance: &str, out: &Path, extra: &[&str]) -> Value {
+    let bins = bin_dir();
+    let output = Command::new(bins.join("rg-harness"))
+        .arg("run")
+        .arg("--config")
+        .arg(config)
+        .args(["--instance", instance, "--out"])
+        .arg(out)
+        .arg("--bin-dir")
+        .arg(&bins)
+        .args(extra)
+        .output()
+        .expect("start rg-harness");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(output.status.success(), "rg-harness run failed: {}\n{stdout}\n{stderr}", output.status);
+    let text = std::fs::read_to_string(out.join("report.json")).expect("report.json");
+    serde_json::from_str(&text).expect("report.json is JSON")
+}
+
+/// A `u64` at a JSON pointer.
+pub fn u(v: &Value, key: &str) -> u64 {
+    v.pointer(key).and_then(Value::as_u64).unwrap_or_else(|| panic!("{key} missing in {v:#}"))
+}
+
+/// An `f64` at a JSON pointer.
+pub fn f(v: &Value, key: &str) -> f64 {
+    v.pointer(key).and_then(Value::as_f64).unwrap_or_else(|| panic!("{key} missing in {v:#}"))
+}
+
+/// What every clean live run shows: both children exit 0, no reference missing, no
+/// steady-state allocation, no joint-limit violation, no guard trip, the plant published.
+pub fn check_clean_run(report: &Value) {
+    assert_eq!(u(report, "/controller_exit"), 0);
+    assert_eq!(u(report, "/plant_exit"), 0);
+    assert_eq!(u(report, "/references_missing"), 0, "every cycle's reference reached the harness");
+    let cycles = u(report, "/cycles");
+    assert!(cycles > 100, "{cycles} cycles");
+    assert_eq!(u(report, "/references_received"), cycles + 1, "every cycle plus the SHUTDOWN reference");
+    assert_eq!(u(report, "/allocations_in_cycle"), 0, "steady-state cycles allocated");
+    assert_eq!(u(report, "/joint_limit_violations"), 0);
+    assert_eq!(u(report, "/guard_trips"), 0);
+    assert!(u(report, "/setpoints_answered") > 0);
+    assert!(u(report, "/states_received") > 0, "the plant published");
+    assert_eq!(u(report, "/status_counts/shutdown"), 1);
+    for key in ["setpoint_to_reference", "compute", "reference_to_plant"] {
+        for p in ["p50", "p99", "p999", "max", "count"] {
+            u(report, &format!("/latency_ns/{key}/{p}"));
+        }
+    }
 }

@@ -74,6 +74,11 @@ enum Command {
         /// Directory of rg-controller and rg-plant.
         #[arg(long)]
         bin_dir: Option<PathBuf>,
+        /// A further job (system config) whose fixed-rate compute time is measured beside the
+        /// main one's at the same rates (repeatable), e.g. `--config config/panda.toml
+        /// --compare config/default.toml`.
+        #[arg(long)]
+        compare: Vec<PathBuf>,
     },
     /// The IPC floor's echo process (started by `bench`): answers each setpoint at once.
     Echo {
@@ -125,7 +130,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Kinematics { robot, q } => kinematics_cmd(&robot, &q),
         Command::Echo { instance, cpu } => rg_harness::bench::floor::echo(&instance, cpu),
-        Command::Bench { config, out, duration, rate, instance, bin_dir } => {
+        Command::Bench { config, out, duration, rate, instance, bin_dir, compare } => {
             let rates_hz = if rate.is_empty() { vec![1000.0, 10_000.0] } else { rate };
             let opts = rg_harness::bench::BenchOptions {
                 config,
@@ -134,6 +139,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
                 rates_hz,
                 instance,
                 bin_dir,
+                compare,
             };
             let report = rg_harness::bench::run(&opts)?;
             println!("{}", rg_harness::bench::table(&report));

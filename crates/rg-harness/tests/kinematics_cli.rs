@@ -15,6 +15,12 @@ fn prints_pose_and_jacobian_as_json() {
     let j = v["jacobian"].as_array().expect("jacobian");
     assert_eq!(j.len(), 6);
     assert!(j.iter().all(|row| row.as_array().is_some_and(|r| r.len() == 7)));
+    // A leading negative angle is a value, not a flag (`--q -0.3,…`).
+    let neg = Command::new(env!("CARGO_BIN_EXE_rg-harness"))
+        .args(["kinematics", "--robot", "iiwa14", "--q", "-0.3,0.2,0,-1.1,0,0.9,0"])
+        .output()
+        .expect("run");
+    assert!(neg.status.success(), "{}", String::from_utf8_lossy(&neg.stderr));
     let bad = Command::new(env!("CARGO_BIN_EXE_rg-harness"))
         .args(["kinematics", "--robot", "ur5", "--q", "0"])
         .output()

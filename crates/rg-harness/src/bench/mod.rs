@@ -8,7 +8,10 @@
 //! 2. **triggered**: controller in `triggered` mode (one cycle per arriving setpoint), setpoints
 //!    at `harness.setpoint_rate_hz`, so end-to-end is processing + IPC only;
 //! 3. **IPC floor**: [`floor`]'s raw ping-pong over the same services and payloads, at the same
-//!    setpoint rate.
+//!    setpoint rate;
+//! 4. **compare** (`--compare CONFIG`, repeatable): each further job clocked at the same rates,
+//!    for its compute time beside the main job's (e.g. the Panda's pose cycle beside the
+//!    planar arm's), in `compute_by_job`.
 //!
 //! Every quantity goes to a `.hgrm` file; `report.json`, `percentiles.png`,
 //! `wakeup_timeseries.png` and `wakeup_intervals.csv` (per-second p50/p99/max) summarise.
@@ -44,6 +47,23 @@ pub struct BenchOptions {
     pub instance: String,
     /// Where the binaries are.
     pub bin_dir: Option<PathBuf>,
+    /// Further jobs whose fixed-rate compute time is measured beside the main one's.
+    pub compare: Vec<PathBuf>,
+}
+
+/// One job's compute time (wake → reference published) at one fixed rate.
+#[derive(Debug, Clone, Serialize)]
+pub struct ComputeRow {
+    /// The job's scenario.
+    pub scenario: String,
+    /// Joints and task coordinates.
+    pub shape: String,
+    /// Controller rate.
+    pub rate_hz: f64,
+    /// Cycles run.
+    pub cycles: u64,
+    /// Compute percentiles.
+    pub compute: Percentiles,
 }
 
 /// One fixed-rate phase.
@@ -123,6 +143,9 @@ pub struct BenchReport {
     pub conditions: Vec<String>,
     /// Fixed-rate phases by rate.
     pub fixed_rate: Vec<FixedRate>,
+    /// Compute time per job and rate: the main job's fixed-rate phases, then each `--compare`
+    /// job's, in the same run.
+    pub compute_by_job: Vec<ComputeRow>,
     /// The triggered phase.
     pub triggered: Triggered,
     /// Floors.
@@ -223,6 +246,9 @@ pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
     let mut series_1st = Vec::new();
     let mut probe_series_1st = Vec::new();
     let mut curves: Vec<(String, LatencyHistogram)> = Vec::new();
+    let mut compute_by_job = Vec::new();
+    let shape =
+        |cfg: &rg_config::SystemConfig| format!("N = {}, M = {}", cfg.scenario.joints(), cfg.scenario.task_dim());
     for (i, &rate) in opts.rates_hz.iter().enumerate() {
         let name = format!("fixed_{rate:.0}hz");
         eprintln!("rg-harness bench: phase {name} ({:.0} s) …", opts.duration_s);
@@ -253,6 +279,13 @@ pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
             write_hgrm(out, &name, &mut files, q, h)?;
         }
         let rep = &finished.report;
+        compute_by_job.push(ComputeRow {
+            scenario: rep.scenario.clone(),
+            shape: shape(&finished.config),
+            rate_hz: rate,
+            cycles: rep.cycles,
+            compute: m.compute.percentiles(),
+        });
         let total = rep.cycles + rep.overruns;
         let probe_total = floor.series.len() as u64 + floor.overruns;
         fixed.push(FixedRate {
@@ -283,6 +316,33 @@ pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
             t.sort_by_key(|t| t.cycle);
             series_1st = t.iter().map(|t| (t.cycle_start_ns, t.wakeup_lateness_ns)).collect();
             probe_series_1st = floor.series;
+        }
+    }
+    for (j, other) in opts.compare.iter().enumerate() {
+        for &rate in &opts.rates_hz {
+            let name = format!("compare{}_{rate:.0}hz", j + 1);
+            eprintln!("rg-harness bench: phase {name} ({}, {:.0} s) …", other.display(), opts.duration_s);
+            let cfg = phase_config(
+                other,
+                out,
+                &name,
+                &[
+                    ("controller", "rate_hz", toml::Value::Float(rate)),
+                    ("controller", "mode", toml::Value::String("open_loop".into())),
+                    ("harness", "lock_step", toml::Value::Boolean(false)),
+                    ("harness", "duration_s", d.clone()),
+                ],
+            )?;
+            let finished = live::run_recorded(&live_opts(cfg, &name, format!("{}_{name}", opts.instance)))?;
+            let m = live::histograms(&finished.config, &finished.recording);
+            write_hgrm(out, &name, &mut files, "compute", &m.compute)?;
+            compute_by_job.push(ComputeRow {
+                scenario: finished.report.scenario.clone(),
+                shape: shape(&finished.config),
+                rate_hz: rate,
+                cycles: finished.report.cycles,
+                compute: m.compute.percentiles(),
+            });
         }
     }
     eprintln!("rg-harness bench: phase triggered ({:.0} s) …", opts.duration_s);
@@ -350,6 +410,7 @@ pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
         machine,
         granted,
         fixed_rate: fixed,
+        compute_by_job,
         triggered: Triggered { setpoints: e2e.count, end_to_end: e2e, compute: tm.compute.percentiles() },
         baseline,
         ratio,
@@ -389,6 +450,11 @@ pub fn table(r: &BenchReport) -> String {
         row(format!("{:.0} Hz setpoint age", f.rate_hz), &f.setpoint_age);
         row(format!("{:.0} Hz reference → plant", f.rate_hz), &f.hop_to_plant);
         row(format!("{:.0} Hz end-to-end (incl. cycle wait)", f.rate_hz), &f.end_to_end);
+    }
+    if r.compute_by_job.iter().any(|c| c.scenario != r.compute_by_job[0].scenario) {
+        for c in &r.compute_by_job {
+            row(format!("{:.0} Hz compute {} ({})", c.rate_hz, c.scenario, c.shape), &c.compute);
+        }
     }
     row("triggered end-to-end".into(), &r.triggered.end_to_end);
     row("triggered compute".into(), &r.triggered.compute);

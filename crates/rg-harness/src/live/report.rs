@@ -172,9 +172,13 @@ pub struct Safety {
     pub non_finite_references: u64,
     /// Largest `|Δq_i|` between consecutive references, per cycle (rad).
     pub max_joint_step: f64,
-    /// The bound: `max_joint_velocity / rate_hz` (rad).
+    /// The largest per-joint bound (rad per cycle; see `allowed_joint_steps`).
     pub allowed_joint_step: f64,
-    /// Consecutive references farther apart than the bound allows (must be 0).
+    /// Each joint's bound: `min(velocity_i, max_joint_velocity) / rate_hz` (rad per cycle).
+    pub allowed_joint_steps: Vec<f64>,
+    /// Largest `|Δq_i| / bound_i` per cycle (≤ 1 when every bound held).
+    pub max_step_over_bound: f64,
+    /// Consecutive references with a joint farther than its bound allows (must be 0).
     pub step_violations: u64,
 }
 
@@ -266,8 +270,14 @@ pub fn build(
     // each, every `seq` between the first and the last received must have arrived.
     let mut missing = 0;
     let mut controller_runs = 0;
-    let mut safety =
-        Safety { allowed_joint_step: cfg.controller.max_joint_velocity / cfg.controller.rate_hz, ..Safety::default() };
+    let cap = cfg.controller.max_joint_velocity;
+    let velocity = model.as_ref().map_or_else(|| vec![cap; n], |m| m.bounds().2);
+    let bounds: Vec<f64> = velocity.iter().map(|v| v.min(cap) / cfg.controller.rate_hz).collect();
+    let mut safety = Safety {
+        allowed_joint_step: bounds.iter().copied().fold(0.0, f64::max),
+        allowed_joint_steps: bounds.clone(),
+        ..Safety::default()
+    };
     let mut faults = Faults::default();
     let mut previous: Option<&JointReference> = None;
     for (r, _) in &rec.references {
@@ -287,9 +297,11 @@ pub fn build(
             }
         };
         if let Some(p) = previous {
-            let step = q.iter().zip(&p.q_ref[..n]).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-            safety.max_joint_step = safety.max_joint_step.max(step);
-            if step > safety.allowed_joint_step * cycles_apart as f64 * (1.0 + 1e-9) {
+            let steps = q.iter().zip(&p.q_ref[..n]).map(|(a, b)| (a - b).abs());
+            let over = steps.clone().zip(&bounds).map(|(d, b)| d / (b * cycles_apart as f64)).fold(0.0, f64::max);
+            safety.max_joint_step = safety.max_joint_step.max(steps.fold(0.0, f64::max));
+            safety.max_step_over_bound = safety.max_step_over_bound.max(over);
+            if over > 1.0 + 1e-9 {
                 safety.step_violations += 1;
             }
         }
@@ -508,11 +520,11 @@ pub fn table(report: &LiveReport) -> String {
     );
     let _ = write!(
         s,
-        "safety: guard trips {} · non-finite references {} · largest joint step {:.2e} rad (bound {:.2e}, exceeded {}) · setpoint checks {:?} · faults {:?}",
+        "safety: guard trips {} · non-finite references {} · largest joint step {:.2e} rad, {:.0} % of its joint's bound (exceeded {}) · setpoint checks {:?} · faults {:?}",
         report.guard_trips,
         report.safety.non_finite_references,
         report.safety.max_joint_step,
-        report.safety.allowed_joint_step,
+        report.safety.max_step_over_bound * 100.0,
         report.safety.step_violations,
         report.faults.setpoint_check,
         report.faults.fault
