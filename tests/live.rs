@@ -1,7 +1,6 @@
 //! The three real binaries as separate processes over real iceoryx2 shared memory, each test on
 //! its own instance name so parallel runs do not collide. Nothing here asserts a time: the VM
 //! stalls at times, and skipped periods are counted, not failures.
-use std::path::Path;
 use std::process::Command;
 
 mod common;
@@ -59,33 +58,8 @@ fn live_equals_offline() {
     assert_eq!(u(&report, "/controller_exit"), 0);
     assert_eq!(u(&report, "/cycles"), 199, "one cycle per path sample");
     assert_eq!(u(&report, "/allocations_in_cycle"), 0);
-    let offline = out.join("offline");
-    let status = Command::new(common::bin_dir().join("rg-harness"))
-        .args(["paper", "--scenario", "fig2", "--method", "rg", "--config-dir"])
-        .arg(common::config_dir())
-        .arg("--out")
-        .arg(&offline)
-        .status()
-        .expect("rg-harness paper");
-    assert!(status.success());
-    let read = |p: &Path| -> Vec<Vec<String>> {
-        std::fs::read_to_string(p.join("trajectory.csv"))
-            .expect("trajectory.csv")
-            .lines()
-            .map(|l| l.split(',').map(str::to_owned).collect())
-            .collect()
-    };
-    let (live, off) = (read(&out.join("live")), read(&offline));
-    assert_eq!(live[0], off[0], "same columns");
-    assert_eq!(live.len(), off.len(), "same samples");
-    for (a, b) in live.iter().zip(&off).skip(1) {
-        assert_eq!(a[0], b[0], "k");
-        for i in 1..=8 {
-            let (x, y): (f64, f64) = (a[i].parse().expect("float"), b[i].parse().expect("float"));
-            assert!((x - y).abs() <= 1e-12, "k = {}, column {i}: live {x} vs offline {y}", a[0]);
-        }
-        assert_eq!(a[12], b[12], "basis at k = {}", a[0]);
-    }
+    // Every column: joints, relative angles, end effector, H, basis and task error.
+    common::assert_live_equals_offline(&out.join("live"), "fig2", &out.join("offline"));
 }
 
 #[test]

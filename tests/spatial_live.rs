@@ -2,7 +2,6 @@
 //! Panda's pose task, the iiwa 14's position task and an arm loaded from a URDF, each on its own
 //! instance; live equals offline for a spatial lock-step run; pose setpoints refused with the
 //! right code; bad robot configurations refused naming file, key and allowed values.
-use std::path::Path;
 use std::process::Command;
 
 use serde_json::Value;
@@ -99,36 +98,7 @@ fn live_equals_offline_for_the_panda_pose_task() {
     );
     assert_eq!(u(&report, "/cycles"), 999, "one cycle per path sample");
     assert_eq!(u(&report, "/allocations_in_cycle"), 0);
-    let offline = out.join("offline");
-    let status = Command::new(common::bin_dir().join("rg-harness"))
-        .args(["paper", "--scenario", "panda_line", "--method", "rg", "--config-dir"])
-        .arg(common::config_dir())
-        .arg("--out")
-        .arg(&offline)
-        .status()
-        .expect("rg-harness paper");
-    assert!(status.success());
-    let read = |p: &Path| -> Vec<Vec<String>> {
-        std::fs::read_to_string(p.join("trajectory.csv"))
-            .expect("trajectory.csv")
-            .lines()
-            .map(|l| l.split(',').map(str::to_owned).collect())
-            .collect()
-    };
-    let (live, off) = (read(&out.join("live")), read(&offline));
-    assert_eq!(live[0], off[0], "same columns");
-    assert_eq!(live.len(), off.len(), "same samples");
-    let basis = live[0].iter().position(|c| c == "basis").expect("basis column");
-    for (a, b) in live.iter().zip(&off).skip(1) {
-        for (i, (x, y)) in a.iter().zip(b).enumerate() {
-            if i == basis {
-                assert_eq!(x, y, "basis at k = {}", a[0]);
-                continue;
-            }
-            let (x, y): (f64, f64) = (x.parse().expect("float"), y.parse().expect("float"));
-            assert!((x - y).abs() <= 1e-12, "k = {}, column {}: live {x} vs offline {y}", a[0], live[0][i]);
-        }
-    }
+    common::assert_live_equals_offline(&out.join("live"), "panda_line", &out.join("offline"));
 }
 
 /// Bad pose setpoints from the stream: each refused with its code, the reference safe.

@@ -115,3 +115,39 @@ pub fn check_clean_run(report: &Value) {
         }
     }
 }
+
+/// Run `rg-harness paper --scenario SCENARIO --method rg` into `offline` and assert that the
+/// live `trajectory.csv` in `live` equals it: the same header and rows, every numeric column
+/// within 1e-12, the basis column exactly.
+pub fn assert_live_equals_offline(live: &Path, scenario: &str, offline: &Path) {
+    let status = Command::new(bin_dir().join("rg-harness"))
+        .args(["paper", "--scenario", scenario, "--method", "rg", "--config-dir"])
+        .arg(config_dir())
+        .arg("--out")
+        .arg(offline)
+        .status()
+        .expect("rg-harness paper");
+    assert!(status.success());
+    let read = |p: &Path| -> Vec<Vec<String>> {
+        std::fs::read_to_string(p.join("trajectory.csv"))
+            .expect("trajectory.csv")
+            .lines()
+            .map(|l| l.split(',').map(str::to_owned).collect())
+            .collect()
+    };
+    let (live, off) = (read(live), read(offline));
+    assert_eq!(live[0], off[0], "same columns");
+    assert_eq!(live.len(), off.len(), "same samples");
+    let basis = live[0].iter().position(|c| c == "basis").expect("basis column");
+    for (a, b) in live.iter().zip(&off).skip(1) {
+        assert_eq!(a.len(), b.len());
+        for (i, (x, y)) in a.iter().zip(b).enumerate() {
+            if i == basis {
+                assert_eq!(x, y, "basis at k = {}", a[0]);
+                continue;
+            }
+            let (x, y): (f64, f64) = (x.parse().expect("float"), y.parse().expect("float"));
+            assert!((x - y).abs() <= 1e-12, "k = {}, column {}: live {x} vs offline {y}", a[0], live[0][i]);
+        }
+    }
+}

@@ -10,7 +10,9 @@ use plotters::prelude::*;
 use rg_core::planar::Planar;
 use rg_core::Vector;
 
-use crate::paper::{Method, Run, Scenario};
+use plotters::coord::CoordTranslate;
+
+use crate::paper::{Method, Run, Sample, Scenario};
 
 /// Where a sans-serif font is looked for (Debian's fonts-dejavu-core first).
 pub const FONT_PATHS: [&str; 3] = [
@@ -98,25 +100,37 @@ fn joints(runs: &[Run], sc: &Scenario, path: &Path) -> anyhow::Result<()> {
         for lim in [lim_lo, lim_hi].into_iter().filter(|l| l.is_finite()) {
             chart.draw_series(LineSeries::new([(0.0, lim), (samples, lim)], BLACK.mix(0.5))).map_err(err)?;
         }
-        for r in runs {
-            let c = colour(r.summary.method);
-            let series = chart
-                .draw_series(LineSeries::new(
-                    r.samples.iter().map(|s| (s.k as f64, s.theta[i].to_degrees())),
-                    c.stroke_width(2),
-                ))
-                .map_err(err)?;
-            if have_font() {
-                series
-                    .label(r.summary.method.as_str().to_uppercase())
-                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 15, y)], c));
-            }
-        }
-        if have_font() {
-            chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(err)?;
-        }
+        draw_runs(&mut chart, runs, |s| s.theta[i].to_degrees())?;
     }
     root.present().map_err(err)
+}
+
+/// One line per run (`y` of each sample against `k`), coloured and labelled by method, and the
+/// legend.
+fn draw_runs<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    runs: &[Run],
+    y: impl Fn(&Sample) -> f64,
+) -> anyhow::Result<()>
+where
+    DB: DrawingBackend + 'a,
+    CT: CoordTranslate<From = (f64, f64)>,
+{
+    for r in runs {
+        let c = colour(r.summary.method);
+        let series = chart
+            .draw_series(LineSeries::new(r.samples.iter().map(|s| (s.k as f64, y(s))), c.stroke_width(2)))
+            .map_err(err)?;
+        if have_font() {
+            series
+                .label(r.summary.method.as_str().to_uppercase())
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 15, y)], c));
+        }
+    }
+    if have_font() {
+        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(err)?;
+    }
+    Ok(())
 }
 
 fn objective(runs: &[Run], sc: &Scenario, path: &Path) -> anyhow::Result<()> {
@@ -139,20 +153,7 @@ fn objective(runs: &[Run], sc: &Scenario, path: &Path) -> anyhow::Result<()> {
         mesh.x_labels(0).y_labels(0);
     }
     mesh.draw().map_err(err)?;
-    for r in runs {
-        let c = colour(r.summary.method);
-        let series = chart
-            .draw_series(LineSeries::new(r.samples.iter().map(|s| (s.k as f64, s.h)), c.stroke_width(2)))
-            .map_err(err)?;
-        if have_font() {
-            series
-                .label(r.summary.method.as_str().to_uppercase())
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 15, y)], c));
-        }
-    }
-    if have_font() {
-        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(err)?;
-    }
+    draw_runs(&mut chart, runs, |s| s.h)?;
     root.present().map_err(err)
 }
 
@@ -163,7 +164,7 @@ fn task_error(runs: &[Run], sc: &Scenario, path: &Path) -> anyhow::Result<()> {
     let root = BitMapBackend::new(path, (900, if pose { 700 } else { 400 })).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let panels = root.split_evenly((if pose { 2 } else { 1 }, 1));
-    type Part = (&'static str, fn(&crate::paper::Sample) -> f64);
+    type Part = (&'static str, fn(&Sample) -> f64);
     let parts: [Part; 2] = [
         ("position error, mm", |s| s.task_error * 1e3),
         ("orientation error, deg", |s| s.orientation_error.to_degrees()),
@@ -181,19 +182,7 @@ fn task_error(runs: &[Run], sc: &Scenario, path: &Path) -> anyhow::Result<()> {
             mesh.x_labels(0).y_labels(0);
         }
         mesh.draw().map_err(err)?;
-        for r in runs {
-            let c = colour(r.summary.method);
-            let pts = r.samples.iter().map(|s| (s.k as f64, value(s).max(1e-12)));
-            let series = chart.draw_series(LineSeries::new(pts, c.stroke_width(2))).map_err(err)?;
-            if have_font() {
-                series
-                    .label(r.summary.method.as_str().to_uppercase())
-                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 15, y)], c));
-            }
-        }
-        if have_font() {
-            chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(err)?;
-        }
+        draw_runs(&mut chart, runs, |s| value(s).max(1e-12))?;
     }
     root.present().map_err(err)
 }

@@ -164,6 +164,16 @@ fn ratio(a: u64, b: u64) -> f64 {
     }
 }
 
+/// The keys of a fixed-rate phase at `rate` for `duration` seconds.
+fn fixed_rate(rate: f64, duration: &toml::Value) -> [(&'static str, &'static str, toml::Value); 4] {
+    [
+        ("controller", "rate_hz", toml::Value::Float(rate)),
+        ("controller", "mode", toml::Value::String("open_loop".into())),
+        ("harness", "lock_step", toml::Value::Boolean(false)),
+        ("harness", "duration_s", duration.clone()),
+    ]
+}
+
 /// Write a phase's config: `base` with `controller`/`harness` keys replaced.
 fn phase_config(base: &Path, dir: &Path, name: &str, set: &[(&str, &str, toml::Value)]) -> anyhow::Result<PathBuf> {
     let text = std::fs::read_to_string(base).with_context(|| format!("reading {}", base.display()))?;
@@ -252,17 +262,7 @@ pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
     for (i, &rate) in opts.rates_hz.iter().enumerate() {
         let name = format!("fixed_{rate:.0}hz");
         eprintln!("rg-harness bench: phase {name} ({:.0} s) …", opts.duration_s);
-        let cfg = phase_config(
-            &opts.config,
-            out,
-            &name,
-            &[
-                ("controller", "rate_hz", toml::Value::Float(rate)),
-                ("controller", "mode", toml::Value::String("open_loop".into())),
-                ("harness", "lock_step", toml::Value::Boolean(false)),
-                ("harness", "duration_s", d.clone()),
-            ],
-        )?;
+        let cfg = phase_config(&opts.config, out, &name, &fixed_rate(rate, &d))?;
         let probe = probe::Probe::start(rate, c.cpu, c.fifo_priority, c.lock_memory, opts.duration_s);
         let finished = live::run_recorded(&live_opts(cfg, &name, format!("{}_{name}", opts.instance)))?;
         let floor = probe.finish();
@@ -322,17 +322,7 @@ pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
         for &rate in &opts.rates_hz {
             let name = format!("compare{}_{rate:.0}hz", j + 1);
             eprintln!("rg-harness bench: phase {name} ({}, {:.0} s) …", other.display(), opts.duration_s);
-            let cfg = phase_config(
-                other,
-                out,
-                &name,
-                &[
-                    ("controller", "rate_hz", toml::Value::Float(rate)),
-                    ("controller", "mode", toml::Value::String("open_loop".into())),
-                    ("harness", "lock_step", toml::Value::Boolean(false)),
-                    ("harness", "duration_s", d.clone()),
-                ],
-            )?;
+            let cfg = phase_config(other, out, &name, &fixed_rate(rate, &d))?;
             let finished = live::run_recorded(&live_opts(cfg, &name, format!("{}_{name}", opts.instance)))?;
             let m = live::histograms(&finished.config, &finished.recording);
             write_hgrm(out, &name, &mut files, "compute", &m.compute)?;
@@ -429,11 +419,11 @@ pub fn table(r: &BenchReport) -> String {
         "{} · {} cores · kernel {} · {:.0} s per phase",
         r.machine.cpu_model, r.machine.cores, r.machine.kernel, r.duration_s
     );
-    let _ = writeln!(s, "{:<34} {:>9} {:>9} {:>9} {:>9} {:>9}", "µs", "p50", "p99", "p99.9", "max", "count");
+    let _ = writeln!(s, "{:<46} {:>9} {:>9} {:>9} {:>9} {:>9}", "µs", "p50", "p99", "p99.9", "max", "count");
     let mut row = |name: String, p: &Percentiles| {
         let _ = writeln!(
             s,
-            "{:<34} {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>9}",
+            "{:<46} {:>9.1} {:>9.1} {:>9.1} {:>9.1} {:>9}",
             name,
             us(p.p50),
             us(p.p99),
