@@ -33,8 +33,9 @@ fn fig2_rg_drives_joint_4_off_its_limit_sooner_than_pg() {
 #[test]
 fn fig2_basis_changes_and_the_task_error_stays_small_with_correction() {
     let rg = run("fig2", Method::Rg).summary;
-    assert!(rg.basis_changes >= 1, "{rg:?}");
-    assert!(rg.max_task_error < 1e-4, "max task error {}", rg.max_task_error);
+    // The scheme as printed (best basis at every step, ties kept): three changes, 3.7e-6.
+    assert_eq!(rg.basis_changes, 3, "{rg:?}");
+    assert!((rg.max_task_error - 3.71e-6).abs() < 0.01e-6, "max task error {}", rg.max_task_error);
     assert_eq!(rg.degenerate_steps, 0);
     // The first basis is the best-conditioned one at the start, (q3, q4): |det J_a| = 1.
     assert_eq!(run("fig2", Method::Rg).samples[0].basis, "3-4");
@@ -83,6 +84,10 @@ fn fig6_both_reach_maximum_manipulability_and_rg_in_about_half_the_iterations() 
     let ratio = k_rg as f64 / k_pg as f64;
     assert!((0.35..=0.65).contains(&ratio), "RG {k_rg} vs PG {k_pg} iterations: ratio {ratio}");
     assert!(rg.summary.iterations_to_99pct < pg.summary.iterations_to_99pct);
+    // The bare scheme: 99 % of the way to H3 = 3 in 4 iterations for RG, 8 for PG; within
+    // 1e-6 of it in 7 and 14.
+    assert_eq!((rg.summary.iterations_to_99pct, pg.summary.iterations_to_99pct), (Some(4), Some(8)));
+    assert_eq!((k_rg, k_pg), (7, 14));
     // The basic joints are (q1, q4) throughout, as in the paper.
     assert_eq!(rg.summary.basis_changes, 0);
     assert!(rg.samples.iter().all(|s| s.basis == "1-4"));
