@@ -55,111 +55,211 @@ fn hundred_thousand_steps_allocate_nothing() {
     assert_eq!(ps, 0, "PS allocated");
 }
 
-/// The whole control cycle as the controller runs it: receive the newest setpoint and joint
-/// state from iceoryx2, one `Controller::cycle`, publish the reference, notify, publish
-/// telemetry; and on the other side a peer that publishes setpoints and states and drains
-/// references. All in this thread, over real shared memory, 100 000 times: 0 allocations once
-/// the peers are connected (the first exchanges, where iceoryx2 maps the peers' segments, are
-/// the connection allocations the controller counts apart).
-fn ipc_cycles<K, O, const N: usize, const M: usize, const R: usize>(
+/// The binary's own loop (`rg_controller::runner::Runner::pass`, the code `rg-controller`
+/// runs) over real shared memory, with a peer in the same thread playing harness and plant, and
+/// 100 000 counted cycles after the first connections: 0 allocations in the thread's count
+/// around the passes and in the runner's own judgement. The peer's schedule (wall time from the
+/// start of counting) drives every branch of the cycle: a stale stream (`STALE`; in triggered
+/// mode idle passes and a holding cycle), a plant gone quiet (`PLANT_LOST`, then the latched
+/// `FAULT` hold in closed loop), a reset, refused setpoints, a jump (`TARGET_LIMITED`), and at
+/// 100 kHz overruns and velocity limiting. Returns the status bits seen and the last reference.
+fn loop_passes<K, O, const N: usize, const M: usize, const R: usize>(
     sc: &rg_config::Scenario,
     model: rg_config::Model<K, O, N, M>,
+    mode: rg_config::Mode,
+    method: rg_config::Method,
     tag: &str,
-) -> rg_ipc::JointReference
+) -> (u32, rg_ipc::JointReference, u64)
 where
     K: rg_core::kinematics::Kinematics<N, M>,
     O: rg_core::objective::Objective<N>,
 {
-    use rg_config::system::{ControllerConfig, Mode};
-    use rg_config::Method;
-    use rg_controller::cycle::{Controller, Settings};
-    use rg_ipc::ports::{self, Services};
-    use rg_ipc::{ControllerTelemetry, JointReference, JointState, ServiceNames, Setpoint};
+    use std::time::{Duration, Instant};
 
+    use rg_config::system::ControllerConfig;
+    use rg_controller::cycle::{Controller, Settings};
+    use rg_controller::runner::{ControllerPorts, Pass, Runner};
+    use rg_ipc::ports::{self, Services};
+    use rg_ipc::{JointState, ServiceNames, Setpoint};
+
+    let _ = rg_rt::sched::set_timer_slack_ns(1);
     let names = ServiceNames::new(&format!("alloc_{tag}_{}", std::process::id())).expect("name");
     let node = ports::open_node("alloc-free-test").expect("node");
-    let services = Services::open(&node, &names).expect("services");
-    // Controller side.
-    let setpoint_sub = ports::subscriber(&services.setpoint, Services::SETPOINT_BUFFER).expect("sub");
-    let state_sub = ports::subscriber(&services.state, 4).expect("sub");
-    let reference_pub = ports::publisher(&services.reference).expect("pub");
-    let telemetry_pub = ports::publisher(&services.telemetry).expect("pub");
-    let reference_ready = ports::notifier(&services.reference_ready).expect("notifier");
-    // Peer side (harness + plant).
-    let setpoint_pub = ports::publisher(&services.setpoint).expect("pub");
-    let state_pub = ports::publisher(&services.state).expect("pub");
-    let reference_sub = ports::subscriber(&services.reference, 64).expect("sub");
-    let telemetry_sub = ports::subscriber(&services.telemetry, 64).expect("sub");
-    let listener = ports::listener(&services.reference_ready).expect("listener");
+    let ports_ = ControllerPorts::new(Services::open(&node, &names).expect("services"), mode).expect("ports");
+    // The peer (harness + plant) on its own services handle.
+    let peer = Services::open(&node, &names).expect("services");
+    let setpoint_pub = ports::publisher(&peer.setpoint).expect("pub");
+    let setpoint_ready = ports::notifier(&peer.setpoint_ready).expect("notifier");
+    let state_pub = ports::publisher(&peer.state).expect("pub");
+    let reference_sub = ports::subscriber(&peer.reference, 64).expect("sub");
+    let telemetry_sub = ports::subscriber(&peer.telemetry, 64).expect("sub");
 
-    // The paper-replay limits of config/default.toml; `now` advances 1 ns per cycle here.
+    // 100 kHz: every wait is a real sleep on the clock, often overrun on this machine.
     let c = ControllerConfig {
-        mode: Mode::ClosedLoop,
+        mode,
+        method,
+        rate_hz: 100_000.0,
         max_joint_velocity: 250.0,
         max_task_speed: 50.0,
+        setpoint_timeout_ms: 20.0,
+        state_timeout_ms: 5.0,
+        plant_lost_cycles: 20,
         ..ControllerConfig::default()
     };
+    let settings = Settings::new(&c, sc.alpha);
     let p0 = model.p0();
-    // The path, sampled before counting (the harness's side of the exchange, not the cycle's).
     let path: Vec<rg_core::Vector<M>> = (0..sc.samples).map(|k| model.target(&p0, k)).collect();
+    let reach = model.reach;
     let start = model.start;
-    let mut controller = Controller::<K, O, N, M, R>::new(model, sc, Method::Rg, Settings::new(&c, sc.alpha), None);
-    let mut reference = JointReference::default();
-    let mut telemetry = ControllerTelemetry::default();
+    let controller = Controller::<K, O, N, M, R>::new(model, sc, method, settings, None);
+    let mut runner =
+        Runner::new(controller, &settings, Duration::from_secs_f64(1.0 / c.rate_hz), Duration::ZERO, &ports_);
     let mut state = JointState { joint_count: N as u32, ..JointState::default() };
     state.q[..N].copy_from_slice(start.as_slice());
-    let mut one = |k: u64, reference: &mut JointReference| {
-        let t = &path[rg_harness::live::sample_index(k, sc.samples)];
-        ports::send(&setpoint_pub, Setpoint::new(k, k, t.as_slice())).expect("setpoint");
-        ports::send(&state_pub, state).expect("state");
-        let sp = ports::newest(&setpoint_sub);
-        let st = ports::newest(&state_sub);
-        controller.cycle(k, 0, sp.as_ref(), st.as_ref(), reference);
-        ports::send(&reference_pub, *reference).expect("reference");
-        let _ = reference_ready.notify();
-        telemetry.cycle = reference.seq;
-        ports::send(&telemetry_pub, telemetry).expect("telemetry");
-        let _ = listener.try_wait_all(|_| {});
-        let r = ports::newest(&reference_sub).expect("a reference arrived");
+    let (mut seen, mut cycles, mut k) = (0u32, 0u64, 0u64);
+    let mut counted = None;
+    let mut t0 = Instant::now();
+    let mut last = rg_ipc::JointReference::default();
+    const WARM_UP: u64 = 40;
+    const COUNTED: u64 = 100_000;
+    // The schedule, in ms after counting began; it ends by 600 ms, the run by COUNTED cycles.
+    loop {
+        let t = t0.elapsed().as_millis() as u64;
+        if k == WARM_UP {
+            counted = Some(thread_allocations());
+            t0 = Instant::now();
+        }
+        let counting = counted.is_some();
+        if k > 0 && !(counting && (100..160).contains(&t)) {
+            let target = &path[rg_harness::live::sample_index(k, sc.samples)];
+            let mut sp = Setpoint::new(k, k, target.as_slice());
+            if counting && (400..405).contains(&t) {
+                sp.target[0] = f64::NAN;
+            }
+            if counting && (450..452).contains(&t) {
+                // Pulled toward the reach centre: reachable, far (a jump).
+                for i in 0..M.min(3) {
+                    sp.target[i] = reach.centre[i] + (sp.target[i] - reach.centre[i]) * 0.7;
+                }
+            }
+            if counting && (300..303).contains(&t) {
+                sp.flags |= Setpoint::FLAG_RESET;
+            }
+            ports::send(&setpoint_pub, sp).expect("setpoint");
+            let _ = setpoint_ready.notify();
+        }
+        if !(counting && (200..260).contains(&t)) {
+            state.seq += 1;
+            ports::send(&state_pub, state).expect("state");
+        }
+        match runner.pass(&ports_) {
+            Pass::Stop => panic!("no signal was sent"),
+            Pass::Idle => {}
+            Pass::Cycle(bits) => {
+                if counting {
+                    seen |= bits;
+                    cycles += 1;
+                }
+            }
+        }
+        k += 1;
+        if let Some(r) = ports::newest(&reference_sub) {
+            state.q = r.q_ref;
+            state.reference_seq = r.seq;
+            last = r;
+        }
         let _ = ports::newest(&telemetry_sub);
-        state.q = r.q_ref;
-        state.seq += 1;
-        state.reference_seq = r.seq;
-        r
-    };
-    for k in 1..=10 {
-        one(k, &mut reference);
+        if counting && cycles >= COUNTED && t > 600 {
+            break;
+        }
     }
-    let before = thread_allocations();
-    let mut last = JointReference::default();
-    for k in 11..=100_010 {
-        last = one(k, &mut reference);
-    }
-    let allocated = thread_allocations() - before;
-    assert_eq!(allocated, 0, "{tag}: the IPC control cycle allocated");
-    assert_eq!(last.seq, 100_010);
+    let allocated = thread_allocations() - counted.expect("counted");
+    assert_eq!(allocated, 0, "{tag}: the controller's loop allocated");
+    assert_eq!(runner.allocations.steady(), 0, "{tag}: the runner's own judgement");
+    assert_eq!(runner.controller.guard_trips(), 0, "{tag}");
     assert!(last.q_ref.iter().all(|v| v.is_finite()));
-    last
+    (seen, last, cycles)
+}
+
+fn expect_bits(tag: &str, seen: u32, bits: &[u32]) {
+    use rg_ipc::messages::status;
+    for b in bits {
+        assert_ne!(
+            seen & b,
+            0,
+            "{tag}: never saw {:?} (saw {:?})",
+            status::names(*b).collect::<Vec<_>>(),
+            status::names(seen).collect::<Vec<_>>()
+        );
+    }
+}
+
+fn fig2() -> rg_config::Scenario {
+    rg_config::Scenario::load(&common::config_dir().join("paper/fig2.toml")).expect("fig2")
 }
 
 #[test]
-fn hundred_thousand_ipc_cycles_allocate_nothing() {
-    let sc = rg_config::Scenario::load(&common::config_dir().join("paper/fig2.toml")).expect("fig2");
-    let last = ipc_cycles::<_, _, 4, 2, 2>(&sc, sc.planar_model::<4>().expect("4 joints"), "fig2");
-    assert!(last.task_error < 1e-4, "{}", last.task_error);
-}
-
-/// The same on the Panda's pose task (7 joints, M = 6, the max-volume basis, H1).
-#[test]
-fn hundred_thousand_ipc_cycles_of_the_panda_pose_task_allocate_nothing() {
-    let sc = rg_config::Scenario::load(&common::config_dir().join("robots/panda_circle.toml")).expect("panda");
-    let last = ipc_cycles::<_, _, 7, 6, 1>(&sc, sc.pose_model().expect("pose"), "panda");
-    assert!(
-        last.task_error < 1e-6 && last.orientation_error < 1e-6,
-        "{} m, {} rad",
-        last.task_error,
-        last.orientation_error
+fn the_loop_allocates_nothing_open_loop_rg() {
+    use rg_ipc::messages::status as s;
+    let sc = fig2();
+    let (seen, _, cycles) = loop_passes::<_, _, 4, 2, 2>(
+        &sc,
+        sc.planar_model::<4>().expect("4"),
+        rg_config::Mode::OpenLoop,
+        rg_config::Method::Rg,
+        "open",
     );
+    assert!(cycles >= 100_000);
+    expect_bits("open", seen, &[s::STALE, s::SETPOINT_REJECTED, s::TARGET_LIMITED, s::OVERRUN, s::VELOCITY_LIMITED]);
+}
+
+#[test]
+fn the_loop_allocates_nothing_closed_loop_pg_with_a_fault_and_its_reset() {
+    use rg_ipc::messages::status as s;
+    let sc = fig2();
+    let (seen, last, _) = loop_passes::<_, _, 4, 2, 2>(
+        &sc,
+        sc.planar_model::<4>().expect("4"),
+        rg_config::Mode::ClosedLoop,
+        rg_config::Method::Pg,
+        "closed",
+    );
+    expect_bits(
+        "closed",
+        seen,
+        &[s::STALE, s::PLANT_LOST, s::FAULT, s::SETPOINT_REJECTED, s::TARGET_LIMITED, s::OVERRUN],
+    );
+    assert_eq!(last.fault, rg_ipc::messages::fault::NONE, "the reset cleared the fault");
+}
+
+#[test]
+fn the_loop_allocates_nothing_triggered_ps_with_idle_passes() {
+    use rg_ipc::messages::status as s;
+    let sc = fig2();
+    let (seen, _, cycles) = loop_passes::<_, _, 4, 2, 2>(
+        &sc,
+        sc.planar_model::<4>().expect("4"),
+        rg_config::Mode::Triggered,
+        rg_config::Method::Ps,
+        "triggered",
+    );
+    assert!(cycles >= 100_000);
+    expect_bits("triggered", seen, &[s::STALE, s::SETPOINT_REJECTED, s::TARGET_LIMITED]);
+}
+
+/// The same loop on the Panda's pose task (7 joints, M = 6, the max-volume basis, H1).
+#[test]
+fn the_loop_allocates_nothing_for_the_panda_pose_task() {
+    use rg_ipc::messages::status as s;
+    let sc = rg_config::Scenario::load(&common::config_dir().join("robots/panda_circle.toml")).expect("panda");
+    let (seen, _, _) = loop_passes::<_, _, 7, 6, 1>(
+        &sc,
+        sc.pose_model().expect("pose"),
+        rg_config::Mode::ClosedLoop,
+        rg_config::Method::Rg,
+        "panda",
+    );
+    expect_bits("panda", seen, &[s::STALE, s::PLANT_LOST, s::FAULT, s::SETPOINT_REJECTED, s::TARGET_LIMITED]);
 }
 
 /// The triggered controller's wait: an event pending or a timeout, 0 allocations (iceoryx2

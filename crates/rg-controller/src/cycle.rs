@@ -98,6 +98,8 @@ pub struct Controller<K, O, const N: usize, const M: usize, const R: usize> {
     reach: Reach,
     rotation_rows: usize,
     limiter: JointLimiter<N>,
+    /// The guard's bounds: the model's, kept apart from `limiter` so a wrong limiter is caught.
+    guard: JointLimiter<N>,
     overruns: OverrunMonitor,
     /// Own reference `q^k`: the last one published.
     q: Vector<N>,
@@ -155,8 +157,10 @@ where
         let q = start.filter(|q| q.iter().all(|v| v.is_finite())).unwrap_or(model.start);
         let p = model.kinematics.task(&q);
         let h = model.objective.value(&q);
+        let limiter = model.bounds.limiter(settings.period_s, settings.max_joint_velocity);
         Self {
-            limiter: model.bounds.limiter(settings.period_s, settings.max_joint_velocity),
+            limiter,
+            guard: limiter,
             p,
             goal: p,
             h,
@@ -200,6 +204,13 @@ where
     /// The joint limiter (bounds per period).
     pub fn limiter(&self) -> &JointLimiter<N> {
         &self.limiter
+    }
+
+    /// Replace the limiter (step 6's clamp and scaling) and keep the guard's bounds: for tests
+    /// that show the guard catches a limiter that lets a bad reference through.
+    pub fn with_limiter(mut self, limiter: JointLimiter<N>) -> Self {
+        self.limiter = limiter;
+        self
     }
 
     /// Output-guard trips so far.
@@ -386,7 +397,7 @@ where
         if limited.scale < 1.0 {
             bits |= status::VELOCITY_LIMITED;
         }
-        if self.limiter.guard(&self.q, &limited.q_next) {
+        if self.guard.guard(&self.q, &limited.q_next) {
             let error = if limited.q_next == out.q_next {
                 out.error_after
             } else {
@@ -584,6 +595,36 @@ mod tests {
         assert_ne!(rep.status & status::VELOCITY_LIMITED, 0);
         assert!((c.q() - q0).amax() <= 3e-3 * (1.0 + 1e-9), "3 rad/s at 1 kHz");
         assert_eq!(c.guard_trips(), 0);
+    }
+
+    /// A limiter that lets everything through (no position limits, a huge step bound): the
+    /// guard, which keeps the model's bounds, refuses the jump and the step past the limit,
+    /// repeats the previous reference and counts the trip.
+    #[test]
+    fn the_guard_catches_a_broken_limiter() {
+        let sc = fig2();
+        let c = ControllerConfig { max_joint_velocity: 3.0, max_task_speed: 50.0, ..Default::default() };
+        let open = JointLimiter {
+            lower: [f64::NEG_INFINITY; 4],
+            upper: [f64::INFINITY; 4],
+            max_step: [1e9; 4],
+            coordinates: rg_core::limits::JointCoordinates::PlanarRelative,
+        };
+        let mut c = new(&sc, Settings::new(&c, 0.1), None).with_limiter(open);
+        let q0 = *c.q();
+        let p0 = c.kinematics().task(&q0);
+        let mut r = JointReference::default();
+        // The paper's step moves a joint ~0.03 rad per cycle: over the 3e-3 rad bound.
+        let target = p0 + Vector::<2>::new(-0.01, -0.005);
+        let rep = c.cycle(0, 0, Some(&Setpoint::new(1, 0, &[target[0], target[1]])), None, &mut r);
+        assert_ne!(rep.status & status::GUARD_TRIPPED, 0, "{:#x}", rep.status);
+        assert_eq!(c.guard_trips(), 1);
+        assert_eq!(*c.q(), q0, "the previous reference repeated");
+        assert_eq!(&r.q_ref[..4], q0.as_slice());
+        // With the model's limiter the same cycle is scaled instead, and the guard is quiet.
+        let mut good = controller(Mode::OpenLoop);
+        let rep = good.cycle(0, 0, Some(&Setpoint::new(1, 0, &[target[0], target[1]])), None, &mut r);
+        assert_eq!(rep.status & status::GUARD_TRIPPED, 0);
     }
 
     #[test]

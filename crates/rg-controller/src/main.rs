@@ -4,18 +4,13 @@
 //! before any shared memory is created), clean dead iceoryx2 nodes, create the node and the
 //! ports, take the start posture (the running plant's newest joint state if there is one, so a
 //! restarted controller continues from where the robot is; else the scenario's), build the
-//! resolver, preallocate histograms, pre-fault the stack, pin, raise the priority, lock memory. Then the cycle, which allocates nothing in steady state:
-//! wait for the deadline (or the setpoint event) → newest setpoint → newest joint state → one
-//! resolver step → publish the reference (+ notify) → record timing → publish telemetry.
+//! resolver, preallocate histograms, pre-fault the stack, pin, raise the priority, lock memory.
+//! Then the loop, `rg_controller::runner::Runner::pass` until SIGINT/SIGTERM — the same code
+//! `tests/alloc_free.rs` counts allocations around — which allocates nothing in steady state.
 //!
-//! **Allocations.** The global allocator counts per thread, and
-//! [`rg_rt::alloc_judge`] sorts each cycle's allocations into *connection* and
-//! *steady-state* ones. A connection event is a change in the number of ports, or the first
-//! setpoint or joint state from a publisher not heard from before. (A peer restarted after
-//! `kill -9` removes its dead predecessor's ports and adds its own, possibly between two
-//! cycles, so the port counts may not change; its first sample arrives a few cycles later,
-//! hence the judge's window looks back as well.) Steady-state must be 0; both are in the
-//! telemetry and the exit summary.
+//! **Allocations.** The global allocator counts per thread; the runner sorts each cycle's
+//! allocations into connection and steady-state ones (see `rg_controller::runner`). Both are
+//! in the telemetry and the exit summary.
 //!
 //! SIGINT/SIGTERM: the cycle in progress finishes, a final reference and telemetry with the
 //! `SHUTDOWN` bit are published, a summary is printed, exit code 0.
@@ -25,16 +20,14 @@ use std::time::Duration;
 use anyhow::Context as _;
 use clap::Parser;
 use rg_config::model::{Model, ModelVisitor};
-use rg_config::{ConfigError, Mode, SystemConfig};
+use rg_config::{ConfigError, SystemConfig};
 use rg_controller::cycle::{Controller, Settings};
+use rg_controller::runner::{ControllerPorts, Pass, Runner};
 use rg_core::kinematics::Kinematics;
 use rg_core::objective::Objective;
 use rg_ipc::ports::{self, Services};
-use rg_ipc::{ControllerTelemetry, JointReference, ServiceNames};
-use rg_rt::alloc_counter::{thread_allocations, CountingAllocator};
-use rg_rt::alloc_judge::AllocationJudge;
-use rg_rt::clock::{monotonic_ns, PeriodicClock};
-use rg_rt::stats::LatencyHistogram;
+use rg_ipc::ServiceNames;
+use rg_rt::alloc_counter::CountingAllocator;
 
 #[global_allocator]
 static ALLOCATOR: CountingAllocator = CountingAllocator;
@@ -89,31 +82,6 @@ fn warn(what: &str, e: impl std::fmt::Display) {
     eprintln!("rg-controller: warning: {what}: {e} (continuing without it)");
 }
 
-/// The telemetry fields every sample carries, the last (`SHUTDOWN`) one included: the
-/// reference's status and cycle, and the running counters.
-fn health<K, O, const N: usize, const M: usize, const R: usize>(
-    t: &mut ControllerTelemetry,
-    r: &JointReference,
-    now: u64,
-    clock: &PeriodicClock,
-    allocations: &AllocationJudge,
-    controller: &Controller<K, O, N, M, R>,
-) where
-    K: Kinematics<N, M>,
-    O: Objective<N>,
-{
-    t.status = r.status;
-    t.cycle = r.seq;
-    t.cycle_start_ns = now;
-    t.overruns = clock.overruns();
-    t.longest_skip = clock.longest_skip();
-    t.allocations = allocations.steady();
-    t.connection_allocations = allocations.connection();
-    t.guard_trips = controller.guard_trips();
-    t.setpoint_check = controller.setpoint_check();
-    t.fault = controller.fault();
-}
-
 fn run_model<K, O, const N: usize, const M: usize, const R: usize>(
     cfg: &SystemConfig,
     names: &ServiceNames,
@@ -126,27 +94,42 @@ where
     let c = &cfg.controller;
     let node = ports::open_node(&format!("rg-controller.{}", names.instance())).context("creating the node")?;
     let services = Services::open(&node, names).context("opening the services")?;
-    let setpoint_sub = ports::subscriber(&services.setpoint, Services::SETPOINT_BUFFER)?;
-    let state_sub = ports::subscriber(&services.state, 4)?;
-    let reference_pub = ports::publisher(&services.reference)
+    let ports = ControllerPorts::new(services, c.mode)
         .context("another rg-controller seems to run on this instance (one controller per instance)")?;
-    let telemetry_pub = ports::publisher(&services.telemetry)?;
-    let reference_ready = ports::notifier(&services.reference_ready)?;
-    // Only a triggered controller listens (an unread listener would fill up and make the
-    // harness's notifications fail).
-    let setpoint_ready =
-        if c.mode == Mode::Triggered { Some(ports::listener(&services.setpoint_ready)?) } else { None };
-
     let settings = Settings::new(c, cfg.alpha());
     // A running plant or servo driver tells where the robot is: start there.
-    let start = ports::first_sample(&services.state, &state_sub, Duration::from_millis(200))
+    let start = ports
+        .first_state(Duration::from_millis(200))
         .filter(|s| s.layout_version == rg_ipc::LAYOUT_VERSION && s.joint_count as usize == N)
         .map(|s| rg_core::Vector::<N>::from_fn(|i, _| s.q[i]));
-    let mut controller = Controller::<K, O, N, M, R>::new(model, &cfg.scenario, c.method, settings, start);
-    let mut wakeup = LatencyHistogram::new();
-    let mut compute = LatencyHistogram::new();
-    let mut setpoint_age = LatencyHistogram::new();
+    let controller = Controller::<K, O, N, M, R>::new(model, &cfg.scenario, c.method, settings, start);
+    let granted = prepare_thread(c);
+    eprintln!(
+        "rg-controller: instance {} · {} · {} joints, task {} · {} · {} · {} Hz · start {}{}",
+        names.instance(),
+        cfg.scenario.name,
+        N,
+        M,
+        c.method.as_str(),
+        c.mode.as_str(),
+        c.rate_hz,
+        if start.is_some() { "at the plant's joint state" } else { "at the scenario's posture" },
+        if granted.is_empty() { String::new() } else { format!(" · {}", granted.join(", ")) }
+    );
+    let period = Duration::from_secs_f64(1.0 / c.rate_hz);
+    let mut runner = Runner::new(controller, &settings, period, Duration::from_micros(c.spin_us), &ports);
 
+    // ---- the cycle: no allocation, no lock, no panic in `pass` ----
+    while runner.pass(&ports) != Pass::Stop {}
+    // ---- end of the cycle ----
+    runner.shut_down(&ports);
+    summary(&runner);
+    Ok(())
+}
+
+/// Start-up of the cycle thread: pre-fault the stack, timer slack, pinning, SCHED_FIFO,
+/// `mlockall` (each refused request a warning); what was granted.
+fn prepare_thread(c: &rg_config::system::ControllerConfig) -> Vec<String> {
     rg_rt::sched::prefault_stack::<{ 256 * 1024 }>();
     if let Err(e) = rg_rt::sched::set_timer_slack_ns(1) {
         warn("timer slack", e);
@@ -170,126 +153,34 @@ where
             Err(e) => warn("memory locking", e),
         }
     }
+    granted
+}
+
+/// The exit summary: cycles, overruns, allocations, guard trips, percentiles.
+fn summary<K, O, const N: usize, const M: usize, const R: usize>(runner: &Runner<K, O, N, M, R>)
+where
+    K: Kinematics<N, M>,
+    O: Objective<N>,
+{
+    let (clock, allocations, stats) = (runner.clock(), &runner.allocations, &runner.stats);
     eprintln!(
-        "rg-controller: instance {} · {} · {} joints, task {} · {} · {} · {} Hz · start {}{}",
-        names.instance(),
-        cfg.scenario.name,
-        N,
-        M,
-        c.method.as_str(),
-        c.mode.as_str(),
-        c.rate_hz,
-        if start.is_some() { "at the plant's joint state" } else { "at the scenario's posture" },
-        if granted.is_empty() { String::new() } else { format!(" · {}", granted.join(", ")) }
-    );
-
-    let period = Duration::from_secs_f64(1.0 / c.rate_hz);
-    let mut clock = PeriodicClock::new(period).with_spin(Duration::from_micros(c.spin_us));
-    let mut reference = JointReference::default();
-    let mut telemetry = ControllerTelemetry::default();
-    let mut allocations = AllocationJudge::new();
-    let mut send_failures: u64 = 0;
-    let mut fingerprint = services.connection_fingerprint();
-    // The publishers the newest setpoint and state came from.
-    let (mut setpoint_origin, mut state_origin) = (0u128, 0u128);
-    let mut cycles: u64 = 0;
-    let mut last_cycle_ns = monotonic_ns();
-    // Counted from before the wait, and across idle triggered passes (which publish nothing):
-    // each cycle's count holds everything the thread did since the previous cycle's count.
-    let mut a0 = thread_allocations();
-
-    // ---- the cycle: no allocation, no lock, no panic from here to the loop's end ----
-    loop {
-        let (now, lateness, skipped) = if let Some(listener) = &setpoint_ready {
-            ports::wait_for_event(listener, Duration::from_millis(10));
-            (monotonic_ns(), 0i64, 0u64)
-        } else {
-            let tick = clock.wait();
-            (tick.woke_ns, tick.lateness_ns(), tick.skipped)
-        };
-        if rg_rt::signal::termination_requested() {
-            break;
-        }
-        let setpoint_in = ports::newest_with_origin(&setpoint_sub);
-        let state_in = ports::newest_with_origin(&state_sub);
-        let mut new_peer = false;
-        if let Some((_, id)) = setpoint_in {
-            new_peer |= id != setpoint_origin;
-            setpoint_origin = id;
-        }
-        if let Some((_, id)) = state_in {
-            new_peer |= id != state_origin;
-            state_origin = id;
-        }
-        let setpoint = setpoint_in.map(|(v, _)| v);
-        let state = state_in.map(|(v, _)| v);
-        // Triggered: one cycle per setpoint, and a holding (STALE) cycle when none came for the
-        // setpoint timeout, so a reader still sees the controller alive.
-        if c.mode == Mode::Triggered
-            && setpoint.is_none()
-            && now.saturating_sub(last_cycle_ns) <= settings.setpoint_timeout_ns
-        {
-            continue;
-        }
-        last_cycle_ns = now;
-        let report = controller.cycle(now, skipped, setpoint.as_ref(), state.as_ref(), &mut reference);
-        reference.publish_ns = monotonic_ns();
-        if ports::send(&reference_pub, reference).is_err() {
-            send_failures += 1;
-        }
-        let compute_ns = reference.publish_ns.saturating_sub(now);
-        let _ = reference_ready.notify();
-        cycles += 1;
-        compute.record(compute_ns);
-        if c.mode != Mode::Triggered {
-            wakeup.record_signed(lateness);
-        }
-        let age =
-            if controller.setpoint_stamp_ns() > 0 { now.saturating_sub(controller.setpoint_stamp_ns()) } else { 0 };
-        if report.new_setpoint {
-            setpoint_age.record(age);
-        }
-        health(&mut telemetry, &reference, now, &clock, &allocations, &controller);
-        telemetry.wakeup_lateness_ns = lateness;
-        telemetry.compute_ns = compute_ns;
-        telemetry.setpoint_age_ns = age;
-        if ports::send(&telemetry_pub, telemetry).is_err() {
-            send_failures += 1;
-        }
-        let now_fingerprint = services.connection_fingerprint();
-        let event = new_peer || now_fingerprint != fingerprint;
-        fingerprint = now_fingerprint;
-        let a1 = thread_allocations();
-        allocations.record(reference.seq, a1 - a0, event);
-        a0 = a1;
-    }
-    // ---- end of the cycle ----
-    allocations.finish();
-
-    let now = monotonic_ns();
-    let last = controller.shutdown_reference(now);
-    let _ = ports::send(&reference_pub, JointReference { publish_ns: monotonic_ns(), ..last });
-    let _ = reference_ready.notify();
-    health(&mut telemetry, &last, now, &clock, &allocations, &controller);
-    let _ = ports::send(&telemetry_pub, telemetry);
-
-    eprintln!(
-        "rg-controller: stopped after {cycles} cycles · overruns {} (longest skip {}) · allocations in steady-state cycles {}, at (re)connections {} · guard trips {} · send failures {send_failures}",
+        "rg-controller: stopped after {} cycles · overruns {} (longest skip {}) · allocations in steady-state cycles {}, at (re)connections {} · guard trips {} · send failures {}",
+        runner.cycles(),
         clock.overruns(),
         clock.longest_skip(),
         allocations.steady(),
         allocations.connection(),
-        controller.guard_trips(),
+        runner.controller.guard_trips(),
+        runner.send_failures(),
     );
     if let Some(seq) = allocations.first_steady_cycle() {
         eprintln!("rg-controller: first steady-state allocation in cycle {seq}");
     }
-    if !wakeup.is_empty() {
-        eprintln!("rg-controller: wake-up lateness {}", wakeup.percentiles().line_us());
+    if !stats.wakeup.is_empty() {
+        eprintln!("rg-controller: wake-up lateness {}", stats.wakeup.percentiles().line_us());
     }
-    eprintln!("rg-controller: compute (wake → published) {}", compute.percentiles().line_us());
-    if !setpoint_age.is_empty() {
-        eprintln!("rg-controller: setpoint age at use {}", setpoint_age.percentiles().line_us());
+    eprintln!("rg-controller: compute (wake → published) {}", stats.compute.percentiles().line_us());
+    if !stats.setpoint_age.is_empty() {
+        eprintln!("rg-controller: setpoint age at use {}", stats.setpoint_age.percentiles().line_us());
     }
-    Ok(())
 }

@@ -1,0 +1,288 @@
+//! The controller's loop over iceoryx2: one [`Runner::pass`] per wake-up, the same code the
+//! binary runs and `tests/alloc_free.rs` counts allocations around.
+//!
+//! A pass: wait (the absolute-deadline clock, or in `triggered` mode the `setpoint_ready`
+//! event with a 10 ms timeout) → stop if SIGINT/SIGTERM arrived → newest setpoint and joint
+//! state (and which publisher sent them) → in `triggered` mode, nothing more unless a setpoint
+//! came or the setpoint timeout passed (an idle pass) → one [`Controller::cycle`] → publish the
+//! reference, notify → record timing into preallocated histograms → publish telemetry → judge
+//! the pass's allocations.
+//!
+//! **Allocations.** A pass's count runs from the end of the previous counted pass to the end of
+//! this one: its wait, any idle passes before it and whatever ran on the thread in between are
+//! in it. [`rg_rt::alloc_judge::AllocationJudge`] sorts each count into *connection* and
+//! *steady-state* allocations: a connection event is a change in the number of ports, or the
+//! first setpoint or joint state from a publisher not heard from before. (A peer restarted after
+//! `kill -9` removes its dead predecessor's ports and adds its own, possibly between two
+//! passes, so the port counts may not change; its first sample arrives a few cycles later,
+//! hence the judge's window looks back as well.) Steady-state must be 0.
+use std::time::Duration;
+
+use iceoryx2::port::listener::Listener;
+use iceoryx2::port::notifier::Notifier;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use rg_config::Mode;
+use rg_core::kinematics::Kinematics;
+use rg_core::objective::Objective;
+use rg_ipc::ports::{self, Ipc, PortError, Services};
+use rg_ipc::{ControllerTelemetry, JointReference, JointState, Setpoint};
+use rg_rt::alloc_counter::thread_allocations;
+use rg_rt::alloc_judge::AllocationJudge;
+use rg_rt::clock::{monotonic_ns, PeriodicClock};
+use rg_rt::stats::LatencyHistogram;
+
+use crate::cycle::{Controller, Settings};
+
+/// How long a triggered controller waits for a setpoint before it looks again (for SIGTERM and
+/// the setpoint timeout's holding cycle).
+pub const TRIGGERED_POLL: Duration = Duration::from_millis(10);
+
+/// The controller's ports on one instance.
+pub struct ControllerPorts {
+    /// The instance's services.
+    pub services: Services,
+    setpoint_sub: Subscriber<Ipc, Setpoint, ()>,
+    state_sub: Subscriber<Ipc, JointState, ()>,
+    reference_pub: Publisher<Ipc, JointReference, ()>,
+    telemetry_pub: Publisher<Ipc, ControllerTelemetry, ()>,
+    reference_ready: Notifier<Ipc>,
+    setpoint_ready: Option<Listener<Ipc>>,
+}
+
+impl ControllerPorts {
+    /// Subscribe to setpoints and states, publish references and telemetry, notify
+    /// `reference_ready`; listen on `setpoint_ready` only when `mode` is triggered (an unread
+    /// listener would fill up and make the setpoint publisher's notifications fail). The
+    /// reference publisher is the service's only one: a second controller is refused there.
+    pub fn new(services: Services, mode: Mode) -> Result<Self, PortError> {
+        Ok(Self {
+            setpoint_sub: ports::subscriber(&services.setpoint, Services::SETPOINT_BUFFER)?,
+            state_sub: ports::subscriber(&services.state, 4)?,
+            reference_pub: ports::publisher(&services.reference)?,
+            telemetry_pub: ports::publisher(&services.telemetry)?,
+            reference_ready: ports::notifier(&services.reference_ready)?,
+            setpoint_ready: if mode == Mode::Triggered {
+                Some(ports::listener(&services.setpoint_ready)?)
+            } else {
+                None
+            },
+            services,
+        })
+    }
+
+    /// The newest joint state within `timeout` at start-up (a running plant or servo driver
+    /// tells where the robot is), if one publishes.
+    pub fn first_state(&self, timeout: Duration) -> Option<JointState> {
+        ports::first_sample(&self.services.state, &self.state_sub, timeout)
+    }
+}
+
+/// What a pass did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pass {
+    /// SIGINT or SIGTERM: the loop ends (call [`Runner::shut_down`]).
+    Stop,
+    /// Triggered mode, no setpoint and the timeout not passed: nothing published.
+    Idle,
+    /// A cycle ran; the reference's status bits.
+    Cycle(u32),
+}
+
+/// Preallocated latency histograms of the loop.
+#[derive(Debug)]
+pub struct LoopStats {
+    /// Wake-up lateness (fixed-rate modes).
+    pub wakeup: LatencyHistogram,
+    /// Wake → reference published.
+    pub compute: LatencyHistogram,
+    /// Setpoint stamp → the cycle that used it.
+    pub setpoint_age: LatencyHistogram,
+}
+
+/// The loop's state around a [`Controller`].
+pub struct Runner<K, O, const N: usize, const M: usize, const R: usize> {
+    /// The cycle.
+    pub controller: Controller<K, O, N, M, R>,
+    mode: Mode,
+    setpoint_timeout_ns: u64,
+    clock: PeriodicClock,
+    reference: JointReference,
+    telemetry: ControllerTelemetry,
+    /// Connection vs steady-state allocations.
+    pub allocations: AllocationJudge,
+    /// Timing.
+    pub stats: LoopStats,
+    send_failures: u64,
+    fingerprint: usize,
+    setpoint_origin: u128,
+    state_origin: u128,
+    cycles: u64,
+    last_cycle_ns: u64,
+    counted_from: u64,
+}
+
+impl<K, O, const N: usize, const M: usize, const R: usize> Runner<K, O, N, M, R>
+where
+    K: Kinematics<N, M>,
+    O: Objective<N>,
+{
+    /// A loop for `controller` on `ports`, clocked at `period` (busy-waiting the last `spin`
+    /// before each deadline; zero: none) unless `settings.mode` is triggered.
+    pub fn new(
+        controller: Controller<K, O, N, M, R>,
+        settings: &Settings,
+        period: Duration,
+        spin: Duration,
+        ports: &ControllerPorts,
+    ) -> Self {
+        Self {
+            controller,
+            mode: settings.mode,
+            setpoint_timeout_ns: settings.setpoint_timeout_ns,
+            clock: PeriodicClock::new(period).with_spin(spin),
+            reference: JointReference::default(),
+            telemetry: ControllerTelemetry::default(),
+            allocations: AllocationJudge::new(),
+            stats: LoopStats {
+                wakeup: LatencyHistogram::new(),
+                compute: LatencyHistogram::new(),
+                setpoint_age: LatencyHistogram::new(),
+            },
+            send_failures: 0,
+            fingerprint: ports.services.connection_fingerprint(),
+            setpoint_origin: 0,
+            state_origin: 0,
+            cycles: 0,
+            last_cycle_ns: monotonic_ns(),
+            counted_from: thread_allocations(),
+        }
+    }
+
+    /// Cycles run.
+    pub fn cycles(&self) -> u64 {
+        self.cycles
+    }
+
+    /// Publishes that failed.
+    pub fn send_failures(&self) -> u64 {
+        self.send_failures
+    }
+
+    /// The clock (overruns, longest skip).
+    pub fn clock(&self) -> &PeriodicClock {
+        &self.clock
+    }
+
+    /// The last reference published.
+    pub fn reference(&self) -> &JointReference {
+        &self.reference
+    }
+
+    /// One pass of the loop (see the module docs). Allocates nothing, locks nothing, does not
+    /// panic.
+    pub fn pass(&mut self, ports: &ControllerPorts) -> Pass {
+        let (now, lateness, skipped) = self.wait(ports);
+        if rg_rt::signal::termination_requested() {
+            return Pass::Stop;
+        }
+        let setpoint_in = ports::newest_with_origin(&ports.setpoint_sub);
+        let state_in = ports::newest_with_origin(&ports.state_sub);
+        let mut new_peer = false;
+        if let Some((_, id)) = setpoint_in {
+            new_peer |= id != self.setpoint_origin;
+            self.setpoint_origin = id;
+        }
+        if let Some((_, id)) = state_in {
+            new_peer |= id != self.state_origin;
+            self.state_origin = id;
+        }
+        let setpoint = setpoint_in.map(|(v, _)| v);
+        let state = state_in.map(|(v, _)| v);
+        // Triggered: one cycle per setpoint, and a holding (STALE) cycle when none came for the
+        // setpoint timeout, so a reader still sees the controller alive.
+        if self.mode == Mode::Triggered
+            && setpoint.is_none()
+            && now.saturating_sub(self.last_cycle_ns) <= self.setpoint_timeout_ns
+        {
+            return Pass::Idle;
+        }
+        self.last_cycle_ns = now;
+        let report = self.controller.cycle(now, skipped, setpoint.as_ref(), state.as_ref(), &mut self.reference);
+        self.publish(ports, now, lateness, report.new_setpoint);
+        let now_fingerprint = ports.services.connection_fingerprint();
+        let event = new_peer || now_fingerprint != self.fingerprint;
+        self.fingerprint = now_fingerprint;
+        let counted_to = thread_allocations();
+        self.allocations.record(self.reference.seq, counted_to - self.counted_from, event);
+        self.counted_from = counted_to;
+        Pass::Cycle(report.status)
+    }
+
+    /// The deadline, or the triggering event: `(woke_ns, lateness_ns, periods skipped)`.
+    fn wait(&mut self, ports: &ControllerPorts) -> (u64, i64, u64) {
+        if let Some(listener) = &ports.setpoint_ready {
+            ports::wait_for_event(listener, TRIGGERED_POLL);
+            (monotonic_ns(), 0, 0)
+        } else {
+            let tick = self.clock.wait();
+            (tick.woke_ns, tick.lateness_ns(), tick.skipped)
+        }
+    }
+
+    /// Publish the reference (+ notify), record timing, publish telemetry.
+    fn publish(&mut self, ports: &ControllerPorts, now: u64, lateness: i64, new_setpoint: bool) {
+        self.reference.publish_ns = monotonic_ns();
+        if ports::send(&ports.reference_pub, self.reference).is_err() {
+            self.send_failures += 1;
+        }
+        let compute_ns = self.reference.publish_ns.saturating_sub(now);
+        let _ = ports.reference_ready.notify();
+        self.cycles += 1;
+        self.stats.compute.record(compute_ns);
+        if self.mode != Mode::Triggered {
+            self.stats.wakeup.record_signed(lateness);
+        }
+        let stamp = self.controller.setpoint_stamp_ns();
+        let age = if stamp > 0 { now.saturating_sub(stamp) } else { 0 };
+        if new_setpoint {
+            self.stats.setpoint_age.record(age);
+        }
+        self.fill_health(now);
+        self.telemetry.wakeup_lateness_ns = lateness;
+        self.telemetry.compute_ns = compute_ns;
+        self.telemetry.setpoint_age_ns = age;
+        if ports::send(&ports.telemetry_pub, self.telemetry).is_err() {
+            self.send_failures += 1;
+        }
+    }
+
+    /// The telemetry fields every sample carries, the last (`SHUTDOWN`) one included.
+    fn fill_health(&mut self, now: u64) {
+        let (t, r, c) = (&mut self.telemetry, &self.reference, &self.controller);
+        t.status = r.status;
+        t.cycle = r.seq;
+        t.cycle_start_ns = now;
+        t.overruns = self.clock.overruns();
+        t.longest_skip = self.clock.longest_skip();
+        t.allocations = self.allocations.steady();
+        t.connection_allocations = self.allocations.connection();
+        t.guard_trips = c.guard_trips();
+        t.setpoint_check = c.setpoint_check();
+        t.fault = c.fault();
+    }
+
+    /// After the loop: close the allocation count, publish the final reference (the posture
+    /// held, `SHUTDOWN` set) and telemetry; returns that reference.
+    pub fn shut_down(&mut self, ports: &ControllerPorts) -> JointReference {
+        self.allocations.finish();
+        let now = monotonic_ns();
+        self.reference = self.controller.shutdown_reference(now);
+        self.reference.publish_ns = monotonic_ns();
+        let _ = ports::send(&ports.reference_pub, self.reference);
+        let _ = ports.reference_ready.notify();
+        self.fill_health(now);
+        let _ = ports::send(&ports.telemetry_pub, self.telemetry);
+        self.reference
+    }
+}
