@@ -27,6 +27,10 @@ fn u(v: &Value, key: &str) -> u64 {
     v.pointer(key).and_then(Value::as_u64).unwrap_or_else(|| panic!("{key} missing in {v:#}"))
 }
 
+fn f(v: &Value, key: &str) -> f64 {
+    v.pointer(key).and_then(Value::as_f64).unwrap_or_else(|| panic!("{key} missing in {v:#}"))
+}
+
 fn count(v: &Value, key: &str) -> u64 {
     v.pointer(key).and_then(Value::as_u64).unwrap_or(0)
 }
@@ -46,14 +50,19 @@ fn check_safe(report: &Value) {
     assert!(u(report, "/cycles") > 100, "the controller kept cycling: {report:#}");
 }
 
-/// A config for `scenario` with extra `[controller]` lines (paper-replay limits included).
+/// The paper replay's limits (a joint may move 0.25 rad per cycle: the paper's steps).
+const REPLAY: &str = "max_joint_velocity = 250.0\nmax_task_speed = 50.0";
+/// A real arm's limits: 3 rad/s (3 mrad per cycle at 1 kHz), 1 unit/s.
+const REALISTIC: &str = "max_joint_velocity = 3.0\nmax_task_speed = 1.0";
+
+/// A config for fig2 with these `[controller]` and `[plant]` lines.
 fn write_config(dir: &Path, name: &str, controller: &str, plant: &str) -> PathBuf {
     let paper = common::config_dir().join("paper/fig2.toml");
     let path = dir.join(name);
     std::fs::write(
         &path,
         format!(
-            "scenario = {paper:?}\n[controller]\nmax_joint_velocity = 250.0\nmax_task_speed = 50.0\n{controller}\n[plant]\n{plant}\n[harness]\nsetpoint_rate_hz = 1000.0\n"
+            "scenario = {paper:?}\n[controller]\n{controller}\n[plant]\n{plant}\n[harness]\nsetpoint_rate_hz = 1000.0\n"
         ),
     )
     .expect("config");
@@ -125,9 +134,61 @@ fn wait_up(instance: &str, what: &str) -> Duration {
     panic!("{what} did not come up on {instance}");
 }
 
+/// A subscriber to `instance`'s references (with its node and services), for watching state.
+struct Watch {
+    _node: iceoryx2::node::Node<rg_ipc::ports::Ipc>,
+    _services: rg_ipc::ports::Services,
+    sub: iceoryx2::port::subscriber::Subscriber<rg_ipc::ports::Ipc, rg_ipc::JointReference, ()>,
+    states: iceoryx2::port::subscriber::Subscriber<rg_ipc::ports::Ipc, rg_ipc::JointState, ()>,
+}
+
+impl Watch {
+    fn new(instance: &str) -> Self {
+        let names = rg_ipc::ServiceNames::new(instance).expect("name");
+        let node = rg_ipc::ports::open_node(&format!("faults-watch-{}", std::process::id())).expect("node");
+        let services = rg_ipc::ports::Services::open(&node, &names).expect("services");
+        let sub = rg_ipc::ports::subscriber(&services.reference, rg_ipc::ports::Services::RECORD_BUFFER).expect("sub");
+        let states = rg_ipc::ports::subscriber(&services.state, rg_ipc::ports::Services::RECORD_BUFFER).expect("sub");
+        Self { _node: node, _services: services, sub, states }
+    }
+
+    /// Until a reference satisfies `pred` (30 s at most); that reference.
+    fn until(&self, what: &str, pred: impl Fn(&rg_ipc::JointReference) -> bool) -> rg_ipc::JointReference {
+        let start = Instant::now();
+        loop {
+            while let Ok(Some(r)) = self.sub.receive() {
+                if pred(&r) {
+                    return *r;
+                }
+            }
+            assert!(start.elapsed() < Duration::from_secs(30), "never saw: {what}");
+            std::thread::sleep(Duration::from_micros(500));
+        }
+    }
+
+    /// Until a joint state satisfies `pred` (30 s at most); that state.
+    fn state_until(&self, what: &str, pred: impl Fn(&rg_ipc::JointState) -> bool) -> rg_ipc::JointState {
+        let start = Instant::now();
+        loop {
+            while let Ok(Some(s)) = self.states.receive() {
+                if pred(&s) {
+                    return *s;
+                }
+            }
+            assert!(start.elapsed() < Duration::from_secs(30), "never saw: {what}");
+            std::thread::sleep(Duration::from_micros(500));
+        }
+    }
+}
+
 /// A controller and a plant on a fresh instance, both up: `(dir, instance, config, controller,
-/// plant)`.
+/// plant)`. `controller` holds all `[controller]` lines but the limits ([`REPLAY`]).
 fn system(name: &str, controller: &str) -> (PathBuf, String, PathBuf, Kid, Kid) {
+    system_with(name, &format!("{REPLAY}\n{controller}"))
+}
+
+/// [`system`] with every `[controller]` line given.
+fn system_with(name: &str, controller: &str) -> (PathBuf, String, PathBuf, Kid, Kid) {
     let dir = common::temp_dir(&format!("faults-{name}"));
     let instance = common::unique_instance(name);
     let config = write_config(&dir, &format!("{name}.toml"), controller, "model = \"ideal\"");
@@ -167,14 +228,29 @@ fn bad_setpoints_are_refused_and_the_reference_stays_safe() {
 
 #[test]
 fn a_killed_plant_latches_plant_lost_until_a_reset_after_its_restart() {
-    let (dir, instance, config, controller, plant) = system("plantkill", "mode = \"closed_loop\"");
-    let harness = attach(&dir, &config, &instance, "run", "3.5", Some("reset@3.0"));
-    std::thread::sleep(Duration::from_millis(1000));
+    use rg_ipc::messages::{fault, status};
+    let (dir, instance, config, controller, plant) =
+        system_with("plantkill", &format!("{REALISTIC}\nmode = \"closed_loop\""));
+    let watch = Watch::new(&instance);
+    // The reset is sent for the last 2 s of the 6 s stream; each step below waits on what the
+    // references show, not on a sleep.
+    let harness = attach(&dir, &config, &instance, "run", "6", Some("reset@4+2"));
+    watch.until("the stream answered", |r| r.setpoint_seq > 100);
     signal(&plant, libc::SIGKILL);
     let mut plant = plant;
     let _ = plant.0.wait();
-    std::thread::sleep(Duration::from_millis(500));
+    let held = watch.until("the plant_lost fault latched", |r| r.fault == fault::PLANT_LOST);
+    while watch.states.receive().ok().flatten().is_some() {}
     let plant = spawn(&dir, "rg-plant", &config, &instance, "2");
+    // The restarted plant's first state is the held reference: the emulated robot continues
+    // where the reference stream is, no jump.
+    let first = watch.state_until("the restarted plant's first state", |s| s.seq == 1);
+    assert_eq!(first.q[..4], held.q_ref[..4], "{first:?} vs {held:?}");
+    let back = watch.until("states again, the fault still latched", |r| {
+        r.status & status::PLANT_LOST == 0 && r.status & status::FAULT != 0
+    });
+    // Latched, the reference held: the restarted plant took it up where it was.
+    assert_eq!(back.q_ref, held.q_ref, "held while latched");
     let report = finish(harness, &dir, "run");
     stop(plant);
     stop(controller);
@@ -189,7 +265,10 @@ fn a_killed_plant_latches_plant_lost_until_a_reset_after_its_restart() {
 
 #[test]
 fn a_killed_controller_restarts_on_the_same_instance_from_the_plants_posture() {
-    let (dir, instance, config, controller, plant) = system("ctlkill", "mode = \"open_loop\"");
+    // A real arm's velocity bound: the references across the restart must continue within
+    // 3 mrad per cycle (check_safe: no step violation across controller runs).
+    let (dir, instance, config, controller, plant) =
+        system_with("ctlkill", &format!("{REALISTIC}\nmode = \"open_loop\""));
     let harness = attach(&dir, &config, &instance, "run", "3", None);
     // Watch the references to see when the restarted controller's first one (seq 1) arrives.
     let names = rg_ipc::ServiceNames::new(&instance).expect("name");
@@ -219,6 +298,7 @@ fn a_killed_controller_restarts_on_the_same_instance_from_the_plants_posture() {
     stop(plant);
     check_safe(&report);
     assert_eq!(u(&report, "/controller_runs"), 2, "{report:#}");
+    assert!(f(&report, "/safety/allowed_joint_step") <= 3e-3 + 1e-15, "the realistic bound: {report:#}");
     let log = std::fs::read_to_string(dir.join("rg-controller.2.log")).unwrap_or_default();
     assert!(log.contains("start at the plant's joint state"), "{log}");
 }
@@ -237,7 +317,9 @@ fn a_killed_harness_leaves_the_controller_holding_and_the_next_one_resumes() {
     stop(plant);
     check_safe(&report);
     assert!(count(&report, "/status_counts/stale") >= 1, "held while no harness streamed: {report:#}");
-    assert!(count(&report, "/setpoints_answered") > 500, "{report:#}");
+    // What the second harness sent was answered (its seq restarted at 1; counted by stamps).
+    let (sent, answered) = (u(&report, "/setpoints_sent"), u(&report, "/setpoints_answered"));
+    assert!(sent > 1000 && answered * 10 >= sent * 9, "{answered} of {sent} answered: {report:#}");
 }
 
 #[test]
@@ -263,7 +345,8 @@ fn a_killed_harness_takes_its_children_down_cleanly() {
         .arg("--bin-dir")
         .arg(common::bin_dir())
         .stdout(Stdio::null())
-        .stderr(Stdio::null())
+        // The children inherit it: their exit lines land here.
+        .stderr(std::fs::File::create(dir.join("harness.log")).expect("log"))
         .spawn()
         .expect("rg-harness"));
     let start = Instant::now();
@@ -278,6 +361,11 @@ fn a_killed_harness_takes_its_children_down_cleanly() {
         assert!(start.elapsed() < Duration::from_secs(30), "the children outlived the harness");
         std::thread::sleep(Duration::from_millis(10));
     }
+    // Both went through their own shutdown (SIGTERM from PR_SET_PDEATHSIG), not a kill: each
+    // printed its exit summary, which it does only on its way to exit code 0, after the
+    // controller published its final SHUTDOWN reference.
+    let log = std::fs::read_to_string(dir.join("harness.log")).expect("log");
+    assert!(log.contains("rg-controller: stopped after") && log.contains("rg-plant: stopped after"), "{log}");
 }
 
 #[test]

@@ -65,19 +65,95 @@ fn live_equals_offline() {
 #[test]
 fn a_bad_config_is_refused_with_the_key_and_exit_code_2() {
     let dir = common::temp_dir("live-badconfig");
-    let config = dir.join("bad.toml");
     let paper = common::config_dir().join("paper/fig2.toml");
-    std::fs::write(&config, format!("scenario = {paper:?}\n[controller]\nrate_hz = 0.0\n")).expect("config");
-    for bin in ["rg-controller", "rg-plant"] {
-        let out = Command::new(common::bin_dir().join(bin))
-            .arg("--config")
-            .arg(&config)
-            .args(["--instance", &common::unique_instance("bad")])
-            .output()
-            .expect("start");
-        assert_eq!(out.status.code(), Some(2), "{bin}");
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert!(err.contains("controller.rate_hz") && err.contains("bad.toml"), "{bin}: {err}");
+    let fig2 = std::fs::read_to_string(&paper).expect("fig2");
+    std::fs::write(
+        dir.join("reversed.toml"),
+        fig2.replace("theta_max_deg = [90.0, 90.0, 90.0, 90.0]", "theta_max_deg = [90.0, -95.0, 90.0, 90.0]"),
+    )
+    .expect("scenario");
+    std::fs::write(dir.join("far.toml"), fig2.replace("to = [2.5, 0.7]", "to = [4.5, 0.7]")).expect("scenario");
+    // (file, its text, what the message must name: key, value or range)
+    let cases: [(&str, String, &[&str]); 10] = [
+        (
+            "rate.toml",
+            format!("scenario = {paper:?}\n[controller]\nrate_hz = 0.0\n"),
+            &["`controller.rate_hz`", "is 0", "allowed > 0 to 100000"],
+        ),
+        (
+            "fifo.toml",
+            format!("scenario = {paper:?}\n[controller]\nfifo_priority = 120\n"),
+            &["`controller.fifo_priority`", "120", "0 (off) to 99"],
+        ),
+        (
+            "rot.toml",
+            format!("scenario = {paper:?}\n[controller]\nmax_rotation_speed = -1.0\n"),
+            &["`controller.max_rotation_speed`", "finite and > 0"],
+        ),
+        (
+            "servo.toml",
+            format!("scenario = {paper:?}\n[plant]\nbandwidth_hz = 900.0\n"),
+            &["`plant.bandwidth_hz`", "900", "rate_hz / 4π"],
+        ),
+        ("passes.toml", format!("scenario = {paper:?}\n[harness]\npasses = 0\n"), &["`harness.passes`", "allowed ≥ 1"]),
+        (
+            "instance.toml",
+            format!("instance = \"a/b\"\nscenario = {paper:?}\n"),
+            &["`instance`", "'/'", "letters, digits"],
+        ),
+        (
+            "unknown.toml",
+            format!("scenario = {paper:?}\n[controller]\nrate = 5.0\n"),
+            &["unknown field `rate`", "rate_hz"],
+        ),
+        (
+            "mode.toml",
+            format!("scenario = {paper:?}\n[controller]\nmode = \"fast\"\n"),
+            &["fast", "open_loop", "closed_loop", "triggered"],
+        ),
+        (
+            "limits.toml",
+            format!("scenario = {:?}\n", dir.join("reversed.toml")),
+            &["reversed.toml", "`limits`", "joint 2", "theta_min_deg must be < theta_max_deg"],
+        ),
+        (
+            "reach.toml",
+            format!("scenario = {:?}\n", dir.join("far.toml")),
+            &["far.toml", "`path.to`", "the arm reaches 0 to 4"],
+        ),
+    ];
+    for (file, text, expected) in cases {
+        let config = dir.join(file);
+        std::fs::write(&config, text).expect("config");
+        let instance = common::unique_instance("bad");
+        for bin in ["rg-controller", "rg-plant"] {
+            let out = Command::new(common::bin_dir().join(bin))
+                .arg("--config")
+                .arg(&config)
+                .args(["--instance", &instance])
+                .output()
+                .expect("start");
+            assert_eq!(out.status.code(), Some(2), "{bin} {file}");
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert!(
+                err.contains(file) || expected.iter().any(|e| e.ends_with(".toml")),
+                "{bin}: names the file: {err}"
+            );
+            for e in expected {
+                assert!(err.contains(e), "{bin} {file}: expected {e:?} in: {err}");
+            }
+        }
+        // Refused before any shared memory: no service of the instance was created.
+        if let Ok(names) = rg_ipc::ServiceNames::new(&instance) {
+            use iceoryx2::prelude::*;
+            for topic in rg_ipc::Topic::ALL {
+                let name: ServiceName = names.service(topic).as_str().try_into().expect("service name");
+                let exists =
+                    ipc::Service::does_exist(&name, Config::global_config(), MessagingPattern::PublishSubscribe)
+                        .expect("does_exist");
+                assert!(!exists, "{file}: {} exists", names.service(topic));
+            }
+        }
     }
 }
 

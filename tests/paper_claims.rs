@@ -9,7 +9,11 @@ use rg_harness::paper::Method;
 fn fig2_ps_violates_the_fourth_joint_limit_and_pg_rg_do_not() {
     let ps = run("fig2", Method::Ps).summary;
     assert!(ps.joint_limit_violated, "PS stays feasible: {ps:?}");
-    assert!(ps.max_abs_theta_deg[3] > 90.0 + 1.0, "PS joint 4 peaks at {}°", ps.max_abs_theta_deg[3]);
+    assert!(
+        (ps.max_abs_theta_deg[3] - 115.6).abs() < 0.05,
+        "PS joint 4 peaks at {}° (README: 115.6°)",
+        ps.max_abs_theta_deg[3]
+    );
     for m in [Method::Pg, Method::Rg] {
         let s = run("fig2", m).summary;
         assert!(!s.joint_limit_violated, "{m:?} violates a limit: {s:?}");
@@ -24,6 +28,7 @@ fn fig2_rg_drives_joint_4_off_its_limit_sooner_than_pg() {
     let (k_rg, k_pg) = (rg.summary.first_sample_off_limit[3], pg.summary.first_sample_off_limit[3]);
     let (k_rg, k_pg) = (k_rg.expect("RG leaves the limit"), k_pg.expect("PG leaves the limit"));
     assert!(k_rg < k_pg, "RG leaves at sample {k_rg}, PG at {k_pg}");
+    assert_eq!((k_rg, k_pg), (1, 4), "the README's samples");
     // And it stays further from the limit over the first part of the path.
     for k in 1..=30 {
         assert!(rg.samples[k].theta[3] < pg.samples[k].theta[3], "sample {k}");
@@ -35,6 +40,8 @@ fn fig2_basis_changes_and_the_task_error_stays_small_with_correction() {
     let rg = run("fig2", Method::Rg).summary;
     // The scheme as printed (best basis at every step, ties kept): three changes, 3.7e-6.
     assert_eq!(rg.basis_changes, 3, "{rg:?}");
+    let pg = run("fig2", Method::Pg).summary;
+    assert!((pg.max_task_error - 1.93e-7).abs() < 0.01e-7, "PG max task error {} (README 1.9e-7)", pg.max_task_error);
     assert!((rg.max_task_error - 3.71e-6).abs() < 0.01e-6, "max task error {}", rg.max_task_error);
     assert_eq!(rg.degenerate_steps, 0);
     // The first basis is the best-conditioned one at the start, (q3, q4): |det J_a| = 1.
@@ -59,10 +66,17 @@ fn fig2_correction_is_what_keeps_the_path() {
 fn fig4_ps_hits_the_disc_and_rg_does_not() {
     let ps = run("fig4", Method::Ps).summary;
     let rg = run("fig4", Method::Rg).summary;
+    let pg = run("fig4", Method::Pg).summary;
     let ps_d = ps.min_link_obstacle_distance.expect("fig4 has a disc");
     let rg_d = rg.min_link_obstacle_distance.expect("fig4 has a disc");
+    let pg_d = pg.min_link_obstacle_distance.expect("fig4 has a disc");
     assert!(ps_d[3] < 0.0, "PS link 4 clearance {}", ps_d[3]);
     assert!(rg_d.iter().all(|d| *d > 0.0), "RG clearances {rg_d:?}");
+    assert!(pg_d.iter().all(|d| *d > 0.0), "PG clearances {pg_d:?}");
+    // The README's link-4 clearances: PS −0.100, PG +0.024, RG +0.034.
+    for (d, want) in [(ps_d[3], -0.100), (pg_d[3], 0.024), (rg_d[3], 0.034)] {
+        assert!((d - want).abs() < 0.0005, "link 4 clearance {d} (README {want})");
+    }
     assert!(rg.max_task_error < 5e-3, "RG task error {}", rg.max_task_error);
 }
 

@@ -2,7 +2,8 @@
 //! reset commands at given times of the streaming phase.
 //!
 //! `SPEC` is a comma-separated list of `KIND@START[+LENGTH]`, times in seconds from the start
-//! of streaming; without `+LENGTH` the injection replaces one setpoint. Kinds:
+//! of streaming; without `+LENGTH` an injection lasts [`ONE_SHOT_S`] (20 ms: 20 setpoints at
+//! 1 kHz), so a controller that skips a few periods after an overrun still sees it. Kinds:
 //!
 //! | kind | what is sent instead of the path sample |
 //! |---|---|
@@ -66,15 +67,17 @@ pub struct Injection {
     pub kind: Kind,
     /// From, s after streaming began.
     pub start_s: f64,
-    /// For how long, s (0: one setpoint).
+    /// For how long, s.
     pub length_s: f64,
 }
+
+/// How long an injection given without `+LENGTH` lasts, s.
+pub const ONE_SHOT_S: f64 = 0.02;
 
 /// A parsed `--inject` schedule.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Schedule {
-    /// Each injection, and whether a one-setpoint injection was sent already.
-    items: Vec<(Injection, bool)>,
+    items: Vec<Injection>,
 }
 
 /// What to send at one setpoint deadline.
@@ -108,8 +111,8 @@ impl Schedule {
                 }
                 Ok(v)
             };
-            let length_s = length.map(num).transpose()?.unwrap_or(0.0);
-            items.push((Injection { kind, start_s: num(start)?, length_s }, false));
+            let length_s = length.map(num).transpose()?.unwrap_or(ONE_SHOT_S);
+            items.push(Injection { kind, start_s: num(start)?, length_s });
         }
         Ok(Self { items })
     }
@@ -121,23 +124,17 @@ impl Schedule {
 
     /// The end of the last injection, s.
     pub fn end_s(&self) -> f64 {
-        self.items.iter().map(|(i, _)| i.start_s + i.length_s).fold(0.0, f64::max)
+        self.items.iter().map(|i| i.start_s + i.length_s).fold(0.0, f64::max)
     }
 
     /// What to send at `t_s` into the stream, given the regular setpoint and the arm's reach.
-    pub fn apply(&mut self, t_s: f64, regular: Setpoint, reach: &Reach) -> Action {
+    pub fn apply(&self, t_s: f64, regular: Setpoint, reach: &Reach) -> Action {
         // The position rows: the first three of a pose, all of a position task.
         let position = (regular.task_dim as usize).min(3);
-        for (item, sent) in &mut self.items {
-            let active = if item.length_s > 0.0 {
-                t_s >= item.start_s && t_s < item.start_s + item.length_s
-            } else {
-                t_s >= item.start_s && !*sent
-            };
-            if !active {
+        for item in &self.items {
+            if !(t_s >= item.start_s && t_s < item.start_s + item.length_s) {
                 continue;
             }
-            *sent = true;
             let mut sp = regular;
             match item.kind {
                 Kind::Nan => sp.target[0] = f64::NAN,
@@ -179,13 +176,15 @@ mod tests {
 
     #[test]
     fn parses_and_applies_a_schedule() {
-        let mut s = Schedule::parse("nan@0.5, pause@1+0.2,jump@2+0.01").expect("spec");
+        let s = Schedule::parse("nan@0.5, pause@1+0.2,jump@2+0.01").expect("spec");
         assert!((s.end_s() - 2.01).abs() < 1e-12);
         let regular = Setpoint::new(1, 0, &[2.0, 1.0]);
         assert_eq!(s.apply(0.1, regular, &REACH), Action::Send(regular));
-        let Action::Send(bad) = s.apply(0.6, regular, &REACH) else { panic!("sent") };
-        assert!(bad.target[0].is_nan());
-        assert_eq!(s.apply(0.7, regular, &REACH), Action::Send(regular), "once");
+        for t in [0.5, 0.51, 0.519] {
+            let Action::Send(bad) = s.apply(t, regular, &REACH) else { panic!("sent") };
+            assert!(bad.target[0].is_nan(), "a one-shot injection lasts 20 ms: {t}");
+        }
+        assert_eq!(s.apply(0.521, regular, &REACH), Action::Send(regular), "over after 20 ms");
         assert_eq!(s.apply(1.1, regular, &REACH), Action::Skip);
         assert_eq!(s.apply(1.3, regular, &REACH), Action::Send(regular));
         let Action::Send(j) = s.apply(2.005, regular, &REACH) else { panic!("sent") };

@@ -61,6 +61,9 @@ pub struct Recording {
     pub telemetry: Vec<ControllerTelemetry>,
     /// Setpoints sent.
     pub setpoints_sent: u64,
+    /// When the first of them was sent (CLOCK_MONOTONIC ns; 0: none): references answering an
+    /// earlier setpoint (another harness's, before an attach) are not this run's.
+    pub first_setpoint_ns: u64,
     /// Setpoint periods the harness itself skipped (it was late by more than a period).
     pub setpoint_periods_skipped: u64,
 }
@@ -204,11 +207,15 @@ impl Ports {
         }
     }
 
-    fn send_setpoint(&self, seq: u64, target: &[f64]) -> anyhow::Result<()> {
-        self.send_raw(Setpoint::new(seq, monotonic_ns(), target))
+    fn send_setpoint(&self, rec: &mut Recording, seq: u64, target: &[f64]) -> anyhow::Result<()> {
+        self.send_raw(rec, Setpoint::new(seq, monotonic_ns(), target))
     }
 
-    fn send_raw(&self, sp: Setpoint) -> anyhow::Result<()> {
+    fn send_raw(&self, rec: &mut Recording, sp: Setpoint) -> anyhow::Result<()> {
+        if rec.first_setpoint_ns == 0 {
+            rec.first_setpoint_ns = sp.stamp_ns;
+        }
+        rec.setpoints_sent += 1;
         ports::send(&self.setpoint_pub, sp).context("publishing a setpoint")?;
         let _ = self.setpoint_ready.notify();
         Ok(())
@@ -277,7 +284,7 @@ pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
         }
         cfg.harness.duration_s = d;
     }
-    let mut schedule = match &opts.inject {
+    let schedule = match &opts.inject {
         Some(spec) => inject::Schedule::parse(spec)?,
         None => inject::Schedule::default(),
     };
@@ -336,7 +343,7 @@ pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
 
     let started = Instant::now();
     let mut refs: Vec<&mut Guard> = children.iter_mut().collect();
-    stream(&cfg, &p, &mut rec, &mut refs, &mut schedule)?;
+    stream(&cfg, &p, &mut rec, &mut refs, &schedule)?;
     let streamed_s = started.elapsed().as_secs_f64();
     // Read at the end of streaming: the controller asks for these after creating its ports.
     let granted = children.first().and_then(|g| g.child.as_ref()).map(|c| Granted::of(c.id()));
@@ -375,7 +382,7 @@ fn stream(
     p: &Ports,
     rec: &mut Recording,
     children: &mut [&mut Guard],
-    schedule: &mut inject::Schedule,
+    schedule: &inject::Schedule,
 ) -> anyhow::Result<()> {
     let sc = &cfg.scenario;
     let model = sc.evaluator()?;
@@ -403,8 +410,7 @@ fn stream(
             eprintln!("rg-harness: note: lock_step with a clocked controller; use mode = \"triggered\" for one step per sample");
         }
         for n in 1..=total {
-            p.send_setpoint(n, &target(n))?;
-            rec.setpoints_sent += 1;
+            p.send_setpoint(rec, n, &target(n))?;
             let by = Instant::now() + Duration::from_secs(5);
             while rec.references.last().is_none_or(|(r, _)| r.setpoint_seq < n) {
                 if Instant::now() > by {
@@ -429,10 +435,7 @@ fn stream(
             n += 1;
             let regular = Setpoint::new(n, monotonic_ns(), &target(n));
             match schedule.apply((now - t0) as f64 * 1e-9, regular, &reach) {
-                inject::Action::Send(sp) => {
-                    p.send_raw(sp)?;
-                    rec.setpoints_sent += 1;
-                }
+                inject::Action::Send(sp) => p.send_raw(rec, sp)?,
                 inject::Action::Skip => {}
             }
             let (next, skipped) = rg_rt::clock::advance(deadline, monotonic_ns(), period_ns);

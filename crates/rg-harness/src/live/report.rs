@@ -213,15 +213,18 @@ pub fn histograms(cfg: &SystemConfig, rec: &Recording) -> Histograms {
         answered: 0,
     };
     let mut publish_by_seq = BTreeMap::new();
-    let mut last_answered = 0;
+    // A reference answers a new setpoint of this run when its setpoint's stamp is later than the
+    // last one answered and not before this run's first (stamps, unlike `seq`, keep increasing
+    // across harnesses: a second harness restarts its `seq` at 1).
+    let mut last_answered = rec.first_setpoint_ns.saturating_sub(1);
     for (r, recv) in &rec.references {
         publish_by_seq.insert(r.seq, r.publish_ns);
         if r.status & status::SHUTDOWN != 0 {
             continue;
         }
         h.compute.record(r.publish_ns.saturating_sub(r.cycle_start_ns));
-        if r.setpoint_seq > last_answered {
-            last_answered = r.setpoint_seq;
+        if r.setpoint_seq > 0 && r.setpoint_stamp_ns > last_answered {
+            last_answered = r.setpoint_stamp_ns;
             h.answered += 1;
             h.end_to_end.record(recv.saturating_sub(r.setpoint_stamp_ns));
             h.setpoint_age.record(r.cycle_start_ns.saturating_sub(r.setpoint_stamp_ns));
