@@ -195,13 +195,14 @@ proptest! {
         }
     }
 
-    /// A valid file with one `[controller]` value replaced: accepted, or refused naming a key.
+    /// A valid file with one `[controller]` value replaced: accepted exactly when the value is
+    /// in the key's documented range, else refused naming the file and the key.
     #[test]
     fn a_mutated_controller_key_is_refused_by_name(
         key in prop_oneof![
             Just("rate_hz"), Just("alpha"), Just("state_timeout_ms"), Just("setpoint_timeout_ms"),
-            Just("max_task_speed"), Just("max_joint_velocity"), Just("plant_lost_cycles"), Just("spin_us"),
-            Just("fifo_priority"), Just("overrun_fault_periods"),
+            Just("max_task_speed"), Just("max_rotation_speed"), Just("max_joint_velocity"),
+            Just("plant_lost_cycles"), Just("spin_us"), Just("fifo_priority"), Just("overrun_fault_periods"),
         ],
         value in prop_oneof![
             Just("0".to_string()), Just("-1.0".to_string()), Just("nan".to_string()), Just("inf".to_string()),
@@ -210,10 +211,38 @@ proptest! {
     ) {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/mutated.toml");
         let text = format!("scenario = \"paper/fig2.toml\"\n[controller]\n{key} = {value}\n");
-        if let Err(e) = SystemConfig::parse(&text, &path) {
-            let m = e.to_string();
-            prop_assert!(m.contains("mutated.toml"), "{}", m);
-            prop_assert!(m.contains(key), "the message names `{}`: {}", key, m);
+        let valid = documented_range(key, &value);
+        match SystemConfig::parse(&text, &path) {
+            Ok(_) => prop_assert!(valid, "{} = {} was accepted", key, value),
+            Err(e) => {
+                prop_assert!(!valid, "{} = {} was refused: {}", key, value, e);
+                let m = e.to_string();
+                prop_assert!(m.contains("mutated.toml"), "{}", m);
+                prop_assert!(m.contains(key), "the message names `{}`: {}", key, m);
+            }
         }
+    }
+}
+
+/// Whether `value` (TOML text) is in `key`'s range as `crates/rg-config/src/system.rs`
+/// documents it (rate 1 kHz, so `spin_us` < 1000).
+fn documented_range(key: &str, value: &str) -> bool {
+    let float = value.parse::<f64>().ok();
+    // TOML integers (no point, no exponent) fit integer keys; every number fits a float key.
+    let integer = value.parse::<i64>().ok();
+    let positive = float.is_some_and(|v| v.is_finite() && v > 0.0);
+    match key {
+        "rate_hz" => positive && float.is_some_and(|v| v <= 100_000.0),
+        "alpha"
+        | "state_timeout_ms"
+        | "setpoint_timeout_ms"
+        | "max_task_speed"
+        | "max_rotation_speed"
+        | "max_joint_velocity" => positive,
+        "plant_lost_cycles" => integer.is_some_and(|v| (1..=u32::MAX as i64).contains(&v)),
+        "spin_us" => integer.is_some_and(|v| (0..1000).contains(&v)),
+        "fifo_priority" => integer.is_some_and(|v| (0..=99).contains(&v)),
+        "overrun_fault_periods" => integer.is_some_and(|v| v >= 0),
+        _ => false,
     }
 }

@@ -70,6 +70,12 @@ fn refusals_name_the_joint_or_link() {
     let prismatic = robot(&(joint("j1", "revolute", "a", "b") + &joint("slide", "prismatic", "b", "c")));
     let err = chain_from_urdf::<2>(&prismatic, None).unwrap_err();
     assert_eq!(err, UrdfError::Unsupported { joint: "slide".into(), kind: "prismatic".into() });
+    for kind in ["floating", "planar"] {
+        let text = robot(&(joint("j1", "revolute", "a", "b") + &joint("free", kind, "b", "c")));
+        let err = chain_from_urdf::<2>(&text, None).unwrap_err();
+        assert_eq!(err, UrdfError::Unsupported { joint: "free".into(), kind: kind.into() });
+        assert!(err.to_string().contains("`free`") && err.to_string().contains(kind), "{err}");
+    }
     assert!(err.to_string().contains("`slide`"), "{err}");
 
     let no_limit = robot("<joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/></joint>");
@@ -122,8 +128,10 @@ mod bad_input {
             let _ = chain_from_urdf::<7>(&text, None);
         }
 
-        /// The Panda URDF with one attribute value replaced by junk or an extreme number: a chain
-        /// whose FK is finite, or an error naming a joint — never a panic, never a NaN.
+        /// The Panda URDF with one attribute value replaced by junk or an extreme number: never a
+        /// panic, never a NaN. Refused, the message names the joint whose attribute it was (or
+        /// the value now standing there: a renamed joint or link; for a link's, the links). Accepted, a change to a name
+        /// or a limit leaves the kinematics the model's (to 1e-12); any other one gives finite FK.
         #[test]
         fn a_corrupted_attribute_is_refused_or_harmless(
             pick in 0usize..200,
@@ -145,12 +153,38 @@ mod bad_input {
             }).collect();
             let (a, b) = spans[pick % spans.len()];
             let text = format!("{}{}{}", &PANDA[..a], junk, &PANDA[b..]);
+            let attribute = PANDA[..a - 2].rsplit([' ', '<']).next().unwrap_or_default();
+            let original = &PANDA[a..b];
+            // The joint whose element holds the attribute (or one of its children), if any.
+            let open = PANDA[..a].rfind("<joint ");
+            let closed = PANDA[..a].rfind("</joint>");
+            let joint = open.filter(|o| closed.is_none_or(|c| c < *o)).map(|j| {
+                let name = &PANDA[j..];
+                let name = &name[name.find("name=\"").map_or(0, |n| n + 6)..];
+                name[..name.find('"').unwrap_or(0)].to_string()
+            });
+            let q = Vector::<7>::from_column_slice(&[0.1, -0.3, 0.2, -1.5, 0.1, 1.2, 0.3]);
             match chain_from_urdf::<7>(&text, None) {
                 Ok(chain) => {
-                    let k = chain.kinematics(&Vector::<7>::from_column_slice(&[0.1, -0.3, 0.2, -1.5, 0.1, 1.2, 0.3]));
+                    let k = chain.kinematics(&q);
                     prop_assert!(k.pose.p.iter().chain(k.jacobian.iter()).all(|v| v.is_finite()));
+                    if ["name", "effort", "lower", "upper", "velocity"].contains(&attribute) {
+                        let model = chain_from_urdf::<7>(PANDA, None).expect("the Panda").kinematics(&q);
+                        prop_assert!((k.pose.p - model.pose.p).norm() < 1e-12 && (k.jacobian - model.jacobian).norm() < 1e-12,
+                            "{}={:?} changed the kinematics", attribute, junk);
+                    }
                 }
-                Err(e) => prop_assert!(!e.to_string().is_empty()),
+                Err(e) => {
+                    let m = e.to_string();
+                    // A link's attribute: the error is about the link structure (roots, a tree).
+                    // A joint's parent or child renamed: the same, the structure no longer holds.
+                    let structural = joint.is_none() || attribute == "link";
+                    let named = (structural && m.contains("link"))
+                        || joint.as_ref().is_some_and(|j| m.contains(j.as_str()))
+                        || (!junk.trim().is_empty() && m.contains(junk.trim()))
+                        || m.contains(original);
+                    prop_assert!(named, "{}=\"{}\" (was {:?} in joint {:?}): {}", attribute, junk, original, joint, m);
+                }
             }
         }
     }

@@ -96,14 +96,66 @@ mod tests {
     #[test]
     fn requests_answer_without_panicking() {
         // Granted or refused depends on the machine; either way it is an answer, not a crash.
-        let _ = pin_to_core(0);
         assert!(matches!(pin_to_core(10_000), Err(RtError::Pin { .. })));
         assert!(core_count() >= 1);
         prefault_stack::<{ 64 * 1024 }>();
-        set_timer_slack_ns(1).expect("timer slack is unprivileged");
-        if let Err(e) = set_fifo(0) {
-            // Priority 0 is invalid for FIFO: always refused, with the OS's reason.
-            assert!(e.to_string().contains("SCHED_FIFO"));
+        // Priority 0 is invalid for FIFO: always refused, with the OS's reason.
+        let e = set_fifo(0).expect_err("priority 0 is not a FIFO priority");
+        assert!(e.to_string().contains("SCHED_FIFO"), "{e}");
+    }
+
+    /// What is granted is what the thread then has (each request in its own thread, so the test
+    /// harness's threads keep their scheduling).
+    #[test]
+    fn granted_requests_take_effect() {
+        std::thread::spawn(|| {
+            set_timer_slack_ns(1).expect("timer slack is unprivileged");
+            // SAFETY: PR_GET_TIMERSLACK takes no argument and returns the slack.
+            assert_eq!(unsafe { libc::prctl(libc::PR_GET_TIMERSLACK, 0, 0, 0, 0) }, 1);
+            if pin_to_core(0).is_ok() {
+                // SAFETY: a local cpu set filled by the kernel for this thread.
+                let count = unsafe {
+                    let mut set: libc::cpu_set_t = core::mem::zeroed();
+                    assert_eq!(libc::sched_getaffinity(0, core::mem::size_of::<libc::cpu_set_t>(), &mut set), 0);
+                    assert!(libc::CPU_ISSET(0, &set));
+                    libc::CPU_COUNT(&set)
+                };
+                assert_eq!(count, 1, "pinned to core 0 alone");
+            }
+            // SAFETY: plain queries and a reset of this thread's own policy.
+            unsafe {
+                match set_fifo(1) {
+                    Ok(()) => {
+                        assert_eq!(libc::sched_getscheduler(0), libc::SCHED_FIFO);
+                        let p = libc::sched_param { sched_priority: 0 };
+                        assert_eq!(libc::sched_setscheduler(0, libc::SCHED_OTHER, &p), 0);
+                    }
+                    Err(e) => {
+                        assert!(e.to_string().contains("SCHED_FIFO"), "{e}");
+                        assert_eq!(libc::sched_getscheduler(0), libc::SCHED_OTHER, "a refusal changes nothing");
+                    }
+                }
+            }
+        })
+        .join()
+        .expect("thread");
+    }
+
+    /// `mlockall` granted: the process then has locked memory (`VmLck` > 0); undone after.
+    #[test]
+    fn locked_memory_shows_in_proc() {
+        let vm_lck = || {
+            std::fs::read_to_string("/proc/self/status").ok().and_then(|s| {
+                s.lines().find(|l| l.starts_with("VmLck:"))?.split_whitespace().nth(1)?.parse::<u64>().ok()
+            })
+        };
+        match lock_memory() {
+            Ok(()) => {
+                assert!(vm_lck().is_some_and(|kb| kb > 0), "VmLck {:?}", vm_lck());
+                // SAFETY: undo this test's lock.
+                assert_eq!(unsafe { libc::munlockall() }, 0);
+            }
+            Err(e) => assert!(matches!(e, RtError::Lock(_)), "{e}"),
         }
     }
 }
