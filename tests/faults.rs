@@ -418,3 +418,71 @@ fn under_a_busy_neighbour_the_guard_never_trips() {
     check_safe(&report);
     eprintln!("stress: overruns {} (longest {})", u(&report, "/overruns"), u(&report, "/longest_skip"));
 }
+
+/// SIGINT ends the controller like SIGTERM: the cycle in progress finishes, a final reference
+/// with `SHUTDOWN` is published, the summary printed, exit code 0.
+#[test]
+fn sigint_stops_the_controller_cleanly() {
+    let (dir, instance, _config, controller, plant) = system("sigint", "mode = \"open_loop\"");
+    let watch = Watch::new(&instance);
+    watch.until("the controller cycling", |r| r.seq > 10);
+    signal(&controller, libc::SIGINT);
+    let last = watch.until("the SHUTDOWN reference", |r| r.status & rg_ipc::messages::status::SHUTDOWN != 0);
+    let mut controller = controller;
+    let status = controller.0.wait().expect("exits");
+    assert_eq!(status.code(), Some(0), "{status}");
+    assert!(last.seq > 10);
+    stop(plant);
+    let log = std::fs::read_to_string(dir.join("rg-controller.1.log")).unwrap_or_default();
+    assert!(log.contains("rg-controller: stopped after"), "{log}");
+}
+
+/// A reader that never reads (buffer 1, safe overflow) does not block the controller: every
+/// reference still reaches the harness, and the idle reader holds only the newest one.
+#[test]
+fn a_subscriber_that_never_reads_does_not_block_the_controller() {
+    let dir = common::temp_dir("faults-overflow");
+    let instance = common::unique_instance("overflow");
+    let names = rg_ipc::ServiceNames::new(&instance).expect("name");
+    let node = rg_ipc::ports::open_node("faults-overflow-test").expect("node");
+    let services = rg_ipc::ports::Services::open(&node, &names).expect("services");
+    let idle = rg_ipc::ports::subscriber(&services.reference, 1).expect("sub");
+    let reader = rg_ipc::ports::subscriber(&services.reference, rg_ipc::ports::Services::RECORD_BUFFER).expect("sub");
+    let out = dir.join("out");
+    let mut harness = Kid(Command::new(common::bin_dir().join("rg-harness"))
+        .arg("run")
+        .arg("--config")
+        .arg(common::config_dir().join("default.toml"))
+        .args(["--instance", &instance, "--duration", "2", "--out"])
+        .arg(&out)
+        .arg("--bin-dir")
+        .arg(common::bin_dir())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("rg-harness"));
+    // While the controller runs: after 1000 cycles, the idle reader holds only the newest
+    // reference (older ones were overwritten, never waited for).
+    let start = Instant::now();
+    let mut newest = 0;
+    while newest < 1000 {
+        while let Ok(Some(r)) = reader.receive() {
+            newest = newest.max(r.seq);
+        }
+        assert!(start.elapsed() < Duration::from_secs(30), "the controller did not cycle");
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let mut kept = vec![];
+    while let Ok(Some(r)) = idle.receive() {
+        kept.push(r.seq);
+    }
+    assert!(
+        !kept.is_empty() && kept.len() <= 2 && kept.iter().all(|s| *s + 3 >= newest),
+        "kept {kept:?}, newest {newest}"
+    );
+    let status = harness.0.wait().expect("harness exits");
+    assert!(status.success(), "{status}");
+    let report = read_report(&out);
+    check_safe(&report);
+    assert!(u(&report, "/cycles") > 1000, "{report:#}");
+}

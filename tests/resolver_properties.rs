@@ -52,6 +52,60 @@ proptest! {
         prop_assert!((b.dq - a.dq * beta).norm() <= 1e-9 * scale, "PG {:?} RG {:?} beta {}", b.dq, a.dq, beta);
     }
 
+    /// Eq 13: the RG step (α = 1, no correction) is `[J_a⁻¹; 0] dp + [[J_R J_Rᵀ, −J_R],
+    /// [−J_Rᵀ, I]] ∇H` in basis order, with `J_R = J_a⁻¹ J_b` formed here by a general inverse.
+    #[test]
+    fn eq13_the_compact_rg_update(q in angles::<4>(), c in angles::<4>(), dp in proptest::array::uniform2(-0.05f64..0.05)) {
+        let arm = Planar::<4>::unit();
+        let (p, j) = arm.task_jacobian(&q);
+        let dp = Vector::<2>::new(dp[0], dp[1]);
+        let mut rg = ReducedGradient::<4, 2, 2>::new(raw());
+        let out = rg.step(&arm, &Linear(c), &StepInput { q, p_current: p, p_next: p + dp, alpha: 1.0 });
+        prop_assume!(out.status == rg_core::resolver::StepStatus::Ok);
+        let b = out.basis.expect("basis");
+        let ja_inv = b.j_a(&j).try_inverse().expect("J_a invertible");
+        let j_r = ja_inv * b.j_b::<2>(&j);
+        let order = b.order();
+        let grad = Vector::<4>::from_fn(|i, _| c[order[i]]);
+        // The 4×4 matrix of eq 13 in basis order.
+        let mut g = Matrix::<4, 4>::zeros();
+        g.fixed_view_mut::<2, 2>(0, 0).copy_from(&(j_r * j_r.transpose()));
+        g.fixed_view_mut::<2, 2>(0, 2).copy_from(&(-j_r));
+        g.fixed_view_mut::<2, 2>(2, 0).copy_from(&(-j_r.transpose()));
+        g.fixed_view_mut::<2, 2>(2, 2).copy_from(&Matrix::<2, 2>::identity());
+        let mut first = Vector::<4>::zeros();
+        first.fixed_rows_mut::<2>(0).copy_from(&(ja_inv * dp));
+        let dq_basis = first + g * grad;
+        let dq = Vector::<4>::from_fn(|i, _| dq_basis[order.iter().position(|&o| o == i).expect("in order")]);
+        prop_assert!((out.dq - dq).norm() <= 1e-9 * (1.0 + dq.norm()), "RG {:?} eq 13 {:?}", out.dq, dq);
+    }
+
+    /// Eq 21 (and 23): for one degree of redundancy the projector `I − J⁺J` equals
+    /// `β [[(J_a⁻¹ j_b)(J_a⁻¹ j_b)ᵀ, −J_a⁻¹ j_b], [−(J_a⁻¹ j_b)ᵀ, 1]]` in basis order, with
+    /// `β = 1/(1 + j_bᵀ (J_a J_aᵀ)⁻¹ j_b) = det²J_a / det(J Jᵀ)`.
+    #[test]
+    fn eq21_and_eq23_the_projector_for_one_degree_of_redundancy(q in angles::<3>(), l in proptest::array::uniform3(0.3f64..2.0)) {
+        let arm = Planar::new(l);
+        let j = arm.jacobian(&q);
+        let b = Basis::<3, 2>::first();
+        let j_a = b.j_a(&j);
+        prop_assume!(j_a.determinant().abs() > 1e-3 && (j * j.transpose()).determinant() > 1e-6);
+        let j_b = b.j_b::<1>(&j);
+        let x = j_a.try_inverse().expect("J_a") * j_b; // J_a⁻¹ j_b
+        let beta = 1.0 / (1.0 + (j_b.transpose() * (j_a * j_a.transpose()).try_inverse().expect("JaJaT") * j_b)[(0, 0)]);
+        let mut p21 = Matrix::<3, 3>::zeros();
+        p21.fixed_view_mut::<2, 2>(0, 0).copy_from(&(x * x.transpose()));
+        p21.fixed_view_mut::<2, 1>(0, 2).copy_from(&(-x));
+        p21.fixed_view_mut::<1, 2>(2, 0).copy_from(&(-x.transpose()));
+        p21[(2, 2)] = 1.0;
+        let p21 = p21 * beta;
+        let pinv = j.transpose() * (j * j.transpose()).try_inverse().expect("JJT");
+        let projector = Matrix::<3, 3>::identity() - pinv * j;
+        prop_assert!((projector - p21).norm() <= 1e-9, "I − J⁺J {projector} vs eq 21 {p21}");
+        let beta23 = j_a.determinant().powi(2) / (j * j.transpose()).determinant();
+        prop_assert!((beta - beta23).abs() <= 1e-9 * beta.max(1e-3), "eq 23: {beta} vs {beta23}");
+    }
+
     /// First-order feasibility (eq 7): before the correction, `J dq = dp` for RG, PG and PS.
     #[test]
     fn first_order_feasibility(q in angles::<4>(), c in angles::<4>(), dp in proptest::array::uniform2(-0.05f64..0.05)) {
