@@ -154,30 +154,30 @@ impl Watch {
 
     /// Until a reference satisfies `pred` (30 s at most); that reference.
     fn until(&self, what: &str, pred: impl Fn(&rg_ipc::JointReference) -> bool) -> rg_ipc::JointReference {
-        let start = Instant::now();
-        loop {
-            while let Ok(Some(r)) = self.sub.receive() {
-                if pred(&r) {
-                    return *r;
-                }
-            }
-            assert!(start.elapsed() < Duration::from_secs(30), "never saw: {what}");
-            std::thread::sleep(Duration::from_micros(500));
-        }
+        first_such(&self.sub, what, pred)
     }
 
     /// Until a joint state satisfies `pred` (30 s at most); that state.
     fn state_until(&self, what: &str, pred: impl Fn(&rg_ipc::JointState) -> bool) -> rg_ipc::JointState {
-        let start = Instant::now();
-        loop {
-            while let Ok(Some(s)) = self.states.receive() {
-                if pred(&s) {
-                    return *s;
-                }
+        first_such(&self.states, what, pred)
+    }
+}
+
+/// The first sample on `sub` that satisfies `pred`, waiting 30 s at most.
+fn first_such<T: Copy + core::fmt::Debug + iceoryx2::prelude::ZeroCopySend + 'static>(
+    sub: &iceoryx2::port::subscriber::Subscriber<rg_ipc::ports::Ipc, T, ()>,
+    what: &str,
+    pred: impl Fn(&T) -> bool,
+) -> T {
+    let start = Instant::now();
+    loop {
+        while let Ok(Some(s)) = sub.receive() {
+            if pred(&s) {
+                return *s;
             }
-            assert!(start.elapsed() < Duration::from_secs(30), "never saw: {what}");
-            std::thread::sleep(Duration::from_micros(500));
         }
+        assert!(start.elapsed() < Duration::from_secs(30), "never saw: {what}");
+        std::thread::sleep(Duration::from_micros(500));
     }
 }
 

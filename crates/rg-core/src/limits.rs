@@ -152,6 +152,8 @@ mod tests {
         assert!(!limiter().guard(&q, &Vector::<3>::new(0.01, 0.03, -0.02)));
         let l = limiter().limit(&q, &Vector::<3>::new(f64::NAN, 0.0, 0.0));
         assert_eq!((l.scale, l.q_next), (0.0, q));
+        assert!(!limiter().guard(&q, &Vector::<3>::new(f64::NAN, 0.0, 0.0)), "the guard refuses NaN");
+        assert!(!limiter().guard(&q, &Vector::<3>::new(0.0, 0.0, f64::INFINITY)));
         let mut bad = Vector::<3>::new(f64::INFINITY, 0.0, 0.0);
         assert_eq!(scale_into(&mut bad, &[1.0; 3]), 0.0);
         assert_eq!(bad, Vector::<3>::zeros());

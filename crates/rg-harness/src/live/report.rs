@@ -53,7 +53,7 @@ pub struct Tracking {
     pub max_task_error: f64,
     /// The same at the last such reference.
     pub final_task_error: f64,
-    /// `max_task_error` in mm.
+    /// `max_task_error` in mm (the planar arm: thousandths of its unit).
     pub max_position_error_mm: f64,
     /// Largest orientation error, degrees (0 without orientation).
     pub max_orientation_error_deg: f64,
@@ -509,11 +509,14 @@ pub fn table(report: &LiveReport) -> String {
         );
     }
     let t = &report.tracking;
+    let position = if report.robot == "planar" {
+        format!("max task error {:.2e} (arm units)", t.max_task_error)
+    } else {
+        format!("max position error {:.3} mm", t.max_position_error_mm)
+    };
     let _ = writeln!(
         s,
-        "tracking: max position error {:.3} mm ({:.2e}){} · smallest joint-limit margin {:.3} rad · joint-limit violations {} · H {:.4} → {:.4} · status {:?}",
-        t.max_position_error_mm,
-        t.max_task_error,
+        "tracking: {position}{} · smallest joint-limit margin {:.3} rad · joint-limit violations {} · H {:.4} → {:.4} · status {:?}",
         if report.orientation { format!(" · max orientation error {:.4}°", t.max_orientation_error_deg) } else { String::new() },
         t.min_limit_margin,
         report.joint_limit_violations,
