@@ -1,5 +1,7 @@
 //! The messages, `#[repr(C)]`, fixed size, no pointers: what a C or C++ peer (iceoryx2's C/C++
-//! bindings) must lay out byte for byte. Little-endian, natural alignment, no implicit padding
+//! bindings) must lay out byte for byte. `crates/rg-ipc/include/rg_ipc.h` is the same contract
+//! for C and C++ (with the `IOX2_TYPE_NAME` members iceoryx2's C++ binding matches), compiled and
+//! compared field by field against these types by `tests/c_header.rs`. Little-endian, natural alignment, no implicit padding
 //! (every gap is an explicit `_reserved` field, written as zero).
 //!
 //! Common rules:

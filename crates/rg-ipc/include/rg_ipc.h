@@ -1,0 +1,200 @@
+/*
+ * rg_ipc.h: the reduced-gradient controller's shared-memory contract for C and C++ peers
+ * (servo drivers, planners), layout version 3. It mirrors crates/rg-ipc/src/messages.rs, whose
+ * documentation is the reference: units (SI, base frame; a pose is [x, y, z, rx, ry, rz], a
+ * rotation vector in rad), counts, sequence numbers, CLOCK_MONOTONIC stamps.
+ *
+ * Written by hand, not generated: the C++ type-name member iceoryx2's C++ binding reads and the
+ * static assertions are not what a generator writes. crates/rg-ipc/tests/c_header.rs compiles
+ * this header with the machine's C and C++ compilers and fails if any size, offset or constant
+ * differs from the Rust definitions.
+ *
+ * Little-endian, natural alignment, no implicit padding: every gap is an explicit _reserved
+ * field, written as zero.
+ */
+#ifndef RG_IPC_H
+#define RG_IPC_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define RG_LAYOUT_VERSION 3u
+#define RG_MAX_JOINTS 8
+#define RG_MAX_TASK 6
+
+/* Status bits of RgJointReference.status and RgControllerTelemetry.status. */
+#define RG_STATUS_OK 0u
+#define RG_STATUS_NO_SETPOINT (1u << 0)
+#define RG_STATUS_STALE (1u << 1)
+#define RG_STATUS_SETPOINT_REJECTED (1u << 2)
+#define RG_STATUS_DEGENERATE (1u << 3)
+#define RG_STATUS_VELOCITY_LIMITED (1u << 4)
+#define RG_STATUS_POSITION_CLAMPED (1u << 5)
+#define RG_STATUS_PLANT_LOST (1u << 6)
+#define RG_STATUS_GUARD_TRIPPED (1u << 7)
+#define RG_STATUS_OVERRUN (1u << 8)
+#define RG_STATUS_FAULT (1u << 9)
+#define RG_STATUS_SHUTDOWN (1u << 10)
+#define RG_STATUS_TARGET_LIMITED (1u << 11)
+#define RG_STATUS_STEP_BOUNDED (1u << 12)
+
+/* setpoint_check codes: why the newest setpoint was refused or limited. */
+#define RG_CHECK_OK 0u
+#define RG_CHECK_WRONG_VERSION 1u
+#define RG_CHECK_WRONG_DIMENSION 2u
+#define RG_CHECK_NON_FINITE 3u
+#define RG_CHECK_UNREACHABLE 4u
+#define RG_CHECK_JUMP 5u
+
+/* fault codes: why FAULT is latched. */
+#define RG_FAULT_NONE 0u
+#define RG_FAULT_PLANT_LOST 1u
+#define RG_FAULT_OVERRUNS 2u
+
+/* RgSetpoint.flags */
+#define RG_SETPOINT_FLAG_FEED_FORWARD 1u
+#define RG_SETPOINT_FLAG_RESET 2u
+
+/* A task-space target for the controller (service rg/<instance>/setpoint). */
+typedef struct RgSetpoint {
+#ifdef __cplusplus
+    static constexpr const char* IOX2_TYPE_NAME = "rg::Setpoint";
+#endif
+    uint32_t layout_version; /* RG_LAYOUT_VERSION */
+    uint32_t task_dim;       /* valid entries of target: the task's M (2, 3 or 6) */
+    uint64_t seq;            /* from 1, +1 per setpoint */
+    uint64_t stamp_ns;       /* publish time, CLOCK_MONOTONIC ns */
+    uint32_t flags;          /* RG_SETPOINT_FLAG_* */
+    uint32_t _reserved;      /* zero */
+    double target[RG_MAX_TASK];       /* m; pose: [x, y, z, rx, ry, rz], rotation vector in rad */
+    double feed_forward[RG_MAX_TASK]; /* task velocity (with RG_SETPOINT_FLAG_FEED_FORWARD) */
+    uint64_t _reserved2;     /* zero */
+} RgSetpoint;
+
+/* The controller's joint reference for the servos (service rg/<instance>/reference). */
+typedef struct RgJointReference {
+#ifdef __cplusplus
+    static constexpr const char* IOX2_TYPE_NAME = "rg::JointReference";
+#endif
+    uint32_t layout_version;
+    uint32_t joint_count;       /* valid entries of q_ref */
+    uint64_t seq;               /* from 1, one per controller cycle */
+    uint64_t setpoint_seq;      /* the setpoint answered (0: none yet) */
+    uint64_t setpoint_stamp_ns; /* that setpoint's stamp_ns */
+    uint64_t cycle_start_ns;    /* when the cycle woke */
+    uint64_t publish_ns;        /* when this was published */
+    uint32_t status;            /* RG_STATUS_* bits */
+    uint32_t basis_mask;        /* bit i: joint i is basic (RG) */
+    double objective;           /* H(q_ref) */
+    double task_error;          /* position error, m (planar arm: its unit) */
+    double q_ref[RG_MAX_JOINTS]; /* joint reference, rad */
+    uint32_t setpoint_check;    /* RG_CHECK_* of the newest setpoint received */
+    uint32_t fault;             /* RG_FAULT_* latched (0: none) */
+    double orientation_error;   /* rad (0 without orientation) */
+    uint64_t _reserved[2];      /* zero */
+} RgJointReference;
+
+/* Measured joint state from the plant or servo driver (service rg/<instance>/state). */
+typedef struct RgJointState {
+#ifdef __cplusplus
+    static constexpr const char* IOX2_TYPE_NAME = "rg::JointState";
+#endif
+    uint32_t layout_version;
+    uint32_t joint_count;          /* valid entries of q */
+    uint64_t seq;                  /* from 1 */
+    uint64_t stamp_ns;             /* measurement time */
+    uint64_t reference_seq;        /* the newest reference seq applied (0: none) */
+    double q[RG_MAX_JOINTS];       /* measured joints, rad */
+    uint32_t status;               /* 0 = ok; driver-defined bits above */
+    uint32_t _reserved;            /* zero */
+    uint64_t reference_received_ns; /* when reference_seq was taken in (0: none yet) */
+} RgJointState;
+
+/* Per-cycle timing and health of the controller (service rg/<instance>/telemetry). */
+typedef struct RgControllerTelemetry {
+#ifdef __cplusplus
+    static constexpr const char* IOX2_TYPE_NAME = "rg::ControllerTelemetry";
+#endif
+    uint32_t layout_version;
+    uint32_t status;                 /* RG_STATUS_* of this cycle */
+    uint64_t cycle;                  /* equals the reference seq */
+    uint64_t cycle_start_ns;
+    int64_t wakeup_lateness_ns;      /* wake-up minus deadline */
+    uint64_t compute_ns;             /* publish minus wake-up */
+    uint64_t overruns;               /* periods skipped so far */
+    uint64_t allocations;            /* in steady-state cycles so far (stays 0) */
+    uint64_t setpoint_age_ns;
+    uint64_t guard_trips;
+    uint64_t connection_allocations; /* made by iceoryx2 when a peer (re)connected */
+    uint64_t longest_skip;
+    uint32_t setpoint_check;
+    uint32_t fault;
+} RgControllerTelemetry;
+
+#ifdef __cplusplus
+#define RG_STATIC_ASSERT static_assert
+#else
+#define RG_STATIC_ASSERT _Static_assert
+#endif
+
+RG_STATIC_ASSERT(sizeof(RgSetpoint) == 136, "RgSetpoint size");
+RG_STATIC_ASSERT(offsetof(RgSetpoint, task_dim) == 4, "RgSetpoint.task_dim");
+RG_STATIC_ASSERT(offsetof(RgSetpoint, seq) == 8, "RgSetpoint.seq");
+RG_STATIC_ASSERT(offsetof(RgSetpoint, stamp_ns) == 16, "RgSetpoint.stamp_ns");
+RG_STATIC_ASSERT(offsetof(RgSetpoint, flags) == 24, "RgSetpoint.flags");
+RG_STATIC_ASSERT(offsetof(RgSetpoint, _reserved) == 28, "RgSetpoint._reserved");
+RG_STATIC_ASSERT(offsetof(RgSetpoint, target) == 32, "RgSetpoint.target");
+RG_STATIC_ASSERT(offsetof(RgSetpoint, feed_forward) == 80, "RgSetpoint.feed_forward");
+RG_STATIC_ASSERT(offsetof(RgSetpoint, _reserved2) == 128, "RgSetpoint._reserved2");
+
+RG_STATIC_ASSERT(sizeof(RgJointReference) == 168, "RgJointReference size");
+RG_STATIC_ASSERT(offsetof(RgJointReference, joint_count) == 4, "RgJointReference.joint_count");
+RG_STATIC_ASSERT(offsetof(RgJointReference, seq) == 8, "RgJointReference.seq");
+RG_STATIC_ASSERT(offsetof(RgJointReference, setpoint_seq) == 16, "RgJointReference.setpoint_seq");
+RG_STATIC_ASSERT(offsetof(RgJointReference, setpoint_stamp_ns) == 24, "RgJointReference.setpoint_stamp_ns");
+RG_STATIC_ASSERT(offsetof(RgJointReference, cycle_start_ns) == 32, "RgJointReference.cycle_start_ns");
+RG_STATIC_ASSERT(offsetof(RgJointReference, publish_ns) == 40, "RgJointReference.publish_ns");
+RG_STATIC_ASSERT(offsetof(RgJointReference, status) == 48, "RgJointReference.status");
+RG_STATIC_ASSERT(offsetof(RgJointReference, basis_mask) == 52, "RgJointReference.basis_mask");
+RG_STATIC_ASSERT(offsetof(RgJointReference, objective) == 56, "RgJointReference.objective");
+RG_STATIC_ASSERT(offsetof(RgJointReference, task_error) == 64, "RgJointReference.task_error");
+RG_STATIC_ASSERT(offsetof(RgJointReference, q_ref) == 72, "RgJointReference.q_ref");
+RG_STATIC_ASSERT(offsetof(RgJointReference, setpoint_check) == 136, "RgJointReference.setpoint_check");
+RG_STATIC_ASSERT(offsetof(RgJointReference, fault) == 140, "RgJointReference.fault");
+RG_STATIC_ASSERT(offsetof(RgJointReference, orientation_error) == 144, "RgJointReference.orientation_error");
+RG_STATIC_ASSERT(offsetof(RgJointReference, _reserved) == 152, "RgJointReference._reserved");
+
+RG_STATIC_ASSERT(sizeof(RgJointState) == 112, "RgJointState size");
+RG_STATIC_ASSERT(offsetof(RgJointState, joint_count) == 4, "RgJointState.joint_count");
+RG_STATIC_ASSERT(offsetof(RgJointState, seq) == 8, "RgJointState.seq");
+RG_STATIC_ASSERT(offsetof(RgJointState, stamp_ns) == 16, "RgJointState.stamp_ns");
+RG_STATIC_ASSERT(offsetof(RgJointState, reference_seq) == 24, "RgJointState.reference_seq");
+RG_STATIC_ASSERT(offsetof(RgJointState, q) == 32, "RgJointState.q");
+RG_STATIC_ASSERT(offsetof(RgJointState, status) == 96, "RgJointState.status");
+RG_STATIC_ASSERT(offsetof(RgJointState, _reserved) == 100, "RgJointState._reserved");
+RG_STATIC_ASSERT(offsetof(RgJointState, reference_received_ns) == 104, "RgJointState.reference_received_ns");
+
+RG_STATIC_ASSERT(sizeof(RgControllerTelemetry) == 96, "RgControllerTelemetry size");
+RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, status) == 4, "RgControllerTelemetry.status");
+RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, cycle) == 8, "RgControllerTelemetry.cycle");
+RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, cycle_start_ns) == 16, "RgControllerTelemetry.cycle_start_ns");
+RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, wakeup_lateness_ns) == 24, "RgControllerTelemetry.wakeup_lateness_ns");
+RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, compute_ns) == 32, "RgControllerTelemetry.compute_ns");
+RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, overruns) == 40, "RgControllerTelemetry.overruns");
+RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, allocations) == 48, "RgControllerTelemetry.allocations");
+RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, setpoint_age_ns) == 56, "RgControllerTelemetry.setpoint_age_ns");
+RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, guard_trips) == 64, "RgControllerTelemetry.guard_trips");
+RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, connection_allocations) == 72, "RgControllerTelemetry.connection_allocations");
+RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, longest_skip) == 80, "RgControllerTelemetry.longest_skip");
+RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, setpoint_check) == 88, "RgControllerTelemetry.setpoint_check");
+RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, fault) == 92, "RgControllerTelemetry.fault");
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* RG_IPC_H */
