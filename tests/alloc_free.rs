@@ -111,7 +111,7 @@ where
     let path: Vec<rg_core::Vector<M>> = (0..sc.samples).map(|k| model.target(&p0, k)).collect();
     let reach = model.reach;
     let start = model.start;
-    let controller = Controller::<K, O, N, M, R>::new(model, sc, method, settings, None);
+    let controller = Controller::<K, O, N, M, R>::new(model, method, settings, None);
     let mut runner =
         Runner::new(controller, &settings, Duration::from_secs_f64(1.0 / c.rate_hz), Duration::ZERO, &ports_);
     let mut state = JointState { joint_count: N as u32, ..JointState::default() };

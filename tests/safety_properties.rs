@@ -118,7 +118,7 @@ where
         ..ControllerConfig::default()
     };
     let settings = Settings::new(&c, sc.alpha);
-    let mut ctl = Controller::<K, O, N, M, R>::new(model, sc, method, settings, None);
+    let mut ctl = Controller::<K, O, N, M, R>::new(model, method, settings, None);
     let limiter = *ctl.limiter();
     let mut prev = *ctl.q();
     let mut now = 0u64;

@@ -74,6 +74,8 @@ pub struct Model<K, O, const N: usize, const M: usize> {
     pub rotation_rows: usize,
     /// RG's first basis, if the scenario gives one.
     pub initial_basis: Option<Basis<N, M>>,
+    /// The scenario's resolver settings, per [`Method`] in `Method::ALL` order.
+    resolver_configs: [ResolverConfig; 3],
     path: PathSpec,
     samples: usize,
 }
@@ -109,6 +111,17 @@ impl<K: Kinematics<N, M>, O, const N: usize, const M: usize> Model<K, O, N, M> {
                 self.kinematics.task_step(p0, &d)
             }
         }
+    }
+
+    /// The scenario's resolver settings for `method` (PS never corrects).
+    pub fn resolver_config(&self, method: Method) -> ResolverConfig {
+        let i = Method::ALL.iter().position(|m| *m == method).unwrap_or(0);
+        self.resolver_configs[i]
+    }
+
+    /// The scenario's resolver for `method`, RG starting from [`Model::initial_basis`].
+    pub fn resolver<const R: usize>(&self, method: Method) -> AnyResolver<N, M, R> {
+        AnyResolver::new(method, self.resolver_config(method), self.initial_basis)
     }
 
     /// The position and orientation parts of a task error: `(|e_position|, |e_rotation|)`
@@ -311,6 +324,7 @@ fn planar_model<const N: usize>(sc: &Scenario, p: &PlanarArm) -> Model<Planar<N>
         reach: arm.workspace(),
         rotation_rows: 0,
         initial_basis: basis(sc),
+        resolver_configs: Method::ALL.map(|m| sc.resolver_config(m)),
         path: sc.path.clone(),
         samples: sc.samples,
     }
@@ -347,6 +361,7 @@ fn chain_model<K, const N: usize, const M: usize>(
         reach: chain.reach(),
         rotation_rows: if M == 6 { 3 } else { 0 },
         initial_basis: basis(sc),
+        resolver_configs: Method::ALL.map(|m| sc.resolver_config(m)),
         path: sc.path.clone(),
         samples: sc.samples,
     }

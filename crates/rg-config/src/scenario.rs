@@ -426,8 +426,8 @@ impl Scenario {
         }
     }
 
-    /// The resolver settings for `method`.
-    pub fn resolver_config(&self, method: Method) -> ResolverConfig {
+    /// The resolver settings for `method` (the models carry them: `Model::resolver_config`).
+    pub(crate) fn resolver_config(&self, method: Method) -> ResolverConfig {
         let r = &self.resolver;
         let kind = r.basis.unwrap_or(match self.arm {
             Arm::Planar(_) => BasisKind::Exhaustive,

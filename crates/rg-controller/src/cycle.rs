@@ -29,7 +29,7 @@
 //! forward kinematics for it. A holding cycle keeps the last error and objective.
 use rg_config::model::{AnyResolver, Model};
 use rg_config::system::{ControllerConfig, FaultReset, Mode};
-use rg_config::{Method, Scenario};
+use rg_config::Method;
 use rg_core::kinematics::{Kinematics, Reach};
 use rg_core::limits::JointLimiter;
 use rg_core::objective::Objective;
@@ -139,21 +139,15 @@ where
     const SIZES_OK: () =
         assert!(N == R + M && N <= MAX_JOINTS && M <= MAX_TASK, "R must be N − M, N ≤ MAX_JOINTS, M ≤ MAX_TASK");
 
-    /// A controller for `model` (built from `scenario`) running `method`, starting at `start`
-    /// (the measured posture of a running plant, else the model's start posture).
-    pub fn new(
-        model: Model<K, O, N, M>,
-        scenario: &Scenario,
-        method: Method,
-        settings: Settings,
-        start: Option<Vector<N>>,
-    ) -> Self {
+    /// A controller for `model` running `method`, starting at `start` (the measured posture of a
+    /// running plant, else the model's start posture).
+    pub fn new(model: Model<K, O, N, M>, method: Method, settings: Settings, start: Option<Vector<N>>) -> Self {
         #[allow(clippy::let_unit_value)]
         let () = Self::SIZES_OK;
         // The resolver keeps the scenario's own step bound; the joint limiter runs after it,
         // against the previous reference (the same thing in open loop; in closed loop it lets
         // the reference lead the lagging measured state by as much as the servo needs).
-        let resolver = AnyResolver::new(method, scenario.resolver_config(method), model.initial_basis);
+        let resolver = model.resolver::<R>(method);
         let q = start.filter(|q| q.iter().all(|v| v.is_finite())).unwrap_or(model.start);
         let p = model.kinematics.task(&q);
         let h = model.objective.value(&q);
@@ -419,6 +413,7 @@ where
 mod tests {
     use super::*;
     use rg_config::model::ScenarioObjective;
+    use rg_config::Scenario;
     use rg_core::planar::Planar;
     use rg_core::resolver::{ReducedGradient, Resolver};
     use std::path::Path;
@@ -430,7 +425,7 @@ mod tests {
     }
 
     fn new(sc: &Scenario, settings: Settings, start: Option<Vector<4>>) -> Fig2 {
-        Controller::new(sc.planar_model::<4>().expect("4 joints"), sc, Method::Rg, settings, start)
+        Controller::new(sc.planar_model::<4>().expect("4 joints"), Method::Rg, settings, start)
     }
 
     /// 1 kHz, the paper's step sizes allowed (as the paper-replay configs do).
@@ -485,7 +480,7 @@ mod tests {
         assert!(rep.new_setpoint);
         assert_eq!((r.setpoint_seq, r.setpoint_stamp_ns, r.status), (1, 5, 0));
         // The same step taken by the bare resolver, as the offline runner takes it: equal bits.
-        let mut rg = ReducedGradient::<4, 2, 2>::new(sc.resolver_config(Method::Rg));
+        let mut rg = ReducedGradient::<4, 2, 2>::new(model.resolver_config(Method::Rg));
         let input = StepInput { q: model.start, p_current: p0, p_next: target, alpha: 0.1 };
         let out = rg.step(&model.kinematics, &model.objective, &input);
         assert_eq!(&r.q_ref[..4], out.q_next.as_slice());

@@ -102,7 +102,7 @@ where
         .first_state(Duration::from_millis(200))
         .filter(|s| s.layout_version == rg_ipc::LAYOUT_VERSION && s.joint_count as usize == N)
         .map(|s| rg_core::Vector::<N>::from_fn(|i, _| s.q[i]));
-    let controller = Controller::<K, O, N, M, R>::new(model, &cfg.scenario, c.method, settings, start);
+    let controller = Controller::<K, O, N, M, R>::new(model, c.method, settings, start);
     let granted = prepare_thread(c);
     eprintln!(
         "rg-controller: instance {} · {} · {} joints, task {} · {} · {} · {} Hz · start {}{}",

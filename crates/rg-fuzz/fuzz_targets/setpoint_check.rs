@@ -30,7 +30,7 @@ fuzz_target!(|data: &[u8]| {
     let mut r = JointReference::default();
 
     let sc = scenario("paper/fig2.toml");
-    let mut c = Controller::<_, _, 4, 2, 2>::new(sc.planar_model::<4>().expect("fig2"), &sc, Method::Rg, settings, None);
+    let mut c = Controller::<_, _, 4, 2, 2>::new(sc.planar_model::<4>().expect("fig2"), Method::Rg, settings, None);
     let (before, limiter) = (*c.q(), *c.limiter());
     c.cycle(1_000_000, 0, Some(&sp), None, &mut r);
     for i in 0..4 {
@@ -39,7 +39,7 @@ fuzz_target!(|data: &[u8]| {
     assert_eq!(c.guard_trips(), 0);
 
     let sc = scenario("robots/panda_circle.toml");
-    let mut c = Controller::<_, _, 7, 6, 1>::new(sc.pose_model().expect("panda"), &sc, Method::Rg, settings, None);
+    let mut c = Controller::<_, _, 7, 6, 1>::new(sc.pose_model().expect("panda"), Method::Rg, settings, None);
     let (before, limiter) = (*c.q(), *c.limiter());
     c.cycle(1_000_000, 0, Some(&sp), None, &mut r);
     for i in 0..7 {

@@ -7,7 +7,7 @@
 //! scheme as printed: no joint limiter, no speed limit) and returns every sample and a
 //! [`Summary`]. Samples are `k = 0 … samples−1`, both path end points included; the path starts
 //! at `f(q^0)` (the paper's points are rounded).
-use rg_config::model::{AnyResolver, Model, ModelVisitor};
+use rg_config::model::{Model, ModelVisitor};
 use rg_core::kinematics::Kinematics;
 use rg_core::objective::Objective;
 use rg_core::planar::Planar;
@@ -129,7 +129,7 @@ where
     O: Objective<N>,
 {
     let (kin, h) = (&model.kinematics, &model.objective);
-    let mut resolver = AnyResolver::<N, M, R>::new(method, sc.resolver_config(method), model.initial_basis);
+    let mut resolver = model.resolver::<R>(method);
     let p0 = model.p0();
     let target = |k: usize| model.target(&p0, k);
     let mut q = model.start;
