@@ -11,6 +11,7 @@ use std::time::{Duration, Instant};
 use serde_json::Value;
 
 mod common;
+use common::{f, u};
 
 /// A child process that is killed if the test ends early (a failed assertion), so no binary
 /// outlives its test.
@@ -23,12 +24,18 @@ impl Drop for Kid {
     }
 }
 
-fn u(v: &Value, key: &str) -> u64 {
-    v.pointer(key).and_then(Value::as_u64).unwrap_or_else(|| panic!("{key} missing in {v:#}"))
-}
-
-fn f(v: &Value, key: &str) -> f64 {
-    v.pointer(key).and_then(Value::as_f64).unwrap_or_else(|| panic!("{key} missing in {v:#}"))
+/// `rg-harness run` of the main job (`config/default.toml`) on `instance` for `duration`
+/// seconds into `out`, starting the binaries of this build; more arguments may follow.
+fn default_job(instance: &str, duration: &str, out: &Path) -> Command {
+    let mut cmd = Command::new(common::bin_dir().join("rg-harness"));
+    cmd.arg("run")
+        .arg("--config")
+        .arg(common::config_dir().join("default.toml"))
+        .args(["--instance", instance, "--duration", duration, "--out"])
+        .arg(out)
+        .arg("--bin-dir")
+        .arg(common::bin_dir());
+    cmd
 }
 
 fn count(v: &Value, key: &str) -> u64 {
@@ -203,14 +210,8 @@ fn bad_setpoints_are_refused_and_the_reference_stays_safe() {
     let dir = common::temp_dir("faults-inject");
     let out = dir.join("out");
     let spec = "nan@0.3,inf@0.5,huge@0.7,unreachable@0.9,wrong_version@1.0,wrong_dim@1.1,jump@1.3+0.05,pause@1.8+0.3";
-    let output = Command::new(common::bin_dir().join("rg-harness"))
-        .arg("run")
-        .arg("--config")
-        .arg(common::config_dir().join("default.toml"))
-        .args(["--instance", &common::unique_instance("inject"), "--duration", "3", "--inject", spec, "--out"])
-        .arg(&out)
-        .arg("--bin-dir")
-        .arg(common::bin_dir())
+    let output = default_job(&common::unique_instance("inject"), "3", &out)
+        .args(["--inject", spec])
         .output()
         .expect("rg-harness");
     assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
@@ -336,14 +337,7 @@ fn a_killed_harness_takes_its_children_down_cleanly() {
         services.reference.dynamic_config().number_of_publishers()
             + services.state.dynamic_config().number_of_publishers()
     };
-    let mut harness = Kid(Command::new(common::bin_dir().join("rg-harness"))
-        .arg("run")
-        .arg("--config")
-        .arg(common::config_dir().join("default.toml"))
-        .args(["--instance", &instance, "--duration", "20", "--out"])
-        .arg(dir.join("out"))
-        .arg("--bin-dir")
-        .arg(common::bin_dir())
+    let mut harness = Kid(default_job(&instance, "20", &dir.join("out"))
         .stdout(Stdio::null())
         // The children inherit it: their exit lines land here.
         .stderr(std::fs::File::create(dir.join("harness.log")).expect("log"))
@@ -401,16 +395,7 @@ fn under_a_busy_neighbour_the_guard_never_trips() {
     });
     let dir = common::temp_dir("faults-stress");
     let out = dir.join("out");
-    let output = Command::new(common::bin_dir().join("rg-harness"))
-        .arg("run")
-        .arg("--config")
-        .arg(common::config_dir().join("default.toml"))
-        .args(["--instance", &common::unique_instance("stress"), "--duration", "3", "--out"])
-        .arg(&out)
-        .arg("--bin-dir")
-        .arg(common::bin_dir())
-        .output()
-        .expect("rg-harness");
+    let output = default_job(&common::unique_instance("stress"), "3", &out).output().expect("rg-harness");
     stop_spin.store(true, std::sync::atomic::Ordering::Relaxed);
     let _ = spinner.join();
     assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
@@ -449,18 +434,8 @@ fn a_subscriber_that_never_reads_does_not_block_the_controller() {
     let idle = rg_ipc::ports::subscriber(&services.reference, 1).expect("sub");
     let reader = rg_ipc::ports::subscriber(&services.reference, rg_ipc::ports::Services::RECORD_BUFFER).expect("sub");
     let out = dir.join("out");
-    let mut harness = Kid(Command::new(common::bin_dir().join("rg-harness"))
-        .arg("run")
-        .arg("--config")
-        .arg(common::config_dir().join("default.toml"))
-        .args(["--instance", &instance, "--duration", "2", "--out"])
-        .arg(&out)
-        .arg("--bin-dir")
-        .arg(common::bin_dir())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("rg-harness"));
+    let mut harness =
+        Kid(default_job(&instance, "2", &out).stdout(Stdio::null()).stderr(Stdio::null()).spawn().expect("rg-harness"));
     // While the controller runs: after 1000 cycles, the idle reader holds only the newest
     // reference (older ones were overwritten, never waited for).
     let start = Instant::now();
