@@ -1,5 +1,5 @@
 //! Errors of loading and checking configuration files.
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// A configuration file could not be used. Every variant names the file; `Invalid` names the key.
 #[derive(Debug, thiserror::Error)]
@@ -33,6 +33,16 @@ pub enum ConfigError {
 }
 
 impl ConfigError {
+    /// The text of the file `path`.
+    pub fn read(path: &Path) -> Result<String, Self> {
+        std::fs::read_to_string(path).map_err(|source| ConfigError::Read { path: path.into(), source })
+    }
+
+    /// `text` (the file `path`'s) as TOML of type `T`.
+    pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str, path: &Path) -> Result<T, Self> {
+        toml::from_str(text).map_err(|e| ConfigError::Parse { path: path.into(), message: e.to_string() })
+    }
+
     /// The process exit code for `error`: 2 when a [`ConfigError`] is in its chain (a bad
     /// configuration, refused before any shared memory exists), else 1.
     pub fn exit_code(error: &anyhow::Error) -> i32 {

@@ -336,14 +336,12 @@ pub const MAX_OBSTACLES: usize = 8;
 impl Scenario {
     /// Read and check a scenario file.
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read { path: path.into(), source })?;
-        Self::parse(&text, path)
+        Self::parse(&ConfigError::read(path)?, path)
     }
 
     /// Parse and check scenario text; `path` names the file in messages and locates a URDF.
     pub fn parse(text: &str, path: &Path) -> Result<Self, ConfigError> {
-        let f: File =
-            toml::from_str(text).map_err(|e| ConfigError::Parse { path: path.into(), message: e.to_string() })?;
+        let f: File = ConfigError::parse_toml(text, path)?;
         let bad = |key: &str, message: String| ConfigError::Invalid { path: path.into(), key: key.into(), message };
         if f.samples < 2 || f.samples > 10_000_000 {
             return Err(bad("samples", format!("is {}; allowed 2 to 10000000", f.samples)));
@@ -483,24 +481,29 @@ impl Scenario {
     }
 }
 
+/// Refuse the first key given (`true`) in `keys`: it belongs to the other kind of scenario.
+fn refuse_keys(path: &Path, keys: &[(&str, bool)], message: &str) -> Result<(), ConfigError> {
+    match keys.iter().find(|(_, given)| *given) {
+        Some((key, _)) => Err(ConfigError::Invalid { path: path.into(), key: (*key).into(), message: message.into() }),
+        None => Ok(()),
+    }
+}
+
 fn planar(f: &File, path: &Path) -> Result<PlanarArm, ConfigError> {
     let bad = |key: &str, message: String| ConfigError::Invalid { path: path.into(), key: key.into(), message };
-    for (key, given) in [
-        ("start", f.start.is_some()),
-        ("tip", f.tip.is_some()),
-        ("task", f.task.is_some()),
-        ("tool", f.tool.is_some()),
-        ("joint_limits", f.joint_limits.is_some()),
-        ("objectives", f.objectives.is_some()),
-        ("obstacles", !f.obstacles.is_empty()),
-    ] {
-        if given {
-            return Err(bad(
-                key,
-                "is a key of chain scenarios (`robot`); the planar arm (`link_lengths`) does not take it".into(),
-            ));
-        }
-    }
+    refuse_keys(
+        path,
+        &[
+            ("start", f.start.is_some()),
+            ("tip", f.tip.is_some()),
+            ("task", f.task.is_some()),
+            ("tool", f.tool.is_some()),
+            ("joint_limits", f.joint_limits.is_some()),
+            ("objectives", f.objectives.is_some()),
+            ("obstacles", !f.obstacles.is_empty()),
+        ],
+        "is a key of chain scenarios (`robot`); the planar arm (`link_lengths`) does not take it",
+    )?;
     let link_lengths = f.link_lengths.clone().unwrap_or_default();
     let n = link_lengths.len();
     if !(3..=6).contains(&n) {
@@ -578,22 +581,18 @@ fn planar(f: &File, path: &Path) -> Result<PlanarArm, ConfigError> {
 
 fn chain(f: &File, path: &Path) -> Result<ChainArm, ConfigError> {
     let bad = |key: &str, message: String| ConfigError::Invalid { path: path.into(), key: key.into(), message };
-    for (key, given) in [
-        ("link_lengths", f.link_lengths.is_some()),
-        ("start_deg", f.start_deg.is_some()),
-        ("limits", f.limits.is_some()),
-        ("obstacle", f.obstacle.is_some()),
-        ("objective", f.objective.is_some()),
-    ] {
-        if given {
-            return Err(bad(
-                key,
-                "is a key of planar scenarios (`link_lengths`); chain scenarios take `start` (rad), \
-                 `joint_limits`, `[[obstacles]]` and `[objectives]`"
-                    .into(),
-            ));
-        }
-    }
+    refuse_keys(
+        path,
+        &[
+            ("link_lengths", f.link_lengths.is_some()),
+            ("start_deg", f.start_deg.is_some()),
+            ("limits", f.limits.is_some()),
+            ("obstacle", f.obstacle.is_some()),
+            ("objective", f.objective.is_some()),
+        ],
+        "is a key of planar scenarios (`link_lengths`); chain scenarios take `start` (rad), \
+                 `joint_limits`, `[[obstacles]]` and `[objectives]`",
+    )?;
     let name = f.robot.as_deref().unwrap_or_default();
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut model = robot::load(name, f.tip.as_deref(), dir).map_err(|(key, message)| bad(key, message))?;

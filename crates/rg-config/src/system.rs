@@ -243,14 +243,12 @@ pub const MAX_RATE_HZ: f64 = 100_000.0;
 impl SystemConfig {
     /// Read and check `path` and the scenario it names.
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read { path: path.into(), source })?;
-        Self::parse(&text, path)
+        Self::parse(&ConfigError::read(path)?, path)
     }
 
     /// Parse and check config text; `path` locates the scenario and is used in messages.
     pub fn parse(text: &str, path: &Path) -> Result<Self, ConfigError> {
-        let file: File =
-            toml::from_str(text).map_err(|e| ConfigError::Parse { path: path.into(), message: e.to_string() })?;
+        let file: File = ConfigError::parse_toml(text, path)?;
         let bad =
             |key: &str, message: String| Err(ConfigError::Invalid { path: path.into(), key: key.into(), message });
         if let Err(e) = rg_ipc::ServiceNames::new(&file.instance) {
