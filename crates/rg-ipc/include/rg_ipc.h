@@ -1,6 +1,6 @@
 /*
  * rg_ipc.h: the reduced-gradient controller's shared-memory contract for C and C++ peers
- * (servo drivers, planners), layout version 3. It mirrors crates/rg-ipc/src/messages.rs, whose
+ * (servo drivers, planners), layout version 4. It mirrors crates/rg-ipc/src/messages.rs, whose
  * documentation is the reference: units (SI, base frame; a pose is [x, y, z, rx, ry, rz], a
  * rotation vector in rad), counts, sequence numbers, CLOCK_MONOTONIC stamps.
  *
@@ -22,7 +22,7 @@
 extern "C" {
 #endif
 
-#define RG_LAYOUT_VERSION 3u
+#define RG_LAYOUT_VERSION 4u
 #define RG_MAX_JOINTS 8
 #define RG_MAX_TASK 6
 
@@ -41,6 +41,9 @@ extern "C" {
 #define RG_STATUS_SHUTDOWN (1u << 10)
 #define RG_STATUS_TARGET_LIMITED (1u << 11)
 #define RG_STATUS_STEP_BOUNDED (1u << 12)
+#define RG_STATUS_ACCELERATION_LIMITED (1u << 13)
+#define RG_STATUS_BRAKING (1u << 14)
+#define RG_STATUS_EXTRAPOLATING (1u << 15)
 
 /* setpoint_check codes: why the newest setpoint was refused or limited. */
 #define RG_CHECK_OK 0u
@@ -49,6 +52,9 @@ extern "C" {
 #define RG_CHECK_NON_FINITE 3u
 #define RG_CHECK_UNREACHABLE 4u
 #define RG_CHECK_JUMP 5u
+#define RG_CHECK_OUT_OF_ORDER 6u
+#define RG_CHECK_OTHER_SOURCE 7u
+#define RG_CHECK_BAD_STAMP 8u
 
 /* fault codes: why FAULT is latched. */
 #define RG_FAULT_NONE 0u
@@ -58,6 +64,7 @@ extern "C" {
 /* RgSetpoint.flags */
 #define RG_SETPOINT_FLAG_FEED_FORWARD 1u
 #define RG_SETPOINT_FLAG_RESET 2u
+#define RG_SETPOINT_FLAG_RELEASE 4u
 
 /* A task-space target for the controller (service rg/<instance>/setpoint). */
 typedef struct RgSetpoint {
@@ -67,11 +74,11 @@ typedef struct RgSetpoint {
     uint32_t layout_version; /* RG_LAYOUT_VERSION */
     uint32_t task_dim;       /* valid entries of target: the task's M (2, 3 or 6) */
     uint64_t seq;            /* from 1, +1 per setpoint */
-    uint64_t stamp_ns;       /* publish time, CLOCK_MONOTONIC ns */
+    uint64_t stamp_ns;       /* time the target is for, CLOCK_MONOTONIC ns (0: arrival); increasing */
     uint32_t flags;          /* RG_SETPOINT_FLAG_* */
-    uint32_t _reserved;      /* zero */
+    uint32_t source_id;      /* sender id, matched against setpoint_source when set (0: none) */
     double target[RG_MAX_TASK];       /* m; pose: [x, y, z, rx, ry, rz], rotation vector in rad */
-    double feed_forward[RG_MAX_TASK]; /* task velocity (with RG_SETPOINT_FLAG_FEED_FORWARD) */
+    double feed_forward[RG_MAX_TASK]; /* m/s, rad/s (angular velocity), base frame (with RG_SETPOINT_FLAG_FEED_FORWARD) */
     uint64_t _reserved2;     /* zero */
 } RgSetpoint;
 
@@ -133,6 +140,8 @@ typedef struct RgControllerTelemetry {
     uint64_t longest_skip;
     uint32_t setpoint_check;
     uint32_t fault;
+    uint64_t refused_setpoints;      /* setpoints refused so far, every code */
+    uint64_t other_source_setpoints; /* of those, RG_CHECK_OTHER_SOURCE */
 } RgControllerTelemetry;
 
 #ifdef __cplusplus
@@ -146,7 +155,7 @@ RG_STATIC_ASSERT(offsetof(RgSetpoint, task_dim) == 4, "RgSetpoint.task_dim");
 RG_STATIC_ASSERT(offsetof(RgSetpoint, seq) == 8, "RgSetpoint.seq");
 RG_STATIC_ASSERT(offsetof(RgSetpoint, stamp_ns) == 16, "RgSetpoint.stamp_ns");
 RG_STATIC_ASSERT(offsetof(RgSetpoint, flags) == 24, "RgSetpoint.flags");
-RG_STATIC_ASSERT(offsetof(RgSetpoint, _reserved) == 28, "RgSetpoint._reserved");
+RG_STATIC_ASSERT(offsetof(RgSetpoint, source_id) == 28, "RgSetpoint.source_id");
 RG_STATIC_ASSERT(offsetof(RgSetpoint, target) == 32, "RgSetpoint.target");
 RG_STATIC_ASSERT(offsetof(RgSetpoint, feed_forward) == 80, "RgSetpoint.feed_forward");
 RG_STATIC_ASSERT(offsetof(RgSetpoint, _reserved2) == 128, "RgSetpoint._reserved2");
@@ -178,7 +187,7 @@ RG_STATIC_ASSERT(offsetof(RgJointState, status) == 96, "RgJointState.status");
 RG_STATIC_ASSERT(offsetof(RgJointState, _reserved) == 100, "RgJointState._reserved");
 RG_STATIC_ASSERT(offsetof(RgJointState, reference_received_ns) == 104, "RgJointState.reference_received_ns");
 
-RG_STATIC_ASSERT(sizeof(RgControllerTelemetry) == 96, "RgControllerTelemetry size");
+RG_STATIC_ASSERT(sizeof(RgControllerTelemetry) == 112, "RgControllerTelemetry size");
 RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, status) == 4, "RgControllerTelemetry.status");
 RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, cycle) == 8, "RgControllerTelemetry.cycle");
 RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, cycle_start_ns) == 16, "RgControllerTelemetry.cycle_start_ns");
@@ -192,6 +201,8 @@ RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, connection_allocations) == 72, 
 RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, longest_skip) == 80, "RgControllerTelemetry.longest_skip");
 RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, setpoint_check) == 88, "RgControllerTelemetry.setpoint_check");
 RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, fault) == 92, "RgControllerTelemetry.fault");
+RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, refused_setpoints) == 96, "RgControllerTelemetry.refused_setpoints");
+RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, other_source_setpoints) == 104, "RgControllerTelemetry.other_source_setpoints");
 
 #ifdef __cplusplus
 }

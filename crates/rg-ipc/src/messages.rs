@@ -30,10 +30,10 @@
 //! | | task_dim | 4 | u32 |
 //! | | seq | 8 | u64 |
 //! | | stamp_ns | 16 | u64 |
-//! | | flags | 24 | u32 ([`Setpoint::FLAG_FEED_FORWARD`], [`Setpoint::FLAG_RESET`]) |
-//! | | _reserved | 28 | u32 |
+//! | | flags | 24 | u32 ([`Setpoint::FLAG_FEED_FORWARD`], [`Setpoint::FLAG_RESET`], [`Setpoint::FLAG_RELEASE`]) |
+//! | | source_id | 28 | u32 (0: none; see `setpoint_source`) |
 //! | | target | 32 | [f64; 6] |
-//! | | feed_forward | 80 | [f64; 6] (task velocity, units/s) |
+//! | | feed_forward | 80 | [f64; 6] (task velocity: m/s and rad/s, base frame) |
 //! | | _reserved2 | 128 | u64 |
 //! | `JointReference` (168 B) | layout_version | 0 | u32 |
 //! | | joint_count | 4 | u32 |
@@ -60,7 +60,7 @@
 //! | | status | 96 | u32 (0 = ok; driver-defined bits above) |
 //! | | _reserved | 100 | u32 |
 //! | | reference_received_ns | 104 | u64 (when that reference was taken in; 0: none) |
-//! | `ControllerTelemetry` (96 B) | layout_version | 0 | u32 |
+//! | `ControllerTelemetry` (112 B) | layout_version | 0 | u32 |
 //! | | status | 4 | u32 |
 //! | | cycle | 8 | u64 |
 //! | | cycle_start_ns | 16 | u64 |
@@ -74,12 +74,16 @@
 //! | | longest_skip | 80 | u64 (most periods skipped at once) |
 //! | | setpoint_check | 88 | u32 (as in `JointReference`) |
 //! | | fault | 92 | u32 (as in `JointReference`) |
+//! | | refused_setpoints | 96 | u64 (setpoints refused so far, every code) |
+//! | | other_source_setpoints | 104 | u64 (of those, refused as [`setpoint_check::OTHER_SOURCE`]) |
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Version of this layout; bumped on any change to it (2: `setpoint_check` and `fault` took
 /// reserved space in `JointReference` and `ControllerTelemetry`; 3: `orientation_error` took
-/// reserved space in `JointReference`, `task_error` became the position error).
-pub const LAYOUT_VERSION: u32 = 3;
+/// reserved space in `JointReference`, `task_error` became the position error; 4: the setpoint
+/// stream — `Setpoint::source_id` took reserved space, `FLAG_RELEASE`, telemetry 112 B with the
+/// refusal counts).
+pub const LAYOUT_VERSION: u32 = 4;
 /// Capacity of the joint arrays.
 pub const MAX_JOINTS: usize = 8;
 /// Capacity of the task arrays.
@@ -116,9 +120,18 @@ pub mod status {
     pub const TARGET_LIMITED: u32 = 1 << 11;
     /// The resolver's own per-step bound (`[resolver] max_joint_step`) scaled its step down.
     pub const STEP_BOUNDED: u32 = 1 << 12;
+    /// The joint acceleration bound (or the room to stop before a position limit) changed the
+    /// step.
+    pub const ACCELERATION_LIMITED: u32 = 1 << 13;
+    /// Holding (no setpoint, stale, fault, shutting down): the reference decelerates to rest
+    /// within the acceleration bound; clear once it is at rest.
+    pub const BRAKING: u32 = 1 << 14;
+    /// The target is extrapolated past the newest setpoint (or stands at the end of the
+    /// extrapolation): the stream is late.
+    pub const EXTRAPOLATING: u32 = 1 << 15;
 
     /// Every bit with its name, in bit order.
-    pub const NAMES: [(u32, &str); 13] = [
+    pub const NAMES: [(u32, &str); 16] = [
         (NO_SETPOINT, "no_setpoint"),
         (STALE, "stale"),
         (SETPOINT_REJECTED, "setpoint_rejected"),
@@ -132,6 +145,9 @@ pub mod status {
         (SHUTDOWN, "shutdown"),
         (TARGET_LIMITED, "target_limited"),
         (STEP_BOUNDED, "step_bounded"),
+        (ACCELERATION_LIMITED, "acceleration_limited"),
+        (BRAKING, "braking"),
+        (EXTRAPOLATING, "extrapolating"),
     ];
 
     /// The names of the bits set in `bits`, in bit order.
@@ -156,6 +172,13 @@ pub mod setpoint_check {
     /// The target is farther from the current one than the maximum task speed allows in one
     /// period: accepted, approached at that speed (`TARGET_LIMITED`).
     pub const JUMP: u32 = 5;
+    /// `seq` did not increase, or the setpoint's time did not, within its source: refused (a
+    /// replayed or duplicated message never moves the arm).
+    pub const OUT_OF_ORDER: u32 = 6;
+    /// Another publisher commands (or `source_id` is not the configured one): refused.
+    pub const OTHER_SOURCE: u32 = 7;
+    /// `stamp_ns` lies further in the future than the setpoint timeout: refused.
+    pub const BAD_STAMP: u32 = 8;
 
     /// The code's name (`unknown` for a code not defined here).
     pub fn name(code: u32) -> &'static str {
@@ -166,6 +189,9 @@ pub mod setpoint_check {
             NON_FINITE => "non_finite",
             UNREACHABLE => "unreachable",
             JUMP => "jump",
+            OUT_OF_ORDER => "out_of_order",
+            OTHER_SOURCE => "other_source",
+            BAD_STAMP => "bad_stamp",
             _ => "unknown",
         }
     }
@@ -204,15 +230,19 @@ pub struct Setpoint {
     pub task_dim: u32,
     /// Sequence number, from 1.
     pub seq: u64,
-    /// Publish time, CLOCK_MONOTONIC ns.
+    /// The time the target is for, CLOCK_MONOTONIC ns of this machine (0: the controller uses
+    /// the arrival time). Must increase within a source.
     pub stamp_ns: u64,
-    /// Bits: [`Setpoint::FLAG_FEED_FORWARD`].
+    /// Bits: [`Setpoint::FLAG_FEED_FORWARD`], [`Setpoint::FLAG_RESET`], [`Setpoint::FLAG_RELEASE`].
     pub flags: u32,
-    /// Zero.
-    pub _reserved: u32,
+    /// The sender's id, matched against the controller's `setpoint_source` when that is set
+    /// (0: none).
+    pub source_id: u32,
     /// Task target `p`.
     pub target: [f64; MAX_TASK],
-    /// Task velocity feed-forward (valid with `FLAG_FEED_FORWARD`).
+    /// Task velocity at `stamp_ns` (valid with `FLAG_FEED_FORWARD`): m/s for positions (the
+    /// planar arm: its unit/s), rad/s for a pose's rotation part as an angular velocity, base
+    /// frame.
     pub feed_forward: [f64; MAX_TASK],
     /// Zero.
     pub _reserved2: u64,
@@ -224,6 +254,9 @@ impl Setpoint {
     /// Clear a latched fault (when its cause is gone and the controller allows resets). The
     /// target is used as usual.
     pub const FLAG_RESET: u32 = 2;
+    /// Hand over: this setpoint is used, then the sender stops commanding and the next
+    /// publisher heard takes over.
+    pub const FLAG_RELEASE: u32 = 4;
 
     /// A setpoint with the given target (its length is `task_dim`; at most [`MAX_TASK`] used).
     pub fn new(seq: u64, stamp_ns: u64, target: &[f64]) -> Self {
@@ -334,6 +367,10 @@ pub struct ControllerTelemetry {
     pub setpoint_check: u32,
     /// [`fault`] code of the latched fault (0: none).
     pub fault: u32,
+    /// Setpoints refused so far (every [`setpoint_check`] code but `OK` and `JUMP`).
+    pub refused_setpoints: u64,
+    /// Of those, refused because another source commands.
+    pub other_source_setpoints: u64,
 }
 
 macro_rules! zeroed {
@@ -366,6 +403,7 @@ mod tests {
         assert_eq!(offset_of!(Setpoint, seq), 8);
         assert_eq!(offset_of!(Setpoint, stamp_ns), 16);
         assert_eq!(offset_of!(Setpoint, flags), 24);
+        assert_eq!(offset_of!(Setpoint, source_id), 28);
         assert_eq!(offset_of!(Setpoint, target), 32);
         assert_eq!(offset_of!(Setpoint, feed_forward), 80);
         assert_eq!(offset_of!(Setpoint, _reserved2), 128);
@@ -404,7 +442,7 @@ mod tests {
 
     #[test]
     fn telemetry_layout() {
-        assert_eq!(size_of::<ControllerTelemetry>(), 96);
+        assert_eq!(size_of::<ControllerTelemetry>(), 112);
         assert_eq!(offset_of!(ControllerTelemetry, status), 4);
         assert_eq!(offset_of!(ControllerTelemetry, cycle), 8);
         assert_eq!(offset_of!(ControllerTelemetry, cycle_start_ns), 16);
@@ -418,6 +456,8 @@ mod tests {
         assert_eq!(offset_of!(ControllerTelemetry, longest_skip), 80);
         assert_eq!(offset_of!(ControllerTelemetry, setpoint_check), 88);
         assert_eq!(offset_of!(ControllerTelemetry, fault), 92);
+        assert_eq!(offset_of!(ControllerTelemetry, refused_setpoints), 96);
+        assert_eq!(offset_of!(ControllerTelemetry, other_source_setpoints), 104);
     }
 
     #[test]
@@ -426,7 +466,7 @@ mod tests {
         let all = status::NAMES.iter().fold(0, |a, (b, _)| a | b);
         assert_eq!(all.count_ones() as usize, status::NAMES.len(), "one bit per name");
         assert_eq!(all, (1 << status::NAMES.len()) - 1, "no gaps");
-        for code in 0..=setpoint_check::JUMP {
+        for code in 0..=setpoint_check::BAD_STAMP {
             assert_ne!(setpoint_check::name(code), "unknown");
         }
         for code in 0..=fault::OVERRUNS {

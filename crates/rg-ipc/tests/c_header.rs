@@ -36,7 +36,7 @@ fn expectations() -> Vec<(String, u64)> {
     layout!(
         Setpoint,
         "RgSetpoint",
-        [layout_version, task_dim, seq, stamp_ns, flags, _reserved, target, feed_forward, _reserved2]
+        [layout_version, task_dim, seq, stamp_ns, flags, source_id, target, feed_forward, _reserved2]
     );
     layout!(
         JointReference,
@@ -83,6 +83,8 @@ fn expectations() -> Vec<(String, u64)> {
             longest_skip,
             setpoint_check,
             fault,
+            refused_setpoints,
+            other_source_setpoints,
         ]
     );
     v.push(("RG_LAYOUT_VERSION".into(), LAYOUT_VERSION.into()));
@@ -92,7 +94,7 @@ fn expectations() -> Vec<(String, u64)> {
     for (bit, name) in status::NAMES {
         v.push((format!("RG_STATUS_{}", name.to_uppercase()), bit.into()));
     }
-    for code in setpoint_check::OK..=setpoint_check::JUMP {
+    for code in setpoint_check::OK..=setpoint_check::BAD_STAMP {
         v.push((format!("RG_CHECK_{}", setpoint_check::name(code).to_uppercase()), code.into()));
     }
     for code in fault::NONE..=fault::OVERRUNS {
@@ -100,6 +102,7 @@ fn expectations() -> Vec<(String, u64)> {
     }
     v.push(("RG_SETPOINT_FLAG_FEED_FORWARD".into(), Setpoint::FLAG_FEED_FORWARD.into()));
     v.push(("RG_SETPOINT_FLAG_RESET".into(), Setpoint::FLAG_RESET.into()));
+    v.push(("RG_SETPOINT_FLAG_RELEASE".into(), Setpoint::FLAG_RELEASE.into()));
     v
 }
 
