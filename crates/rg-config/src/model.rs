@@ -41,19 +41,28 @@ pub struct JointBounds<const N: usize> {
     pub upper: [f64; N],
     /// Velocity limits, rad/s (`+∞`: only the controller's cap applies).
     pub velocity: [f64; N],
+    /// Acceleration limits, rad/s² (`+∞`: only the controller's cap applies).
+    pub acceleration: [f64; N],
     /// What the position limits bound.
     pub coordinates: JointCoordinates,
 }
 
 impl<const N: usize> JointBounds<N> {
-    /// The limiter for one period of `period_s`, each joint's velocity capped at `velocity_cap`.
-    pub fn limiter(&self, period_s: f64, velocity_cap: f64) -> JointLimiter<N> {
+    /// The limiter for one period of `period_s`, each joint's velocity capped at `velocity_cap`
+    /// and its acceleration at `acceleration_cap`.
+    pub fn limiter(&self, period_s: f64, velocity_cap: f64, acceleration_cap: f64) -> JointLimiter<N> {
         JointLimiter {
             lower: self.lower,
             upper: self.upper,
             max_step: core::array::from_fn(|i| self.velocity[i].min(velocity_cap) * period_s),
+            max_step_change: core::array::from_fn(|i| self.acceleration[i].min(acceleration_cap) * period_s * period_s),
             coordinates: self.coordinates,
         }
+    }
+
+    /// Each joint's acceleration bound under `acceleration_cap`, rad/s².
+    pub fn accelerations(&self, acceleration_cap: f64) -> [f64; N] {
+        core::array::from_fn(|i| self.acceleration[i].min(acceleration_cap))
     }
 }
 
@@ -91,10 +100,16 @@ impl<K: Kinematics<N, M>, O, const N: usize, const M: usize> Model<K, O, N, M> {
     /// The offline runner and the live harness both call this, so their targets are the same
     /// floating-point numbers.
     pub fn target(&self, p0: &Vector<M>, k: usize) -> Vector<M> {
-        let s = k as f64 / (self.samples - 1) as f64;
+        // Sample 0 is `p0` itself, bit for bit (a pose's `task_step` by zero rounds).
+        if k == 0 {
+            return *p0;
+        }
+        self.path_point(p0, k as f64 / (self.samples - 1) as f64)
+    }
+
+    /// The path at `s ∈ [0, 1]` (sample `k` is `s = k / (samples − 1)`), from `p0`.
+    pub fn path_point(&self, p0: &Vector<M>, s: f64) -> Vector<M> {
         match &self.path {
-            // Sample 0 is `p0` itself, bit for bit (a pose's `task_step` by zero rounds).
-            _ if k == 0 => *p0,
             PathSpec::Hold => *p0,
             PathSpec::Line { to } => {
                 let to = Vector::<M>::from_fn(|i, _| to.get(i).copied().unwrap_or(f64::NAN));
@@ -319,6 +334,7 @@ fn planar_model<const N: usize>(sc: &Scenario, p: &PlanarArm) -> Model<Planar<N>
             lower,
             upper,
             velocity: [f64::INFINITY; N],
+            acceleration: [f64::INFINITY; N],
             coordinates: JointCoordinates::PlanarRelative,
         },
         reach: arm.workspace(),
@@ -356,6 +372,9 @@ fn chain_model<K, const N: usize, const M: usize>(
             lower: core::array::from_fn(|i| chain.limits[i].lower),
             upper: core::array::from_fn(|i| chain.limits[i].upper),
             velocity: core::array::from_fn(|i| chain.limits[i].velocity),
+            acceleration: core::array::from_fn(|i| {
+                c.model.acceleration.as_ref().and_then(|a| a.get(i)).copied().unwrap_or(f64::INFINITY)
+            }),
             coordinates: JointCoordinates::Direct,
         },
         reach: chain.reach(),
@@ -466,6 +485,14 @@ pub trait Evaluate: Send {
     fn errors_at(&self, q: &[f64], target: &[f64]) -> (f64, f64);
     /// Path sample `k`.
     fn target(&self, k: usize) -> Vec<f64>;
+    /// The path at `s ∈ [0, 1]`.
+    fn path_point(&self, s: f64) -> Vec<f64>;
+    /// Number of path samples.
+    fn samples(&self) -> usize;
+    /// `task_delta(from, to)`.
+    fn task_delta(&self, from: &[f64], to: &[f64]) -> Vec<f64>;
+    /// Acceleration limits per joint under `cap`, rad/s².
+    fn accelerations(&self, cap: f64) -> Vec<f64>;
     /// `task_step(from, delta)`.
     fn task_step(&self, from: &[f64], delta: &[f64]) -> Vec<f64>;
     /// The smallest distance of `q` to a joint limit (negative: outside; `+∞` without limits).
@@ -512,11 +539,23 @@ where
     fn target(&self, k: usize) -> Vec<f64> {
         Model::target(self, &self.p0(), k).as_slice().to_vec()
     }
+    fn path_point(&self, s: f64) -> Vec<f64> {
+        Model::path_point(self, &self.p0(), s).as_slice().to_vec()
+    }
+    fn samples(&self) -> usize {
+        self.samples
+    }
+    fn task_delta(&self, from: &[f64], to: &[f64]) -> Vec<f64> {
+        self.kinematics.task_delta(&vector(from), &vector(to)).as_slice().to_vec()
+    }
+    fn accelerations(&self, cap: f64) -> Vec<f64> {
+        self.bounds.accelerations(cap).to_vec()
+    }
     fn task_step(&self, from: &[f64], delta: &[f64]) -> Vec<f64> {
         self.kinematics.task_step(&vector(from), &vector(delta)).as_slice().to_vec()
     }
     fn limit_margin(&self, q: &[f64]) -> f64 {
-        self.bounds.limiter(1.0, f64::INFINITY).margin(&vector(q))
+        self.bounds.limiter(1.0, f64::INFINITY, f64::INFINITY).margin(&vector(q))
     }
     fn limited(&self, q: &[f64]) -> Vec<f64> {
         self.bounds.coordinates.limited(&vector::<N>(q)).as_slice().to_vec()

@@ -15,6 +15,11 @@ pub const CHAIN_JOINTS: usize = 7;
 /// Franka Panda joint accelerations, rad/s² (Franka's datasheet: 15, 7.5, 10, 12.5, 15, 20, 20).
 pub const PANDA_ACCELERATION: [f64; 7] = [15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0];
 
+/// KUKA LBR iiwa 14 joint accelerations, rad/s². KUKA's data sheet gives velocities but no
+/// joint accelerations; these are our conservative choice, of the Panda's order (override with
+/// `[joint_limits] acceleration`).
+pub const IIWA14_ACCELERATION: [f64; 7] = [10.0; 7];
+
 /// A tool frame after the end link: translation (m) and roll-pitch-yaw (rad, URDF convention).
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -37,7 +42,7 @@ pub struct JointLimitOverrides {
     pub upper: Option<Vec<f64>>,
     /// Velocity limits, rad/s.
     pub velocity: Option<Vec<f64>>,
-    /// Acceleration limits, rad/s² (the plant's servo model).
+    /// Acceleration limits, rad/s² (the controller's reference and the plant's servo model).
     pub acceleration: Option<Vec<f64>>,
 }
 
@@ -139,7 +144,7 @@ pub fn load(robot: &str, tip: Option<&str>, dir: &Path) -> Result<ChainModel, (&
     }
     match robot {
         "panda" => return Ok(ChainModel::of("panda", &rg_core::chain::panda(), Some(PANDA_ACCELERATION.to_vec()))),
-        "iiwa14" => return Ok(ChainModel::of("iiwa14", &rg_core::chain::iiwa14(), None)),
+        "iiwa14" => return Ok(ChainModel::of("iiwa14", &rg_core::chain::iiwa14(), Some(IIWA14_ACCELERATION.to_vec()))),
         _ => {}
     }
     if !robot.ends_with(".urdf") {

@@ -19,6 +19,10 @@
 //! max_task_speed = 1.0           # m/s (planar: length unit/s): a farther setpoint is approached at this speed
 //! max_rotation_speed = 1.0       # rad/s: the same for the orientation of a pose task
 //! max_joint_velocity = 3.0       # rad/s: cap on every joint's velocity limit (chains: min with the model's)
+//! max_joint_acceleration = 30.0  # rad/s²: cap on every joint's acceleration limit (chains: min with the model's)
+//! interpolation_delay_ms = 0.0   # the target is the setpoint stream interpolated this long ago (UR's lookahead)
+//! max_extrapolation_ms = 0.0     # past the newest setpoint, extrapolate its velocity this long at most, then stop
+//! setpoint_source = 0            # 0: follow the first publisher heard; > 0: only setpoints with this source_id
 //! overrun_fault_periods = 0      # > 0: an overrun burst skipping more periods latches FAULT; 0: never
 //! fault_reset = "command"        # command (a setpoint with FLAG_RESET clears a fault) | restart
 //!
@@ -122,6 +126,17 @@ pub struct ControllerConfig {
     /// Cap on every joint's velocity limit, rad/s: the planar arm's joints all get it; a chain's
     /// joint `i` gets `min(model velocity_i, max_joint_velocity)`.
     pub max_joint_velocity: f64,
+    /// Cap on every joint's acceleration limit, rad/s², as `max_joint_velocity` is on velocity.
+    pub max_joint_acceleration: f64,
+    /// The per-cycle target is the setpoint stream at `now − interpolation_delay_ms`, ms
+    /// (latency traded for smoothness, as UR's `lookahead_time`).
+    pub interpolation_delay_ms: f64,
+    /// Past the newest setpoint the target moves on with that setpoint's velocity for at most
+    /// this long, ms, then stops (0: it stops at the newest setpoint).
+    pub max_extrapolation_ms: f64,
+    /// 0: follow the first setpoint publisher heard until it is silent for the setpoint timeout
+    /// or releases; otherwise only setpoints whose `source_id` is this.
+    pub setpoint_source: u32,
     /// Periods an overrun burst may skip before a fault latches (0: never).
     pub overrun_fault_periods: u64,
     /// How a latched fault is cleared.
@@ -145,6 +160,10 @@ impl Default for ControllerConfig {
             max_task_speed: 1.0,
             max_rotation_speed: 1.0,
             max_joint_velocity: 3.0,
+            max_joint_acceleration: 30.0,
+            interpolation_delay_ms: 0.0,
+            max_extrapolation_ms: 0.0,
+            setpoint_source: 0,
             overrun_fault_periods: 0,
             fault_reset: FaultReset::Command,
         }
@@ -239,6 +258,8 @@ pub struct SystemConfig {
 
 /// Highest rate any process accepts, Hz.
 pub const MAX_RATE_HZ: f64 = 100_000.0;
+/// Longest `interpolation_delay_ms` and `max_extrapolation_ms`, ms.
+pub const MAX_STREAM_MS: f64 = 500.0;
 
 impl SystemConfig {
     /// Read and check `path` and the scenario it names.
@@ -288,10 +309,29 @@ impl SystemConfig {
             ("controller.max_task_speed", c.max_task_speed),
             ("controller.max_rotation_speed", c.max_rotation_speed),
             ("controller.max_joint_velocity", c.max_joint_velocity),
+            ("controller.max_joint_acceleration", c.max_joint_acceleration),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return bad(key, format!("is {v}; must be finite and > 0"));
             }
+        }
+        for (key, v) in [
+            ("controller.interpolation_delay_ms", c.interpolation_delay_ms),
+            ("controller.max_extrapolation_ms", c.max_extrapolation_ms),
+        ] {
+            if !(v.is_finite() && (0.0..=MAX_STREAM_MS).contains(&v)) {
+                return bad(key, format!("is {v}; allowed 0 to {MAX_STREAM_MS}"));
+            }
+        }
+        if c.interpolation_delay_ms + c.max_extrapolation_ms >= c.setpoint_timeout_ms {
+            return bad(
+                "controller.interpolation_delay_ms",
+                format!(
+                    "plus max_extrapolation_ms is {} ms; must stay below setpoint_timeout_ms ({} ms), or a stream is stale before its last setpoint is used",
+                    c.interpolation_delay_ms + c.max_extrapolation_ms,
+                    c.setpoint_timeout_ms
+                ),
+            );
         }
         if c.plant_lost_cycles == 0 {
             return bad("controller.plant_lost_cycles", "is 0; allowed ≥ 1".into());
