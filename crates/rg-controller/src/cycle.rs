@@ -1,5 +1,6 @@
-//! The control cycle's mathematics, apart from any transport: one call per cycle, given the
-//! newest setpoint and joint state (if any arrived), returns the joint reference to publish.
+//! The control cycle's mathematics, apart from any transport: the setpoints that arrived are
+//! offered to the stream ([`Controller::offer`]), then one call per cycle, given the newest
+//! joint state (if one arrived), returns the joint reference to publish.
 //! It allocates nothing, takes no lock and does not panic (tested in `tests/alloc_free.rs`).
 //! One type serves every arm: the paper's planar arm (M = 2) and the spatial chains' position
 //! (M = 3) and pose (M = 6) tasks, built by `rg_config::model`.
@@ -8,21 +9,29 @@
 //! in [`crate::safety`]):
 //! 1. Overruns before this cycle are counted; a long burst latches [`fault::OVERRUNS`] if
 //!    configured.
-//! 2. A new setpoint is checked; a refused one sets `SETPOINT_REJECTED` and its
-//!    [`setpoint_check`] code, and the previous goal is kept. `FLAG_RESET` on an accepted one
-//!    clears a latched fault whose cause is gone (with `fault_reset = "command"`).
+//! 2. Each new setpoint is checked ([`crate::safety::check_setpoint`], then the stream's source
+//!    and order rules, [`crate::stream`]); a refused one sets `SETPOINT_REJECTED` and its
+//!    [`setpoint_check`] code and changes nothing. `FLAG_RESET` on an accepted one clears a
+//!    latched fault whose cause is gone (with `fault_reset = "command"`).
 //! 3. `q^k` is the controller's own reference (open loop, triggered), or the newest measured
 //!    state if it is fresh (closed loop). Without a fresh state: the own reference and
 //!    `PLANT_LOST`; after `plant_lost_cycles` such cycles in a row (counted once a first state
 //!    arrived) [`fault::PLANT_LOST`] latches.
-//! 4. The posture is held (`q^{k+1} = q^k_ref`, no resolver step) while a fault is latched
-//!    (`FAULT`), before the first accepted setpoint (`NO_SETPOINT`), and when the newest valid
-//!    setpoint is older than `setpoint_timeout` (`STALE`). Holding keeps the previous
-//!    *reference*, not the measured state, so the output never jumps.
-//! 5. Else one resolver step `q^{k+1} = q^k + dq^k` (eq 4) toward `p^{k+1}`, the goal limited
-//!    to the maximum task speed (`TARGET_LIMITED`).
-//! 6. Hard-limit clamp and velocity scaling against the previous reference, then the output
-//!    guard; a guard trip repeats the previous reference (`GUARD_TRIPPED`).
+//! 4. The arm holds (no resolver step) while a fault is latched (`FAULT`), before the first
+//!    accepted setpoint (`NO_SETPOINT`), when the newest valid setpoint is older than
+//!    `setpoint_timeout` (`STALE`), and once shutting down. Holding *decelerates* the previous
+//!    reference to rest within the acceleration bound (`BRAKING` while it moves;
+//!    `rg_core::limits::JointLimiter::brake`), never the measured state, so the output never
+//!    jumps and its velocity never steps.
+//! 5. Else one resolver step `q^{k+1} = q^k + dq^k` (eq 4) toward `p^{k+1}`: the stream's target
+//!    at `now − interpolation_delay` ([`crate::stream`]; `EXTRAPOLATING` past its newest
+//!    setpoint), limited to the maximum task speed (`TARGET_LIMITED`).
+//! 6. Hard-limit clamp, velocity and acceleration scaling, room to stop, against the previous
+//!    reference and its step (`rg_core::limits`), then the output guard; a guard trip brakes
+//!    instead (`GUARD_TRIPPED`).
+//!
+//! Between any two consecutive references, per joint and in every situation (faults and
+//! shutdown included): `|Δq_i| ≤ v_i T` and `|Δq_i − Δq_prev_i| ≤ a_i T²`.
 //!
 //! The reported task error is the resolver's own error after the step (position and
 //! orientation apart); only when the limiter changed the step does the cycle run one more
@@ -39,6 +48,7 @@ use rg_ipc::messages::{fault, setpoint_check, status};
 use rg_ipc::{JointReference, JointState, Setpoint, LAYOUT_VERSION, MAX_JOINTS, MAX_TASK};
 
 use crate::safety::{check_setpoint, limit_target, OverrunMonitor};
+use crate::stream::{Phase, SetpointStream, StreamSettings};
 
 /// The controller's settings, in cycle units (from `[controller]` and the rate).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -61,6 +71,10 @@ pub struct Settings {
     pub max_rotation_step: f64,
     /// Cap on every joint's velocity, rad/s.
     pub max_joint_velocity: f64,
+    /// Cap on every joint's acceleration, rad/s².
+    pub max_joint_acceleration: f64,
+    /// The setpoint stream's interpolation, extrapolation and source.
+    pub stream: StreamSettings,
     /// Overrun-burst limit in periods (0: off).
     pub overrun_fault_periods: u64,
     /// How a fault is cleared.
@@ -81,6 +95,13 @@ impl Settings {
             max_task_step: c.max_task_speed * period_s,
             max_rotation_step: c.max_rotation_speed * period_s,
             max_joint_velocity: c.max_joint_velocity,
+            max_joint_acceleration: c.max_joint_acceleration,
+            stream: StreamSettings {
+                delay_ns: (c.interpolation_delay_ms * 1e6) as u64,
+                max_extrapolation_ns: (c.max_extrapolation_ms * 1e6) as u64,
+                handover_ns: (c.setpoint_timeout_ms * 1e6) as u64,
+                source_id: c.setpoint_source,
+            },
             overrun_fault_periods: c.overrun_fault_periods,
             fault_reset: c.fault_reset,
         }
@@ -103,10 +124,20 @@ pub struct Controller<K, O, const N: usize, const M: usize, const R: usize> {
     overruns: OverrunMonitor,
     /// Own reference `q^k`: the last one published.
     q: Vector<N>,
+    /// The step that reached it, `q^k − q^{k−1}`.
+    dq: Vector<N>,
     /// The target the reference answers, `p^k`.
     p: Vector<M>,
-    /// The newest accepted setpoint's target (approached at the maximum task speed).
-    goal: Vector<M>,
+    /// The accepted setpoints.
+    stream: SetpointStream<M>,
+    /// Time of the newest accepted setpoint (triggered mode's clock).
+    stream_time_ns: u64,
+    /// Status bits and news from the setpoints offered since the last cycle.
+    offered_bits: u32,
+    offered_new: bool,
+    offered_reset: bool,
+    refused: u64,
+    stopping: bool,
     /// `H(q)`, and the position and orientation errors of `q` against `p`.
     h: f64,
     errors: (f64, f64),
@@ -151,12 +182,20 @@ where
         let q = start.filter(|q| q.iter().all(|v| v.is_finite())).unwrap_or(model.start);
         let p = model.kinematics.task(&q);
         let h = model.objective.value(&q);
-        let limiter = model.bounds.limiter(settings.period_s, settings.max_joint_velocity);
+        let limiter =
+            model.bounds.limiter(settings.period_s, settings.max_joint_velocity, settings.max_joint_acceleration);
         Self {
             limiter,
             guard: limiter,
             p,
-            goal: p,
+            dq: Vector::zeros(),
+            stream: SetpointStream::new(settings.stream),
+            stream_time_ns: 0,
+            offered_bits: 0,
+            offered_new: false,
+            offered_reset: false,
+            refused: 0,
+            stopping: false,
             h,
             errors: (0.0, 0.0),
             kin: model.kinematics,
@@ -227,6 +266,51 @@ where
         self.setpoint_stamp_ns
     }
 
+    /// The step that reached the current reference, `q^k − q^{k−1}`.
+    pub fn dq(&self) -> &Vector<N> {
+        &self.dq
+    }
+
+    /// Setpoints refused so far, and of those the ones from another source.
+    pub fn refused_setpoints(&self) -> (u64, u64) {
+        (self.refused, self.stream.other_source_count())
+    }
+
+    /// Stop following setpoints: from the next cycle on the arm holds, braking to rest (call
+    /// cycles until [`Controller::at_rest`], then [`Controller::shutdown_reference`]).
+    pub fn request_stop(&mut self) {
+        self.stopping = true;
+    }
+
+    /// Whether the reference is at rest (its last step zero).
+    pub fn at_rest(&self) -> bool {
+        self.dq.iter().all(|v| *v == 0.0)
+    }
+
+    /// Offer the setpoint `sp` from publisher `origin` (iceoryx2's publisher id; any fixed
+    /// value for a single source) that arrived at `now_ns`: checked, then taken into the stream
+    /// or refused. Returns its [`setpoint_check`] code; the next cycle reports it.
+    pub fn offer(&mut self, sp: &Setpoint, origin: u128, now_ns: u64) -> u32 {
+        let p = check_setpoint::<M>(sp, &self.reach, self.rotation_rows);
+        match self.stream.offer(sp, p, origin, now_ns) {
+            Ok(()) => {
+                self.check = setpoint_check::OK;
+                self.offered_new = true;
+                self.offered_reset |= sp.flags & Setpoint::FLAG_RESET != 0;
+                self.setpoint_ns = Some(now_ns);
+                self.setpoint_seq = sp.seq;
+                self.setpoint_stamp_ns = sp.stamp_ns;
+                self.stream_time_ns = if sp.stamp_ns == 0 { now_ns } else { sp.stamp_ns };
+            }
+            Err(code) => {
+                self.check = code;
+                self.refused += 1;
+                self.offered_bits |= status::SETPOINT_REJECTED;
+            }
+        }
+        self.check
+    }
+
     /// The last reference before exit: the current posture held, a new `seq`, `SHUTDOWN` set.
     pub fn shutdown_reference(&mut self, now_ns: u64) -> JointReference {
         self.seq += 1;
@@ -279,30 +363,16 @@ where
         out: &mut JointReference,
     ) -> CycleReport {
         let s = self.settings;
-        let mut bits = 0;
+        if let Some(sp) = setpoint {
+            self.offer(sp, 0, now_ns);
+        }
+        let mut bits = core::mem::take(&mut self.offered_bits);
+        let new_setpoint = core::mem::take(&mut self.offered_new);
+        let reset = core::mem::take(&mut self.offered_reset);
         if skipped > 0 {
             bits |= status::OVERRUN;
             if self.overruns.record(now_ns, skipped) && self.fault == fault::NONE {
                 self.fault = fault::OVERRUNS;
-            }
-        }
-        let mut new_setpoint = false;
-        let mut reset = false;
-        if let Some(sp) = setpoint {
-            match check_setpoint::<M>(sp, &self.reach, self.rotation_rows) {
-                Ok(goal) => {
-                    self.check = setpoint_check::OK;
-                    self.goal = goal;
-                    new_setpoint = true;
-                    reset = sp.flags & Setpoint::FLAG_RESET != 0;
-                    self.setpoint_ns = Some(now_ns);
-                    self.setpoint_seq = sp.seq;
-                    self.setpoint_stamp_ns = sp.stamp_ns;
-                }
-                Err(code) => {
-                    self.check = code;
-                    bits |= status::SETPOINT_REJECTED;
-                }
             }
         }
         if let Some(st) = state {
@@ -335,7 +405,9 @@ where
         self.seq += 1;
         let stale = self.setpoint_ns.is_some_and(|t| now_ns.saturating_sub(t) > s.setpoint_timeout_ns);
         let mut basis_mask = 0;
-        let hold = if self.fault != fault::NONE {
+        let hold = if self.stopping {
+            true
+        } else if self.fault != fault::NONE {
             bits |= status::FAULT;
             true
         } else if self.setpoint_ns.is_none() {
@@ -347,21 +419,58 @@ where
         } else {
             false
         };
-        if !hold {
-            bits |= self.step(q_k, &mut basis_mask);
+        if hold {
+            bits |= self.brake();
+        } else {
+            // Triggered: the cycle is the newest setpoint's, at its time.
+            let clock = if s.mode == Mode::Triggered && new_setpoint { self.stream_time_ns } else { now_ns };
+            bits |= self.step(q_k, clock.saturating_sub(self.stream.delay_ns()), &mut basis_mask);
         }
         self.fill(out, now_ns, bits, basis_mask);
         CycleReport { status: bits, new_setpoint }
     }
 
-    /// Steps 5 and 6 of the module docs: the resolver step from `q_k` toward the (speed-limited)
-    /// goal, the joint limiter, the guard. Returns the status bits it set.
+    /// Step 4's hold: the reference brakes to rest ([`JointLimiter::brake`]), checked by the
+    /// guard (the previous reference repeated, were it refused). Returns the status bits it set.
+    fn brake(&mut self) -> u32 {
+        if self.at_rest() {
+            return 0;
+        }
+        let q_next = self.q + self.limiter.brake(&self.dq);
+        let mut bits = status::BRAKING;
+        let q_next = if self.guard.guard(&self.q, &self.dq, &q_next) {
+            q_next
+        } else {
+            bits |= status::GUARD_TRIPPED;
+            self.guard_trips += 1;
+            self.q
+        };
+        self.dq = q_next - self.q;
+        self.q = q_next;
+        let error = self.kin.error(&self.q, &self.kin.target(&self.p));
+        self.errors = rg_config::model::split(&error, self.rotation_rows);
+        self.h = self.objective.value(&self.q);
+        bits
+    }
+
+    /// Steps 5 and 6 of the module docs: the resolver step from `q_k` toward the stream's
+    /// (speed-limited) target at `t_ns`, the joint limiter, the guard. Returns the status bits
+    /// it set.
     #[inline]
-    fn step(&mut self, q_k: Vector<N>, basis_mask: &mut u32) -> u32 {
+    fn step(&mut self, q_k: Vector<N>, t_ns: u64, basis_mask: &mut u32) -> u32 {
         let s = self.settings;
         let mut bits = 0;
+        let goal = match self.stream.target_at(&self.kin, t_ns) {
+            Some((goal, phase)) => {
+                if phase != Phase::Interpolated {
+                    bits |= status::EXTRAPOLATING;
+                }
+                goal
+            }
+            None => self.p,
+        };
         let (p_next, limited) =
-            limit_target(&self.kin, &self.p, &self.goal, s.max_task_step, s.max_rotation_step, self.rotation_rows);
+            limit_target(&self.kin, &self.p, &goal, s.max_task_step, s.max_rotation_step, self.rotation_rows);
         if limited {
             bits |= status::TARGET_LIMITED;
             if self.check == setpoint_check::OK {
@@ -384,28 +493,32 @@ where
                 *basis_mask |= 1 << i;
             }
         }
-        let limited = self.limiter.limit(&self.q, &out.q_next);
+        let limited = self.limiter.limit(&self.q, &self.dq, &out.q_next);
         if limited.clamped != 0 {
             bits |= status::POSITION_CLAMPED;
         }
         if limited.scale < 1.0 {
             bits |= status::VELOCITY_LIMITED;
         }
-        if self.guard.guard(&self.q, &limited.q_next) {
+        if limited.accelerating {
+            bits |= status::ACCELERATION_LIMITED;
+        }
+        if self.guard.guard(&self.q, &self.dq, &limited.q_next) {
             let error = if limited.q_next == out.q_next {
                 out.error_after
             } else {
                 self.kin.error(&limited.q_next, &self.kin.target(&p_next))
             };
+            self.dq = limited.q_next - self.q;
             self.q = limited.q_next;
             self.p = p_next;
             self.errors = rg_config::model::split(&error, self.rotation_rows);
             self.h = self.objective.value(&self.q);
+            bits
         } else {
-            bits |= status::GUARD_TRIPPED;
             self.guard_trips += 1;
+            bits | status::GUARD_TRIPPED | self.brake()
         }
-        bits
     }
 }
 
@@ -430,7 +543,13 @@ mod tests {
 
     /// 1 kHz, the paper's step sizes allowed (as the paper-replay configs do).
     fn settings(mode: Mode) -> Settings {
-        let c = ControllerConfig { mode, max_joint_velocity: 250.0, max_task_speed: 50.0, ..Default::default() };
+        let c = ControllerConfig {
+            mode,
+            max_joint_velocity: 250.0,
+            max_joint_acceleration: 1e6,
+            max_task_speed: 50.0,
+            ..Default::default()
+        };
         Settings::new(&c, 0.1)
     }
 
@@ -512,15 +631,18 @@ mod tests {
     }
 
     #[test]
-    fn stale_setpoints_hold_the_posture_and_resume_smoothly() {
+    fn stale_setpoints_brake_hold_the_posture_and_resume_smoothly() {
         let mut c = controller(Mode::OpenLoop);
         let p0 = c.kinematics().task(c.q());
         let mut r = JointReference::default();
         c.cycle(0, 0, Some(&Setpoint::new(1, 0, &[p0[0], p0[1]])), None, &mut r);
         c.cycle(50 * MS, 0, None, None, &mut r);
         assert_eq!(r.status & status::STALE, 0, "50 ms < 100 ms timeout");
-        let held = *c.q();
+        // Stale: the self-motion brakes (in one period at these limits), then the arm rests.
         let rep = c.cycle(101 * MS, 0, None, None, &mut r);
+        assert_eq!(rep.status, status::STALE | status::BRAKING);
+        let held = *c.q();
+        let rep = c.cycle(102 * MS, 0, None, None, &mut r);
         assert_eq!(rep.status, status::STALE);
         assert_eq!(*c.q(), held, "held, no self-motion");
         // The stream resumes 0.3 away: approached at the task speed, continuously.
@@ -560,6 +682,7 @@ mod tests {
         // The plant returns: still latched until the reset.
         assert_ne!(c.cycle(161 * MS, 0, None, Some(&state_at(&held)), &mut r).status & status::FAULT, 0);
         assert_eq!(*c.q(), held);
+        let reset = Setpoint { seq: 3, ..reset };
         let rep = c.cycle(162 * MS, 0, Some(&reset), Some(&state_at(&held)), &mut r);
         assert_eq!(rep.status & (status::FAULT | status::PLANT_LOST), 0);
         assert_eq!(r.fault, fault::NONE);
@@ -603,6 +726,7 @@ mod tests {
             lower: [f64::NEG_INFINITY; 4],
             upper: [f64::INFINITY; 4],
             max_step: [1e9; 4],
+            max_step_change: [1e9; 4],
             coordinates: rg_core::limits::JointCoordinates::PlanarRelative,
         };
         let mut c = new(&sc, Settings::new(&c, 0.1), None).with_limiter(open);

@@ -12,3 +12,4 @@
 pub mod cycle;
 pub mod runner;
 pub mod safety;
+pub mod stream;

@@ -2,11 +2,13 @@
 //! binary runs and `tests/alloc_free.rs` counts allocations around.
 //!
 //! A pass: wait (the absolute-deadline clock, or in `triggered` mode the `setpoint_ready`
-//! event with a 10 ms timeout) → stop if SIGINT/SIGTERM arrived → newest setpoint and joint
-//! state (and which publisher sent them) → in `triggered` mode, nothing more unless a setpoint
-//! came or the setpoint timeout passed (an idle pass) → one [`Controller::cycle`] → publish the
-//! reference, notify → record timing into preallocated histograms → publish telemetry → judge
-//! the pass's allocations.
+//! event with a 10 ms timeout) → on SIGINT/SIGTERM, brake: the arm holds and the passes go on,
+//! on the clock, until the reference is at rest (at most [`MAX_BRAKING`]), then stop → every
+//! setpoint that arrived, in order, offered to the stream with the publisher that sent it
+//! ([`Controller::offer`]), and the newest joint state → in `triggered` mode, nothing more
+//! unless a setpoint came or the setpoint timeout passed (an idle pass) → one
+//! [`Controller::cycle`] → publish the reference, notify → record timing into preallocated
+//! histograms → publish telemetry → judge the pass's allocations.
 //!
 //! **Allocations.** A pass's count runs from the end of the previous counted pass to the end of
 //! this one: its wait, any idle passes before it and whatever ran on the thread in between are
@@ -37,6 +39,12 @@ use crate::cycle::{Controller, Settings};
 /// How long a triggered controller waits for a setpoint before it looks again (for SIGTERM and
 /// the setpoint timeout's holding cycle).
 pub const TRIGGERED_POLL: Duration = Duration::from_millis(10);
+
+/// The longest the loop brakes after SIGINT/SIGTERM before it stops regardless.
+pub const MAX_BRAKING: Duration = Duration::from_secs(2);
+
+/// Publishers remembered as already heard (for the allocation judge's connection events).
+const KNOWN_ORIGINS: usize = 4;
 
 /// The controller's ports on one instance.
 pub struct ControllerPorts {
@@ -115,8 +123,10 @@ pub struct Runner<K, O, const N: usize, const M: usize, const R: usize> {
     pub stats: LoopStats,
     send_failures: u64,
     fingerprint: usize,
-    setpoint_origin: u128,
+    setpoint_origins: [u128; KNOWN_ORIGINS],
     state_origin: u128,
+    period: Duration,
+    braking_since: Option<u64>,
     cycles: u64,
     last_cycle_ns: u64,
     counted_from: u64,
@@ -151,8 +161,10 @@ where
             },
             send_failures: 0,
             fingerprint: ports.services.connection_fingerprint(),
-            setpoint_origin: 0,
+            setpoint_origins: [0; KNOWN_ORIGINS],
             state_origin: 0,
+            period,
+            braking_since: None,
             cycles: 0,
             last_cycle_ns: monotonic_ns(),
             counted_from: thread_allocations(),
@@ -183,32 +195,44 @@ where
     /// panic.
     pub fn pass(&mut self, ports: &ControllerPorts) -> Pass {
         let (now, lateness, skipped) = self.wait(ports);
-        if rg_rt::signal::termination_requested() {
-            return Pass::Stop;
+        if rg_rt::signal::termination_requested() && self.braking_since.is_none() {
+            self.braking_since = Some(now);
+            self.controller.request_stop();
         }
-        let setpoint_in = ports::newest_with_origin(&ports.setpoint_sub);
-        let state_in = ports::newest_with_origin(&ports.state_sub);
+        if let Some(since) = self.braking_since {
+            if self.controller.at_rest() || now.saturating_sub(since) > MAX_BRAKING.as_nanos() as u64 {
+                return Pass::Stop;
+            }
+        }
         let mut new_peer = false;
-        if let Some((_, id)) = setpoint_in {
-            new_peer |= id != self.setpoint_origin;
-            self.setpoint_origin = id;
+        let mut any_setpoint = false;
+        while let Ok(Some(sample)) = ports.setpoint_sub.receive() {
+            let id = sample.header().publisher_id().value();
+            if !self.setpoint_origins.contains(&id) {
+                new_peer = true;
+                self.setpoint_origins.rotate_right(1);
+                self.setpoint_origins[0] = id;
+            }
+            self.controller.offer(sample.payload(), id, now);
+            any_setpoint = true;
         }
+        let state_in = ports::newest_with_origin(&ports.state_sub);
         if let Some((_, id)) = state_in {
             new_peer |= id != self.state_origin;
             self.state_origin = id;
         }
-        let setpoint = setpoint_in.map(|(v, _)| v);
         let state = state_in.map(|(v, _)| v);
         // Triggered: one cycle per setpoint, and a holding (STALE) cycle when none came for the
         // setpoint timeout, so a reader still sees the controller alive.
         if self.mode == Mode::Triggered
-            && setpoint.is_none()
+            && self.braking_since.is_none()
+            && !any_setpoint
             && now.saturating_sub(self.last_cycle_ns) <= self.setpoint_timeout_ns
         {
             return Pass::Idle;
         }
         self.last_cycle_ns = now;
-        let report = self.controller.cycle(now, skipped, setpoint.as_ref(), state.as_ref(), &mut self.reference);
+        let report = self.controller.cycle(now, skipped, None, state.as_ref(), &mut self.reference);
         self.publish(ports, now, lateness, report.new_setpoint);
         let now_fingerprint = ports.services.connection_fingerprint();
         let event = new_peer || now_fingerprint != self.fingerprint;
@@ -221,7 +245,11 @@ where
 
     /// The deadline, or the triggering event: `(woke_ns, lateness_ns, periods skipped)`.
     fn wait(&mut self, ports: &ControllerPorts) -> (u64, i64, u64) {
-        if let Some(listener) = &ports.setpoint_ready {
+        if self.braking_since.is_some() && ports.setpoint_ready.is_some() {
+            // Triggered and braking: no setpoint paces the loop any more; one period each.
+            std::thread::sleep(self.period);
+            (monotonic_ns(), 0, 0)
+        } else if let Some(listener) = &ports.setpoint_ready {
             ports::wait_for_event(listener, TRIGGERED_POLL);
             (monotonic_ns(), 0, 0)
         } else {
@@ -270,6 +298,7 @@ where
         t.guard_trips = c.guard_trips();
         t.setpoint_check = c.setpoint_check();
         t.fault = c.fault();
+        (t.refused_setpoints, t.other_source_setpoints) = c.refused_setpoints();
     }
 
     /// After the loop: close the allocation count, publish the final reference (the posture

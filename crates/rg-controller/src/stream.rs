@@ -1,0 +1,367 @@
+//! The setpoint stream: what the controller keeps of the setpoints it accepted, and the
+//! per-cycle target it makes of them. Allocation-free: a [`heapless::Deque`] of the last
+//! [`CAPACITY`] setpoints.
+//!
+//! **One commanding source.** The stream follows one publisher at a time (iceoryx2's publisher
+//! id tells them apart): with `setpoint_source = 0` the first one heard, until it has been
+//! silent for the setpoint timeout or sends a setpoint with `FLAG_RELEASE` (that setpoint is
+//! still used; the next publisher heard then takes over, the releasing one too); with
+//! `setpoint_source = S > 0` only setpoints whose `source_id` is `S` (several publishers may
+//! share it, e.g. a restarted planner, but the one-at-a-time rule still holds among them).
+//! Setpoints from any other publisher are refused with [`setpoint_check::OTHER_SOURCE`] and
+//! counted. A takeover starts a new stream: the buffer is cleared and the new source's first
+//! target is approached at the maximum task speed.
+//!
+//! **Order.** Within a source, `seq` must increase and the setpoint's time must increase:
+//! a replayed, duplicated or reordered message is refused with [`setpoint_check::OUT_OF_ORDER`]
+//! and cannot move the arm. A setpoint's time is its `stamp_ns` (CLOCK_MONOTONIC of this
+//! machine), or, when `stamp_ns = 0`, its arrival; a stamp further in the future than the
+//! setpoint timeout is refused with [`setpoint_check::BAD_STAMP`].
+//!
+//! **The target at time `t = now − interpolation_delay`** ([`SetpointStream::target_at`]):
+//! * between two buffered setpoints `a` and `b`, at `s = (t − t_a)/(t_b − t_a)`: along the
+//!   task's own geometry from `a` by `x(s)` (`task_step(p_a, x)`, a pose's rotation on SO(3),
+//!   the rotation turning about a fixed base-frame axis), with
+//!   * both carrying `FLAG_FEED_FORWARD`: the cubic Hermite segment
+//!     `x(s) = h01(s) d + h10(s) Δt v_a + h11(s) Δt v_b`, `d = task_delta(p_a, p_b)`, with the
+//!     velocities in m/s and rad/s, base frame, the rotation part an angular velocity (its
+//!     tangent at `b` is taken as `v_b`: exact for positions, first order for rotations);
+//!   * otherwise piecewise linear on that geometry, `x(s) = s d`;
+//! * before the oldest buffered setpoint: the oldest;
+//! * past the newest: moving on from it with its velocity (its feed-forward, else the last
+//!   segment's mean velocity) for at most `max_extrapolation`, then standing there. The
+//!   reference's acceleration limit turns that stop into a deceleration.
+//!
+//! With the delay 0 and no extrapolation, the target is the newest setpoint itself, bit for bit
+//! (the behaviour before streams; `tests/live.rs` checks that live equals offline). In
+//! `triggered` mode `now` is the triggering setpoint's time, so the same holds at any delay 0.
+//!
+//! **Feed-forward into the step.** The resolver is given this cycle's target and the previous
+//! one; the step's task increment `p^{k+1} − p^k` is the feed-forward term eqs 12–13 answer
+//! exactly (the paper's scheme has no feedback gain to lag behind). `FLAG_FEED_FORWARD` shapes
+//! that increment through the Hermite segment and the extrapolation.
+//!
+//! With more than `CAPACITY − 1` setpoints within the delay, the newest ones are coalesced
+//! (each arrival replaces the newest buffered one), so the target still moves, on a coarser grid.
+use heapless::Deque;
+use rg_core::kinematics::Kinematics;
+use rg_core::Vector;
+use rg_ipc::messages::setpoint_check;
+use rg_ipc::Setpoint;
+
+/// Setpoints kept.
+pub const CAPACITY: usize = 64;
+
+/// One accepted setpoint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Sample<const M: usize> {
+    t_ns: u64,
+    p: Vector<M>,
+    /// The task velocity, with `FLAG_FEED_FORWARD`.
+    v: Option<Vector<M>>,
+}
+
+/// The stream's settings, ns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StreamSettings {
+    /// `interpolation_delay_ms`.
+    pub delay_ns: u64,
+    /// `max_extrapolation_ms`.
+    pub max_extrapolation_ns: u64,
+    /// Silence after which another source may take over (the setpoint timeout).
+    pub handover_ns: u64,
+    /// `setpoint_source` (0: any).
+    pub source_id: u32,
+}
+
+/// Where the target came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// Between two setpoints, or the newest itself.
+    Interpolated,
+    /// Past the newest setpoint, moving on with its velocity.
+    Extrapolated,
+    /// Past the newest setpoint and the extrapolation: standing.
+    Ended,
+}
+
+/// The accepted setpoints of the commanding source.
+#[derive(Debug, Clone)]
+pub struct SetpointStream<const M: usize> {
+    samples: Deque<Sample<M>, CAPACITY>,
+    settings: StreamSettings,
+    /// The commanding publisher and when it was last heard.
+    source: Option<(u128, u64)>,
+    last_seq: u64,
+    /// Setpoints refused because another source commands.
+    other_source: u64,
+}
+
+impl<const M: usize> SetpointStream<M> {
+    /// An empty stream.
+    pub fn new(settings: StreamSettings) -> Self {
+        Self { samples: Deque::new(), settings, source: None, last_seq: 0, other_source: 0 }
+    }
+
+    /// Setpoints refused with [`setpoint_check::OTHER_SOURCE`] so far.
+    pub fn other_source_count(&self) -> u64 {
+        self.other_source
+    }
+
+    /// Whether a setpoint from publisher `origin` comes from the commanding source at `now_ns`
+    /// (taking over if no source commands).
+    fn admit(&mut self, sp: &Setpoint, origin: u128, now_ns: u64) -> Result<(), u32> {
+        if self.settings.source_id != 0 && sp.source_id != self.settings.source_id {
+            return Err(setpoint_check::OTHER_SOURCE);
+        }
+        match self.source {
+            Some((o, heard)) if o != origin && now_ns.saturating_sub(heard) <= self.settings.handover_ns => {
+                Err(setpoint_check::OTHER_SOURCE)
+            }
+            Some((o, _)) if o == origin => Ok(()),
+            _ => {
+                // A new source: a new stream.
+                self.source = Some((origin, now_ns));
+                self.samples.clear();
+                self.last_seq = 0;
+                Ok(())
+            }
+        }
+    }
+
+    /// Take in the setpoint `sp` from publisher `origin`, its target already checked (`p`), at
+    /// `now_ns`; the [`setpoint_check`] code that refuses it otherwise.
+    pub fn offer(&mut self, sp: &Setpoint, p: Result<Vector<M>, u32>, origin: u128, now_ns: u64) -> Result<(), u32> {
+        if let Err(code) = self.admit(sp, origin, now_ns) {
+            if code == setpoint_check::OTHER_SOURCE {
+                self.other_source += 1;
+            }
+            return Err(code);
+        }
+        let p = p?;
+        let t_ns = if sp.stamp_ns == 0 { now_ns } else { sp.stamp_ns };
+        if t_ns > now_ns.saturating_add(self.settings.handover_ns) {
+            return Err(setpoint_check::BAD_STAMP);
+        }
+        if sp.seq <= self.last_seq || self.samples.back().is_some_and(|b| t_ns <= b.t_ns) {
+            return Err(setpoint_check::OUT_OF_ORDER);
+        }
+        let v = (sp.flags & Setpoint::FLAG_FEED_FORWARD != 0).then(|| Vector::<M>::from_fn(|i, _| sp.feed_forward[i]));
+        if v.is_some_and(|v| !v.iter().all(|x| x.is_finite())) {
+            return Err(setpoint_check::NON_FINITE);
+        }
+        self.last_seq = sp.seq;
+        let sample = Sample { t_ns, p, v };
+        if self.samples.is_full() {
+            // Coalesce the newest: the target still reaches the newest setpoint.
+            self.samples.pop_back();
+        }
+        // Cannot fail: there is room now.
+        let _ = self.samples.push_back(sample);
+        self.source = if sp.flags & Setpoint::FLAG_RELEASE != 0 { None } else { self.source.map(|(o, _)| (o, now_ns)) };
+        Ok(())
+    }
+
+    /// The interpolation delay, ns.
+    pub fn delay_ns(&self) -> u64 {
+        self.settings.delay_ns
+    }
+
+    /// The target at time `t_ns` (see the module docs), `None` before any setpoint. Forgets the
+    /// setpoints no later call needs (`t_ns` never goes back).
+    pub fn target_at<K, const N: usize>(&mut self, kin: &K, t_ns: u64) -> Option<(Vector<M>, Phase)>
+    where
+        K: Kinematics<N, M> + ?Sized,
+    {
+        // Keep the last setpoint at or before `t` and the one after it (past the newest: the
+        // last two, for the extrapolation's velocity).
+        while self.samples.len() > 2 && self.samples.iter().nth(1).is_some_and(|s| s.t_ns <= t_ns) {
+            self.samples.pop_front();
+        }
+        let newest = *self.samples.back()?;
+        if t_ns >= newest.t_ns {
+            return Some(self.extrapolate(kin, &newest, t_ns - newest.t_ns));
+        }
+        let a = *self.samples.front()?;
+        if t_ns <= a.t_ns {
+            return Some((a.p, Phase::Interpolated));
+        }
+        // `a` is the only sample at or before `t`, the next one after it.
+        let b = *self.samples.iter().nth(1)?;
+        Some((segment(kin, &a, &b, t_ns), Phase::Interpolated))
+    }
+
+    fn extrapolate<K, const N: usize>(&self, kin: &K, newest: &Sample<M>, late_ns: u64) -> (Vector<M>, Phase)
+    where
+        K: Kinematics<N, M> + ?Sized,
+    {
+        let e_ns = late_ns.min(self.settings.max_extrapolation_ns);
+        if e_ns == 0 {
+            // The newest setpoint itself (no extrapolation configured, or right at its time).
+            return (newest.p, Phase::Interpolated);
+        }
+        let phase = if late_ns > self.settings.max_extrapolation_ns { Phase::Ended } else { Phase::Extrapolated };
+        let v = newest.v.or_else(|| {
+            let n = self.samples.len();
+            let prev = self.samples.iter().nth(n.checked_sub(2)?)?;
+            let dt = (newest.t_ns - prev.t_ns) as f64 * 1e-9;
+            Some(kin.task_delta(&prev.p, &newest.p) / dt)
+        });
+        match v {
+            Some(v) => (kin.task_step(&newest.p, &(v * (e_ns as f64 * 1e-9))), phase),
+            None => (newest.p, phase),
+        }
+    }
+}
+
+/// The target between `a` and `b` at `t_ns` (`t_a < t < t_b`).
+fn segment<K, const N: usize, const M: usize>(kin: &K, a: &Sample<M>, b: &Sample<M>, t_ns: u64) -> Vector<M>
+where
+    K: Kinematics<N, M> + ?Sized,
+{
+    let dt = (b.t_ns - a.t_ns) as f64 * 1e-9;
+    let s = (t_ns - a.t_ns) as f64 * 1e-9 / dt;
+    let d = kin.task_delta(&a.p, &b.p);
+    let x = match (a.v, b.v) {
+        (Some(va), Some(vb)) => {
+            let (s2, s3) = (s * s, s * s * s);
+            let h01 = -2.0 * s3 + 3.0 * s2;
+            let h10 = s3 - 2.0 * s2 + s;
+            let h11 = s3 - s2;
+            d * h01 + va * (h10 * dt) + vb * (h11 * dt)
+        }
+        _ => d * s,
+    };
+    kin.task_step(&a.p, &x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rg_core::planar::Planar;
+    use rg_core::task::PoseTask;
+
+    const MS: u64 = 1_000_000;
+
+    fn stream(delay_ms: u64, extrapolation_ms: u64) -> SetpointStream<2> {
+        SetpointStream::new(StreamSettings {
+            delay_ns: delay_ms * MS,
+            max_extrapolation_ns: extrapolation_ms * MS,
+            handover_ns: 100 * MS,
+            source_id: 0,
+        })
+    }
+
+    fn sp(seq: u64, t_ms: u64, p: [f64; 2]) -> Setpoint {
+        Setpoint::new(seq, t_ms * MS, &p)
+    }
+
+    fn offer(s: &mut SetpointStream<2>, sp: &Setpoint, origin: u128, now_ms: u64) -> Result<(), u32> {
+        let p = Vector::<2>::new(sp.target[0], sp.target[1]);
+        s.offer(sp, Ok(p), origin, now_ms * MS)
+    }
+
+    #[test]
+    fn interpolates_linearly_between_setpoints_and_holds_the_newest() {
+        let arm = Planar::<2>::unit();
+        let mut s = stream(10, 0);
+        assert_eq!(s.target_at(&arm, 0), None);
+        offer(&mut s, &sp(1, 100, [1.0, 0.0]), 7, 100).expect("accepted");
+        offer(&mut s, &sp(2, 110, [1.2, 0.4]), 7, 110).expect("accepted");
+        let (p, phase) = s.target_at(&arm, 104 * MS).expect("target");
+        assert!((p - Vector::<2>::new(1.08, 0.16)).norm() < 1e-15, "{p}");
+        assert_eq!(phase, Phase::Interpolated);
+        assert_eq!(s.target_at(&arm, 110 * MS), Some((Vector::<2>::new(1.2, 0.4), Phase::Interpolated)), "bit for bit");
+        assert_eq!(
+            s.target_at(&arm, 130 * MS),
+            Some((Vector::<2>::new(1.2, 0.4), Phase::Interpolated)),
+            "no extrapolation"
+        );
+    }
+
+    #[test]
+    fn extrapolates_for_at_most_the_configured_time() {
+        let arm = Planar::<2>::unit();
+        let mut s = stream(0, 20);
+        offer(&mut s, &sp(1, 0, [1.0, 0.0]), 7, 0).expect("accepted");
+        offer(&mut s, &sp(2, 10, [1.1, 0.0]), 7, 10).expect("accepted");
+        let (p, phase) = s.target_at(&arm, 15 * MS).expect("target");
+        assert!((p[0] - 1.15).abs() < 1e-12 && phase == Phase::Extrapolated, "{p}");
+        let (p, phase) = s.target_at(&arm, 80 * MS).expect("target");
+        assert!((p[0] - 1.3).abs() < 1e-12 && phase == Phase::Ended, "stops 20 ms on: {p}");
+    }
+
+    /// With feed-forward the segment is the cubic Hermite one: the velocities at both ends are
+    /// the given ones.
+    #[test]
+    fn feed_forward_gives_a_hermite_segment() {
+        let arm = Planar::<2>::unit();
+        let mut s = stream(10, 0);
+        let ff = |seq, t, p: [f64; 2], v: [f64; 2]| {
+            let mut m = sp(seq, t, p);
+            m.flags = Setpoint::FLAG_FEED_FORWARD;
+            m.feed_forward[..2].copy_from_slice(&v);
+            m
+        };
+        offer(&mut s, &ff(1, 0, [1.0, 0.0], [0.0, 0.0]), 7, 0).expect("accepted");
+        offer(&mut s, &ff(2, 10, [1.1, 0.0], [0.0, 0.0]), 7, 10).expect("accepted");
+        let h = 1e-6;
+        let near_start = s.clone().target_at(&arm, (h * 1e9) as u64 + 1).expect("target").0;
+        // Linear would have moved 1e-5 by then; the Hermite segment starts at rest (3 s² d).
+        assert!((near_start[0] - 1.0).abs() < 1e-8, "zero velocity at the start: {near_start}");
+        let mid = s.target_at(&arm, 5 * MS).expect("target").0;
+        assert!((mid[0] - 1.05).abs() < 1e-12, "symmetric: {mid}");
+    }
+
+    #[test]
+    fn old_repeated_and_future_setpoints_are_refused() {
+        let mut s = stream(0, 0);
+        offer(&mut s, &sp(5, 100, [1.0, 0.0]), 7, 100).expect("accepted");
+        assert_eq!(offer(&mut s, &sp(5, 101, [1.0, 0.0]), 7, 101), Err(setpoint_check::OUT_OF_ORDER), "a repeat");
+        assert_eq!(offer(&mut s, &sp(4, 102, [1.0, 0.0]), 7, 102), Err(setpoint_check::OUT_OF_ORDER), "a replay");
+        assert_eq!(
+            offer(&mut s, &sp(6, 100, [1.0, 0.0]), 7, 102),
+            Err(setpoint_check::OUT_OF_ORDER),
+            "time going back"
+        );
+        assert_eq!(offer(&mut s, &sp(6, 10_000, [1.0, 0.0]), 7, 102), Err(setpoint_check::BAD_STAMP));
+        offer(&mut s, &sp(6, 0, [1.0, 0.0]), 7, 103).expect("stamp 0: the arrival time");
+    }
+
+    #[test]
+    fn one_source_commands_until_silent_or_released() {
+        let mut s = stream(0, 0);
+        offer(&mut s, &sp(1, 100, [1.0, 0.0]), 7, 100).expect("the first source heard");
+        assert_eq!(offer(&mut s, &sp(1, 101, [1.0, 0.0]), 8, 101), Err(setpoint_check::OTHER_SOURCE));
+        assert_eq!(s.other_source_count(), 1);
+        offer(&mut s, &sp(2, 150, [1.0, 0.0]), 7, 150).expect("the commanding source");
+        // Silent for more than 100 ms: the other takes over, with a new stream.
+        offer(&mut s, &sp(1, 251, [1.1, 0.0]), 8, 251).expect("handed over");
+        assert_eq!(offer(&mut s, &sp(3, 252, [1.0, 0.0]), 7, 252), Err(setpoint_check::OTHER_SOURCE));
+        let mut release = sp(2, 253, [1.1, 0.0]);
+        release.flags = Setpoint::FLAG_RELEASE;
+        offer(&mut s, &release, 8, 253).expect("used, then released");
+        offer(&mut s, &sp(3, 254, [1.0, 0.0]), 7, 254).expect("taken over at once");
+        // A configured source id.
+        let mut s = SetpointStream::<2>::new(StreamSettings { source_id: 3, ..stream(0, 0).settings });
+        assert_eq!(offer(&mut s, &sp(1, 1, [1.0, 0.0]), 7, 1), Err(setpoint_check::OTHER_SOURCE));
+        let mut own = sp(1, 1, [1.0, 0.0]);
+        own.source_id = 3;
+        offer(&mut s, &own, 7, 1).expect("the configured source");
+    }
+
+    /// A pose target between two setpoints turns about one fixed axis (SO(3), not the rotation
+    /// vector's components).
+    #[test]
+    fn poses_interpolate_on_so3() {
+        let task = PoseTask { chain: rg_core::chain::panda() };
+        let mut s = SetpointStream::<6>::new(stream(10, 0).settings);
+        let a = Vector::<6>::new(0.5, 0.0, 0.4, 0.0, 0.0, 3.0);
+        let b = Vector::<6>::new(0.5, 0.0, 0.4, 0.0, 0.0, -3.0); // 0.28 rad across ±π
+        s.offer(&Setpoint::new(1, MS, a.as_slice()), Ok(a), 7, MS).expect("a");
+        s.offer(&Setpoint::new(2, 11 * MS, b.as_slice()), Ok(b), 7, 11 * MS).expect("b");
+        let (mid, _) = s.target_at(&task, 6 * MS).expect("target");
+        let angle = (mid[5].abs() - core::f64::consts::PI).abs();
+        assert!(angle < 1e-12 && mid[3].abs() < 1e-12 && mid[4].abs() < 1e-12, "halfway through π: {mid}");
+    }
+}
