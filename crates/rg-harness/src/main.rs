@@ -49,9 +49,20 @@ enum Command {
         #[arg(long)]
         attach: bool,
         /// Fault injection, `KIND@START[+LENGTH],…` in seconds of streaming; kinds nan, inf,
-        /// huge, unreachable, wrong_version, wrong_dim, jump, pause, reset (README "Safety").
+        /// huge, unreachable, wrong_version, wrong_dim, jump, pause, reset, replay,
+        /// second_source, late_burst (README "Safety").
         #[arg(long)]
         inject: Option<String>,
+        /// Setpoints per second (default `harness.setpoint_rate_hz`, at most the controller's
+        /// rate); the motion streamed is the same at every rate.
+        #[arg(long)]
+        setpoint_rate: Option<f64>,
+        /// Send the path's velocity with each setpoint (`FLAG_FEED_FORWARD`).
+        #[arg(long)]
+        feed_forward: bool,
+        /// Send each setpoint up to this many µs after its stamp (uniform random).
+        #[arg(long, default_value_t = 0.0)]
+        stream_jitter_us: f64,
     },
     /// Latency and jitter suite: fixed-rate at 1 kHz and 10 kHz with an OS-floor probe alongside,
     /// triggered, and a raw iceoryx2 ping-pong floor; one report (README "Measuring").
@@ -147,7 +158,18 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Command::Paper { scenario, method, out, config_dir } => paper_cmd(&scenario, method, &out, &config_dir),
-        Command::Run { config, out, duration, instance, bin_dir, attach, inject } => {
+        Command::Run {
+            config,
+            out,
+            duration,
+            instance,
+            bin_dir,
+            attach,
+            inject,
+            setpoint_rate,
+            feed_forward,
+            stream_jitter_us,
+        } => {
             let opts = rg_harness::live::LiveOptions {
                 config,
                 out: out.clone(),
@@ -156,6 +178,11 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
                 bin_dir,
                 attach,
                 inject,
+                stream: rg_harness::live::StreamOptions {
+                    setpoint_rate_hz: setpoint_rate,
+                    feed_forward,
+                    jitter_us: stream_jitter_us,
+                },
             };
             let report = rg_harness::live::run(&opts)?;
             println!("{}", rg_harness::live::table(&report));

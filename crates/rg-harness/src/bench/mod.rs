@@ -249,6 +249,7 @@ pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
         bin_dir: opts.bin_dir.clone(),
         attach: false,
         inject: None,
+        stream: live::StreamOptions::default(),
     };
 
     let mut fixed = Vec::new();

@@ -16,6 +16,9 @@
 //! | `jump` | the path sample's position pulled 15 % toward the reach centre (reachable, far) |
 //! | `pause` | nothing: the stream stops (and resumes further along the path) |
 //! | `reset` | the path sample with `FLAG_RESET` |
+//! | `replay` | the path sample as an old message: `seq = 1`, stamped long ago |
+//! | `second_source` | the path sample, and from a second publisher the same sample moved 5 % toward the reach centre |
+//! | `late_burst` | nothing during the window; at its end every held-back setpoint at once, in order, with its own stamp |
 use anyhow::{bail, Context as _};
 use rg_core::kinematics::Reach;
 use rg_ipc::Setpoint;
@@ -41,6 +44,12 @@ pub enum Kind {
     Pause,
     /// `FLAG_RESET`.
     Reset,
+    /// An old `seq`.
+    Replay,
+    /// A second publisher.
+    SecondSource,
+    /// Held back, then sent at once.
+    LateBurst,
 }
 
 impl Kind {
@@ -55,6 +64,9 @@ impl Kind {
             "jump" => Self::Jump,
             "pause" => Self::Pause,
             "reset" => Self::Reset,
+            "replay" => Self::Replay,
+            "second_source" => Self::SecondSource,
+            "late_burst" => Self::LateBurst,
             _ => return None,
         })
     }
@@ -87,6 +99,10 @@ pub enum Action {
     Send(Setpoint),
     /// Nothing (a pause).
     Skip,
+    /// This setpoint, and another one from a second publisher.
+    SendAlso(Setpoint, Setpoint),
+    /// Hold this setpoint back until the window ends.
+    Defer(Setpoint),
 }
 
 impl Schedule {
@@ -97,7 +113,7 @@ impl Schedule {
             let (kind, when) =
                 part.split_once('@').with_context(|| format!("--inject {part:?}: expected KIND@START"))?;
             let kind = Kind::parse(kind).with_context(|| {
-                format!("--inject {part:?}: unknown kind {kind:?} (nan, inf, huge, unreachable, wrong_version, wrong_dim, jump, pause, reset)")
+                format!("--inject {part:?}: unknown kind {kind:?} (nan, inf, huge, unreachable, wrong_version, wrong_dim, jump, pause, reset, replay, second_source, late_burst)")
             })?;
             let (start, length) = match when.split_once('+') {
                 Some((a, b)) => (a, Some(b)),
@@ -115,6 +131,11 @@ impl Schedule {
             items.push(Injection { kind, start_s: num(start)?, length_s });
         }
         Ok(Self { items })
+    }
+
+    /// Whether `kind` is scheduled.
+    pub fn has(&self, kind: Kind) -> bool {
+        self.items.iter().any(|i| i.kind == kind)
     }
 
     /// Whether nothing is scheduled.
@@ -161,6 +182,19 @@ impl Schedule {
                 }
                 Kind::Pause => return Action::Skip,
                 Kind::Reset => sp.flags |= Setpoint::FLAG_RESET,
+                Kind::Replay => {
+                    // An old message again: the stream's first `seq`, stamped long ago.
+                    sp.seq = 1;
+                    sp.stamp_ns = 1;
+                }
+                Kind::SecondSource => {
+                    let mut other = regular;
+                    for i in 0..position {
+                        other.target[i] = reach.centre[i] + (other.target[i] - reach.centre[i]) * 0.95;
+                    }
+                    return Action::SendAlso(regular, other);
+                }
+                Kind::LateBurst => return Action::Defer(regular),
             }
             return Action::Send(sp);
         }

@@ -3,11 +3,19 @@
 //! The harness opens the services and its subscribers *first* (so it sees every reference from
 //! `seq 1`), spawns `rg-controller` and `rg-plant` (the binaries next to its own executable, or
 //! in `$RG_BIN_DIR`), waits until both are connected, then streams the scenario's path as
-//! setpoints: one path sample per setpoint at `harness.setpoint_rate_hz`, forth and back
-//! (a continuous target, no jump at the end of a leg), for `duration_s` or `passes` legs. With
-//! `lock_step` it sends a setpoint only after the reference answering the previous one
-//! arrived (use it with the controller's `triggered` mode: one step per sample, exactly the
-//! offline scheme). Between setpoints it blocks on the controller's `reference_ready` event and
+//! setpoints, for `duration_s` or `passes` legs of the path, forth and back:
+//! * streaming: a leg takes `(samples − 1) / harness.setpoint_rate_hz` seconds on a cosine time
+//!   law (at rest at both ends of every leg, as a planner's trajectory is), sampled at the
+//!   stream rate (`--setpoint-rate`, default `harness.setpoint_rate_hz`, at most the
+//!   controller's rate) — so every rate streams the same motion. Setpoint `n` is stamped with
+//!   its nominal time `t0 + n / rate` and sent then, plus a uniform random delay up to
+//!   `--stream-jitter-us`; with `--feed-forward` it carries the path's velocity there
+//!   (`FLAG_FEED_FORWARD`);
+//! * with `lock_step`: one path sample per setpoint, sent only after the reference answering the
+//!   previous one arrived (use it with the controller's `triggered` mode: one step per sample,
+//!   exactly the offline scheme).
+//!
+//! Between setpoints it blocks on the controller's `reference_ready` event and
 //! drains references, joint states and telemetry, stamping each reference on receipt. At the
 //! end it sends SIGTERM to both children, collects the controller's final (`SHUTDOWN`)
 //! reference, checks both exit codes and writes the report.
@@ -48,6 +56,80 @@ pub struct LiveOptions {
     pub attach: bool,
     /// Fault-injection schedule ([`inject`]).
     pub inject: Option<String>,
+    /// How the setpoints are streamed.
+    pub stream: StreamOptions,
+}
+
+/// Command-line choices of the setpoint stream.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StreamOptions {
+    /// Setpoints per second (default `harness.setpoint_rate_hz`); the motion is the same.
+    pub setpoint_rate_hz: Option<f64>,
+    /// Send the path's velocity with `FLAG_FEED_FORWARD`.
+    pub feed_forward: bool,
+    /// Each setpoint is sent up to this much after its nominal time (uniform), µs.
+    pub jitter_us: f64,
+}
+
+/// The streamed path's clock: streaming began at `t0_ns`; a leg takes `leg_s`; the stream
+/// ends at `end_s`, slowing to rest over its last `ramp_s` (so a run cut mid-leg still ends at
+/// rest, as a planner's trajectory does).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathClock {
+    /// CLOCK_MONOTONIC ns of time 0.
+    pub t0_ns: u64,
+    /// Seconds per leg.
+    pub leg_s: f64,
+    /// When the stream ends, s.
+    pub end_s: f64,
+    /// The slow-down before the end, s (0: none; the last leg ends at rest by itself).
+    pub ramp_s: f64,
+}
+
+impl PathClock {
+    /// The path's own time at `tau_s` and its rate `dτ'/dτ`: τ itself until the ramp, then
+    /// slowing as `(1 + cos πx)/2` to rest at `end_s`, after which it stands.
+    fn warp(&self, tau_s: f64) -> (f64, f64) {
+        let start = self.end_s - self.ramp_s;
+        if self.ramp_s <= 0.0 || tau_s <= start {
+            return (tau_s.min(self.end_s), if tau_s <= self.end_s { 1.0 } else { 0.0 });
+        }
+        let pi = core::f64::consts::PI;
+        let x = ((tau_s - start) / self.ramp_s).min(1.0);
+        (start + self.ramp_s * (x / 2.0 + (pi * x).sin() / (2.0 * pi)), 0.5 * (1.0 + (pi * x).cos()))
+    }
+
+    /// The path parameter `s ∈ [0, 1]` at `tau_s` seconds and `ds/dτ`: forth and back, each leg
+    /// on the cosine law `s = (1 − cos πφ)/2`, in the path's own time ([`PathClock::warp`]).
+    pub fn parameter(&self, tau_s: f64) -> (f64, f64) {
+        let (tau_s, rate) = self.warp(tau_s);
+        let (s, ds) = self.leg_parameter(tau_s);
+        (s, ds * rate)
+    }
+
+    fn leg_parameter(&self, tau_s: f64) -> (f64, f64) {
+        let x = (tau_s / self.leg_s).max(0.0);
+        let leg = x.floor();
+        let phi = x - leg;
+        let u = 0.5 * (1.0 - (core::f64::consts::PI * phi).cos());
+        let du = 0.5 * core::f64::consts::PI * (core::f64::consts::PI * phi).sin() / self.leg_s;
+        if leg as u64 % 2 == 0 {
+            (u, du)
+        } else {
+            (1.0 - u, -du)
+        }
+    }
+
+    /// The path point at `tau_s` and the task velocity there (`task_delta` units per second).
+    pub fn point(&self, model: &dyn rg_config::model::Evaluate, tau_s: f64) -> (Vec<f64>, Vec<f64>) {
+        let (s, ds) = self.parameter(tau_s);
+        let p = model.path_point(s);
+        let h = 1e-6;
+        let (a, b) = ((s - h).max(0.0), (s + h).min(1.0));
+        let d = model.task_delta(&model.path_point(a), &model.path_point(b));
+        let v = d.iter().map(|x| x / (b - a) * ds).collect();
+        (p, v)
+    }
 }
 
 /// Everything received during a run.
@@ -66,6 +148,8 @@ pub struct Recording {
     pub first_setpoint_ns: u64,
     /// Setpoint periods the harness itself skipped (it was late by more than a period).
     pub setpoint_periods_skipped: u64,
+    /// The streamed path's clock (`None` in lock step).
+    pub path_clock: Option<PathClock>,
 }
 
 /// The path sample of setpoint `n` (n ≥ 1): forth and back along the scenario's samples.
@@ -181,6 +265,8 @@ impl Drop for Guard {
 struct Ports {
     services: Services,
     setpoint_pub: iceoryx2::port::publisher::Publisher<ports::Ipc, Setpoint, ()>,
+    /// A second commanding source, for `--inject second_source`.
+    second_pub: Option<iceoryx2::port::publisher::Publisher<ports::Ipc, Setpoint, ()>>,
     setpoint_ready: iceoryx2::port::notifier::Notifier<ports::Ipc>,
     reference_sub: iceoryx2::port::subscriber::Subscriber<ports::Ipc, JointReference, ()>,
     state_sub: iceoryx2::port::subscriber::Subscriber<ports::Ipc, JointState, ()>,
@@ -209,6 +295,14 @@ impl Ports {
 
     fn send_setpoint(&self, rec: &mut Recording, seq: u64, target: &[f64]) -> anyhow::Result<()> {
         self.send_raw(rec, Setpoint::new(seq, monotonic_ns(), target))
+    }
+
+    fn send_second(&self, sp: Setpoint) -> anyhow::Result<()> {
+        if let Some(p) = &self.second_pub {
+            ports::send(p, sp).context("publishing a second source's setpoint")?;
+            let _ = self.setpoint_ready.notify();
+        }
+        Ok(())
     }
 
     fn send_raw(&self, rec: &mut Recording, sp: Setpoint) -> anyhow::Result<()> {
@@ -299,6 +393,11 @@ pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
     let services = Services::open(&node, &names).context("opening the services")?;
     let p = Ports {
         setpoint_pub: ports::publisher(&services.setpoint)?,
+        second_pub: if schedule.has(inject::Kind::SecondSource) {
+            Some(ports::publisher(&services.setpoint)?)
+        } else {
+            None
+        },
         setpoint_ready: ports::notifier(&services.setpoint_ready)?,
         reference_sub: ports::subscriber(&services.reference, Services::RECORD_BUFFER)?,
         state_sub: ports::subscriber(&services.state, Services::RECORD_BUFFER)?,
@@ -343,7 +442,7 @@ pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
 
     let started = Instant::now();
     let mut refs: Vec<&mut Guard> = children.iter_mut().collect();
-    stream(&cfg, &p, &mut rec, &mut refs, &schedule)?;
+    stream(&cfg, &opts.stream, &p, &mut rec, &mut refs, &schedule)?;
     let streamed_s = started.elapsed().as_secs_f64();
     // Read at the end of streaming: the controller asks for these after creating its ports.
     let granted = children.first().and_then(|g| g.child.as_ref()).map(|c| Granted::of(c.id()));
@@ -379,6 +478,7 @@ pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
 
 fn stream(
     cfg: &SystemConfig,
+    opts: &StreamOptions,
     p: &Ports,
     rec: &mut Recording,
     children: &mut [&mut Guard],
@@ -390,9 +490,21 @@ fn stream(
     // The offline runner's path samples, bit for bit.
     let target = |n: u64| -> Vec<f64> { model.target(sample_index(n, sc.samples)) };
     let h = &cfg.harness;
-    let total = match h.passes {
-        Some(passes) => u64::from(passes) * (sc.samples.max(2) - 1) as u64,
-        None => (h.duration_s * h.setpoint_rate_hz).round().max(1.0) as u64,
+    let rate = opts.setpoint_rate_hz.unwrap_or(h.setpoint_rate_hz);
+    if !(rate.is_finite() && rate > 0.0 && rate <= cfg.controller.rate_hz.max(h.setpoint_rate_hz)) {
+        bail!(
+            "--setpoint-rate must be > 0 and at most the controller's rate ({} Hz), got {rate}",
+            cfg.controller.rate_hz
+        );
+    }
+    if !(opts.jitter_us.is_finite() && opts.jitter_us >= 0.0) {
+        bail!("--stream-jitter-us must be ≥ 0, got {}", opts.jitter_us);
+    }
+    let leg_s = (sc.samples.max(2) - 1) as f64 / h.setpoint_rate_hz;
+    let total = match (h.lock_step, h.passes) {
+        (true, Some(passes)) => u64::from(passes) * (sc.samples.max(2) - 1) as u64,
+        (false, Some(passes)) => (f64::from(passes) * leg_s * rate).round().max(1.0) as u64,
+        (_, None) => (h.duration_s * rate).round().max(1.0) as u64,
     };
     let expected = total as usize + 16;
     rec.references.reserve(expected * (cfg.controller.rate_hz / h.setpoint_rate_hz).ceil().max(1.0) as usize);
@@ -404,7 +516,7 @@ fn stream(
         }
         Ok(())
     };
-    let progress_every = (h.setpoint_rate_hz * 5.0).max(1.0) as u64;
+    let progress_every = (rate * 5.0).max(1.0) as u64;
     if h.lock_step {
         if cfg.controller.mode != Mode::Triggered {
             eprintln!("rg-harness: note: lock_step with a clocked controller; use mode = \"triggered\" for one step per sample");
@@ -425,31 +537,83 @@ fn stream(
         }
         return Ok(());
     }
-    let period_ns = (1e9 / h.setpoint_rate_hz) as u64;
+    let period_ns = (1e9 / rate) as u64;
     let t0 = monotonic_ns();
-    let mut deadline = t0 + period_ns;
+    let end_s = total as f64 / rate;
+    // A run cut mid-leg slows to rest over its last half second (at most a quarter of it).
+    let mid_leg = h.passes.is_none() && (end_s / leg_s - (end_s / leg_s).round()).abs() > 1e-9;
+    let clock = PathClock { t0_ns: t0, leg_s, end_s, ramp_s: if mid_leg { (end_s / 4.0).min(0.5) } else { 0.0 } };
+    rec.path_clock = Some(clock);
+    let mut jitter = Jitter::new(t0);
+    let mut deferred: Vec<Setpoint> = Vec::new();
+    let mut second_seq = 0;
+    let mut nominal = t0 + period_ns;
+    let mut send_at = nominal + jitter.next_ns(opts.jitter_us);
     let mut n = 0;
     while n < total {
         let now = monotonic_ns();
-        if now >= deadline {
+        if now >= send_at {
             n += 1;
-            let regular = Setpoint::new(n, monotonic_ns(), &target(n));
-            match schedule.apply((now - t0) as f64 * 1e-9, regular, &reach) {
+            let tau = (nominal - t0) as f64 * 1e-9;
+            let (point, velocity) = clock.point(model.as_ref(), tau);
+            let mut regular = Setpoint::new(n, nominal, &point);
+            if opts.feed_forward {
+                regular.flags |= Setpoint::FLAG_FEED_FORWARD;
+                regular.feed_forward[..velocity.len()].copy_from_slice(&velocity);
+            }
+            let action = schedule.apply(tau, regular, &reach);
+            if !matches!(action, inject::Action::Defer(_)) {
+                for sp in deferred.drain(..) {
+                    p.send_raw(rec, sp)?;
+                }
+            }
+            match action {
                 inject::Action::Send(sp) => p.send_raw(rec, sp)?,
                 inject::Action::Skip => {}
+                inject::Action::SendAlso(sp, mut other) => {
+                    p.send_raw(rec, sp)?;
+                    second_seq += 1;
+                    other.seq = second_seq;
+                    p.send_second(other)?;
+                }
+                inject::Action::Defer(sp) => deferred.push(sp),
             }
-            let (next, skipped) = rg_rt::clock::advance(deadline, monotonic_ns(), period_ns);
-            // One setpoint per deadline: if the harness fell behind by whole periods it skips
+            // One setpoint per period: if the harness fell behind by whole periods it skips
             // them (counted) rather than sending a burst.
-            deadline = next;
+            let (next, skipped) = rg_rt::clock::advance(nominal, monotonic_ns(), period_ns);
+            nominal = next;
             rec.setpoint_periods_skipped += skipped.saturating_sub(1);
+            send_at = nominal + jitter.next_ns(opts.jitter_us);
             if n % progress_every == 0 {
-                eprintln!("rg-harness: {:.0} s of {:.0} s", n as f64 / h.setpoint_rate_hz, h.duration_s);
+                eprintln!("rg-harness: {:.0} s of {:.0} s", n as f64 / rate, h.duration_s);
                 check_children(children)?;
             }
         } else {
-            p.drain(rec, Duration::from_nanos(deadline - now));
+            p.drain(rec, Duration::from_nanos(send_at - now));
         }
     }
     check_children(children)
+}
+
+/// Uniform random send delays for `--stream-jitter-us` (splitmix64: reproducible per start
+/// time, and not worth a dependency).
+struct Jitter(u64);
+
+impl Jitter {
+    fn new(seed: u64) -> Self {
+        Self(seed)
+    }
+
+    /// A delay in `[0, max_us]` µs, in ns.
+    fn next_ns(&mut self, max_us: f64) -> u64 {
+        if max_us <= 0.0 {
+            return 0;
+        }
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^= z >> 31;
+        ((z >> 11) as f64 / (1u64 << 53) as f64 * max_us * 1e3) as u64
+    }
 }

@@ -63,6 +63,26 @@ pub struct Tracking {
     pub min_limit_margin: f64,
     /// The objective `H(q_ref)`: first and last regular reference, smallest and largest.
     pub objective: ObjectiveTrace,
+    /// Streaming runs: `f(q_ref)` at each cycle against the streamed path at the cycle's time
+    /// less the interpolation delay (the motion the stream describes, not the setpoints).
+    pub path: Option<PathTracking>,
+}
+
+/// `tracking.path`.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct PathTracking {
+    /// The delay the comparison allows for (`interpolation_delay_ms`), ms.
+    pub delay_ms: f64,
+    /// Largest and root-mean-square position error, mm (the planar arm: thousandths of its unit).
+    pub max_position_error_mm: f64,
+    /// Root-mean-square position error, mm.
+    pub rms_position_error_mm: f64,
+    /// Largest orientation error, degrees.
+    pub max_orientation_error_deg: f64,
+    /// Root-mean-square orientation error, degrees.
+    pub rms_orientation_error_deg: f64,
+    /// `(t_s, position_mm, orientation_deg)`, about 200 points.
+    pub series: Vec<(f64, f64, f64)>,
 }
 
 /// `tracking.objective`.
@@ -122,6 +142,10 @@ pub struct LiveReport {
     pub connection_allocations: u64,
     /// Output-guard trips.
     pub guard_trips: u64,
+    /// Setpoints the controller refused (its telemetry).
+    pub refused_setpoints: u64,
+    /// Of those, from a second source.
+    pub other_source_setpoints: u64,
     /// Setpoints sent.
     pub setpoints_sent: u64,
     /// Setpoints that some reference answered.
@@ -180,6 +204,22 @@ pub struct Safety {
     pub max_step_over_bound: f64,
     /// Consecutive references with a joint farther than its bound allows (must be 0).
     pub step_violations: u64,
+    /// Each joint's bound on the change of step: `min(acceleration_i, max_joint_acceleration)
+    /// / rate_hz²` (rad per cycle²).
+    pub allowed_step_changes: Vec<f64>,
+    /// Largest `|Δq_i − Δq_prev_i| / bound_i` over three consecutive references (≤ 1 when every
+    /// bound held).
+    pub max_step_change_over_bound: f64,
+    /// Such triples with a joint accelerating more than its bound allows (must be 0).
+    pub acceleration_violations: u64,
+    /// Each joint's largest velocity `|Δq_i| · rate`, rad/s, and its bound.
+    pub joint_velocity_max: Vec<f64>,
+    /// The velocity bounds, rad/s.
+    pub joint_velocity_bounds: Vec<f64>,
+    /// Each joint's largest acceleration `|Δq_i − Δq_prev_i| · rate²`, rad/s², and its bound.
+    pub joint_acceleration_max: Vec<f64>,
+    /// The acceleration bounds, rad/s².
+    pub joint_acceleration_bounds: Vec<f64>,
 }
 
 /// The latency histograms of a recording, shared by the live report and `rg-harness bench`.
@@ -275,12 +315,25 @@ pub fn build(
     let mut controller_runs = 0;
     let cap = cfg.controller.max_joint_velocity;
     let velocity = model.as_ref().map_or_else(|| vec![cap; n], |m| m.bounds().2);
-    let bounds: Vec<f64> = velocity.iter().map(|v| v.min(cap) / cfg.controller.rate_hz).collect();
+    let rate = cfg.controller.rate_hz;
+    let bounds: Vec<f64> = velocity.iter().map(|v| v.min(cap) / rate).collect();
+    let acceleration = model.as_ref().map_or_else(
+        || vec![cfg.controller.max_joint_acceleration; n],
+        |m| m.accelerations(cfg.controller.max_joint_acceleration),
+    );
+    let change_bounds: Vec<f64> = acceleration.iter().map(|a| a / (rate * rate)).collect();
     let mut safety = Safety {
         allowed_joint_step: bounds.iter().copied().fold(0.0, f64::max),
         allowed_joint_steps: bounds.clone(),
+        allowed_step_changes: change_bounds.clone(),
+        joint_velocity_max: vec![0.0; n],
+        joint_velocity_bounds: bounds.iter().map(|b| b * rate).collect(),
+        joint_acceleration_max: vec![0.0; n],
+        joint_acceleration_bounds: acceleration.clone(),
         ..Safety::default()
     };
+    // The previous step, when the previous two references were consecutive cycles.
+    let mut previous_step: Option<Vec<f64>> = None;
     let mut faults = Faults::default();
     let mut previous: Option<&JointReference> = None;
     for (r, _) in &rec.references {
@@ -306,6 +359,27 @@ pub fn build(
             safety.max_step_over_bound = safety.max_step_over_bound.max(over);
             if over > 1.0 + 1e-9 {
                 safety.step_violations += 1;
+            }
+            let step: Vec<f64> = q.iter().zip(&p.q_ref[..n]).map(|(a, b)| a - b).collect();
+            if cycles_apart == 1 && r.seq == p.seq + 1 {
+                for (max, d) in safety.joint_velocity_max.iter_mut().zip(&step) {
+                    *max = max.max(d.abs() * rate);
+                }
+                if let Some(prev) = &previous_step {
+                    let mut worst: f64 = 0.0;
+                    for i in 0..n {
+                        let change = (step[i] - prev[i]).abs();
+                        safety.joint_acceleration_max[i] = safety.joint_acceleration_max[i].max(change * rate * rate);
+                        worst = worst.max(change / change_bounds[i]);
+                    }
+                    safety.max_step_change_over_bound = safety.max_step_change_over_bound.max(worst);
+                    if worst > 1.0 + 1e-6 {
+                        safety.acceleration_violations += 1;
+                    }
+                }
+                previous_step = Some(step);
+            } else {
+                previous_step = None;
             }
         }
         if r.setpoint_check != 0 {
@@ -383,6 +457,8 @@ pub fn build(
         allocations_in_cycle: last_t.allocations,
         connection_allocations: last_t.connection_allocations,
         guard_trips: last_t.guard_trips,
+        refused_setpoints: last_t.refused_setpoints,
+        other_source_setpoints: last_t.other_source_setpoints,
         setpoints_sent: rec.setpoints_sent,
         setpoints_answered: latency.answered,
         setpoint_periods_skipped: rec.setpoint_periods_skipped,
@@ -401,6 +477,7 @@ pub fn build(
             final_orientation_error_deg: final_rot.to_degrees(),
             min_limit_margin: min_margin,
             objective,
+            path: path_tracking(cfg, rec, &regular),
         },
         joint_limit_violations: violations,
         status_counts,
@@ -417,15 +494,50 @@ pub fn build(
     }
 }
 
+/// `tracking.path` of a streaming run.
+fn path_tracking(cfg: &SystemConfig, rec: &Recording, regular: &[(JointReference, u64)]) -> Option<PathTracking> {
+    let clock = rec.path_clock?;
+    let model = cfg.scenario.evaluator().ok()?;
+    let n = model.joints();
+    let delay_ns = (cfg.controller.interpolation_delay_ms * 1e6) as u64;
+    let mut t = PathTracking { delay_ms: cfg.controller.interpolation_delay_ms, ..PathTracking::default() };
+    let rows: Vec<_> =
+        regular.iter().filter(|(r, _)| r.setpoint_seq > 0 && r.cycle_start_ns >= clock.t0_ns + delay_ns).collect();
+    let every = (rows.len() / 200).max(1);
+    let (mut sum_p, mut sum_r) = (0.0, 0.0);
+    for (i, (r, _)) in rows.iter().enumerate() {
+        let tau = (r.cycle_start_ns - clock.t0_ns - delay_ns) as f64 * 1e-9;
+        let (p, _) = clock.point(model.as_ref(), tau);
+        let (e_p, e_r) = model.errors_at(&r.q_ref[..n], &p);
+        let (mm, deg) = (e_p * 1e3, e_r.to_degrees());
+        t.max_position_error_mm = t.max_position_error_mm.max(mm);
+        t.max_orientation_error_deg = t.max_orientation_error_deg.max(deg);
+        sum_p += mm * mm;
+        sum_r += deg * deg;
+        if i % every == 0 {
+            t.series.push((tau, mm, deg));
+        }
+    }
+    let count = rows.len().max(1) as f64;
+    t.rms_position_error_mm = (sum_p / count).sqrt();
+    t.rms_orientation_error_deg = (sum_r / count).sqrt();
+    Some(t)
+}
+
 /// The recording as rows of the offline runner: the start posture as `k = 0`, then one row per
-/// regular reference (`k` = its `seq`). As offline, row k's basis is the one of the step
-/// *leaving* sample k, i.e. the basis reported with reference k + 1 (the last row repeats it).
+/// regular reference (`k` = its `seq`; the braking holds after the stream's end, which are not
+/// steps of the scheme, left out). As offline, row k's basis is the one of the step *leaving*
+/// sample k, i.e. the basis reported with reference k + 1 (the last row repeats it).
 pub fn samples(cfg: &SystemConfig, rec: &Recording) -> anyhow::Result<Vec<Sample>> {
     let sc = &cfg.scenario;
     let model = sc.evaluator()?;
     let n = sc.joints();
-    let regular: Vec<&JointReference> =
-        rec.references.iter().map(|(r, _)| r).filter(|r| r.status & status::SHUTDOWN == 0).collect();
+    let regular: Vec<&JointReference> = rec
+        .references
+        .iter()
+        .map(|(r, _)| r)
+        .filter(|r| r.status & (status::SHUTDOWN | status::BRAKING) == 0)
+        .collect();
     let basis = |mask: u32| -> String {
         let b: Vec<String> = (0..n).filter(|i| mask & (1 << i) != 0).map(|i| (i + 1).to_string()).collect();
         b.join("-")
@@ -535,5 +647,22 @@ pub fn table(report: &LiveReport) -> String {
         report.faults.setpoint_check,
         report.faults.fault
     );
+    let _ = write!(
+        s,
+        "\nsafety: largest change of step {:.0} % of its joint's acceleration bound (exceeded {})",
+        report.safety.max_step_change_over_bound * 100.0,
+        report.safety.acceleration_violations,
+    );
+    if let Some(p) = &report.tracking.path {
+        let _ = write!(
+            s,
+            "\npath tracking (delay {} ms): position max {:.3} mm, rms {:.3} mm · orientation max {:.3}°, rms {:.3}°",
+            p.delay_ms,
+            p.max_position_error_mm,
+            p.rms_position_error_mm,
+            p.max_orientation_error_deg,
+            p.rms_orientation_error_deg
+        );
+    }
     s
 }
