@@ -61,8 +61,11 @@ fn hundred_thousand_steps_allocate_nothing() {
 /// around the passes and in the runner's own judgement. The peer's schedule (wall time from the
 /// start of counting) drives every branch of the cycle: a stale stream (`STALE`; in triggered
 /// mode idle passes and a holding cycle), a plant gone quiet (`PLANT_LOST`, then the latched
-/// `FAULT` hold in closed loop), a reset, refused setpoints, a jump (`TARGET_LIMITED`), and at
-/// 100 kHz overruns and velocity limiting. Returns the status bits seen and the last reference.
+/// `FAULT` hold in closed loop), a reset, refused setpoints, a jump (`TARGET_LIMITED`), a
+/// second source and a replayed `seq` (refused), and at 100 kHz overruns, velocity and
+/// acceleration limiting and braking holds. The stream is interpolated (2 ms delay) and
+/// extrapolated (5 ms), every other setpoint with feed-forward. Returns the status bits seen and
+/// the last reference.
 fn loop_passes<K, O, const N: usize, const M: usize, const R: usize>(
     sc: &rg_config::Scenario,
     model: rg_config::Model<K, O, N, M>,
@@ -89,6 +92,7 @@ where
     // The peer (harness + plant) on its own services handle.
     let peer = Services::open(&node, &names).expect("services");
     let setpoint_pub = ports::publisher(&peer.setpoint).expect("pub");
+    let second_pub = ports::publisher(&peer.setpoint).expect("pub");
     let setpoint_ready = ports::notifier(&peer.setpoint_ready).expect("notifier");
     let state_pub = ports::publisher(&peer.state).expect("pub");
     let reference_sub = ports::subscriber(&peer.reference, 64).expect("sub");
@@ -100,8 +104,11 @@ where
         method,
         rate_hz: 100_000.0,
         max_joint_velocity: 250.0,
+        max_joint_acceleration: 1e7,
         max_task_speed: 50.0,
         setpoint_timeout_ms: 20.0,
+        interpolation_delay_ms: 2.0,
+        max_extrapolation_ms: 5.0,
         state_timeout_ms: 5.0,
         plant_lost_cycles: 20,
         ..ControllerConfig::default()
@@ -132,7 +139,10 @@ where
         let counting = counted.is_some();
         if k > 0 && !(counting && (100..160).contains(&t)) {
             let target = &path[rg_harness::live::sample_index(k, sc.samples)];
-            let mut sp = Setpoint::new(k, k, target.as_slice());
+            let mut sp = Setpoint::new(k, rg_rt::clock::monotonic_ns(), target.as_slice());
+            if k % 2 == 0 {
+                sp.flags |= Setpoint::FLAG_FEED_FORWARD;
+            }
             if counting && (400..405).contains(&t) {
                 sp.target[0] = f64::NAN;
             }
@@ -145,7 +155,14 @@ where
             if counting && (300..303).contains(&t) {
                 sp.flags |= Setpoint::FLAG_RESET;
             }
+            if counting && (500..503).contains(&t) {
+                // A replay of an old setpoint.
+                sp.seq = k.saturating_sub(20).max(1);
+            }
             ports::send(&setpoint_pub, sp).expect("setpoint");
+            if counting && (520..523).contains(&t) {
+                ports::send(&second_pub, sp).expect("second source");
+            }
             let _ = setpoint_ready.notify();
         }
         if !(counting && (200..260).contains(&t)) {
@@ -210,7 +227,19 @@ fn the_loop_allocates_nothing_open_loop_rg() {
         "open",
     );
     assert!(cycles >= 100_000);
-    expect_bits("open", seen, &[s::STALE, s::SETPOINT_REJECTED, s::TARGET_LIMITED, s::OVERRUN, s::VELOCITY_LIMITED]);
+    expect_bits(
+        "open",
+        seen,
+        &[
+            s::STALE,
+            s::SETPOINT_REJECTED,
+            s::TARGET_LIMITED,
+            s::OVERRUN,
+            s::VELOCITY_LIMITED,
+            s::ACCELERATION_LIMITED,
+            s::BRAKING,
+        ],
+    );
 }
 
 #[test]

@@ -50,6 +50,7 @@ fn read_report(out: &Path) -> Value {
 fn check_safe(report: &Value) {
     assert_eq!(u(report, "/safety/non_finite_references"), 0, "{report:#}");
     assert_eq!(u(report, "/safety/step_violations"), 0, "{report:#}");
+    assert_eq!(u(report, "/safety/acceleration_violations"), 0, "{report:#}");
     assert_eq!(u(report, "/guard_trips"), 0, "{report:#}");
     assert_eq!(u(report, "/joint_limit_violations"), 0, "{report:#}");
     assert_eq!(u(report, "/references_missing"), 0, "{report:#}");
@@ -58,8 +59,8 @@ fn check_safe(report: &Value) {
 }
 
 /// The paper replay's limits (a joint may move 0.25 rad per cycle: the paper's steps).
-const REPLAY: &str = "max_joint_velocity = 250.0\nmax_task_speed = 50.0";
-/// A real arm's limits: 3 rad/s (3 mrad per cycle at 1 kHz), 1 unit/s.
+const REPLAY: &str = "max_joint_velocity = 250.0\nmax_joint_acceleration = 1e6\nmax_task_speed = 50.0";
+/// A real arm's limits: 3 rad/s (3 mrad per cycle at 1 kHz), 30 rad/s² (the default), 1 unit/s.
 const REALISTIC: &str = "max_joint_velocity = 3.0\nmax_task_speed = 1.0";
 
 /// A config for fig2 with these `[controller]` and `[plant]` lines.
@@ -240,7 +241,10 @@ fn a_killed_plant_latches_plant_lost_until_a_reset_after_its_restart() {
     signal(&plant, libc::SIGKILL);
     let mut plant = plant;
     let _ = plant.0.wait();
-    let held = watch.until("the plant_lost fault latched", |r| r.fault == fault::PLANT_LOST);
+    // Latched, the reference brakes to rest (within the acceleration bound), then holds.
+    let held = watch.until("the plant_lost fault latched, the reference at rest", |r| {
+        r.fault == fault::PLANT_LOST && r.status & status::BRAKING == 0
+    });
     while watch.states.receive().ok().flatten().is_some() {}
     let plant = spawn(&dir, "rg-plant", &config, &instance, "2");
     // The restarted plant's first state is the held reference: the emulated robot continues

@@ -56,7 +56,9 @@ fn live_equals_offline() {
     let config = common::config_dir().join("lockstep_fig2.toml");
     let report = harness_run(&config, &common::unique_instance("lockstep"), &out.join("live"), &[]);
     assert_eq!(u(&report, "/controller_exit"), 0);
-    assert_eq!(u(&report, "/cycles"), 199, "one cycle per path sample");
+    // One cycle per path sample, then the braking cycles of the shutdown.
+    let braking = report.pointer("/status_counts/braking").and_then(serde_json::Value::as_u64).unwrap_or(0);
+    assert_eq!(u(&report, "/cycles") - braking, 199, "one cycle per path sample");
     assert_eq!(u(&report, "/allocations_in_cycle"), 0);
     // Every column: joints, relative angles, end effector, H, basis and task error.
     common::assert_live_equals_offline(&out.join("live"), "fig2", &out.join("offline"));

@@ -80,9 +80,28 @@ proptest! {
     }
 }
 
+/// How a setpoint is timed and who sends it: `seq` moves by `seq_step` (≤ 0: a replay or a
+/// repeat), the stamp lies `stamp_ms` from now (0: none; negative: late; positive: early), and
+/// one of two publishers sends it.
+#[derive(Debug, Clone, Copy)]
+struct Timing {
+    seq_step: i64,
+    stamp_ms: i64,
+    origin: u128,
+}
+
+fn any_timing() -> impl Strategy<Value = Timing> {
+    (
+        prop_oneof![8 => Just(1i64), 2 => 2i64..5, 1 => -3i64..=0],
+        prop_oneof![3 => Just(0i64), 4 => -30i64..5, 1 => Just(100_000i64)],
+        prop_oneof![6 => Just(1u128), 1 => Just(2u128)],
+    )
+        .prop_map(|(seq_step, stamp_ms, origin)| Timing { seq_step, stamp_ms, origin })
+}
+
 #[derive(Debug, Clone)]
 enum Event {
-    Setpoint(Setpoint),
+    Setpoint(Setpoint, Timing),
     State([f64; 8]),
     Nothing,
     Overrun(u64),
@@ -91,7 +110,7 @@ enum Event {
 
 fn any_event(dim: u32, scale: f64) -> impl Strategy<Value = Event> {
     prop_oneof![
-        6 => any_setpoint(dim, scale).prop_map(Event::Setpoint),
+        6 => (any_setpoint(dim, scale), any_timing()).prop_map(|(s, t)| Event::Setpoint(s, t)),
         2 => proptest::array::uniform8(any_f64()).prop_map(Event::State),
         2 => Just(Event::Nothing),
         1 => (1u64..500).prop_map(Event::Overrun),
@@ -99,13 +118,27 @@ fn any_event(dim: u32, scale: f64) -> impl Strategy<Value = Event> {
     ]
 }
 
-/// Feed `events` to a controller of `model`: every reference finite, inside the joint limits,
-/// within each joint's velocity bound of the previous one, and the guard never steps in.
+/// The stream's settings under test: interpolation delay and extrapolation, ms.
+#[derive(Debug, Clone, Copy)]
+struct Stream {
+    delay_ms: f64,
+    extrapolation_ms: f64,
+}
+
+fn any_stream() -> impl Strategy<Value = Stream> {
+    (prop_oneof![Just(0.0), 0.0f64..50.0], prop_oneof![Just(0.0), 0.0f64..40.0])
+        .prop_map(|(delay_ms, extrapolation_ms)| Stream { delay_ms, extrapolation_ms })
+}
+
+/// Feed `events` to a controller of `model`, then stop it: every reference finite, inside the
+/// joint limits, within each joint's velocity bound of the previous one and its acceleration
+/// bound of the previous step, and the guard never steps in.
 fn drive<K, O, const N: usize, const M: usize, const R: usize>(
     sc: &Scenario,
     model: Model<K, O, N, M>,
     method: Method,
     closed: bool,
+    stream: Stream,
     events: &[Event],
 ) -> Result<(), TestCaseError>
 where
@@ -115,20 +148,51 @@ where
     let c = ControllerConfig {
         mode: if closed { Mode::ClosedLoop } else { Mode::OpenLoop },
         overrun_fault_periods: 200,
+        interpolation_delay_ms: stream.delay_ms,
+        max_extrapolation_ms: stream.extrapolation_ms,
         ..ControllerConfig::default()
     };
     let settings = Settings::new(&c, sc.alpha);
     let mut ctl = Controller::<K, O, N, M, R>::new(model, method, settings, None);
     let limiter = *ctl.limiter();
     let mut prev = *ctl.q();
+    let mut prev_step = rg_core::Vector::<N>::zeros();
     let mut now = 0u64;
+    let mut seq = 0i64;
     let mut r = JointReference::default();
+    let check = |r: &JointReference, prev: &mut rg_core::Vector<N>, prev_step: &mut rg_core::Vector<N>| {
+        let q = rg_core::Vector::<N>::from_fn(|i, _| r.q_ref[i]);
+        prop_assert!(q.iter().all(|v| v.is_finite()), "{:?}", q);
+        for i in 0..N {
+            let step = q[i] - prev[i];
+            prop_assert!(step.abs() <= limiter.max_step[i] * (1.0 + 1e-9), "joint {} step {}", i + 1, step);
+            let change = (step - prev_step[i]).abs();
+            prop_assert!(
+                change <= limiter.max_step_change[i] * (1.0 + 1e-9) + 1e-12,
+                "joint {} change of step {} over {}",
+                i + 1,
+                change,
+                limiter.max_step_change[i]
+            );
+        }
+        prop_assert!(limiter.margin(&q) >= -1e-9, "outside the limits: margin {}", limiter.margin(&q));
+        prop_assert!(r.task_error.is_finite() && r.orientation_error.is_finite());
+        *prev_step = q - *prev;
+        *prev = q;
+        Ok(())
+    };
     for e in events {
         now += 1_000_000;
         let mut skipped = 0;
         let (mut sp, mut st) = (None, None);
         match e {
-            Event::Setpoint(s) => sp = Some(*s),
+            Event::Setpoint(s, t) => {
+                seq = (seq + t.seq_step).max(0);
+                let mut s = Setpoint { seq: seq as u64, ..*s };
+                s.stamp_ns = if t.stamp_ms == 0 { 0 } else { (now as i64 + t.stamp_ms * 1_000_000).max(1) as u64 };
+                ctl.offer(&s, t.origin, now);
+                sp = None;
+            }
             Event::State(q) => {
                 let mut s = JointState { joint_count: N as u32, ..JointState::default() };
                 s.q[..N].copy_from_slice(&q[..N]);
@@ -142,15 +206,17 @@ where
             Event::Pause(ms) => now += ms * 1_000_000,
         }
         ctl.cycle(now, skipped, sp.as_ref(), st.as_ref(), &mut r);
-        let q = rg_core::Vector::<N>::from_fn(|i, _| r.q_ref[i]);
-        prop_assert!(q.iter().all(|v| v.is_finite()), "{:?}", q);
-        for i in 0..N {
-            let step = (q[i] - prev[i]).abs();
-            prop_assert!(step <= limiter.max_step[i] * (1.0 + 1e-9), "joint {} step {}", i + 1, step);
-        }
-        prop_assert!(limiter.margin(&q) >= -1e-9, "outside the limits: margin {}", limiter.margin(&q));
-        prop_assert!(r.task_error.is_finite() && r.orientation_error.is_finite());
-        prev = q;
+        check(&r, &mut prev, &mut prev_step)?;
+    }
+    // Shut down: the arm brakes to rest within the same bounds.
+    ctl.request_stop();
+    let mut cycles = 0;
+    while !ctl.at_rest() {
+        now += 1_000_000;
+        ctl.cycle(now, 0, None, None, &mut r);
+        check(&r, &mut prev, &mut prev_step)?;
+        cycles += 1;
+        prop_assert!(cycles < 2000, "still moving after 2 s of braking");
     }
     prop_assert_eq!(ctl.guard_trips(), 0);
     Ok(())
@@ -159,16 +225,18 @@ where
 proptest! {
     #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
 
-    /// Whatever arrives, every reference is finite, inside the joint limits and within the
-    /// velocity bound of the previous one, and the guard never has to step in: the planar arm.
+    /// Whatever arrives, however timed (any rate, gaps, reorderings, replays, two sources), every
+    /// reference is finite, inside the joint limits and within the velocity and acceleration
+    /// bounds, shutdown included, and the guard never has to step in: the planar arm.
     #[test]
     fn the_controller_never_publishes_a_bad_reference(
         events in proptest::collection::vec(any_event(2, 1.0), 1..300),
         closed in any::<bool>(),
         method in prop_oneof![Just(Method::Rg), Just(Method::Pg), Just(Method::Ps)],
+        stream in any_stream(),
     ) {
         let sc = Scenario::load(&common::config_dir().join("paper/fig2.toml")).expect("fig2");
-        drive::<_, _, 4, 2, 2>(&sc, sc.planar_model::<4>().expect("4 joints"), method, closed, &events)?;
+        drive::<_, _, 4, 2, 2>(&sc, sc.planar_model::<4>().expect("4 joints"), method, closed, stream, &events)?;
     }
 
     /// The same for the Panda's pose task: 6-D setpoints of any norm and rotation.
@@ -177,9 +245,10 @@ proptest! {
         events in proptest::collection::vec(any_event(6, 0.2), 1..300),
         closed in any::<bool>(),
         method in prop_oneof![Just(Method::Rg), Just(Method::Pg), Just(Method::Ps)],
+        stream in any_stream(),
     ) {
         let sc = Scenario::load(&common::config_dir().join("robots/panda_circle.toml")).expect("panda");
-        drive::<_, _, 7, 6, 1>(&sc, sc.pose_model().expect("pose"), method, closed, &events)?;
+        drive::<_, _, 7, 6, 1>(&sc, sc.pose_model().expect("pose"), method, closed, stream, &events)?;
     }
 }
 
@@ -203,6 +272,7 @@ proptest! {
             Just("rate_hz"), Just("alpha"), Just("state_timeout_ms"), Just("setpoint_timeout_ms"),
             Just("max_task_speed"), Just("max_rotation_speed"), Just("max_joint_velocity"),
             Just("plant_lost_cycles"), Just("spin_us"), Just("fifo_priority"), Just("overrun_fault_periods"),
+            Just("max_joint_acceleration"), Just("interpolation_delay_ms"), Just("max_extrapolation_ms"),
         ],
         value in prop_oneof![
             Just("0".to_string()), Just("-1.0".to_string()), Just("nan".to_string()), Just("inf".to_string()),
@@ -238,7 +308,10 @@ fn documented_range(key: &str, value: &str) -> bool {
         | "setpoint_timeout_ms"
         | "max_task_speed"
         | "max_rotation_speed"
-        | "max_joint_velocity" => positive,
+        | "max_joint_velocity"
+        | "max_joint_acceleration" => positive,
+        // With the default setpoint timeout (100 ms), the other one 0.
+        "interpolation_delay_ms" | "max_extrapolation_ms" => float.is_some_and(|v| (0.0..100.0).contains(&v)),
         "plant_lost_cycles" => integer.is_some_and(|v| (1..=u32::MAX as i64).contains(&v)),
         "spin_us" => integer.is_some_and(|v| (0..1000).contains(&v)),
         "fifo_priority" => integer.is_some_and(|v| (0..=99).contains(&v)),

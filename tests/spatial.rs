@@ -121,6 +121,7 @@ fn rg_with_h1_stays_inside_the_limits_on_a_6d_circle_where_ps_leaves_them() {
     let mut ps = PseudoInverse::<7, 6>::new(cfg);
     let limiter = JointLimiter::new(&chain.limits, 1e-3);
     let (mut q_rg, mut q_ps) = (q0, q0);
+    let mut dq_rg = Vector::<7>::zeros();
     let (mut rg_margin, mut ps_margin, mut worst_error, mut min_scale, mut clamps) =
         (f64::INFINITY, f64::INFINITY, 0f64, 1f64, 0);
     let mut lap_ends = vec![];
@@ -128,7 +129,8 @@ fn rg_with_h1_stays_inside_the_limits_on_a_6d_circle_where_ps_leaves_them() {
         let input = StepInput { q: q_rg, p_current: target(k), p_next: target(k + 1), alpha: 0.1 };
         let out = rg.step(&task, &h, &input);
         assert_eq!(out.status, StepStatus::Ok);
-        let limited = limiter.limit(&q_rg, &out.q_next);
+        let limited = limiter.limit(&q_rg, &dq_rg, &out.q_next);
+        dq_rg = limited.q_next - q_rg;
         clamps += (limited.clamped != 0) as usize;
         min_scale = min_scale.min(out.scale * limited.scale);
         q_rg = limited.q_next;

@@ -37,11 +37,14 @@ fn the_panda_pose_task_runs_live_with_a_servo_plant() {
     // The Panda's own velocity limits (2.175 rad/s for joints 1-4 at 1 kHz), not the cap of 3.
     let b0 = report["safety"]["allowed_joint_steps"][0].as_f64().expect("bound");
     assert!((b0 - 2.175e-3).abs() < 1e-12, "{b0}");
-    // The reference tracks the pose: position within 0.1 mm, orientation within 0.01°, unless a
+    // The reference tracks the pose: position within 1 mm, orientation within 0.01°, unless a
     // stall of the loaded machine made the harness's stream jump (then the controller approaches
     // at the task speed, TARGET_LIMITED, and the error comes back down).
+    // H1's self-motion starts from rest at the Panda's acceleration limits (7.5-20 rad/s²):
+    // for its first ~0.2 s the whole step is scaled, the task part with it, so the position
+    // lags by up to ~0.5 mm, then the correction closes it (the final error below).
     if report.pointer("/status_counts/target_limited").is_none() {
-        assert!(f(&report, "/tracking/max_position_error_mm") < 0.1, "{report:#}");
+        assert!(f(&report, "/tracking/max_position_error_mm") < 1.0, "{report:#}");
         assert!(f(&report, "/tracking/max_orientation_error_deg") < 0.01, "{report:#}");
     }
     assert!(f(&report, "/tracking/final_task_error") < 1e-4, "{report:#}");
@@ -96,7 +99,9 @@ fn live_equals_offline_for_the_panda_pose_task() {
         &out.join("live"),
         &[],
     );
-    assert_eq!(u(&report, "/cycles"), 999, "one cycle per path sample");
+    // One cycle per path sample, then the braking cycles of the shutdown.
+    let braking = report.pointer("/status_counts/braking").and_then(serde_json::Value::as_u64).unwrap_or(0);
+    assert_eq!(u(&report, "/cycles") - braking, 999, "one cycle per path sample");
     assert_eq!(u(&report, "/allocations_in_cycle"), 0);
     common::assert_live_equals_offline(&out.join("live"), "panda_line", &out.join("offline"));
 }

@@ -1,0 +1,97 @@
+//! Setpoint streams through the real processes: a slow stream interpolated, with and without
+//! feed-forward; a stream that stops mid-motion ends in a decelerating stop; a second source,
+//! a replay and a late burst are refused or absorbed; the velocity and acceleration bounds hold
+//! throughout.
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+
+mod common;
+use common::{check_clean_run, f, harness_run, u};
+
+/// `config/panda.toml` with these `[controller]` lines added, written into `dir`.
+fn panda_with(dir: &Path, name: &str, controller: &str) -> PathBuf {
+    let base = std::fs::read_to_string(common::config_dir().join("panda.toml")).expect("panda.toml");
+    let scenario = common::config_dir().join("robots/panda_circle.toml");
+    let text = base
+        .replace("scenario = \"robots/panda_circle.toml\"", &format!("scenario = {:?}", scenario.to_string_lossy()))
+        .replace("[controller]\n", &format!("[controller]\n{controller}\n"));
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).expect("config");
+    path
+}
+
+fn count(report: &Value, key: &str) -> u64 {
+    report.pointer(key).and_then(Value::as_u64).unwrap_or(0)
+}
+
+/// A 100 Hz pose stream into the 1 kHz Panda controller, interpolated over 20 ms: the path is
+/// tracked to a fraction of a millimetre, with feed-forward (Hermite segments) as without
+/// (linear), and never beyond the joints' velocity or acceleration bounds.
+#[test]
+fn a_100_hz_stream_is_interpolated_into_a_smooth_1_khz_reference() {
+    let dir = common::temp_dir("stream-100hz");
+    let config = panda_with(&dir, "panda100", "interpolation_delay_ms = 20.0\nmax_extrapolation_ms = 20.0");
+    let mut errors = Vec::new();
+    for (tag, extra) in [("linear", vec![]), ("feed_forward", vec!["--feed-forward"])] {
+        let mut args = vec!["--setpoint-rate", "100", "--duration", "3", "--stream-jitter-us", "2000"];
+        args.extend(extra);
+        let report = harness_run(&config, &common::unique_instance(tag), &dir.join(tag), &args);
+        check_clean_run(&report);
+        assert!(f(&report, "/safety/max_step_change_over_bound") <= 1.0 + 1e-6, "{report:#}");
+        let mm = f(&report, "/tracking/path/max_position_error_mm");
+        let deg = f(&report, "/tracking/path/max_orientation_error_deg");
+        assert!(mm < 0.5 && deg < 0.1, "{tag}: {mm} mm, {deg}° off the path");
+        assert_eq!(count(&report, "/faults/setpoint_check/out_of_order"), 0, "{report:#}");
+        errors.push((tag, mm, deg));
+    }
+    eprintln!("path tracking at 100 Hz, 20 ms delay: {errors:?}");
+}
+
+/// The stream stops mid-motion (`pause`): the target ends at the last setpoint (and the short
+/// extrapolation), then the stream goes stale; the reference decelerates to rest within the
+/// acceleration bound (`braking`) instead of freezing, and resumes when the stream does.
+#[test]
+fn a_stream_that_stops_mid_motion_ends_in_a_decelerating_stop() {
+    let dir = common::temp_dir("stream-stop");
+    let config = panda_with(&dir, "panda_stop", "interpolation_delay_ms = 10.0\nmax_extrapolation_ms = 20.0");
+    let report = harness_run(
+        &config,
+        &common::unique_instance("stop"),
+        &dir.join("out"),
+        &["--duration", "3", "--inject", "pause@1+0.5"],
+    );
+    check_clean_run(&report);
+    assert!(count(&report, "/status_counts/stale") > 300, "{report:#}");
+    assert!(count(&report, "/status_counts/extrapolating") > 0, "{report:#}");
+    assert!(count(&report, "/status_counts/acceleration_limited") + count(&report, "/status_counts/braking") > 0);
+    assert!(f(&report, "/safety/max_step_change_over_bound") <= 1.0 + 1e-6, "{report:#}");
+}
+
+/// A second publisher, a replayed `seq` and a burst of late setpoints: the second source and the
+/// replay are refused with their own codes and counted; the burst's setpoints are in order and
+/// used; the arm follows the first source throughout, within its bounds.
+#[test]
+fn a_second_source_and_a_replay_are_refused() {
+    let dir = common::temp_dir("stream-sources");
+    let config = panda_with(&dir, "panda_src", "interpolation_delay_ms = 5.0");
+    let report = harness_run(
+        &config,
+        &common::unique_instance("sources"),
+        &dir.join("out"),
+        &["--duration", "2.5", "--inject", "second_source@0.5+0.3,replay@1.2+0.05,late_burst@1.6+0.05"],
+    );
+    check_clean_run(&report);
+    assert!(u(&report, "/other_source_setpoints") >= 200, "{report:#}");
+    assert!(count(&report, "/faults/setpoint_check/other_source") > 0, "{report:#}");
+    assert!(count(&report, "/faults/setpoint_check/out_of_order") > 0, "{report:#}");
+    assert!(
+        u(&report, "/refused_setpoints") >= u(&report, "/other_source_setpoints") + 40,
+        "the replays refused too: {} refused, {} from the other source, checks {}",
+        u(&report, "/refused_setpoints"),
+        u(&report, "/other_source_setpoints"),
+        report["faults"]["setpoint_check"]
+    );
+    // The late burst holds the target for 50 ms (the arm stops, 4 mm behind), then catches up.
+    assert!(f(&report, "/tracking/path/max_position_error_mm") < 10.0, "the first source was followed: {report:#}");
+}
