@@ -29,7 +29,9 @@ fn default_job_runs_cleanly_over_shared_memory() {
     }
     let csv = std::fs::read_to_string(out.join("trajectory.csv")).expect("trajectory.csv");
     assert!(csv.starts_with("k,q1,q2,q3,q4,theta1,theta2,theta3,theta4,px,py,H,basis,task_error\n"));
-    assert_eq!(csv.lines().count() as u64, u(&report, "/cycles") + 2, "header, k = 0, one row per cycle");
+    // The shutdown's braking cycles are holds, not steps of the scheme: not rows.
+    let braking = report.pointer("/status_counts/braking").and_then(|v| v.as_u64()).unwrap_or(0);
+    assert_eq!(csv.lines().count() as u64, u(&report, "/cycles") + 2 - braking, "header, k = 0, one row per step");
 }
 
 #[test]
@@ -46,8 +48,11 @@ fn closed_loop_with_a_servo_plant_stays_bounded() {
     .expect("config");
     let report = harness_run(&config, &common::unique_instance("closed"), &dir.join("out"), &[]);
     check_clean_run(&report);
-    // The servo lags the reference, so the task error is larger than in open loop, but bounded.
-    assert!(f(&report, "/tracking/max_task_error") < 0.1, "{report:#}");
+    // The servo lags the reference, and a real arm's limits (3 rad/s, 30 rad/s², 1 unit/s) slow
+    // the reference on the cosine-timed path (peak speed π/2 of the mean), so the task error is
+    // larger than in open loop (0.14 measured), but bounded, and closed by the end.
+    assert!(f(&report, "/tracking/max_task_error") < 0.25, "{report:#}");
+    assert!(f(&report, "/tracking/final_task_error") < 1e-6, "{report:#}");
 }
 
 #[test]
