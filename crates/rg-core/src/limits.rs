@@ -141,7 +141,7 @@ impl<const N: usize> JointLimiter<N> {
         if !n.is_finite() || n <= 1.0 {
             return Vector::zeros();
         }
-        let k = n.floor();
+        let k = crate::math::floor(n);
         dq * ((k * n - k * (k + 1.0) / 2.0) / n)
     }
 

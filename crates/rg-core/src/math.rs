@@ -15,3 +15,8 @@ pub(crate) fn sqrt(x: f64) -> f64 {
 pub(crate) fn atan2(y: f64, x: f64) -> f64 {
     <f64 as nalgebra::RealField>::atan2(y, x)
 }
+
+#[inline(always)]
+pub(crate) fn floor(x: f64) -> f64 {
+    <f64 as ComplexField>::floor(x)
+}
