@@ -9,5 +9,6 @@ pub mod bench;
 pub mod live;
 pub mod paper;
 pub mod plot;
+pub mod streams;
 
 pub use rg_config::ConfigError;

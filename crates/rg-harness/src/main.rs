@@ -91,6 +91,31 @@ enum Command {
         #[arg(long)]
         compare: Vec<PathBuf>,
     },
+    /// Tracking against setpoint rate, interpolation delay and feed-forward, measured in one run
+    /// (README "Setpoint streams"): a table, a plot, a JSON.
+    Streams {
+        /// The job.
+        #[arg(long, default_value = "config/panda.toml")]
+        config: PathBuf,
+        /// Output directory.
+        #[arg(long, default_value = "runs/streams")]
+        out: PathBuf,
+        /// Seconds per run.
+        #[arg(long, default_value_t = 4.0)]
+        duration: f64,
+        /// Setpoint rates, Hz.
+        #[arg(long, value_delimiter = ',', default_value = "1000,250,100,30")]
+        rate: Vec<f64>,
+        /// Interpolation delays, ms.
+        #[arg(long, value_delimiter = ',', default_value = "0,40")]
+        delay: Vec<f64>,
+        /// Instance prefix.
+        #[arg(long, default_value = "streams")]
+        instance: String,
+        /// Directory of rg-controller and rg-plant.
+        #[arg(long)]
+        bin_dir: Option<PathBuf>,
+    },
     /// The IPC floor's echo process (started by `bench`): answers each setpoint at once.
     Echo {
         /// Instance to serve.
@@ -141,6 +166,24 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Kinematics { robot, q } => kinematics_cmd(&robot, &q),
         Command::Echo { instance, cpu } => rg_harness::bench::floor::echo(&instance, cpu),
+        Command::Streams { config, out, duration, rate, delay, instance, bin_dir } => {
+            let opts = rg_harness::streams::StreamsOptions {
+                config,
+                out: out.clone(),
+                duration_s: duration,
+                rates_hz: rate,
+                delays_ms: delay,
+                instance,
+                bin_dir,
+            };
+            let rows = rg_harness::streams::run(&opts)?;
+            println!("{}", rg_harness::streams::table(&rows));
+            println!("wrote {}", out.display());
+            if rows.iter().any(|r| r.violations > 0) {
+                anyhow::bail!("a reference exceeded its velocity or acceleration bound");
+            }
+            Ok(())
+        }
         Command::Bench { config, out, duration, rate, instance, bin_dir, compare } => {
             let rates_hz = if rate.is_empty() { vec![1000.0, 10_000.0] } else { rate };
             let opts = rg_harness::bench::BenchOptions {

@@ -175,7 +175,12 @@ fn fixed_rate(rate: f64, duration: &toml::Value) -> [(&'static str, &'static str
 }
 
 /// Write a phase's config: `base` with `controller`/`harness` keys replaced.
-fn phase_config(base: &Path, dir: &Path, name: &str, set: &[(&str, &str, toml::Value)]) -> anyhow::Result<PathBuf> {
+pub(crate) fn phase_config(
+    base: &Path,
+    dir: &Path,
+    name: &str,
+    set: &[(&str, &str, toml::Value)],
+) -> anyhow::Result<PathBuf> {
     let text = std::fs::read_to_string(base).with_context(|| format!("reading {}", base.display()))?;
     let mut doc: toml::Table = toml::from_str(&text).with_context(|| format!("parsing {}", base.display()))?;
     let base_dir = base.parent().unwrap_or(Path::new(".")).canonicalize().unwrap_or_default();
