@@ -95,3 +95,29 @@ fn a_second_source_and_a_replay_are_refused() {
     // The late burst holds the target for 50 ms (the arm stops, 4 mm behind), then catches up.
     assert!(f(&report, "/tracking/path/max_position_error_mm") < 10.0, "the first source was followed: {report:#}");
 }
+
+/// `rg-harness streams`, one rate and one delay: both feed-forward choices run, and the table,
+/// the plot and the JSON are written.
+#[test]
+fn the_streams_sweep_writes_its_table_and_plot() {
+    let out = common::temp_dir("stream-sweep");
+    let status = std::process::Command::new(common::bin_dir().join("rg-harness"))
+        .args(["streams", "--rate", "100", "--delay", "20", "--duration", "1", "--instance"])
+        .arg(common::unique_instance("sweep"))
+        .arg("--config")
+        .arg(common::config_dir().join("panda.toml"))
+        .arg("--out")
+        .arg(&out)
+        .arg("--bin-dir")
+        .arg(common::bin_dir())
+        .output()
+        .expect("rg-harness streams");
+    assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
+    let rows: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("streams.json")).expect("json")).expect("JSON");
+    assert_eq!(rows.as_array().map(Vec::len), Some(2), "{rows:#}");
+    for r in rows.as_array().into_iter().flatten() {
+        assert_eq!(u(r, "/violations"), 0, "{r:#}");
+    }
+    assert!(out.join("tracking.png").exists() && out.join("streams.md").exists());
+}
