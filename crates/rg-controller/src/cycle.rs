@@ -16,7 +16,11 @@
 //! 3. `q^k` is the controller's own reference (open loop, triggered), or the newest measured
 //!    state if it is fresh (closed loop). Without a fresh state: the own reference and
 //!    `PLANT_LOST`; after `plant_lost_cycles` such cycles in a row (counted once a first state
-//!    arrived) [`fault::PLANT_LOST`] latches.
+//!    arrived) [`fault::PLANT_LOST`] latches. A joint state is fresh by its *arrival*, not its
+//!    `stamp_ns`. A state whose `status` is non-zero (the driver's
+//!    [`rg_ipc::messages::drive_status`]: drive fault, emergency stop, not enabled, reference
+//!    refused) latches [`fault::DRIVE`] in every mode; a reset clears it once the driver
+//!    reports 0 again.
 //! 4. The arm holds (no resolver step) while a fault is latched (`FAULT`), before the first
 //!    accepted setpoint (`NO_SETPOINT`), when the newest valid setpoint is older than
 //!    `setpoint_timeout` (`STALE`), and once shutting down. Holding *decelerates* the previous
@@ -147,6 +151,8 @@ pub struct Controller<K, O, const N: usize, const M: usize, const R: usize> {
     check: u32,
     q_measured: Vector<N>,
     measured_ns: Option<u64>,
+    /// The newest joint state's `status` (the driver's word).
+    drive_status: u32,
     lost_cycles: u32,
     fault: u32,
     seq: u64,
@@ -212,6 +218,7 @@ where
             check: setpoint_check::OK,
             q_measured: q,
             measured_ns: None,
+            drive_status: 0,
             lost_cycles: 0,
             fault: fault::NONE,
             seq: 0,
@@ -345,6 +352,7 @@ where
         if state.layout_version != LAYOUT_VERSION || state.joint_count as usize != N {
             return;
         }
+        self.drive_status = state.status;
         let q = Vector::<N>::from_fn(|i, _| state.q[i]);
         if q.iter().all(|v| v.is_finite()) {
             self.q_measured = q;
@@ -394,8 +402,15 @@ where
                 }
             }
         }
+        if self.drive_status != 0 && self.fault == fault::NONE {
+            self.fault = fault::DRIVE;
+        }
         if reset && self.fault != fault::NONE && s.fault_reset == FaultReset::Command {
-            let cause_gone = self.fault != fault::PLANT_LOST || fresh;
+            let cause_gone = match self.fault {
+                fault::PLANT_LOST => fresh,
+                fault::DRIVE => self.drive_status == 0,
+                _ => true,
+            };
             if cause_gone {
                 self.fault = fault::NONE;
                 self.overruns.reset();
@@ -685,6 +700,29 @@ mod tests {
         let reset = Setpoint { seq: 3, ..reset };
         let rep = c.cycle(162 * MS, 0, Some(&reset), Some(&state_at(&held)), &mut r);
         assert_eq!(rep.status & (status::FAULT | status::PLANT_LOST), 0);
+        assert_eq!(r.fault, fault::NONE);
+    }
+
+    /// A driver reporting a fault (or an emergency stop) latches `drive`; the arm brakes and
+    /// holds; a reset clears it only once the driver reports 0 again.
+    #[test]
+    fn the_drivers_status_latches_a_fault_until_it_clears_and_a_reset_comes() {
+        let mut c = controller(Mode::OpenLoop);
+        let mut r = JointReference::default();
+        let q = *c.q();
+        let p0 = c.kinematics().task(&q);
+        c.cycle(0, 0, Some(&Setpoint::new(1, 0, &[p0[0], p0[1]])), Some(&state_at(&q)), &mut r);
+        assert_eq!(r.fault, fault::NONE);
+        let estop = JointState { status: rg_ipc::messages::drive_status::EMERGENCY_STOP, ..state_at(&q) };
+        let rep = c.cycle(MS, 0, None, Some(&estop), &mut r);
+        assert_ne!(rep.status & status::FAULT, 0);
+        assert_eq!(r.fault, fault::DRIVE);
+        let reset = |seq| Setpoint { flags: Setpoint::FLAG_RESET, ..Setpoint::new(seq, 0, &[p0[0], p0[1]]) };
+        c.cycle(2 * MS, 0, Some(&reset(2)), Some(&estop), &mut r);
+        assert_eq!(r.fault, fault::DRIVE, "still pressed: the reset does nothing");
+        c.cycle(3 * MS, 0, None, Some(&state_at(&q)), &mut r);
+        assert_eq!(r.fault, fault::DRIVE, "released, but latched until a reset");
+        c.cycle(4 * MS, 0, Some(&reset(3)), Some(&state_at(&q)), &mut r);
         assert_eq!(r.fault, fault::NONE);
     }
 

@@ -60,6 +60,14 @@ extern "C" {
 #define RG_FAULT_NONE 0u
 #define RG_FAULT_PLANT_LOST 1u
 #define RG_FAULT_OVERRUNS 2u
+#define RG_FAULT_DRIVE 3u
+
+/* RgJointState.status bits (any non-zero status latches RG_FAULT_DRIVE). */
+#define RG_DRIVE_STATUS_OK 0u
+#define RG_DRIVE_STATUS_DRIVE_FAULT (1u << 0)
+#define RG_DRIVE_STATUS_EMERGENCY_STOP (1u << 1)
+#define RG_DRIVE_STATUS_NOT_ENABLED (1u << 2)
+#define RG_DRIVE_STATUS_REFERENCE_REFUSED (1u << 3)
 
 /* RgSetpoint.flags */
 #define RG_SETPOINT_FLAG_FEED_FORWARD 1u
@@ -113,10 +121,10 @@ typedef struct RgJointState {
     uint32_t layout_version;
     uint32_t joint_count;          /* valid entries of q */
     uint64_t seq;                  /* from 1 */
-    uint64_t stamp_ns;             /* measurement time */
+    uint64_t stamp_ns;             /* measurement time (freshness is judged by arrival) */
     uint64_t reference_seq;        /* the newest reference seq applied (0: none) */
     double q[RG_MAX_JOINTS];       /* measured joints, rad */
-    uint32_t status;               /* 0 = ok; driver-defined bits above */
+    uint32_t status;               /* RG_DRIVE_STATUS_* (0 = ok; bits 16-31 driver-specific) */
     uint32_t _reserved;            /* zero */
     uint64_t reference_received_ns; /* when reference_seq was taken in (0: none yet) */
 } RgJointState;

@@ -57,7 +57,7 @@
 //! | | stamp_ns | 16 | u64 |
 //! | | reference_seq | 24 | u64 (the reference this state reflects) |
 //! | | q | 32 | [f64; 8] |
-//! | | status | 96 | u32 (0 = ok; driver-defined bits above) |
+//! | | status | 96 | u32 ([`drive_status`]; non-zero latches [`fault::DRIVE`]) |
 //! | | _reserved | 100 | u32 |
 //! | | reference_received_ns | 104 | u64 (when that reference was taken in; 0: none) |
 //! | `ControllerTelemetry` (112 B) | layout_version | 0 | u32 |
@@ -207,6 +207,8 @@ pub mod fault {
     pub const PLANT_LOST: u32 = 1;
     /// Overruns skipped more periods in a burst than the configured limit.
     pub const OVERRUNS: u32 = 2;
+    /// The servo driver reported a non-zero `JointState::status` ([`super::drive_status`]).
+    pub const DRIVE: u32 = 3;
 
     /// The code's name (`unknown` for a code not defined here).
     pub fn name(code: u32) -> &'static str {
@@ -214,9 +216,35 @@ pub mod fault {
             NONE => "none",
             PLANT_LOST => "plant_lost",
             OVERRUNS => "overruns",
+            DRIVE => "drive",
             _ => "unknown",
         }
     }
+}
+
+/// Bits of `JointState::status`, set by the servo driver. Any non-zero status (these bits, or
+/// driver-specific ones in bits 16–31; bits 4–15 are reserved, zero) latches [`fault::DRIVE`]:
+/// the controller brakes to rest and holds until a setpoint with `FLAG_RESET` arrives while the
+/// driver reports 0 again (with `fault_reset = "command"`).
+pub mod drive_status {
+    /// All well.
+    pub const OK: u32 = 0;
+    /// The drive reports a fault.
+    pub const DRIVE_FAULT: u32 = 1 << 0;
+    /// The emergency stop is pressed.
+    pub const EMERGENCY_STOP: u32 = 1 << 1;
+    /// The drives are not enabled (brakes on, not in the commanded mode).
+    pub const NOT_ENABLED: u32 = 1 << 2;
+    /// The driver refused a reference (out of its own limits).
+    pub const REFERENCE_REFUSED: u32 = 1 << 3;
+
+    /// Every defined bit with its name.
+    pub const NAMES: [(u32, &str); 4] = [
+        (DRIVE_FAULT, "drive_fault"),
+        (EMERGENCY_STOP, "emergency_stop"),
+        (NOT_ENABLED, "not_enabled"),
+        (REFERENCE_REFUSED, "reference_refused"),
+    ];
 }
 
 /// A task-space target for the controller.
@@ -318,13 +346,15 @@ pub struct JointState {
     pub joint_count: u32,
     /// Sequence number, from 1.
     pub seq: u64,
-    /// Measurement time, CLOCK_MONOTONIC ns.
+    /// Measurement time, CLOCK_MONOTONIC ns. For the record and latency figures only: the
+    /// controller judges a state's freshness by its *arrival* (its own clock when it took the
+    /// state in), so a driver with a wrong or coarse clock cannot make an old state look fresh.
     pub stamp_ns: u64,
     /// The newest reference `seq` applied when this was measured (0: none).
     pub reference_seq: u64,
     /// Measured joints, rad.
     pub q: [f64; MAX_JOINTS],
-    /// 0 = ok; driver-defined error bits otherwise.
+    /// [`drive_status`] bits (0 = ok); any non-zero value latches [`fault::DRIVE`].
     pub status: u32,
     /// Zero.
     pub _reserved: u32,
@@ -469,7 +499,7 @@ mod tests {
         for code in 0..=setpoint_check::BAD_STAMP {
             assert_ne!(setpoint_check::name(code), "unknown");
         }
-        for code in 0..=fault::OVERRUNS {
+        for code in 0..=fault::DRIVE {
             assert_ne!(fault::name(code), "unknown");
         }
         assert_eq!(fault::name(99), "unknown");

@@ -97,8 +97,12 @@ fn expectations() -> Vec<(String, u64)> {
     for code in setpoint_check::OK..=setpoint_check::BAD_STAMP {
         v.push((format!("RG_CHECK_{}", setpoint_check::name(code).to_uppercase()), code.into()));
     }
-    for code in fault::NONE..=fault::OVERRUNS {
+    for code in fault::NONE..=fault::DRIVE {
         v.push((format!("RG_FAULT_{}", fault::name(code).to_uppercase()), code.into()));
+    }
+    v.push(("RG_DRIVE_STATUS_OK".into(), rg_ipc::messages::drive_status::OK.into()));
+    for (bit, name) in rg_ipc::messages::drive_status::NAMES {
+        v.push((format!("RG_DRIVE_STATUS_{}", name.to_uppercase()), bit.into()));
     }
     v.push(("RG_SETPOINT_FLAG_FEED_FORWARD".into(), Setpoint::FLAG_FEED_FORWARD.into()));
     v.push(("RG_SETPOINT_FLAG_RESET".into(), Setpoint::FLAG_RESET.into()));
