@@ -1,0 +1,256 @@
+//! The contract from Python (`crates/rg-ipc/python/`), tested against the Rust side: every
+//! struct's size and offsets against `offset_of!`, and the real `rg-controller` in closed loop
+//! driven by the Python example planner with the Python example servo driver in its loop.
+//!
+//! Set-up needs nothing by hand: the first test makes a virtual environment under `target/`
+//! with `python3 -m venv` and installs `iceoryx2==0.9.3` (the wheel of the Rust pin) from PyPI
+//! into it; later runs reuse it.
+use std::os::fd::AsRawFd as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use rg_ipc::{ControllerTelemetry, JointReference, JointState, Setpoint};
+use serde_json::Value;
+
+mod common;
+
+/// The iceoryx2 wheel, the same version as the Rust crate.
+const ICEORYX2: &str = "iceoryx2==0.9.3";
+
+fn python_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("crates/rg-ipc/python")
+}
+
+/// `target/python-iceoryx2-0.9.3/bin/python`, made on first use (under a file lock: the tests
+/// of this file run in parallel processes).
+fn python() -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/python-iceoryx2-0.9.3");
+    std::fs::create_dir_all(dir.parent().expect("target")).expect("target dir");
+    let lock = std::fs::File::create(dir.with_extension("lock")).expect("lock file");
+    // SAFETY: flock(2) on a file descriptor we own; released when `lock` is dropped.
+    assert_eq!(unsafe { libc::flock(lock.as_raw_fd(), libc::LOCK_EX) }, 0, "flock");
+    let python = dir.join("bin/python");
+    let ready = dir.join("ready");
+    if !ready.exists() {
+        let _ = std::fs::remove_dir_all(&dir);
+        let ok = Command::new("python3").args(["-m", "venv"]).arg(&dir).status().expect("python3 -m venv");
+        assert!(ok.success(), "python3 -m venv failed");
+        let ok = Command::new(&python)
+            .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", ICEORYX2])
+            .status()
+            .expect("pip install");
+        assert!(ok.success(), "pip install {ICEORYX2} failed");
+        std::fs::write(&ready, ICEORYX2).expect("marker");
+    }
+    python
+}
+
+fn run_python(args: &[&str]) -> std::process::Output {
+    Command::new(python())
+        .args(args)
+        .env("PYTHONPATH", python_dir())
+        .output()
+        .expect("python")
+}
+
+/// `(name, offset)` of every field, and the size, of a Rust message.
+macro_rules! layout {
+    ($t:ty, [$($f:ident),* $(,)?]) => {
+        (core::mem::size_of::<$t>(), vec![$((stringify!($f), core::mem::offset_of!($t, $f))),*])
+    };
+}
+
+#[test]
+fn every_python_struct_has_the_rust_layout_and_type_name() {
+    let script = r#"
+import ctypes, json, rg_ipc
+out = {}
+for m in rg_ipc.MESSAGES:
+    out[m.__name__] = {"size": ctypes.sizeof(m), "type_name": m.type_name(),
+                       "fields": [[n, getattr(m, n).offset] for n, _ in m._fields_]}
+out["constants"] = {"LAYOUT_VERSION": rg_ipc.LAYOUT_VERSION, "FAULT_DRIVE": rg_ipc.Fault.DRIVE,
+                    "OTHER_SOURCE": rg_ipc.SetpointCheck.OTHER_SOURCE, "BRAKING": rg_ipc.Status.BRAKING,
+                    "ESTOP": rg_ipc.DriveStatus.EMERGENCY_STOP, "RELEASE": rg_ipc.FLAG_RELEASE}
+print(json.dumps(out))
+"#;
+    let out = run_python(&["-c", script]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let py: Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let rust = [
+        (
+            "Setpoint",
+            "rg::Setpoint",
+            layout!(
+                Setpoint,
+                [layout_version, task_dim, seq, stamp_ns, flags, source_id, target, feed_forward, _reserved2]
+            ),
+        ),
+        (
+            "JointReference",
+            "rg::JointReference",
+            layout!(
+                JointReference,
+                [
+                    layout_version,
+                    joint_count,
+                    seq,
+                    setpoint_seq,
+                    setpoint_stamp_ns,
+                    cycle_start_ns,
+                    publish_ns,
+                    status,
+                    basis_mask,
+                    objective,
+                    task_error,
+                    q_ref,
+                    setpoint_check,
+                    fault,
+                    orientation_error,
+                    _reserved,
+                ]
+            ),
+        ),
+        (
+            "JointState",
+            "rg::JointState",
+            layout!(
+                JointState,
+                [layout_version, joint_count, seq, stamp_ns, reference_seq, q, status, _reserved, reference_received_ns]
+            ),
+        ),
+        (
+            "ControllerTelemetry",
+            "rg::ControllerTelemetry",
+            layout!(
+                ControllerTelemetry,
+                [
+                    layout_version,
+                    status,
+                    cycle,
+                    cycle_start_ns,
+                    wakeup_lateness_ns,
+                    compute_ns,
+                    overruns,
+                    allocations,
+                    setpoint_age_ns,
+                    guard_trips,
+                    connection_allocations,
+                    longest_skip,
+                    setpoint_check,
+                    fault,
+                    refused_setpoints,
+                    other_source_setpoints,
+                ]
+            ),
+        ),
+    ];
+    for (name, type_name, (size, fields)) in rust {
+        let p = &py[name];
+        assert_eq!(p["size"].as_u64(), Some(size as u64), "{name} size");
+        assert_eq!(p["type_name"], type_name, "{name} type name");
+        let pf: Vec<(String, u64)> = p["fields"]
+            .as_array()
+            .expect("fields")
+            .iter()
+            .map(|f| (f[0].as_str().expect("name").to_string(), f[1].as_u64().expect("offset")))
+            .collect();
+        let rf: Vec<(String, u64)> = fields.iter().map(|(n, o)| (n.to_string(), *o as u64)).collect();
+        assert_eq!(pf, rf, "{name}: every field, in order, at the Rust offset");
+    }
+    let c = &py["constants"];
+    use rg_ipc::messages::{drive_status, fault, setpoint_check, status};
+    assert_eq!(c["LAYOUT_VERSION"].as_u64(), Some(rg_ipc::LAYOUT_VERSION.into()));
+    assert_eq!(c["FAULT_DRIVE"].as_u64(), Some(fault::DRIVE.into()));
+    assert_eq!(c["OTHER_SOURCE"].as_u64(), Some(setpoint_check::OTHER_SOURCE.into()));
+    assert_eq!(c["BRAKING"].as_u64(), Some(status::BRAKING.into()));
+    assert_eq!(c["ESTOP"].as_u64(), Some(drive_status::EMERGENCY_STOP.into()));
+    assert_eq!(c["RELEASE"].as_u64(), Some(Setpoint::FLAG_RELEASE.into()));
+}
+
+/// A closed-loop controller for the main job's arm, interpolating a 100 Hz stream.
+fn write_config(dir: &Path, instance: &str) -> PathBuf {
+    let scenario = common::config_dir().join("paper/fig2.toml");
+    let path = dir.join("python.toml");
+    std::fs::write(
+        &path,
+        format!(
+            "instance = {instance:?}\nscenario = {:?}\n[controller]\nmode = \"closed_loop\"\ninterpolation_delay_ms = 20.0\nmax_extrapolation_ms = 20.0\n",
+            scenario.to_string_lossy()
+        ),
+    )
+    .expect("config");
+    path
+}
+
+struct Kid(std::process::Child);
+
+impl Drop for Kid {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// The Rust controller, the Python servo driver in its loop, the Python planner streaming: every
+/// reference the driver received is finite, none is missing, each within the velocity and
+/// acceleration bounds of the previous one; the planner's stream was followed. Then the driver
+/// reports a drive fault: the controller latches `drive` and brakes to rest.
+#[test]
+fn the_controller_runs_with_a_python_planner_and_a_python_servo_driver() {
+    let py = python();
+    let dir = common::temp_dir("python-peer");
+    let examples = python_dir().join("examples");
+    for (tag, fault_at) in [("clean", None), ("fault", Some("2.0"))] {
+        let instance = common::unique_instance(&format!("python_{tag}"));
+        let config = write_config(&dir, &instance);
+        let controller = Kid(
+            Command::new(common::bin_dir().join("rg-controller"))
+                .arg("--config")
+                .arg(&config)
+                .stderr(std::fs::File::create(dir.join(format!("controller_{tag}.log"))).expect("log"))
+                .spawn()
+                .expect("rg-controller"),
+        );
+        let driver_out = dir.join(format!("driver_{tag}.json"));
+        let mut driver_cmd = Command::new(&py);
+        driver_cmd
+            .arg(examples.join("servo_driver.py"))
+            .args(["--instance", &instance, "--duration", "6", "--out"])
+            .arg(&driver_out)
+            .env("PYTHONPATH", python_dir());
+        if let Some(t) = fault_at {
+            driver_cmd.args(["--fault-at", t]);
+        }
+        let mut driver = Kid(driver_cmd.spawn().expect("servo_driver.py"));
+        let planner = Command::new(&py)
+            .arg(examples.join("planner.py"))
+            .args(["--instance", &instance, "--duration", "4", "--rate", "100"])
+            .env("PYTHONPATH", python_dir())
+            .output()
+            .expect("planner.py");
+        assert!(planner.status.success(), "planner: {}", String::from_utf8_lossy(&planner.stderr));
+        let status = driver.0.wait().expect("driver");
+        assert!(status.success(), "servo driver failed");
+        drop(controller);
+        let d: Value =
+            serde_json::from_str(&std::fs::read_to_string(&driver_out).expect("driver summary")).expect("JSON");
+        let n = d["references"].as_u64().expect("count");
+        assert!(n > 3000, "{tag}: {d}");
+        assert_eq!(d["missing"], 0, "{tag}: every reference arrived: {d}");
+        assert_eq!(d["non_finite"], 0, "{tag}: {d}");
+        // The defaults: 3 rad/s and 30 rad/s² at 1 kHz.
+        assert!(d["max_step"].as_f64().expect("step") <= 3e-3 * (1.0 + 1e-9), "{tag}: {d}");
+        assert!(d["max_step_change"].as_f64().expect("change") <= 3e-5 * (1.0 + 1e-6) + 1e-12, "{tag}: {d}");
+        let answered = d["last_setpoint_seq"].as_u64().expect("seq");
+        match fault_at {
+            None => {
+                assert!(answered >= 390, "{tag}: the planner's 400 setpoints were followed: {d}");
+                assert_eq!(d["last_fault"], 0, "{tag}: {d}");
+            }
+            Some(_) => {
+                assert_eq!(d["last_fault"].as_u64(), Some(rg_ipc::messages::fault::DRIVE.into()), "{tag}: {d}");
+                assert!(d["status"].as_array().expect("bits").iter().any(|b| b == "fault"), "{tag}: {d}");
+            }
+        }
+    }
+}
