@@ -46,11 +46,7 @@ fn python() -> PathBuf {
 }
 
 fn run_python(args: &[&str]) -> std::process::Output {
-    Command::new(python())
-        .args(args)
-        .env("PYTHONPATH", python_dir())
-        .output()
-        .expect("python")
+    Command::new(python()).args(args).env("PYTHONPATH", python_dir()).output().expect("python")
 }
 
 /// `(name, offset)` of every field, and the size, of a Rust message.
@@ -115,7 +111,17 @@ print(json.dumps(out))
             "rg::JointState",
             layout!(
                 JointState,
-                [layout_version, joint_count, seq, stamp_ns, reference_seq, q, status, _reserved, reference_received_ns]
+                [
+                    layout_version,
+                    joint_count,
+                    seq,
+                    stamp_ns,
+                    reference_seq,
+                    q,
+                    status,
+                    _reserved,
+                    reference_received_ns
+                ]
             ),
         ),
         (
@@ -203,14 +209,12 @@ fn the_controller_runs_with_a_python_planner_and_a_python_servo_driver() {
     for (tag, fault_at) in [("clean", None), ("fault", Some("2.0"))] {
         let instance = common::unique_instance(&format!("python_{tag}"));
         let config = write_config(&dir, &instance);
-        let controller = Kid(
-            Command::new(common::bin_dir().join("rg-controller"))
-                .arg("--config")
-                .arg(&config)
-                .stderr(std::fs::File::create(dir.join(format!("controller_{tag}.log"))).expect("log"))
-                .spawn()
-                .expect("rg-controller"),
-        );
+        let controller = Kid(Command::new(common::bin_dir().join("rg-controller"))
+            .arg("--config")
+            .arg(&config)
+            .stderr(std::fs::File::create(dir.join(format!("controller_{tag}.log"))).expect("log"))
+            .spawn()
+            .expect("rg-controller"));
         let driver_out = dir.join(format!("driver_{tag}.json"));
         let mut driver_cmd = Command::new(&py);
         driver_cmd
