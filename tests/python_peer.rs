@@ -9,7 +9,7 @@ use std::os::fd::AsRawFd as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use rg_ipc::{ControllerTelemetry, JointReference, JointState, Setpoint};
+use rg_ipc::Setpoint;
 use serde_json::Value;
 
 mod common;
@@ -49,13 +49,6 @@ fn run_python(args: &[&str]) -> std::process::Output {
     Command::new(python()).args(args).env("PYTHONPATH", python_dir()).output().expect("python")
 }
 
-/// `(name, offset)` of every field, and the size, of a Rust message.
-macro_rules! layout {
-    ($t:ty, [$($f:ident),* $(,)?]) => {
-        (core::mem::size_of::<$t>(), vec![$((stringify!($f), core::mem::offset_of!($t, $f))),*])
-    };
-}
-
 #[test]
 fn every_python_struct_has_the_rust_layout_and_type_name() {
     let script = r#"
@@ -72,96 +65,18 @@ print(json.dumps(out))
     let out = run_python(&["-c", script]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let py: Value = serde_json::from_slice(&out.stdout).expect("JSON");
-    let rust = [
-        (
-            "Setpoint",
-            "rg::Setpoint",
-            layout!(
-                Setpoint,
-                [layout_version, task_dim, seq, stamp_ns, flags, source_id, target, feed_forward, _reserved2]
-            ),
-        ),
-        (
-            "JointReference",
-            "rg::JointReference",
-            layout!(
-                JointReference,
-                [
-                    layout_version,
-                    joint_count,
-                    seq,
-                    setpoint_seq,
-                    setpoint_stamp_ns,
-                    cycle_start_ns,
-                    publish_ns,
-                    status,
-                    basis_mask,
-                    objective,
-                    task_error,
-                    q_ref,
-                    setpoint_check,
-                    fault,
-                    orientation_error,
-                    _reserved,
-                ]
-            ),
-        ),
-        (
-            "JointState",
-            "rg::JointState",
-            layout!(
-                JointState,
-                [
-                    layout_version,
-                    joint_count,
-                    seq,
-                    stamp_ns,
-                    reference_seq,
-                    q,
-                    status,
-                    _reserved,
-                    reference_received_ns
-                ]
-            ),
-        ),
-        (
-            "ControllerTelemetry",
-            "rg::ControllerTelemetry",
-            layout!(
-                ControllerTelemetry,
-                [
-                    layout_version,
-                    status,
-                    cycle,
-                    cycle_start_ns,
-                    wakeup_lateness_ns,
-                    compute_ns,
-                    overruns,
-                    allocations,
-                    setpoint_age_ns,
-                    guard_trips,
-                    connection_allocations,
-                    longest_skip,
-                    setpoint_check,
-                    fault,
-                    refused_setpoints,
-                    other_source_setpoints,
-                ]
-            ),
-        ),
-    ];
-    for (name, type_name, (size, fields)) in rust {
-        let p = &py[name];
-        assert_eq!(p["size"].as_u64(), Some(size as u64), "{name} size");
-        assert_eq!(p["type_name"], type_name, "{name} type name");
+    for m in rg_ipc::layout::messages() {
+        let p = &py[m.name];
+        assert_eq!(p["size"].as_u64(), Some(m.size as u64), "{} size", m.name);
+        assert_eq!(p["type_name"], m.type_name, "{} type name", m.name);
         let pf: Vec<(String, u64)> = p["fields"]
             .as_array()
             .expect("fields")
             .iter()
             .map(|f| (f[0].as_str().expect("name").to_string(), f[1].as_u64().expect("offset")))
             .collect();
-        let rf: Vec<(String, u64)> = fields.iter().map(|(n, o)| (n.to_string(), *o as u64)).collect();
-        assert_eq!(pf, rf, "{name}: every field, in order, at the Rust offset");
+        let rf: Vec<(String, u64)> = m.fields.iter().map(|f| (f.name.to_string(), f.offset as u64)).collect();
+        assert_eq!(pf, rf, "{}: every field, in order, at the Rust offset", m.name);
     }
     let c = &py["constants"];
     use rg_ipc::messages::{drive_status, fault, setpoint_check, status};

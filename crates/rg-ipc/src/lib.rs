@@ -10,6 +10,7 @@
 //!   clean-up, and the allocation-free `newest` / `send` helpers the cycle uses.
 #![deny(missing_docs)]
 
+pub mod layout;
 pub mod messages;
 pub mod names;
 pub mod ports;

@@ -4,89 +4,25 @@
 //! `offset_of!`, the constants). The
 //! header's own static assertions must hold in both languages, and the C++ structs must carry
 //! the `IOX2_TYPE_NAME` iceoryx2's C++ binding matches against the Rust `#[type_name]`.
-use core::mem::{offset_of, size_of};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use rg_ipc::messages::{fault, setpoint_check, status};
-use rg_ipc::{ControllerTelemetry, JointReference, JointState, Setpoint, LAYOUT_VERSION, MAX_JOINTS, MAX_TASK};
-
-/// The size of the field `f` selects (so a `float` in place of a `double` is caught, which the
-/// offsets alone may not show).
-fn field_size<T, F>(_f: fn(&T) -> &F) -> usize {
-    size_of::<F>()
-}
+use rg_ipc::{Setpoint, LAYOUT_VERSION, MAX_JOINTS, MAX_TASK};
 
 /// Every `(C expression, Rust value)` pair the header must agree on: each struct's size, each
-/// field's offset and size, each constant.
+/// field's offset and size (so a `float` in place of a `double` is caught, which the offsets
+/// alone may not show), each constant.
 fn expectations() -> Vec<(String, u64)> {
     let mut v: Vec<(String, u64)> = Vec::new();
-    macro_rules! layout {
-        ($rust:ty, $c:literal, [$($field:ident),* $(,)?]) => {
-            v.push((format!("sizeof({})", $c), size_of::<$rust>() as u64));
-            $(
-                v.push((format!("offsetof({}, {})", $c, stringify!($field)), offset_of!($rust, $field) as u64));
-                v.push((
-                    format!("sizeof((({} *)0)->{})", $c, stringify!($field)),
-                    field_size(|m: &$rust| &m.$field) as u64,
-                ));
-            )*
-        };
+    for m in rg_ipc::layout::messages() {
+        let c = format!("Rg{}", m.name);
+        v.push((format!("sizeof({c})"), m.size as u64));
+        for f in &m.fields {
+            v.push((format!("offsetof({c}, {})", f.name), f.offset as u64));
+            v.push((format!("sizeof((({c} *)0)->{})", f.name), f.size as u64));
+        }
     }
-    layout!(
-        Setpoint,
-        "RgSetpoint",
-        [layout_version, task_dim, seq, stamp_ns, flags, source_id, target, feed_forward, _reserved2]
-    );
-    layout!(
-        JointReference,
-        "RgJointReference",
-        [
-            layout_version,
-            joint_count,
-            seq,
-            setpoint_seq,
-            setpoint_stamp_ns,
-            cycle_start_ns,
-            publish_ns,
-            status,
-            basis_mask,
-            objective,
-            task_error,
-            q_ref,
-            setpoint_check,
-            fault,
-            orientation_error,
-            _reserved,
-        ]
-    );
-    layout!(
-        JointState,
-        "RgJointState",
-        [layout_version, joint_count, seq, stamp_ns, reference_seq, q, status, _reserved, reference_received_ns]
-    );
-    layout!(
-        ControllerTelemetry,
-        "RgControllerTelemetry",
-        [
-            layout_version,
-            status,
-            cycle,
-            cycle_start_ns,
-            wakeup_lateness_ns,
-            compute_ns,
-            overruns,
-            allocations,
-            setpoint_age_ns,
-            guard_trips,
-            connection_allocations,
-            longest_skip,
-            setpoint_check,
-            fault,
-            refused_setpoints,
-            other_source_setpoints,
-        ]
-    );
     v.push(("RG_LAYOUT_VERSION".into(), LAYOUT_VERSION.into()));
     v.push(("RG_MAX_JOINTS".into(), MAX_JOINTS as u64));
     v.push(("RG_MAX_TASK".into(), MAX_TASK as u64));
@@ -111,12 +47,9 @@ fn expectations() -> Vec<(String, u64)> {
 }
 
 /// The C structs and the Rust `#[type_name]`s they must carry for iceoryx2's C++ binding.
-const TYPE_NAMES: [(&str, &str); 4] = [
-    ("RgSetpoint", "rg::Setpoint"),
-    ("RgJointReference", "rg::JointReference"),
-    ("RgJointState", "rg::JointState"),
-    ("RgControllerTelemetry", "rg::ControllerTelemetry"),
-];
+fn type_names() -> Vec<(String, &'static str)> {
+    rg_ipc::layout::messages().iter().map(|m| (format!("Rg{}", m.name), m.type_name)).collect()
+}
 
 fn include_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("include")
@@ -150,7 +83,7 @@ fn probe_source(expect: &[(String, u64)], cpp: bool) -> String {
         s += &format!("    printf(\"%s %llu\\n\", \"{expr}\", (unsigned long long)({expr}));\n");
     }
     if cpp {
-        for (c, _) in TYPE_NAMES {
+        for (c, _) in type_names() {
             s += &format!("    printf(\"type {c} %s\\n\", {c}::IOX2_TYPE_NAME);\n");
         }
     }
@@ -180,7 +113,7 @@ fn the_c_header_matches_the_rust_layout_in_cpp_with_iceoryx2_type_names() {
     let expect = expectations();
     let out = compile_and_run("c++", "c++17", "cpp", &probe_source(&expect, true), "cpp");
     check(&out, &expect, "c++");
-    for (c, rust) in TYPE_NAMES {
+    for (c, rust) in type_names() {
         assert!(out.lines().any(|l| l == format!("type {c} {rust}")), "{c}::IOX2_TYPE_NAME is not {rust:?}: {out}");
     }
 }
