@@ -209,3 +209,39 @@ fn a_second_controller_on_the_same_instance_refuses() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// `rg-harness monitor` attached to a running job: it draws the controller's state, and the run
+/// stays clean (the monitor only subscribes: its connection is counted apart, no steady-state
+/// allocation, no reference lost).
+#[test]
+fn the_monitor_shows_a_running_controller_without_disturbing_it() {
+    let out = common::temp_dir("live-monitor");
+    let instance = common::unique_instance("monitor");
+    let bins = common::bin_dir();
+    let mut harness = Command::new(bins.join("rg-harness"))
+        .args(["run", "--duration", "4", "--instance", &instance, "--out"])
+        .arg(&out)
+        .arg("--config")
+        .arg(common::config_dir().join("default.toml"))
+        .arg("--bin-dir")
+        .arg(&bins)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("rg-harness run");
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let monitor = Command::new(bins.join("rg-harness"))
+        .args(["monitor", "--plain", "--duration", "1.5", "--interval-ms", "300", "--instance", &instance, "--config"])
+        .arg(common::config_dir().join("default.toml"))
+        .output()
+        .expect("rg-harness monitor");
+    assert!(monitor.status.success(), "{}", String::from_utf8_lossy(&monitor.stderr));
+    let text = String::from_utf8_lossy(&monitor.stdout);
+    for needle in ["cycles/s", "fault none", "wake-up lateness", "joint 4", "task error"] {
+        assert!(text.contains(needle), "monitor output lacks {needle:?}:\n{text}");
+    }
+    assert!(harness.wait().expect("harness").success());
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).expect("report")).expect("JSON");
+    check_clean_run(&report);
+}

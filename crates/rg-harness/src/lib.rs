@@ -7,6 +7,7 @@
 
 pub mod bench;
 pub mod live;
+pub mod monitor;
 pub mod paper;
 pub mod plot;
 pub mod streams;

@@ -116,6 +116,25 @@ enum Command {
         #[arg(long)]
         bin_dir: Option<PathBuf>,
     },
+    /// A live terminal view of a running controller, read-only: status, codes, rate, overruns,
+    /// latency percentiles, joints against their limits, task error (README "Monitoring").
+    Monitor {
+        /// The job's system config (instance, limits, task).
+        #[arg(long, default_value = "config/default.toml")]
+        config: PathBuf,
+        /// Override the config's instance.
+        #[arg(long)]
+        instance: Option<String>,
+        /// Redraw period, ms.
+        #[arg(long, default_value_t = 500)]
+        interval_ms: u64,
+        /// Stop after this many seconds (default: until Ctrl-C).
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Print frames one after another instead of redrawing the screen.
+        #[arg(long)]
+        plain: bool,
+    },
     /// The IPC floor's echo process (started by `bench`): answers each setpoint at once.
     Echo {
         /// Instance to serve.
@@ -166,6 +185,15 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Kinematics { robot, q } => kinematics_cmd(&robot, &q),
         Command::Echo { instance, cpu } => rg_harness::bench::floor::echo(&instance, cpu),
+        Command::Monitor { config, instance, interval_ms, duration, plain } => {
+            rg_harness::monitor::run(&rg_harness::monitor::MonitorOptions {
+                config,
+                instance,
+                interval: std::time::Duration::from_millis(interval_ms.max(10)),
+                duration: duration.map(std::time::Duration::from_secs_f64),
+                plain,
+            })
+        }
         Command::Streams { config, out, duration, rate, delay, instance, bin_dir } => {
             let opts = rg_harness::streams::StreamsOptions {
                 config,
