@@ -291,7 +291,7 @@ fn the_loop_allocates_nothing_for_the_panda_pose_task() {
     expect_bits("panda", seen, &[s::STALE, s::PLANT_LOST, s::FAULT, s::SETPOINT_REJECTED, s::TARGET_LIMITED]);
 }
 
-/// The triggered controller's wait: an event pending or a timeout, 0 allocations (iceoryx2
+/// The triggered controller's wait, blocking and busy-polling: an event pending or a timeout, 0 allocations (iceoryx2
 /// 0.9.3's own `timed_wait_all` allocates once per call, which this wait avoids).
 #[test]
 fn the_event_wait_allocates_nothing() {
@@ -312,5 +312,12 @@ fn the_event_wait_allocates_nothing() {
     for _ in 0..5 {
         assert!(!ports::wait_for_event(&listener, std::time::Duration::from_millis(1)), "a timeout");
     }
+    // The opt-in low-latency wait: busy-polling, then blocking.
+    let spin = std::time::Duration::from_micros(50);
+    for _ in 0..1000 {
+        notifier.notify().expect("notify");
+        assert!(ports::wait_for_event_polling(&listener, spin, std::time::Duration::from_millis(50)));
+    }
+    assert!(!ports::wait_for_event_polling(&listener, spin, std::time::Duration::from_millis(1)), "a timeout");
     assert_eq!(thread_allocations() - before, 0, "the wait allocated");
 }

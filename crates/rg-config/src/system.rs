@@ -12,7 +12,9 @@
 //! # cpu = 1                      # pin the cycle thread; default: not pinned
 //! fifo_priority = 0              # 1–99: SCHED_FIFO (a warning if refused); 0: normal
 //! lock_memory = true             # mlockall (a warning if refused)
-//! spin_us = 0                    # busy-wait the last µs before each deadline (never under FIFO by default)
+//! spin_us = 0                    # busy-wait the last µs before each deadline (off by default)
+//! poll_us = 0                    # triggered: busy-poll the setpoint event this long before blocking (off by default)
+//! isolated_core = false          # the pinned core is isolated (isolcpus): only then may SCHED_FIFO busy-wait
 //! state_timeout_ms = 20.0        # closed loop: no joint state for this long → own reference, PLANT_LOST
 //! plant_lost_cycles = 20         # closed loop: this many PLANT_LOST cycles in a row latch FAULT (like libfranka)
 //! setpoint_timeout_ms = 100.0    # no valid setpoint for this long → hold the posture, STALE
@@ -113,6 +115,13 @@ pub struct ControllerConfig {
     pub lock_memory: bool,
     /// Busy-wait before each deadline, µs.
     pub spin_us: u64,
+    /// Triggered mode: busy-poll the `setpoint_ready` event for this long before blocking, µs
+    /// (the opt-in low-latency wait; 0: block at once).
+    pub poll_us: u64,
+    /// The pinned core is isolated from other work (`isolcpus`/`nohz_full`): busy-waiting under
+    /// SCHED_FIFO (`spin_us`, `poll_us` with `fifo_priority > 0`) is allowed only then, since on
+    /// a shared core a spinning real-time thread starves everything else.
+    pub isolated_core: bool,
     /// Closed loop: age after which a joint state no longer counts, ms.
     pub state_timeout_ms: f64,
     /// Closed loop: consecutive `PLANT_LOST` cycles (after a first state) that latch a fault.
@@ -154,6 +163,8 @@ impl Default for ControllerConfig {
             fifo_priority: 0,
             lock_memory: true,
             spin_us: 0,
+            poll_us: 0,
+            isolated_core: false,
             state_timeout_ms: 20.0,
             plant_lost_cycles: 20,
             setpoint_timeout_ms: 100.0,
@@ -303,6 +314,18 @@ impl SystemConfig {
                 format!("is {}; must be below the period ({period_us:.0} µs)", c.spin_us),
             );
         }
+        if c.poll_us > 100_000 {
+            return bad("controller.poll_us", format!("is {}; allowed 0 (off) to 100000", c.poll_us));
+        }
+        if c.fifo_priority > 0 && (c.spin_us > 0 || c.poll_us > 0) && !(c.isolated_core && c.cpu.is_some()) {
+            return bad(
+                "controller.fifo_priority",
+                format!(
+                    "is {} with spin_us = {} and poll_us = {}: busy-waiting under SCHED_FIFO needs a core of its own (set cpu and isolated_core = true), else set fifo_priority = 0 or the busy-waits to 0",
+                    c.fifo_priority, c.spin_us, c.poll_us
+                ),
+            );
+        }
         for (key, v) in [
             ("controller.state_timeout_ms", c.state_timeout_ms),
             ("controller.setpoint_timeout_ms", c.setpoint_timeout_ms),
@@ -428,6 +451,8 @@ mod tests {
             ("[controller]\nalpha = -1.0", "controller.alpha"),
             ("[controller]\nfifo_priority = 120", "controller.fifo_priority"),
             ("[controller]\nspin_us = 5000", "controller.spin_us"),
+            ("[controller]\nfifo_priority = 10\npoll_us = 50", "controller.fifo_priority"),
+            ("[controller]\npoll_us = 1000000", "controller.poll_us"),
             ("[controller]\nstate_timeout_ms = 0.0", "controller.state_timeout_ms"),
             ("[controller]\nsetpoint_timeout_ms = -5.0", "controller.setpoint_timeout_ms"),
             ("[controller]\nmax_task_speed = 0.0", "controller.max_task_speed"),

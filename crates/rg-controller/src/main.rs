@@ -117,7 +117,8 @@ where
         if granted.is_empty() { String::new() } else { format!(" · {}", granted.join(", ")) }
     );
     let period = Duration::from_secs_f64(1.0 / c.rate_hz);
-    let mut runner = Runner::new(controller, &settings, period, Duration::from_micros(c.spin_us), &ports);
+    let mut runner = Runner::new(controller, &settings, period, Duration::from_micros(c.spin_us), &ports)
+        .with_event_poll(Duration::from_micros(c.poll_us));
 
     // ---- the cycle: no allocation, no lock, no panic in `pass` ----
     while runner.pass(&ports) != Pass::Stop {}

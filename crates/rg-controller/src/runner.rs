@@ -126,6 +126,7 @@ pub struct Runner<K, O, const N: usize, const M: usize, const R: usize> {
     setpoint_origins: [u128; KNOWN_ORIGINS],
     state_origin: u128,
     period: Duration,
+    event_poll: Duration,
     braking_since: Option<u64>,
     cycles: u64,
     last_cycle_ns: u64,
@@ -164,11 +165,19 @@ where
             setpoint_origins: [0; KNOWN_ORIGINS],
             state_origin: 0,
             period,
+            event_poll: Duration::ZERO,
             braking_since: None,
             cycles: 0,
             last_cycle_ns: monotonic_ns(),
             counted_from: thread_allocations(),
         }
+    }
+
+    /// In triggered mode, busy-poll the setpoint event for up to `poll` before blocking
+    /// (`controller.poll_us`; see `rg_ipc::ports::wait_for_event_polling`).
+    pub fn with_event_poll(mut self, poll: Duration) -> Self {
+        self.event_poll = poll;
+        self
     }
 
     /// Cycles run.
@@ -250,7 +259,7 @@ where
             std::thread::sleep(self.period);
             (monotonic_ns(), 0, 0)
         } else if let Some(listener) = &ports.setpoint_ready {
-            ports::wait_for_event(listener, TRIGGERED_POLL);
+            ports::wait_for_event_polling(listener, self.event_poll, TRIGGERED_POLL);
             (monotonic_ns(), 0, 0)
         } else {
             let tick = self.clock.wait();

@@ -303,12 +303,44 @@ pub fn wait_for_event(listener: &Listener<Ipc>, timeout: core::time::Duration) -
     // reads it.
     let fd = unsafe { listener.file_descriptor().native_handle() };
     let mut pfd = libc::pollfd { fd, events: libc::POLLIN, revents: 0 };
-    let ms = timeout.as_millis().min(i32::MAX as u128) as i32;
-    // SAFETY: one valid pollfd; EINTR and errors fall through to the non-blocking drain.
-    unsafe { libc::poll(&mut pfd, 1, ms) };
+    // ppoll, not poll: its timeout is a timespec, so a wait of a few hundred µs is one, not 0 or
+    // a whole millisecond.
+    let ts = libc::timespec {
+        tv_sec: timeout.as_secs().min(i64::MAX as u64) as libc::time_t,
+        tv_nsec: timeout.subsec_nanos() as libc::c_long,
+    };
+    // SAFETY: one valid pollfd and a valid timespec; no signal mask; EINTR and errors fall
+    // through to the non-blocking drain.
+    unsafe { libc::ppoll(&mut pfd, 1, &ts, core::ptr::null()) };
     let mut any = false;
     let _ = listener.try_wait_all(|_| any = true);
     any
+}
+
+/// [`wait_for_event`] after busy-polling the listener for up to `spin` (`try_wait_all` in a
+/// loop, allocation-free): the opt-in low-latency wait for a core of its own. A notification
+/// that arrives within `spin` is seen without the scheduler's wake-up; after `spin` the thread
+/// blocks as usual. `spin = 0` is exactly [`wait_for_event`].
+pub fn wait_for_event_polling(
+    listener: &Listener<Ipc>,
+    spin: core::time::Duration,
+    timeout: core::time::Duration,
+) -> bool {
+    if !spin.is_zero() {
+        let until = std::time::Instant::now() + spin;
+        loop {
+            let mut any = false;
+            let _ = listener.try_wait_all(|_| any = true);
+            if any {
+                return true;
+            }
+            if std::time::Instant::now() >= until {
+                break;
+            }
+            core::hint::spin_loop();
+        }
+    }
+    wait_for_event(listener, timeout)
 }
 
 /// The newest sample of `service` at start-up, if the service has a publisher: polls `subscriber`

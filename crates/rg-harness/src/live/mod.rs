@@ -277,11 +277,9 @@ struct Ports {
 impl Ports {
     /// Wait up to `timeout` for a reference event, then take everything that arrived.
     fn drain(&self, rec: &mut Recording, timeout: Duration) {
-        if !timeout.is_zero() {
-            let _ = self.reference_ready.timed_wait_all(|_| {}, timeout);
-        } else {
-            let _ = self.reference_ready.try_wait_all(|_| {});
-        }
+        // Precise to µs (iceoryx2 0.9.3's `timed_wait_all` overslept by milliseconds here, which
+        // delayed every setpoint of a triggered run, where no reference comes between two).
+        ports::wait_for_event(&self.reference_ready, timeout);
         while let Ok(Some(s)) = self.reference_sub.receive() {
             rec.references.push((*s, monotonic_ns()));
         }
