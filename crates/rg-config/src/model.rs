@@ -55,7 +55,7 @@ impl<const N: usize> JointBounds<N> {
             lower: self.lower,
             upper: self.upper,
             max_step: core::array::from_fn(|i| self.velocity[i].min(velocity_cap) * period_s),
-            max_step_change: core::array::from_fn(|i| self.acceleration[i].min(acceleration_cap) * period_s * period_s),
+            max_step_change: self.accelerations(acceleration_cap).map(|a| a * period_s * period_s),
             coordinates: self.coordinates,
         }
     }

@@ -39,7 +39,8 @@
 //!
 //! The reported task error is the resolver's own error after the step (position and
 //! orientation apart); only when the limiter changed the step does the cycle run one more
-//! forward kinematics for it. A holding cycle keeps the last error and objective.
+//! forward kinematics for it. A holding cycle at rest keeps the last error and objective; a
+//! braking one evaluates them at its new posture.
 use rg_config::model::{AnyResolver, Model};
 use rg_config::system::{ControllerConfig, FaultReset, Mode};
 use rg_config::Method;
@@ -134,10 +135,9 @@ pub struct Controller<K, O, const N: usize, const M: usize, const R: usize> {
     p: Vector<M>,
     /// The accepted setpoints.
     stream: SetpointStream<M>,
-    /// Time of the newest accepted setpoint (triggered mode's clock).
-    stream_time_ns: u64,
-    /// Status bits and news from the setpoints offered since the last cycle.
-    offered_bits: u32,
+    /// What the setpoints offered since the last cycle brought: a refusal, an accepted one, a
+    /// reset.
+    offered_refused: bool,
     offered_new: bool,
     offered_reset: bool,
     refused: u64,
@@ -196,8 +196,7 @@ where
             p,
             dq: Vector::zeros(),
             stream: SetpointStream::new(settings.stream),
-            stream_time_ns: 0,
-            offered_bits: 0,
+            offered_refused: false,
             offered_new: false,
             offered_reset: false,
             refused: 0,
@@ -273,11 +272,6 @@ where
         self.setpoint_stamp_ns
     }
 
-    /// The step that reached the current reference, `q^k − q^{k−1}`.
-    pub fn dq(&self) -> &Vector<N> {
-        &self.dq
-    }
-
     /// Setpoints refused so far, and of those the ones from another source.
     pub fn refused_setpoints(&self) -> (u64, u64) {
         (self.refused, self.stream.other_source_count())
@@ -307,12 +301,11 @@ where
                 self.setpoint_ns = Some(now_ns);
                 self.setpoint_seq = sp.seq;
                 self.setpoint_stamp_ns = sp.stamp_ns;
-                self.stream_time_ns = if sp.stamp_ns == 0 { now_ns } else { sp.stamp_ns };
             }
             Err(code) => {
                 self.check = code;
                 self.refused += 1;
-                self.offered_bits |= status::SETPOINT_REJECTED;
+                self.offered_refused = true;
             }
         }
         self.check
@@ -374,7 +367,7 @@ where
         if let Some(sp) = setpoint {
             self.offer(sp, 0, now_ns);
         }
-        let mut bits = core::mem::take(&mut self.offered_bits);
+        let mut bits = if core::mem::take(&mut self.offered_refused) { status::SETPOINT_REJECTED } else { 0 };
         let new_setpoint = core::mem::take(&mut self.offered_new);
         let reset = core::mem::take(&mut self.offered_reset);
         if skipped > 0 {
@@ -438,7 +431,10 @@ where
             bits |= self.brake();
         } else {
             // Triggered: the cycle is the newest setpoint's, at its time.
-            let clock = if s.mode == Mode::Triggered && new_setpoint { self.stream_time_ns } else { now_ns };
+            let clock = match self.stream.newest_ns() {
+                Some(t) if s.mode == Mode::Triggered && new_setpoint => t,
+                _ => now_ns,
+            };
             bits |= self.step(q_k, clock.saturating_sub(self.stream.delay_ns()), &mut basis_mask);
         }
         self.fill(out, now_ns, bits, basis_mask);

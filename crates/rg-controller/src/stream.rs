@@ -162,6 +162,11 @@ impl<const M: usize> SetpointStream<M> {
         Ok(())
     }
 
+    /// The time of the newest accepted setpoint, ns (`None` before any).
+    pub fn newest_ns(&self) -> Option<u64> {
+        self.samples.back().map(|s| s.t_ns)
+    }
+
     /// The interpolation delay, ns.
     pub fn delay_ns(&self) -> u64 {
         self.settings.delay_ns

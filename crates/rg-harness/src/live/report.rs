@@ -73,7 +73,7 @@ pub struct Tracking {
 pub struct PathTracking {
     /// The delay the comparison allows for (`interpolation_delay_ms`), ms.
     pub delay_ms: f64,
-    /// Largest and root-mean-square position error, mm (the planar arm: thousandths of its unit).
+    /// Largest position error, mm (the planar arm: thousandths of its unit).
     pub max_position_error_mm: f64,
     /// Root-mean-square position error, mm.
     pub rms_position_error_mm: f64,
@@ -477,7 +477,7 @@ pub fn build(
             final_orientation_error_deg: final_rot.to_degrees(),
             min_limit_margin: min_margin,
             objective,
-            path: path_tracking(cfg, rec, &regular),
+            path: model.as_deref().and_then(|m| path_tracking(cfg, m, rec, &regular)),
         },
         joint_limit_violations: violations,
         status_counts,
@@ -495,9 +495,13 @@ pub fn build(
 }
 
 /// `tracking.path` of a streaming run.
-fn path_tracking(cfg: &SystemConfig, rec: &Recording, regular: &[(JointReference, u64)]) -> Option<PathTracking> {
+fn path_tracking(
+    cfg: &SystemConfig,
+    model: &dyn rg_config::model::Evaluate,
+    rec: &Recording,
+    regular: &[(JointReference, u64)],
+) -> Option<PathTracking> {
     let clock = rec.path_clock?;
-    let model = cfg.scenario.evaluator().ok()?;
     let n = model.joints();
     let delay_ns = (cfg.controller.interpolation_delay_ms * 1e6) as u64;
     let mut t = PathTracking { delay_ms: cfg.controller.interpolation_delay_ms, ..PathTracking::default() };
@@ -507,7 +511,7 @@ fn path_tracking(cfg: &SystemConfig, rec: &Recording, regular: &[(JointReference
     let (mut sum_p, mut sum_r) = (0.0, 0.0);
     for (i, (r, _)) in rows.iter().enumerate() {
         let tau = (r.cycle_start_ns - clock.t0_ns - delay_ns) as f64 * 1e-9;
-        let (p, _) = clock.point(model.as_ref(), tau);
+        let (p, _) = clock.point(model, tau);
         let (e_p, e_r) = model.errors_at(&r.q_ref[..n], &p);
         let (mm, deg) = (e_p * 1e3, e_r.to_degrees());
         t.max_position_error_mm = t.max_position_error_mm.max(mm);

@@ -14,6 +14,8 @@ planner or servo driver needs.
 Every publish-subscribe service: at most 16 nodes, 2 borrowed samples per subscriber, safe
 overflow on. Events: at most 16 nodes. See the README section "Peers in other languages".
 """
+import ctypes
+
 import iceoryx2 as iox2
 
 from .messages import ControllerTelemetry, JointReference, JointState, Setpoint
@@ -92,8 +94,6 @@ def receive_all(subscriber):
             return out
         value = sample.payload().contents
         copy = type(value)()
-        import ctypes
-
         ctypes.memmove(ctypes.byref(copy), ctypes.byref(value), ctypes.sizeof(value))
         out.append(copy)
         sample.delete()
