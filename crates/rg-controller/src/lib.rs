@@ -1,15 +1,11 @@
-//! `rg-controller`: the fixed-rate redundancy-resolution controller's cycle and safety layer.
+//! `rg-controller`: the fixed-rate redundancy-resolution controller's loop over iceoryx2.
 //!
-//! * [`cycle`]: the control cycle's mathematics, transport-free and allocation-free, for any
-//!   arm `rg_config::model` builds (planar, Panda, iiwa 14, URDF; position or pose task).
-//! * [`safety`]: setpoint checks, the target's speed limit, overrun faults.
-//! * [`runner`]: the loop over iceoryx2 the binary runs, one allocation-free pass per wake-up.
+//! * [`runner`]: the loop the binary runs, one allocation-free pass per wake-up around
+//!   `rg_cycle`'s cycle.
 //!
-//! The configuration it reads is `rg-config`'s; the binary `rg-controller` wires the cycle to
-//! iceoryx2 (see `src/main.rs`).
+//! The cycle itself (mathematics, safety layer, setpoint stream, black-box recording) is the
+//! library `rg-cycle`, which the harness's replay runs too; the configuration it reads is
+//! `rg-config`'s; the binary `rg-controller` wires the cycle to iceoryx2 (see `src/main.rs`).
 #![deny(missing_docs)]
 
-pub mod cycle;
 pub mod runner;
-pub mod safety;
-pub mod stream;

@@ -21,7 +21,7 @@ use anyhow::Context as _;
 use clap::Parser;
 use rg_config::model::{Model, ModelVisitor};
 use rg_config::{ConfigError, SystemConfig};
-use rg_controller::cycle::{Controller, Settings};
+use rg_cycle::cycle::{Controller, Settings};
 use rg_controller::runner::{ControllerPorts, Pass, Runner};
 use rg_core::kinematics::Kinematics;
 use rg_core::objective::Objective;

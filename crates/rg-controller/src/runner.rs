@@ -34,7 +34,7 @@ use rg_rt::alloc_judge::AllocationJudge;
 use rg_rt::clock::{monotonic_ns, PeriodicClock};
 use rg_rt::stats::LatencyHistogram;
 
-use crate::cycle::{Controller, Settings};
+use rg_cycle::cycle::{Controller, Settings};
 
 /// How long a triggered controller waits for a setpoint before it looks again (for SIGTERM and
 /// the setpoint timeout's holding cycle).

@@ -5,8 +5,8 @@
 use libfuzzer_sys::fuzz_target;
 use rg_config::system::ControllerConfig;
 use rg_config::{Method, Scenario};
-use rg_controller::cycle::{Controller, Settings};
-use rg_controller::safety::check_setpoint;
+use rg_cycle::cycle::{Controller, Settings};
+use rg_cycle::safety::check_setpoint;
 use rg_core::kinematics::Reach;
 use rg_ipc::{JointReference, Setpoint};
 
