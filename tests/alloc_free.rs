@@ -80,8 +80,8 @@ where
     use std::time::{Duration, Instant};
 
     use rg_config::system::ControllerConfig;
-    use rg_cycle::cycle::{Controller, Settings};
     use rg_controller::runner::{ControllerPorts, Pass, Runner};
+    use rg_cycle::cycle::{Controller, Settings};
     use rg_ipc::ports::{self, Services};
     use rg_ipc::{JointState, ServiceNames, Setpoint};
 

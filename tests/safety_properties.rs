@@ -6,10 +6,10 @@ use std::path::Path;
 use proptest::prelude::*;
 use rg_config::system::{ControllerConfig, Mode};
 use rg_config::{Method, Model, Scenario, SystemConfig};
-use rg_cycle::cycle::{Controller, Settings};
-use rg_cycle::safety::check_setpoint;
 use rg_core::kinematics::{Kinematics, Reach};
 use rg_core::objective::Objective;
+use rg_cycle::cycle::{Controller, Settings};
+use rg_cycle::safety::check_setpoint;
 use rg_ipc::messages::setpoint_check;
 use rg_ipc::{JointReference, JointState, Setpoint};
 

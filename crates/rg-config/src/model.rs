@@ -13,6 +13,7 @@
 //! Code off the hot path (reports, the plant, the harness's streams) uses the same models through
 //! [`Scenario::evaluator`], a `dyn` view with slices in and out.
 use core::fmt::Debug;
+use rg_core::snapshot::{Reader, Snapshot, SnapshotError, Words};
 
 use rg_core::basis::Basis;
 use rg_core::chain::Chain;
@@ -273,6 +274,36 @@ impl<const N: usize, const M: usize, const R: usize> AnyResolver<N, M, R> {
             AnyResolver::Rg(r) => r.step(kin, objective, input),
             AnyResolver::Pg(r) => r.step(kin, objective, input),
             AnyResolver::Ps(r) => r.step(kin, objective, input),
+        }
+    }
+}
+
+/// The chosen resolver's state, after a word naming the method (a restore into another
+/// method is [`SnapshotError::Invalid`]).
+impl<const N: usize, const M: usize, const R: usize> Snapshot for AnyResolver<N, M, R> {
+    fn save(&self, w: &mut Words<'_>) {
+        match self {
+            AnyResolver::Rg(r) => {
+                w.put(0);
+                r.save(w)
+            }
+            AnyResolver::Pg(r) => {
+                w.put(1);
+                r.save(w)
+            }
+            AnyResolver::Ps(r) => {
+                w.put(2);
+                r.save(w)
+            }
+        }
+    }
+
+    fn restore(&mut self, r: &mut Reader<'_>) -> Result<(), SnapshotError> {
+        match (r.take()?, self) {
+            (0, AnyResolver::Rg(s)) => s.restore(r),
+            (1, AnyResolver::Pg(s)) => s.restore(r),
+            (2, AnyResolver::Ps(s)) => s.restore(r),
+            _ => Err(SnapshotError::Invalid),
         }
     }
 }

@@ -48,6 +48,7 @@ use rg_core::kinematics::{Kinematics, Reach};
 use rg_core::limits::JointLimiter;
 use rg_core::objective::Objective;
 use rg_core::resolver::{StepInput, StepStatus};
+use rg_core::snapshot::{Reader, Snapshot, SnapshotError, Words};
 use rg_core::Vector;
 use rg_ipc::messages::{fault, setpoint_check, status};
 use rg_ipc::{JointReference, JointState, Setpoint, LAYOUT_VERSION, MAX_JOINTS, MAX_TASK};
@@ -533,6 +534,76 @@ where
     }
 }
 
+/// Everything of the controller that changes from cycle to cycle (its model, settings and
+/// limiter come from the configuration): the resolver's basis, the stream, the reference and
+/// its step, the target, the fault, overrun, plant and drive state, the counters. Starts with
+/// `N` and `M` as a check. What [`crate::recording`] keeps at the start of every segment.
+impl<K, O, const N: usize, const M: usize, const R: usize> Snapshot for Controller<K, O, N, M, R>
+where
+    K: Kinematics<N, M>,
+    O: Objective<N>,
+{
+    fn save(&self, w: &mut Words<'_>) {
+        w.put(N as u64);
+        w.put(M as u64);
+        self.resolver.save(w);
+        self.overruns.save(w);
+        self.q.save(w);
+        self.dq.save(w);
+        self.p.save(w);
+        self.stream.save(w);
+        for flag in [self.offered_refused, self.offered_new, self.offered_reset, self.stopping] {
+            w.put(flag as u64);
+        }
+        w.put(self.refused);
+        w.put_f64(self.h);
+        w.put_f64(self.errors.0);
+        w.put_f64(self.errors.1);
+        w.put(self.setpoint_seq);
+        w.put(self.setpoint_stamp_ns);
+        w.put_option(self.setpoint_ns.as_ref(), |w, t| w.put(*t));
+        w.put(self.check.into());
+        self.q_measured.save(w);
+        w.put_option(self.measured_ns.as_ref(), |w, t| w.put(*t));
+        w.put(self.drive_status.into());
+        w.put(self.lost_cycles.into());
+        w.put(self.fault.into());
+        w.put(self.seq);
+        w.put(self.guard_trips);
+    }
+
+    fn restore(&mut self, r: &mut Reader<'_>) -> Result<(), SnapshotError> {
+        if r.take()? != N as u64 || r.take()? != M as u64 {
+            return Err(SnapshotError::Invalid);
+        }
+        self.resolver.restore(r)?;
+        self.overruns.restore(r)?;
+        self.q.restore(r)?;
+        self.dq.restore(r)?;
+        self.p.restore(r)?;
+        self.stream.restore(r)?;
+        self.offered_refused = r.take_bool()?;
+        self.offered_new = r.take_bool()?;
+        self.offered_reset = r.take_bool()?;
+        self.stopping = r.take_bool()?;
+        self.refused = r.take()?;
+        self.h = r.take_f64()?;
+        self.errors = (r.take_f64()?, r.take_f64()?);
+        self.setpoint_seq = r.take()?;
+        self.setpoint_stamp_ns = r.take()?;
+        self.setpoint_ns = r.take_option(|r| r.take())?;
+        self.check = r.take_u32()?;
+        self.q_measured.restore(r)?;
+        self.measured_ns = r.take_option(|r| r.take())?;
+        self.drive_status = r.take_u32()?;
+        self.lost_cycles = r.take_u32()?;
+        self.fault = r.take_u32()?;
+        self.seq = r.take()?;
+        self.guard_trips = r.take()?;
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -778,6 +849,39 @@ mod tests {
         let mut good = controller(Mode::OpenLoop);
         let rep = good.cycle(0, 0, Some(&Setpoint::new(1, 0, &[target[0], target[1]])), None, &mut r);
         assert_eq!(rep.status & status::GUARD_TRIPPED, 0);
+    }
+
+    /// A controller restored from a snapshot into a fresh one built from the same scenario
+    /// continues exactly as the original: same references, bit for bit.
+    #[test]
+    fn a_restored_snapshot_continues_bit_for_bit() {
+        let mut a = controller(Mode::ClosedLoop);
+        let p0 = a.kinematics().task(a.q());
+        let mut r = JointReference::default();
+        let target = |k: u64| Setpoint::new(k, k * MS, &[p0[0] - 1e-4 * k as f64, p0[1] + 5e-5 * k as f64]);
+        for k in 1..40u64 {
+            let st = state_at(&(a.q() * 0.999));
+            a.cycle(k * MS, u64::from(k == 7), Some(&target(k)), Some(&st), &mut r);
+        }
+        let mut words = [0u64; 4096];
+        let mut w = Words::new(&mut words);
+        a.save(&mut w);
+        assert!(!w.overflowed());
+        let n = w.len();
+        let mut b = new(&fig2(), settings(Mode::ClosedLoop), Some(Vector::repeat(0.3)));
+        b.restore(&mut Reader::new(&words[..n])).expect("restore");
+        let (mut ra, mut rb) = (JointReference::default(), JointReference::default());
+        for k in 40..120u64 {
+            let st = state_at(&(a.q() * 0.999));
+            let sp = (k % 3 == 0).then(|| target(k));
+            a.cycle(k * MS, 0, sp.as_ref(), Some(&st), &mut ra);
+            b.cycle(k * MS, 0, sp.as_ref(), Some(&st), &mut rb);
+            assert_eq!(bytemuck::bytes_of(&ra), bytemuck::bytes_of(&rb), "cycle {k}");
+        }
+        // Another shape or a truncated snapshot is refused.
+        assert_eq!(b.restore(&mut Reader::new(&words[..n - 1])), Err(SnapshotError::Truncated));
+        words[0] = 5;
+        assert_eq!(b.restore(&mut Reader::new(&words[..n])), Err(SnapshotError::Invalid));
     }
 
     #[test]

@@ -25,6 +25,7 @@
 //!    fails the previous reference is repeated and the guard-trip counter increments. Step 4
 //!    makes this unreachable in correct code; it is there for the code that is not.
 use rg_core::kinematics::{Kinematics, Reach};
+use rg_core::snapshot::{Reader, Snapshot, SnapshotError, Words};
 use rg_core::Vector;
 use rg_ipc::messages::setpoint_check;
 use rg_ipc::{Setpoint, LAYOUT_VERSION};
@@ -143,6 +144,20 @@ impl OverrunMonitor {
     pub fn reset(&mut self) {
         self.burst = 0;
         self.last_ns = None;
+    }
+}
+
+/// The current burst.
+impl Snapshot for OverrunMonitor {
+    fn save(&self, w: &mut Words<'_>) {
+        w.put(self.burst);
+        w.put_option(self.last_ns.as_ref(), |w, t| w.put(*t));
+    }
+
+    fn restore(&mut self, r: &mut Reader<'_>) -> Result<(), SnapshotError> {
+        self.burst = r.take()?;
+        self.last_ns = r.take_option(|r| r.take())?;
+        Ok(())
     }
 }
 

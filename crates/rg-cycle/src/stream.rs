@@ -45,6 +45,7 @@
 //! (each arrival replaces the newest buffered one), so the target still moves, on a coarser grid.
 use heapless::Deque;
 use rg_core::kinematics::Kinematics;
+use rg_core::snapshot::{Reader, Snapshot, SnapshotError, Words};
 use rg_core::Vector;
 use rg_ipc::messages::setpoint_check;
 use rg_ipc::Setpoint;
@@ -216,6 +217,48 @@ impl<const M: usize> SetpointStream<M> {
             Some(v) => (kin.task_step(&newest.p, &(v * (e_ns as f64 * 1e-9))), phase),
             None => (newest.p, phase),
         }
+    }
+}
+
+/// The buffered setpoints, the commanding source, the last `seq` and the refusal count (the
+/// settings come from the configuration).
+impl<const M: usize> Snapshot for SetpointStream<M> {
+    fn save(&self, w: &mut Words<'_>) {
+        w.put(self.samples.len() as u64);
+        for s in &self.samples {
+            w.put(s.t_ns);
+            s.p.save(w);
+            w.put_option(s.v.as_ref(), |w, v| v.save(w));
+        }
+        w.put_option(self.source.as_ref(), |w, (origin, heard)| {
+            w.put(*origin as u64);
+            w.put((*origin >> 64) as u64);
+            w.put(*heard);
+        });
+        w.put(self.last_seq);
+        w.put(self.other_source);
+    }
+
+    fn restore(&mut self, r: &mut Reader<'_>) -> Result<(), SnapshotError> {
+        let n = r.take_below(CAPACITY + 1)?;
+        self.samples.clear();
+        for _ in 0..n {
+            let t_ns = r.take()?;
+            let mut p = Vector::<M>::zeros();
+            p.restore(r)?;
+            let v = r.take_option(|r| {
+                let mut v = Vector::<M>::zeros();
+                v.restore(r).map(|()| v)
+            })?;
+            self.samples.push_back(Sample { t_ns, p, v }).map_err(|_| SnapshotError::Invalid)?;
+        }
+        self.source = r.take_option(|r| {
+            let (lo, hi, heard) = (r.take()?, r.take()?, r.take()?);
+            Ok((u128::from(lo) | u128::from(hi) << 64, heard))
+        })?;
+        self.last_seq = r.take()?;
+        self.other_source = r.take()?;
+        Ok(())
     }
 }
 

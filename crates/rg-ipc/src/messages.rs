@@ -76,6 +76,7 @@
 //! | | fault | 92 | u32 (as in `JointReference`) |
 //! | | refused_setpoints | 96 | u64 (setpoints refused so far, every code) |
 //! | | other_source_setpoints | 104 | u64 (of those, refused as [`setpoint_check::OTHER_SOURCE`]) |
+use bytemuck::{Pod, Zeroable};
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Version of this layout; bumped on any change to it (2: `setpoint_check` and `fault` took
@@ -249,7 +250,7 @@ pub mod drive_status {
 
 /// A task-space target for the controller.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend, Pod, Zeroable)]
 #[type_name("rg::Setpoint")]
 pub struct Setpoint {
     /// [`LAYOUT_VERSION`].
@@ -297,7 +298,7 @@ impl Setpoint {
 
 /// The controller's joint reference for the servos.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend, Pod, Zeroable)]
 #[type_name("rg::JointReference")]
 pub struct JointReference {
     /// [`LAYOUT_VERSION`].
@@ -337,7 +338,7 @@ pub struct JointReference {
 
 /// Measured joint state from the plant or servo driver.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend, Pod, Zeroable)]
 #[type_name("rg::JointState")]
 pub struct JointState {
     /// [`LAYOUT_VERSION`].
@@ -364,7 +365,7 @@ pub struct JointState {
 
 /// Per-cycle timing and health of the controller.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend, Pod, Zeroable)]
 #[type_name("rg::ControllerTelemetry")]
 pub struct ControllerTelemetry {
     /// [`LAYOUT_VERSION`].
@@ -408,10 +409,7 @@ macro_rules! zeroed {
         impl Default for $t {
             /// All zero but `layout_version`.
             fn default() -> Self {
-                // SAFETY: every field is an integer, a float or an array of them: all-zero is valid.
-                let mut m: Self = unsafe { core::mem::zeroed() };
-                m.layout_version = LAYOUT_VERSION;
-                m
+                Self { layout_version: LAYOUT_VERSION, ..Zeroable::zeroed() }
             }
         }
     )*};

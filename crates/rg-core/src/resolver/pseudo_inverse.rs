@@ -21,6 +21,14 @@ impl<const N: usize, const M: usize> PseudoInverse<N, M> {
     }
 }
 
+/// PseudoInverse keeps nothing from step to step: an empty snapshot.
+impl<const N: usize, const M: usize> crate::snapshot::Snapshot for PseudoInverse<N, M> {
+    fn save(&self, _: &mut crate::snapshot::Words<'_>) {}
+    fn restore(&mut self, _: &mut crate::snapshot::Reader<'_>) -> Result<(), crate::snapshot::SnapshotError> {
+        Ok(())
+    }
+}
+
 impl<const N: usize, const M: usize> Resolver<N, M> for PseudoInverse<N, M> {
     fn name(&self) -> &'static str {
         "ps"

@@ -13,6 +13,7 @@ use crate::basis::{self, Basis, BasisPolicy, Selection};
 use crate::kinematics::Kinematics;
 use crate::linalg::Factor;
 use crate::objective::Objective;
+use crate::snapshot::{Reader, Snapshot, SnapshotError, Words};
 use crate::{Matrix, Vector};
 
 /// The RG resolver for `N` joints, `M` task coordinates and `R = N − M` free joints.
@@ -47,6 +48,31 @@ impl<const N: usize, const M: usize, const R: usize> ReducedGradient<N, M, R> {
     /// The basis of the last step.
     pub fn basis(&self) -> Option<Basis<N, M>> {
         self.basis
+    }
+}
+
+/// What changes from step to step: the basis, the initial one (a reset returns to it) and the
+/// pivot order of the last `J_a` factor.
+impl<const N: usize, const M: usize, const R: usize> Snapshot for ReducedGradient<N, M, R> {
+    fn save(&self, w: &mut Words<'_>) {
+        w.put_option(self.basis.as_ref(), |w, b| b.save(w));
+        w.put_option(self.initial.as_ref(), |w, b| b.save(w));
+        for &p in &self.pivots {
+            w.put(p as u64);
+        }
+    }
+
+    fn restore(&mut self, r: &mut Reader<'_>) -> Result<(), SnapshotError> {
+        self.basis = r.take_option(Basis::take)?;
+        self.initial = r.take_option(Basis::take)?;
+        let mut seen = [false; M];
+        for p in self.pivots.iter_mut() {
+            *p = r.take_below(M)?;
+            if core::mem::replace(&mut seen[*p], true) {
+                return Err(SnapshotError::Invalid); // not a permutation
+            }
+        }
+        Ok(())
     }
 }
 
