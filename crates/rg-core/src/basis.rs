@@ -304,6 +304,26 @@ pub fn select<const N: usize, const M: usize>(
     }
 }
 
+/// A basis saved as its `M` basic joints (the free ones follow).
+impl<const N: usize, const M: usize> Basis<N, M> {
+    /// Append the basic joints to `w` ([`crate::snapshot`]).
+    pub fn save(&self, w: &mut crate::snapshot::Words<'_>) {
+        for &i in self.basic() {
+            w.put(i as u64);
+        }
+    }
+
+    /// The basis [`Basis::save`] wrote; [`crate::snapshot::SnapshotError::Invalid`] unless a
+    /// partition of `N` joints.
+    pub fn take(r: &mut crate::snapshot::Reader<'_>) -> Result<Self, crate::snapshot::SnapshotError> {
+        let mut basic = [0usize; M];
+        for b in basic.iter_mut() {
+            *b = r.take_below(N)?;
+        }
+        Self::try_from_basic(&basic).ok_or(crate::snapshot::SnapshotError::Invalid)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -345,25 +365,5 @@ mod tests {
         assert!(!select(&j, Some(other), BasisPolicy::Exhaustive { hysteresis: 1.0 }, 1e-9).changed);
         let j = Matrix::<2, 3>::new(1.0 + 1e-6, 0.0, 1.0, 0.0, 1.0, 0.0);
         assert!(select(&j, Some(other), BasisPolicy::Exhaustive { hysteresis: 1.0 }, 1e-9).changed);
-    }
-}
-
-/// A basis saved as its `M` basic joints (the free ones follow).
-impl<const N: usize, const M: usize> Basis<N, M> {
-    /// Append the basic joints to `w` ([`crate::snapshot`]).
-    pub fn save(&self, w: &mut crate::snapshot::Words<'_>) {
-        for &i in self.basic() {
-            w.put(i as u64);
-        }
-    }
-
-    /// The basis [`Basis::save`] wrote; [`crate::snapshot::SnapshotError::Invalid`] unless a
-    /// partition of `N` joints.
-    pub fn take(r: &mut crate::snapshot::Reader<'_>) -> Result<Self, crate::snapshot::SnapshotError> {
-        let mut basic = [0usize; M];
-        for b in basic.iter_mut() {
-            *b = r.take_below(N)?;
-        }
-        Self::try_from_basic(&basic).ok_or(crate::snapshot::SnapshotError::Invalid)
     }
 }
