@@ -64,8 +64,10 @@ fn hundred_thousand_steps_allocate_nothing() {
 /// `FAULT` hold in closed loop), a reset, refused setpoints, a jump (`TARGET_LIMITED`), a
 /// second source and a replayed `seq` (refused), and at 100 kHz overruns, velocity and
 /// acceleration limiting and braking holds. The stream is interpolated (2 ms delay) and
-/// extrapolated (5 ms), every other setpoint with feed-forward. Returns the status bits seen and
-/// the last reference.
+/// extrapolated (5 ms), every other setpoint with feed-forward. The black box records it all,
+/// its boxes handed to the writer thread on the latched fault and on two requests; afterwards
+/// every recording written replays bit for bit. Returns the status bits seen and the last
+/// reference.
 fn loop_passes<K, O, const N: usize, const M: usize, const R: usize>(
     sc: &rg_config::Scenario,
     model: rg_config::Model<K, O, N, M>,
@@ -74,12 +76,13 @@ fn loop_passes<K, O, const N: usize, const M: usize, const R: usize>(
     tag: &str,
 ) -> (u32, rg_ipc::JointReference, u64)
 where
-    K: rg_core::kinematics::Kinematics<N, M>,
-    O: rg_core::objective::Objective<N>,
+    K: rg_core::kinematics::Kinematics<N, M> + Clone,
+    O: rg_core::objective::Objective<N> + Clone,
 {
     use std::time::{Duration, Instant};
 
     use rg_config::system::ControllerConfig;
+    use rg_controller::recorder::{Recorder, Target};
     use rg_controller::runner::{ControllerPorts, Pass, Runner};
     use rg_cycle::cycle::{Controller, Settings};
     use rg_ipc::ports::{self, Services};
@@ -118,15 +121,25 @@ where
     let path: Vec<rg_core::Vector<M>> = (0..sc.samples).map(|k| model.target(&p0, k)).collect();
     let reach = model.reach;
     let start = model.start;
+    let replay_model = model.clone();
     let controller = Controller::<K, O, N, M, R>::new(model, method, settings, None);
+    // The black box as the binary starts it: 2000 cycles (20 ms here) a box, so the rings
+    // wrap and snapshot hundreds of times, and a latched fault or a request hands a box over.
+    let record_dir = common::temp_dir(&format!("alloc-{tag}")).join("recordings");
+    let _ = std::fs::remove_dir_all(&record_dir);
+    let origin = rg_cycle::recording::Origin { instance: tag.into(), ..Default::default() };
+    let target = Target { dir: record_dir.clone(), origin, shape: (N, M) };
+    let recorder = Recorder::start(2000, target).expect("recorder");
     let mut runner =
-        Runner::new(controller, &settings, Duration::from_secs_f64(1.0 / c.rate_hz), Duration::ZERO, &ports_);
+        Runner::new(controller, &settings, Duration::from_secs_f64(1.0 / c.rate_hz), Duration::ZERO, &ports_)
+            .with_recorder(recorder);
     let mut state = JointState { joint_count: N as u32, ..JointState::default() };
     state.q[..N].copy_from_slice(start.as_slice());
     let (mut seen, mut cycles, mut k) = (0u32, 0u64, 0u64);
     let mut counted = None;
     let mut t0 = Instant::now();
     let mut last = rg_ipc::JointReference::default();
+    let mut requests = vec![350u64, 550];
     const WARM_UP: u64 = 40;
     const COUNTED: u64 = 100_000;
     // The schedule, in ms after counting began; it ends by 600 ms, the run by COUNTED cycles.
@@ -152,6 +165,14 @@ where
                     sp.target[i] = reach.centre[i] + (sp.target[i] - reach.centre[i]) * 0.7;
                 }
             }
+            if counting && (95..100).contains(&t) {
+                // A farther jump just before the pause: the reference still approaches it at
+                // the task speed when the stream goes stale (so the hold must brake; a
+                // converged reference may be exactly at rest by then).
+                for i in 0..M.min(3) {
+                    sp.target[i] = reach.centre[i] + (sp.target[i] - reach.centre[i]) * 0.4;
+                }
+            }
             if counting && (300..303).contains(&t) {
                 sp.flags |= Setpoint::FLAG_RESET;
             }
@@ -164,6 +185,10 @@ where
                 ports::send(&second_pub, sp).expect("second source");
             }
             let _ = setpoint_ready.notify();
+        }
+        if counting && requests.first().is_some_and(|&at| t >= at) {
+            requests.remove(0);
+            runner.request_record(); // as SIGUSR1 does (the signal's flag is the process's)
         }
         if !(counting && (200..260).contains(&t)) {
             state.seq += 1;
@@ -195,7 +220,37 @@ where
     assert_eq!(runner.allocations.steady(), 0, "{tag}: the runner's own judgement");
     assert_eq!(runner.controller.guard_trips(), 0, "{tag}");
     assert!(last.q_ref.iter().all(|v| v.is_finite()));
+    replay_recordings::<K, O, N, M, R>(runner, replay_model, method, &settings, &record_dir, tag);
     (seen, last, cycles)
+}
+
+/// After the loop: the recorder writes its last box; every recording the run wrote replays bit
+/// for bit on the same model and settings.
+fn replay_recordings<K, O, const N: usize, const M: usize, const R: usize>(
+    mut runner: rg_controller::runner::Runner<K, O, N, M, R>,
+    model: rg_config::Model<K, O, N, M>,
+    method: rg_config::Method,
+    settings: &rg_cycle::cycle::Settings,
+    dir: &std::path::Path,
+    tag: &str,
+) where
+    K: rg_core::kinematics::Kinematics<N, M> + Clone,
+    O: rg_core::objective::Objective<N> + Clone,
+{
+    use rg_cycle::recording::{replay, Recording};
+    let (written, failed) = runner.take_recorder().expect("recorder").finish(runner.controller.fault());
+    assert_eq!(failed, 0, "{tag}");
+    let files: Vec<_> = std::fs::read_dir(dir).expect("recordings").map(|e| e.expect("entry").path()).collect();
+    assert_eq!(files.len() as u64, written, "{tag}: {files:?}");
+    assert!(written >= 2, "{tag}: the requests (and a fault) wrote recordings before the shutdown one: {files:?}");
+    for f in &files {
+        let rec = Recording::read_file(f).expect("read");
+        let mut c = rg_cycle::cycle::Controller::<K, O, N, M, R>::new(model.clone(), method, *settings, None);
+        let out = replay(&mut c, &rec).expect("replay");
+        // A box handed over soon after another one may hold less than a segment's worth.
+        assert!(!rec.entries.is_empty(), "{tag}: {}", f.display());
+        assert_eq!(out.mismatches, Vec::<usize>::new(), "{tag}: {}", f.display());
+    }
 }
 
 fn expect_bits(tag: &str, seen: u32, bits: &[u32]) {

@@ -27,6 +27,8 @@
 //! setpoint_source = 0            # 0: follow the first publisher heard; > 0: only setpoints with this source_id
 //! overrun_fault_periods = 0      # > 0: an overrun burst skipping more periods latches FAULT; 0: never
 //! fault_reset = "command"        # command (a setpoint with FLAG_RESET clears a fault) | restart
+//! record_seconds = 4.0           # black box: keep this long of every cycle's inputs and outputs (0: off)
+//! record_dir = ""                # where recordings go; "" = <temp dir>/rg-recordings (rg-controller --record-dir overrides)
 //!
 //! [plant]                        # rg-plant
 //! rate_hz = 1000.0
@@ -150,6 +152,11 @@ pub struct ControllerConfig {
     pub overrun_fault_periods: u64,
     /// How a latched fault is cleared.
     pub fault_reset: FaultReset,
+    /// The black box keeps this long of every cycle's inputs and outputs, s (0: no recorder).
+    pub record_seconds: f64,
+    /// Where recordings are written (empty: `<temp dir>/rg-recordings`; relative to the
+    /// working directory).
+    pub record_dir: String,
 }
 
 impl Default for ControllerConfig {
@@ -165,6 +172,8 @@ impl Default for ControllerConfig {
             spin_us: 0,
             poll_us: 0,
             isolated_core: false,
+            record_seconds: 4.0,
+            record_dir: String::new(),
             state_timeout_ms: 20.0,
             plant_lost_cycles: 20,
             setpoint_timeout_ms: 100.0,
@@ -314,6 +323,9 @@ impl SystemConfig {
                 format!("is {}; must be below the period ({period_us:.0} µs)", c.spin_us),
             );
         }
+        if !(0.0..=60.0).contains(&c.record_seconds) {
+            return bad("controller.record_seconds", format!("is {}; allowed 0 (off) to 60", c.record_seconds));
+        }
         if c.poll_us > 100_000 {
             return bad("controller.poll_us", format!("is {}; allowed 0 (off) to 100000", c.poll_us));
         }
@@ -453,6 +465,7 @@ mod tests {
             ("[controller]\nspin_us = 5000", "controller.spin_us"),
             ("[controller]\nfifo_priority = 10\npoll_us = 50", "controller.fifo_priority"),
             ("[controller]\npoll_us = 1000000", "controller.poll_us"),
+            ("[controller]\nrecord_seconds = -1.0", "controller.record_seconds"),
             ("[controller]\nstate_timeout_ms = 0.0", "controller.state_timeout_ms"),
             ("[controller]\nsetpoint_timeout_ms = -5.0", "controller.setpoint_timeout_ms"),
             ("[controller]\nmax_task_speed = 0.0", "controller.max_task_speed"),

@@ -8,4 +8,5 @@
 //! `rg-config`'s; the binary `rg-controller` wires the cycle to iceoryx2 (see `src/main.rs`).
 #![deny(missing_docs)]
 
+pub mod recorder;
 pub mod runner;

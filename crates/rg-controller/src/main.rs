@@ -12,8 +12,9 @@
 //! allocations into connection and steady-state ones (see `rg_controller::runner`). Both are
 //! in the telemetry and the exit summary.
 //!
-//! SIGINT/SIGTERM: the cycle in progress finishes, a final reference and telemetry with the
-//! `SHUTDOWN` bit are published, a summary is printed, exit code 0.
+//! SIGINT/SIGTERM: the arm brakes to rest (at most 2 s), a final reference and telemetry with
+//! the `SHUTDOWN` bit are published, the black box is written (`record_seconds > 0`), a summary
+//! is printed, exit code 0. SIGUSR1: write the black box now (`rg_controller::recorder`).
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -21,10 +22,12 @@ use anyhow::Context as _;
 use clap::Parser;
 use rg_config::model::{Model, ModelVisitor};
 use rg_config::{ConfigError, SystemConfig};
+use rg_controller::recorder::{Recorder, Target};
 use rg_controller::runner::{ControllerPorts, Pass, Runner};
 use rg_core::kinematics::Kinematics;
 use rg_core::objective::Objective;
 use rg_cycle::cycle::{Controller, Settings};
+use rg_cycle::recording::Origin;
 use rg_ipc::ports::{self, Services};
 use rg_ipc::ServiceNames;
 use rg_rt::alloc_counter::CountingAllocator;
@@ -41,6 +44,9 @@ struct Cli {
     /// Override the configuration's `instance` (service names `rg/<instance>/…`).
     #[arg(long)]
     instance: Option<String>,
+    /// Override `controller.record_dir`: where the black box writes its recordings.
+    #[arg(long)]
+    record_dir: Option<PathBuf>,
 }
 
 fn main() {
@@ -57,14 +63,26 @@ fn main() {
 fn run(cli: &Cli) -> anyhow::Result<()> {
     let (cfg, names) = SystemConfig::load_for(&cli.config, cli.instance.as_deref())?;
     rg_rt::signal::install_termination_handler().context("installing the SIGINT/SIGTERM handler")?;
+    rg_rt::signal::install_record_request_handler().context("installing the SIGUSR1 handler")?;
     ports::quiet_logs();
-    cfg.scenario.visit(Run { cfg: &cfg, names: &names })?
+    let record_dir = record_dir(cli, &cfg);
+    cfg.scenario.visit(Run { cfg: &cfg, names: &names, record_dir })?
+}
+
+/// `--record-dir`, else `controller.record_dir`, else `<temp dir>/rg-recordings`.
+fn record_dir(cli: &Cli, cfg: &SystemConfig) -> PathBuf {
+    match (&cli.record_dir, cfg.controller.record_dir.as_str()) {
+        (Some(dir), _) => dir.clone(),
+        (None, "") => std::env::temp_dir().join("rg-recordings"),
+        (None, dir) => PathBuf::from(dir),
+    }
 }
 
 /// The process for the scenario's model, instantiated per shape by `rg_config::model`.
 struct Run<'a> {
     cfg: &'a SystemConfig,
     names: &'a ServiceNames,
+    record_dir: PathBuf,
 }
 
 impl ModelVisitor for Run<'_> {
@@ -74,7 +92,7 @@ impl ModelVisitor for Run<'_> {
         K: Kinematics<N, M> + Copy + std::fmt::Debug + Send + 'static,
         O: Objective<N> + Copy + std::fmt::Debug + Send + 'static,
     {
-        run_model::<K, O, N, M, R>(self.cfg, self.names, model)
+        run_model::<K, O, N, M, R>(self.cfg, self.names, &self.record_dir, model)
     }
 }
 
@@ -85,6 +103,7 @@ fn warn(what: &str, e: impl std::fmt::Display) {
 fn run_model<K, O, const N: usize, const M: usize, const R: usize>(
     cfg: &SystemConfig,
     names: &ServiceNames,
+    record_dir: &std::path::Path,
     model: Model<K, O, N, M>,
 ) -> anyhow::Result<()>
 where
@@ -103,6 +122,7 @@ where
         .filter(|s| s.layout_version == rg_ipc::LAYOUT_VERSION && s.joint_count as usize == N)
         .map(|s| rg_core::Vector::<N>::from_fn(|i, _| s.q[i]));
     let controller = Controller::<K, O, N, M, R>::new(model, c.method, settings, start);
+    let recorder = start_recorder(cfg, names, record_dir, (N, M))?;
     let granted = prepare_thread(c);
     eprintln!(
         "rg-controller: instance {} · {} · {} joints, task {} · {} · {} · {} Hz · start {}{}",
@@ -119,13 +139,43 @@ where
     let period = Duration::from_secs_f64(1.0 / c.rate_hz);
     let mut runner = Runner::new(controller, &settings, period, Duration::from_micros(c.spin_us), &ports)
         .with_event_poll(Duration::from_micros(c.poll_us));
+    if let Some(recorder) = recorder {
+        runner = runner.with_recorder(recorder);
+    }
 
     // ---- the cycle: no allocation, no lock, no panic in `pass` ----
     while runner.pass(&ports) != Pass::Stop {}
     // ---- end of the cycle ----
     runner.shut_down(&ports);
-    summary(&runner);
+    let recordings = runner.take_recorder().map(|r| r.finish(runner.controller.fault()));
+    summary(&runner, recordings);
     Ok(())
+}
+
+/// The black box and its writer thread (before memory is locked, so its rings are locked too);
+/// `None` with `record_seconds = 0`.
+fn start_recorder(
+    cfg: &SystemConfig,
+    names: &ServiceNames,
+    dir: &std::path::Path,
+    shape: (usize, usize),
+) -> anyhow::Result<Option<Recorder>> {
+    let c = &cfg.controller;
+    if c.record_seconds <= 0.0 {
+        return Ok(None);
+    }
+    let config_path = std::fs::canonicalize(&cfg.path).unwrap_or_else(|_| cfg.path.clone());
+    let origin = Origin {
+        config_text: std::fs::read_to_string(&config_path)
+            .with_context(|| format!("reading {} for the recorder", config_path.display()))?,
+        config_path: config_path.display().to_string(),
+        instance: names.instance().to_string(),
+    };
+    let cycles = (c.record_seconds * c.rate_hz).ceil() as usize;
+    let target = Target { dir: dir.to_path_buf(), origin, shape };
+    Recorder::start(cycles, target)
+        .map(Some)
+        .with_context(|| format!("starting the recorder in {} (controller.record_dir)", dir.display()))
 }
 
 /// Start-up of the cycle thread: pre-fault the stack, timer slack, pinning, SCHED_FIFO,
@@ -158,8 +208,10 @@ fn prepare_thread(c: &rg_config::system::ControllerConfig) -> Vec<String> {
 }
 
 /// The exit summary: cycles, overruns, allocations, guard trips, percentiles.
-fn summary<K, O, const N: usize, const M: usize, const R: usize>(runner: &Runner<K, O, N, M, R>)
-where
+fn summary<K, O, const N: usize, const M: usize, const R: usize>(
+    runner: &Runner<K, O, N, M, R>,
+    recordings: Option<(u64, u64)>,
+) where
     K: Kinematics<N, M>,
     O: Objective<N>,
 {
@@ -174,6 +226,9 @@ where
         runner.controller.guard_trips(),
         runner.send_failures(),
     );
+    if let Some((written, failed)) = recordings {
+        eprintln!("rg-controller: recordings written {written}, failed {failed}");
+    }
     if let Some(seq) = allocations.first_steady_cycle() {
         eprintln!("rg-controller: first steady-state allocation in cycle {seq}");
     }

@@ -8,7 +8,11 @@
 //! ([`Controller::offer`]), and the newest joint state → in `triggered` mode, nothing more
 //! unless a setpoint came or the setpoint timeout passed (an idle pass) → one
 //! [`Controller::cycle`] → publish the reference, notify → record timing into preallocated
-//! histograms → publish telemetry → judge the pass's allocations.
+//! histograms → publish telemetry → judge the pass's allocations. With a
+//! [`Recorder`] (`record_seconds > 0`) the pass also snapshots the controller when a segment
+//! starts (before the setpoints are offered), records every setpoint offered and, after
+//! publishing, the cycle; a fault that latched or SIGUSR1 hands the recording to its writer
+//! thread ([`crate::recorder`]).
 //!
 //! **Allocations.** A pass's count runs from the end of the previous counted pass to the end of
 //! this one: its wait, any idle passes before it and whatever ran on the thread in between are
@@ -35,6 +39,8 @@ use rg_rt::clock::{monotonic_ns, PeriodicClock};
 use rg_rt::stats::LatencyHistogram;
 
 use rg_cycle::cycle::{Controller, Settings};
+
+use crate::recorder::Recorder;
 
 /// How long a triggered controller waits for a setpoint before it looks again (for SIGTERM and
 /// the setpoint timeout's holding cycle).
@@ -128,6 +134,7 @@ pub struct Runner<K, O, const N: usize, const M: usize, const R: usize> {
     period: Duration,
     event_poll: Duration,
     braking_since: Option<u64>,
+    recorder: Option<Recorder>,
     cycles: u64,
     last_cycle_ns: u64,
     counted_from: u64,
@@ -167,6 +174,7 @@ where
             period,
             event_poll: Duration::ZERO,
             braking_since: None,
+            recorder: None,
             cycles: 0,
             last_cycle_ns: monotonic_ns(),
             counted_from: thread_allocations(),
@@ -178,6 +186,24 @@ where
     pub fn with_event_poll(mut self, poll: Duration) -> Self {
         self.event_poll = poll;
         self
+    }
+
+    /// Record every cycle into `recorder` (the black box).
+    pub fn with_recorder(mut self, recorder: Recorder) -> Self {
+        self.recorder = Some(recorder);
+        self
+    }
+
+    /// Ask the recorder for a recording now, as SIGUSR1 does (nothing without one).
+    pub fn request_record(&mut self) {
+        if let Some(rec) = &mut self.recorder {
+            rec.request();
+        }
+    }
+
+    /// The recorder, for [`Recorder::finish`] after the loop.
+    pub fn take_recorder(&mut self) -> Option<Recorder> {
+        self.recorder.take()
     }
 
     /// Cycles run.
@@ -204,9 +230,15 @@ where
     /// panic.
     pub fn pass(&mut self, ports: &ControllerPorts) -> Pass {
         let (now, lateness, skipped) = self.wait(ports);
+        if let Some(rec) = &mut self.recorder {
+            rec.before_offers(&self.controller);
+        }
         if rg_rt::signal::termination_requested() && self.braking_since.is_none() {
             self.braking_since = Some(now);
             self.controller.request_stop();
+            if let Some(rec) = &mut self.recorder {
+                rec.stop();
+            }
         }
         if let Some(since) = self.braking_since {
             if self.controller.at_rest() || now.saturating_sub(since) > MAX_BRAKING.as_nanos() as u64 {
@@ -223,6 +255,9 @@ where
                 self.setpoint_origins[0] = id;
             }
             self.controller.offer(sample.payload(), id, now);
+            if let Some(rec) = &mut self.recorder {
+                rec.offer(sample.payload(), id, now);
+            }
             any_setpoint = true;
         }
         let state_in = ports::newest_with_origin(&ports.state_sub);
@@ -243,6 +278,9 @@ where
         self.last_cycle_ns = now;
         let report = self.controller.cycle(now, skipped, None, state.as_ref(), &mut self.reference);
         self.publish(ports, now, lateness, report.new_setpoint);
+        if let Some(rec) = &mut self.recorder {
+            rec.after_cycle(now, skipped, state.as_ref(), &self.reference, rg_rt::signal::take_record_request());
+        }
         let now_fingerprint = ports.services.connection_fingerprint();
         let event = new_peer || now_fingerprint != self.fingerprint;
         self.fingerprint = now_fingerprint;

@@ -3,6 +3,7 @@
 //! * [`paper`]: the paper's section-5 scenarios run offline (no IPC), with CSV, JSON and plots.
 //! * [`live`]: `rg-harness run`, the three processes over iceoryx2, and its report.
 //! * [`plot`]: PNG figures in the style of the paper's.
+//! * [`replay`]: `rg-harness replay`, the controller's cycle re-run on a black-box recording.
 #![deny(missing_docs)]
 
 pub mod bench;
@@ -10,6 +11,7 @@ pub mod live;
 pub mod monitor;
 pub mod paper;
 pub mod plot;
+pub mod replay;
 pub mod streams;
 
 pub use rg_config::ConfigError;

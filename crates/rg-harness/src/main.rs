@@ -171,6 +171,19 @@ enum Command {
         #[arg(long, default_value = "config")]
         config_dir: PathBuf,
     },
+    /// Re-run the controller's cycle on a black-box recording (`rg-controller` writes them on a
+    /// fault, on SIGUSR1 and when it stops): every recorded reference must come out bit for
+    /// bit; plot the window (joints and limits, task error, status bits).
+    Replay {
+        /// The recording (`.rgbb`).
+        file: PathBuf,
+        /// The configuration to build the controller from (default: the one recorded).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Output directory (replay.png, replay.json).
+        #[arg(long, default_value = "runs/replay")]
+        out: PathBuf,
+    },
 }
 
 fn main() {
@@ -184,6 +197,7 @@ fn main() {
 fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Kinematics { robot, q } => kinematics_cmd(&robot, &q),
+        Command::Replay { file, config, out } => replay_cmd(rg_harness::replay::ReplayOptions { file, config, out }),
         Command::Echo { instance, cpu } => rg_harness::bench::floor::echo(&instance, cpu),
         Command::Monitor { config, instance, interval_ms, duration, plain } => {
             rg_harness::monitor::run(&rg_harness::monitor::MonitorOptions {
@@ -332,6 +346,25 @@ fn print_kinematics<const N: usize>(chain: &rg_core::chain::Chain<N>, q: &[f64])
         "jacobian": rows(6, N, &|i, j| k.jacobian[(i, j)]),
     });
     println!("{json}");
+    Ok(())
+}
+
+fn replay_cmd(opts: rg_harness::replay::ReplayOptions) -> anyhow::Result<()> {
+    let s = rg_harness::replay::run(&opts)?;
+    println!(
+        "replayed {} cycles (seq {}–{}, {:.3} s, {} setpoints) of a recording made on {} (fault: {}) with {}",
+        s.cycles, s.seq.0, s.seq.1, s.span_s, s.setpoints, s.reason, s.fault, s.config
+    );
+    println!("wrote {}", opts.out.display());
+    if !s.mismatched_seqs.is_empty() {
+        anyhow::bail!(
+            "{} of {} references differ from the recording (first: seq {})",
+            s.mismatched_seqs.len(),
+            s.cycles,
+            s.mismatched_seqs[0]
+        );
+    }
+    println!("every reference reproduced bit for bit");
     Ok(())
 }
 

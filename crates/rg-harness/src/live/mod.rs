@@ -24,6 +24,7 @@
 //! SIGKILL) they stop cleanly instead of running on. With `--attach` the harness spawns nothing
 //! and streams to a controller and plant already running on the instance (or a servo driver);
 //! with `--inject` it replaces setpoints by bad ones on a schedule ([`inject`]).
+use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command};
 use std::time::{Duration, Instant};
@@ -204,11 +205,11 @@ struct Guard {
 }
 
 impl Guard {
-    fn spawn(name: &'static str, dir: &Path, config: &Path, instance: &str) -> anyhow::Result<Self> {
+    fn spawn(name: &'static str, dir: &Path, config: &Path, instance: &str, extra: &[&OsStr]) -> anyhow::Result<Self> {
         use std::os::unix::process::CommandExt as _;
         let exe = dir.join(name);
         let mut cmd = Command::new(&exe);
-        cmd.arg("--config").arg(config).arg("--instance").arg(instance);
+        cmd.arg("--config").arg(config).arg("--instance").arg(instance).args(extra);
         // SAFETY: prctl(2) is async-signal-safe; nothing else runs between fork and exec.
         unsafe {
             cmd.pre_exec(|| {
@@ -407,8 +408,11 @@ pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
     let config_path = std::fs::canonicalize(&cfg.path).unwrap_or_else(|_| cfg.path.clone());
     let mut children = Vec::new();
     if !opts.attach {
-        children.push(Guard::spawn("rg-controller", &dir, &config_path, names.instance())?);
-        children.push(Guard::spawn("rg-plant", &dir, &config_path, names.instance())?);
+        // The controller's black box writes into the run's directory.
+        let record_dir = opts.out.join("recordings");
+        let record = [OsStr::new("--record-dir"), record_dir.as_os_str()];
+        children.push(Guard::spawn("rg-controller", &dir, &config_path, names.instance(), &record)?);
+        children.push(Guard::spawn("rg-plant", &dir, &config_path, names.instance(), &[])?);
     }
 
     // Ready: the controller subscribed to setpoints and publishes references; the plant publishes states.
