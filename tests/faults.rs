@@ -63,14 +63,16 @@ const REPLAY: &str = "max_joint_velocity = 250.0\nmax_joint_acceleration = 1e6\n
 /// A real arm's limits: 3 rad/s (3 mrad per cycle at 1 kHz), 30 rad/s² (the default), 1 unit/s.
 const REALISTIC: &str = "max_joint_velocity = 3.0\nmax_task_speed = 1.0";
 
-/// A config for fig2 with these `[controller]` and `[plant]` lines.
+/// A config for fig2 with these `[controller]` and `[plant]` lines (the black box records into
+/// `dir/recordings`).
 fn write_config(dir: &Path, name: &str, controller: &str, plant: &str) -> PathBuf {
     let paper = common::config_dir().join("paper/fig2.toml");
     let path = dir.join(name);
     std::fs::write(
         &path,
         format!(
-            "scenario = {paper:?}\n[controller]\n{controller}\n[plant]\n{plant}\n[harness]\nsetpoint_rate_hz = 1000.0\n"
+            "scenario = {paper:?}\n[controller]\n{controller}\nrecord_dir = {:?}\n[plant]\n{plant}\n[harness]\nsetpoint_rate_hz = 1000.0\n",
+            dir.join("recordings")
         ),
     )
     .expect("config");
@@ -464,4 +466,76 @@ fn a_subscriber_that_never_reads_does_not_block_the_controller() {
     let report = read_report(&out);
     check_safe(&report);
     assert!(u(&report, "/cycles") > 1000, "{report:#}");
+}
+
+/// The first file in `dir` whose name contains `what` (30 s at most).
+fn recording(dir: &Path, what: &str) -> PathBuf {
+    let start = Instant::now();
+    loop {
+        let found = std::fs::read_dir(dir).into_iter().flatten().flatten().map(|e| e.path()).find(|p| {
+            p.extension().is_some_and(|e| e == "rgbb")
+                && p.file_name().is_some_and(|n| n.to_string_lossy().contains(what))
+        });
+        if let Some(p) = found {
+            return p;
+        }
+        assert!(start.elapsed() < Duration::from_secs(30), "no {what} recording in {}", dir.display());
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// The black box with the real binaries: a killed plant latches `plant_lost`, and the
+/// controller, still cycling, writes a recording of it from its writer thread; SIGUSR1 writes
+/// another, the stop (SIGTERM) a third; `rg-harness replay` reproduces every reference of each
+/// bit for bit, and the fault's recording holds the cycles before and after the latch.
+#[test]
+fn the_black_box_records_a_fault_a_request_and_the_stop_and_each_replays_bit_for_bit() {
+    use rg_cycle::recording::{reason, Recording};
+    use rg_ipc::messages::fault;
+    let (dir, instance, config, controller, plant) =
+        system_with("blackbox", &format!("{REALISTIC}\nmode = \"closed_loop\""));
+    let recordings = dir.join("recordings");
+    let watch = Watch::new(&instance);
+    let harness = attach(&dir, &config, &instance, "run", "4", None);
+    watch.until("1.5 s of the stream answered", |r| r.setpoint_seq > 1500);
+    signal(&plant, libc::SIGKILL);
+    let mut plant = plant;
+    let _ = plant.0.wait();
+    let latched = watch.until("the plant_lost fault latched", |r| r.fault == fault::PLANT_LOST);
+    let on_fault = recording(&recordings, "fault-plant_lost");
+    watch.until("still cycling after the fault's recording", |r| r.seq > latched.seq + 200);
+    signal(&controller, libc::SIGUSR1);
+    let on_request = recording(&recordings, "request");
+    let report = finish(harness, &dir, "run");
+    stop(controller);
+    let on_stop = recording(&recordings, "shutdown");
+    check_safe(&report);
+
+    let rec = Recording::read_file(&on_fault).expect("the fault's recording");
+    assert_eq!((rec.header.reason, rec.header.fault), (reason::FAULT, fault::PLANT_LOST));
+    let faults: Vec<u32> = rec.entries.iter().map(|e| e.reference.fault).collect();
+    assert_eq!(faults.first(), Some(&fault::NONE), "it starts before the latch");
+    assert_eq!(faults.last(), Some(&fault::PLANT_LOST), "and ends with it");
+    assert!(rec.entries.iter().all(|e| e.reference.seq <= latched.seq + 1), "handed over at the latch");
+    for (i, file) in [&on_fault, &on_request, &on_stop].into_iter().enumerate() {
+        let out = dir.join(format!("replay-{i}"));
+        let run = Command::new(common::bin_dir().join("rg-harness"))
+            .arg("replay")
+            .arg(file)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .expect("rg-harness replay");
+        let text = format!("{}{}", String::from_utf8_lossy(&run.stdout), String::from_utf8_lossy(&run.stderr));
+        assert!(run.status.success(), "{}: {text}", file.display());
+        assert!(text.contains("every reference reproduced bit for bit"), "{text}");
+        let summary = read_json(&out.join("replay.json"));
+        assert_eq!(summary["mismatched_seqs"], serde_json::json!([]), "{summary:#}");
+        assert!(u(&summary, "/cycles") > 100, "{summary:#}");
+        assert!(out.join("replay.png").exists());
+    }
+}
+
+fn read_json(path: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(path).expect("json")).expect("JSON")
 }

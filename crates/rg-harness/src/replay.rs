@@ -203,33 +203,35 @@ fn plot(rec: &Recording, joints: &[Vec<f64>], limits: (&[f64], &[f64]), path: &P
     chart.draw_series(LineSeries::new(errors(|r| r.task_error), BLUE)).map_err(err)?;
     chart.draw_series(LineSeries::new(errors(|r| r.orientation_error), GREEN)).map_err(err)?;
     let mut b = ChartBuilder::on(&status_area);
-    b.margin(6).x_label_area_size(25).y_label_area_size(55);
+    b.margin(6).x_label_area_size(25).y_label_area_size(150);
     if font {
         b.caption("status bits (time s)", ("sans-serif", 14));
     }
     let rows = bits.len().max(1);
-    let mut chart = b.build_cartesian_2d(0.0..t_end, 0.0..rows as f64).map_err(err)?;
+    let mut chart = b.build_cartesian_2d(0.0..t_end, (0..rows).into_segmented()).map_err(err)?;
+    let names: Vec<&str> = bits.iter().map(|(_, n)| *n).collect();
+    let label = |v: &SegmentValue<usize>| match v {
+        SegmentValue::CenterOf(i) => names.get(*i).map_or(String::new(), |n| n.to_string()),
+        _ => String::new(),
+    };
     let mut mesh = chart.configure_mesh();
-    mesh.y_labels(0).disable_y_mesh();
+    mesh.y_labels(rows).disable_y_mesh().y_label_formatter(&label).label_style(("sans-serif", 13));
     if !font {
-        mesh.x_labels(0);
+        mesh.x_labels(0).y_labels(0);
     }
     mesh.draw().map_err(err)?;
+    // A mark per cycle with the bit set, a period wide (at least a pixel).
+    let dt = (t_end / t.len().max(1) as f64).max(t_end / 1000.0);
     for (row, (bit, _)) in bits.iter().enumerate() {
-        let dt = t_end / 1000.0;
         let marks = t.iter().zip(&rec.entries).filter(|(_, e)| e.reference.status & bit != 0);
         chart
             .draw_series(marks.map(|(&t, _)| {
-                Rectangle::new([(t, row as f64 + 0.15), (t + dt, row as f64 + 0.85)], RGBColor(214, 39, 40).filled())
+                Rectangle::new(
+                    [(t - dt / 2.0, SegmentValue::Exact(row)), (t + dt / 2.0, SegmentValue::Exact(row + 1))],
+                    RGBColor(214, 39, 40).filled(),
+                )
             }))
             .map_err(err)?;
-    }
-    if font {
-        // Each row's name at its left end, inside the plot.
-        let names = bits.iter().enumerate().map(|(row, (_, name))| {
-            Text::new(name.to_string(), (t_end * 0.005, row as f64 + 0.75), ("sans-serif", 13).into_font())
-        });
-        chart.draw_series(names).map_err(err)?;
     }
     root.present().map_err(err)
 }
