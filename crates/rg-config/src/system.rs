@@ -2,6 +2,8 @@
 //!
 //! ```toml
 //! instance = "default"           # services rg/<instance>/<topic>
+//! domain = ""                    # iceoryx2 world: "" = iceoryx2's default; a name (letters, digits, -)
+//!                                # keeps these processes apart from other domains' (prefix rg<domain>_)
 //! scenario = "paper/fig2.toml"   # arm, start, path, objective; relative to this file
 //!
 //! [controller]                   # rg-controller
@@ -244,6 +246,8 @@ impl Default for HarnessConfig {
 struct File {
     #[serde(default = "default_instance")]
     instance: String,
+    #[serde(default)]
+    domain: String,
     scenario: PathBuf,
     #[serde(default)]
     controller: ControllerConfig,
@@ -264,6 +268,8 @@ pub struct SystemConfig {
     pub path: PathBuf,
     /// Instance name (checked by `rg_ipc::ServiceNames`).
     pub instance: String,
+    /// The iceoryx2 domain (`rg_ipc::ports::set_domain`; empty: iceoryx2's default).
+    pub domain: String,
     /// The scenario file (resolved against the config file's directory).
     pub scenario_path: PathBuf,
     /// The scenario.
@@ -294,6 +300,9 @@ impl SystemConfig {
             |key: &str, message: String| Err(ConfigError::Invalid { path: path.into(), key: key.into(), message });
         if let Err(e) = rg_ipc::ServiceNames::new(&file.instance) {
             return bad("instance", e.to_string());
+        }
+        if let Err(e) = rg_ipc::ports::check_domain(&file.domain) {
+            return bad("domain", e.to_string());
         }
         let rate = |key: &str, v: f64| {
             if v.is_finite() && v > 0.0 && v <= MAX_RATE_HZ {
@@ -407,6 +416,7 @@ impl SystemConfig {
         Ok(Self {
             path: path.into(),
             instance: file.instance,
+            domain: file.domain,
             scenario_path,
             scenario,
             controller: file.controller,
@@ -429,6 +439,16 @@ impl SystemConfig {
             message: e.to_string(),
         })?;
         Ok((cfg, names))
+    }
+
+    /// Put this process's iceoryx2 nodes into the configuration's `domain`
+    /// (`rg_ipc::ports::set_domain`); call before the first node.
+    pub fn enter_domain(&self) -> Result<(), ConfigError> {
+        rg_ipc::ports::set_domain(&self.domain).map_err(|e| ConfigError::Invalid {
+            path: self.path.clone(),
+            key: "domain".into(),
+            message: e.to_string(),
+        })
     }
 
     /// The gradient step per cycle.
@@ -479,6 +499,7 @@ mod tests {
             ("[plant]\nbandwidth_hz = 900.0", "plant.bandwidth_hz"),
             ("[harness]\nduration_s = -1.0", "harness.duration_s"),
             ("instance = \"a/b\"", "instance"),
+            ("domain = \"a b\"", "domain"),
         ];
         for (extra, key) in cases {
             let text = format!("scenario = \"paper/fig2.toml\"\n{extra}");

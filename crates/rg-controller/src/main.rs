@@ -62,6 +62,7 @@ fn main() {
 
 fn run(cli: &Cli) -> anyhow::Result<()> {
     let (cfg, names) = SystemConfig::load_for(&cli.config, cli.instance.as_deref())?;
+    cfg.enter_domain()?;
     rg_rt::signal::install_termination_handler().context("installing the SIGINT/SIGTERM handler")?;
     rg_rt::signal::install_record_request_handler().context("installing the SIGUSR1 handler")?;
     ports::quiet_logs();

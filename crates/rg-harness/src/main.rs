@@ -48,6 +48,11 @@ enum Command {
         /// on the instance, and leave them running.
         #[arg(long)]
         attach: bool,
+        /// The controller is on another host, reached through `rg-tunnel --side remote` on this
+        /// one (implies --attach): ready when its first reference arrives; references lost on
+        /// the way are reported, not a failure.
+        #[arg(long)]
+        remote: bool,
         /// Fault injection, `KIND@START[+LENGTH],…` in seconds of streaming; kinds nan, inf,
         /// huge, unreachable, wrong_version, wrong_dim, jump, pause, reset, replay,
         /// second_source, late_burst (README "Safety").
@@ -250,6 +255,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             instance,
             bin_dir,
             attach,
+            remote,
             inject,
             setpoint_rate,
             feed_forward,
@@ -262,6 +268,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
                 instance,
                 bin_dir,
                 attach,
+                remote,
                 inject,
                 stream: rg_harness::live::StreamOptions {
                     setpoint_rate_hz: setpoint_rate,
@@ -290,7 +297,16 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
                 problems.push(format!("{} references outside the joint limits", report.joint_limit_violations));
             }
             if report.references_missing > 0 {
-                problems.push(format!("{} references never arrived", report.references_missing));
+                if remote {
+                    let sent = report.references_received + report.references_missing;
+                    println!(
+                        "through the tunnel: {} of {sent} references lost ({:.2} %)",
+                        report.references_missing,
+                        100.0 * report.references_missing as f64 / sent.max(1) as f64
+                    );
+                } else {
+                    problems.push(format!("{} references never arrived", report.references_missing));
+                }
             }
             if report.allocations_in_cycle > 0 {
                 problems.push(format!("{} allocations in steady-state cycles", report.allocations_in_cycle));

@@ -42,6 +42,7 @@ struct Limits {
 /// Run the monitor until `duration` passes or SIGINT/SIGTERM.
 pub fn run(opts: &MonitorOptions) -> anyhow::Result<()> {
     let (cfg, names) = SystemConfig::load_for(&opts.config, opts.instance.as_deref())?;
+    cfg.enter_domain()?;
     let model = cfg.scenario.evaluator()?;
     let (lower, upper, _) = model.bounds();
     let limits = Limits { lower, upper, orientation: model.rotation_rows() == 3, model };

@@ -79,6 +79,7 @@ pub fn run(opts: &StreamsOptions) -> anyhow::Result<Vec<StreamRow>> {
                     instance: Some(format!("{}_{}", opts.instance, name.replace('.', "_"))),
                     bin_dir: opts.bin_dir.clone(),
                     attach: false,
+                    remote: false,
                     inject: None,
                     stream: live::StreamOptions { setpoint_rate_hz: Some(rate), feed_forward, jitter_us: 0.0 },
                 })?;

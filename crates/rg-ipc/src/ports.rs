@@ -126,8 +126,76 @@ pub fn quiet_logs() {
 /// Remove the resources of dead nodes (processes that were killed); returns how many nodes
 /// were cleaned and how many could not be.
 pub fn cleanup_dead_nodes() -> (u64, u64) {
-    let state = Node::<Ipc>::try_cleanup_dead_nodes(Config::global_config());
+    let state = Node::<Ipc>::try_cleanup_dead_nodes(iceoryx_config());
     (state.cleanups, state.failed_cleanups)
+}
+
+static DOMAIN: std::sync::OnceLock<Config> = std::sync::OnceLock::new();
+
+/// The longest domain name.
+pub const MAX_DOMAIN: usize = 32;
+
+/// Why a domain name is refused.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum DomainError {
+    /// Not 1–32 ASCII letters, digits or `-`.
+    #[error("{0:?}: a domain is 1 to {MAX_DOMAIN} ASCII letters, digits or '-' (or empty for iceoryx2's default)")]
+    Name(String),
+    /// Another domain was set before in this process.
+    #[error("the domain is set once per process, before the first node (it was {0:?})")]
+    AlreadySet(String),
+}
+
+/// Whether `domain` may name a domain (empty: iceoryx2's default).
+pub fn check_domain(domain: &str) -> Result<(), DomainError> {
+    let ok = |c: char| c.is_ascii_alphanumeric() || c == '-';
+    if domain.len() <= MAX_DOMAIN && domain.chars().all(ok) {
+        Ok(())
+    } else {
+        Err(DomainError::Name(domain.to_owned()))
+    }
+}
+
+/// Put every node of this process into the iceoryx2 world `domain`: iceoryx2's global
+/// configuration with the file prefix [`domain_prefix`], so processes of different domains on
+/// one host never see each other's services (two "hosts" on one machine, joined only by a
+/// tunnel). Empty: iceoryx2's own configuration. Call once, before [`open_node`].
+pub fn set_domain(domain: &str) -> Result<(), DomainError> {
+    check_domain(domain)?;
+    if domain.is_empty() {
+        return Ok(());
+    }
+    // Reading iceoryx2's global configuration warns when no config file exists (ours use none).
+    quiet_logs();
+    let mut config = Config::global_config().clone();
+    config.global.prefix =
+        domain_prefix(domain, "").as_str().try_into().map_err(|_| DomainError::Name(domain.to_owned()))?;
+    let wanted = config.global.prefix;
+    let set = DOMAIN.get_or_init(|| config);
+    if set.global.prefix == wanted {
+        Ok(())
+    } else {
+        Err(DomainError::AlreadySet(set.global.prefix.to_string()))
+    }
+}
+
+/// The iceoryx2 file prefix of `domain` and of a world `beside` it (`""`: the domain itself):
+/// `rg<domain>_`, and `rg<domain>.<beside>_` (the tunnel's world is `beside = "t"`).
+///
+/// iceoryx2 lists nodes by their files' prefix and panics on a name it cannot parse, so no
+/// prefix may start with another: none starts with iceoryx2's own `iox2_`, and a domain has
+/// no `_` or `.` (its `_` or `.` ends it).
+pub fn domain_prefix(domain: &str, beside: &str) -> String {
+    if beside.is_empty() {
+        format!("rg{domain}_")
+    } else {
+        format!("rg{domain}.{beside}_")
+    }
+}
+
+/// The iceoryx2 configuration every node of this process uses ([`set_domain`]).
+pub fn iceoryx_config() -> &'static Config {
+    DOMAIN.get().unwrap_or_else(|| Config::global_config())
 }
 
 /// A node named `name` (e.g. `rg-controller/<instance>`), after cleaning dead nodes.
@@ -139,6 +207,20 @@ pub fn open_node(name: &str) -> Result<Node<Ipc>, NodeError> {
     let node_name: NodeName = name.try_into().map_err(|_| NodeError::Name(name.to_owned()))?;
     NodeBuilder::new()
         .name(&node_name)
+        .config(iceoryx_config())
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<Ipc>()
+        .map_err(NodeError::Create)
+}
+
+/// A node named `name` in the iceoryx2 world of `config` (another domain than this process's,
+/// for a bridge between two: `rg-tunnel`), after cleaning that world's dead nodes.
+pub fn open_node_in(name: &str, config: &Config) -> Result<Node<Ipc>, NodeError> {
+    Node::<Ipc>::try_cleanup_dead_nodes(config);
+    let node_name: NodeName = name.try_into().map_err(|_| NodeError::Name(name.to_owned()))?;
+    NodeBuilder::new()
+        .name(&node_name)
+        .config(config)
         .signal_handling_mode(SignalHandlingMode::Disabled)
         .create::<Ipc>()
         .map_err(NodeError::Create)
@@ -217,6 +299,32 @@ impl Services {
         ]
         .iter()
         .fold(0usize, |acc, v| acc.wrapping_mul(1009).wrapping_add(*v))
+    }
+}
+
+/// The services a tunnel carries between hosts, in the tunnel's own iceoryx2 world (see
+/// `rg-tunnel`): setpoints in, references and telemetry out. The same names, payloads and
+/// settings as [`Services`] but two publishers each: the bridge's and the tunnel's own (the
+/// tunnel opens a publisher and a subscriber on every service it carries).
+#[derive(Debug)]
+pub struct Crossing {
+    /// Setpoints, toward the controller's host.
+    pub setpoint: PubSub<Setpoint>,
+    /// References, from the controller's host.
+    pub reference: PubSub<JointReference>,
+    /// Telemetry, from the controller's host.
+    pub telemetry: PubSub<ControllerTelemetry>,
+}
+
+impl Crossing {
+    /// Open (or create) the carried services of `names` on `node` (a node of the tunnel's world).
+    pub fn open(node: &Node<Ipc>, names: &ServiceNames) -> Result<Self, ServiceError> {
+        let record = |history| Kind::Record { history, max_publishers: 2 };
+        Ok(Self {
+            setpoint: pubsub(node, names.service(crate::Topic::Setpoint), Kind::Setpoint)?,
+            reference: pubsub(node, names.service(crate::Topic::Reference), record(1))?,
+            telemetry: pubsub(node, names.service(crate::Topic::Telemetry), record(0))?,
+        })
     }
 }
 
@@ -410,6 +518,30 @@ pub fn send<T: core::fmt::Debug + ZeroCopySend + Copy + 'static>(
 
 #[cfg(test)]
 mod tests {
+    /// iceoryx2 panics listing nodes whose file name it cannot parse after its prefix: no
+    /// domain's prefix (nor the tunnel world's beside it) may start with another's or with
+    /// iceoryx2's own `iox2_`.
+    #[test]
+    fn no_domain_prefix_starts_with_another() {
+        let domains = ["", "a", "a1", "a-b", "ab", "t", "b12"];
+        let mut prefixes = vec!["iox2_".to_string()];
+        for d in domains {
+            if !d.is_empty() {
+                prefixes.push(domain_prefix(d, ""));
+            }
+            prefixes.push(domain_prefix(d, "t"));
+        }
+        for (i, a) in prefixes.iter().enumerate() {
+            for (k, b) in prefixes.iter().enumerate() {
+                assert!(i == k || !b.starts_with(a.as_str()), "{b} starts with {a}");
+            }
+        }
+        for bad in ["a_b", "a.b", "a b", &"x".repeat(MAX_DOMAIN + 1)] {
+            assert!(check_domain(bad).is_err(), "{bad}");
+        }
+        assert!(check_domain("").is_ok() && check_domain("host-2").is_ok());
+    }
+
     use super::*;
 
     #[test]

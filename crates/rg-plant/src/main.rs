@@ -39,6 +39,7 @@ fn main() {
 
 fn run(cli: &Cli) -> anyhow::Result<()> {
     let (cfg, names) = SystemConfig::load_for(&cli.config, cli.instance.as_deref())?;
+    cfg.enter_domain()?;
     rg_rt::signal::install_termination_handler().context("installing the SIGINT/SIGTERM handler")?;
     ports::quiet_logs();
     let _ = rg_rt::sched::set_timer_slack_ns(1);

@@ -253,6 +253,7 @@ pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
         instance: Some(instance),
         bin_dir: opts.bin_dir.clone(),
         attach: false,
+        remote: false,
         inject: None,
         stream: live::StreamOptions::default(),
     };

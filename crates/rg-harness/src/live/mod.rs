@@ -55,6 +55,10 @@ pub struct LiveOptions {
     pub bin_dir: Option<PathBuf>,
     /// Spawn nothing: stream to the controller and plant already running on the instance.
     pub attach: bool,
+    /// The controller runs on another host, reached through `rg-tunnel` (implies `attach`):
+    /// ready when its first reference arrives (no joint state crosses); references lost on the
+    /// way are reported, not a failure.
+    pub remote: bool,
     /// Fault-injection schedule ([`inject`]).
     pub inject: Option<String>,
     /// How the setpoints are streamed.
@@ -371,6 +375,7 @@ pub struct Finished {
 /// [`run`], keeping the recording.
 pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
     let (mut cfg, names) = SystemConfig::load_for(&opts.config, opts.instance.as_deref())?;
+    cfg.enter_domain()?;
     if let Some(d) = opts.duration_s {
         if !(d.is_finite() && d > 0.0) {
             bail!("--duration must be > 0 s, got {d}");
@@ -384,7 +389,8 @@ pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
     if !schedule.is_empty() && cfg.harness.lock_step {
         bail!("--inject needs a streaming run (harness.lock_step = false)");
     }
-    let dir = if opts.attach { PathBuf::new() } else { bin_dir(opts)? };
+    let attach = opts.attach || opts.remote;
+    let dir = if attach { PathBuf::new() } else { bin_dir(opts)? };
     ports::quiet_logs();
     let _ = rg_rt::sched::set_timer_slack_ns(1);
 
@@ -407,7 +413,7 @@ pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
 
     let config_path = std::fs::canonicalize(&cfg.path).unwrap_or_else(|_| cfg.path.clone());
     let mut children = Vec::new();
-    if !opts.attach {
+    if !attach {
         // The controller's black box writes into the run's directory.
         let record_dir = opts.out.join("recordings");
         let record = [OsStr::new("--record-dir"), record_dir.as_os_str()];
@@ -422,7 +428,12 @@ pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
         let sp = p.services.setpoint.dynamic_config();
         let rf = p.services.reference.dynamic_config();
         let st = p.services.state.dynamic_config();
-        if sp.number_of_subscribers() >= 1 && rf.number_of_publishers() >= 1 && st.number_of_publishers() >= 1 {
+        let reachable = if opts.remote {
+            !rec.references.is_empty()
+        } else {
+            rf.number_of_publishers() >= 1 && st.number_of_publishers() >= 1
+        };
+        if sp.number_of_subscribers() >= 1 && reachable {
             break;
         }
         for g in children.iter_mut() {
@@ -431,6 +442,9 @@ pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
             }
         }
         if Instant::now() > ready_by {
+            if opts.remote {
+                bail!("no reference came through the tunnel within 20 s (is rg-tunnel running on both hosts?)");
+            }
             bail!("rg-controller and rg-plant did not connect within 20 s");
         }
         p.drain(&mut rec, Duration::from_millis(2));
@@ -438,7 +452,13 @@ pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
     eprintln!(
         "rg-harness: instance {} ready{}; streaming {}",
         names.instance(),
-        if opts.attach { " (attached)" } else { "" },
+        if opts.remote {
+            " (remote, through the tunnel)"
+        } else if attach {
+            " (attached)"
+        } else {
+            ""
+        },
         cfg.scenario.name
     );
 
@@ -455,7 +475,7 @@ pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
         p.drain(&mut rec, Duration::from_millis(5));
     }
     let (mut controller_exit, mut plant_exit) = (None, None);
-    if !opts.attach {
+    if !attach {
         for g in &children {
             g.terminate();
         }

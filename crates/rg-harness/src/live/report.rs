@@ -130,8 +130,11 @@ pub struct LiveReport {
     pub cycles: u64,
     /// References received, the final `SHUTDOWN` one included.
     pub references_received: u64,
-    /// Reference `seq`s between 1 and the last that never arrived (must be 0).
+    /// Reference `seq`s between 1 and the last that never arrived (must be 0; through a
+    /// tunnel, `--remote`: the loss).
     pub references_missing: u64,
+    /// Telemetry samples received.
+    pub telemetry_received: u64,
     /// Periods the controller skipped after overruns.
     pub overruns: u64,
     /// Most periods skipped at once.
@@ -452,6 +455,7 @@ pub fn build(
         cycles: regular.iter().map(|(r, _)| r.seq).max().unwrap_or(0),
         references_received: rec.references.len() as u64,
         references_missing: missing,
+        telemetry_received: rec.telemetry.len() as u64,
         overruns: last_t.overruns,
         longest_skip: last_t.longest_skip,
         allocations_in_cycle: last_t.allocations,
