@@ -41,7 +41,18 @@ fn tunnel_bin() -> PathBuf {
         .get_or_init(|| {
             let target = common::bin_dir().parent().expect("target").join("tunnel");
             let manifest = Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/rg-tunnel/Cargo.toml");
-            let status = Command::new(env!("CARGO"))
+            let mut cmd = Command::new(env!("CARGO"));
+            // The very build `.ci/run` makes (with clippy-driver wrapping rg-tunnel, which lints
+            // it), so that here it is a no-op; plain rustc where clippy is not installed.
+            let clippy = Command::new("rustc")
+                .args(["--print", "sysroot"])
+                .output()
+                .ok()
+                .map(|o| Path::new(String::from_utf8_lossy(&o.stdout).trim()).join("bin/clippy-driver"));
+            if let Some(driver) = clippy.filter(|d| d.exists()) {
+                cmd.env("RUSTC_WORKSPACE_WRAPPER", driver);
+            }
+            let status = cmd
                 .args(["build", "--release", "--locked", "--quiet", "--manifest-path"])
                 .arg(&manifest)
                 .arg("--target-dir")
