@@ -52,6 +52,13 @@ fn tunnel_bin() -> PathBuf {
             if let Some(driver) = clippy.filter(|d| d.exists()) {
                 cmd.env("RUSTC_WORKSPACE_WRAPPER", driver);
             }
+            // Not the variables cargo set for this test (CARGO_MANIFEST_DIR, CARGO_PKG_*, …):
+            // build scripts that watch them (ring's does) would make it rebuild everything.
+            for (key, _) in std::env::vars_os() {
+                if key.to_string_lossy().starts_with("CARGO_") && key != "CARGO_HOME" {
+                    cmd.env_remove(key);
+                }
+            }
             let status = cmd
                 .args(["build", "--release", "--locked", "--quiet", "--manifest-path"])
                 .arg(&manifest)
