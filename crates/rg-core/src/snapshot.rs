@@ -165,11 +165,6 @@ impl<'a> Reader<'a> {
             Ok(None)
         }
     }
-
-    /// Words not read yet.
-    pub fn remaining(&self) -> usize {
-        self.buf.len() - self.pos
-    }
 }
 
 /// State that can be saved to words and restored from them.

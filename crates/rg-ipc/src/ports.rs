@@ -156,20 +156,15 @@ pub fn check_domain(domain: &str) -> Result<(), DomainError> {
     }
 }
 
-/// Put every node of this process into the iceoryx2 world `domain`: iceoryx2's global
-/// configuration with the file prefix [`domain_prefix`], so processes of different domains on
-/// one host never see each other's services (two "hosts" on one machine, joined only by a
-/// tunnel). Empty: iceoryx2's own configuration. Call once, before [`open_node`].
+/// Put every node of this process into the iceoryx2 world `domain` ([`world_config`]), so
+/// processes of different domains on one host never see each other's services (two "hosts"
+/// on one machine, joined only by a tunnel). Empty: iceoryx2's own configuration. Call once,
+/// before [`open_node`].
 pub fn set_domain(domain: &str) -> Result<(), DomainError> {
-    check_domain(domain)?;
     if domain.is_empty() {
         return Ok(());
     }
-    // Reading iceoryx2's global configuration warns when no config file exists (ours use none).
-    quiet_logs();
-    let mut config = Config::global_config().clone();
-    config.global.prefix =
-        domain_prefix(domain, "").as_str().try_into().map_err(|_| DomainError::Name(domain.to_owned()))?;
+    let config = world_config(domain, "")?;
     let wanted = config.global.prefix;
     let set = DOMAIN.get_or_init(|| config);
     if set.global.prefix == wanted {
@@ -177,6 +172,18 @@ pub fn set_domain(domain: &str) -> Result<(), DomainError> {
     } else {
         Err(DomainError::AlreadySet(set.global.prefix.to_string()))
     }
+}
+
+/// The iceoryx2 configuration of the world of `domain` (or of the one `beside` it, see
+/// [`domain_prefix`]): iceoryx2's global configuration with that file prefix.
+pub fn world_config(domain: &str, beside: &str) -> Result<Config, DomainError> {
+    check_domain(domain)?;
+    // Reading iceoryx2's global configuration warns when no config file exists (ours use none).
+    quiet_logs();
+    let mut config = Config::global_config().clone();
+    config.global.prefix =
+        domain_prefix(domain, beside).as_str().try_into().map_err(|_| DomainError::Name(domain.to_owned()))?;
+    Ok(config)
 }
 
 /// The iceoryx2 file prefix of `domain` and of a world `beside` it (`""`: the domain itself):
@@ -203,18 +210,12 @@ pub fn iceoryx_config() -> &'static Config {
 /// iceoryx2's own signal handling is turned off: the binaries install their own
 /// SIGINT/SIGTERM flag (`rg_rt::signal`) so the cycle decides when to stop.
 pub fn open_node(name: &str) -> Result<Node<Ipc>, NodeError> {
-    cleanup_dead_nodes();
-    let node_name: NodeName = name.try_into().map_err(|_| NodeError::Name(name.to_owned()))?;
-    NodeBuilder::new()
-        .name(&node_name)
-        .config(iceoryx_config())
-        .signal_handling_mode(SignalHandlingMode::Disabled)
-        .create::<Ipc>()
-        .map_err(NodeError::Create)
+    open_node_in(name, iceoryx_config())
 }
 
-/// A node named `name` in the iceoryx2 world of `config` (another domain than this process's,
-/// for a bridge between two: `rg-tunnel`), after cleaning that world's dead nodes.
+/// A node named `name` in the iceoryx2 world of `config` ([`open_node`] for this process's
+/// own; another, for a bridge between two: `rg-tunnel`), after cleaning that world's dead
+/// nodes.
 pub fn open_node_in(name: &str, config: &Config) -> Result<Node<Ipc>, NodeError> {
     Node::<Ipc>::try_cleanup_dead_nodes(config);
     let node_name: NodeName = name.try_into().map_err(|_| NodeError::Name(name.to_owned()))?;

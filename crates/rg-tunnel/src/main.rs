@@ -35,7 +35,6 @@ use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, Context as _};
 use clap::{Parser, ValueEnum};
-use iceoryx2::config::Config;
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
@@ -133,7 +132,8 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
     let node_name = format!("rg-tunnel.{}", names.instance());
     let local_node = ports::open_node(&node_name).context("creating the node")?;
     let local = Services::open(&local_node, &names).context("opening the services")?;
-    let tunnel_config = tunnel_world(&cfg.domain)?;
+    // The tunnel's own world, beside this domain's (file prefix `rg<domain>.t_`).
+    let tunnel_config = ports::world_config(&cfg.domain, "t")?;
     let far_node = ports::open_node_in(&node_name, &tunnel_config).context("creating the tunnel world's node")?;
     let far = Crossing::open(&far_node, &names).context("opening the carried services")?;
     let mut bridge = Bridge::new(cli.side, &local, &far)?;
@@ -181,15 +181,6 @@ fn warn_sometimes(last: &mut Option<Instant>, what: &str) {
         *last = Some(Instant::now());
         eprintln!("rg-tunnel: warning: {what}");
     }
-}
-
-/// The tunnel's own iceoryx2 world: this domain's configuration with the prefix
-/// `rg<domain>.t_` (`rg_ipc::ports::domain_prefix`).
-fn tunnel_world(domain: &str) -> anyhow::Result<Config> {
-    let mut config = ports::iceoryx_config().clone();
-    let prefix = ports::domain_prefix(domain, "t");
-    config.global.prefix = prefix.as_str().try_into().map_err(|e| anyhow!("the prefix {prefix:?}: {e:?}"))?;
-    Ok(config)
 }
 
 /// Peer mode, multicast scouting off, the endpoints given.
