@@ -266,6 +266,8 @@ fn default_instance() -> String {
 pub struct SystemConfig {
     /// The file it came from.
     pub path: PathBuf,
+    /// Its text, as parsed (what a black-box recording keeps of it).
+    pub text: String,
     /// Instance name (checked by `rg_ipc::ServiceNames`).
     pub instance: String,
     /// The iceoryx2 domain (`rg_ipc::ports::set_domain`; empty: iceoryx2's default).
@@ -415,6 +417,7 @@ impl SystemConfig {
 
         Ok(Self {
             path: path.into(),
+            text: text.to_owned(),
             instance: file.instance,
             domain: file.domain,
             scenario_path,

@@ -167,8 +167,7 @@ fn start_recorder(
     }
     let config_path = std::fs::canonicalize(&cfg.path).unwrap_or_else(|_| cfg.path.clone());
     let origin = Origin {
-        config_text: std::fs::read_to_string(&config_path)
-            .with_context(|| format!("reading {} for the recorder", config_path.display()))?,
+        config_text: cfg.text.clone(),
         config_path: config_path.display().to_string(),
         instance: names.instance().to_string(),
     };

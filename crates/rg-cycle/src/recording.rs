@@ -165,6 +165,14 @@ pub enum RecordingError {
     /// The rings held no complete window (the setpoints overflowed their ring, say).
     #[error("no complete window: no snapshot whose cycles and setpoints are all still recorded")]
     NoWindow,
+    /// The recording is of another arm than the controller built for the replay.
+    #[error("the recording is of {recorded:?} (joints, task); the configuration's controller has {controller:?}")]
+    Shape {
+        /// The recording's `(N, M)`.
+        recorded: (usize, usize),
+        /// The controller's.
+        controller: (usize, usize),
+    },
     /// The snapshot does not fit the controller built for the replay.
     #[error("the snapshot does not fit this controller: {0}")]
     Snapshot(SnapshotError),
@@ -467,8 +475,9 @@ where
     K: Kinematics<N, M>,
     O: Objective<N>,
 {
-    if (recording.header.joints as usize, recording.header.task_dim as usize) != (N, M) {
-        return Err(RecordingError::Snapshot(SnapshotError::Invalid));
+    let recorded = (recording.header.joints as usize, recording.header.task_dim as usize);
+    if recorded != (N, M) {
+        return Err(RecordingError::Shape { recorded, controller: (N, M) });
     }
     controller.restore(&mut Reader::new(&recording.snapshot)).map_err(RecordingError::Snapshot)?;
     let mut offers = recording.offers.iter();

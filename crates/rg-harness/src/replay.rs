@@ -63,8 +63,9 @@ pub struct ReplaySummary {
 pub fn run(opts: &ReplayOptions) -> anyhow::Result<ReplaySummary> {
     let rec = Recording::read_file(&opts.file).with_context(|| format!("reading {}", opts.file.display()))?;
     let config = opts.config.clone().unwrap_or_else(|| PathBuf::from(&rec.origin.config_path));
-    let text = std::fs::read_to_string(&config).with_context(|| format!("reading {}", config.display()))?;
-    if text != rec.origin.config_text {
+    let instance = Some(rec.origin.instance.as_str()).filter(|i| !i.is_empty());
+    let (cfg, _) = SystemConfig::load_for(&config, instance)?;
+    if cfg.text != rec.origin.config_text {
         if opts.config.is_none() {
             bail!(
                 "{} changed since the recording was made; pass the configuration it was made with as --config",
@@ -73,12 +74,8 @@ pub fn run(opts: &ReplayOptions) -> anyhow::Result<ReplaySummary> {
         }
         eprintln!("rg-harness: warning: {} is not the recorded configuration's text", config.display());
     }
-    let instance = Some(rec.origin.instance.as_str()).filter(|i| !i.is_empty());
-    let (cfg, _) = SystemConfig::load_for(&config, instance)?;
     std::fs::create_dir_all(&opts.out).with_context(|| format!("creating {}", opts.out.display()))?;
-    let summary = cfg.scenario.visit(Replay { rec: &rec, cfg: &cfg, out: &opts.out })??;
-    let summary =
-        ReplaySummary { file: opts.file.display().to_string(), config: config.display().to_string(), ..summary };
+    let summary = cfg.scenario.visit(Replay { rec: &rec, cfg: &cfg, file: &opts.file, out: &opts.out })??;
     let json = serde_json::to_string_pretty(&summary)?;
     std::fs::write(opts.out.join("replay.json"), json + "\n").context("writing replay.json")?;
     Ok(summary)
@@ -87,6 +84,7 @@ pub fn run(opts: &ReplayOptions) -> anyhow::Result<ReplaySummary> {
 struct Replay<'a> {
     rec: &'a Recording,
     cfg: &'a SystemConfig,
+    file: &'a Path,
     out: &'a Path,
 }
 
@@ -99,13 +97,6 @@ impl ModelVisitor for Replay<'_> {
     {
         let (rec, c) = (self.rec, &self.cfg.controller);
         let h = &rec.header;
-        if (h.joints as usize, h.task_dim as usize) != (N, M) {
-            bail!(
-                "the recording is of {} joints and task {}; the configuration's arm has {N} and {M}",
-                h.joints,
-                h.task_dim
-            );
-        }
         let bounds = model.bounds;
         let mut controller =
             Controller::<K, O, N, M, R>::new(model, c.method, Settings::new(c, self.cfg.alpha()), None);
@@ -117,10 +108,10 @@ impl ModelVisitor for Replay<'_> {
         let first = rec.entries.first().map_or(0, |e| e.now_ns);
         let last = rec.entries.last().map_or(0, |e| e.now_ns);
         Ok(ReplaySummary {
-            file: String::new(),
+            file: self.file.display().to_string(),
             reason: reason::name(h.reason),
             fault: fault::name(h.fault),
-            config: String::new(),
+            config: self.cfg.path.display().to_string(),
             cycles: rec.entries.len(),
             setpoints: rec.offers.len(),
             seq: (
