@@ -38,10 +38,11 @@ use clap::{Parser, ValueEnum};
 use iceoryx2::port::notifier::Notifier;
 use iceoryx2::port::publisher::Publisher;
 use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::ZeroCopySend;
 use iceoryx2_integrations_zenoh_tunnel_backend::ZenohBackend;
 use iceoryx2_services_tunnel::Tunnel;
 use rg_config::SystemConfig;
-use rg_ipc::ports::{self, Crossing, Ipc, Services};
+use rg_ipc::ports::{self, Crossing, Event, Ipc, PubSub, Services};
 use rg_ipc::{ControllerTelemetry, JointReference, Setpoint};
 use rg_rt::clock::monotonic_ns;
 
@@ -92,33 +93,54 @@ fn main() {
     }
 }
 
-/// The bridge's ports: the real services of this host and the carried ones.
-struct Bridge {
-    side: Side,
-    local_setpoint_pub: Option<Publisher<Ipc, Setpoint, ()>>,
-    local_setpoint_sub: Option<Subscriber<Ipc, Setpoint, ()>>,
-    setpoint_ready: Option<Notifier<Ipc>>,
-    local_reference_sub: Option<Subscriber<Ipc, JointReference, ()>>,
-    local_reference_pub: Option<Publisher<Ipc, JointReference, ()>>,
-    reference_ready: Option<Notifier<Ipc>>,
-    local_telemetry_sub: Option<Subscriber<Ipc, ControllerTelemetry, ()>>,
-    local_telemetry_pub: Option<Publisher<Ipc, ControllerTelemetry, ()>>,
-    far_setpoint_pub: Option<Publisher<Ipc, Setpoint, ()>>,
-    far_setpoint_sub: Option<Subscriber<Ipc, Setpoint, ()>>,
-    far_reference_pub: Option<Publisher<Ipc, JointReference, ()>>,
-    far_reference_sub: Option<Subscriber<Ipc, JointReference, ()>>,
-    far_telemetry_pub: Option<Publisher<Ipc, ControllerTelemetry, ()>>,
-    far_telemetry_sub: Option<Subscriber<Ipc, ControllerTelemetry, ()>>,
-    counts: Counts,
+/// One direction of the bridge: every sample `from` receives, published on `to` (then `ready`
+/// notified, if any).
+struct Pipe<T: core::fmt::Debug + ZeroCopySend + Copy + 'static> {
+    from: Subscriber<Ipc, T, ()>,
+    to: Publisher<Ipc, T, ()>,
+    ready: Option<Notifier<Ipc>>,
+    bridged: u64,
+    failed: u64,
 }
 
-/// Messages bridged, per kind.
-#[derive(Debug, Default)]
-struct Counts {
-    setpoints: u64,
-    references: u64,
-    telemetry: u64,
-    failed: u64,
+impl<T: core::fmt::Debug + ZeroCopySend + Copy + 'static> Pipe<T> {
+    /// From `from` (a subscriber with `buffer` samples) to `to`, notifying `ready`; `what` names
+    /// it in errors.
+    fn new(from: &PubSub<T>, buffer: usize, to: &PubSub<T>, ready: Option<&Event>, what: &str) -> anyhow::Result<Self> {
+        let port = |e: ports::PortError| anyhow!("{what}: {e}");
+        Ok(Self {
+            from: ports::subscriber(from, buffer).map_err(port)?,
+            to: ports::publisher(to).map_err(port)?,
+            ready: ready.map(ports::notifier).transpose().map_err(port)?,
+            bridged: 0,
+            failed: 0,
+        })
+    }
+
+    /// Copy what arrived, each sample `edit`ed.
+    fn pass(&mut self, mut edit: impl FnMut(&mut T)) {
+        let mut arrived = 0;
+        while let Ok(Some(sample)) = self.from.receive() {
+            let mut v = *sample.payload();
+            edit(&mut v);
+            if ports::send(&self.to, v).is_err() {
+                self.failed += 1;
+            }
+            arrived += 1;
+        }
+        self.bridged += arrived;
+        if let (true, Some(n)) = (arrived > 0, &self.ready) {
+            let _ = n.notify();
+        }
+    }
+}
+
+/// The bridge: setpoints, references and telemetry, each in its one direction for `side`.
+struct Bridge {
+    side: Side,
+    setpoints: Pipe<Setpoint>,
+    references: Pipe<JointReference>,
+    telemetry: Pipe<ControllerTelemetry>,
 }
 
 fn run(cli: &Cli) -> anyhow::Result<()> {
@@ -168,10 +190,12 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
         }
         std::thread::sleep(poll);
     }
-    let c = &bridge.counts;
     eprintln!(
         "rg-tunnel: stopped · bridged {} setpoints, {} references, {} telemetry samples · {} sends failed",
-        c.setpoints, c.references, c.telemetry, c.failed
+        bridge.setpoints.bridged,
+        bridge.references.bridged,
+        bridge.telemetry.bridged,
+        bridge.failed()
     );
     Ok(())
 }
@@ -202,113 +226,52 @@ fn zenoh_config(cli: &Cli) -> anyhow::Result<zenoh::Config> {
 }
 
 impl Bridge {
-    /// The ports of `side` (see the module docs).
+    /// The pipes of `side` (see the module docs).
     fn new(side: Side, local: &Services, far: &Crossing) -> anyhow::Result<Self> {
-        let controller = side == Side::Controller;
-        let mut b = Bridge {
-            side,
-            local_setpoint_pub: None,
-            local_setpoint_sub: None,
-            setpoint_ready: None,
-            local_reference_sub: None,
-            local_reference_pub: None,
-            reference_ready: None,
-            local_telemetry_sub: None,
-            local_telemetry_pub: None,
-            far_setpoint_pub: None,
-            far_setpoint_sub: None,
-            far_reference_pub: None,
-            far_reference_sub: None,
-            far_telemetry_pub: None,
-            far_telemetry_sub: None,
-            counts: Counts::default(),
-        };
-        let ctx = |what: &'static str| move |e: ports::PortError| anyhow!("{what}: {e}");
-        if controller {
-            b.far_setpoint_sub =
-                Some(ports::subscriber(&far.setpoint, Services::SETPOINT_BUFFER).map_err(ctx("setpoints in"))?);
-            b.local_setpoint_pub = Some(
-                ports::publisher(&local.setpoint)
-                    .map_err(ctx("setpoints (both setpoint publishers of this instance are taken)"))?,
-            );
-            b.setpoint_ready = Some(ports::notifier(&local.setpoint_ready).map_err(ctx("setpoint_ready"))?);
-            b.local_reference_sub =
-                Some(ports::subscriber(&local.reference, Services::RECORD_BUFFER).map_err(ctx("references"))?);
-            b.far_reference_pub = Some(ports::publisher(&far.reference).map_err(ctx("references out"))?);
-            b.local_telemetry_sub =
-                Some(ports::subscriber(&local.telemetry, Services::RECORD_BUFFER).map_err(ctx("telemetry"))?);
-            b.far_telemetry_pub = Some(ports::publisher(&far.telemetry).map_err(ctx("telemetry out"))?);
-        } else {
-            b.local_setpoint_sub =
-                Some(ports::subscriber(&local.setpoint, Services::SETPOINT_BUFFER).map_err(ctx("setpoints"))?);
-            b.far_setpoint_pub = Some(ports::publisher(&far.setpoint).map_err(ctx("setpoints out"))?);
-            b.far_reference_sub =
-                Some(ports::subscriber(&far.reference, Services::RECORD_BUFFER).map_err(ctx("references in"))?);
-            b.local_reference_pub = Some(
-                ports::publisher(&local.reference)
-                    .map_err(ctx("references (a controller runs on this instance here: the remote side has none)"))?,
-            );
-            b.reference_ready = Some(ports::notifier(&local.reference_ready).map_err(ctx("reference_ready"))?);
-            b.far_telemetry_sub =
-                Some(ports::subscriber(&far.telemetry, Services::RECORD_BUFFER).map_err(ctx("telemetry in"))?);
-            b.local_telemetry_pub = Some(ports::publisher(&local.telemetry).map_err(ctx("telemetry"))?);
-        }
-        Ok(b)
+        let (set, rec) = (Services::SETPOINT_BUFFER, Services::RECORD_BUFFER);
+        Ok(match side {
+            Side::Controller => Bridge {
+                side,
+                setpoints: Pipe::new(
+                    &far.setpoint,
+                    set,
+                    &local.setpoint,
+                    Some(&local.setpoint_ready),
+                    "setpoints in (both setpoint publishers of this instance may be taken)",
+                )?,
+                references: Pipe::new(&local.reference, rec, &far.reference, None, "references out")?,
+                telemetry: Pipe::new(&local.telemetry, rec, &far.telemetry, None, "telemetry out")?,
+            },
+            Side::Remote => Bridge {
+                side,
+                setpoints: Pipe::new(&local.setpoint, set, &far.setpoint, None, "setpoints out")?,
+                references: Pipe::new(
+                    &far.reference,
+                    rec,
+                    &local.reference,
+                    Some(&local.reference_ready),
+                    "references in (a controller runs on this instance here: the remote side has none)",
+                )?,
+                telemetry: Pipe::new(&far.telemetry, rec, &local.telemetry, None, "telemetry in")?,
+            },
+        })
     }
 
     /// Copy what arrived, each kind in its one direction.
     fn pass(&mut self) {
-        let c = &mut self.counts;
-        match self.side {
-            Side::Controller => {
-                let arrived = copy(&self.far_setpoint_sub, &self.local_setpoint_pub, c, |sp: &mut Setpoint| {
-                    // Another host's clock means nothing here: the arrival time stands in.
-                    sp.stamp_ns = monotonic_ns();
-                });
-                c.setpoints += arrived;
-                if arrived > 0 {
-                    if let Some(n) = &self.setpoint_ready {
-                        let _ = n.notify();
-                    }
-                }
-                let references = copy(&self.local_reference_sub, &self.far_reference_pub, c, |_| {});
-                let telemetry = copy(&self.local_telemetry_sub, &self.far_telemetry_pub, c, |_| {});
-                c.references += references;
-                c.telemetry += telemetry;
+        let restamp = self.side == Side::Controller;
+        self.setpoints.pass(|sp| {
+            if restamp {
+                // Another host's clock means nothing here: the arrival time stands in.
+                sp.stamp_ns = monotonic_ns();
             }
-            Side::Remote => {
-                let setpoints = copy(&self.local_setpoint_sub, &self.far_setpoint_pub, c, |_| {});
-                c.setpoints += setpoints;
-                let arrived = copy(&self.far_reference_sub, &self.local_reference_pub, c, |_| {});
-                c.references += arrived;
-                if arrived > 0 {
-                    if let Some(n) = &self.reference_ready {
-                        let _ = n.notify();
-                    }
-                }
-                let telemetry = copy(&self.far_telemetry_sub, &self.local_telemetry_pub, c, |_| {});
-                c.telemetry += telemetry;
-            }
-        }
+        });
+        self.references.pass(|_| {});
+        self.telemetry.pass(|_| {});
     }
-}
 
-/// Every sample `from` received, `edit`ed, published on `to`; how many.
-fn copy<T: core::fmt::Debug + iceoryx2::prelude::ZeroCopySend + Copy + 'static>(
-    from: &Option<Subscriber<Ipc, T, ()>>,
-    to: &Option<Publisher<Ipc, T, ()>>,
-    counts: &mut Counts,
-    mut edit: impl FnMut(&mut T),
-) -> u64 {
-    let (Some(from), Some(to)) = (from, to) else { return 0 };
-    let mut n = 0;
-    while let Ok(Some(sample)) = from.receive() {
-        let mut v = *sample.payload();
-        edit(&mut v);
-        if ports::send(to, v).is_err() {
-            counts.failed += 1;
-        }
-        n += 1;
+    /// Sends that failed, in all pipes.
+    fn failed(&self) -> u64 {
+        self.setpoints.failed + self.references.failed + self.telemetry.failed
     }
-    n
 }
