@@ -5,24 +5,13 @@
 //! guard trip, no reference lost, and the controller still cycling. Times in these tests are
 //! schedules, never assertions: the VM stalls.
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
 mod common;
-use common::{f, u};
-
-/// A child process that is killed if the test ends early (a failed assertion), so no binary
-/// outlives its test.
-struct Kid(Child);
-
-impl Drop for Kid {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
+use common::{f, read_json, signal, stop, u, Kid};
 
 /// `rg-harness run` of the main job (`config/default.toml`) on `instance` for `duration`
 /// seconds into `out`, starting the binaries of this build; more arguments may follow.
@@ -43,8 +32,7 @@ fn count(v: &Value, key: &str) -> u64 {
 }
 
 fn read_report(out: &Path) -> Value {
-    let text = std::fs::read_to_string(out.join("report.json")).expect("report.json");
-    serde_json::from_str(&text).expect("report.json is JSON")
+    read_json(&out.join("report.json"))
 }
 
 fn check_safe(report: &Value) {
@@ -114,16 +102,6 @@ fn finish(mut child: Kid, dir: &Path, out: &str) -> Value {
     let log = std::fs::read_to_string(dir.join(format!("{out}.log"))).unwrap_or_default();
     assert!(status.success(), "rg-harness {out}: {status}\n{log}");
     read_report(&dir.join(out))
-}
-
-fn signal(child: &Kid, sig: i32) {
-    // SAFETY: kill(2) on our own child.
-    unsafe { libc::kill(child.0.id() as i32, sig) };
-}
-
-fn stop(mut child: Kid) {
-    signal(&child, libc::SIGTERM);
-    let _ = child.0.wait();
 }
 
 /// Until `instance` has a reference publisher and a state publisher.
@@ -534,8 +512,4 @@ fn the_black_box_records_a_fault_a_request_and_the_stop_and_each_replays_bit_for
         assert!(u(&summary, "/cycles") > 100, "{summary:#}");
         assert!(out.join("replay.png").exists());
     }
-}
-
-fn read_json(path: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(path).expect("json")).expect("JSON")
 }

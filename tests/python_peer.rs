@@ -13,6 +13,7 @@ use rg_ipc::Setpoint;
 use serde_json::Value;
 
 mod common;
+use common::Kid;
 
 /// The iceoryx2 wheel, the same version as the Rust crate.
 const ICEORYX2: &str = "iceoryx2==0.9.3";
@@ -101,15 +102,6 @@ fn write_config(dir: &Path, instance: &str) -> PathBuf {
     )
     .expect("config");
     path
-}
-
-struct Kid(std::process::Child);
-
-impl Drop for Kid {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
 }
 
 /// The Rust controller, the Python servo driver in its loop, the Python planner streaming: every

@@ -7,7 +7,7 @@
 //! the motion resumes, approached at the task speed (no jump). Times are schedules, never
 //! assertions.
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use rg_ipc::messages::status;
@@ -15,17 +15,7 @@ use rg_ipc::JointReference;
 use serde_json::Value;
 
 mod common;
-use common::u;
-
-/// A child killed if the test ends early.
-struct Kid(Child);
-
-impl Drop for Kid {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
+use common::{read_json, signal, stop, u, Kid};
 
 fn spawn(dir: &Path, bin: &str, tag: &str, args: &[&str]) -> Kid {
     let log = std::fs::File::create(dir.join(format!("{bin}.{tag}.log"))).expect("log");
@@ -128,8 +118,7 @@ fn setpoints_cross_in_references_and_telemetry_come_out_and_a_lost_tunnel_stops_
     assert_eq!(first.status & status::NO_SETPOINT, 0);
     // Host B loses its tunnel mid-motion.
     let mut tunnel_b = tunnel_b;
-    // SAFETY: kill(2) on our own child.
-    unsafe { libc::kill(tunnel_b.0.id() as i32, libc::SIGKILL) };
+    signal(&tunnel_b, libc::SIGKILL);
     let _ = tunnel_b.0.wait();
     let stale = watch.until("STALE on A", |r| r.status & status::STALE != 0);
     let rest = watch.until("at rest on A, still STALE", |r| {
@@ -139,7 +128,7 @@ fn setpoints_cross_in_references_and_telemetry_come_out_and_a_lost_tunnel_stops_
     let resumed = watch.until("the stream resumed through the new tunnel", |r| {
         r.status & status::STALE == 0 && r.setpoint_seq > rest.setpoint_seq
     });
-    let status = harness_exit(harness, &dir);
+    let status = harness_exit(harness);
     assert!(status.success(), "rg-harness --remote: {status}\n{}", log(&dir, "rg-harness", "b"));
     for k in [tunnel_b, tunnel_a, plant, controller] {
         stop(k);
@@ -165,7 +154,7 @@ fn setpoints_cross_in_references_and_telemetry_come_out_and_a_lost_tunnel_stops_
     assert!(tunnel_log.contains("bridged"), "{tunnel_log}");
 }
 
-fn harness_exit(mut k: Kid, _dir: &Path) -> std::process::ExitStatus {
+fn harness_exit(mut k: Kid) -> std::process::ExitStatus {
     let start = Instant::now();
     loop {
         if let Some(s) = k.0.try_wait().expect("wait") {
@@ -174,16 +163,6 @@ fn harness_exit(mut k: Kid, _dir: &Path) -> std::process::ExitStatus {
         assert!(start.elapsed() < Duration::from_secs(60), "rg-harness --remote did not finish");
         std::thread::sleep(Duration::from_millis(50));
     }
-}
-
-fn stop(mut k: Kid) {
-    // SAFETY: kill(2) on our own child.
-    unsafe { libc::kill(k.0.id() as i32, libc::SIGTERM) };
-    let _ = k.0.wait();
-}
-
-fn read_json(path: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(path).expect("report")).expect("JSON")
 }
 
 /// A's references, each checked against the velocity and acceleration bounds of the one before.

@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Child, Command};
 
 use serde_json::Value;
 
@@ -152,4 +152,32 @@ pub fn assert_live_equals_offline(live: &Path, scenario: &str, offline: &Path) {
             assert!((x - y).abs() <= 1e-12, "k = {}, column {}: live {x} vs offline {y}", a[0], live[0][i]);
         }
     }
+}
+
+/// A child process that is killed if the test ends early (a failed assertion), so no binary
+/// outlives its test.
+pub struct Kid(pub Child);
+
+impl Drop for Kid {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// Send `sig` to `child`.
+pub fn signal(child: &Kid, sig: i32) {
+    // SAFETY: kill(2) on our own child.
+    unsafe { libc::kill(child.0.id() as i32, sig) };
+}
+
+/// SIGTERM, then wait for the exit.
+pub fn stop(mut child: Kid) {
+    signal(&child, libc::SIGTERM);
+    let _ = child.0.wait();
+}
+
+/// A JSON file.
+pub fn read_json(path: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(path).expect("json")).expect("JSON")
 }
