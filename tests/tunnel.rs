@@ -2,7 +2,8 @@
 //! domain) runs `rg-controller`, `rg-plant` and `rg-tunnel --side controller --listen`; host B
 //! (another domain: it cannot see A's services) runs `rg-tunnel --side remote --connect` and
 //! `rg-harness run --remote`, which streams setpoints at 100 Hz like a remote planner and
-//! records the references and telemetry that come back. Midway B's tunnel is killed: the
+//! records the references and telemetry that come back (and `rg-harness monitor` on B shows
+//! the controller on A). Midway B's tunnel is killed: the
 //! controller on A goes `STALE` and brakes to rest within its bounds; the tunnel restarts and
 //! the motion resumes, approached at the task speed (no jump). Times are schedules, never
 //! assertions.
@@ -128,6 +129,17 @@ fn setpoints_cross_in_references_and_telemetry_come_out_and_a_lost_tunnel_stops_
     let resumed = watch.until("the stream resumed through the new tunnel", |r| {
         r.status & status::STALE == 0 && r.setpoint_seq > rest.setpoint_seq
     });
+    // An operator's monitor on host B sees the controller on A through the tunnel.
+    let monitor = Command::new(common::bin_dir().join("rg-harness"))
+        .args(["monitor", "--plain", "--duration", "1.0", "--interval-ms", "300"])
+        .args(on_b)
+        .output()
+        .expect("rg-harness monitor");
+    assert!(monitor.status.success(), "{}", String::from_utf8_lossy(&monitor.stderr));
+    let frame = String::from_utf8_lossy(&monitor.stdout);
+    for needle in [&format!("instance {instance}")[..], "cycles/s", "fault none", "joint 4"] {
+        assert!(frame.contains(needle), "monitor on B lacks {needle:?}:\n{frame}");
+    }
     let status = harness_exit(harness);
     assert!(status.success(), "rg-harness --remote: {status}\n{}", log(&dir, "rg-harness", "b"));
     for k in [tunnel_b, tunnel_a, plant, controller] {
