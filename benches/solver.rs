@@ -119,6 +119,26 @@ fn chains(c: &mut Criterion) {
     }
 }
 
+/// The sines and cosines of seven joints: the platform's `sin_cos` one at a time (what each
+/// forward kinematics paid before) against [`rg_core::sincos::sin_cos_lanes`] on all seven.
+fn sincos(c: &mut Criterion) {
+    let q: [f64; 7] = [0.1, -0.4, 0.3, -1.8, 0.2, 1.5, 0.7];
+    let mut g = c.benchmark_group("sincos7");
+    g.bench_function("platform", |b| {
+        b.iter(|| {
+            let q = black_box(&q);
+            let mut s = [0.0; 7];
+            let mut c = [0.0; 7];
+            for i in 0..7 {
+                (s[i], c[i]) = q[i].sin_cos();
+            }
+            (s, c)
+        })
+    });
+    g.bench_function("lanes", |b| b.iter(|| rg_core::sincos::sin_cos_lanes(black_box(&q))));
+    g.finish();
+}
+
 /// Full steps on the Panda (issue 3's anchors on this machine kind: KDL's
 /// ChainIkSolverVel_pinv_nso::CartToJnt ≈ 7.8 µs, nalgebra's 6×7 SVD pseudo-inverse ≈ 3.8 µs).
 ///
@@ -173,5 +193,5 @@ fn panda_steps(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, full_step, algebra, solves, chains, panda_steps);
+criterion_group!(benches, full_step, algebra, solves, sincos, chains, panda_steps);
 criterion_main!(benches);

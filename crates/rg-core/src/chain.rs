@@ -13,6 +13,7 @@
 //! Joint `i`'s axis in the base frame is the z axis of the frame right after its origin; the
 //! Jacobian column is `[z_i × (p_e − p_i); z_i]`.
 use crate::math::sin_cos;
+use crate::sincos::sin_cos_lanes;
 use crate::{Matrix, Vector};
 
 /// A rigid transform: rotation `r` then translation `p` (`x ↦ r·x + p`).
@@ -249,12 +250,12 @@ impl<const N: usize> Chain<N> {
         let mut t = Transform::identity();
         let mut z = [Vector::<3>::zeros(); N];
         let mut o = [Vector::<3>::zeros(); N];
+        let (s, c) = sin_cos_lanes(&q.data.0[0]);
         for i in 0..N {
             t = self.origins[i].after(&t);
             z[i] = t.r.column(2).into_owned();
             o[i] = t.p;
-            let (s, c) = sin_cos(q[i]);
-            t = t.then_rot_z(s, c);
+            t = t.then_rot_z(s[i], c[i]);
         }
         Frames { z, o, pose: t.then(&self.tool) }
     }
@@ -303,9 +304,9 @@ impl<const N: usize> Chain<N> {
     #[inline]
     pub fn pose(&self, q: &Vector<N>) -> Transform {
         let mut t = Transform::identity();
+        let (s, c) = sin_cos_lanes(&q.data.0[0]);
         for i in 0..N {
-            let (s, c) = sin_cos(q[i]);
-            t = self.origins[i].after(&t).then_rot_z(s, c);
+            t = self.origins[i].after(&t).then_rot_z(s[i], c[i]);
         }
         t.then(&self.tool)
     }

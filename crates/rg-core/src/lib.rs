@@ -17,6 +17,7 @@
 //! * [`basis`]: choice of the basic joints `q_a` (best-conditioned `J_a`, with hysteresis).
 //! * [`resolver`]: [`resolver::ReducedGradient`], [`resolver::ProjectedGradient`],
 //!   [`resolver::PseudoInverse`], one trait, same inputs and diagnostics.
+//! * [`sincos`]: the sines and cosines of all joints at once (a vectorisable kernel).
 //! * [`snapshot`]: a resolver's mutable state saved to words and restored bit for bit (for
 //!   the controller's black-box replay).
 #![cfg_attr(not(test), no_std)]
@@ -34,6 +35,7 @@ pub(crate) mod math;
 pub mod objective;
 pub mod planar;
 pub mod resolver;
+pub mod sincos;
 pub mod snapshot;
 pub mod task;
 #[cfg(feature = "urdf")]

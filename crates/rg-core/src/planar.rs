@@ -4,7 +4,7 @@
 //! as the paper does (eqs 16, 24). A real servo reports *relative* angles
 //! `θ_i = q_i − q_{i−1}` (with `q_0 = 0`); convert with [`to_relative`] and [`to_absolute`].
 use crate::kinematics::Kinematics;
-use crate::math::sin_cos;
+use crate::sincos::sin_cos_lanes;
 use crate::{Matrix, Vector};
 
 /// A planar serial arm with `N` links of the given lengths.
@@ -45,10 +45,10 @@ impl<const N: usize> Planar<N> {
         let mut x = 0.0;
         let mut y = 0.0;
         out[0] = [0.0, 0.0];
+        let (s, c) = sin_cos_lanes(&q.data.0[0]);
         for i in 0..N {
-            let (s, c) = sin_cos(q[i]);
-            x += self.lengths[i] * c;
-            y += self.lengths[i] * s;
+            x += self.lengths[i] * c[i];
+            y += self.lengths[i] * s[i];
             out[i + 1] = [x, y];
         }
     }
@@ -61,10 +61,10 @@ impl<const N: usize> Kinematics<N, 2> for Planar<N> {
     #[inline]
     fn task(&self, q: &Vector<N>) -> Vector<2> {
         let mut p = Vector::<2>::zeros();
+        let (s, c) = sin_cos_lanes(&q.data.0[0]);
         for i in 0..N {
-            let (s, c) = sin_cos(q[i]);
-            p[0] += self.lengths[i] * c;
-            p[1] += self.lengths[i] * s;
+            p[0] += self.lengths[i] * c[i];
+            p[1] += self.lengths[i] * s[i];
         }
         p
     }
@@ -74,8 +74,9 @@ impl<const N: usize> Kinematics<N, 2> for Planar<N> {
     fn task_jacobian(&self, q: &Vector<N>) -> (Vector<2>, Matrix<2, N>) {
         let mut p = Vector::<2>::zeros();
         let mut j = Matrix::<2, N>::zeros();
+        let (s, c) = sin_cos_lanes(&q.data.0[0]);
         for i in 0..N {
-            let (s, c) = sin_cos(q[i]);
+            let (s, c) = (s[i], c[i]);
             let l = self.lengths[i];
             p[0] += l * c;
             p[1] += l * s;

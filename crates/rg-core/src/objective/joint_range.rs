@@ -109,6 +109,29 @@ impl<const N: usize> Objective<N> for JointRange<N> {
         }
         g
     }
+
+    /// Both in one pass over the joints, one division each: `u_i = (θ_i − θ̄_i)/r_i` gives the
+    /// term `−½u_i²` and the slope `u_i/r_i`.
+    #[inline]
+    fn value_gradient(&self, q: &Vector<N>) -> (f64, Vector<N>) {
+        let mut h = 0.0;
+        let mut g = Vector::zeros();
+        for i in 0..N {
+            let range = self.upper[i] - self.lower[i];
+            if !range.is_finite() {
+                continue;
+            }
+            let inv = 1.0 / range;
+            let u = (self.theta(q, i) - 0.5 * (self.upper[i] + self.lower[i])) * inv;
+            h -= 0.5 * u * u;
+            let s = u * inv;
+            g[i] -= s;
+            if self.coordinates == JointCoordinates::PlanarRelative && i > 0 {
+                g[i - 1] += s;
+            }
+        }
+        (h, g)
+    }
 }
 
 #[cfg(test)]
@@ -122,6 +145,21 @@ mod tests {
         for c in [JointCoordinates::Direct, JointCoordinates::PlanarRelative] {
             let h = JointRange { lower: [-1.0, -2.0, -0.5, -1.5], upper: [1.5, 2.0, 2.5, 1.5], coordinates: c };
             assert!(gradient_error(&h, &q) < 1e-8, "{c:?}");
+        }
+    }
+
+    /// The one-pass form agrees with `value` and `gradient` to rounding.
+    #[test]
+    fn value_gradient_agrees_with_its_parts() {
+        let q = Vector::<4>::new(0.2, -0.5, 1.1, 2.6);
+        for c in [JointCoordinates::Direct, JointCoordinates::PlanarRelative] {
+            let h = JointRange {
+                lower: [-1.0, -2.0, f64::NEG_INFINITY, -1.5],
+                upper: [1.5, 2.0, f64::INFINITY, 1.5],
+                coordinates: c,
+            };
+            let (v, g) = h.value_gradient(&q);
+            assert!((v - h.value(&q)).abs() < 1e-15 && (g - h.gradient(&q)).norm() < 1e-15, "{c:?}");
         }
     }
 
