@@ -277,6 +277,7 @@ where
         }
         self.last_cycle_ns = now;
         let report = self.controller.cycle(now, skipped, None, state.as_ref(), &mut self.reference);
+        self.reference.step_done_ns = monotonic_ns();
         self.publish(ports, now, lateness, report.new_setpoint);
         if let Some(rec) = &mut self.recorder {
             rec.after_cycle(now, skipped, state.as_ref(), &self.reference, rg_rt::signal::take_record_request());

@@ -110,7 +110,8 @@ typedef struct RgJointReference {
     uint32_t setpoint_check;    /* RG_CHECK_* of the newest setpoint received */
     uint32_t fault;             /* RG_FAULT_* latched (0: none) */
     double orientation_error;   /* rad (0 without orientation) */
-    uint64_t _reserved[2];      /* zero */
+    uint64_t step_done_ns;      /* when the cycle's computation ended, before publishing */
+    uint64_t _reserved;         /* zero */
 } RgJointReference;
 
 /* Measured joint state from the plant or servo driver (service rg/<instance>/state). */
@@ -183,7 +184,8 @@ RG_STATIC_ASSERT(offsetof(RgJointReference, q_ref) == 72, "RgJointReference.q_re
 RG_STATIC_ASSERT(offsetof(RgJointReference, setpoint_check) == 136, "RgJointReference.setpoint_check");
 RG_STATIC_ASSERT(offsetof(RgJointReference, fault) == 140, "RgJointReference.fault");
 RG_STATIC_ASSERT(offsetof(RgJointReference, orientation_error) == 144, "RgJointReference.orientation_error");
-RG_STATIC_ASSERT(offsetof(RgJointReference, _reserved) == 152, "RgJointReference._reserved");
+RG_STATIC_ASSERT(offsetof(RgJointReference, step_done_ns) == 152, "RgJointReference.step_done_ns");
+RG_STATIC_ASSERT(offsetof(RgJointReference, _reserved) == 160, "RgJointReference._reserved");
 
 RG_STATIC_ASSERT(sizeof(RgJointState) == 112, "RgJointState size");
 RG_STATIC_ASSERT(offsetof(RgJointState, joint_count) == 4, "RgJointState.joint_count");

@@ -78,6 +78,7 @@ pub fn messages() -> [Message; 4] {
                 setpoint_check,
                 fault,
                 orientation_error,
+                step_done_ns,
                 _reserved,
             ]
         ),

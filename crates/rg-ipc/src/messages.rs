@@ -50,7 +50,8 @@
 //! | | setpoint_check | 136 | u32 ([`setpoint_check`]: why the newest setpoint was refused or limited) |
 //! | | fault | 140 | u32 ([`fault`]: the latched fault, 0: none) |
 //! | | orientation_error | 144 | f64 (rad) |
-//! | | _reserved | 152 | [u64; 2] |
+//! | | step_done_ns | 152 | u64 (when the cycle's computation ended, before publishing) |
+//! | | _reserved | 160 | u64 |
 //! | `JointState` (112 B) | layout_version | 0 | u32 |
 //! | | joint_count | 4 | u32 |
 //! | | seq | 8 | u64 |
@@ -332,8 +333,12 @@ pub struct JointReference {
     pub fault: u32,
     /// Orientation error of `q_ref` against the target it answers, rad (0 without orientation).
     pub orientation_error: f64,
+    /// When the cycle's computation ended (setpoints taken in, the step, the limits and checks),
+    /// CLOCK_MONOTONIC ns: `cycle_start_ns → step_done_ns → publish_ns` are the controller's
+    /// hops of a round trip. For latency figures only (0 from a peer that does not stamp it).
+    pub step_done_ns: u64,
     /// Zero.
-    pub _reserved: [u64; 2],
+    pub _reserved: u64,
 }
 
 /// Measured joint state from the plant or servo driver.
@@ -454,7 +459,8 @@ mod tests {
         assert_eq!(offset_of!(JointReference, setpoint_check), 136);
         assert_eq!(offset_of!(JointReference, fault), 140);
         assert_eq!(offset_of!(JointReference, orientation_error), 144);
-        assert_eq!(offset_of!(JointReference, _reserved), 152);
+        assert_eq!(offset_of!(JointReference, step_done_ns), 152);
+        assert_eq!(offset_of!(JointReference, _reserved), 160);
     }
 
     #[test]

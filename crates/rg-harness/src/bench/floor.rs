@@ -13,7 +13,8 @@ use anyhow::Context as _;
 use rg_ipc::ports::{self, Services};
 use rg_ipc::{JointReference, ServiceNames, Setpoint};
 use rg_rt::clock::monotonic_ns;
-use rg_rt::stats::LatencyHistogram;
+
+use super::hops::Hops;
 
 /// Run the echo side until SIGINT/SIGTERM, pinned to `cpu` if given (the controller's rule).
 pub fn echo(instance: &str, cpu: Option<usize>) -> anyhow::Result<()> {
@@ -38,6 +39,7 @@ pub fn echo(instance: &str, cpu: Option<usize>) -> anyhow::Result<()> {
             r.setpoint_seq = sp.seq;
             r.setpoint_stamp_ns = sp.stamp_ns;
             r.cycle_start_ns = monotonic_ns();
+            r.step_done_ns = r.cycle_start_ns;
             r.publish_ns = r.cycle_start_ns;
             let _ = ports::send(&reference_pub, r);
             let _ = reference_ready.notify();
@@ -47,9 +49,9 @@ pub fn echo(instance: &str, cpu: Option<usize>) -> anyhow::Result<()> {
 }
 
 /// Ping the echo on `instance` for `duration`, one ping per `period` (on an absolute-deadline
-/// clock, so both sides are asleep when a ping arrives, as in the triggered phase): the round
-/// trip setpoint published → answer received, per ping.
-pub fn ping(instance: &str, duration: Duration, period: Duration) -> anyhow::Result<LatencyHistogram> {
+/// clock, so both sides are asleep when a ping arrives, as in the triggered phase): the hops of
+/// each round trip, setpoint published → answer received ([`Hops`]).
+pub fn ping(instance: &str, duration: Duration, period: Duration) -> anyhow::Result<Hops> {
     let names = ServiceNames::new(instance)?;
     let node = ports::open_node(&format!("rg-ping.{instance}")).context("creating the node")?;
     let services = Services::open(&node, &names).context("opening the services")?;
@@ -67,7 +69,7 @@ pub fn ping(instance: &str, duration: Duration, period: Duration) -> anyhow::Res
             std::thread::sleep(Duration::from_millis(2));
         }
     }
-    let mut rtt = LatencyHistogram::new();
+    let mut hops = Hops::default();
     let end = Instant::now() + duration;
     let mut seq = 0u64;
     // A few unmeasured pings first: the first exchanges map the peers' segments.
@@ -86,7 +88,7 @@ pub fn ping(instance: &str, duration: Duration, period: Duration) -> anyhow::Res
                 if r.setpoint_seq == seq {
                     let got = monotonic_ns();
                     if seq > warm_up {
-                        rtt.record(got.saturating_sub(sent));
+                        hops.record(sent, sent, &r, got);
                     }
                     break 'answer;
                 }
@@ -94,5 +96,5 @@ pub fn ping(instance: &str, duration: Duration, period: Duration) -> anyhow::Res
             anyhow::ensure!(Instant::now() < by, "no answer to ping {seq} within 5 s");
         }
     }
-    Ok(rtt)
+    Ok(hops)
 }

@@ -28,6 +28,7 @@ use serde::Serialize;
 use crate::live::{self, Granted};
 
 pub mod floor;
+pub mod hops;
 pub mod machine;
 mod plot;
 pub mod probe;
@@ -103,10 +104,13 @@ pub struct FixedRate {
 pub struct Triggered {
     /// Setpoints answered.
     pub setpoints: u64,
-    /// Setpoint published → answering reference received: processing + IPC.
+    /// Setpoint's nominal stamp → answering reference received: the harness's own send
+    /// lateness + processing + IPC.
     pub end_to_end: Percentiles,
     /// Wake-up → reference published.
     pub compute: Percentiles,
+    /// The round trip hop by hop, from the setpoint's real send ([`hops`]).
+    pub hops: hops::HopPercentiles,
 }
 
 /// `baseline`.
@@ -116,6 +120,8 @@ pub struct Baseline {
     pub os_floor_wakeup_ns: Percentiles,
     /// Raw iceoryx2 ping-pong round trip.
     pub ipc_floor_ns: Percentiles,
+    /// The same hop by hop ([`hops`]: the echo's `step` and `publish` are 0).
+    pub ipc_floor_hops: hops::HopPercentiles,
 }
 
 /// `ratio`: the figures we are judged by.
@@ -123,10 +129,10 @@ pub struct Baseline {
 pub struct Ratio {
     /// Controller wake-up p99 over the OS floor's, first fixed rate (target ≤ 1.1).
     pub wakeup_p99_vs_floor: f64,
-    /// Triggered end-to-end p50 over the IPC floor's.
+    /// Triggered round trip p50 (from the setpoint's real send, as the floor's) over the IPC
+    /// floor's.
     pub e2e_p50_vs_ipc_floor: f64,
-    /// Triggered end-to-end p50 minus the IPC floor's p50: what the controller adds (target
-    /// ≤ 1 µs), ns.
+    /// Triggered round trip p50 minus the IPC floor's p50: what the controller adds, ns.
     pub e2e_p50_minus_ipc_floor_ns: i64,
 }
 
@@ -378,19 +384,27 @@ pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
     // SAFETY: kill(2) on our own child.
     unsafe { libc::kill(echo.id() as libc::pid_t, libc::SIGTERM) };
     let _ = echo.wait();
-    let rtt = rtt?;
+    let floor_hops = rtt?;
+    let rtt = floor_hops.round_trip.clone();
     write_hgrm(out, "", &mut files, "ipc_floor", &rtt)?;
+    let trig_hops = hops::Hops::of_run(&triggered.recording.sent_ns, &triggered.recording.references);
+    write_hgrm(out, "triggered", &mut files, "round_trip", &trig_hops.round_trip)?;
 
     let e2e = tm.end_to_end.percentiles();
+    let round_trip = trig_hops.round_trip.percentiles();
     let ipc = rtt.percentiles();
     let first = fixed.first().context("no fixed-rate phase")?;
     let ratio = Ratio {
         wakeup_p99_vs_floor: first.wakeup_p99_vs_floor,
-        e2e_p50_vs_ipc_floor: ratio(e2e.p50, ipc.p50),
-        e2e_p50_minus_ipc_floor_ns: e2e.p50 as i64 - ipc.p50 as i64,
+        e2e_p50_vs_ipc_floor: ratio(round_trip.p50, ipc.p50),
+        e2e_p50_minus_ipc_floor_ns: round_trip.p50 as i64 - ipc.p50 as i64,
     };
-    let baseline = Baseline { os_floor_wakeup_ns: first.os_floor_wakeup, ipc_floor_ns: ipc };
-    curves.push(("triggered end-to-end".into(), tm.end_to_end));
+    let baseline = Baseline {
+        os_floor_wakeup_ns: first.os_floor_wakeup,
+        ipc_floor_ns: ipc,
+        ipc_floor_hops: floor_hops.percentiles(),
+    };
+    curves.push(("triggered round trip".into(), trig_hops.round_trip.clone()));
     curves.push(("IPC floor (ping-pong)".into(), rtt));
 
     std::fs::write(out.join("wakeup_intervals.csv"), intervals_csv(&series_1st))?;
@@ -408,7 +422,12 @@ pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
         granted,
         fixed_rate: fixed,
         compute_by_job,
-        triggered: Triggered { setpoints: e2e.count, end_to_end: e2e, compute: tm.compute.percentiles() },
+        triggered: Triggered {
+            setpoints: e2e.count,
+            end_to_end: e2e,
+            compute: tm.compute.percentiles(),
+            hops: trig_hops.percentiles(),
+        },
         baseline,
         ratio,
         files,
@@ -453,9 +472,29 @@ pub fn table(r: &BenchReport) -> String {
             row(format!("{:.0} Hz compute {} ({})", c.rate_hz, c.scenario, c.shape), &c.compute);
         }
     }
-    row("triggered end-to-end".into(), &r.triggered.end_to_end);
+    row("triggered end-to-end (from the nominal stamp)".into(), &r.triggered.end_to_end);
     row("triggered compute".into(), &r.triggered.compute);
     row("IPC floor (ping-pong round trip)".into(), &r.baseline.ipc_floor_ns);
+    let _ = writeln!(s, "round trip by hop, p50 / p99 µs         triggered           IPC floor");
+    let (t, f) = (&r.triggered.hops, &r.baseline.ipc_floor_hops);
+    for (name, a, b) in [
+        ("harness sends late (not in the trip)", &t.send_lateness, &f.send_lateness),
+        ("sent → controller wakes", &t.wake, &f.wake),
+        ("wake → step done", &t.step, &f.step),
+        ("step done → published", &t.publish, &f.publish),
+        ("published → harness has it", &t.r#return, &f.r#return),
+        ("round trip", &t.round_trip, &f.round_trip),
+    ] {
+        let _ = writeln!(
+            s,
+            "  {:<37} {:>8.1} / {:<8.1} {:>8.1} / {:<8.1}",
+            name,
+            us(a.p50),
+            us(a.p99),
+            us(b.p50),
+            us(b.p99)
+        );
+    }
     for f in &r.fixed_rate {
         let _ = writeln!(
             s,
@@ -470,7 +509,7 @@ pub fn table(r: &BenchReport) -> String {
     }
     let _ = writeln!(
         s,
-        "triggered e2e p50 / IPC floor p50 = {:.2} (controller adds {:.1} µs)",
+        "triggered round trip p50 / IPC floor p50 = {:.2} (controller adds {:.1} µs)",
         r.ratio.e2e_p50_vs_ipc_floor,
         r.ratio.e2e_p50_minus_ipc_floor_ns as f64 / 1e3
     );

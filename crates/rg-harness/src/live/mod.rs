@@ -148,6 +148,9 @@ pub struct Recording {
     pub telemetry: Vec<ControllerTelemetry>,
     /// Setpoints sent.
     pub setpoints_sent: u64,
+    /// Per setpoint sent, its `stamp_ns` and when it was really handed to iceoryx2 (a streamed
+    /// setpoint is stamped with its nominal time and sent once the harness woke, later).
+    pub sent_ns: Vec<(u64, u64)>,
     /// When the first of them was sent (CLOCK_MONOTONIC ns; 0: none): references answering an
     /// earlier setpoint (another harness's, before an attach) are not this run's.
     pub first_setpoint_ns: u64,
@@ -313,6 +316,7 @@ impl Ports {
             rec.first_setpoint_ns = sp.stamp_ns;
         }
         rec.setpoints_sent += 1;
+        rec.sent_ns.push((sp.stamp_ns, monotonic_ns()));
         ports::send(&self.setpoint_pub, sp).context("publishing a setpoint")?;
         let _ = self.setpoint_ready.notify();
         Ok(())

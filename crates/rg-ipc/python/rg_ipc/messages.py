@@ -119,7 +119,8 @@ class JointReference(ctypes.Structure):
         ("setpoint_check", _u32),
         ("fault", _u32),
         ("orientation_error", _f64),
-        ("_reserved", _u64 * 2),
+        ("step_done_ns", _u64),
+        ("_reserved", _u64),
     ]
 
     @staticmethod

@@ -1,0 +1,126 @@
+//! The hops of one triggered round trip, and the same hops of the echo floor.
+//!
+//! A round trip is `harness sends → controller wakes → step done → reference published →
+//! harness has it`, read off the stamps the messages carry (`Setpoint::stamp_ns` and the
+//! harness's own send time; `JointReference::{cycle_start_ns, step_done_ns, publish_ns}`; the
+//! harness's receive time), all CLOCK_MONOTONIC on one machine:
+//! * `send_lateness`: the setpoint's nominal stamp → really sent (the harness's own timer
+//!   lateness; the floor stamps when it sends, so 0 there). Not part of the round trip;
+//! * `wake`: sent → the controller's cycle starts (notify, the kernel's wake-up, the wait's
+//!   return);
+//! * `step`: cycle start → step done (setpoints and state taken in, the step, limits, checks);
+//! * `publish`: step done → `publish_ns` (the reference filled in and stamped);
+//! * `return`: `publish_ns` → the harness has it (the send, the notify, the harness's wake);
+//! * `round_trip`: sent → the harness has it, the sum; what the floor's ping-pong measures.
+//!
+//! The echo (`rg-harness echo`) stamps `cycle_start_ns = step_done_ns = publish_ns` once it
+//! took the setpoint, so its `step` and `publish` are 0 and its `wake` includes the receive.
+use std::collections::BTreeMap;
+
+use rg_ipc::messages::status;
+use rg_ipc::JointReference;
+use rg_rt::stats::{LatencyHistogram, Percentiles};
+use serde::Serialize;
+
+/// Per-hop histograms of the answered setpoints.
+#[derive(Debug, Default)]
+pub struct Hops {
+    /// Nominal stamp → sent.
+    pub send_lateness: LatencyHistogram,
+    /// Sent → cycle start.
+    pub wake: LatencyHistogram,
+    /// Cycle start → step done.
+    pub step: LatencyHistogram,
+    /// Step done → published.
+    pub publish: LatencyHistogram,
+    /// Published → received.
+    pub return_: LatencyHistogram,
+    /// Sent → received.
+    pub round_trip: LatencyHistogram,
+}
+
+/// [`Hops`] as percentiles, for the report.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct HopPercentiles {
+    /// Nominal stamp → sent (the harness's lateness; not in the round trip).
+    pub send_lateness: Percentiles,
+    /// Sent → cycle start.
+    pub wake: Percentiles,
+    /// Cycle start → step done.
+    pub step: Percentiles,
+    /// Step done → published.
+    pub publish: Percentiles,
+    /// Published → received.
+    pub r#return: Percentiles,
+    /// Sent → received.
+    pub round_trip: Percentiles,
+}
+
+impl Hops {
+    /// Record the hops of reference `r`, received at `received_ns`, answering a setpoint sent
+    /// at `sent_ns` with stamp `stamp_ns`.
+    pub fn record(&mut self, stamp_ns: u64, sent_ns: u64, r: &JointReference, received_ns: u64) {
+        self.send_lateness.record(sent_ns.saturating_sub(stamp_ns));
+        self.wake.record(r.cycle_start_ns.saturating_sub(sent_ns));
+        self.step.record(r.step_done_ns.saturating_sub(r.cycle_start_ns));
+        self.publish.record(r.publish_ns.saturating_sub(r.step_done_ns));
+        self.return_.record(received_ns.saturating_sub(r.publish_ns));
+        self.round_trip.record(received_ns.saturating_sub(sent_ns));
+    }
+
+    /// The hops of a run's first answers to each setpoint: `sent` pairs each setpoint's stamp
+    /// with its send time, `references` are the references with their receive times.
+    pub fn of_run(sent: &[(u64, u64)], references: &[(JointReference, u64)]) -> Self {
+        let sent: BTreeMap<u64, u64> = sent.iter().copied().collect();
+        let mut hops = Self::default();
+        let mut last_answered = 0;
+        for (r, received) in references {
+            if r.status & status::SHUTDOWN != 0 || r.setpoint_seq == 0 || r.setpoint_stamp_ns <= last_answered {
+                continue;
+            }
+            let Some(&sent_ns) = sent.get(&r.setpoint_stamp_ns) else { continue };
+            last_answered = r.setpoint_stamp_ns;
+            hops.record(r.setpoint_stamp_ns, sent_ns, r, *received);
+        }
+        hops
+    }
+
+    /// The percentiles of every hop.
+    pub fn percentiles(&self) -> HopPercentiles {
+        HopPercentiles {
+            send_lateness: self.send_lateness.percentiles(),
+            wake: self.wake.percentiles(),
+            step: self.step.percentiles(),
+            publish: self.publish.percentiles(),
+            r#return: self.return_.percentiles(),
+            round_trip: self.round_trip.percentiles(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each hop is the difference of consecutive stamps; only a setpoint's first answer counts.
+    #[test]
+    fn hops_split_the_round_trip() {
+        let r = |seq, stamp| JointReference {
+            seq,
+            setpoint_seq: 1,
+            setpoint_stamp_ns: stamp,
+            cycle_start_ns: 1_300,
+            step_done_ns: 1_800,
+            publish_ns: 1_900,
+            ..JointReference::default()
+        };
+        let hops = Hops::of_run(&[(1_000, 1_100)], &[(r(1, 1_000), 2_400), (r(2, 1_000), 9_999)]);
+        let p = hops.percentiles();
+        assert_eq!(p.round_trip.count, 1);
+        let p50 = |x: Percentiles| x.p50;
+        assert_eq!(
+            [p50(p.send_lateness), p50(p.wake), p50(p.step), p50(p.publish), p50(p.r#return), p50(p.round_trip)],
+            [100, 200, 500, 100, 500, 1_300]
+        );
+    }
+}
