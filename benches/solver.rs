@@ -6,7 +6,7 @@ use std::hint::black_box;
 use criterion::{criterion_group, criterion_main, Criterion};
 use rg_core::kinematics::Kinematics;
 use rg_core::linalg::{closed_form, Factor, SmallLu};
-use rg_core::objective::{JointCoordinates, JointRange};
+use rg_core::objective::{JointCoordinates, JointRange, Objective};
 use rg_core::planar::Planar;
 use rg_core::resolver::{
     PinvMethod, ProjectedGradient, PseudoInverse, ReducedGradient, Resolver, ResolverConfig, StepInput,
@@ -193,5 +193,52 @@ fn panda_steps(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, full_step, algebra, solves, sincos, chains, panda_steps);
+/// An objective that keeps its own forward kinematics: it forwards `value`, `gradient` and
+/// `value_gradient` only, so the resolver's frames never reach it (the step before issue 16).
+struct OwnKinematics<'a, const N: usize>(&'a dyn Objective<N>);
+
+impl<const N: usize> Objective<N> for OwnKinematics<'_, N> {
+    fn value(&self, q: &Vector<N>) -> f64 {
+        self.0.value(q)
+    }
+    fn gradient(&self, q: &Vector<N>) -> Vector<N> {
+        self.0.gradient(q)
+    }
+    fn value_gradient(&self, q: &Vector<N>) -> (f64, Vector<N>) {
+        self.0.value_gradient(q)
+    }
+}
+
+/// The iiwa's position task with H1 + manipulability (`config/iiwa14.toml`'s objective): the
+/// manipulability term reads the step's frames (`shared_frames`) or runs its own forward
+/// kinematics (`own_kinematics`), same run.
+fn shared_frames(c: &mut Criterion) {
+    use rg_core::objective::{Manipulability, WeightedSum};
+    use rg_core::task::PositionTask;
+    let chain = rg_core::chain::iiwa14();
+    let h1 = JointRange::of_chain(&chain);
+    let w = Manipulability::<7, 3>::new(chain);
+    let terms: [(f64, &dyn Objective<7>); 2] = [(1.0, &h1), (1.0, &w)];
+    let sum = WeightedSum { terms: &terms };
+    let own = OwnKinematics(&sum);
+    let position = PositionTask { chain };
+    let q = Vector::<7>::from_column_slice(&[0.1, -0.4, 0.3, -1.8, 0.2, 1.5, 0.7]);
+    let p = position.task(&q);
+    let input = StepInput { q, p_current: p, p_next: p + Vector::<3>::new(1e-4, 0.0, 0.0), alpha: 0.01 };
+    let cfg = ResolverConfig {
+        basis: rg_core::basis::BasisPolicy::MaxVolume { hysteresis: 1.05 },
+        measure_error_after: false,
+        ..ResolverConfig::default()
+    };
+    let mut g = c.benchmark_group("iiwa_position_h1_manip");
+    let mut rg = ReducedGradient::<7, 3, 4>::new(cfg);
+    g.bench_function("rg_shared_frames", |b| b.iter(|| rg.step(&position, &sum, black_box(&input))));
+    let mut rg = ReducedGradient::<7, 3, 4>::new(cfg);
+    g.bench_function("rg_own_kinematics", |b| b.iter(|| rg.step(&position, &own, black_box(&input))));
+    let mut pg = ProjectedGradient::<7, 3>::new(cfg);
+    g.bench_function("pg_shared_frames", |b| b.iter(|| pg.step(&position, &sum, black_box(&input))));
+    g.finish();
+}
+
+criterion_group!(benches, full_step, algebra, solves, sincos, chains, panda_steps, shared_frames);
 criterion_main!(benches);

@@ -209,3 +209,72 @@ fn the_stretched_panda_gives_a_status_and_a_bounded_finite_step() {
     run(ProjectedGradient::<7, 3>::new(cfg), &position, &h, stretched, radial, m);
     run(PseudoInverse::<7, 3>::new(cfg), &position, &h, stretched, radial, m);
 }
+
+/// An objective that keeps its own forward kinematics (forwards everything but the `_in`
+/// methods, so the step's frames never reach it).
+struct OwnKinematics<'a>(&'a dyn Objective<7>);
+
+impl Objective<7> for OwnKinematics<'_> {
+    fn value(&self, q: &Vector<7>) -> f64 {
+        self.0.value(q)
+    }
+    fn gradient(&self, q: &Vector<7>) -> Vector<7> {
+        self.0.gradient(q)
+    }
+    fn value_gradient(&self, q: &Vector<7>) -> (f64, Vector<7>) {
+        self.0.value_gradient(q)
+    }
+}
+
+/// Issue 16: the step hands its frames to the objectives that need the chain. Along the circle
+/// of the pose task, with H1 + manipulability + clearance, every RG, PG and PS step is the same
+/// bit for bit whether the objectives read the step's frames or run their own kinematics.
+#[test]
+fn objectives_on_the_steps_frames_give_the_same_steps() {
+    use rg_core::objective::{CapsuleClearance, Manipulability, Sphere, WeightedSum};
+    use rg_core::resolver::PseudoInverse;
+    use rg_core::task::PositionTask;
+    let chain = panda();
+    let (range, w6, w3) = (h1(), Manipulability::<7, 6>::new(chain), Manipulability::<7, 3>::new(chain));
+    let clear = CapsuleClearance {
+        chain,
+        link_radii: [0.06; 7],
+        obstacles: [Sphere { centre: [0.45, 0.2, 0.5], radius: 0.1 }],
+    };
+    let pose_terms: [(f64, &dyn Objective<7>); 3] = [(1.0, &range), (0.5, &w6), (2.0, &clear)];
+    let position_terms: [(f64, &dyn Objective<7>); 3] = [(1.0, &range), (0.5, &w3), (2.0, &clear)];
+    let (pose_sum, position_sum) = (WeightedSum { terms: &pose_terms }, WeightedSum { terms: &position_terms });
+    let (pose, position) = (PoseTask { chain }, PositionTask { chain });
+    let cfg = ResolverConfig::default();
+    let q0 = Vector::<7>::from_column_slice(&[0.1, -0.4, 0.3, -1.8, 0.2, 1.5, 0.7]);
+    let (p0, x0) = (pose.task(&q0), position.task(&q0));
+    let mut runs = 0;
+    macro_rules! same {
+        ($kin:expr, $sum:expr, $p0:expr, $make:expr) => {{
+            let (mut shared, mut own) = ($make, $make);
+            let (mut qa, mut qb) = (q0, q0);
+            for k in 0..200 {
+                let t = k as f64 * 0.02;
+                let mut p_next = $p0;
+                p_next[0] += 0.05 * (t.cos() - 1.0);
+                p_next[1] += 0.05 * t.sin();
+                let mut p_now = $p0;
+                let t0 = (k as f64 - 1.0).max(0.0) * 0.02;
+                p_now[0] += 0.05 * (t0.cos() - 1.0);
+                p_now[1] += 0.05 * t0.sin();
+                let a = shared.step(&$kin, &$sum, &StepInput { q: qa, p_current: p_now, p_next, alpha: 0.05 });
+                let b =
+                    own.step(&$kin, &OwnKinematics(&$sum), &StepInput { q: qb, p_current: p_now, p_next, alpha: 0.05 });
+                assert_eq!(a, b, "step {k}");
+                (qa, qb) = (a.q_next, b.q_next);
+                runs += 1;
+            }
+        }};
+    }
+    same!(pose, pose_sum, p0, ReducedGradient::<7, 6, 1>::new(cfg));
+    same!(pose, pose_sum, p0, ProjectedGradient::<7, 6>::new(cfg));
+    same!(pose, pose_sum, p0, PseudoInverse::<7, 6>::new(cfg));
+    same!(position, position_sum, x0, ReducedGradient::<7, 3, 4>::new(cfg));
+    same!(position, position_sum, x0, ProjectedGradient::<7, 3>::new(cfg));
+    assert_eq!(runs, 1000);
+}

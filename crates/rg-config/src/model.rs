@@ -233,6 +233,15 @@ impl<const N: usize, const M: usize> Objective<N> for ChainObjective<N, M> {
     fn value_gradient(&self, q: &Vector<N>) -> (f64, Vector<N>) {
         self.sum(|s| s.value_gradient(q))
     }
+    fn uses_frames(&self) -> bool {
+        self.sum(|s| s.uses_frames())
+    }
+    fn value_in(&self, q: &Vector<N>, frames: Option<&rg_core::chain::Frames<N>>) -> f64 {
+        self.sum(|s| s.value_in(q, frames))
+    }
+    fn value_gradient_in(&self, q: &Vector<N>, frames: Option<&rg_core::chain::Frames<N>>) -> (f64, Vector<N>) {
+        self.sum(|s| s.value_gradient_in(q, frames))
+    }
 }
 
 /// One of the three resolvers, chosen at start-up: the one dispatch over [`Method`] that the

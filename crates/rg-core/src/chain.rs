@@ -192,6 +192,22 @@ pub struct Frames<const N: usize> {
     pub pose: Transform,
 }
 
+impl<const N: usize> Frames<N> {
+    /// The geometric Jacobian of these frames: column `i` is `[z_i × (p_e − o_i); z_i]`.
+    #[inline]
+    pub fn jacobian(&self) -> Matrix<6, N> {
+        let mut jacobian = Matrix::<6, N>::zeros();
+        for i in 0..N {
+            let lin = self.z[i].cross(&(self.pose.p - self.o[i]));
+            for k in 0..3 {
+                jacobian[(k, i)] = lin[k];
+                jacobian[(k + 3, i)] = self.z[i][k];
+            }
+        }
+        jacobian
+    }
+}
+
 impl<const N: usize> Chain<N> {
     /// A chain from its joint origins (joint `i`'s frame relative to the previous joint's frame
     /// after that joint's rotation; the first relative to the base), the tool (end frame
@@ -263,16 +279,8 @@ impl<const N: usize> Chain<N> {
     /// Pose of the end frame and the geometric Jacobian at `q`, in one pass.
     #[inline]
     pub fn kinematics(&self, q: &Vector<N>) -> Kinematics6<N> {
-        let Frames { z, o, pose } = self.frames(q);
-        let mut jacobian = Matrix::<6, N>::zeros();
-        for i in 0..N {
-            let lin = z[i].cross(&(pose.p - o[i]));
-            for k in 0..3 {
-                jacobian[(k, i)] = lin[k];
-                jacobian[(k + 3, i)] = z[i][k];
-            }
-        }
-        Kinematics6 { pose, jacobian }
+        let frames = self.frames(q);
+        Kinematics6 { pose: frames.pose, jacobian: frames.jacobian() }
     }
 
     /// The reach of the end frame's origin, ignoring joint limits (a sphere; an outer bound).

@@ -26,6 +26,14 @@ pub trait Kinematics<const N: usize, const M: usize> {
         self.task_jacobian(q).1
     }
 
+    /// The task Jacobian and, for a task on a spatial chain, the chain's frames it was built
+    /// from, for the objectives ([`crate::objective::Objective::value_gradient_in`]): one
+    /// forward kinematics per step serves both. `None` by default (no chain).
+    #[inline]
+    fn jacobian_frames(&self, q: &Vector<N>) -> (Matrix<M, N>, Option<crate::chain::Frames<N>>) {
+        (self.jacobian(q), None)
+    }
+
     /// Displacement in task space that takes `from` to `to`; plain subtraction by default.
     ///
     /// Tasks whose coordinates are not a vector space (orientation) override this.

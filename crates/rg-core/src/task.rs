@@ -7,7 +7,7 @@
 //!   `from → to` is `log(R_to · R_fromᵀ)`, the base-frame rotation vector that takes `R_from` to
 //!   `R_to` — exactly what the geometric Jacobian's angular rows produce per unit time. The log
 //!   map stays well defined near ±π (axis from the symmetric part there).
-use crate::chain::{Chain, Transform};
+use crate::chain::{Chain, Frames, Transform};
 use crate::kinematics::Kinematics;
 use crate::math::{atan2, sin_cos, sqrt};
 use crate::{Matrix, Vector};
@@ -37,6 +37,12 @@ impl<const N: usize> Kinematics<N, 3> for PositionTask<N> {
         let k = self.chain.kinematics(q);
         (k.pose.p, k.jacobian.fixed_rows::<3>(0).into_owned())
     }
+
+    #[inline]
+    fn jacobian_frames(&self, q: &Vector<N>) -> (Matrix<3, N>, Option<Frames<N>>) {
+        let frames = self.chain.frames(q);
+        (frames.jacobian().fixed_rows::<3>(0).into_owned(), Some(frames))
+    }
 }
 
 impl<const N: usize> Kinematics<N, 6> for PoseTask<N> {
@@ -57,6 +63,12 @@ impl<const N: usize> Kinematics<N, 6> for PoseTask<N> {
     #[inline]
     fn jacobian(&self, q: &Vector<N>) -> Matrix<6, N> {
         self.chain.kinematics(q).jacobian
+    }
+
+    #[inline]
+    fn jacobian_frames(&self, q: &Vector<N>) -> (Matrix<6, N>, Option<Frames<N>>) {
+        let frames = self.chain.frames(q);
+        (frames.jacobian(), Some(frames))
     }
 
     fn task_delta(&self, from: &Vector<6>, to: &Vector<6>) -> Vector<6> {

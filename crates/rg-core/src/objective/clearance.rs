@@ -12,7 +12,7 @@
 //! with `n̂ = (c − x*)/|c − x*|`. Where the closest pair changes, `H` has a kink (the gradient
 //! of the new closest pair applies), as any min-distance criterion does.
 use super::Objective;
-use crate::chain::Chain;
+use crate::chain::{Chain, Frames};
 use crate::Vector;
 
 /// A sphere obstacle.
@@ -44,8 +44,8 @@ struct Closest {
 }
 
 impl<const N: usize, const K: usize> CapsuleClearance<N, K> {
-    fn closest(&self, q: &Vector<N>) -> Option<(Closest, crate::chain::Frames<N>)> {
-        let frames = self.chain.frames(q);
+    fn closest(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> Option<(Closest, Frames<N>)> {
+        let frames = frames.copied().unwrap_or_else(|| self.chain.frames(q));
         let mut best: Option<Closest> = None;
         for i in 0..N {
             let a = frames.o[i];
@@ -72,7 +72,7 @@ impl<const N: usize, const K: usize> CapsuleClearance<N, K> {
 impl<const N: usize, const K: usize> Objective<N> for CapsuleClearance<N, K> {
     /// The smallest clearance (`+∞` without obstacles).
     fn value(&self, q: &Vector<N>) -> f64 {
-        self.closest(q).map_or(f64::INFINITY, |(c, _)| c.clearance)
+        self.value_in(q, None)
     }
 
     fn gradient(&self, q: &Vector<N>) -> Vector<N> {
@@ -80,7 +80,19 @@ impl<const N: usize, const K: usize> Objective<N> for CapsuleClearance<N, K> {
     }
 
     fn value_gradient(&self, q: &Vector<N>) -> (f64, Vector<N>) {
-        let Some((c, frames)) = self.closest(q) else { return (f64::INFINITY, Vector::zeros()) };
+        self.value_gradient_in(q, None)
+    }
+
+    fn uses_frames(&self) -> bool {
+        true
+    }
+
+    fn value_in(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> f64 {
+        self.closest(q, frames).map_or(f64::INFINITY, |(c, _)| c.clearance)
+    }
+
+    fn value_gradient_in(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> (f64, Vector<N>) {
+        let Some((c, frames)) = self.closest(q, frames) else { return (f64::INFINITY, Vector::zeros()) };
         let mut g = Vector::<N>::zeros();
         for j in 0..=c.link {
             // Joint `link` turns its own link about o_link, so the segment's start stays put.

@@ -15,7 +15,7 @@
 //!   `k > i` (only the end point moves);
 //! * angular: `z_k × z_i` when `k < i`, else 0.
 use super::Objective;
-use crate::chain::Chain;
+use crate::chain::{Chain, Frames};
 use crate::linalg::SmallCholesky;
 use crate::math::sin_cos;
 use crate::{Matrix, Vector};
@@ -86,10 +86,17 @@ pub fn jacobian_derivative<const N: usize>(j: &Matrix<6, N>, k: usize) -> Matrix
     h
 }
 
+impl<const N: usize, const M: usize> Manipulability<N, M> {
+    /// The full geometric Jacobian at `q`, from the caller's frames when given.
+    #[inline]
+    fn full_jacobian(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> Matrix<6, N> {
+        frames.map_or_else(|| self.chain.kinematics(q).jacobian, Frames::jacobian)
+    }
+}
+
 impl<const N: usize, const M: usize> Objective<N> for Manipulability<N, M> {
     fn value(&self, q: &Vector<N>) -> f64 {
-        let j = self.chain.kinematics(q).jacobian.fixed_rows::<M>(0).into_owned();
-        SmallCholesky::try_new(&(j * j.transpose())).map_or(0.0, |c| c.sqrt_det())
+        self.value_in(q, None)
     }
 
     fn gradient(&self, q: &Vector<N>) -> Vector<N> {
@@ -97,7 +104,20 @@ impl<const N: usize, const M: usize> Objective<N> for Manipulability<N, M> {
     }
 
     fn value_gradient(&self, q: &Vector<N>) -> (f64, Vector<N>) {
-        let full = self.chain.kinematics(q).jacobian;
+        self.value_gradient_in(q, None)
+    }
+
+    fn uses_frames(&self) -> bool {
+        true
+    }
+
+    fn value_in(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> f64 {
+        let j = self.full_jacobian(q, frames).fixed_rows::<M>(0).into_owned();
+        SmallCholesky::try_new(&(j * j.transpose())).map_or(0.0, |c| c.sqrt_det())
+    }
+
+    fn value_gradient_in(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> (f64, Vector<N>) {
+        let full = self.full_jacobian(q, frames);
         let j = full.fixed_rows::<M>(0).into_owned();
         let Some(c) = SmallCholesky::try_new(&(j * j.transpose())) else { return (0.0, Vector::zeros()) };
         let w = c.sqrt_det();

@@ -2,6 +2,13 @@
 //!
 //! Every objective gives its value and its analytic gradient `∇_q H` (no finite differences in
 //! the cycle); tests check each gradient against central differences.
+//!
+//! **One forward kinematics per step.** A resolver computes the chain's frames at `q` for the
+//! Jacobian anyway ([`Kinematics::jacobian_frames`](crate::kinematics::Kinematics::jacobian_frames));
+//! it hands them to [`Objective::value_gradient_in`], and the objectives that need the chain
+//! (manipulability, clearance) read them instead of running their own (Pinocchio's split: the
+//! immutable model in the objective, the per-step data passed in).
+use crate::chain::Frames;
 use crate::Vector;
 
 mod clearance;
@@ -26,6 +33,29 @@ pub trait Objective<const N: usize> {
     #[inline]
     fn value_gradient(&self, q: &Vector<N>) -> (f64, Vector<N>) {
         (self.value(q), self.gradient(q))
+    }
+
+    /// Whether the `_in` methods read the frames: the resolvers ask for the chain's frames
+    /// only then (carrying them costs the other objectives a few per cent of a step).
+    #[inline]
+    fn uses_frames(&self) -> bool {
+        false
+    }
+
+    /// `H(q)`, given the frames at `q` of the objective's own chain when the caller has them
+    /// (see the module docs); the same value as [`Objective::value`].
+    #[inline]
+    fn value_in(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> f64 {
+        let _ = frames;
+        self.value(q)
+    }
+
+    /// [`Objective::value_gradient`], given the frames at `q` of the objective's own chain when
+    /// the caller has them; objectives of a chain override it to skip their forward kinematics.
+    #[inline]
+    fn value_gradient_in(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> (f64, Vector<N>) {
+        let _ = frames;
+        self.value_gradient(q)
     }
 }
 
@@ -63,10 +93,19 @@ impl<const N: usize> Objective<N> for WeightedSum<'_, N> {
         g
     }
     fn value_gradient(&self, q: &Vector<N>) -> (f64, Vector<N>) {
+        self.value_gradient_in(q, None)
+    }
+    fn uses_frames(&self) -> bool {
+        self.terms.iter().any(|(_, h)| h.uses_frames())
+    }
+    fn value_in(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> f64 {
+        self.terms.iter().map(|(w, h)| w * h.value_in(q, frames)).sum()
+    }
+    fn value_gradient_in(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> (f64, Vector<N>) {
         let mut v = 0.0;
         let mut g = Vector::zeros();
         for (w, h) in self.terms {
-            let (hv, hg) = h.value_gradient(q);
+            let (hv, hg) = h.value_gradient_in(q, frames);
             v += w * hv;
             g += hg * *w;
         }
@@ -86,6 +125,18 @@ impl<const N: usize, T: Objective<N> + ?Sized> Objective<N> for &T {
     #[inline]
     fn value_gradient(&self, q: &Vector<N>) -> (f64, Vector<N>) {
         (**self).value_gradient(q)
+    }
+    #[inline]
+    fn uses_frames(&self) -> bool {
+        (**self).uses_frames()
+    }
+    #[inline]
+    fn value_in(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> f64 {
+        (**self).value_in(q, frames)
+    }
+    #[inline]
+    fn value_gradient_in(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> (f64, Vector<N>) {
+        (**self).value_gradient_in(q, frames)
     }
 }
 
@@ -144,5 +195,9 @@ mod tests {
         let sum = WeightedSum { terms: &terms };
         let q = Vector::<7>::from_column_slice(&[0.1, -0.4, 0.3, -1.8, 0.2, 1.5, 0.7]);
         assert!(fd::gradient_error(&sum, &q) < 1e-6);
+        // With the step's frames the same value and gradient, bit for bit.
+        let frames = chain.frames(&q);
+        assert_eq!(sum.value_gradient_in(&q, Some(&frames)), sum.value_gradient(&q));
+        assert_eq!(sum.value_in(&q, Some(&frames)), sum.value(&q));
     }
 }

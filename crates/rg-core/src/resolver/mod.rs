@@ -129,6 +129,44 @@ pub trait Resolver<const N: usize, const M: usize> {
     fn reset(&mut self);
 }
 
+/// `J(q)`, `H(q)` and `∇H(q)`: when the objective reads the chain's frames
+/// ([`Objective::uses_frames`]) the Jacobian's forward kinematics serves it too.
+#[inline]
+fn jacobian_objective<K, O, const N: usize, const M: usize>(
+    kin: &K,
+    objective: &O,
+    q: &Vector<N>,
+) -> (Matrix<M, N>, f64, Vector<N>)
+where
+    K: Kinematics<N, M> + ?Sized,
+    O: Objective<N> + ?Sized,
+{
+    if objective.uses_frames() {
+        let (j, frames) = kin.jacobian_frames(q);
+        let (h, grad) = objective.value_gradient_in(q, frames.as_ref());
+        (j, h, grad)
+    } else {
+        let j = kin.jacobian(q);
+        let (h, grad) = objective.value_gradient(q);
+        (j, h, grad)
+    }
+}
+
+/// `J(q)` and `H(q)`, as [`jacobian_objective`] without the gradient (PS).
+#[inline]
+fn jacobian_value<K, O, const N: usize, const M: usize>(kin: &K, objective: &O, q: &Vector<N>) -> (Matrix<M, N>, f64)
+where
+    K: Kinematics<N, M> + ?Sized,
+    O: Objective<N> + ?Sized,
+{
+    if objective.uses_frames() {
+        let (j, frames) = kin.jacobian_frames(q);
+        (j, objective.value_in(q, frames.as_ref()))
+    } else {
+        (kin.jacobian(q), objective.value(q))
+    }
+}
+
 fn inputs_finite<const N: usize, const M: usize>(input: &StepInput<N, M>) -> bool {
     input.q.iter().chain(input.p_current.iter()).chain(input.p_next.iter()).all(|v| v.is_finite())
         && input.alpha.is_finite()

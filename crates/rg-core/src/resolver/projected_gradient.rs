@@ -5,7 +5,10 @@
 //! correction on (the default), `−J⁺ ẽ` with `ẽ = f(q + dq) − p^{k+1}` is added, the analogue of
 //! RG's eq 14.
 use super::pinv::{Pinv, PinvMethod};
-use super::{degenerate, finish, inputs_finite, invalid, Resolver, ResolverConfig, StepInput, StepOutput, StepStatus};
+use super::{
+    degenerate, finish, inputs_finite, invalid, jacobian_objective, Resolver, ResolverConfig, StepInput, StepOutput,
+    StepStatus,
+};
 use crate::kinematics::Kinematics;
 use crate::objective::Objective;
 
@@ -48,8 +51,7 @@ impl<const N: usize, const M: usize> Resolver<N, M> for ProjectedGradient<N, M> 
             return invalid(input);
         }
         let cfg = self.config;
-        let j = kin.jacobian(&input.q);
-        let (h, grad) = objective.value_gradient(&input.q);
+        let (j, h, grad) = jacobian_objective(kin, objective, &input.q);
         let t_next = kin.target(&input.p_next);
         let (pinv, manip) = Pinv::try_new(&self.pinv, &j, cfg.min_abs_det);
         let Some(pinv) = pinv.filter(|_| grad.iter().all(|g| g.is_finite())) else {

@@ -1,7 +1,10 @@
 //! The plain pseudo-inverse resolver "PS": `dq = J⁺ dp`, the minimum-norm displacement, no
 //! optimisation and no correction (the paper's comparison curve in figs 2–3).
 use super::pinv::{Pinv, PinvMethod};
-use super::{degenerate, finish, inputs_finite, invalid, Resolver, ResolverConfig, StepInput, StepOutput, StepStatus};
+use super::{
+    degenerate, finish, inputs_finite, invalid, jacobian_value, Resolver, ResolverConfig, StepInput, StepOutput,
+    StepStatus,
+};
 use crate::kinematics::Kinematics;
 use crate::objective::Objective;
 
@@ -44,8 +47,7 @@ impl<const N: usize, const M: usize> Resolver<N, M> for PseudoInverse<N, M> {
             return invalid(input);
         }
         let cfg = self.config;
-        let j = kin.jacobian(&input.q);
-        let h = objective.value(&input.q);
+        let (j, h) = jacobian_value(kin, objective, &input.q);
         let t_next = kin.target(&input.p_next);
         let (pinv, manip) = Pinv::try_new(&self.pinv, &j, cfg.min_abs_det);
         let Some(pinv) = pinv else {

@@ -8,7 +8,10 @@
 //! * correction `dq̃_a = −J_a⁻¹ ẽ`, `ẽ = f(q + dq) − p^{k+1}` (eq 14), giving eq 15.
 //!
 //! No pseudo-inverse and no `N×N` projector: one `M×M` factorisation per step.
-use super::{degenerate, finish, inputs_finite, invalid, Resolver, ResolverConfig, StepInput, StepOutput, StepStatus};
+use super::{
+    degenerate, finish, inputs_finite, invalid, jacobian_objective, Resolver, ResolverConfig, StepInput, StepOutput,
+    StepStatus,
+};
 use crate::basis::{self, Basis, BasisPolicy, Selection};
 use crate::kinematics::Kinematics;
 use crate::linalg::Factor;
@@ -169,8 +172,7 @@ impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedG
             return invalid(input);
         }
         let cfg = self.config;
-        let j = kin.jacobian(&input.q);
-        let (h, grad) = objective.value_gradient(&input.q);
+        let (j, h, grad) = jacobian_objective(kin, objective, &input.q);
         let t_next = kin.target(&input.p_next);
         let dp = kin.target_delta(&kin.target(&input.p_current), &t_next);
         let chosen = if grad.iter().all(|g| g.is_finite()) {
