@@ -1,0 +1,75 @@
+//! The controller's whole cycle without the IPC around it: `Controller::cycle` (stream
+//! interpolation, task speed limit, the step, the joint limiter, the guard, the error and
+//! objective at the new reference) on the default job (fig 2, planar, open loop) and the
+//! Panda's pose job (panda_circle, closed loop with an ideal plant), beside the step alone, in
+//! one run. One setpoint per cycle along the scenario's path, as the main job streams it.
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use rg_config::system::ControllerConfig;
+use rg_config::{Method, Model, Scenario};
+use rg_core::kinematics::Kinematics;
+use rg_core::objective::Objective;
+use rg_cycle::cycle::{Controller, Settings};
+use rg_ipc::messages::status;
+use rg_ipc::{JointReference, JointState, Setpoint};
+
+const PERIOD_NS: u64 = 1_000_000;
+
+fn scenario(rel: &str) -> Scenario {
+    Scenario::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("config").join(rel)).expect(rel)
+}
+
+/// One cycle per iteration at 1 kHz, a fresh setpoint each, the path walked forth and back;
+/// the ideal plant's state (the previous reference) when `closed_loop`.
+fn bench_cycle<K, O, const N: usize, const M: usize, const R: usize>(
+    c: &mut Criterion,
+    name: &str,
+    sc: &Scenario,
+    model: Model<K, O, N, M>,
+    closed_loop: bool,
+) where
+    K: Kinematics<N, M> + Clone,
+    O: Objective<N> + Clone,
+{
+    let cfg = ControllerConfig { rate_hz: 1000.0, ..ControllerConfig::default() };
+    let settings = Settings::new(&cfg, sc.alpha);
+    let p0 = model.p0();
+    let path: Vec<Vec<f64>> = (0..sc.samples).map(|k| model.target(&p0, k).as_slice().to_vec()).collect();
+    let mut controller = Controller::<K, O, N, M, R>::new(model, Method::Rg, settings, None);
+    let mut reference = JointReference::default();
+    let mut state = JointState { joint_count: N as u32, ..JointState::default() };
+    let (mut now, mut k) = (PERIOD_NS, 0u64);
+    c.bench_function(name, |b| {
+        b.iter(|| {
+            now += PERIOD_NS;
+            k += 1;
+            let leg = path.len().max(2) as u64 - 1;
+            let i = k % (2 * leg);
+            let sample = &path[(if i <= leg { i } else { 2 * leg - i }) as usize];
+            controller.offer(&Setpoint::new(k, now - PERIOD_NS, sample), 1, now);
+            let st = closed_loop.then(|| {
+                state.seq = k;
+                state.stamp_ns = now;
+                state.reference_seq = reference.seq;
+                state.q[..N].copy_from_slice(&reference.q_ref[..N]);
+                &state
+            });
+            black_box(controller.cycle(now, 0, None, st, &mut reference));
+        })
+    });
+    // A bench of a stale, faulted or braking controller would time the wrong branch (a bench
+    // left out by a filter ran no cycle).
+    let off_path = status::STALE | status::FAULT | status::GUARD_TRIPPED | status::SHUTDOWN | status::DEGENERATE;
+    assert!(reference.seq == 0 || reference.status & off_path == 0, "{name}: status {:#x}", reference.status);
+}
+
+fn cycles(c: &mut Criterion) {
+    let fig2 = scenario("paper/fig2.toml");
+    bench_cycle::<_, _, 4, 2, 2>(c, "cycle/fig2_planar", &fig2, fig2.planar_model::<4>().expect("fig2"), false);
+    let panda = scenario("robots/panda_circle.toml");
+    bench_cycle::<_, _, 7, 6, 1>(c, "cycle/panda_circle_pose", &panda, panda.pose_model().expect("panda"), true);
+}
+
+criterion_group!(benches, cycles);
+criterion_main!(benches);
