@@ -193,27 +193,11 @@ fn panda_steps(c: &mut Criterion) {
     g.finish();
 }
 
-/// An objective that keeps its own forward kinematics: it forwards `value`, `gradient` and
-/// `value_gradient` only, so the resolver's frames never reach it (the step before issue 16).
-struct OwnKinematics<'a, const N: usize>(&'a dyn Objective<N>);
-
-impl<const N: usize> Objective<N> for OwnKinematics<'_, N> {
-    fn value(&self, q: &Vector<N>) -> f64 {
-        self.0.value(q)
-    }
-    fn gradient(&self, q: &Vector<N>) -> Vector<N> {
-        self.0.gradient(q)
-    }
-    fn value_gradient(&self, q: &Vector<N>) -> (f64, Vector<N>) {
-        self.0.value_gradient(q)
-    }
-}
-
 /// The iiwa's position task with H1 + manipulability (`config/iiwa14.toml`'s objective): the
 /// manipulability term reads the step's frames (`shared_frames`) or runs its own forward
 /// kinematics (`own_kinematics`), same run.
 fn shared_frames(c: &mut Criterion) {
-    use rg_core::objective::{Manipulability, WeightedSum};
+    use rg_core::objective::{Manipulability, OwnKinematics, WeightedSum};
     use rg_core::task::PositionTask;
     let chain = rg_core::chain::iiwa14();
     let h1 = JointRange::of_chain(&chain);

@@ -210,28 +210,12 @@ fn the_stretched_panda_gives_a_status_and_a_bounded_finite_step() {
     run(PseudoInverse::<7, 3>::new(cfg), &position, &h, stretched, radial, m);
 }
 
-/// An objective that keeps its own forward kinematics (forwards everything but the `_in`
-/// methods, so the step's frames never reach it).
-struct OwnKinematics<'a>(&'a dyn Objective<7>);
-
-impl Objective<7> for OwnKinematics<'_> {
-    fn value(&self, q: &Vector<7>) -> f64 {
-        self.0.value(q)
-    }
-    fn gradient(&self, q: &Vector<7>) -> Vector<7> {
-        self.0.gradient(q)
-    }
-    fn value_gradient(&self, q: &Vector<7>) -> (f64, Vector<7>) {
-        self.0.value_gradient(q)
-    }
-}
-
 /// Issue 16: the step hands its frames to the objectives that need the chain. Along the circle
 /// of the pose task, with H1 + manipulability + clearance, every RG, PG and PS step is the same
 /// bit for bit whether the objectives read the step's frames or run their own kinematics.
 #[test]
 fn objectives_on_the_steps_frames_give_the_same_steps() {
-    use rg_core::objective::{CapsuleClearance, Manipulability, Sphere, WeightedSum};
+    use rg_core::objective::{CapsuleClearance, Manipulability, OwnKinematics, Sphere, WeightedSum};
     use rg_core::resolver::PseudoInverse;
     use rg_core::task::PositionTask;
     let chain = panda();

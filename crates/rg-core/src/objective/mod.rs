@@ -59,6 +59,25 @@ pub trait Objective<const N: usize> {
     }
 }
 
+/// An objective that runs its own kinematics: it forwards `value`, `gradient` and
+/// `value_gradient` and says it reads no frames, so a resolver's frames never reach it. For an
+/// objective on a chain other than the task's (the frames a resolver passes are the task's), and
+/// to compare a step with and without shared frames.
+#[derive(Clone, Copy)]
+pub struct OwnKinematics<'a, const N: usize>(pub &'a dyn Objective<N>);
+
+impl<const N: usize> Objective<N> for OwnKinematics<'_, N> {
+    fn value(&self, q: &Vector<N>) -> f64 {
+        self.0.value(q)
+    }
+    fn gradient(&self, q: &Vector<N>) -> Vector<N> {
+        self.0.gradient(q)
+    }
+    fn value_gradient(&self, q: &Vector<N>) -> (f64, Vector<N>) {
+        self.0.value_gradient(q)
+    }
+}
+
 /// `H = 0`: no optimisation (what the plain pseudo-inverse does).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Zero;
