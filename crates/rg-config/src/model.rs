@@ -285,6 +285,27 @@ impl<const N: usize, const M: usize, const R: usize> AnyResolver<N, M, R> {
             AnyResolver::Ps(r) => r.step(kin, objective, input),
         }
     }
+
+    /// One step of the chosen resolver on prepared targets ([`Resolver::step_prepared`]).
+    #[inline]
+    pub fn step_prepared<K, O>(
+        &mut self,
+        kin: &K,
+        objective: &O,
+        input: &StepInput<N, M>,
+        current: &K::Target,
+        next: &K::Target,
+    ) -> StepOutput<N, M>
+    where
+        K: Kinematics<N, M> + ?Sized,
+        O: Objective<N> + ?Sized,
+    {
+        match self {
+            AnyResolver::Rg(r) => r.step_prepared(kin, objective, input, current, next),
+            AnyResolver::Pg(r) => r.step_prepared(kin, objective, input, current, next),
+            AnyResolver::Ps(r) => r.step_prepared(kin, objective, input, current, next),
+        }
+    }
 }
 
 /// The chosen resolver's state, after a word naming the method (a restore into another

@@ -115,7 +115,10 @@ pub struct LoopStats {
 }
 
 /// The loop's state around a [`Controller`].
-pub struct Runner<K, O, const N: usize, const M: usize, const R: usize> {
+pub struct Runner<K, O, const N: usize, const M: usize, const R: usize>
+where
+    K: Kinematics<N, M>,
+{
     /// The cycle.
     pub controller: Controller<K, O, N, M, R>,
     mode: Mode,

@@ -12,7 +12,7 @@ use crate::{Matrix, Vector};
 /// runs the exponential map once per target instead of once per comparison.
 pub trait Kinematics<const N: usize, const M: usize> {
     /// A task target prepared for repeated comparisons.
-    type Target: Copy;
+    type Target: Copy + core::fmt::Debug;
 
     /// Task coordinates `p = f(q)` (eq 1).
     fn task(&self, q: &Vector<N>) -> Vector<M>;

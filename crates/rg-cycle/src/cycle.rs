@@ -117,7 +117,10 @@ impl Settings {
 /// The controller state for kinematics `K` (N joints, M task coordinates, R = N − M free
 /// joints) and objective `O`.
 #[derive(Debug, Clone)]
-pub struct Controller<K, O, const N: usize, const M: usize, const R: usize> {
+pub struct Controller<K, O, const N: usize, const M: usize, const R: usize>
+where
+    K: Kinematics<N, M>,
+{
     kin: K,
     objective: O,
     resolver: AnyResolver<N, M, R>,
@@ -134,6 +137,9 @@ pub struct Controller<K, O, const N: usize, const M: usize, const R: usize> {
     dq: Vector<N>,
     /// The target the reference answers, `p^k`.
     p: Vector<M>,
+    /// `p`, prepared ([`Kinematics::target`]: a pose's rotation matrix), kept with it so that a
+    /// cycle prepares only its new target.
+    p_prepared: <K as Kinematics<N, M>>::Target,
     /// The accepted setpoints.
     stream: SetpointStream<M>,
     /// What the setpoints offered since the last cycle brought: a refusal, an accepted one, a
@@ -188,6 +194,7 @@ where
         let resolver = model.resolver::<R>(method);
         let q = start.filter(|q| q.iter().all(|v| v.is_finite())).unwrap_or(model.start);
         let p = model.kinematics.task(&q);
+        let p_prepared = model.kinematics.target(&p);
         let h = model.objective.value(&q);
         let limiter =
             model.bounds.limiter(settings.period_s, settings.max_joint_velocity, settings.max_joint_acceleration);
@@ -195,6 +202,7 @@ where
             limiter,
             guard: limiter,
             p,
+            p_prepared,
             dq: Vector::zeros(),
             stream: SetpointStream::new(settings.stream),
             offered_refused: false,
@@ -460,7 +468,7 @@ where
         };
         self.dq = q_next - self.q;
         self.q = q_next;
-        let error = self.kin.error(&self.q, &self.kin.target(&self.p));
+        let error = self.kin.error(&self.q, &self.p_prepared);
         self.errors = rg_config::model::split(&error, self.rotation_rows);
         self.h = self.objective.value(&self.q);
         bits
@@ -482,8 +490,15 @@ where
             }
             None => self.p,
         };
-        let (p_next, limited) =
-            limit_target(&self.kin, &self.p, &goal, s.max_task_step, s.max_rotation_step, self.rotation_rows);
+        let (p_next, p_next_prepared, limited) = limit_target(
+            &self.kin,
+            &self.p,
+            &self.p_prepared,
+            &goal,
+            s.max_task_step,
+            s.max_rotation_step,
+            self.rotation_rows,
+        );
         if limited {
             bits |= status::TARGET_LIMITED;
             if self.check == setpoint_check::OK {
@@ -491,7 +506,7 @@ where
             }
         }
         let input = StepInput { q: q_k, p_current: self.p, p_next, alpha: s.alpha };
-        let out = self.resolver.step(&self.kin, &self.objective, &input);
+        let out = self.resolver.step_prepared(&self.kin, &self.objective, &input, &self.p_prepared, &p_next_prepared);
         match out.status {
             StepStatus::Ok => {}
             StepStatus::Degenerate => bits |= status::DEGENERATE,
@@ -520,11 +535,12 @@ where
             let error = if limited.q_next == out.q_next {
                 out.error_after
             } else {
-                self.kin.error(&limited.q_next, &self.kin.target(&p_next))
+                self.kin.error(&limited.q_next, &p_next_prepared)
             };
             self.dq = limited.q_next - self.q;
             self.q = limited.q_next;
             self.p = p_next;
+            self.p_prepared = p_next_prepared;
             self.errors = rg_config::model::split(&error, self.rotation_rows);
             self.h = self.objective.value(&self.q);
             bits
@@ -582,6 +598,7 @@ where
         self.q.restore(r)?;
         self.dq.restore(r)?;
         self.p.restore(r)?;
+        self.p_prepared = self.kin.target(&self.p);
         self.stream.restore(r)?;
         self.offered_refused = r.take_bool()?;
         self.offered_new = r.take_bool()?;

@@ -73,25 +73,28 @@ fn normalise_rotation(r: &mut [f64]) {
     }
 }
 
-/// Move from the current target `p` toward `goal` by at most `max_translation` (the position
-/// rows) and `max_rotation` (the last `rotation_rows` rows) along `kin`'s `task_delta`; returns
-/// the next target and whether it was limited. Unlimited, the result is `goal` itself (bit for
-/// bit, so a live run equals the offline one).
+/// Move from the current target `p` (and `prepared`, its [`Kinematics::target`]) toward `goal`
+/// by at most `max_translation` (the position rows) and `max_rotation` (the last
+/// `rotation_rows` rows) along `kin`'s `task_delta`; returns the next target, prepared too (for
+/// the step), and whether it was limited. Unlimited, the result is `goal` itself (bit for bit,
+/// so a live run equals the offline one).
 pub fn limit_target<K, const N: usize, const M: usize>(
     kin: &K,
     p: &Vector<M>,
+    prepared: &K::Target,
     goal: &Vector<M>,
     max_translation: f64,
     max_rotation: f64,
     rotation_rows: usize,
-) -> (Vector<M>, bool)
+) -> (Vector<M>, K::Target, bool)
 where
     K: Kinematics<N, M> + ?Sized,
 {
     if p == goal {
-        return (*goal, false);
+        return (*goal, *prepared, false);
     }
-    let d = kin.task_delta(p, goal);
+    let goal_prepared = kin.target(goal);
+    let d = kin.target_delta(prepared, &goal_prepared);
     let (t, r) = rg_config::model::split(&d, rotation_rows);
     let mut scale: f64 = 1.0;
     if t > max_translation {
@@ -101,9 +104,10 @@ where
         scale = scale.min(max_rotation / r);
     }
     if scale >= 1.0 || !d.iter().all(|v| v.is_finite()) {
-        (*goal, false)
+        (*goal, goal_prepared, false)
     } else {
-        (kin.task_step(p, &(d * scale)), true)
+        let next = kin.task_step(p, &(d * scale));
+        (next, kin.target(&next), true)
     }
 }
 
@@ -226,11 +230,12 @@ mod tests {
         let arm = Planar::<2>::unit();
         let p = Vector::<2>::new(1.0, 0.0);
         let near = Vector::<2>::new(1.001, 0.0);
-        assert_eq!(limit_target(&arm, &p, &near, 0.01, 0.01, 0), (near, false));
+        assert_eq!(limit_target(&arm, &p, &p, &near, 0.01, 0.01, 0), (near, near, false));
         let far = Vector::<2>::new(2.0, 0.0);
-        let (next, limited) = limit_target(&arm, &p, &far, 0.01, 0.01, 0);
+        let (next, prepared, limited) = limit_target(&arm, &p, &p, &far, 0.01, 0.01, 0);
         assert!(limited);
         assert!((next - Vector::<2>::new(1.01, 0.0)).norm() < 1e-15);
+        assert_eq!(prepared, next);
     }
 
     /// Translation and rotation are limited separately, by one common factor.
@@ -239,11 +244,13 @@ mod tests {
         let task = PoseTask { chain: rg_core::chain::panda() };
         let p = Vector::<6>::new(0.5, 0.0, 0.4, 0.0, 0.0, 0.0);
         let goal = Vector::<6>::new(0.5, 0.0, 0.5, 0.0, 0.0, 1.0); // 0.1 m and 1 rad away
-        let (next, limited) = limit_target(&task, &p, &goal, 0.01, 1.0, 3);
+        let prepared = task.target(&p);
+        let (next, next_prepared, limited) = limit_target(&task, &p, &prepared, &goal, 0.01, 1.0, 3);
         assert!(limited);
+        assert_eq!(next_prepared, task.target(&next));
         let (t, r) = rg_config::model::split(&task.task_delta(&p, &next), 3);
         assert!((t - 0.01).abs() < 1e-12 && (r - 0.1).abs() < 1e-12, "translation bound: {t} m, {r} rad");
-        let (next, _) = limit_target(&task, &p, &goal, 1.0, 0.02, 3);
+        let (next, _, _) = limit_target(&task, &p, &prepared, &goal, 1.0, 0.02, 3);
         let (t, r) = rg_config::model::split(&task.task_delta(&p, &next), 3);
         assert!((r - 0.02).abs() < 1e-12 && (t - 0.002).abs() < 1e-12, "rotation bound: {t} m, {r} rad");
     }

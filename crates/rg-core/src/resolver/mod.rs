@@ -120,7 +120,27 @@ pub trait Resolver<const N: usize, const M: usize> {
     fn name(&self) -> &'static str;
 
     /// One iteration `q^k → q^{k+1}`.
+    #[inline]
     fn step<K, O>(&mut self, kin: &K, objective: &O, input: &StepInput<N, M>) -> StepOutput<N, M>
+    where
+        K: Kinematics<N, M> + ?Sized,
+        O: Objective<N> + ?Sized,
+    {
+        let (current, next) = (kin.target(&input.p_current), kin.target(&input.p_next));
+        self.step_prepared(kin, objective, input, &current, &next)
+    }
+
+    /// [`Resolver::step`] given `p^k` and `p^{k+1}` already prepared
+    /// ([`Kinematics::target`] of `input.p_current` and `input.p_next`): a caller that keeps its
+    /// targets prepared (the controller, from cycle to cycle) skips their exponential maps.
+    fn step_prepared<K, O>(
+        &mut self,
+        kin: &K,
+        objective: &O,
+        input: &StepInput<N, M>,
+        current: &K::Target,
+        next: &K::Target,
+    ) -> StepOutput<N, M>
     where
         K: Kinematics<N, M> + ?Sized,
         O: Objective<N> + ?Sized;

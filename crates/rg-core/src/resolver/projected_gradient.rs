@@ -42,7 +42,14 @@ impl<const N: usize, const M: usize> Resolver<N, M> for ProjectedGradient<N, M> 
     }
 
     /// One PG iteration (eq 6).
-    fn step<K, O>(&mut self, kin: &K, objective: &O, input: &StepInput<N, M>) -> StepOutput<N, M>
+    fn step_prepared<K, O>(
+        &mut self,
+        kin: &K,
+        objective: &O,
+        input: &StepInput<N, M>,
+        current: &K::Target,
+        next: &K::Target,
+    ) -> StepOutput<N, M>
     where
         K: Kinematics<N, M> + ?Sized,
         O: Objective<N> + ?Sized,
@@ -52,12 +59,12 @@ impl<const N: usize, const M: usize> Resolver<N, M> for ProjectedGradient<N, M> 
         }
         let cfg = self.config;
         let (j, h, grad) = jacobian_objective(kin, objective, &input.q);
-        let t_next = kin.target(&input.p_next);
+        let t_next = *next;
         let (pinv, manip) = Pinv::try_new(&self.pinv, &j, cfg.min_abs_det);
         let Some(pinv) = pinv.filter(|_| grad.iter().all(|g| g.is_finite())) else {
             return degenerate(kin, &cfg, input, &t_next, &j, h, manip);
         };
-        let dp = kin.target_delta(&kin.target(&input.p_current), &t_next);
+        let dp = kin.target_delta(current, &t_next);
         let g = grad * input.alpha;
         let mut dq = pinv.apply(&(dp - j * g)) + g;
         let e_tilde = kin.error(&(input.q + dq), &t_next);

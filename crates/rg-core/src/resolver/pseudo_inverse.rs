@@ -38,7 +38,14 @@ impl<const N: usize, const M: usize> Resolver<N, M> for PseudoInverse<N, M> {
     }
 
     /// `dq = J⁺ dp` (eq 6 without its null-space term).
-    fn step<K, O>(&mut self, kin: &K, objective: &O, input: &StepInput<N, M>) -> StepOutput<N, M>
+    fn step_prepared<K, O>(
+        &mut self,
+        kin: &K,
+        objective: &O,
+        input: &StepInput<N, M>,
+        current: &K::Target,
+        next: &K::Target,
+    ) -> StepOutput<N, M>
     where
         K: Kinematics<N, M> + ?Sized,
         O: Objective<N> + ?Sized,
@@ -48,12 +55,12 @@ impl<const N: usize, const M: usize> Resolver<N, M> for PseudoInverse<N, M> {
         }
         let cfg = self.config;
         let (j, h) = jacobian_value(kin, objective, &input.q);
-        let t_next = kin.target(&input.p_next);
+        let t_next = *next;
         let (pinv, manip) = Pinv::try_new(&self.pinv, &j, cfg.min_abs_det);
         let Some(pinv) = pinv else {
             return degenerate(kin, &cfg, input, &t_next, &j, h, manip);
         };
-        let dp = kin.target_delta(&kin.target(&input.p_current), &t_next);
+        let dp = kin.target_delta(current, &t_next);
         let dq = pinv.apply(&dp);
         let before = kin.error(&(input.q + dq), &t_next).norm();
         finish(kin, &cfg, input, &t_next, dq, before, h, manip, StepStatus::Ok)

@@ -163,7 +163,14 @@ impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedG
     }
 
     /// One RG iteration: basis, `J_R`, eqs 10–12, then the correction of eqs 14–15.
-    fn step<K, O>(&mut self, kin: &K, objective: &O, input: &StepInput<N, M>) -> StepOutput<N, M>
+    fn step_prepared<K, O>(
+        &mut self,
+        kin: &K,
+        objective: &O,
+        input: &StepInput<N, M>,
+        current: &K::Target,
+        next: &K::Target,
+    ) -> StepOutput<N, M>
     where
         K: Kinematics<N, M> + ?Sized,
         O: Objective<N> + ?Sized,
@@ -173,8 +180,8 @@ impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedG
         }
         let cfg = self.config;
         let (j, h, grad) = jacobian_objective(kin, objective, &input.q);
-        let t_next = kin.target(&input.p_next);
-        let dp = kin.target_delta(&kin.target(&input.p_current), &t_next);
+        let t_next = *next;
+        let dp = kin.target_delta(current, &t_next);
         let chosen = if grad.iter().all(|g| g.is_finite()) {
             self.choose(&j, &dp)
         } else {
