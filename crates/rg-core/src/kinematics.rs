@@ -57,13 +57,17 @@ pub trait Kinematics<const N: usize, const M: usize> {
     /// `task_delta(from, to)` on prepared targets.
     fn target_delta(&self, from: &Self::Target, to: &Self::Target) -> Vector<M>;
 
+    /// `task_step(from, delta)` from a prepared target: an interpolation that differences and
+    /// steps from the same point prepares it once.
+    fn target_step(&self, from: &Self::Target, delta: &Vector<M>) -> Vector<M>;
+
     /// `f(q) ⊖ target`, i.e. `task_delta(target, f(q))`: how far posture `q` is from `target`.
     fn error(&self, q: &Vector<N>, target: &Self::Target) -> Vector<M>;
 }
 
-/// The three [`Kinematics`] items of a task whose coordinates form a vector space (the target
-/// is the coordinate vector itself, the delta a subtraction): `vector_space_target!(N, M)` inside
-/// the `impl Kinematics<N, M>`.
+/// The [`Kinematics`] items on targets of a task whose coordinates form a vector space (the
+/// target is the coordinate vector itself, the delta a subtraction, the step an addition):
+/// `vector_space_target!(N, M)` inside the `impl Kinematics<N, M>`.
 #[macro_export]
 macro_rules! vector_space_target {
     ($n:expr, $m:expr) => {
@@ -75,6 +79,10 @@ macro_rules! vector_space_target {
         #[inline]
         fn target_delta(&self, from: &$crate::Vector<$m>, to: &$crate::Vector<$m>) -> $crate::Vector<$m> {
             to - from
+        }
+        #[inline]
+        fn target_step(&self, from: &$crate::Vector<$m>, delta: &$crate::Vector<$m>) -> $crate::Vector<$m> {
+            from + delta
         }
         #[inline]
         fn error(&self, q: &$crate::Vector<$n>, target: &$crate::Vector<$m>) -> $crate::Vector<$m> {

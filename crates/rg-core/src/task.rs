@@ -78,8 +78,14 @@ impl<const N: usize> Kinematics<N, 6> for PoseTask<N> {
     /// `[p + dp; log(exp(dφ^) R_from)]`: the rotation part turns about the base-frame vector
     /// `dφ`, the inverse of [`Kinematics::task_delta`].
     fn task_step(&self, from: &Vector<6>, delta: &Vector<6>) -> Vector<6> {
-        let r = exp_so3(&delta.fixed_rows::<3>(3).into_owned()) * exp_so3(&from.fixed_rows::<3>(3).into_owned());
-        stack(&(from.fixed_rows::<3>(0) + delta.fixed_rows::<3>(0)), &log_so3(&r))
+        self.target_step(&self.target(from), delta)
+    }
+
+    /// [`Kinematics::task_step`] from the prepared frame: `[p + dp; log(exp(dφ^) R_from)]`.
+    #[inline]
+    fn target_step(&self, from: &Transform, delta: &Vector<6>) -> Vector<6> {
+        let r = exp_so3(&delta.fixed_rows::<3>(3).into_owned()) * from.r;
+        stack(&(from.p + delta.fixed_rows::<3>(0)), &log_so3(&r))
     }
 
     #[inline]

@@ -106,7 +106,7 @@ where
     if scale >= 1.0 || !d.iter().all(|v| v.is_finite()) {
         (*goal, goal_prepared, false)
     } else {
-        let next = kin.task_step(p, &(d * scale));
+        let next = kin.target_step(prepared, &(d * scale));
         (next, kin.target(&next), true)
     }
 }

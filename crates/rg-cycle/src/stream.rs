@@ -207,14 +207,15 @@ impl<const M: usize> SetpointStream<M> {
             return (newest.p, Phase::Interpolated);
         }
         let phase = if late_ns > self.settings.max_extrapolation_ns { Phase::Ended } else { Phase::Extrapolated };
+        let prepared = kin.target(&newest.p);
         let v = newest.v.or_else(|| {
             let n = self.samples.len();
             let prev = self.samples.iter().nth(n.checked_sub(2)?)?;
             let dt = (newest.t_ns - prev.t_ns) as f64 * 1e-9;
-            Some(kin.task_delta(&prev.p, &newest.p) / dt)
+            Some(kin.target_delta(&kin.target(&prev.p), &prepared) / dt)
         });
         match v {
-            Some(v) => (kin.task_step(&newest.p, &(v * (e_ns as f64 * 1e-9))), phase),
+            Some(v) => (kin.target_step(&prepared, &(v * (e_ns as f64 * 1e-9))), phase),
             None => (newest.p, phase),
         }
     }
@@ -269,7 +270,8 @@ where
 {
     let dt = (b.t_ns - a.t_ns) as f64 * 1e-9;
     let s = (t_ns - a.t_ns) as f64 * 1e-9 / dt;
-    let d = kin.task_delta(&a.p, &b.p);
+    let from = kin.target(&a.p);
+    let d = kin.target_delta(&from, &kin.target(&b.p));
     let x = match (a.v, b.v) {
         (Some(va), Some(vb)) => {
             let (s2, s3) = (s * s, s * s * s);
@@ -280,7 +282,7 @@ where
         }
         _ => d * s,
     };
-    kin.task_step(&a.p, &x)
+    kin.target_step(&from, &x)
 }
 
 #[cfg(test)]
