@@ -1,8 +1,8 @@
 //! The controller's whole cycle without the IPC around it: `Controller::cycle` (stream
 //! interpolation, task speed limit, the step, the joint limiter, the guard, the error and
-//! objective at the new reference) on the default job (fig 2, planar, open loop) and the
-//! Panda's pose job (panda_circle, closed loop with an ideal plant), beside the step alone, in
-//! one run. One setpoint per cycle along the scenario's path, as the main job streams it.
+//! objective at the new reference) on the default job (fig 2, planar, open loop), the Panda's
+//! pose job (panda_circle, H1) and the iiwa's position job (H1 + manipulability), both closed
+//! loop with an ideal plant, in one run. One setpoint per cycle along the scenario's path, as the main job streams it.
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -69,6 +69,14 @@ fn cycles(c: &mut Criterion) {
     bench_cycle::<_, _, 4, 2, 2>(c, "cycle/fig2_planar", &fig2, fig2.planar_model::<4>().expect("fig2"), false);
     let panda = scenario("robots/panda_circle.toml");
     bench_cycle::<_, _, 7, 6, 1>(c, "cycle/panda_circle_pose", &panda, panda.pose_model().expect("panda"), true);
+    let iiwa = scenario("robots/iiwa14_position.toml");
+    bench_cycle::<_, _, 7, 3, 4>(
+        c,
+        "cycle/iiwa14_position_h1_manip",
+        &iiwa,
+        iiwa.position_model().expect("iiwa"),
+        true,
+    );
 }
 
 criterion_group!(benches, cycles);

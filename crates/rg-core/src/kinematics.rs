@@ -63,6 +63,14 @@ pub trait Kinematics<const N: usize, const M: usize> {
 
     /// `f(q) ⊖ target`, i.e. `task_delta(target, f(q))`: how far posture `q` is from `target`.
     fn error(&self, q: &Vector<N>, target: &Self::Target) -> Vector<M>;
+
+    /// [`Kinematics::error`] and, for a task on a spatial chain, the chain's frames at `q` it
+    /// was measured from (for an objective at the same posture,
+    /// [`crate::objective::Objective::value_in`]); `None` by default (no chain).
+    #[inline]
+    fn error_frames(&self, q: &Vector<N>, target: &Self::Target) -> (Vector<M>, Option<crate::chain::Frames<N>>) {
+        (self.error(q, target), None)
+    }
 }
 
 /// The [`Kinematics`] items on targets of a task whose coordinates form a vector space (the

@@ -43,6 +43,12 @@ impl<const N: usize> Kinematics<N, 3> for PositionTask<N> {
         let frames = self.chain.frames(q);
         (frames.jacobian().fixed_rows::<3>(0).into_owned(), Some(frames))
     }
+
+    #[inline]
+    fn error_frames(&self, q: &Vector<N>, target: &Vector<3>) -> (Vector<3>, Option<Frames<N>>) {
+        let frames = self.chain.frames(q);
+        (frames.pose.p - target, Some(frames))
+    }
 }
 
 impl<const N: usize> Kinematics<N, 6> for PoseTask<N> {
@@ -103,6 +109,12 @@ impl<const N: usize> Kinematics<N, 6> for PoseTask<N> {
     #[inline]
     fn error(&self, q: &Vector<N>, target: &Transform) -> Vector<6> {
         frame_delta(target, &self.chain.pose(q))
+    }
+
+    #[inline]
+    fn error_frames(&self, q: &Vector<N>, target: &Transform) -> (Vector<6>, Option<Frames<N>>) {
+        let frames = self.chain.frames(q);
+        (frame_delta(target, &frames.pose), Some(frames))
     }
 }
 

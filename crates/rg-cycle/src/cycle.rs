@@ -47,7 +47,7 @@ use rg_config::Method;
 use rg_core::kinematics::{Kinematics, Reach};
 use rg_core::limits::JointLimiter;
 use rg_core::objective::Objective;
-use rg_core::resolver::{StepInput, StepStatus};
+use rg_core::resolver::{ResolverConfig, StepInput, StepStatus};
 use rg_core::snapshot::{Reader, Snapshot, SnapshotError, Words};
 use rg_core::Vector;
 use rg_ipc::messages::{fault, setpoint_check, status};
@@ -140,6 +140,9 @@ where
     /// `p`, prepared ([`Kinematics::target`]: a pose's rotation matrix), kept with it so that a
     /// cycle prepares only its new target.
     p_prepared: <K as Kinematics<N, M>>::Target,
+    /// The objective reads the chain's frames: the error and `H` at the new reference share one
+    /// forward kinematics.
+    share_frames: bool,
     /// The accepted setpoints.
     stream: SetpointStream<M>,
     /// What the setpoints offered since the last cycle brought: a refusal, an accepted one, a
@@ -191,7 +194,12 @@ where
         // The resolver keeps the scenario's own step bound; the joint limiter runs after it,
         // against the previous reference (the same thing in open loop; in closed loop it lets
         // the reference lead the lagging measured state by as much as the servo needs).
-        let resolver = model.resolver::<R>(method);
+        // An objective that reads the chain's frames (manipulability, clearance) gets them at
+        // the new reference from the forward kinematics that measures the error there: the
+        // cycle measures it, so the resolver does not.
+        let share_frames = model.objective.uses_frames();
+        let resolver_config = ResolverConfig { measure_error_after: !share_frames, ..model.resolver_config(method) };
+        let resolver = AnyResolver::new(method, resolver_config, model.initial_basis);
         let q = start.filter(|q| q.iter().all(|v| v.is_finite())).unwrap_or(model.start);
         let p = model.kinematics.task(&q);
         let p_prepared = model.kinematics.target(&p);
@@ -203,6 +211,7 @@ where
             guard: limiter,
             p,
             p_prepared,
+            share_frames,
             dq: Vector::zeros(),
             stream: SetpointStream::new(settings.stream),
             offered_refused: false,
@@ -532,17 +541,19 @@ where
             bits |= status::ACCELERATION_LIMITED;
         }
         if self.guard.guard(&self.q, &self.dq, &limited.q_next) {
-            let error = if limited.q_next == out.q_next {
-                out.error_after
+            let (error, frames) = if self.share_frames {
+                self.kin.error_frames(&limited.q_next, &p_next_prepared)
+            } else if limited.q_next == out.q_next {
+                (out.error_after, None)
             } else {
-                self.kin.error(&limited.q_next, &p_next_prepared)
+                (self.kin.error(&limited.q_next, &p_next_prepared), None)
             };
             self.dq = limited.q_next - self.q;
             self.q = limited.q_next;
             self.p = p_next;
             self.p_prepared = p_next_prepared;
             self.errors = rg_config::model::split(&error, self.rotation_rows);
-            self.h = self.objective.value(&self.q);
+            self.h = self.objective.value_in(&self.q, frames.as_ref());
             bits
         } else {
             self.guard_trips += 1;
@@ -707,6 +718,44 @@ mod tests {
         assert_eq!(r.objective, model.objective.value(&out.q_next));
         let mask = out.basis.expect("RG has a basis").basic().iter().fold(0, |m, i| m | 1 << i);
         assert_eq!(r.basis_mask, mask);
+    }
+
+    /// With an objective that reads the chain's frames (the iiwa's H1 + manipulability), the
+    /// cycle measures the error and `H` at the new reference from one forward kinematics: the
+    /// same bits as the bare resolver's own measurement and the objective's own kinematics.
+    #[test]
+    fn matches_the_offline_step_with_an_objective_on_the_frames() {
+        let sc =
+            Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/robots/iiwa14_position.toml"))
+                .expect("iiwa");
+        let model = sc.position_model().expect("7 joints, position");
+        assert!(model.objective.uses_frames());
+        // Limits out of the way: the comparison is with the bare step.
+        let free = ControllerConfig {
+            mode: Mode::OpenLoop,
+            max_joint_velocity: 1e6,
+            max_joint_acceleration: 1e12,
+            max_task_speed: 1e6,
+            ..Default::default()
+        };
+        // A small gradient step too.
+        let alpha = 1e-5;
+        let mut c = Controller::<_, _, 7, 3, 4>::new(model.clone(), Method::Rg, Settings::new(&free, alpha), None);
+        let mut rg = ReducedGradient::<7, 3, 4>::new(model.resolver_config(Method::Rg));
+        let (p0, mut q) = (model.p0(), model.start);
+        let mut r = JointReference::default();
+        for k in 1..=5u64 {
+            // Small moves, inside the iiwa's own joint velocity and acceleration limits at 1 kHz
+            // from rest.
+            let (p_current, target) = (*c.p(), p0 + Vector::<3>::new(2e-8, -1e-8, 1e-8) * (k * k) as f64);
+            c.cycle(10 * k, 0, Some(&Setpoint::new(k, 5 * k, target.as_slice())), None, &mut r);
+            assert_eq!(r.status, 0, "cycle {k}");
+            let out = rg.step(&model.kinematics, &model.objective, &StepInput { q, p_current, p_next: target, alpha });
+            assert_eq!(&r.q_ref[..7], out.q_next.as_slice(), "cycle {k}");
+            assert_eq!(r.task_error, out.task_error_after, "cycle {k}");
+            assert_eq!(r.objective, model.objective.value(&out.q_next), "cycle {k}");
+            q = out.q_next;
+        }
     }
 
     #[test]
