@@ -302,9 +302,15 @@ fn a_killed_harness_leaves_the_controller_holding_and_the_next_one_resumes() {
     stop(plant);
     check_safe(&report);
     assert!(count(&report, "/status_counts/stale") >= 1, "held while no harness streamed: {report:#}");
-    // What the second harness sent was answered (its seq restarted at 1; counted by stamps).
+    // The second harness is followed (its seq restarted at 1; answers are counted by stamps).
+    // Harness and controller both run at 1 kHz on clocks of their own: when a setpoint lands
+    // within the wake-up jitter of the controller's deadline, two can share a period and only
+    // the newer is answered, as often as the start-up phase between the clocks makes it (72 % of
+    // setpoints were answered in one run under the whole suite's load). Every period with a
+    // setpoint answers one, and the cycles are regular ones, not holding.
     let (sent, answered) = (u(&report, "/setpoints_sent"), u(&report, "/setpoints_answered"));
-    assert!(sent > 1000 && answered * 10 >= sent * 9, "{answered} of {sent} answered: {report:#}");
+    assert!(sent > 1000 && answered * 2 >= sent, "{answered} of {sent} answered: {report:#}");
+    assert!(count(&report, "/status_counts/ok") * 10 >= sent * 9, "followed, not holding: {report:#}");
 }
 
 #[test]
