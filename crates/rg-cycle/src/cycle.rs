@@ -140,9 +140,6 @@ where
     /// `p`, prepared ([`Kinematics::target`]: a pose's rotation matrix), kept with it so that a
     /// cycle prepares only its new target.
     p_prepared: <K as Kinematics<N, M>>::Target,
-    /// The objective reads the chain's frames: the error and `H` at the new reference share one
-    /// forward kinematics.
-    share_frames: bool,
     /// The accepted setpoints.
     stream: SetpointStream<M>,
     /// What the setpoints offered since the last cycle brought: a refusal, an accepted one, a
@@ -196,9 +193,9 @@ where
         // the reference lead the lagging measured state by as much as the servo needs).
         // An objective that reads the chain's frames (manipulability, clearance) gets them at
         // the new reference from the forward kinematics that measures the error there: the
-        // cycle measures it, so the resolver does not.
-        let share_frames = model.objective.uses_frames();
-        let resolver_config = ResolverConfig { measure_error_after: !share_frames, ..model.resolver_config(method) };
+        // cycle measures it ([`Controller::measure`]), so the resolver does not.
+        let resolver_config =
+            ResolverConfig { measure_error_after: !model.objective.uses_frames(), ..model.resolver_config(method) };
         let resolver = AnyResolver::new(method, resolver_config, model.initial_basis);
         let q = start.filter(|q| q.iter().all(|v| v.is_finite())).unwrap_or(model.start);
         let p = model.kinematics.task(&q);
@@ -211,7 +208,6 @@ where
             guard: limiter,
             p,
             p_prepared,
-            share_frames,
             dq: Vector::zeros(),
             stream: SetpointStream::new(settings.stream),
             offered_refused: false,
@@ -477,10 +473,21 @@ where
         };
         self.dq = q_next - self.q;
         self.q = q_next;
-        let error = self.kin.error(&self.q, &self.p_prepared);
-        self.errors = rg_config::model::split(&error, self.rotation_rows);
-        self.h = self.objective.value(&self.q);
+        self.measure(None);
         bits
+    }
+
+    /// The task error and `H` at the reference `q` against the target `p` (both just set):
+    /// with an objective on the chain's frames one forward kinematics serves both, else the
+    /// resolver's measurement when it was taken at this `q` (`known_error`).
+    fn measure(&mut self, known_error: Option<Vector<M>>) {
+        let (error, frames) = if self.objective.uses_frames() {
+            self.kin.error_frames(&self.q, &self.p_prepared)
+        } else {
+            (known_error.unwrap_or_else(|| self.kin.error(&self.q, &self.p_prepared)), None)
+        };
+        self.errors = rg_config::model::split(&error, self.rotation_rows);
+        self.h = self.objective.value_in(&self.q, frames.as_ref());
     }
 
     /// Steps 5 and 6 of the module docs: the resolver step from `q_k` toward the stream's
@@ -541,19 +548,12 @@ where
             bits |= status::ACCELERATION_LIMITED;
         }
         if self.guard.guard(&self.q, &self.dq, &limited.q_next) {
-            let (error, frames) = if self.share_frames {
-                self.kin.error_frames(&limited.q_next, &p_next_prepared)
-            } else if limited.q_next == out.q_next {
-                (out.error_after, None)
-            } else {
-                (self.kin.error(&limited.q_next, &p_next_prepared), None)
-            };
+            let known_error = (limited.q_next == out.q_next).then_some(out.error_after);
             self.dq = limited.q_next - self.q;
             self.q = limited.q_next;
             self.p = p_next;
             self.p_prepared = p_next_prepared;
-            self.errors = rg_config::model::split(&error, self.rotation_rows);
-            self.h = self.objective.value_in(&self.q, frames.as_ref());
+            self.measure(known_error);
             bits
         } else {
             self.guard_trips += 1;
