@@ -149,41 +149,22 @@ pub trait Resolver<const N: usize, const M: usize> {
     fn reset(&mut self);
 }
 
-/// `J(q)`, `H(q)` and `∇H(q)`: when the objective reads the chain's frames
-/// ([`Objective::uses_frames`]) the Jacobian's forward kinematics serves it too.
+/// `J(q)`, with the chain's frames at `q` when the objective reads them
+/// ([`Objective::uses_frames`]), for its `_in` methods: one forward kinematics serves both.
 #[inline]
-fn jacobian_objective<K, O, const N: usize, const M: usize>(
+fn jacobian_for<K, O, const N: usize, const M: usize>(
     kin: &K,
     objective: &O,
     q: &Vector<N>,
-) -> (Matrix<M, N>, f64, Vector<N>)
+) -> (Matrix<M, N>, Option<crate::chain::Frames<N>>)
 where
     K: Kinematics<N, M> + ?Sized,
     O: Objective<N> + ?Sized,
 {
     if objective.uses_frames() {
-        let (j, frames) = kin.jacobian_frames(q);
-        let (h, grad) = objective.value_gradient_in(q, frames.as_ref());
-        (j, h, grad)
+        kin.jacobian_frames(q)
     } else {
-        let j = kin.jacobian(q);
-        let (h, grad) = objective.value_gradient(q);
-        (j, h, grad)
-    }
-}
-
-/// `J(q)` and `H(q)`, as [`jacobian_objective`] without the gradient (PS).
-#[inline]
-fn jacobian_value<K, O, const N: usize, const M: usize>(kin: &K, objective: &O, q: &Vector<N>) -> (Matrix<M, N>, f64)
-where
-    K: Kinematics<N, M> + ?Sized,
-    O: Objective<N> + ?Sized,
-{
-    if objective.uses_frames() {
-        let (j, frames) = kin.jacobian_frames(q);
-        (j, objective.value_in(q, frames.as_ref()))
-    } else {
-        (kin.jacobian(q), objective.value(q))
+        (kin.jacobian(q), None)
     }
 }
 

@@ -6,7 +6,7 @@
 //! RG's eq 14.
 use super::pinv::{Pinv, PinvMethod};
 use super::{
-    degenerate, finish, inputs_finite, invalid, jacobian_objective, Resolver, ResolverConfig, StepInput, StepOutput,
+    degenerate, finish, inputs_finite, invalid, jacobian_for, Resolver, ResolverConfig, StepInput, StepOutput,
     StepStatus,
 };
 use crate::kinematics::Kinematics;
@@ -58,7 +58,8 @@ impl<const N: usize, const M: usize> Resolver<N, M> for ProjectedGradient<N, M> 
             return invalid(input);
         }
         let cfg = self.config;
-        let (j, h, grad) = jacobian_objective(kin, objective, &input.q);
+        let (j, frames) = jacobian_for(kin, objective, &input.q);
+        let (h, grad) = objective.value_gradient_in(&input.q, frames.as_ref());
         let t_next = *next;
         let (pinv, manip) = Pinv::try_new(&self.pinv, &j, cfg.min_abs_det);
         let Some(pinv) = pinv.filter(|_| grad.iter().all(|g| g.is_finite())) else {

@@ -2,7 +2,7 @@
 //! optimisation and no correction (the paper's comparison curve in figs 2–3).
 use super::pinv::{Pinv, PinvMethod};
 use super::{
-    degenerate, finish, inputs_finite, invalid, jacobian_value, Resolver, ResolverConfig, StepInput, StepOutput,
+    degenerate, finish, inputs_finite, invalid, jacobian_for, Resolver, ResolverConfig, StepInput, StepOutput,
     StepStatus,
 };
 use crate::kinematics::Kinematics;
@@ -54,7 +54,8 @@ impl<const N: usize, const M: usize> Resolver<N, M> for PseudoInverse<N, M> {
             return invalid(input);
         }
         let cfg = self.config;
-        let (j, h) = jacobian_value(kin, objective, &input.q);
+        let (j, frames) = jacobian_for(kin, objective, &input.q);
+        let h = objective.value_in(&input.q, frames.as_ref());
         let t_next = *next;
         let (pinv, manip) = Pinv::try_new(&self.pinv, &j, cfg.min_abs_det);
         let Some(pinv) = pinv else {

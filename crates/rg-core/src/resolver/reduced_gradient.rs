@@ -9,7 +9,7 @@
 //!
 //! No pseudo-inverse and no `N×N` projector: one `M×M` factorisation per step.
 use super::{
-    degenerate, finish, inputs_finite, invalid, jacobian_objective, Resolver, ResolverConfig, StepInput, StepOutput,
+    degenerate, finish, inputs_finite, invalid, jacobian_for, Resolver, ResolverConfig, StepInput, StepOutput,
     StepStatus,
 };
 use crate::basis::{self, Basis, BasisPolicy, Selection};
@@ -179,7 +179,8 @@ impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedG
             return invalid(input);
         }
         let cfg = self.config;
-        let (j, h, grad) = jacobian_objective(kin, objective, &input.q);
+        let (j, frames) = jacobian_for(kin, objective, &input.q);
+        let (h, grad) = objective.value_gradient_in(&input.q, frames.as_ref());
         let t_next = *next;
         let dp = kin.target_delta(current, &t_next);
         let chosen = if grad.iter().all(|g| g.is_finite()) {
