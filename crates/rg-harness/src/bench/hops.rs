@@ -17,10 +17,11 @@
 //! took the setpoint, so its `step` and `publish` are 0 and its `wake` includes the receive.
 use std::collections::BTreeMap;
 
-use rg_ipc::messages::status;
 use rg_ipc::JointReference;
 use rg_rt::stats::{LatencyHistogram, Percentiles};
 use serde::Serialize;
+
+use crate::live::{self, Recording};
 
 /// Per-hop histograms of the answered setpoints.
 #[derive(Debug, Default)]
@@ -68,19 +69,15 @@ impl Hops {
         self.round_trip.record(received_ns.saturating_sub(sent_ns));
     }
 
-    /// The hops of a run's first answers to each setpoint: `sent` pairs each setpoint's stamp
-    /// with its send time, `references` are the references with their receive times.
-    pub fn of_run(sent: &[(u64, u64)], references: &[(JointReference, u64)]) -> Self {
-        let sent: BTreeMap<u64, u64> = sent.iter().copied().collect();
+    /// The hops of a run's first answers to each setpoint ([`live::first_answers`]), each
+    /// setpoint's send time looked up by its stamp in [`Recording::sent_ns`].
+    pub fn of_run(rec: &Recording) -> Self {
+        let sent: BTreeMap<u64, u64> = rec.sent_ns.iter().copied().collect();
         let mut hops = Self::default();
-        let mut last_answered = 0;
-        for (r, received) in references {
-            if r.status & status::SHUTDOWN != 0 || r.setpoint_seq == 0 || r.setpoint_stamp_ns <= last_answered {
-                continue;
+        for (r, received) in live::first_answers(rec) {
+            if let Some(&sent_ns) = sent.get(&r.setpoint_stamp_ns) {
+                hops.record(r.setpoint_stamp_ns, sent_ns, r, *received);
             }
-            let Some(&sent_ns) = sent.get(&r.setpoint_stamp_ns) else { continue };
-            last_answered = r.setpoint_stamp_ns;
-            hops.record(r.setpoint_stamp_ns, sent_ns, r, *received);
         }
         hops
     }
@@ -114,7 +111,13 @@ mod tests {
             publish_ns: 1_900,
             ..JointReference::default()
         };
-        let hops = Hops::of_run(&[(1_000, 1_100)], &[(r(1, 1_000), 2_400), (r(2, 1_000), 9_999)]);
+        let rec = Recording {
+            sent_ns: vec![(1_000, 1_100)],
+            references: vec![(r(1, 1_000), 2_400), (r(2, 1_000), 9_999)],
+            first_setpoint_ns: 1_000,
+            ..Recording::default()
+        };
+        let hops = Hops::of_run(&rec);
         let p = hops.percentiles();
         assert_eq!(p.round_trip.count, 1);
         let p50 = |x: Percentiles| x.p50;

@@ -387,7 +387,7 @@ pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
     let floor_hops = rtt?;
     let rtt = floor_hops.round_trip.clone();
     write_hgrm(out, "", &mut files, "ipc_floor", &rtt)?;
-    let trig_hops = hops::Hops::of_run(&triggered.recording.sent_ns, &triggered.recording.references);
+    let trig_hops = hops::Hops::of_run(&triggered.recording);
     write_hgrm(out, "triggered", &mut files, "round_trip", &trig_hops.round_trip)?;
 
     let e2e = tm.end_to_end.percentiles();

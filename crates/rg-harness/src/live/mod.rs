@@ -38,7 +38,7 @@ use rg_rt::clock::monotonic_ns;
 
 pub mod inject;
 mod report;
-pub use report::{histograms, samples, table, Histograms, LiveReport};
+pub use report::{first_answers, histograms, samples, table, Histograms, LiveReport};
 
 /// What `rg-harness run` was asked to do.
 #[derive(Debug, Clone)]

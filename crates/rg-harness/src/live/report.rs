@@ -244,6 +244,21 @@ pub struct Histograms {
     pub answered: u64,
 }
 
+/// The references of `rec` that answer a new setpoint of this run, with their receive times: a
+/// reference does when its setpoint's stamp is later than the last one answered and not before
+/// this run's first (stamps, unlike `seq`, keep increasing across harnesses: a second harness
+/// restarts its `seq` at 1); the final `SHUTDOWN` reference answers nothing.
+pub fn first_answers(rec: &Recording) -> impl Iterator<Item = &(JointReference, u64)> {
+    let mut last_answered = rec.first_setpoint_ns.saturating_sub(1);
+    rec.references.iter().filter(move |(r, _)| {
+        let new = r.status & status::SHUTDOWN == 0 && r.setpoint_seq > 0 && r.setpoint_stamp_ns > last_answered;
+        if new {
+            last_answered = r.setpoint_stamp_ns;
+        }
+        new
+    })
+}
+
 /// [`Histograms`] of `rec`.
 pub fn histograms(cfg: &SystemConfig, rec: &Recording) -> Histograms {
     let mut h = Histograms {
@@ -256,22 +271,16 @@ pub fn histograms(cfg: &SystemConfig, rec: &Recording) -> Histograms {
         answered: 0,
     };
     let mut publish_by_seq = BTreeMap::new();
-    // A reference answers a new setpoint of this run when its setpoint's stamp is later than the
-    // last one answered and not before this run's first (stamps, unlike `seq`, keep increasing
-    // across harnesses: a second harness restarts its `seq` at 1).
-    let mut last_answered = rec.first_setpoint_ns.saturating_sub(1);
-    for (r, recv) in &rec.references {
+    for (r, _) in &rec.references {
         publish_by_seq.insert(r.seq, r.publish_ns);
-        if r.status & status::SHUTDOWN != 0 {
-            continue;
+        if r.status & status::SHUTDOWN == 0 {
+            h.compute.record(r.publish_ns.saturating_sub(r.cycle_start_ns));
         }
-        h.compute.record(r.publish_ns.saturating_sub(r.cycle_start_ns));
-        if r.setpoint_seq > 0 && r.setpoint_stamp_ns > last_answered {
-            last_answered = r.setpoint_stamp_ns;
-            h.answered += 1;
-            h.end_to_end.record(recv.saturating_sub(r.setpoint_stamp_ns));
-            h.setpoint_age.record(r.cycle_start_ns.saturating_sub(r.setpoint_stamp_ns));
-        }
+    }
+    for (r, recv) in first_answers(rec) {
+        h.answered += 1;
+        h.end_to_end.record(recv.saturating_sub(r.setpoint_stamp_ns));
+        h.setpoint_age.record(r.cycle_start_ns.saturating_sub(r.setpoint_stamp_ns));
     }
     let mut last_ref = 0;
     for s in &rec.states {
