@@ -205,7 +205,16 @@ fn bad_setpoints_are_refused_and_the_reference_stays_safe() {
     assert!(count(&report, "/status_counts/setpoint_rejected") >= 6, "{report:#}");
     assert!(count(&report, "/status_counts/stale") > 0, "the 300 ms pause outlasts the 100 ms timeout");
     assert!(count(&report, "/status_counts/target_limited") > 0);
-    assert!(count(&report, "/setpoints_answered") > 2000, "it resumed after the pause: {report:#}");
+    // It resumed after the pause. Harness and controller run at 1 kHz on clocks of their own, so
+    // how many setpoints are answered depends on the start-up phase between them (1629 of 2700
+    // in one CI run; see the killed-harness test): the count asked for is one per two setpoints.
+    // That the stream was followed again is what the statuses show: the stale span ends (the
+    // 0.9 s after the pause would add ~900 stale cycles), and there are more regular cycles
+    // than the 1.8 s before the pause could give.
+    let (sent, answered) = (u(&report, "/setpoints_sent"), u(&report, "/setpoints_answered"));
+    assert!(sent > 2000 && answered * 2 >= sent, "{answered} of {sent} answered: {report:#}");
+    assert!(count(&report, "/status_counts/stale") < 500, "it resumed after the pause: {report:#}");
+    assert!(count(&report, "/status_counts/ok") > 2000, "it resumed after the pause: {report:#}");
 }
 
 #[test]
