@@ -16,7 +16,7 @@ use core::fmt::Debug;
 use rg_core::snapshot::{Reader, Snapshot, SnapshotError, Words};
 
 use rg_core::basis::Basis;
-use rg_core::chain::Chain;
+use rg_core::chain::{Chain, Frames};
 use rg_core::kinematics::{Kinematics, Reach};
 use rg_core::limits::{JointCoordinates, JointLimiter};
 use rg_core::objective::{
@@ -291,7 +291,8 @@ impl<const N: usize, const M: usize, const R: usize> AnyResolver<N, M, R> {
         }
     }
 
-    /// One step of the chosen resolver on prepared targets ([`Resolver::step_prepared`]).
+    /// One step of the chosen resolver on prepared targets, with the chain's frames at
+    /// `input.q` when the caller has them ([`Resolver::step_prepared`]).
     #[inline]
     pub fn step_prepared<K, O>(
         &mut self,
@@ -300,15 +301,16 @@ impl<const N: usize, const M: usize, const R: usize> AnyResolver<N, M, R> {
         input: &StepInput<N, M>,
         current: &K::Target,
         next: &K::Target,
+        at_q: Option<&Frames<N>>,
     ) -> StepOutput<N, M>
     where
         K: Kinematics<N, M> + ?Sized,
         O: Objective<N> + ?Sized,
     {
         match self {
-            AnyResolver::Rg(r) => r.step_prepared(kin, objective, input, current, next),
-            AnyResolver::Pg(r) => r.step_prepared(kin, objective, input, current, next),
-            AnyResolver::Ps(r) => r.step_prepared(kin, objective, input, current, next),
+            AnyResolver::Rg(r) => r.step_prepared(kin, objective, input, current, next, at_q),
+            AnyResolver::Pg(r) => r.step_prepared(kin, objective, input, current, next, at_q),
+            AnyResolver::Ps(r) => r.step_prepared(kin, objective, input, current, next, at_q),
         }
     }
 }

@@ -34,6 +34,15 @@ pub trait Kinematics<const N: usize, const M: usize> {
         (self.jacobian(q), None)
     }
 
+    /// The task Jacobian built from the chain's frames at a posture, as
+    /// [`Kinematics::jacobian_frames`] and [`Kinematics::error_frames`] give them: a caller that
+    /// kept the frames of its last measurement skips a forward kinematics when the next step
+    /// starts from the same posture. `None` by default (no chain).
+    #[inline]
+    fn jacobian_in(&self, _frames: &crate::chain::Frames<N>) -> Option<Matrix<M, N>> {
+        None
+    }
+
     /// Displacement in task space that takes `from` to `to`; plain subtraction by default.
     ///
     /// Tasks whose coordinates are not a vector space (orientation) override this.

@@ -41,7 +41,12 @@ impl<const N: usize> Kinematics<N, 3> for PositionTask<N> {
     #[inline]
     fn jacobian_frames(&self, q: &Vector<N>) -> (Matrix<3, N>, Option<Frames<N>>) {
         let frames = self.chain.frames(q);
-        (frames.jacobian().fixed_rows::<3>(0).into_owned(), Some(frames))
+        (linear_rows(&frames), Some(frames))
+    }
+
+    #[inline]
+    fn jacobian_in(&self, frames: &Frames<N>) -> Option<Matrix<3, N>> {
+        Some(linear_rows(frames))
     }
 
     #[inline]
@@ -75,6 +80,11 @@ impl<const N: usize> Kinematics<N, 6> for PoseTask<N> {
     fn jacobian_frames(&self, q: &Vector<N>) -> (Matrix<6, N>, Option<Frames<N>>) {
         let frames = self.chain.frames(q);
         (frames.jacobian(), Some(frames))
+    }
+
+    #[inline]
+    fn jacobian_in(&self, frames: &Frames<N>) -> Option<Matrix<6, N>> {
+        Some(frames.jacobian())
     }
 
     fn task_delta(&self, from: &Vector<6>, to: &Vector<6>) -> Vector<6> {
@@ -116,6 +126,12 @@ impl<const N: usize> Kinematics<N, 6> for PoseTask<N> {
         let frames = self.chain.frames(q);
         (frame_delta(target, &frames.pose), Some(frames))
     }
+}
+
+/// The position task's Jacobian: the linear rows of the frames' geometric Jacobian.
+#[inline]
+fn linear_rows<const N: usize>(frames: &Frames<N>) -> Matrix<3, N> {
+    frames.jacobian().fixed_rows::<3>(0).into_owned()
 }
 
 #[inline]

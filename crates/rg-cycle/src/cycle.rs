@@ -44,6 +44,7 @@
 use rg_config::model::{AnyResolver, Model};
 use rg_config::system::{ControllerConfig, FaultReset, Mode};
 use rg_config::Method;
+use rg_core::chain::Frames;
 use rg_core::kinematics::{Kinematics, Reach};
 use rg_core::limits::JointLimiter;
 use rg_core::objective::Objective;
@@ -140,6 +141,12 @@ where
     /// `p`, prepared ([`Kinematics::target`]: a pose's rotation matrix), kept with it so that a
     /// cycle prepares only its new target.
     p_prepared: <K as Kinematics<N, M>>::Target,
+    /// The chain's frames at the posture beside them, from the last measurement
+    /// ([`Controller::measure`]): the next step builds its Jacobian from them when it starts
+    /// from that posture, bit for bit (open loop, triggered), instead of running the forward
+    /// kinematics again. Keyed by the posture ([`frames_at`]), so never stale; `None` without a
+    /// chain.
+    frames: Option<(Vector<N>, Frames<N>)>,
     /// The accepted setpoints.
     stream: SetpointStream<M>,
     /// What the setpoints offered since the last cycle brought: a refusal, an accepted one, a
@@ -191,11 +198,10 @@ where
         // The resolver keeps the scenario's own step bound; the joint limiter runs after it,
         // against the previous reference (the same thing in open loop; in closed loop it lets
         // the reference lead the lagging measured state by as much as the servo needs).
-        // An objective that reads the chain's frames (manipulability, clearance) gets them at
-        // the new reference from the forward kinematics that measures the error there: the
-        // cycle measures it ([`Controller::measure`]), so the resolver does not.
-        let resolver_config =
-            ResolverConfig { measure_error_after: !model.objective.uses_frames(), ..model.resolver_config(method) };
+        // The cycle measures the error at its new reference itself ([`Controller::measure`]),
+        // so the resolver does not: the forward kinematics of that measurement serves the
+        // objective there and the next step's Jacobian.
+        let resolver_config = ResolverConfig { measure_error_after: false, ..model.resolver_config(method) };
         let resolver = AnyResolver::new(method, resolver_config, model.initial_basis);
         let q = start.filter(|q| q.iter().all(|v| v.is_finite())).unwrap_or(model.start);
         let p = model.kinematics.task(&q);
@@ -208,6 +214,7 @@ where
             guard: limiter,
             p,
             p_prepared,
+            frames: None,
             dq: Vector::zeros(),
             stream: SetpointStream::new(settings.stream),
             offered_refused: false,
@@ -473,21 +480,18 @@ where
         };
         self.dq = q_next - self.q;
         self.q = q_next;
-        self.measure(None);
+        self.measure();
         bits
     }
 
-    /// The task error and `H` at the reference `q` against the target `p` (both just set):
-    /// with an objective on the chain's frames one forward kinematics serves both, else the
-    /// resolver's measurement when it was taken at this `q` (`known_error`).
-    fn measure(&mut self, known_error: Option<Vector<M>>) {
-        let (error, frames) = if self.objective.uses_frames() {
-            self.kin.error_frames(&self.q, &self.p_prepared)
-        } else {
-            (known_error.unwrap_or_else(|| self.kin.error(&self.q, &self.p_prepared)), None)
-        };
+    /// The task error and `H` at the reference `q` against the target `p` (both just set),
+    /// from one forward kinematics whose frames are kept for the next step ([`Self::frames`]).
+    fn measure(&mut self) {
+        let (error, frames) = self.kin.error_frames(&self.q, &self.p_prepared);
         self.errors = rg_config::model::split(&error, self.rotation_rows);
-        self.h = self.objective.value_in(&self.q, frames.as_ref());
+        let uses_frames = self.objective.uses_frames();
+        self.h = self.objective.value_in(&self.q, frames.as_ref().filter(|_| uses_frames));
+        self.frames = frames.map(|f| (self.q, f));
     }
 
     /// Steps 5 and 6 of the module docs: the resolver step from `q_k` toward the stream's
@@ -522,7 +526,9 @@ where
             }
         }
         let input = StepInput { q: q_k, p_current: self.p, p_next, alpha: s.alpha };
-        let out = self.resolver.step_prepared(&self.kin, &self.objective, &input, &self.p_prepared, &p_next_prepared);
+        let at_q = frames_at(&self.frames, &q_k);
+        let out =
+            self.resolver.step_prepared(&self.kin, &self.objective, &input, &self.p_prepared, &p_next_prepared, at_q);
         match out.status {
             StepStatus::Ok => {}
             StepStatus::Degenerate => bits |= status::DEGENERATE,
@@ -548,18 +554,24 @@ where
             bits |= status::ACCELERATION_LIMITED;
         }
         if self.guard.guard(&self.q, &self.dq, &limited.q_next) {
-            let known_error = (limited.q_next == out.q_next).then_some(out.error_after);
             self.dq = limited.q_next - self.q;
             self.q = limited.q_next;
             self.p = p_next;
             self.p_prepared = p_next_prepared;
-            self.measure(known_error);
+            self.measure();
             bits
         } else {
             self.guard_trips += 1;
             bits | status::GUARD_TRIPPED | self.brake()
         }
     }
+}
+
+/// Kept frames ([`Controller::measure`]) when they are at exactly `q`, bit for bit (`-0.0` is
+/// not `0.0` to a sine).
+fn frames_at<'a, const N: usize>(kept: &'a Option<(Vector<N>, Frames<N>)>, q: &Vector<N>) -> Option<&'a Frames<N>> {
+    let (at, frames) = kept.as_ref()?;
+    at.iter().zip(q.iter()).all(|(a, b)| a.to_bits() == b.to_bits()).then_some(frames)
 }
 
 /// Everything of the controller that changes from cycle to cycle (its model, settings and
@@ -720,42 +732,73 @@ mod tests {
         assert_eq!(r.basis_mask, mask);
     }
 
-    /// With an objective that reads the chain's frames (the iiwa's H1 + manipulability), the
-    /// cycle measures the error and `H` at the new reference from one forward kinematics: the
-    /// same bits as the bare resolver's own measurement and the objective's own kinematics.
+    /// The cycle measures the error and `H` at each new reference from one forward kinematics
+    /// and builds the next step's Jacobian from its frames: the same bits as the bare
+    /// resolver's own measurement, its own kinematics at every step and the objective's own
+    /// kinematics. Here with an objective that reads the chain's frames (the iiwa's H1 +
+    /// manipulability, position task), and with one that does not (the Panda's H1, pose task).
     #[test]
-    fn matches_the_offline_step_with_an_objective_on_the_frames() {
-        let sc =
-            Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/robots/iiwa14_position.toml"))
-                .expect("iiwa");
-        let model = sc.position_model().expect("7 joints, position");
-        assert!(model.objective.uses_frames());
+    fn matches_the_offline_step_on_a_chain() {
+        let robot = |file: &str| {
+            Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/robots").join(file))
+                .expect("a robot scenario")
+        };
+        let iiwa = robot("iiwa14_position.toml").position_model().expect("7 joints, position");
+        assert!(iiwa.objective.uses_frames());
+        matches_the_bare_resolver::<_, _, 3, 4>(iiwa, Vector::<3>::new(2e-8, -1e-8, 1e-8));
+        let panda = robot("panda_circle.toml").pose_model().expect("7 joints, pose");
+        assert!(!panda.objective.uses_frames());
+        matches_the_bare_resolver::<_, _, 6, 1>(panda, Vector::<6>::new(2e-8, -1e-8, 1e-8, 1e-8, 0.0, -2e-8));
+    }
+
+    /// Five open-loop cycles toward `p0 + k² · step` against the bare RG resolver, bit for bit.
+    fn matches_the_bare_resolver<K, O, const M: usize, const R: usize>(model: Model<K, O, 7, M>, step: Vector<M>)
+    where
+        K: Kinematics<7, M> + Clone,
+        O: Objective<7> + Clone,
+    {
         // Limits out of the way: the comparison is with the bare step.
         let free = ControllerConfig {
             mode: Mode::OpenLoop,
             max_joint_velocity: 1e6,
             max_joint_acceleration: 1e12,
             max_task_speed: 1e6,
+            max_rotation_speed: 1e6,
             ..Default::default()
         };
         // A small gradient step too.
         let alpha = 1e-5;
-        let mut c = Controller::<_, _, 7, 3, 4>::new(model.clone(), Method::Rg, Settings::new(&free, alpha), None);
-        let mut rg = ReducedGradient::<7, 3, 4>::new(model.resolver_config(Method::Rg));
+        let mut c = Controller::<_, _, 7, M, R>::new(model.clone(), Method::Rg, Settings::new(&free, alpha), None);
+        let mut rg = ReducedGradient::<7, M, R>::new(model.resolver_config(Method::Rg));
         let (p0, mut q) = (model.p0(), model.start);
         let mut r = JointReference::default();
         for k in 1..=5u64 {
-            // Small moves, inside the iiwa's own joint velocity and acceleration limits at 1 kHz
+            // Small moves, inside the arms' own joint velocity and acceleration limits at 1 kHz
             // from rest.
-            let (p_current, target) = (*c.p(), p0 + Vector::<3>::new(2e-8, -1e-8, 1e-8) * (k * k) as f64);
+            let (p_current, target) = (*c.p(), model.kinematics.task_step(&p0, &(step * (k * k) as f64)));
             c.cycle(10 * k, 0, Some(&Setpoint::new(k, 5 * k, target.as_slice())), None, &mut r);
             assert_eq!(r.status, 0, "cycle {k}");
             let out = rg.step(&model.kinematics, &model.objective, &StepInput { q, p_current, p_next: target, alpha });
             assert_eq!(&r.q_ref[..7], out.q_next.as_slice(), "cycle {k}");
-            assert_eq!(r.task_error, out.task_error_after, "cycle {k}");
+            assert_eq!((r.task_error, r.orientation_error), model.split_error(&out.error_after), "cycle {k}");
             assert_eq!(r.objective, model.objective.value(&out.q_next), "cycle {k}");
             q = out.q_next;
         }
+    }
+
+    #[test]
+    fn kept_frames_serve_only_their_own_posture() {
+        let chain = rg_core::chain::panda();
+        let q = Vector::<7>::from_column_slice(&[0.0, -0.8, 0.0, -2.6, 0.0, 0.4, 0.8]);
+        let kept = Some((q, chain.frames(&q)));
+        assert!(frames_at(&kept, &q).is_some());
+        let mut minus_zero = q;
+        minus_zero[0] = -0.0;
+        assert!(frames_at(&kept, &minus_zero).is_none(), "sin(-0) is -0");
+        let mut moved = q;
+        moved[6] = f64::from_bits(moved[6].to_bits() + 1);
+        assert!(frames_at(&kept, &moved).is_none());
+        assert!(frames_at(&None, &q).is_none());
     }
 
     #[test]

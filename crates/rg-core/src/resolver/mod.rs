@@ -127,12 +127,18 @@ pub trait Resolver<const N: usize, const M: usize> {
         O: Objective<N> + ?Sized,
     {
         let (current, next) = (kin.target(&input.p_current), kin.target(&input.p_next));
-        self.step_prepared(kin, objective, input, &current, &next)
+        self.step_prepared(kin, objective, input, &current, &next, None)
     }
 
     /// [`Resolver::step`] given `p^k` and `p^{k+1}` already prepared
     /// ([`Kinematics::target`] of `input.p_current` and `input.p_next`): a caller that keeps its
     /// targets prepared (the controller, from cycle to cycle) skips their exponential maps.
+    ///
+    /// `at_q`: the chain's frames at `input.q` when the caller has them (the controller's
+    /// measurement of its last reference, [`Kinematics::error_frames`], when the step starts
+    /// from that reference); the step then builds `J` from them
+    /// ([`Kinematics::jacobian_in`]) instead of running the forward kinematics again. They must
+    /// be the frames at exactly `input.q`: the output is then the same, bit for bit.
     fn step_prepared<K, O>(
         &mut self,
         kin: &K,
@@ -140,6 +146,7 @@ pub trait Resolver<const N: usize, const M: usize> {
         input: &StepInput<N, M>,
         current: &K::Target,
         next: &K::Target,
+        at_q: Option<&crate::chain::Frames<N>>,
     ) -> StepOutput<N, M>
     where
         K: Kinematics<N, M> + ?Sized,
@@ -150,18 +157,23 @@ pub trait Resolver<const N: usize, const M: usize> {
 }
 
 /// `J(q)`, with the chain's frames at `q` when the objective reads them
-/// ([`Objective::uses_frames`]), for its `_in` methods: one forward kinematics serves both.
+/// ([`Objective::uses_frames`]), for its `_in` methods: one forward kinematics serves both, and
+/// none when the caller has the frames at `q` already (`at_q`).
 #[inline]
 fn jacobian_for<K, O, const N: usize, const M: usize>(
     kin: &K,
     objective: &O,
     q: &Vector<N>,
+    at_q: Option<&crate::chain::Frames<N>>,
 ) -> (Matrix<M, N>, Option<crate::chain::Frames<N>>)
 where
     K: Kinematics<N, M> + ?Sized,
     O: Objective<N> + ?Sized,
 {
-    if objective.uses_frames() {
+    let uses_frames = objective.uses_frames();
+    if let Some((j, frames)) = at_q.and_then(|f| kin.jacobian_in(f).map(|j| (j, f))) {
+        (j, uses_frames.then_some(*frames))
+    } else if uses_frames {
         kin.jacobian_frames(q)
     } else {
         (kin.jacobian(q), None)

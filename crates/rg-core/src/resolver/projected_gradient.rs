@@ -9,6 +9,7 @@ use super::{
     degenerate, finish, inputs_finite, invalid, jacobian_for, Resolver, ResolverConfig, StepInput, StepOutput,
     StepStatus,
 };
+use crate::chain::Frames;
 use crate::kinematics::Kinematics;
 use crate::objective::Objective;
 
@@ -49,6 +50,7 @@ impl<const N: usize, const M: usize> Resolver<N, M> for ProjectedGradient<N, M> 
         input: &StepInput<N, M>,
         current: &K::Target,
         next: &K::Target,
+        at_q: Option<&Frames<N>>,
     ) -> StepOutput<N, M>
     where
         K: Kinematics<N, M> + ?Sized,
@@ -58,7 +60,7 @@ impl<const N: usize, const M: usize> Resolver<N, M> for ProjectedGradient<N, M> 
             return invalid(input);
         }
         let cfg = self.config;
-        let (j, frames) = jacobian_for(kin, objective, &input.q);
+        let (j, frames) = jacobian_for(kin, objective, &input.q, at_q);
         let (h, grad) = objective.value_gradient_in(&input.q, frames.as_ref());
         let t_next = *next;
         let (pinv, manip) = Pinv::try_new(&self.pinv, &j, cfg.min_abs_det);

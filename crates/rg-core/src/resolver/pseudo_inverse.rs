@@ -5,6 +5,7 @@ use super::{
     degenerate, finish, inputs_finite, invalid, jacobian_for, Resolver, ResolverConfig, StepInput, StepOutput,
     StepStatus,
 };
+use crate::chain::Frames;
 use crate::kinematics::Kinematics;
 use crate::objective::Objective;
 
@@ -45,6 +46,7 @@ impl<const N: usize, const M: usize> Resolver<N, M> for PseudoInverse<N, M> {
         input: &StepInput<N, M>,
         current: &K::Target,
         next: &K::Target,
+        at_q: Option<&Frames<N>>,
     ) -> StepOutput<N, M>
     where
         K: Kinematics<N, M> + ?Sized,
@@ -54,7 +56,7 @@ impl<const N: usize, const M: usize> Resolver<N, M> for PseudoInverse<N, M> {
             return invalid(input);
         }
         let cfg = self.config;
-        let (j, frames) = jacobian_for(kin, objective, &input.q);
+        let (j, frames) = jacobian_for(kin, objective, &input.q, at_q);
         let h = objective.value_in(&input.q, frames.as_ref());
         let t_next = *next;
         let (pinv, manip) = Pinv::try_new(&self.pinv, &j, cfg.min_abs_det);

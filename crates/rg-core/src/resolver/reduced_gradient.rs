@@ -13,6 +13,7 @@ use super::{
     StepStatus,
 };
 use crate::basis::{self, Basis, BasisPolicy, Selection};
+use crate::chain::Frames;
 use crate::kinematics::Kinematics;
 use crate::linalg::Factor;
 use crate::objective::Objective;
@@ -170,6 +171,7 @@ impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedG
         input: &StepInput<N, M>,
         current: &K::Target,
         next: &K::Target,
+        at_q: Option<&Frames<N>>,
     ) -> StepOutput<N, M>
     where
         K: Kinematics<N, M> + ?Sized,
@@ -179,7 +181,7 @@ impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedG
             return invalid(input);
         }
         let cfg = self.config;
-        let (j, frames) = jacobian_for(kin, objective, &input.q);
+        let (j, frames) = jacobian_for(kin, objective, &input.q, at_q);
         let (h, grad) = objective.value_gradient_in(&input.q, frames.as_ref());
         let t_next = *next;
         let dp = kin.target_delta(current, &t_next);
