@@ -212,7 +212,9 @@ fn the_stretched_panda_gives_a_status_and_a_bounded_finite_step() {
 
 /// Issue 16: the step hands its frames to the objectives that need the chain. Along the circle
 /// of the pose task, with H1 + manipulability + clearance, every RG, PG and PS step is the same
-/// bit for bit whether the objectives read the step's frames or run their own kinematics.
+/// bit for bit whether the objectives read the step's frames or run their own kinematics, and
+/// whether the step runs its forward kinematics at `q` or is handed the frames there (as the
+/// controller hands it those of its last measurement).
 #[test]
 fn objectives_on_the_steps_frames_give_the_same_steps() {
     use rg_core::objective::{CapsuleClearance, Manipulability, OwnKinematics, Sphere, WeightedSum};
@@ -235,8 +237,8 @@ fn objectives_on_the_steps_frames_give_the_same_steps() {
     let mut runs = 0;
     macro_rules! same {
         ($kin:expr, $sum:expr, $p0:expr, $make:expr) => {{
-            let (mut shared, mut own) = ($make, $make);
-            let (mut qa, mut qb) = (q0, q0);
+            let (mut shared, mut own, mut handed) = ($make, $make, $make);
+            let (mut qa, mut qb, mut qc) = (q0, q0, q0);
             for k in 0..200 {
                 let t = k as f64 * 0.02;
                 let mut p_next = $p0;
@@ -250,7 +252,11 @@ fn objectives_on_the_steps_frames_give_the_same_steps() {
                 let b =
                     own.step(&$kin, &OwnKinematics(&$sum), &StepInput { q: qb, p_current: p_now, p_next, alpha: 0.05 });
                 assert_eq!(a, b, "step {k}");
-                (qa, qb) = (a.q_next, b.q_next);
+                let (current, next) = ($kin.target(&p_now), $kin.target(&p_next));
+                let input = StepInput { q: qc, p_current: p_now, p_next, alpha: 0.05 };
+                let c = handed.step_prepared(&$kin, &$sum, &input, &current, &next, Some(&chain.frames(&qc)));
+                assert_eq!(a, c, "step {k}, the frames at q handed in");
+                (qa, qb, qc) = (a.q_next, b.q_next, c.q_next);
                 runs += 1;
             }
         }};
