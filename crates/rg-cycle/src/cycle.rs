@@ -143,8 +143,9 @@ where
     p_prepared: <K as Kinematics<N, M>>::Target,
     /// The chain's frames at the posture beside them, from the last measurement
     /// ([`Controller::measure`]): the next step builds its Jacobian from them when it starts
-    /// from that posture, bit for bit (open loop, triggered), instead of running the forward
-    /// kinematics again. Keyed by the posture ([`frames_at`]), so never stale; `None` without a
+    /// from that posture, bit for bit (open loop, triggered; closed loop only when the measured
+    /// state is the reference itself, as from the ideal emulated plant), instead of running
+    /// the forward kinematics again. Keyed by the posture ([`frames_at`]), so never stale; `None` without a
     /// chain.
     frames: Option<(Vector<N>, Frames<N>)>,
     /// The accepted setpoints.
