@@ -2,11 +2,17 @@
 //! interpolation, task speed limit, the step, the joint limiter, the guard, the error and
 //! objective at the new reference) on the default job (fig 2, planar, open loop), the Panda's
 //! pose job (panda_circle, H1) and the iiwa's position job (H1 + manipulability), both closed
-//! loop with an ideal plant, in one run. One setpoint per cycle along the scenario's path, as the main job streams it.
+//! loop with an ideal plant, in one run. One setpoint per cycle along the scenario's path, as
+//! the main job streams it.
+//!
+//! The ideal plant reports the reference itself, so the step starts from the posture the cycle
+//! measured its error at and reuses those frames. `cycle/panda_circle_pose_lagging` feeds the
+//! Panda's job a state one cycle behind the reference, as a real servo's is: every step then
+//! runs its own forward kinematics at the measured posture.
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use rg_config::system::ControllerConfig;
+use rg_config::system::{ControllerConfig, Mode};
 use rg_config::{Method, Model, Scenario};
 use rg_core::kinematics::Kinematics;
 use rg_core::objective::Objective;
@@ -20,25 +26,37 @@ fn scenario(rel: &str) -> Scenario {
     Scenario::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("config").join(rel)).expect(rel)
 }
 
-/// One cycle per iteration at 1 kHz, a fresh setpoint each, the path walked forth and back;
-/// the ideal plant's state (the previous reference) when `closed_loop`.
+/// The joint state a bench feeds the controller.
+#[derive(Clone, Copy, PartialEq)]
+enum Plant {
+    /// None: open loop.
+    None,
+    /// The ideal plant's: the last reference.
+    Ideal,
+    /// The reference before the last one: a servo a cycle behind.
+    Lagging,
+}
+
+/// One cycle per iteration at 1 kHz, a fresh setpoint each, the path walked forth and back.
 fn bench_cycle<K, O, const N: usize, const M: usize, const R: usize>(
     c: &mut Criterion,
     name: &str,
     sc: &Scenario,
     model: Model<K, O, N, M>,
-    closed_loop: bool,
+    plant: Plant,
 ) where
     K: Kinematics<N, M> + Clone,
     O: Objective<N> + Clone,
 {
-    let cfg = ControllerConfig { rate_hz: 1000.0, ..ControllerConfig::default() };
+    let mode = if plant == Plant::None { Mode::OpenLoop } else { Mode::ClosedLoop };
+    let cfg = ControllerConfig { rate_hz: 1000.0, mode, ..ControllerConfig::default() };
     let settings = Settings::new(&cfg, sc.alpha);
     let p0 = model.p0();
     let path: Vec<Vec<f64>> = (0..sc.samples).map(|k| model.target(&p0, k).as_slice().to_vec()).collect();
     let mut controller = Controller::<K, O, N, M, R>::new(model, Method::Rg, settings, None);
     let mut reference = JointReference::default();
     let mut state = JointState { joint_count: N as u32, ..JointState::default() };
+    let mut previous = reference;
     let (mut now, mut k) = (PERIOD_NS, 0u64);
     c.bench_function(name, |b| {
         b.iter(|| {
@@ -48,13 +66,13 @@ fn bench_cycle<K, O, const N: usize, const M: usize, const R: usize>(
             let i = k % (2 * leg);
             let sample = &path[(if i <= leg { i } else { 2 * leg - i }) as usize];
             controller.offer(&Setpoint::new(k, now - PERIOD_NS, sample), 1, now);
-            let st = closed_loop.then(|| {
-                state.seq = k;
-                state.stamp_ns = now;
-                state.reference_seq = reference.seq;
-                state.q[..N].copy_from_slice(&reference.q_ref[..N]);
-                &state
-            });
+            let measured = if plant == Plant::Lagging { &previous } else { &reference };
+            state.seq = k;
+            state.stamp_ns = now;
+            state.reference_seq = measured.seq;
+            state.q[..N].copy_from_slice(&measured.q_ref[..N]);
+            let st = (plant != Plant::None).then_some(&state);
+            previous = reference;
             black_box(controller.cycle(now, 0, None, st, &mut reference));
         })
     });
@@ -66,16 +84,18 @@ fn bench_cycle<K, O, const N: usize, const M: usize, const R: usize>(
 
 fn cycles(c: &mut Criterion) {
     let fig2 = scenario("paper/fig2.toml");
-    bench_cycle::<_, _, 4, 2, 2>(c, "cycle/fig2_planar", &fig2, fig2.planar_model::<4>().expect("fig2"), false);
+    bench_cycle::<_, _, 4, 2, 2>(c, "cycle/fig2_planar", &fig2, fig2.planar_model::<4>().expect("fig2"), Plant::None);
     let panda = scenario("robots/panda_circle.toml");
-    bench_cycle::<_, _, 7, 6, 1>(c, "cycle/panda_circle_pose", &panda, panda.pose_model().expect("panda"), true);
+    let pose = panda.pose_model().expect("panda");
+    bench_cycle::<_, _, 7, 6, 1>(c, "cycle/panda_circle_pose", &panda, pose.clone(), Plant::Ideal);
+    bench_cycle::<_, _, 7, 6, 1>(c, "cycle/panda_circle_pose_lagging", &panda, pose, Plant::Lagging);
     let iiwa = scenario("robots/iiwa14_position.toml");
     bench_cycle::<_, _, 7, 3, 4>(
         c,
         "cycle/iiwa14_position_h1_manip",
         &iiwa,
         iiwa.position_model().expect("iiwa"),
-        true,
+        Plant::Ideal,
     );
 }
 
