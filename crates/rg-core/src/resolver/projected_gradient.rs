@@ -62,19 +62,18 @@ impl<const N: usize, const M: usize> Resolver<N, M> for ProjectedGradient<N, M> 
         let cfg = self.config;
         let (j, frames) = jacobian_for(kin, objective, &input.q, at_q);
         let (h, grad) = objective.value_gradient_in(&input.q, frames.as_ref());
-        let t_next = *next;
         let (pinv, manip) = Pinv::try_new(&self.pinv, &j, cfg.min_abs_det);
         let Some(pinv) = pinv.filter(|_| grad.iter().all(|g| g.is_finite())) else {
-            return degenerate(kin, &cfg, input, &t_next, &j, h, manip);
+            return degenerate(kin, &cfg, input, next, &j, h, manip);
         };
-        let dp = kin.target_delta(current, &t_next);
+        let dp = kin.target_delta(current, next);
         let g = grad * input.alpha;
         let mut dq = pinv.apply(&(dp - j * g)) + g;
-        let e_tilde = kin.error(&(input.q + dq), &t_next);
+        let e_tilde = kin.error(&(input.q + dq), next);
         if cfg.correction {
             dq -= pinv.apply(&e_tilde);
         }
-        finish(kin, &cfg, input, &t_next, dq, e_tilde.norm(), h, manip, StepStatus::Ok)
+        finish(kin, &cfg, input, next, dq, e_tilde.norm(), h, manip, StepStatus::Ok)
     }
 
     fn reset(&mut self) {}

@@ -58,15 +58,14 @@ impl<const N: usize, const M: usize> Resolver<N, M> for PseudoInverse<N, M> {
         let cfg = self.config;
         let (j, frames) = jacobian_for(kin, objective, &input.q, at_q);
         let h = objective.value_in(&input.q, frames.as_ref());
-        let t_next = *next;
         let (pinv, manip) = Pinv::try_new(&self.pinv, &j, cfg.min_abs_det);
         let Some(pinv) = pinv else {
-            return degenerate(kin, &cfg, input, &t_next, &j, h, manip);
+            return degenerate(kin, &cfg, input, next, &j, h, manip);
         };
-        let dp = kin.target_delta(current, &t_next);
+        let dp = kin.target_delta(current, next);
         let dq = pinv.apply(&dp);
-        let before = kin.error(&(input.q + dq), &t_next).norm();
-        finish(kin, &cfg, input, &t_next, dq, before, h, manip, StepStatus::Ok)
+        let before = kin.error(&(input.q + dq), next).norm();
+        finish(kin, &cfg, input, next, dq, before, h, manip, StepStatus::Ok)
     }
 
     fn reset(&mut self) {}

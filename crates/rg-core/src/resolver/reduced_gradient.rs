@@ -183,8 +183,7 @@ impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedG
         let cfg = self.config;
         let (j, frames) = jacobian_for(kin, objective, &input.q, at_q);
         let (h, grad) = objective.value_gradient_in(&input.q, frames.as_ref());
-        let t_next = *next;
-        let dp = kin.target_delta(current, &t_next);
+        let dp = kin.target_delta(current, next);
         let chosen = if grad.iter().all(|g| g.is_finite()) {
             self.choose(&j, &dp)
         } else {
@@ -194,7 +193,7 @@ impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedG
         let Chosen { basis: b, factor, j_r, a_dp, changed } = match chosen {
             Ok(c) => c,
             Err(sel) => {
-                let mut out = degenerate(kin, &cfg, input, &t_next, &j, h, sel.abs_det);
+                let mut out = degenerate(kin, &cfg, input, next, &j, h, sel.abs_det);
                 out.basis = Some(sel.basis);
                 out.basis_changed = sel.changed && had_basis;
                 self.basis = Some(sel.basis);
@@ -218,12 +217,12 @@ impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedG
             }
             dq
         };
-        let e_tilde = kin.error(&(input.q + scatter(&dq_a)), &t_next);
+        let e_tilde = kin.error(&(input.q + scatter(&dq_a)), next);
         if cfg.correction {
             dq_a += correction(&factor, &e_tilde);
         }
         let abs_det = factor.abs_det();
-        let mut out = finish(kin, &cfg, input, &t_next, scatter(&dq_a), e_tilde.norm(), h, abs_det, StepStatus::Ok);
+        let mut out = finish(kin, &cfg, input, next, scatter(&dq_a), e_tilde.norm(), h, abs_det, StepStatus::Ok);
         out.basis = Some(b);
         out.basis_changed = changed && had_basis;
         self.basis = Some(b);
