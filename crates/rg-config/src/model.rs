@@ -225,13 +225,13 @@ impl<const N: usize, const M: usize> ChainObjective<N, M> {
 
 impl<const N: usize, const M: usize> Objective<N> for ChainObjective<N, M> {
     fn value(&self, q: &Vector<N>) -> f64 {
-        self.sum(|s| s.value(q))
+        self.value_in(q, None)
     }
     fn gradient(&self, q: &Vector<N>) -> Vector<N> {
         self.sum(|s| s.gradient(q))
     }
     fn value_gradient(&self, q: &Vector<N>) -> (f64, Vector<N>) {
-        self.sum(|s| s.value_gradient(q))
+        self.value_gradient_in(q, None)
     }
     /// Asked every step and cycle: each weighted term by its own type, not through
     /// `sum`'s `dyn` terms (25 ns a cycle on the Panda's pose job).
@@ -241,10 +241,10 @@ impl<const N: usize, const M: usize> Objective<N> for ChainObjective<N, M> {
             || (manipulability && self.manipulability.uses_frames())
             || (clearance && self.clearance.uses_frames())
     }
-    fn value_in(&self, q: &Vector<N>, frames: Option<&rg_core::chain::Frames<N>>) -> f64 {
+    fn value_in(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> f64 {
         self.sum(|s| s.value_in(q, frames))
     }
-    fn value_gradient_in(&self, q: &Vector<N>, frames: Option<&rg_core::chain::Frames<N>>) -> (f64, Vector<N>) {
+    fn value_gradient_in(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> (f64, Vector<N>) {
         self.sum(|s| s.value_gradient_in(q, frames))
     }
 }

@@ -4,7 +4,8 @@
 //! the cycle); tests check each gradient against central differences.
 //!
 //! **One forward kinematics per step.** A resolver computes the chain's frames at `q` for the
-//! Jacobian anyway ([`Kinematics::jacobian_frames`](crate::kinematics::Kinematics::jacobian_frames));
+//! Jacobian anyway ([`Kinematics::jacobian_frames`](crate::kinematics::Kinematics::jacobian_frames)),
+//! or is handed them by its caller ([`Resolver::step_prepared`](crate::resolver::Resolver::step_prepared));
 //! it hands them to [`Objective::value_gradient_in`], and the objectives that need the chain
 //! (manipulability, clearance) read them instead of running their own (Pinocchio's split: the
 //! immutable model in the objective, the per-step data passed in).
@@ -102,7 +103,7 @@ pub struct WeightedSum<'a, const N: usize> {
 
 impl<const N: usize> Objective<N> for WeightedSum<'_, N> {
     fn value(&self, q: &Vector<N>) -> f64 {
-        self.terms.iter().map(|(w, h)| w * h.value(q)).sum()
+        self.value_in(q, None)
     }
     fn gradient(&self, q: &Vector<N>) -> Vector<N> {
         let mut g = Vector::zeros();
