@@ -34,8 +34,8 @@ impl<const N: usize> Kinematics<N, 3> for PositionTask<N> {
     }
 
     fn task_jacobian(&self, q: &Vector<N>) -> (Vector<3>, Matrix<3, N>) {
-        let k = self.chain.kinematics(q);
-        (k.pose.p, k.jacobian.fixed_rows::<3>(0).into_owned())
+        let frames = self.chain.frames(q);
+        (frames.pose.p, linear_rows(&frames))
     }
 
     #[inline]
