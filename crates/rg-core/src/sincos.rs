@@ -1,6 +1,15 @@
 //! The sines and cosines of all joints at once: one branch-free polynomial kernel over a
 //! fixed-size array, written lane by lane so that the compiler vectorises it (2 lanes with
-//! SSE2, 4 with AVX2, 8 with AVX-512; nothing here names an instruction set).
+//! SSE2, 4 with AVX2; the kernel itself names no instruction set).
+//!
+//! **Dispatch.** On x86-64 the kernel is compiled twice, for the baseline (SSE2) and for AVX2,
+//! and [`sin_cos_lanes`] takes the AVX2 copy when the CPU has it (asked once through
+//! `cpufeatures`, then a cached flag). Both copies do the same IEEE operations in the same
+//! order — Rust never fuses a multiply and an add on its own, and FMA is not enabled — so they
+//! give the same bits (a test checks it); AVX2 only does four lanes to a register instead of
+//! two, which took the kernel from about 350 instructions a 7-joint call to about 200. A
+//! binary built for the baseline target thus runs on any x86-64 and uses the wider registers
+//! where they exist.
 //!
 //! A forward kinematics needs `sin q_i` and `cos q_i` of every joint before its serial product
 //! starts; the platform's `sincos` takes them one call at a time, each with its own branches
@@ -60,6 +69,27 @@ const W: usize = 4;
 /// ```
 #[inline]
 pub fn sin_cos_lanes<const L: usize>(x: &[f64; L]) -> ([f64; L], [f64; L]) {
+    #[cfg(target_arch = "x86_64")]
+    if avx2::get() {
+        // SAFETY: the CPU has AVX2 (checked just above).
+        return unsafe { lanes_avx2(x) };
+    }
+    lanes(x)
+}
+
+#[cfg(target_arch = "x86_64")]
+cpufeatures::new!(avx2, "avx2");
+
+/// [`lanes`] compiled for AVX2: the same operations, four lanes to a register.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn lanes_avx2<const L: usize>(x: &[f64; L]) -> ([f64; L], [f64; L]) {
+    lanes(x)
+}
+
+/// The kernel over all lanes, `W` at a time, and the fallback for lanes it does not cover.
+#[inline(always)]
+fn lanes<const L: usize>(x: &[f64; L]) -> ([f64; L], [f64; L]) {
     let mut s = [0.0; L];
     let mut c = [0.0; L];
     let mut outside = false;
@@ -180,6 +210,30 @@ mod tests {
         }
         assert!(worst_ulp <= 1, "{worst_ulp} ulp");
         assert!(worst_abs < 2.3e-16, "{worst_abs:e}");
+    }
+
+    /// The AVX2 copy and the baseline copy give the same bits (where the CPU has AVX2).
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn both_copies_agree_bit_for_bit() {
+        if !avx2::get() {
+            return;
+        }
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        for _ in 0..200_000 {
+            let x: [f64; 7] = core::array::from_fn(|_| {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 40.0
+            });
+            // SAFETY: the CPU has AVX2 (checked above).
+            let (wide, base) = (unsafe { lanes_avx2(&x) }, lanes(&x));
+            for (i, xi) in x.iter().enumerate() {
+                assert_eq!(wide.0[i].to_bits(), base.0[i].to_bits(), "sin {xi}");
+                assert_eq!(wide.1[i].to_bits(), base.1[i].to_bits(), "cos {xi}");
+            }
+        }
     }
 
     #[test]
