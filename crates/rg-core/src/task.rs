@@ -9,7 +9,8 @@
 //!   map stays well defined near ±π (axis from the symmetric part there).
 use crate::chain::{Chain, Frames, Transform};
 use crate::kinematics::Kinematics;
-use crate::math::{atan2, sin_cos, sqrt};
+use crate::math::{atan2, sqrt};
+use crate::sincos::sin_cos_lanes;
 use crate::{Matrix, Vector};
 
 /// End-frame position of a chain.
@@ -148,14 +149,15 @@ fn hat(w: &Vector<3>) -> Matrix<3, 3> {
 }
 
 /// `exp(φ^)`: the rotation by `|φ|` about `φ/|φ|` (Rodrigues, written out elementwise:
-/// `R = c I + s [a]× + (1 − c) a aᵀ`).
+/// `R = c I + s [a]× + (1 − c) a aᵀ`). Its sine and cosine come from the lane kernel
+/// ([`crate::sincos`]), one lane: half the instructions of the scalar function's branches.
 pub fn exp_so3(phi: &Vector<3>) -> Matrix<3, 3> {
     let theta = phi.norm();
     if theta < 1e-8 {
         let k = hat(phi);
         return Matrix::<3, 3>::identity() + k + k * k * 0.5;
     }
-    let (s, c) = sin_cos(theta);
+    let ([s], [c]) = sin_cos_lanes(&[theta]);
     let a = phi / theta;
     let v = 1.0 - c;
     let (x, y, z) = (a[0], a[1], a[2]);
