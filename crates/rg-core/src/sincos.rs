@@ -81,9 +81,13 @@ pub fn sin_cos_lanes<const L: usize>(x: &[f64; L]) -> ([f64; L], [f64; L]) {
 cpufeatures::new!(avx2, "avx2");
 
 /// [`lanes`] compiled for AVX2: the same operations, four lanes to a register.
+///
+/// # Safety
+/// The CPU must have AVX2. (An `unsafe fn` because the workspace's Rust 1.85 does not yet allow
+/// `#[target_feature]` on a safe one.)
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn lanes_avx2<const L: usize>(x: &[f64; L]) -> ([f64; L], [f64; L]) {
+unsafe fn lanes_avx2<const L: usize>(x: &[f64; L]) -> ([f64; L], [f64; L]) {
     lanes(x)
 }
 
