@@ -94,6 +94,21 @@ impl<const M: usize> SmallLu<M> {
     /// `|L[i][k]| ≤ τ` the element growth is bounded by `(1 + τ)^(M−1)` instead of `2^(M−1)`.
     #[inline]
     pub fn try_new_ordered(a: &Matrix<M, M>, order: &[usize; M]) -> Option<Self> {
+        Self::try_new_ordered_columns(a, &core::array::from_fn(|i| i), order)
+    }
+
+    /// [`SmallLu::try_new_ordered`] of the square matrix made of the columns `columns` of `a`
+    /// (RG's `J_a` of a basis, read straight from `J` into the factor's rows, not gathered
+    /// into a matrix first); `None` also when a column index is not below `N`.
+    #[inline]
+    pub fn try_new_ordered_columns<const N: usize>(
+        a: &Matrix<M, N>,
+        columns: &[usize; M],
+        order: &[usize; M],
+    ) -> Option<Self> {
+        if columns.iter().any(|&c| c >= N) {
+            return None;
+        }
         let mut lu = [[0.0; M]; M];
         // A permutation of 0..M sets every bit of `seen` exactly once (M ≤ 64 here).
         let mut seen: u64 = 0;
@@ -102,7 +117,7 @@ impl<const M: usize> SmallLu<M> {
                 return None;
             }
             seen |= 1 << o;
-            for (c, v) in row.iter_mut().enumerate() {
+            for (v, &c) in row.iter_mut().zip(columns.iter()) {
                 *v = a[(o, c)];
             }
         }
@@ -261,5 +276,20 @@ mod tests {
         assert!((a2 * near.solve(&b) - b).norm() < 1e-12);
         // Not a permutation.
         assert!(SmallLu::try_new_ordered(&a, &[0, 0, 2, 3]).is_none());
+    }
+
+    /// Columns read straight from a wide matrix give the factor of the gathered square one, bit
+    /// for bit; a column index out of range is refused.
+    #[test]
+    fn columns_of_a_wide_matrix_factor_as_gathered() {
+        let j = Matrix::<4, 6>::from_fn(|i, k| ((i * 5 + k * 3) as f64 + 0.7).sin());
+        let columns = [5, 1, 2, 4];
+        let gathered = Matrix::<4, 4>::from_fn(|r, c| j[(r, columns[c])]);
+        let full = SmallLu::try_new(&gathered).expect("regular");
+        let direct = SmallLu::try_new_ordered_columns(&j, &columns, full.order()).expect("acceptable");
+        let square = SmallLu::try_new_ordered(&gathered, full.order()).expect("acceptable");
+        assert_eq!(direct.lu, square.lu);
+        assert_eq!(direct.inv_diag, square.inv_diag);
+        assert!(SmallLu::try_new_ordered_columns(&j, &[6, 1, 2, 4], full.order()).is_none());
     }
 }

@@ -38,16 +38,27 @@ impl<const M: usize> Factor<M> {
         (d.is_finite() && d > min_abs_det).then_some(f)
     }
 
-    /// [`Factor::try_new`], trying the row order in `hint` first (see
-    /// [`SmallLu::try_new_ordered`]) and leaving the order used in it. Closed forms ignore it.
+    /// [`Factor::try_new`] of the matrix made of the columns `columns` of `a` (RG's `J_a`: read
+    /// straight from `J` when the LU takes it, not gathered first), trying the row order in
+    /// `hint` first (see [`SmallLu::try_new_ordered`]) and leaving the order used in it. Closed
+    /// forms ignore the hint.
     #[inline]
-    pub fn try_new_hinted(a: &Matrix<M, M>, min_abs_det: f64, hint: &mut [usize; M]) -> Option<Self> {
-        if M <= 3 {
-            return Self::try_new(a, min_abs_det);
+    pub fn try_new_hinted<const N: usize>(
+        a: &Matrix<M, N>,
+        columns: &[usize; M],
+        min_abs_det: f64,
+        hint: &mut [usize; M],
+    ) -> Option<Self> {
+        if columns.iter().any(|&c| c >= N) {
+            return None;
         }
-        let lu = match SmallLu::try_new_ordered(a, hint) {
+        let gathered = || Matrix::<M, M>::from_fn(|r, c| a[(r, columns[c])]);
+        if M <= 3 {
+            return Self::try_new(&gathered(), min_abs_det);
+        }
+        let lu = match SmallLu::try_new_ordered_columns(a, columns, hint) {
             Some(lu) => lu,
-            None => SmallLu::try_new(a)?,
+            None => SmallLu::try_new(&gathered())?,
         };
         *hint = *lu.order();
         let d = lu.abs_det();

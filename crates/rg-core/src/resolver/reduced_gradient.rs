@@ -125,7 +125,8 @@ impl<const N: usize, const M: usize, const R: usize> Chosen<N, M, R> {
         changed: bool,
         pivots: &mut [usize; M],
     ) -> Option<Self> {
-        let factor = Factor::try_new_hinted(&basis.j_a(j), min_abs_det, pivots)?;
+        let basic: [usize; M] = core::array::from_fn(|i| basis.order()[i]);
+        let factor = Factor::try_new_hinted(j, &basic, min_abs_det, pivots)?;
         let (j_r, a_dp) = factor.solve_with(&basis.j_b::<R>(j), dp);
         Some(Self { basis, factor, j_r, a_dp, changed })
     }
