@@ -191,7 +191,8 @@ impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedG
             Err(basis::select(&j, self.basis, cfg.basis, cfg.min_abs_det))
         };
         let had_basis = self.basis.is_some();
-        let Chosen { basis: b, factor, j_r, a_dp, changed } = match chosen {
+        // Read in place: moving the factor out of the `Result` is a ~0.5 kB copy.
+        let Chosen { basis: b, factor, j_r, a_dp, changed } = match &chosen {
             Ok(c) => c,
             Err(sel) => {
                 let mut out = degenerate(kin, &cfg, input, next, &j, h, sel.abs_det);
@@ -205,7 +206,7 @@ impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedG
         let grad_a = Vector::<M>::from_fn(|i, _| grad[order[i]]);
         let grad_b = Vector::<R>::from_fn(|i, _| grad[order[M + i]]);
 
-        let dq_b = reduced_gradient(&j_r, &grad_a, &grad_b) * input.alpha;
+        let dq_b = reduced_gradient(j_r, &grad_a, &grad_b) * input.alpha;
         let mut dq_a = a_dp - j_r * dq_b;
 
         let scatter = |dq_a: &Vector<M>| {
@@ -220,13 +221,13 @@ impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedG
         };
         let e_tilde = kin.error(&(input.q + scatter(&dq_a)), next);
         if cfg.correction {
-            dq_a += correction(&factor, &e_tilde);
+            dq_a += correction(factor, &e_tilde);
         }
         let abs_det = factor.abs_det();
         let mut out = finish(kin, &cfg, input, next, scatter(&dq_a), e_tilde.norm(), h, abs_det, StepStatus::Ok);
-        out.basis = Some(b);
-        out.basis_changed = changed && had_basis;
-        self.basis = Some(b);
+        out.basis = Some(*b);
+        out.basis_changed = *changed && had_basis;
+        self.basis = Some(*b);
         out
     }
 
