@@ -63,6 +63,13 @@ pub trait Kinematics<const N: usize, const M: usize> {
     /// Prepare `p` for [`Kinematics::target_delta`] and [`Kinematics::error`].
     fn target(&self, p: &Vector<M>) -> Self::Target;
 
+    /// Prepare two targets: `(target(a), target(b))`, which a task may compute together (the
+    /// pose task's two exponential maps share one pass of the sines-and-cosines kernel).
+    #[inline]
+    fn targets(&self, a: &Vector<M>, b: &Vector<M>) -> (Self::Target, Self::Target) {
+        (self.target(a), self.target(b))
+    }
+
     /// `task_delta(from, to)` on prepared targets.
     fn target_delta(&self, from: &Self::Target, to: &Self::Target) -> Vector<M>;
 

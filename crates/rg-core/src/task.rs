@@ -110,6 +110,16 @@ impl<const N: usize> Kinematics<N, 6> for PoseTask<N> {
         Transform { r: exp_so3(&p.fixed_rows::<3>(3).into_owned()), p: p.fixed_rows::<3>(0).into_owned() }
     }
 
+    /// Both rotation matrices from one pass of the sines-and-cosines kernel.
+    #[inline]
+    fn targets(&self, a: &Vector<6>, b: &Vector<6>) -> (Transform, Transform) {
+        let (ra, rb) = exp_so3_pair(&a.fixed_rows::<3>(3).into_owned(), &b.fixed_rows::<3>(3).into_owned());
+        (
+            Transform { r: ra, p: a.fixed_rows::<3>(0).into_owned() },
+            Transform { r: rb, p: b.fixed_rows::<3>(0).into_owned() },
+        )
+    }
+
     /// `[p_to − p_from; log(R_to R_fromᵀ)]`.
     #[inline]
     fn target_delta(&self, from: &Transform, to: &Transform) -> Vector<6> {
@@ -153,11 +163,25 @@ fn hat(w: &Vector<3>) -> Matrix<3, 3> {
 /// ([`crate::sincos`]), one lane: half the instructions of the scalar function's branches.
 pub fn exp_so3(phi: &Vector<3>) -> Matrix<3, 3> {
     let theta = phi.norm();
+    let ([s], [c]) = sin_cos_lanes(&[theta]);
+    rodrigues(phi, theta, s, c)
+}
+
+/// `(exp(φ^), exp(ψ^))`, the two angles' sines and cosines from one pass of the lane kernel
+/// (the same bits as two [`exp_so3`]: the kernel's lanes do not mix).
+pub fn exp_so3_pair(phi: &Vector<3>, psi: &Vector<3>) -> (Matrix<3, 3>, Matrix<3, 3>) {
+    let (t_phi, t_psi) = (phi.norm(), psi.norm());
+    let (s, c) = sin_cos_lanes(&[t_phi, t_psi]);
+    (rodrigues(phi, t_phi, s[0], c[0]), rodrigues(psi, t_psi, s[1], c[1]))
+}
+
+/// [`exp_so3`] given `θ = |φ|` and its sine and cosine.
+#[inline(always)]
+fn rodrigues(phi: &Vector<3>, theta: f64, s: f64, c: f64) -> Matrix<3, 3> {
     if theta < 1e-8 {
         let k = hat(phi);
         return Matrix::<3, 3>::identity() + k + k * k * 0.5;
     }
-    let ([s], [c]) = sin_cos_lanes(&[theta]);
     let a = phi / theta;
     let v = 1.0 - c;
     let (x, y, z) = (a[0], a[1], a[2]);
@@ -240,6 +264,23 @@ mod tests {
                 let back = exp_so3(&log_so3(&r));
                 assert!((back - r).norm() < 1e-9, "θ = {theta}: {}", (back - r).norm());
                 assert!((log_so3(&r).norm() - theta).abs() < 1e-6, "θ = {theta}");
+            }
+        }
+    }
+
+    /// The pair is two single maps, bit for bit, small angles included.
+    #[test]
+    fn the_pair_is_two_maps() {
+        let phis = [
+            Vector::<3>::new(0.3, -0.5, 0.8),
+            Vector::<3>::new(1e-9, 0.0, -2e-9),
+            Vector::<3>::new(-2.9, 0.4, 0.1),
+            Vector::<3>::zeros(),
+        ];
+        for a in phis {
+            for b in phis {
+                let (ra, rb) = exp_so3_pair(&a, &b);
+                assert_eq!((ra, rb), (exp_so3(&a), exp_so3(&b)));
             }
         }
     }

@@ -126,7 +126,7 @@ pub trait Resolver<const N: usize, const M: usize> {
         K: Kinematics<N, M> + ?Sized,
         O: Objective<N> + ?Sized,
     {
-        let (current, next) = (kin.target(&input.p_current), kin.target(&input.p_next));
+        let (current, next) = kin.targets(&input.p_current, &input.p_next);
         self.step_prepared(kin, objective, input, &current, &next, None)
     }
 
