@@ -363,18 +363,22 @@ fn a_killed_harness_takes_its_children_down_cleanly() {
 
 #[test]
 fn an_overrun_burst_latches_a_fault_that_a_reset_clears() {
-    let (dir, instance, config, controller, plant) = system("overrun", "overrun_fault_periods = 100");
+    // The limit is far above what a slow VM's late wake-ups add up to between the reset and the
+    // end of the run (a CI run on a stalled VM skipped ~140 periods a second besides the
+    // freeze; with a limit of 100 they re-latched the fault within 0.4 s of the reset), and far
+    // below the freeze's own skip.
+    let (dir, instance, config, controller, plant) = system("overrun", "overrun_fault_periods = 300");
     let harness = attach(&dir, &config, &instance, "run", "3", Some("reset@2.6"));
     std::thread::sleep(Duration::from_millis(800));
-    // Freeze the controller for 300 ms: one overrun of ~300 periods.
+    // Freeze the controller for 500 ms: one overrun of ~500 periods.
     signal(&controller, libc::SIGSTOP);
-    std::thread::sleep(Duration::from_millis(300));
+    std::thread::sleep(Duration::from_millis(500));
     signal(&controller, libc::SIGCONT);
     let report = finish(harness, &dir, "run");
     stop(controller);
     stop(plant);
     check_safe(&report);
-    assert!(u(&report, "/longest_skip") >= 100, "{report:#}");
+    assert!(u(&report, "/longest_skip") > 300, "{report:#}");
     assert!(count(&report, "/faults/fault/overruns") > 0, "{report:#}");
     assert_eq!(report["last_fault"], "none", "{report:#}");
 }
