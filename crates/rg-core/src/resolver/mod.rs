@@ -159,10 +159,7 @@ pub trait Resolver<const N: usize, const M: usize> {
 /// `J(q)`, with the chain's frames at `q` when the objective reads them
 /// ([`Objective::uses_frames`]), for its `_in` methods: one forward kinematics serves both, and
 /// none when the caller has the frames at `q` already (`at_q`).
-///
-/// Always inlined: called out of line, it handed `J` back through memory and RG's step then
-/// copied it (336 bytes for the Panda's pose), as it did the chosen basis's factor after it.
-#[inline(always)]
+#[inline]
 fn jacobian_for<K, O, const N: usize, const M: usize>(
     kin: &K,
     objective: &O,
