@@ -144,9 +144,10 @@ impl Origin {
         } else if r == x_plus.transpose() {
             RotKind::XMinus
         } else {
-            return Self { t, kind: RotKind::General, lanes: Lanes::of(&t) };
+            RotKind::General
         };
-        let t = Transform { r, p: t.p };
+        // A general rotation is kept as given; the others as snapped.
+        let t = if kind == RotKind::General { t } else { Transform { r, p: t.p } };
         Self { t, kind, lanes: Lanes::of(&t) }
     }
 }
@@ -233,7 +234,7 @@ impl Frame {
     /// `R · v + p` for `v` given in both lanes: nalgebra's `r * v + p`.
     #[inline(always)]
     fn apply(&self, v: &[[f64; 2]; 3]) -> Pair3 {
-        self.x.scaled(v[0]).plus(self.y.scaled(v[1])).plus(self.z.scaled(v[2])).plus(self.p)
+        self.rotate(v).plus(self.p)
     }
 
     /// `R · v` for `v` given in both lanes: nalgebra's `r * v`.
