@@ -107,3 +107,56 @@ proptest! {
         prop_assert!(d >= best / 3f64.powf(1.5) - 1e-12, "{d} vs best {best}");
     }
 }
+
+/// The exhaustive search read off `J_R` (every exchange's `|det J_R[I, K]|`) against every
+/// partition's `|det J_a|` computed directly: with hysteresis 1 it switches to a basis as good as
+/// the best (to rounding), and only when that beats the current one.
+fn exchange_matches_the_direct_search<const N: usize, const M: usize, const R: usize>(
+    j: &Matrix<M, N>,
+    current: Basis<N, M>,
+) -> Result<(), TestCaseError> {
+    use rg_core::basis::{select, BasisPolicy};
+    let cur_d = det(&current.j_a(j)).abs();
+    prop_assume!(cur_d > 1e-6);
+    let best = Basis::<N, M>::all().map(|b| det(&b.j_a(j)).abs()).fold(0.0, f64::max);
+    let s = select(j, Some(current), BasisPolicy::Exhaustive { hysteresis: 1.0 }, 1e-9);
+    let got = det(&s.basis.j_a(j)).abs();
+    prop_assert!((got - s.abs_det).abs() <= 1e-9 * got.max(1.0), "reported {} vs {got}", s.abs_det);
+    if best > cur_d * (1.0 + 1e-6) {
+        prop_assert!(s.changed && got >= best * (1.0 - 1e-9), "{got} vs best {best}");
+    }
+    if !s.changed {
+        prop_assert!(best <= cur_d * (1.0 + 1e-6), "kept {cur_d} against {best}");
+    }
+    Ok(())
+}
+
+proptest! {
+    #[test]
+    fn the_exhaustive_search_from_j_r_finds_the_best_partition(
+        q in proptest::array::uniform7(-2.8f64..2.8),
+        pick in 0usize..35,
+        q4 in proptest::array::uniform4(-3.1f64..3.1),
+        pick4 in 0usize..6,
+    ) {
+        let k = rg_core::chain::panda().kinematics(&Vector::<7>::from_column_slice(&q));
+        // Position (M = 3, R = 4: exchanges of one, two and three joints) and pose (R = 1).
+        let j3: Matrix<3, 7> = k.jacobian.fixed_rows::<3>(0).into_owned();
+        exchange_matches_the_direct_search::<7, 3, 4>(&j3, Basis::all().nth(pick).expect("35 bases"))?;
+        exchange_matches_the_direct_search::<7, 6, 1>(&k.jacobian, Basis::all().nth(pick % 7).expect("7 bases"))?;
+        // The paper's planar 4R arm (M = 2, R = 2).
+        use rg_core::kinematics::Kinematics;
+        let (_, j2) = rg_core::planar::Planar::<4>::unit().task_jacobian(&Vector::<4>::from_column_slice(&q4));
+        exchange_matches_the_direct_search::<4, 2, 2>(&j2, Basis::all().nth(pick4).expect("6 bases"))?;
+    }
+
+    /// M = R = 4: exchanges of four joints too (the minors by elimination).
+    #[test]
+    fn the_exhaustive_search_from_j_r_covers_exchanges_of_four(
+        entries in proptest::collection::vec(-1.0f64..1.0, 32),
+        pick in 0usize..70,
+    ) {
+        let j = Matrix::<4, 8>::from_column_slice(&entries);
+        exchange_matches_the_direct_search::<8, 4, 4>(&j, Basis::all().nth(pick).expect("70 bases"))?;
+    }
+}

@@ -149,7 +149,15 @@ impl<const N: usize, const M: usize> fmt::Debug for Basis<N, M> {
 pub enum BasisPolicy {
     /// Search all `C(N, M)` partitions for the largest `|det J_a|`; leave the current basis only
     /// when the best beats it by the factor `hysteresis` (≥ 1), or when the current one has fallen
-    /// below the degeneracy threshold. Ties go to the first in lexicographic order.
+    /// below the degeneracy threshold.
+    ///
+    /// From a current basis the search needs no determinant of `J`: it factors the current
+    /// `J_a`, which the step needs anyway, and reads every other partition's
+    /// `|det J_a'| / |det J_a|` off the minors of `J_R` ([`best_exchange`]): for the planar
+    /// 4R arm four entries and one 2×2 minor instead of six determinants, for a position task
+    /// of 7 joints 34 minors of sizes 1 to 3 instead of 35 determinants. Ties go to the first
+    /// partition in lexicographic order at the first step (every `|det J_a|` computed), and
+    /// to the first exchange searched after it.
     Exhaustive {
         /// Factor the best `|det J_a|` must exceed the current one by to switch.
         hysteresis: f64,
@@ -168,6 +176,30 @@ pub enum BasisPolicy {
         /// Factor a swap must raise `|det J_a|` by.
         hysteresis: f64,
     },
+}
+
+impl BasisPolicy {
+    /// The largest exchange a step considers from a current basis: none (`Fixed`), one
+    /// basic joint for one free one (`MaxVolume`), or any number (`Exhaustive`: every
+    /// partition).
+    #[inline]
+    pub fn exchange_size<const N: usize, const M: usize>(self) -> usize {
+        match self {
+            BasisPolicy::Fixed => 0,
+            BasisPolicy::MaxVolume { .. } => 1,
+            BasisPolicy::Exhaustive { .. } => M.min(N - M),
+        }
+    }
+
+    /// The factor a challenger must beat the current basis by (1 for `Fixed`, which only
+    /// leaves a degenerate basis).
+    #[inline]
+    pub fn hysteresis(self) -> f64 {
+        match self {
+            BasisPolicy::Fixed => 1.0,
+            BasisPolicy::Exhaustive { hysteresis } | BasisPolicy::MaxVolume { hysteresis } => hysteresis,
+        }
+    }
 }
 
 impl Default for BasisPolicy {
@@ -189,12 +221,19 @@ pub struct Selection<const N: usize, const M: usize> {
 
 /// Advance an ascending `M`-subset of `0..N` to the next in lexicographic order.
 fn next_combination<const N: usize, const M: usize>(a: &mut [usize; M]) -> bool {
-    let mut i = M;
+    next_subset(a, N)
+}
+
+/// Advance an ascending subset of `0..n` (of `a.len()` elements) to the next in lexicographic
+/// order; `false` after the last.
+fn next_subset(a: &mut [usize], n: usize) -> bool {
+    let m = a.len();
+    let mut i = m;
     while i > 0 {
         i -= 1;
-        if a[i] < N - M + i {
+        if a[i] < n - m + i {
             a[i] += 1;
-            for k in i + 1..M {
+            for k in i + 1..m {
                 a[k] = a[k - 1] + 1;
             }
             return true;
@@ -228,30 +267,173 @@ pub fn best<const N: usize, const M: usize>(j: &Matrix<M, N>) -> (Basis<N, M>, f
     (Basis::from_sorted_basic(&a), d)
 }
 
-/// Max-volume pivoting's swap: the basis that trades basic joint `i` for free joint `k` where
-/// `ratio(i, k) = |J_R[i, k]|` (`= |det J_a'| / |det J_a|`) is largest, with that ratio, when it
-/// exceeds `hysteresis` (at least 1); `None` to keep `current`. A NaN ratio never wins.
-pub fn best_swap<const N: usize, const M: usize>(
+/// The best exchange from the factored `current` basis: every other partition's
+/// `|det J_a'| / |det J_a|` is a minor of `J_R = J_a⁻¹ J_b` (Cramer's rule, generalised:
+/// trading the basic joints at positions `I` for the free joints at positions `K`, `|I| = |K|`,
+/// gives `|det J_R[I, K]|`; tested in `tests/swap_ratio.rs`). Over the exchanges of at most
+/// `max_size` joints (1: max-volume's single swaps; `min(M, N − M)`: all `C(N, M) − 1` other
+/// partitions, the exhaustive search), the basis with the largest ratio and that ratio, when it
+/// exceeds `hysteresis` (at least 1) and the tie margin; `None` to keep `current`.
+///
+/// `j_r(i, k)` is `J_R[i, k]`, basic position `i`, free position `k`. Equal ratios go to the
+/// first exchange in the order searched: smaller exchanges first, then basic positions, then
+/// free ones. A NaN ratio never wins.
+#[inline]
+pub fn best_exchange<const N: usize, const M: usize>(
     current: &Basis<N, M>,
     hysteresis: f64,
-    ratio: impl Fn(usize, usize) -> f64,
+    max_size: usize,
+    j_r: impl Fn(usize, usize) -> f64,
 ) -> Option<(Basis<N, M>, f64)> {
-    let (mut best, mut at) = (switch_factor(hysteresis), None);
-    for i in 0..M {
-        for k in 0..N - M {
-            let v = ratio(i, k);
-            if v > best {
-                (best, at) = (v, Some((i, k)));
+    let mut best = switch_factor(hysteresis);
+    // One basic joint for one free one: `|J_R[i, k]|`.
+    let mut single = None;
+    if max_size >= 1 {
+        for i in 0..M {
+            for k in 0..N - M {
+                let v = j_r(i, k).abs();
+                if v > best {
+                    (best, single) = (v, Some((i, k)));
+                }
             }
         }
     }
-    let (i, k) = at?;
+    let larger = if max_size >= 2 { larger_exchange::<N, M>(max_size, &j_r, &mut best) } else { None };
     let mut basic: [usize; M] = core::array::from_fn(|a| current.basic()[a]);
-    basic[i] = current.free()[k];
+    match (larger, single) {
+        (Some(e), _) => {
+            for t in 0..e.size {
+                basic[e.rows[t]] = current.free()[e.cols[t]];
+            }
+        }
+        (None, Some((i, k))) => basic[i] = current.free()[k],
+        (None, None) => return None,
+    }
     Basis::try_from_basic(&basic).map(|b| (b, best))
 }
 
+/// An exchange of `size ≥ 2` joints: the basic positions `rows[..size]` for the free
+/// positions `cols[..size]`.
+#[derive(Clone, Copy)]
+struct Exchange<const M: usize> {
+    size: usize,
+    rows: [usize; M],
+    cols: [usize; M],
+}
+
+/// [`best_exchange`]'s exchanges of two joints and more (up to `max_size`): the best that
+/// beats `best` (which it raises), if any.
+fn larger_exchange<const N: usize, const M: usize>(
+    max_size: usize,
+    j_r: &impl Fn(usize, usize) -> f64,
+    best: &mut f64,
+) -> Option<Exchange<M>> {
+    let r = N - M;
+    let mut found = None;
+    // Two for two: a 2×2 minor.
+    for i1 in 0..M {
+        for i2 in i1 + 1..M {
+            for k1 in 0..r {
+                for k2 in k1 + 1..r {
+                    let v = (j_r(i1, k1) * j_r(i2, k2) - j_r(i1, k2) * j_r(i2, k1)).abs();
+                    if v > *best {
+                        *best = v;
+                        let mut e = Exchange { size: 2, rows: [0; M], cols: [0; M] };
+                        (e.rows[0], e.rows[1], e.cols[0], e.cols[1]) = (i1, i2, k1, k2);
+                        found = Some(e);
+                    }
+                }
+            }
+        }
+    }
+    // Three for three: a 3×3 minor, in closed form.
+    if max_size >= 3 {
+        for i1 in 0..M {
+            for i2 in i1 + 1..M {
+                for i3 in i2 + 1..M {
+                    for k1 in 0..r {
+                        for k2 in k1 + 1..r {
+                            for k3 in k2 + 1..r {
+                                let (rows, cols) = ([i1, i2, i3], [k1, k2, k3]);
+                                let minor = Matrix::<3, 3>::from_fn(|a, b| j_r(rows[a], cols[b]));
+                                let v = linalg::closed_form::det(&minor).abs();
+                                if v > *best {
+                                    *best = v;
+                                    let mut e = Exchange { size: 3, rows: [0; M], cols: [0; M] };
+                                    e.rows[..3].copy_from_slice(&rows);
+                                    e.cols[..3].copy_from_slice(&cols);
+                                    found = Some(e);
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    // Four or more (`M` and `N − M` both at least 4): the minors by elimination.
+    for size in 4..=max_size.min(M).min(r) {
+        let mut e = Exchange { size, rows: core::array::from_fn(|t| t), cols: core::array::from_fn(|t| t) };
+        loop {
+            e.cols = core::array::from_fn(|t| t);
+            loop {
+                let mut minor = [[0.0; M]; M];
+                for (row, &i) in minor.iter_mut().zip(&e.rows[..size]) {
+                    for (v, &k) in row.iter_mut().zip(&e.cols[..size]) {
+                        *v = j_r(i, k);
+                    }
+                }
+                let v = abs_det_of(&mut minor, size);
+                if v > *best {
+                    *best = v;
+                    found = Some(e);
+                }
+                if !next_subset(&mut e.cols[..size], r) {
+                    break;
+                }
+            }
+            if !next_subset(&mut e.rows[..size], M) {
+                break;
+            }
+        }
+    }
+    found
+}
+
+/// `|det|` of the leading `size × size` block of `a`, by elimination with partial pivoting
+/// (`a` is overwritten); 0 when singular, NaN when not finite.
+fn abs_det_of<const M: usize>(a: &mut [[f64; M]; M], size: usize) -> f64 {
+    let mut d = 1.0;
+    for k in 0..size {
+        let mut piv = k;
+        for i in k + 1..size {
+            if a[i][k].abs() > a[piv][k].abs() {
+                piv = i;
+            }
+        }
+        a.swap(k, piv);
+        let p = a[k][k];
+        d *= p;
+        if p == 0.0 {
+            return 0.0;
+        }
+        let pivot_row = a[k];
+        for row in a[k + 1..size].iter_mut() {
+            let f = row[k] / p;
+            for (x, &y) in row[k + 1..size].iter_mut().zip(&pivot_row[k + 1..size]) {
+                *x -= f * y;
+            }
+        }
+    }
+    d.abs()
+}
+
 /// Choose the basis for Jacobian `j` given the `current` one (`None` at the first step).
+///
+/// With a current basis above `min_abs_det`, `Fixed` keeps it, and `MaxVolume` and `Exhaustive`
+/// factor it and take [`best_exchange`] (single swaps, or every partition); at the first step,
+/// or when the current basis is degenerate, every partition's `|det J_a|` is computed
+/// ([`best`]). The RG step makes the same decision from the factor it needs anyway.
 pub fn select<const N: usize, const M: usize>(
     j: &Matrix<M, N>,
     current: Option<Basis<N, M>>,
@@ -262,19 +444,14 @@ pub fn select<const N: usize, const M: usize>(
         let (basis, abs_det) = best(j);
         return Selection { basis, abs_det, changed: true };
     };
-    // Max-volume needs the current J_a factored; its |det| then comes with it.
     let factor = match policy {
-        BasisPolicy::MaxVolume { .. } => linalg::Factor::try_new(&cur.j_a(j), 0.0),
-        _ => None,
+        BasisPolicy::Fixed => None,
+        _ => linalg::Factor::try_new(&cur.j_a(j), 0.0),
     };
     let cur_d = factor.as_ref().map_or_else(|| linalg::abs_det(&cur.j_a(j)), |f| f.abs_det());
     let cur_d = if cur_d.is_finite() { cur_d } else { 0.0 };
     let keep = Selection { basis: cur, abs_det: cur_d, changed: false };
-    let cur_ok = cur_d > min_abs_det;
-    if cur_ok && policy == BasisPolicy::Fixed {
-        return keep;
-    }
-    if let (true, BasisPolicy::MaxVolume { hysteresis }) = (cur_ok, policy) {
+    if cur_d > min_abs_det {
         let Some(f) = factor else { return keep };
         // J_R column by column: only the free joints' columns of J_a⁻¹ J are read.
         let free = cur.free();
@@ -285,21 +462,17 @@ pub fn select<const N: usize, const M: usize>(
                 crate::Vector::zeros()
             }
         });
-        return match best_swap(&cur, hysteresis, |i, k| j_r[k][i].abs()) {
+        return match best_exchange(&cur, policy.hysteresis(), policy.exchange_size::<N, M>(), |i, k| j_r[k][i]) {
             Some((basis, ratio)) => Selection { basis, abs_det: cur_d * ratio, changed: true },
             None => keep,
         };
     }
+    // Degenerate: the best of all partitions, if it is any better (else stay, and report the
+    // small determinant).
     let (best_a, best_d) = scan(j);
-    let factor = match policy {
-        BasisPolicy::Exhaustive { hysteresis } | BasisPolicy::MaxVolume { hysteresis } => switch_factor(hysteresis),
-        BasisPolicy::Fixed => switch_factor(1.0),
-    };
-    let switch = best_a[..] != *cur.basic() && if cur_ok { best_d > factor * cur_d } else { best_d > cur_d };
-    if switch {
+    if best_a[..] != *cur.basic() && best_d > cur_d {
         Selection { basis: Basis::from_sorted_basic(&best_a), abs_det: best_d, changed: true }
     } else {
-        // Also when degenerate everywhere: stay, report the (small) determinant.
         keep
     }
 }

@@ -136,20 +136,32 @@ impl<const N: usize, const M: usize, const R: usize> ReducedGradient<N, M, R> {
     /// The basis for `j` (see [`BasisPolicy`]), factored; `Err` with the selection when even the
     /// best basis is degenerate.
     ///
-    /// With a current basis, `Fixed` and `MaxVolume` factor it once: max-volume reads its swap
-    /// off the `J_R` the step needs anyway, and only a swap (rare) costs a second factor.
+    /// With a current basis, every policy factors it once: `MaxVolume` and `Exhaustive` read
+    /// their exchange off the `J_R` the step needs anyway ([`basis::best_exchange`]), and only
+    /// an exchange (rare) costs a second factor. The exchange sizes are
+    /// [`BasisPolicy::exchange_size`]'s, written as constants so that max-volume's search is
+    /// only its single swaps.
     #[inline]
     fn choose(&mut self, j: &Matrix<M, N>, dp: &Vector<M>) -> Result<Chosen<N, M, R>, Selection<N, M>> {
         let cfg = self.config;
-        if let (Some(cur), BasisPolicy::Fixed | BasisPolicy::MaxVolume { .. }) = (self.basis, cfg.basis) {
+        if let Some(cur) = self.basis {
             if let Some(kept) = Chosen::try_new(cur, j, dp, cfg.min_abs_det, false, &mut self.pivots) {
-                if let BasisPolicy::MaxVolume { hysteresis } = cfg.basis {
-                    let swap = basis::best_swap(&cur, hysteresis, |i, k| kept.j_r[(i, k)].abs());
-                    if let Some(swapped) =
-                        swap.and_then(|(b, _)| Chosen::try_new(b, j, dp, cfg.min_abs_det, true, &mut self.pivots))
-                    {
-                        return Ok(swapped);
+                let exchange = match cfg.basis {
+                    BasisPolicy::Fixed => None,
+                    BasisPolicy::MaxVolume { hysteresis } => {
+                        basis::best_exchange(&cur, hysteresis, 1, |i, k| kept.j_r[(i, k)])
                     }
+                    BasisPolicy::Exhaustive { hysteresis } => {
+                        // A copy: lending `kept` to the larger exchanges' search would keep it
+                        // in memory, and returning it would then be a copy of all of it.
+                        let j_r = kept.j_r;
+                        basis::best_exchange(&cur, hysteresis, M.min(R), |i, k| j_r[(i, k)])
+                    }
+                };
+                if let Some(swapped) =
+                    exchange.and_then(|(b, _)| Chosen::try_new(b, j, dp, cfg.min_abs_det, true, &mut self.pivots))
+                {
+                    return Ok(swapped);
                 }
                 return Ok(kept);
             }
