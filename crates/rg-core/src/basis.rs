@@ -371,19 +371,20 @@ fn larger_exchange<const N: usize, const M: usize>(
             }
         }
     }
-    // Four or more (`M` and `N − M` both at least 4): the minors by elimination.
+    // Four or more (`M` and `N − M` both at least 4): the minor as the determinant of
+    // `J_a⁻¹ J_a'`, the identity with `J_R`'s columns `K` at positions `I`.
     for size in 4..=max_size.min(M).min(r) {
         let mut e = Exchange { size, rows: core::array::from_fn(|t| t), cols: core::array::from_fn(|t| t) };
         loop {
             e.cols = core::array::from_fn(|t| t);
             loop {
-                let mut minor = [[0.0; M]; M];
-                for (row, &i) in minor.iter_mut().zip(&e.rows[..size]) {
-                    for (v, &k) in row.iter_mut().zip(&e.cols[..size]) {
-                        *v = j_r(i, k);
+                let mut x = Matrix::<M, M>::identity();
+                for (&i, &k) in e.rows[..size].iter().zip(&e.cols[..size]) {
+                    for a in 0..M {
+                        x[(a, i)] = j_r(a, k);
                     }
                 }
-                let v = abs_det_of(&mut minor, size);
+                let v = linalg::abs_det(&x);
                 if v > *best {
                     *best = v;
                     found = Some(e);
@@ -398,34 +399,6 @@ fn larger_exchange<const N: usize, const M: usize>(
         }
     }
     found
-}
-
-/// `|det|` of the leading `size × size` block of `a`, by elimination with partial pivoting
-/// (`a` is overwritten); 0 when singular, NaN when not finite.
-fn abs_det_of<const M: usize>(a: &mut [[f64; M]; M], size: usize) -> f64 {
-    let mut d = 1.0;
-    for k in 0..size {
-        let mut piv = k;
-        for i in k + 1..size {
-            if a[i][k].abs() > a[piv][k].abs() {
-                piv = i;
-            }
-        }
-        a.swap(k, piv);
-        let p = a[k][k];
-        d *= p;
-        if p == 0.0 {
-            return 0.0;
-        }
-        let pivot_row = a[k];
-        for row in a[k + 1..size].iter_mut() {
-            let f = row[k] / p;
-            for (x, &y) in row[k + 1..size].iter_mut().zip(&pivot_row[k + 1..size]) {
-                *x -= f * y;
-            }
-        }
-    }
-    d.abs()
 }
 
 /// Choose the basis for Jacobian `j` given the `current` one (`None` at the first step).
