@@ -42,14 +42,16 @@ fn a_short_bench_run_writes_every_file_and_the_report_schema() {
         assert!(report.pointer(key).is_some_and(Value::is_number), "{key}: {report:#}");
     }
     assert!(report.pointer("/ratio/e2e_p50_minus_ipc_floor_ns").is_some_and(Value::is_i64));
-    // The round trip hop by hop, both sides: the controller stamps its step's end, the echo
-    // has no step.
+    // The round trip hop by hop, both sides: the controller stamps its inputs taken in and its
+    // step's end, the echo its receive and no step.
     let (t, f) = (&report["triggered"]["hops"], &report["baseline"]["ipc_floor_hops"]);
-    for hop in ["send_lateness", "wake", "step", "publish", "return", "round_trip"] {
+    for hop in ["send_lateness", "wake", "take", "step", "publish", "return", "round_trip"] {
         assert!(t[hop]["count"].as_u64().is_some_and(|c| c > 100), "{hop}: {t:#}");
         assert!(f[hop]["count"].as_u64().is_some_and(|c| c > 100), "{hop}: {f:#}");
     }
     assert!(t["step"]["p50"].as_u64().is_some_and(|v| v > 0), "{t:#}");
+    assert!(t["take"]["p50"].as_u64().is_some_and(|v| v > 1), "{t:#}"); // stamped, not the histogram's 1 ns
+    assert!(f["take"]["p50"].as_u64().is_some_and(|v| v > 1), "{f:#}");
     assert!(f["step"]["max"].as_u64().is_some_and(|v| v <= 1), "{f:#}"); // 0, recorded as the histogram's 1 ns
     assert!(report["machine"]["cpu_model"].is_string() && report["machine"]["kernel"].is_string());
     assert!(report["conditions"].is_array());

@@ -7,7 +7,8 @@
 //! setpoint that arrived, in order, offered to the stream with the publisher that sent it
 //! ([`Controller::offer`]), and the newest joint state → in `triggered` mode, nothing more
 //! unless a setpoint came or the setpoint timeout passed (an idle pass) → one
-//! [`Controller::cycle`] → publish the reference, notify → record timing into preallocated
+//! [`Controller::cycle`] (the reference stamped `cycle_start_ns` at the wake, `inputs_ns` once
+//! the setpoints and state are in, `step_done_ns` after the cycle) → publish the reference, notify → record timing into preallocated
 //! histograms → publish telemetry → judge the pass's allocations. With a
 //! [`Recorder`] (`record_seconds > 0`) the pass also snapshots the controller when a segment
 //! starts (before the setpoints are offered), records every setpoint offered and, after
@@ -269,6 +270,7 @@ where
             self.state_origin = id;
         }
         let state = state_in.map(|(v, _)| v);
+        let inputs_ns = monotonic_ns();
         // Triggered: one cycle per setpoint, and a holding (STALE) cycle when none came for the
         // setpoint timeout, so a reader still sees the controller alive.
         if self.mode == Mode::Triggered
@@ -280,6 +282,7 @@ where
         }
         self.last_cycle_ns = now;
         let report = self.controller.cycle(now, skipped, None, state.as_ref(), &mut self.reference);
+        self.reference.inputs_ns = inputs_ns;
         self.reference.step_done_ns = monotonic_ns();
         self.publish(ports, now, lateness, report.new_setpoint);
         if let Some(rec) = &mut self.recorder {

@@ -376,8 +376,8 @@ where
     }
 
     /// Run one cycle at `now_ns`, `skipped` periods after the previous one should have run,
-    /// and write the reference into `out` (its `step_done_ns` and `publish_ns` are left for the
-    /// caller to stamp).
+    /// and write the reference into `out` (its `inputs_ns`, `step_done_ns` and `publish_ns` are
+    /// left for the caller to stamp).
     pub fn cycle(
         &mut self,
         now_ns: u64,

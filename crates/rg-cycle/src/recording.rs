@@ -16,7 +16,8 @@
 //! ring and all of it. Replaying it ([`replay`]) builds a controller from the same
 //! configuration, restores the snapshot, and runs [`Controller::offer`] and
 //! [`Controller::cycle`] on the recorded inputs in their order: every reference must come out
-//! equal, field by field and bit for bit (the loop's `step_done_ns` and `publish_ns` stamps apart).
+//! equal, field by field and bit for bit (the loop's `inputs_ns`, `step_done_ns` and `publish_ns`
+//! stamps apart).
 //!
 //! **The file** (native byte order; this is a debugging artefact for the machine that wrote it
 //! and its kind, not an exchange format): the 8 bytes [`MAGIC`], a [`Header`], the
@@ -448,10 +449,10 @@ fn read_pods<T: Pod, R: Read>(input: &mut R, count: u64) -> Result<Vec<T>, Recor
     Ok(out)
 }
 
-/// Whether two references are the same output: every field bit for bit, but `step_done_ns` and
-/// `publish_ns` (stamped by the loop around the cycle, not computed by it).
+/// Whether two references are the same output: every field bit for bit, but `inputs_ns`,
+/// `step_done_ns` and `publish_ns` (stamped by the loop around the cycle, not computed by it).
 pub fn same_output(a: &JointReference, b: &JointReference) -> bool {
-    let unstamped = |r: &JointReference| JointReference { step_done_ns: 0, publish_ns: 0, ..*r };
+    let unstamped = |r: &JointReference| JointReference { inputs_ns: 0, step_done_ns: 0, publish_ns: 0, ..*r };
     bytemuck::bytes_of(&unstamped(a)) == bytemuck::bytes_of(&unstamped(b))
 }
 

@@ -111,7 +111,7 @@ typedef struct RgJointReference {
     uint32_t fault;             /* RG_FAULT_* latched (0: none) */
     double orientation_error;   /* rad (0 without orientation) */
     uint64_t step_done_ns;      /* when the cycle's computation ended, before publishing */
-    uint64_t _reserved;         /* zero */
+    uint64_t inputs_ns;         /* when the cycle had taken in its setpoints and state (0: not stamped) */
 } RgJointReference;
 
 /* Measured joint state from the plant or servo driver (service rg/<instance>/state). */
@@ -185,7 +185,7 @@ RG_STATIC_ASSERT(offsetof(RgJointReference, setpoint_check) == 136, "RgJointRefe
 RG_STATIC_ASSERT(offsetof(RgJointReference, fault) == 140, "RgJointReference.fault");
 RG_STATIC_ASSERT(offsetof(RgJointReference, orientation_error) == 144, "RgJointReference.orientation_error");
 RG_STATIC_ASSERT(offsetof(RgJointReference, step_done_ns) == 152, "RgJointReference.step_done_ns");
-RG_STATIC_ASSERT(offsetof(RgJointReference, _reserved) == 160, "RgJointReference._reserved");
+RG_STATIC_ASSERT(offsetof(RgJointReference, inputs_ns) == 160, "RgJointReference.inputs_ns");
 
 RG_STATIC_ASSERT(sizeof(RgJointState) == 112, "RgJointState size");
 RG_STATIC_ASSERT(offsetof(RgJointState, joint_count) == 4, "RgJointState.joint_count");

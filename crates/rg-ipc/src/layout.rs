@@ -79,7 +79,7 @@ pub fn messages() -> [Message; 4] {
                 fault,
                 orientation_error,
                 step_done_ns,
-                _reserved,
+                inputs_ns,
             ]
         ),
         message!(

@@ -51,7 +51,7 @@
 //! | | fault | 140 | u32 ([`fault`]: the latched fault, 0: none) |
 //! | | orientation_error | 144 | f64 (rad) |
 //! | | step_done_ns | 152 | u64 (when the cycle's computation ended, before publishing) |
-//! | | _reserved | 160 | u64 |
+//! | | inputs_ns | 160 | u64 (when the cycle had taken in its setpoints and state; 0: not stamped) |
 //! | `JointState` (112 B) | layout_version | 0 | u32 |
 //! | | joint_count | 4 | u32 |
 //! | | seq | 8 | u64 |
@@ -333,12 +333,14 @@ pub struct JointReference {
     pub fault: u32,
     /// Orientation error of `q_ref` against the target it answers, rad (0 without orientation).
     pub orientation_error: f64,
-    /// When the cycle's computation ended (setpoints taken in, the step, the limits and checks),
-    /// CLOCK_MONOTONIC ns: `cycle_start_ns → step_done_ns → publish_ns` are the controller's
-    /// hops of a round trip. For latency figures only (0 from a peer that does not stamp it).
+    /// When the cycle's computation ended (the step, the limits and checks), CLOCK_MONOTONIC
+    /// ns: `cycle_start_ns → inputs_ns → step_done_ns → publish_ns` are the controller's hops
+    /// of a round trip. For latency figures only (0 from a peer that does not stamp it).
     pub step_done_ns: u64,
-    /// Zero.
-    pub _reserved: u64,
+    /// When the cycle had taken in every setpoint that arrived and the newest joint state
+    /// (iceoryx2's receives), CLOCK_MONOTONIC ns, before its computation. For latency figures
+    /// only (0 from a peer that does not stamp it; it was a reserved zero word before).
+    pub inputs_ns: u64,
 }
 
 /// Measured joint state from the plant or servo driver.
@@ -460,7 +462,7 @@ mod tests {
         assert_eq!(offset_of!(JointReference, fault), 140);
         assert_eq!(offset_of!(JointReference, orientation_error), 144);
         assert_eq!(offset_of!(JointReference, step_done_ns), 152);
-        assert_eq!(offset_of!(JointReference, _reserved), 160);
+        assert_eq!(offset_of!(JointReference, inputs_ns), 160);
     }
 
     #[test]

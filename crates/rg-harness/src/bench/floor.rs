@@ -2,7 +2,9 @@
 //!
 //! `rg-harness echo --instance I` is a trivial process in the controller's place: it blocks on
 //! `setpoint_ready`, takes the newest `Setpoint` and answers at once with a `JointReference`
-//! carrying its `seq` — no kinematics, no checks. The pinger here does what the harness does in
+//! carrying its `seq` — no kinematics, no checks, no joint state. It stamps `cycle_start_ns`
+//! when it wakes and the other three once the setpoint is in, so its wake-up and its receive
+//! are the same hops as the controller's. The pinger here does what the harness does in
 //! the triggered phase: at each setpoint period publish a setpoint, notify, block on
 //! `reference_ready`, receive the answer.
 //! Same payload sizes (136 B out, 168 B back), same service settings, same wake-up path, same
@@ -34,13 +36,15 @@ pub fn echo(instance: &str, cpu: Option<usize>) -> anyhow::Result<()> {
     let mut r = JointReference::default();
     while !rg_rt::signal::termination_requested() {
         let _ = setpoint_ready.timed_wait_all(|_| {}, Duration::from_millis(10));
+        let woke = monotonic_ns();
         if let Some(sp) = ports::newest(&setpoint_sub) {
             r.seq += 1;
             r.setpoint_seq = sp.seq;
             r.setpoint_stamp_ns = sp.stamp_ns;
-            r.cycle_start_ns = monotonic_ns();
-            r.step_done_ns = r.cycle_start_ns;
-            r.publish_ns = r.cycle_start_ns;
+            r.cycle_start_ns = woke;
+            r.inputs_ns = monotonic_ns();
+            r.step_done_ns = r.inputs_ns;
+            r.publish_ns = r.inputs_ns;
             let _ = ports::send(&reference_pub, r);
             let _ = reference_ready.notify();
         }

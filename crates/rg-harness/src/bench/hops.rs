@@ -1,20 +1,25 @@
 //! The hops of one triggered round trip, and the same hops of the echo floor.
 //!
-//! A round trip is `harness sends → controller wakes → step done → reference published →
-//! harness has it`, read off the stamps the messages carry (`Setpoint::stamp_ns` and the
-//! harness's own send time; `JointReference::{cycle_start_ns, step_done_ns, publish_ns}`; the
-//! harness's receive time), all CLOCK_MONOTONIC on one machine:
+//! A round trip is `harness sends → controller wakes → inputs taken in → step done →
+//! reference published → harness has it`, read off the stamps the messages carry
+//! (`Setpoint::stamp_ns` and the harness's own send time;
+//! `JointReference::{cycle_start_ns, inputs_ns, step_done_ns, publish_ns}`; the harness's
+//! receive time), all CLOCK_MONOTONIC on one machine:
 //! * `send_lateness`: the setpoint's nominal stamp → really sent (the harness's own timer
 //!   lateness; the floor stamps when it sends, so 0 there). Not part of the round trip;
 //! * `wake`: sent → the controller's cycle starts (notify, the kernel's wake-up, the wait's
 //!   return);
-//! * `step`: cycle start → step done (setpoints and state taken in, the step, limits, checks);
+//! * `take`: cycle start → inputs taken in (iceoryx2's receives: every setpoint that arrived
+//!   and the newest joint state);
+//! * `step`: inputs taken in → step done (the stream, the step, limits, checks);
 //! * `publish`: step done → `publish_ns` (the reference filled in and stamped);
 //! * `return`: `publish_ns` → the harness has it (the send, the notify, the harness's wake);
 //! * `round_trip`: sent → the harness has it, the sum; what the floor's ping-pong measures.
 //!
-//! The echo (`rg-harness echo`) stamps `cycle_start_ns = step_done_ns = publish_ns` once it
-//! took the setpoint, so its `step` and `publish` are 0 and its `wake` includes the receive.
+//! The echo (`rg-harness echo`) stamps `cycle_start_ns` when it wakes and
+//! `inputs_ns = step_done_ns = publish_ns` once it took the setpoint, so its `take` is its
+//! receive (one setpoint, no state) and its `step` and `publish` are 0. A peer that leaves
+//! `inputs_ns` at 0 (it was a reserved word) has its receive counted in `step` and `take` 0.
 use std::collections::BTreeMap;
 
 use rg_ipc::JointReference;
@@ -30,7 +35,9 @@ pub struct Hops {
     pub send_lateness: LatencyHistogram,
     /// Sent → cycle start.
     pub wake: LatencyHistogram,
-    /// Cycle start → step done.
+    /// Cycle start → inputs taken in.
+    pub take: LatencyHistogram,
+    /// Inputs taken in → step done.
     pub step: LatencyHistogram,
     /// Step done → published.
     pub publish: LatencyHistogram,
@@ -47,7 +54,9 @@ pub struct HopPercentiles {
     pub send_lateness: Percentiles,
     /// Sent → cycle start.
     pub wake: Percentiles,
-    /// Cycle start → step done.
+    /// Cycle start → inputs taken in.
+    pub take: Percentiles,
+    /// Inputs taken in → step done.
     pub step: Percentiles,
     /// Step done → published.
     pub publish: Percentiles,
@@ -63,7 +72,10 @@ impl Hops {
     pub fn record(&mut self, stamp_ns: u64, sent_ns: u64, r: &JointReference, received_ns: u64) {
         self.send_lateness.record(sent_ns.saturating_sub(stamp_ns));
         self.wake.record(r.cycle_start_ns.saturating_sub(sent_ns));
-        self.step.record(r.step_done_ns.saturating_sub(r.cycle_start_ns));
+        // Not stamped (0): the receive is counted in `step`.
+        let inputs_ns = if r.inputs_ns == 0 { r.cycle_start_ns } else { r.inputs_ns };
+        self.take.record(inputs_ns.saturating_sub(r.cycle_start_ns));
+        self.step.record(r.step_done_ns.saturating_sub(inputs_ns));
         self.publish.record(r.publish_ns.saturating_sub(r.step_done_ns));
         self.return_.record(received_ns.saturating_sub(r.publish_ns));
         self.round_trip.record(received_ns.saturating_sub(sent_ns));
@@ -87,6 +99,7 @@ impl Hops {
         HopPercentiles {
             send_lateness: self.send_lateness.percentiles(),
             wake: self.wake.percentiles(),
+            take: self.take.percentiles(),
             step: self.step.percentiles(),
             publish: self.publish.percentiles(),
             r#return: self.return_.percentiles(),
@@ -99,31 +112,32 @@ impl Hops {
 mod tests {
     use super::*;
 
-    /// Each hop is the difference of consecutive stamps; only a setpoint's first answer counts.
+    /// Each hop is the difference of consecutive stamps; only a setpoint's first answer counts;
+    /// a reference without `inputs_ns` counts its receive in `step`.
     #[test]
     fn hops_split_the_round_trip() {
-        let r = |seq, stamp| JointReference {
+        let r = |seq, stamp, inputs_ns| JointReference {
             seq,
             setpoint_seq: 1,
             setpoint_stamp_ns: stamp,
             cycle_start_ns: 1_300,
+            inputs_ns,
             step_done_ns: 1_800,
             publish_ns: 1_900,
             ..JointReference::default()
         };
-        let rec = Recording {
-            sent_ns: vec![(1_000, 1_100)],
-            references: vec![(r(1, 1_000), 2_400), (r(2, 1_000), 9_999)],
-            first_setpoint_ns: 1_000,
-            ..Recording::default()
+        let p50s = |inputs_ns| {
+            let rec = Recording {
+                sent_ns: vec![(1_000, 1_100)],
+                references: vec![(r(1, 1_000, inputs_ns), 2_400), (r(2, 1_000, inputs_ns), 9_999)],
+                first_setpoint_ns: 1_000,
+                ..Recording::default()
+            };
+            let p = Hops::of_run(&rec).percentiles();
+            assert_eq!(p.round_trip.count, 1);
+            [p.send_lateness, p.wake, p.take, p.step, p.publish, p.r#return, p.round_trip].map(|x| x.p50)
         };
-        let hops = Hops::of_run(&rec);
-        let p = hops.percentiles();
-        assert_eq!(p.round_trip.count, 1);
-        let p50 = |x: Percentiles| x.p50;
-        assert_eq!(
-            [p50(p.send_lateness), p50(p.wake), p50(p.step), p50(p.publish), p50(p.r#return), p50(p.round_trip)],
-            [100, 200, 500, 100, 500, 1_300]
-        );
+        assert_eq!(p50s(1_450), [100, 200, 150, 350, 100, 500, 1_300]);
+        assert_eq!(p50s(0), [100, 200, 1, 500, 100, 500, 1_300]); // 0, recorded as the histogram's 1 ns
     }
 }

@@ -120,7 +120,8 @@ pub struct Baseline {
     pub os_floor_wakeup_ns: Percentiles,
     /// Raw iceoryx2 ping-pong round trip.
     pub ipc_floor_ns: Percentiles,
-    /// The same hop by hop ([`hops`]: the echo's `step` and `publish` are 0).
+    /// The same hop by hop ([`hops`]: the echo's `take` is its receive, its `step` and
+    /// `publish` are 0).
     pub ipc_floor_hops: hops::HopPercentiles,
 }
 
@@ -480,7 +481,8 @@ pub fn table(r: &BenchReport) -> String {
     for (name, a, b) in [
         ("harness sends late (not in the trip)", &t.send_lateness, &f.send_lateness),
         ("sent → controller wakes", &t.wake, &f.wake),
-        ("wake → step done", &t.step, &f.step),
+        ("wake → inputs taken in", &t.take, &f.take),
+        ("inputs taken in → step done", &t.step, &f.step),
         ("step done → published", &t.publish, &f.publish),
         ("published → harness has it", &t.r#return, &f.r#return),
         ("round trip", &t.round_trip, &f.round_trip),

@@ -120,7 +120,7 @@ class JointReference(ctypes.Structure):
         ("fault", _u32),
         ("orientation_error", _f64),
         ("step_done_ns", _u64),
-        ("_reserved", _u64),
+        ("inputs_ns", _u64),
     ]
 
     @staticmethod
