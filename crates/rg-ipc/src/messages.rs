@@ -337,9 +337,9 @@ pub struct JointReference {
     /// ns: `cycle_start_ns → inputs_ns → step_done_ns → publish_ns` are the controller's hops
     /// of a round trip. For latency figures only (0 from a peer that does not stamp it).
     pub step_done_ns: u64,
-    /// When the cycle had taken in every setpoint that arrived and the newest joint state
-    /// (iceoryx2's receives), CLOCK_MONOTONIC ns, before its computation. For latency figures
-    /// only (0 from a peer that does not stamp it; it was a reserved zero word before).
+    /// When the cycle had taken in every setpoint that arrived (received and checked) and the
+    /// newest joint state, CLOCK_MONOTONIC ns, before its computation. For latency figures only
+    /// (0 from a peer that does not stamp it; it was a reserved zero word before).
     pub inputs_ns: u64,
 }
 

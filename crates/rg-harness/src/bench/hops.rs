@@ -9,8 +9,8 @@
 //!   lateness; the floor stamps when it sends, so 0 there). Not part of the round trip;
 //! * `wake`: sent → the controller's cycle starts (notify, the kernel's wake-up, the wait's
 //!   return);
-//! * `take`: cycle start → inputs taken in (iceoryx2's receives: every setpoint that arrived
-//!   and the newest joint state);
+//! * `take`: cycle start → inputs taken in (every setpoint that arrived, received through
+//!   iceoryx2 and offered to the stream, which checks it; the newest joint state received);
 //! * `step`: inputs taken in → step done (the stream, the step, limits, checks);
 //! * `publish`: step done → `publish_ns` (the reference filled in and stamped);
 //! * `return`: `publish_ns` → the harness has it (the send, the notify, the harness's wake);
