@@ -335,7 +335,9 @@ fn larger_exchange<const N: usize, const M: usize>(
         for i2 in i1 + 1..M {
             for k1 in 0..r {
                 for k2 in k1 + 1..r {
-                    let v = (j_r(i1, k1) * j_r(i2, k2) - j_r(i1, k2) * j_r(i2, k1)).abs();
+                    let (rows, cols) = ([i1, i2], [k1, k2]);
+                    let minor = Matrix::<2, 2>::from_fn(|a, b| j_r(rows[a], cols[b]));
+                    let v = linalg::closed_form::det(&minor).abs();
                     if v > *best {
                         *best = v;
                         let mut e = Exchange { size: 2, rows: [0; M], cols: [0; M] };
