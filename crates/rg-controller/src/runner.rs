@@ -8,12 +8,12 @@
 //! ([`Controller::offer`]), and the newest joint state → in `triggered` mode, nothing more
 //! unless a setpoint came or the setpoint timeout passed (an idle pass) → one
 //! [`Controller::cycle`] (the reference stamped `cycle_start_ns` at the wake, `inputs_ns` once
-//! the setpoints and state are in, `step_done_ns` after the cycle) → publish the reference, notify → record timing into preallocated
-//! histograms → publish telemetry → judge the pass's allocations. With a
-//! [`Recorder`] (`record_seconds > 0`) the pass also snapshots the controller when a segment
-//! starts (before the setpoints are offered), records every setpoint offered and, after
-//! publishing, the cycle; a fault that latched or SIGUSR1 hands the recording to its writer
-//! thread ([`crate::recorder`]).
+//! the setpoints and state are in, `step_done_ns` after the cycle) → publish the reference,
+//! notify → record timing into preallocated histograms → publish telemetry → judge the pass's
+//! allocations. With a [`Recorder`] (`record_seconds > 0`) the pass also snapshots the
+//! controller when a segment starts (before the setpoints are offered), records every setpoint
+//! offered and, after publishing, the cycle; a fault that latched or SIGUSR1 hands the
+//! recording to its writer thread ([`crate::recorder`]).
 //!
 //! **Allocations.** A pass's count runs from the end of the previous counted pass to the end of
 //! this one: its wait, any idle passes before it and whatever ran on the thread in between are
@@ -270,7 +270,6 @@ where
             self.state_origin = id;
         }
         let state = state_in.map(|(v, _)| v);
-        let inputs_ns = monotonic_ns();
         // Triggered: one cycle per setpoint, and a holding (STALE) cycle when none came for the
         // setpoint timeout, so a reader still sees the controller alive.
         if self.mode == Mode::Triggered
@@ -281,6 +280,7 @@ where
             return Pass::Idle;
         }
         self.last_cycle_ns = now;
+        let inputs_ns = monotonic_ns();
         let report = self.controller.cycle(now, skipped, None, state.as_ref(), &mut self.reference);
         self.reference.inputs_ns = inputs_ns;
         self.reference.step_done_ns = monotonic_ns();
