@@ -87,13 +87,13 @@ impl<const N: usize, const M: usize> Basis<N, M> {
     /// `J_a`: the columns of `j` of the basic joints.
     #[inline]
     pub fn j_a(&self, j: &Matrix<M, N>) -> Matrix<M, M> {
-        Matrix::<M, M>::from_fn(|r, c| j[(r, self.order[c])])
+        linalg::columns(j, &core::array::from_fn(|c| self.order[c]))
     }
 
     /// `J_b`: the columns of `j` of the free joints (`R = N − M` of them).
     #[inline]
     pub fn j_b<const R: usize>(&self, j: &Matrix<M, N>) -> Matrix<M, R> {
-        Matrix::<M, R>::from_fn(|r, c| j[(r, self.order[M + c])])
+        linalg::columns(j, &core::array::from_fn(|c| self.order[M + c]))
     }
 
     /// The next basis in lexicographic order of the basic set, `None` after the last.
@@ -248,7 +248,7 @@ fn scan<const N: usize, const M: usize>(j: &Matrix<M, N>) -> ([usize; M], f64) {
     let mut a: [usize; M] = core::array::from_fn(|i| i);
     let (mut best_a, mut best_d) = (a, -1.0);
     loop {
-        let d = linalg::abs_det(&Matrix::<M, M>::from_fn(|r, c| j[(r, a[c])]));
+        let d = linalg::abs_det(&linalg::columns(j, &a));
         // `>` keeps the first of equals; a NaN never wins.
         if d > best_d {
             best_a = a;

@@ -52,7 +52,7 @@ impl<const M: usize> Factor<M> {
         if columns.iter().any(|&c| c >= N) {
             return None;
         }
-        let gathered = || Matrix::<M, M>::from_fn(|r, c| a[(r, columns[c])]);
+        let gathered = || self::columns(a, columns);
         if M <= 3 {
             return Self::try_new(&gathered(), min_abs_det);
         }
@@ -112,6 +112,13 @@ impl<const M: usize> Factor<M> {
             Factor::Lu(lu) => lu.solve_array(&core::array::from_fn(|i| b[i])).into(),
         }
     }
+}
+
+/// The `M×K` matrix of the columns `columns` of `a`, in that order (RG's `J_a` and `J_b` of a
+/// basis); indexing panics on a column not below `N`, so callers check their indices first.
+#[inline]
+pub fn columns<const M: usize, const N: usize, const K: usize>(a: &Matrix<M, N>, columns: &[usize; K]) -> Matrix<M, K> {
+    Matrix::<M, K>::from_fn(|r, c| a[(r, columns[c])])
 }
 
 /// `|det A|`: closed form for `M ≤ 3`, pivoted elimination above (no permutation sign).
