@@ -101,23 +101,20 @@ impl<const N: usize> Kinematics<N, 6> for PoseTask<N> {
     /// [`Kinematics::task_step`] from the prepared frame: `[p + dp; log(exp(dφ^) R_from)]`.
     #[inline]
     fn target_step(&self, from: &Transform, delta: &Vector<6>) -> Vector<6> {
-        let r = exp_so3(&delta.fixed_rows::<3>(3).into_owned()) * from.r;
+        let r = exp_so3(&rotation_vector(delta)) * from.r;
         stack(&(from.p + delta.fixed_rows::<3>(0)), &log_so3(&r))
     }
 
     #[inline]
     fn target(&self, p: &Vector<6>) -> Transform {
-        Transform { r: exp_so3(&p.fixed_rows::<3>(3).into_owned()), p: p.fixed_rows::<3>(0).into_owned() }
+        target_frame(p, exp_so3(&rotation_vector(p)))
     }
 
     /// Both rotation matrices from one pass of the sines-and-cosines kernel.
     #[inline]
     fn targets(&self, a: &Vector<6>, b: &Vector<6>) -> (Transform, Transform) {
-        let (ra, rb) = exp_so3_pair(&a.fixed_rows::<3>(3).into_owned(), &b.fixed_rows::<3>(3).into_owned());
-        (
-            Transform { r: ra, p: a.fixed_rows::<3>(0).into_owned() },
-            Transform { r: rb, p: b.fixed_rows::<3>(0).into_owned() },
-        )
+        let (ra, rb) = exp_so3_pair(&rotation_vector(a), &rotation_vector(b));
+        (target_frame(a, ra), target_frame(b, rb))
     }
 
     /// `[p_to − p_from; log(R_to R_fromᵀ)]`.
@@ -148,6 +145,18 @@ fn linear_rows<const N: usize>(frames: &Frames<N>) -> Matrix<3, N> {
 #[inline]
 fn frame_delta(from: &Transform, to: &Transform) -> Vector<6> {
     stack(&(to.p - from.p), &log_so3(&(to.r * from.r.transpose())))
+}
+
+/// The rotation part `φ` of a pose `[x, y, z, φx, φy, φz]`.
+#[inline]
+fn rotation_vector(p: &Vector<6>) -> Vector<3> {
+    p.fixed_rows::<3>(3).into_owned()
+}
+
+/// The target frame of pose `p` given its rotation matrix `r = exp(φ^)`.
+#[inline]
+fn target_frame(p: &Vector<6>, r: Matrix<3, 3>) -> Transform {
+    Transform { r, p: p.fixed_rows::<3>(0).into_owned() }
 }
 
 fn stack(a: &Vector<3>, b: &Vector<3>) -> Vector<6> {
