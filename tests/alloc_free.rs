@@ -143,6 +143,11 @@ where
     const WARM_UP: u64 = 40;
     const COUNTED: u64 = 100_000;
     // The schedule, in ms after counting began; it ends by 600 ms, the run by COUNTED cycles.
+    let mut nan = Event::new(400, 5);
+    let mut jump = Event::new(450, 2);
+    let mut reset = Event::new(300, 3);
+    let mut replayed = Event::new(500, 3);
+    let mut second = Event::new(520, 3);
     loop {
         let t = t0.elapsed().as_millis() as u64;
         if k == WARM_UP {
@@ -156,10 +161,10 @@ where
             if k % 2 == 0 {
                 sp.flags |= Setpoint::FLAG_FEED_FORWARD;
             }
-            if counting && (400..405).contains(&t) {
+            if nan.now(counting, t) {
                 sp.target[0] = f64::NAN;
             }
-            if counting && (450..452).contains(&t) {
+            if jump.now(counting, t) {
                 // Pulled toward the reach centre: reachable, far (a jump).
                 for i in 0..M.min(3) {
                     sp.target[i] = reach.centre[i] + (sp.target[i] - reach.centre[i]) * 0.7;
@@ -173,15 +178,15 @@ where
                     sp.target[i] = reach.centre[i] + (sp.target[i] - reach.centre[i]) * 0.4;
                 }
             }
-            if counting && (300..303).contains(&t) {
+            if reset.now(counting, t) {
                 sp.flags |= Setpoint::FLAG_RESET;
             }
-            if counting && (500..503).contains(&t) {
+            if replayed.now(counting, t) {
                 // A replay of an old setpoint.
                 sp.seq = k.saturating_sub(20).max(1);
             }
             ports::send(&setpoint_pub, sp).expect("setpoint");
-            if counting && (520..523).contains(&t) {
+            if second.now(counting, t) {
                 ports::send(&second_pub, sp).expect("second source");
             }
             let _ = setpoint_ready.notify();
@@ -222,6 +227,30 @@ where
     assert!(last.q_ref.iter().all(|v| v.is_finite()));
     replay_recordings::<K, O, N, M, R>(runner, replay_model, method, &settings, &record_dir, tag);
     (seen, last, cycles)
+}
+
+/// A one-off event of [`loop_passes`]' schedule: on every pass from `at` ms for `ms` ms, and on
+/// at least [`Event::PASSES`] passes from `at` even when the thread was descheduled through the
+/// whole window (a loaded CI machine can keep it off its core for longer than a few ms).
+struct Event {
+    at: u64,
+    ms: u64,
+    fired: u32,
+}
+
+impl Event {
+    const PASSES: u32 = 3;
+
+    fn new(at: u64, ms: u64) -> Self {
+        Self { at, ms, fired: 0 }
+    }
+
+    /// Whether the event is on at `t` ms (never before counting began).
+    fn now(&mut self, counting: bool, t: u64) -> bool {
+        let on = counting && t >= self.at && (t < self.at + self.ms || self.fired < Self::PASSES);
+        self.fired += u32::from(on);
+        on
+    }
 }
 
 /// After the loop: the recorder writes its last box; every recording the run wrote replays bit
