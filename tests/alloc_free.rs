@@ -143,6 +143,7 @@ where
     const WARM_UP: u64 = 40;
     const COUNTED: u64 = 100_000;
     // The schedule, in ms after counting began; it ends by 600 ms, the run by COUNTED cycles.
+    let mut far_jump = Event::new(95, 5);
     let mut nan = Event::new(400, 5);
     let mut jump = Event::new(450, 2);
     let mut reset = Event::new(300, 3);
@@ -155,7 +156,8 @@ where
             t0 = Instant::now();
         }
         let counting = counted.is_some();
-        if k > 0 && !(counting && (100..160).contains(&t)) {
+        // The pause begins once the farther jump has gone out, however late that was.
+        if k > 0 && !(counting && (100..160).contains(&t) && far_jump.done()) {
             let target = &path[rg_harness::live::sample_index(k, sc.samples)];
             let mut sp = Setpoint::new(k, rg_rt::clock::monotonic_ns(), target.as_slice());
             if k % 2 == 0 {
@@ -170,7 +172,7 @@ where
                     sp.target[i] = reach.centre[i] + (sp.target[i] - reach.centre[i]) * 0.7;
                 }
             }
-            if counting && (95..100).contains(&t) {
+            if far_jump.now(counting, t) {
                 // A farther jump just before the pause: the reference still approaches it at
                 // the task speed when the stream goes stale (so the hold must brake; a
                 // converged reference may be exactly at rest by then).
@@ -243,6 +245,11 @@ impl Event {
 
     fn new(at: u64, ms: u64) -> Self {
         Self { at, ms, fired: 0 }
+    }
+
+    /// Whether it has been on for its least number of passes.
+    fn done(&self) -> bool {
+        self.fired >= Self::PASSES
     }
 
     /// Whether the event is on at `t` ms (never before counting began).
