@@ -3,23 +3,19 @@
 //! Compare ratios within one run; absolute times on a shared VM move from run to run.
 use std::hint::black_box;
 
+mod cases;
+
 use criterion::{criterion_group, criterion_main, Criterion};
 use rg_core::kinematics::Kinematics;
 use rg_core::linalg::{closed_form, Factor, SmallLu};
-use rg_core::objective::{JointCoordinates, JointRange, Objective};
-use rg_core::planar::Planar;
+use rg_core::objective::{JointRange, Objective};
 use rg_core::resolver::{
     PinvMethod, ProjectedGradient, PseudoInverse, ReducedGradient, Resolver, ResolverConfig, StepInput,
 };
 use rg_core::{Matrix, Vector};
 
 fn full_step(c: &mut Criterion) {
-    let arm = Planar::<4>::unit();
-    let h = JointRange::<4>::symmetric([90f64.to_radians(); 4], JointCoordinates::PlanarRelative);
-    let q = Vector::<4>::new(15f64, -15.0, 0.0, 90.0).map(f64::to_radians);
-    let p = arm.task(&q);
-    let input = StepInput { q, p_current: p, p_next: p + Vector::<2>::new(-0.002, -0.0015), alpha: 0.1 };
-    let cfg = ResolverConfig::default();
+    let cases::Planar4 { arm, h, input, cfg } = cases::planar4();
     let mut g = c.benchmark_group("step_planar4");
     let mut rg = ReducedGradient::<4, 2, 2>::new(cfg);
     g.bench_function("rg", |b| b.iter(|| rg.step(&arm, &h, black_box(&input))));
@@ -51,13 +47,9 @@ impl Kinematics<4, 2> for Affine {
 }
 
 fn algebra(c: &mut Criterion) {
-    let arm = Planar::<4>::unit();
-    let h = JointRange::<4>::symmetric([90f64.to_radians(); 4], JointCoordinates::PlanarRelative);
-    let q = Vector::<4>::new(15f64, -15.0, 0.0, 90.0).map(f64::to_radians);
-    let (p0, j0) = arm.task_jacobian(&q);
-    let lin = Affine { q0: q, p0, j0 };
-    let input = StepInput { q, p_current: p0, p_next: p0 + Vector::<2>::new(-0.002, -0.0015), alpha: 0.1 };
-    let cfg = ResolverConfig::default();
+    let cases::Planar4 { arm, h, input, cfg } = cases::planar4();
+    let (p0, j0) = arm.task_jacobian(&input.q);
+    let lin = Affine { q0: input.q, p0, j0 };
     let mut g = c.benchmark_group("algebra_planar4");
     let mut rg = ReducedGradient::<4, 2, 2>::new(cfg);
     g.bench_function("rg", |b| b.iter(|| rg.step(&lin, &h, black_box(&input))));
@@ -111,7 +103,7 @@ fn solves(c: &mut Criterion) {
 /// FK + geometric Jacobian of the 7-DOF arms (issue 3's anchors: Pinocchio's FK + frame
 /// Jacobian ≈ 0.45 µs, KDL's JntToJac ≈ 1.4 µs on this machine kind).
 fn chains(c: &mut Criterion) {
-    let q = rg_core::Vector::<7>::from_column_slice(&[0.1, -0.4, 0.3, -1.8, 0.2, 1.5, 0.7]);
+    let q = rg_core::Vector::<7>::from_column_slice(&cases::ARM_Q);
     for (name, chain) in [("panda", rg_core::chain::panda()), ("iiwa", rg_core::chain::iiwa14())] {
         c.bench_function(&format!("chain/{name}/fk_jacobian"), |b| {
             b.iter(|| chain.kinematics(std::hint::black_box(&q)))
@@ -122,7 +114,7 @@ fn chains(c: &mut Criterion) {
 /// The sines and cosines of seven joints: the platform's `sin_cos` one at a time (what each
 /// forward kinematics paid before) against [`rg_core::sincos::sin_cos_lanes`] on all seven.
 fn sincos(c: &mut Criterion) {
-    let q: [f64; 7] = [0.1, -0.4, 0.3, -1.8, 0.2, 1.5, 0.7];
+    let q = cases::ARM_Q;
     let mut g = c.benchmark_group("sincos7");
     g.bench_function("platform", |b| {
         b.iter(|| {
@@ -146,26 +138,7 @@ fn sincos(c: &mut Criterion) {
 /// `measure_error_after` is off for all of them (the issue's definition of a step; it costs one
 /// more forward kinematics); `rg_with_error_after` shows that cost.
 fn panda_steps(c: &mut Criterion) {
-    use rg_core::basis::BasisPolicy;
-    use rg_core::task::{PoseTask, PositionTask};
-    let chain = rg_core::chain::panda();
-    let h = JointRange::<7> {
-        lower: core::array::from_fn(|i| chain.limits[i].lower),
-        upper: core::array::from_fn(|i| chain.limits[i].upper),
-        coordinates: JointCoordinates::Direct,
-    };
-    let q = Vector::<7>::from_column_slice(&[0.1, -0.4, 0.3, -1.8, 0.2, 1.5, 0.7]);
-    let cfg = ResolverConfig {
-        basis: BasisPolicy::MaxVolume { hysteresis: 1.05 },
-        measure_error_after: false,
-        ..ResolverConfig::default()
-    };
-    let pose = PoseTask { chain };
-    let p = pose.task(&q);
-    let mut dp = Vector::<6>::zeros();
-    dp[0] = 1e-4;
-    dp[4] = 1e-4;
-    let input = StepInput { q, p_current: p, p_next: p + dp, alpha: 0.01 };
+    let cases::Panda { pose, pose_input: input, position, position_input, h, cfg } = cases::panda();
     let mut g = c.benchmark_group("panda_pose");
     let mut rg = ReducedGradient::<7, 6, 1>::new(cfg);
     g.bench_function("rg", |b| b.iter(|| rg.step(&pose, &h, black_box(&input))));
@@ -178,9 +151,7 @@ fn panda_steps(c: &mut Criterion) {
     let mut ps = PseudoInverse::<7, 6>::new(cfg);
     g.bench_function("ps", |b| b.iter(|| ps.step(&pose, &h, black_box(&input))));
     g.finish();
-    let position = PositionTask { chain };
-    let p = position.task(&q);
-    let input = StepInput { q, p_current: p, p_next: p + Vector::<3>::new(1e-4, 0.0, 0.0), alpha: 0.01 };
+    let input = position_input;
     let mut g = c.benchmark_group("panda_position");
     let mut rg = ReducedGradient::<7, 3, 4>::new(cfg);
     g.bench_function("rg", |b| b.iter(|| rg.step(&position, &h, black_box(&input))));
@@ -206,7 +177,7 @@ fn shared_frames(c: &mut Criterion) {
     let sum = WeightedSum { terms: &terms };
     let own = OwnKinematics(&sum);
     let position = PositionTask { chain };
-    let q = Vector::<7>::from_column_slice(&[0.1, -0.4, 0.3, -1.8, 0.2, 1.5, 0.7]);
+    let q = Vector::<7>::from_column_slice(&cases::ARM_Q);
     let p = position.task(&q);
     let input = StepInput { q, p_current: p, p_next: p + Vector::<3>::new(1e-4, 0.0, 0.0), alpha: 0.01 };
     let cfg = ResolverConfig {
