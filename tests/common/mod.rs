@@ -34,12 +34,10 @@ pub fn bin_dir() -> PathBuf {
     {
         static BUILD: std::sync::Once = std::sync::Once::new();
         BUILD.call_once(|| {
-            let release = dir.file_name().is_some_and(|n| n == "release");
+            // The profile this test was built with, from its directory: `debug` is `dev`'s.
+            let profile = dir.file_name().and_then(|n| n.to_str()).filter(|&n| n != "debug").unwrap_or("dev");
             let mut cmd = std::process::Command::new(env!("CARGO"));
-            cmd.args(["build", "-p", "rg-controller", "-p", "rg-plant", "-p", "rg-harness"]);
-            if release {
-                cmd.arg("--release");
-            }
+            cmd.args(["build", "-p", "rg-controller", "-p", "rg-plant", "-p", "rg-harness", "--profile", profile]);
             cmd.arg("--quiet");
             let status = cmd.current_dir(env!("CARGO_MANIFEST_DIR")).status().expect("cargo build");
             assert!(status.success(), "building the binaries failed");

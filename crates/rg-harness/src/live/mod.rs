@@ -191,8 +191,9 @@ fn build_siblings(dir: &Path) -> anyhow::Result<()> {
     let mut cmd = Command::new(cargo);
     cmd.args(["build", "--quiet", "-p", "rg-controller", "-p", "rg-plant"]);
     match profile {
-        "release" => {
-            cmd.arg("--release");
+        // `release-tests`: the test suite's profile (the workspace's Cargo.toml).
+        "release" | "release-tests" => {
+            cmd.args(["--profile", profile]);
         }
         "debug" => {}
         _ => return Ok(()),
