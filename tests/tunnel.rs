@@ -24,8 +24,9 @@ fn spawn(dir: &Path, bin: &str, tag: &str, args: &[&str]) -> Kid {
     Kid(Command::new(exe).args(args).stdout(Stdio::null()).stderr(log).spawn().unwrap_or_else(|e| panic!("{bin}: {e}")))
 }
 
-/// `rg-tunnel`, built first (`--locked`, release) into `target/tunnel`: it is its own workspace
-/// (Zenoh is a large build only it needs), so `cargo nextest run --workspace` does not build it.
+/// `rg-tunnel`, built first (`--locked`, its `release-tests` profile) into `target/tunnel`: it is
+/// its own workspace (Zenoh is a large build only it needs), so `cargo nextest run --workspace`
+/// does not build it.
 fn tunnel_bin() -> PathBuf {
     static BUILT: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
     BUILT
@@ -51,14 +52,14 @@ fn tunnel_bin() -> PathBuf {
                 }
             }
             let status = cmd
-                .args(["build", "--release", "--locked", "--quiet", "--manifest-path"])
+                .args(["build", "--profile", "release-tests", "--locked", "--quiet", "--manifest-path"])
                 .arg(&manifest)
                 .arg("--target-dir")
                 .arg(&target)
                 .status()
                 .expect("cargo build rg-tunnel");
             assert!(status.success(), "building rg-tunnel failed");
-            target.join("release/rg-tunnel")
+            target.join("release-tests/rg-tunnel")
         })
         .clone()
 }
