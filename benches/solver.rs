@@ -9,9 +9,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use rg_core::kinematics::Kinematics;
 use rg_core::linalg::{closed_form, Factor, SmallLu};
 use rg_core::objective::{JointRange, Objective};
-use rg_core::resolver::{
-    PinvMethod, ProjectedGradient, PseudoInverse, ReducedGradient, Resolver, ResolverConfig, StepInput,
-};
+use rg_core::resolver::{PinvMethod, ProjectedGradient, PseudoInverse, ReducedGradient, Resolver, ResolverConfig};
 use rg_core::{Matrix, Vector};
 
 fn full_step(c: &mut Criterion) {
@@ -177,14 +175,8 @@ fn shared_frames(c: &mut Criterion) {
     let sum = WeightedSum { terms: &terms };
     let own = OwnKinematics(&sum);
     let position = PositionTask { chain };
-    let q = Vector::<7>::from_column_slice(&cases::ARM_Q);
-    let p = position.task(&q);
-    let input = StepInput { q, p_current: p, p_next: p + Vector::<3>::new(1e-4, 0.0, 0.0), alpha: 0.01 };
-    let cfg = ResolverConfig {
-        basis: rg_core::basis::BasisPolicy::MaxVolume { hysteresis: 1.05 },
-        measure_error_after: false,
-        ..ResolverConfig::default()
-    };
+    let input = cases::position_input(&position);
+    let cfg = cases::arm_config();
     let mut g = c.benchmark_group("iiwa_position_h1_manip");
     let mut rg = ReducedGradient::<7, 3, 4>::new(cfg);
     g.bench_function("rg_shared_frames", |b| b.iter(|| rg.step(&position, &sum, black_box(&input))));

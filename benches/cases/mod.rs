@@ -51,11 +51,6 @@ pub fn panda() -> Panda {
         coordinates: JointCoordinates::Direct,
     };
     let q = Vector::<7>::from_column_slice(&ARM_Q);
-    let cfg = ResolverConfig {
-        basis: BasisPolicy::MaxVolume { hysteresis: 1.05 },
-        measure_error_after: false,
-        ..ResolverConfig::default()
-    };
     let pose = PoseTask { chain };
     let p = pose.task(&q);
     let mut dp = Vector::<6>::zeros();
@@ -63,7 +58,22 @@ pub fn panda() -> Panda {
     dp[4] = 1e-4;
     let pose_input = StepInput { q, p_current: p, p_next: p + dp, alpha: 0.01 };
     let position = PositionTask { chain };
-    let p = position.task(&q);
-    let position_input = StepInput { q, p_current: p, p_next: p + Vector::<3>::new(1e-4, 0.0, 0.0), alpha: 0.01 };
-    Panda { pose, pose_input, position, position_input, h, cfg }
+    let position_input = position_input(&position);
+    Panda { pose, pose_input, position, position_input, h, cfg: arm_config() }
+}
+
+/// The 7-DOF arms' step configuration: max-volume basis, no error after.
+pub fn arm_config() -> ResolverConfig {
+    ResolverConfig {
+        basis: BasisPolicy::MaxVolume { hysteresis: 1.05 },
+        measure_error_after: false,
+        ..ResolverConfig::default()
+    }
+}
+
+/// A position task's step at [`ARM_Q`]: 0.1 mm along x.
+pub fn position_input(task: &PositionTask<7>) -> StepInput<7, 3> {
+    let q = Vector::<7>::from_column_slice(&ARM_Q);
+    let p = task.task(&q);
+    StepInput { q, p_current: p, p_next: p + Vector::<3>::new(1e-4, 0.0, 0.0), alpha: 0.01 }
 }
