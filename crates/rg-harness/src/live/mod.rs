@@ -190,13 +190,13 @@ fn build_siblings(dir: &Path) -> anyhow::Result<()> {
     let profile = dir.file_name().and_then(|n| n.to_str()).unwrap_or_default();
     let mut cmd = Command::new(cargo);
     cmd.args(["build", "--quiet", "-p", "rg-controller", "-p", "rg-plant"]);
+    // Cargo builds profile `p` into `target/p`, except `dev`, into `target/debug`.
     match profile {
-        // `release-tests`: the test suite's profile (the workspace's Cargo.toml).
-        "release" | "release-tests" => {
+        "" => return Ok(()),
+        "debug" => {}
+        _ => {
             cmd.args(["--profile", profile]);
         }
-        "debug" => {}
-        _ => return Ok(()),
     }
     let status =
         cmd.current_dir(manifest_dir).status().context("running cargo build for rg-controller and rg-plant")?;
