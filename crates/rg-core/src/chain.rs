@@ -499,6 +499,15 @@ mod tests {
         assert!((i.p - Vector::<3>::new(0.0, 0.0, 0.36 + 0.42 + 0.4 + 0.126)).norm() < 1e-12, "{:?}", i.p);
     }
 
+    /// The Panda's flange at the benches' posture (`benches/cases::ARM_Q`), to the 12 digits the
+    /// README quotes for KDL's model of the same arm and ours (`benches/kdl/pinv_nso.cpp`).
+    #[test]
+    fn the_panda_pose_at_the_benches_posture_is_the_one_kdl_gives() {
+        let p = panda().pose(&q_samples()[1]).p;
+        let kdl = Vector::<3>::new(0.367688184830, 0.215304554253, 0.695519269181);
+        assert!((p - kdl).amax() <= 5e-13, "{p:?}");
+    }
+
     /// Central differences of the pose: linear rows from the position, angular rows from
     /// `vee(dR · Rᵀ)`.
     #[test]
