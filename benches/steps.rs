@@ -134,7 +134,7 @@ fn main() -> Result<()> {
     }
 
     report(&args, &entries, &mut times);
-    let pose = rg_core::chain::panda().pose(&rg_core::Vector::<7>::from_column_slice(&cases::ARM_Q));
+    let pose = panda.pose.chain.pose(&panda.pose_input.q);
     println!(
         "panda end pose at {:?}: p = ({:.12}, {:.12}, {:.12}), R00 R10 R22 = {:.9} {:.9} {:.9}",
         cases::ARM_Q,
