@@ -7,8 +7,10 @@
 //! are the same hops as the controller's. The pinger here does what the harness does in
 //! the triggered phase: at each setpoint period publish a setpoint, notify, block on
 //! `reference_ready`, receive the answer.
-//! Same payload sizes (136 B out, 168 B back), same service settings, same wake-up path, same
-//! machine and moment: triggered end-to-end minus this is what the controller adds.
+//! Same payload sizes (136 B out, 168 B back), same service settings, same wake-up path (both
+//! sides wait with `ports::wait_for_event`, the `ppoll` and drain the controller's and the
+//! harness's waits use), same machine and moment: triggered end-to-end minus this is what the
+//! controller adds.
 use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
@@ -35,7 +37,7 @@ pub fn echo(instance: &str, cpu: Option<usize>) -> anyhow::Result<()> {
     let reference_ready = ports::notifier(&services.reference_ready)?;
     let mut r = JointReference::default();
     while !rg_rt::signal::termination_requested() {
-        let _ = setpoint_ready.timed_wait_all(|_| {}, Duration::from_millis(10));
+        ports::wait_for_event(&setpoint_ready, Duration::from_millis(10));
         let woke = monotonic_ns();
         if let Some(sp) = ports::newest(&setpoint_sub) {
             r.seq += 1;
@@ -87,7 +89,7 @@ pub fn ping(instance: &str, duration: Duration, period: Duration) -> anyhow::Res
         let _ = setpoint_ready.notify();
         let by = Instant::now() + Duration::from_secs(5);
         'answer: loop {
-            let _ = reference_ready.timed_wait_all(|_| {}, Duration::from_millis(5));
+            ports::wait_for_event(&reference_ready, Duration::from_millis(5));
             while let Ok(Some(r)) = reference_sub.receive() {
                 if r.setpoint_seq == seq {
                     let got = monotonic_ns();
