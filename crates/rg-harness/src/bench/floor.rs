@@ -4,13 +4,17 @@
 //! `setpoint_ready`, takes the newest `Setpoint` and answers at once with a `JointReference`
 //! carrying its `seq` — no kinematics, no checks, no joint state. It stamps `cycle_start_ns`
 //! when it wakes and the other three once the setpoint is in, so its wake-up and its receive
-//! are the same hops as the controller's. The pinger here does what the harness does in
-//! the triggered phase: at each setpoint period publish a setpoint, notify, block on
-//! `reference_ready`, receive the answer.
+//! are the same hops as the controller's. The pinger ([`ping_until`]) runs in the harness during
+//! the triggered phase, beside the live stream: once a period a little longer than the
+//! setpoints' (so that the two streams' phases sweep through each other), publish a setpoint,
+//! notify, block on `reference_ready`, receive the answer; [`super::hops::apart`] then keeps
+//! each stream's round trips that the other stayed clear of.
 //! Same payload sizes (136 B out, 168 B back), same service settings, same wake-up path (both
 //! sides wait with `ports::wait_for_event`, the `ppoll` and drain the controller's and the
-//! harness's waits use), same machine and moment: triggered end-to-end minus this is what the
+//! harness's waits use), same machine, same moments, same neighbouring processes (the
+//! controller's plant runs through both): triggered round trip minus this is what the
 //! controller adds.
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
@@ -18,7 +22,7 @@ use rg_ipc::ports::{self, Services};
 use rg_ipc::{JointReference, ServiceNames, Setpoint};
 use rg_rt::clock::monotonic_ns;
 
-use super::hops::Hops;
+use super::hops::Trip;
 
 /// Run the echo side until SIGINT/SIGTERM, pinned to `cpu` if given (the controller's rule).
 pub fn echo(instance: &str, cpu: Option<usize>) -> anyhow::Result<()> {
@@ -54,10 +58,10 @@ pub fn echo(instance: &str, cpu: Option<usize>) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Ping the echo on `instance` for `duration`, one ping per `period` (on an absolute-deadline
-/// clock, so both sides are asleep when a ping arrives, as in the triggered phase): the hops of
-/// each round trip, setpoint published → answer received ([`Hops`]).
-pub fn ping(instance: &str, duration: Duration, period: Duration) -> anyhow::Result<Hops> {
+/// Ping the echo on `instance` once a `period` (on an absolute-deadline clock, so both sides
+/// are asleep when a ping arrives, as in the triggered phase) until `stop` is set: each
+/// answered ping as a trip, setpoint published → answer received (its stamp is its send time).
+pub fn ping_until(instance: &str, period: Duration, stop: &AtomicBool) -> anyhow::Result<Vec<Trip>> {
     let names = ServiceNames::new(instance)?;
     let node = ports::open_node(&format!("rg-ping.{instance}")).context("creating the node")?;
     let services = Services::open(&node, &names).context("opening the services")?;
@@ -75,13 +79,12 @@ pub fn ping(instance: &str, duration: Duration, period: Duration) -> anyhow::Res
             std::thread::sleep(Duration::from_millis(2));
         }
     }
-    let mut hops = Hops::default();
-    let end = Instant::now() + duration;
+    let mut trips = Vec::new();
     let mut seq = 0u64;
     // A few unmeasured pings first: the first exchanges map the peers' segments.
     let warm_up = 20;
     let mut clock = rg_rt::clock::PeriodicClock::new(period);
-    while Instant::now() < end {
+    while !stop.load(Ordering::Relaxed) {
         clock.wait();
         seq += 1;
         let sent = monotonic_ns();
@@ -94,7 +97,7 @@ pub fn ping(instance: &str, duration: Duration, period: Duration) -> anyhow::Res
                 if r.setpoint_seq == seq {
                     let got = monotonic_ns();
                     if seq > warm_up {
-                        hops.record(sent, sent, &r, got);
+                        trips.push((sent, sent, *r, got));
                     }
                     break 'answer;
                 }
@@ -102,5 +105,5 @@ pub fn ping(instance: &str, duration: Duration, period: Duration) -> anyhow::Res
             anyhow::ensure!(Instant::now() < by, "no answer to ping {seq} within 5 s");
         }
     }
-    Ok(hops)
+    Ok(trips)
 }

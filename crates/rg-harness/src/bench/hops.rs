@@ -28,6 +28,44 @@ use serde::Serialize;
 
 use crate::live::{self, Recording};
 
+/// One answered setpoint: `(stamp_ns, sent_ns, reference, received_ns)`.
+pub type Trip = (u64, u64, JointReference, u64);
+
+/// A run's first answers to each setpoint ([`live::first_answers`]) as trips, each setpoint's
+/// send time looked up by its stamp in [`Recording::sent_ns`].
+pub fn trips_of_run(rec: &Recording) -> Vec<Trip> {
+    let sent: BTreeMap<u64, u64> = rec.sent_ns.iter().copied().collect();
+    live::first_answers(rec)
+        .filter_map(|(r, received)| sent.get(&r.setpoint_stamp_ns).map(|&s| (r.setpoint_stamp_ns, s, *r, *received)))
+        .collect()
+}
+
+/// The trips of `a` that no trip of `b` comes within `guard_ns` of: `a`'s `[sent, received]`
+/// widened by `guard_ns` on both sides overlaps no `[sent, received]` of `b`. For two streams
+/// of round trips interleaved on one machine, each measured only where the other was not
+/// running (`apart(a, b, g)` and `apart(b, a, g)` drop the same pairs).
+pub fn apart<'a>(a: &'a [Trip], b: &[Trip], guard_ns: u64) -> Vec<&'a Trip> {
+    let mut spans: Vec<(u64, u64)> = b.iter().map(|t| (t.1, t.3)).collect();
+    spans.sort_unstable();
+    // reach[i]: the latest end among the first i + 1 spans by start.
+    let reach: Vec<u64> = spans
+        .iter()
+        .scan(0, |r, &(_, end)| {
+            *r = end.max(*r);
+            Some(*r)
+        })
+        .collect();
+    a.iter()
+        .filter(|t| {
+            let (from, to) = (t.1.saturating_sub(guard_ns), t.3.saturating_add(guard_ns));
+            match spans.partition_point(|&(start, _)| start <= to) {
+                0 => true,
+                n => reach[n - 1] < from,
+            }
+        })
+        .collect()
+}
+
 /// Per-hop histograms of the answered setpoints.
 #[derive(Debug, Default)]
 pub struct Hops {
@@ -81,17 +119,18 @@ impl Hops {
         self.round_trip.record(received_ns.saturating_sub(sent_ns));
     }
 
-    /// The hops of a run's first answers to each setpoint ([`live::first_answers`]), each
-    /// setpoint's send time looked up by its stamp in [`Recording::sent_ns`].
-    pub fn of_run(rec: &Recording) -> Self {
-        let sent: BTreeMap<u64, u64> = rec.sent_ns.iter().copied().collect();
+    /// The hops of `trips`.
+    pub fn of_trips<'a>(trips: impl IntoIterator<Item = &'a Trip>) -> Self {
         let mut hops = Self::default();
-        for (r, received) in live::first_answers(rec) {
-            if let Some(&sent_ns) = sent.get(&r.setpoint_stamp_ns) {
-                hops.record(r.setpoint_stamp_ns, sent_ns, r, *received);
-            }
+        for (stamp_ns, sent_ns, r, received_ns) in trips {
+            hops.record(*stamp_ns, *sent_ns, r, *received_ns);
         }
         hops
+    }
+
+    /// The hops of a run's first answers to each setpoint ([`trips_of_run`]).
+    pub fn of_run(rec: &Recording) -> Self {
+        Self::of_trips(&trips_of_run(rec))
     }
 
     /// The percentiles of every hop.
@@ -139,5 +178,21 @@ mod tests {
         };
         assert_eq!(p50s(1_450), [100, 200, 150, 350, 100, 500, 1_300]);
         assert_eq!(p50s(0), [100, 200, 1, 500, 100, 500, 1_300]); // 0, recorded as the histogram's 1 ns
+    }
+
+    /// A trip is kept only if no trip of the other stream comes within the guard of it, on
+    /// either side, whatever order the other stream's trips come in.
+    #[test]
+    fn apart_keeps_the_trips_the_other_stream_stays_clear_of() {
+        let t = |sent, received| (sent, sent, JointReference::default(), received);
+        let a = [t(1_000, 1_100), t(2_000, 2_100), t(3_000, 3_100), t(4_000, 4_100), t(5_000, 5_100)];
+        // Overlaps the 2nd; ends 40 before the 3rd; starts 40 after the 4th; a long one
+        // listed first that covers the 5th.
+        let b = [t(4_900, 5_300), t(2_050, 2_060), t(2_900, 2_960), t(4_140, 4_200)];
+        let sent = |v: Vec<&Trip>| v.iter().map(|t| t.1).collect::<Vec<_>>();
+        assert_eq!(sent(apart(&a, &b, 0)), [1_000, 3_000, 4_000]);
+        assert_eq!(sent(apart(&a, &b, 50)), [1_000]);
+        assert_eq!(sent(apart(&b, &a, 50)), Vec::<u64>::new());
+        assert_eq!(sent(apart(&a, &[], 50)), [1_000, 2_000, 3_000, 4_000, 5_000]);
     }
 }

@@ -6,10 +6,12 @@
 //!    clocked, an [OS-floor probe](probe) at the same rate and with the same pinning and priority
 //!    running alongside;
 //! 2. **triggered**: controller in `triggered` mode (one cycle per arriving setpoint), setpoints
-//!    at `harness.setpoint_rate_hz`, so end-to-end is processing + IPC only;
-//! 3. **IPC floor**: [`floor`]'s raw ping-pong over the same services and payloads, at the same
-//!    setpoint rate;
-//! 4. **compare** (`--compare CONFIG`, repeatable): each further job clocked at the same rates,
+//!    at `harness.setpoint_rate_hz`, so end-to-end is processing + IPC only; and in the same
+//!    seconds the **IPC floor**, [`floor`]'s raw ping-pong over the same services and payloads
+//!    at about the same rate, interleaved with the setpoints (each round trip kept only where
+//!    the other stream stayed clear of it, [`hops::apart`]), so that the two are measured at the
+//!    same moments with the same neighbours running;
+//! 3. **compare** (`--compare CONFIG`, repeatable): each further job clocked at the same rates,
 //!    for its compute time beside the main job's (e.g. the Panda's pose cycle beside the
 //!    planar arm's), in `compute_by_job`.
 //!
@@ -18,6 +20,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use anyhow::{bail, Context as _};
@@ -109,7 +112,8 @@ pub struct Triggered {
     pub end_to_end: Percentiles,
     /// Wake-up → reference published.
     pub compute: Percentiles,
-    /// The round trip hop by hop, from the setpoint's real send ([`hops`]).
+    /// The round trip hop by hop, from the setpoint's real send ([`hops`]), of the setpoints
+    /// whose round trip no ping came within 50 µs of.
     pub hops: hops::HopPercentiles,
 }
 
@@ -118,7 +122,8 @@ pub struct Triggered {
 pub struct Baseline {
     /// The OS-floor probe at the first fixed rate.
     pub os_floor_wakeup_ns: Percentiles,
-    /// Raw iceoryx2 ping-pong round trip.
+    /// Raw iceoryx2 ping-pong round trip, interleaved with the triggered phase's setpoints:
+    /// the pings no setpoint's round trip came within 50 µs of.
     pub ipc_floor_ns: Percentiles,
     /// The same hop by hop ([`hops`]: the echo's `take` is its receive, its `step` and
     /// `publish` are 0).
@@ -162,6 +167,16 @@ pub struct BenchReport {
     /// Files written, relative to the output directory.
     pub files: Vec<String>,
 }
+
+/// The floor's pings come once every `PING_PERIOD_STRETCH` setpoint periods: a little slower
+/// than the setpoints, so that over 61 pings the ping's phase in the setpoint period sweeps
+/// the whole period once, instead of sitting wherever the two clocks happened to start.
+const PING_PERIOD_STRETCH: f64 = 1.0 + 1.0 / 61.0;
+
+/// A triggered round trip and a ping closer than this to each other are both left out: on a
+/// shared core each would wait on the other's tail (the controller's telemetry after its
+/// notify, the pinger's receive).
+const INTERLEAVE_GUARD_NS: u64 = 50_000;
 
 fn ratio(a: u64, b: u64) -> f64 {
     if b == 0 {
@@ -349,7 +364,7 @@ pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
             });
         }
     }
-    eprintln!("rg-harness bench: phase triggered ({:.0} s) …", opts.duration_s);
+    eprintln!("rg-harness bench: phase triggered, with the IPC floor interleaved ({:.0} s) …", opts.duration_s);
     let cfg = phase_config(
         &opts.config,
         out,
@@ -362,12 +377,7 @@ pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
     )?;
     // Setpoints at the configured rate (not back to back): the controller is asleep when each
     // arrives, as it is next to a real setpoint source, and as the echo is for the floor.
-    let triggered = live::run_recorded(&live_opts(cfg, "triggered", format!("{}_triggered", opts.instance)))?;
-    let tm = live::histograms(&triggered.config, &triggered.recording);
-    write_hgrm(out, "triggered", &mut files, "end_to_end", &tm.end_to_end)?;
-    write_hgrm(out, "triggered", &mut files, "compute", &tm.compute)?;
-
-    eprintln!("rg-harness bench: phase ipc_floor ({:.0} s) …", opts.duration_s);
+    // The floor's echo answers pings in the same seconds (interleaved, see `floor`).
     let floor_instance = format!("{}_ipcfloor", opts.instance);
     let exe = std::env::current_exe().context("locating rg-harness")?;
     let mut echo_cmd = Command::new(exe);
@@ -377,18 +387,28 @@ pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
         echo_cmd.args(["--cpu", &cpu.to_string()]);
     }
     let mut echo = echo_cmd.spawn().context("starting the echo process")?;
-    let rtt = floor::ping(
-        &floor_instance,
-        Duration::from_secs_f64(opts.duration_s),
-        Duration::from_secs_f64(1.0 / base.harness.setpoint_rate_hz),
-    );
+    let ping_period = Duration::from_secs_f64(PING_PERIOD_STRETCH / base.harness.setpoint_rate_hz);
+    let stop = AtomicBool::new(false);
+    let (triggered, pings) = std::thread::scope(|s| {
+        let pinger = s.spawn(|| floor::ping_until(&floor_instance, ping_period, &stop));
+        let triggered = live::run_recorded(&live_opts(cfg, "triggered", format!("{}_triggered", opts.instance)));
+        stop.store(true, Ordering::Relaxed);
+        let pings = pinger.join().unwrap_or_else(|_| Err(anyhow::anyhow!("the pinger thread panicked")));
+        (triggered, pings)
+    });
     // SAFETY: kill(2) on our own child.
     unsafe { libc::kill(echo.id() as libc::pid_t, libc::SIGTERM) };
     let _ = echo.wait();
-    let floor_hops = rtt?;
+    let triggered = triggered?;
+    let pings = pings.context("the IPC floor's pings")?;
+    let tm = live::histograms(&triggered.config, &triggered.recording);
+    write_hgrm(out, "triggered", &mut files, "end_to_end", &tm.end_to_end)?;
+    write_hgrm(out, "triggered", &mut files, "compute", &tm.compute)?;
+    let trips = hops::trips_of_run(&triggered.recording);
+    let trig_hops = hops::Hops::of_trips(hops::apart(&trips, &pings, INTERLEAVE_GUARD_NS));
+    let floor_hops = hops::Hops::of_trips(hops::apart(&pings, &trips, INTERLEAVE_GUARD_NS));
     let rtt = floor_hops.round_trip.clone();
     write_hgrm(out, "", &mut files, "ipc_floor", &rtt)?;
-    let trig_hops = hops::Hops::of_run(&triggered.recording);
     write_hgrm(out, "triggered", &mut files, "round_trip", &trig_hops.round_trip)?;
 
     let e2e = tm.end_to_end.percentiles();
@@ -475,7 +495,7 @@ pub fn table(r: &BenchReport) -> String {
     }
     row("triggered end-to-end (from the nominal stamp)".into(), &r.triggered.end_to_end);
     row("triggered compute".into(), &r.triggered.compute);
-    row("IPC floor (ping-pong round trip)".into(), &r.baseline.ipc_floor_ns);
+    row("IPC floor (ping-pong round trip, interleaved)".into(), &r.baseline.ipc_floor_ns);
     let _ = writeln!(s, "round trip by hop, p50 / p99 µs         triggered           IPC floor");
     let (t, f) = (&r.triggered.hops, &r.baseline.ipc_floor_hops);
     for (name, a, b) in [
