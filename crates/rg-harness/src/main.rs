@@ -70,7 +70,7 @@ enum Command {
         stream_jitter_us: f64,
     },
     /// Latency and jitter suite: fixed-rate at 1 kHz and 10 kHz with an OS-floor probe alongside,
-    /// triggered, and a raw iceoryx2 ping-pong floor; one report (README "Measuring").
+    /// triggered with a raw iceoryx2 ping-pong floor interleaved; one report (README "Measuring").
     Bench {
         /// System configuration of the fixed-rate job.
         #[arg(long, default_value = "config/default.toml")]
