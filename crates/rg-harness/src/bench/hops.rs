@@ -128,11 +128,6 @@ impl Hops {
         hops
     }
 
-    /// The hops of a run's first answers to each setpoint ([`trips_of_run`]).
-    pub fn of_run(rec: &Recording) -> Self {
-        Self::of_trips(&trips_of_run(rec))
-    }
-
     /// The percentiles of every hop.
     pub fn percentiles(&self) -> HopPercentiles {
         HopPercentiles {
@@ -172,7 +167,7 @@ mod tests {
                 first_setpoint_ns: 1_000,
                 ..Recording::default()
             };
-            let p = Hops::of_run(&rec).percentiles();
+            let p = Hops::of_trips(&trips_of_run(&rec)).percentiles();
             assert_eq!(p.round_trip.count, 1);
             [p.send_lateness, p.wake, p.take, p.step, p.publish, p.r#return, p.round_trip].map(|x| x.p50)
         };
