@@ -108,6 +108,7 @@ where
         rate_hz: 100_000.0,
         max_joint_velocity: 250.0,
         max_joint_acceleration: 1e7,
+        max_joint_jerk: 1e13,
         max_task_speed: 50.0,
         setpoint_timeout_ms: 20.0,
         interpolation_delay_ms: 2.0,

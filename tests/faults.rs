@@ -47,7 +47,8 @@ fn check_safe(report: &Value) {
 }
 
 /// The paper replay's limits (a joint may move 0.25 rad per cycle: the paper's steps).
-const REPLAY: &str = "max_joint_velocity = 250.0\nmax_joint_acceleration = 1e6\nmax_task_speed = 50.0";
+const REPLAY: &str =
+    "max_joint_velocity = 250.0\nmax_joint_acceleration = 1e6\nmax_joint_jerk = 1e12\nmax_task_speed = 50.0";
 /// A real arm's limits: 3 rad/s (3 mrad per cycle at 1 kHz), 30 rad/s² (the default), 1 unit/s.
 const REALISTIC: &str = "max_joint_velocity = 3.0\nmax_task_speed = 1.0";
 
@@ -342,8 +343,10 @@ fn a_killed_harness_takes_its_children_down_cleanly() {
         .stderr(std::fs::File::create(dir.join("harness.log")).expect("log"))
         .spawn()
         .expect("rg-harness"));
+    // Up means cycling: the controller publishes once the plant's first joint state came.
+    let watch = rg_ipc::ports::subscriber(&services.reference, 4).expect("sub");
     let start = Instant::now();
-    while publishers() < 2 {
+    while publishers() < 2 || rg_ipc::ports::newest(&watch).is_none() {
         assert!(start.elapsed() < Duration::from_secs(30), "the harness's children did not come up");
         std::thread::sleep(Duration::from_millis(5));
     }

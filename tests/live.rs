@@ -47,11 +47,14 @@ fn closed_loop_with_a_servo_plant_stays_bounded() {
     .expect("config");
     let report = harness_run(&config, &common::unique_instance("closed"), &dir.join("out"), &[]);
     check_clean_run(&report);
-    // The servo lags the reference, and a real arm's limits (3 rad/s, 30 rad/s², 1 unit/s) slow
-    // the reference on the cosine-timed path (peak speed π/2 of the mean), so the task error is
-    // larger than in open loop (0.14 measured), but bounded, and closed by the end.
+    // The servo lags the reference, and a real arm's limits (3 rad/s, 30 rad/s², 10 000 rad/s³,
+    // 1 unit/s) slow the reference on the cosine-timed path (peak speed π/2 of the mean), so the
+    // task error is larger than in open loop (0.14 measured with the acceleration bound alone;
+    // 0.006-0.013 with the jerk bound, whose approach does not overshoot), but bounded, and
+    // nearly closed by the end (1.7e-5 once: the approach without overshoot is slower than
+    // the deadbeat one that used to swing through the target).
     assert!(f(&report, "/tracking/max_task_error") < 0.25, "{report:#}");
-    assert!(f(&report, "/tracking/final_task_error") < 1e-6, "{report:#}");
+    assert!(f(&report, "/tracking/final_task_error") < 1e-4, "{report:#}");
 }
 
 #[test]
@@ -243,4 +246,37 @@ fn the_monitor_shows_a_running_controller_without_disturbing_it() {
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).expect("report")).expect("JSON");
     check_clean_run(&report);
+}
+
+/// With no plant or servo driver the controller publishes nothing: it waits for the robot's
+/// posture, and after `start_timeout_ms` ends start-up with exit 3 and a message that says what
+/// to do. (Nothing is timed here: the timeout only ends the wait.)
+#[test]
+fn a_controller_with_no_joint_state_publishes_nothing_and_exits_3() {
+    let dir = common::temp_dir("live-nostate");
+    let instance = common::unique_instance("nostate");
+    let config = dir.join("nostate.toml");
+    let paper = common::config_dir().join("paper/fig2.toml");
+    std::fs::write(
+        &config,
+        format!(
+            "scenario = {:?}\n[controller]\nstart_timeout_ms = 300.0\nrecord_seconds = 0.0\n",
+            paper.to_string_lossy()
+        ),
+    )
+    .expect("config");
+    let names = rg_ipc::ServiceNames::new(&instance).expect("name");
+    let node = rg_ipc::ports::open_node("nostate-watch").expect("node");
+    let services = rg_ipc::ports::Services::open(&node, &names).expect("services");
+    let watch = rg_ipc::ports::subscriber(&services.reference, rg_ipc::ports::Services::RECORD_BUFFER).expect("sub");
+    let out = Command::new(common::bin_dir().join("rg-controller"))
+        .arg("--config")
+        .arg(&config)
+        .args(["--instance", &instance])
+        .output()
+        .expect("rg-controller");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{stderr}");
+    assert!(stderr.contains("no valid joint state") && stderr.contains("start = \"scenario\""), "{stderr}");
+    assert!(rg_ipc::ports::newest(&watch).is_none(), "a reference was published before the robot's posture");
 }

@@ -113,6 +113,10 @@ fn the_controller_runs_with_a_python_planner_and_a_python_servo_driver() {
     let py = python();
     let dir = common::temp_dir("python-peer");
     let examples = python_dir().join("examples");
+    // The robot stands at fig2's start posture: the driver publishes it before any reference,
+    // and the controller (start = "measured") starts there.
+    let sc = rg_config::Scenario::load(&common::config_dir().join("paper/fig2.toml")).expect("fig2");
+    let start: Vec<String> = sc.start_rad().iter().map(|v| format!("{v:?}")).collect();
     for (tag, fault_at) in [("clean", None), ("fault", Some("2.0"))] {
         let instance = common::unique_instance(&format!("python_{tag}"));
         let config = write_config(&dir, &instance);
@@ -126,7 +130,7 @@ fn the_controller_runs_with_a_python_planner_and_a_python_servo_driver() {
         let mut driver_cmd = Command::new(&py);
         driver_cmd
             .arg(examples.join("servo_driver.py"))
-            .args(["--instance", &instance, "--duration", "6", "--out"])
+            .args(["--instance", &instance, "--duration", "6", "--start", &start.join(","), "--out"])
             .arg(&driver_out)
             .env("PYTHONPATH", python_dir());
         if let Some(t) = fault_at {
@@ -152,6 +156,8 @@ fn the_controller_runs_with_a_python_planner_and_a_python_servo_driver() {
         // The defaults: 3 rad/s and 30 rad/s² at 1 kHz.
         assert!(d["max_step"].as_f64().expect("step") <= 3e-3 * (1.0 + 1e-9), "{tag}: {d}");
         assert!(d["max_step_change"].as_f64().expect("change") <= 3e-5 * (1.0 + 1e-6) + 1e-12, "{tag}: {d}");
+        // And 10 000 rad/s³.
+        assert!(d["max_step_jerk"].as_f64().expect("jerk") <= 1e-5 * (1.0 + 1e-6) + 1e-12, "{tag}: {d}");
         let answered = d["last_setpoint_seq"].as_u64().expect("seq");
         match fault_at {
             None => {

@@ -131,8 +131,9 @@ fn any_stream() -> impl Strategy<Value = Stream> {
 }
 
 /// Feed `events` to a controller of `model`, then stop it: every reference finite, inside the
-/// joint limits, within each joint's velocity bound of the previous one and its acceleration
-/// bound of the previous step, and the guard never steps in.
+/// joint limits, within each joint's velocity bound of the previous one, its acceleration bound
+/// of the previous step and its jerk bound of the previous change of step (libfranka's rule),
+/// and the guard never steps in.
 fn drive<K, O, const N: usize, const M: usize, const R: usize>(
     sc: &Scenario,
     model: Model<K, O, N, M>,
@@ -157,26 +158,39 @@ where
     let limiter = *ctl.limiter();
     let mut prev = *ctl.q();
     let mut prev_step = rg_core::Vector::<N>::zeros();
+    let mut prev_change = rg_core::Vector::<N>::zeros();
     let mut now = 0u64;
     let mut seq = 0i64;
     let mut r = JointReference::default();
-    let check = |r: &JointReference, prev: &mut rg_core::Vector<N>, prev_step: &mut rg_core::Vector<N>| {
+    let check = |r: &JointReference,
+                 prev: &mut rg_core::Vector<N>,
+                 prev_step: &mut rg_core::Vector<N>,
+                 prev_change: &mut rg_core::Vector<N>| {
         let q = rg_core::Vector::<N>::from_fn(|i, _| r.q_ref[i]);
         prop_assert!(q.iter().all(|v| v.is_finite()), "{:?}", q);
         for i in 0..N {
             let step = q[i] - prev[i];
             prop_assert!(step.abs() <= limiter.max_step[i] * (1.0 + 1e-9), "joint {} step {}", i + 1, step);
-            let change = (step - prev_step[i]).abs();
+            let change = step - prev_step[i];
             prop_assert!(
-                change <= limiter.max_step_change[i] * (1.0 + 1e-9) + 1e-12,
+                change.abs() <= limiter.max_step_change[i] * (1.0 + 1e-9) + 1e-12,
                 "joint {} change of step {} over {}",
                 i + 1,
                 change,
                 limiter.max_step_change[i]
             );
+            let jerk = (change - prev_change[i]).abs();
+            prop_assert!(
+                jerk <= limiter.max_step_jerk[i] * (1.0 + 1e-9) + 1e-12,
+                "joint {} jerk step {} over {}",
+                i + 1,
+                jerk,
+                limiter.max_step_jerk[i]
+            );
         }
         prop_assert!(limiter.margin(&q) >= -1e-9, "outside the limits: margin {}", limiter.margin(&q));
         prop_assert!(r.task_error.is_finite() && r.orientation_error.is_finite());
+        *prev_change = q - *prev - *prev_step;
         *prev_step = q - *prev;
         *prev = q;
         Ok(())
@@ -206,7 +220,7 @@ where
             Event::Pause(ms) => now += ms * 1_000_000,
         }
         ctl.cycle(now, skipped, sp.as_ref(), st.as_ref(), &mut r);
-        check(&r, &mut prev, &mut prev_step)?;
+        check(&r, &mut prev, &mut prev_step, &mut prev_change)?;
     }
     // Shut down: the arm brakes to rest within the same bounds.
     ctl.request_stop();
@@ -214,7 +228,7 @@ where
     while !ctl.at_rest() {
         now += 1_000_000;
         ctl.cycle(now, 0, None, None, &mut r);
-        check(&r, &mut prev, &mut prev_step)?;
+        check(&r, &mut prev, &mut prev_step, &mut prev_change)?;
         cycles += 1;
         prop_assert!(cycles < 2000, "still moving after 2 s of braking");
     }
@@ -272,7 +286,8 @@ proptest! {
             Just("rate_hz"), Just("alpha"), Just("state_timeout_ms"), Just("setpoint_timeout_ms"),
             Just("max_task_speed"), Just("max_rotation_speed"), Just("max_joint_velocity"),
             Just("plant_lost_cycles"), Just("spin_us"), Just("fifo_priority"), Just("overrun_fault_periods"),
-            Just("max_joint_acceleration"), Just("interpolation_delay_ms"), Just("max_extrapolation_ms"),
+            Just("max_joint_acceleration"), Just("max_joint_jerk"), Just("interpolation_delay_ms"),
+            Just("max_extrapolation_ms"),
         ],
         value in prop_oneof![
             Just("0".to_string()), Just("-1.0".to_string()), Just("nan".to_string()), Just("inf".to_string()),
@@ -309,7 +324,8 @@ fn documented_range(key: &str, value: &str) -> bool {
         | "max_task_speed"
         | "max_rotation_speed"
         | "max_joint_velocity"
-        | "max_joint_acceleration" => positive,
+        | "max_joint_acceleration"
+        | "max_joint_jerk" => positive,
         // With the default setpoint timeout (100 ms), the other one 0.
         "interpolation_delay_ms" | "max_extrapolation_ms" => float.is_some_and(|v| (0.0..100.0).contains(&v)),
         "plant_lost_cycles" => integer.is_some_and(|v| (1..=u32::MAX as i64).contains(&v)),

@@ -97,7 +97,7 @@ fn hundred_thousand_rg_steps_on_the_panda_pose_task_allocate_nothing() {
 /// toward mid-range and settles on a repeatable path with every joint ≥ 0.1 rad inside.
 #[test]
 fn rg_with_h1_stays_inside_the_limits_on_a_6d_circle_where_ps_leaves_them() {
-    use rg_core::limits::JointLimiter;
+    use rg_core::limits::{JointLimiter, Motion};
     use rg_core::objective::Zero;
     use rg_core::resolver::PseudoInverse;
     let chain = panda();
@@ -121,7 +121,8 @@ fn rg_with_h1_stays_inside_the_limits_on_a_6d_circle_where_ps_leaves_them() {
     let mut ps = PseudoInverse::<7, 6>::new(cfg);
     let limiter = JointLimiter::new(&chain.limits, 1e-3);
     let (mut q_rg, mut q_ps) = (q0, q0);
-    let mut dq_rg = Vector::<7>::zeros();
+    let mut motion = Motion::at_rest(q0);
+    let mut candidate = q0;
     let (mut rg_margin, mut ps_margin, mut worst_error, mut min_scale, mut clamps) =
         (f64::INFINITY, f64::INFINITY, 0f64, 1f64, 0);
     let mut lap_ends = vec![];
@@ -129,8 +130,9 @@ fn rg_with_h1_stays_inside_the_limits_on_a_6d_circle_where_ps_leaves_them() {
         let input = StepInput { q: q_rg, p_current: target(k), p_next: target(k + 1), alpha: 0.1 };
         let out = rg.step(&task, &h, &input);
         assert_eq!(out.status, StepStatus::Ok);
-        let limited = limiter.limit(&q_rg, &dq_rg, &out.q_next);
-        dq_rg = limited.q_next - q_rg;
+        let limited = limiter.limit(&motion, &out.q_next, &(out.q_next - candidate));
+        candidate = out.q_next;
+        motion = motion.then(limited.q_next);
         clamps += (limited.clamped != 0) as usize;
         min_scale = min_scale.min(out.scale * limited.scale);
         q_rg = limited.q_next;

@@ -106,6 +106,7 @@ pub fn check_clean_run(report: &Value) {
     assert_eq!(u(report, "/guard_trips"), 0);
     assert_eq!(u(report, "/safety/step_violations"), 0, "a joint faster than its bound");
     assert_eq!(u(report, "/safety/acceleration_violations"), 0, "a joint accelerating more than its bound");
+    assert_eq!(u(report, "/safety/jerk_violations"), 0, "a joint's jerk over its bound");
     assert!(u(report, "/setpoints_answered") > 0);
     assert!(u(report, "/states_received") > 0, "the plant published");
     assert_eq!(u(report, "/status_counts/shutdown"), 1);

@@ -44,19 +44,22 @@ pub struct JointBounds<const N: usize> {
     pub velocity: [f64; N],
     /// Acceleration limits, rad/s² (`+∞`: only the controller's cap applies).
     pub acceleration: [f64; N],
+    /// Jerk limits, rad/s³ (`+∞`: only the controller's cap applies).
+    pub jerk: [f64; N],
     /// What the position limits bound.
     pub coordinates: JointCoordinates,
 }
 
 impl<const N: usize> JointBounds<N> {
-    /// The limiter for one period of `period_s`, each joint's velocity capped at `velocity_cap`
-    /// and its acceleration at `acceleration_cap`.
-    pub fn limiter(&self, period_s: f64, velocity_cap: f64, acceleration_cap: f64) -> JointLimiter<N> {
+    /// The limiter for one period of `period_s`, each joint's velocity, acceleration and jerk
+    /// capped at `caps`.
+    pub fn limiter(&self, period_s: f64, caps: &Caps) -> JointLimiter<N> {
         JointLimiter {
             lower: self.lower,
             upper: self.upper,
-            max_step: core::array::from_fn(|i| self.velocity[i].min(velocity_cap) * period_s),
-            max_step_change: self.accelerations(acceleration_cap).map(|a| a * period_s * period_s),
+            max_step: core::array::from_fn(|i| self.velocity[i].min(caps.velocity) * period_s),
+            max_step_change: self.accelerations(caps.acceleration).map(|a| a * period_s * period_s),
+            max_step_jerk: self.jerks(caps.jerk).map(|j| j * period_s * period_s * period_s),
             coordinates: self.coordinates,
         }
     }
@@ -65,6 +68,28 @@ impl<const N: usize> JointBounds<N> {
     pub fn accelerations(&self, acceleration_cap: f64) -> [f64; N] {
         core::array::from_fn(|i| self.acceleration[i].min(acceleration_cap))
     }
+
+    /// Each joint's jerk bound under `jerk_cap`, rad/s³.
+    pub fn jerks(&self, jerk_cap: f64) -> [f64; N] {
+        core::array::from_fn(|i| self.jerk[i].min(jerk_cap))
+    }
+}
+
+/// The controller's caps on every joint's bounds (`[controller] max_joint_velocity`,
+/// `max_joint_acceleration`, `max_joint_jerk`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Caps {
+    /// rad/s.
+    pub velocity: f64,
+    /// rad/s².
+    pub acceleration: f64,
+    /// rad/s³.
+    pub jerk: f64,
+}
+
+impl Caps {
+    /// No caps.
+    pub const NONE: Caps = Caps { velocity: f64::INFINITY, acceleration: f64::INFINITY, jerk: f64::INFINITY };
 }
 
 /// Everything the cycle and the offline runner build from a scenario, const-sized.
@@ -403,6 +428,7 @@ fn planar_model<const N: usize>(sc: &Scenario, p: &PlanarArm) -> Model<Planar<N>
             upper,
             velocity: [f64::INFINITY; N],
             acceleration: [f64::INFINITY; N],
+            jerk: [f64::INFINITY; N],
             coordinates: JointCoordinates::PlanarRelative,
         },
         reach: arm.workspace(),
@@ -442,6 +468,9 @@ fn chain_model<K, const N: usize, const M: usize>(
             velocity: core::array::from_fn(|i| chain.limits[i].velocity),
             acceleration: core::array::from_fn(|i| {
                 c.model.acceleration.as_ref().and_then(|a| a.get(i)).copied().unwrap_or(f64::INFINITY)
+            }),
+            jerk: core::array::from_fn(|i| {
+                c.model.jerk.as_ref().and_then(|a| a.get(i)).copied().unwrap_or(f64::INFINITY)
             }),
             coordinates: JointCoordinates::Direct,
         },
@@ -561,6 +590,8 @@ pub trait Evaluate: Send {
     fn task_delta(&self, from: &[f64], to: &[f64]) -> Vec<f64>;
     /// Acceleration limits per joint under `cap`, rad/s².
     fn accelerations(&self, cap: f64) -> Vec<f64>;
+    /// Jerk limits per joint under `cap`, rad/s³.
+    fn jerks(&self, cap: f64) -> Vec<f64>;
     /// `task_step(from, delta)`.
     fn task_step(&self, from: &[f64], delta: &[f64]) -> Vec<f64>;
     /// The smallest distance of `q` to a joint limit (negative: outside; `+∞` without limits).
@@ -619,11 +650,14 @@ where
     fn accelerations(&self, cap: f64) -> Vec<f64> {
         self.bounds.accelerations(cap).to_vec()
     }
+    fn jerks(&self, cap: f64) -> Vec<f64> {
+        self.bounds.jerks(cap).to_vec()
+    }
     fn task_step(&self, from: &[f64], delta: &[f64]) -> Vec<f64> {
         self.kinematics.task_step(&vector(from), &vector(delta)).as_slice().to_vec()
     }
     fn limit_margin(&self, q: &[f64]) -> f64 {
-        self.bounds.limiter(1.0, f64::INFINITY, f64::INFINITY).margin(&vector(q))
+        self.bounds.limiter(1.0, &Caps::NONE).margin(&vector(q))
     }
     fn limited(&self, q: &[f64]) -> Vec<f64> {
         self.bounds.coordinates.limited(&vector::<N>(q)).as_slice().to_vec()

@@ -15,6 +15,15 @@ pub const CHAIN_JOINTS: usize = 7;
 /// Franka Panda joint accelerations, rad/s² (Franka's datasheet: 15, 7.5, 10, 12.5, 15, 20, 20).
 pub const PANDA_ACCELERATION: [f64; 7] = [15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0];
 
+/// Franka Panda joint jerks, rad/s³ (Franka's datasheet: 7500, 3750, 5000, 6250, 7500, 10000,
+/// 10000).
+pub const PANDA_JERK: [f64; 7] = [7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10_000.0, 10_000.0];
+
+/// KUKA LBR iiwa 14 joint jerks, rad/s³. KUKA publishes none; our choice is the Panda's ratio
+/// of jerk to acceleration (500 /s) on [`IIWA14_ACCELERATION`] (override with
+/// `[joint_limits] jerk`).
+pub const IIWA14_JERK: [f64; 7] = [5000.0; 7];
+
 /// KUKA LBR iiwa 14 joint accelerations, rad/s². KUKA's data sheet gives velocities but no
 /// joint accelerations; these are our conservative choice, of the Panda's order (override with
 /// `[joint_limits] acceleration`).
@@ -44,6 +53,8 @@ pub struct JointLimitOverrides {
     pub velocity: Option<Vec<f64>>,
     /// Acceleration limits, rad/s² (the controller's reference and the plant's servo model).
     pub acceleration: Option<Vec<f64>>,
+    /// Jerk limits, rad/s³ (the controller's reference).
+    pub jerk: Option<Vec<f64>>,
 }
 
 /// A loaded serial chain, its joint count known at run time.
@@ -59,16 +70,24 @@ pub struct ChainModel {
     pub limits: Vec<JointLimits>,
     /// Acceleration limits per joint, rad/s², where the model has them.
     pub acceleration: Option<Vec<f64>>,
+    /// Jerk limits per joint, rad/s³, where the model has them (a URDF has none).
+    pub jerk: Option<Vec<f64>>,
 }
 
 impl ChainModel {
-    fn of<const N: usize>(name: &str, chain: &Chain<N>, acceleration: Option<Vec<f64>>) -> Self {
+    fn of<const N: usize>(
+        name: &str,
+        chain: &Chain<N>,
+        acceleration: Option<Vec<f64>>,
+        jerk: Option<Vec<f64>>,
+    ) -> Self {
         Self {
             name: name.into(),
             origins: (0..N).filter_map(|i| chain.origin(i).copied()).collect(),
             tool: *chain.tool(),
             limits: chain.limits.to_vec(),
             acceleration,
+            jerk,
         }
     }
 
@@ -111,6 +130,7 @@ impl ChainModel {
         check("joint_limits.upper", &o.upper, false)?;
         check("joint_limits.velocity", &o.velocity, true)?;
         check("joint_limits.acceleration", &o.acceleration, true)?;
+        check("joint_limits.jerk", &o.jerk, true)?;
         for i in 0..n {
             let l = &mut self.limits[i];
             if let Some(v) = &o.lower {
@@ -132,6 +152,9 @@ impl ChainModel {
         if let Some(a) = &o.acceleration {
             self.acceleration = Some(a.clone());
         }
+        if let Some(j) = &o.jerk {
+            self.jerk = Some(j.clone());
+        }
         Ok(())
     }
 }
@@ -143,8 +166,14 @@ pub fn load(robot: &str, tip: Option<&str>, dir: &Path) -> Result<ChainModel, (&
         return Err(("tip", format!("is for URDF robots; {robot:?} is built in")));
     }
     match robot {
-        "panda" => return Ok(ChainModel::of("panda", &rg_core::chain::panda(), Some(PANDA_ACCELERATION.to_vec()))),
-        "iiwa14" => return Ok(ChainModel::of("iiwa14", &rg_core::chain::iiwa14(), Some(IIWA14_ACCELERATION.to_vec()))),
+        "panda" => {
+            let (a, j) = (PANDA_ACCELERATION.to_vec(), PANDA_JERK.to_vec());
+            return Ok(ChainModel::of("panda", &rg_core::chain::panda(), Some(a), Some(j)));
+        }
+        "iiwa14" => {
+            let (a, j) = (IIWA14_ACCELERATION.to_vec(), IIWA14_JERK.to_vec());
+            return Ok(ChainModel::of("iiwa14", &rg_core::chain::iiwa14(), Some(a), Some(j)));
+        }
         _ => {}
     }
     if !robot.ends_with(".urdf") {
@@ -157,7 +186,7 @@ pub fn load(robot: &str, tip: Option<&str>, dir: &Path) -> Result<ChainModel, (&
     match rg_core::urdf::chain_from_urdf::<CHAIN_JOINTS>(&text, tip) {
         Ok(chain) => {
             let name = file.file_name().map_or(robot.into(), |n| n.to_string_lossy().into_owned());
-            Ok(ChainModel::of(&name, &chain, None))
+            Ok(ChainModel::of(&name, &chain, None, None))
         }
         Err(UrdfError::NoSuchTip(t)) => Err(("tip", format!("link {t:?} is not in {} (below its root)", file.display()))),
         Err(UrdfError::JointCount { found, names, .. }) => Err((

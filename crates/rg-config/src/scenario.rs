@@ -18,7 +18,8 @@
 //! [joint_limits]                  # optional per-joint overrides of the model's limits
 //! # lower = [...]; upper = [...]  # rad
 //! # velocity = [...]              # rad/s
-//! # acceleration = [...]          # rad/s² (the plant's servo model)
+//! # acceleration = [...]          # rad/s² (the reference and the plant's servo model)
+//! # jerk = [...]                  # rad/s³ (the reference; a URDF has none: max_joint_jerk alone)
 //! [objectives]                    # a weighted sum, each weight ≥ 0 (0: off)
 //! joint_range = 1.0               # H1 on the model's limits
 //! manipulability = 0.0            # √det(J Jᵀ) of the task's rows

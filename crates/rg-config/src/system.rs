@@ -18,12 +18,17 @@
 //! poll_us = 0                    # triggered: busy-poll the setpoint event this long before blocking (off by default)
 //! isolated_core = false          # the pinned core is isolated (isolcpus): only then may SCHED_FIFO busy-wait
 //! state_timeout_ms = 20.0        # closed loop: no joint state for this long → own reference, PLANT_LOST
-//! plant_lost_cycles = 20         # closed loop: this many PLANT_LOST cycles in a row latch FAULT (like libfranka)
+//! plant_lost_cycles = 20         # this many PLANT_LOST cycles in a row latch FAULT (like libfranka); open loop: once a state came
+//! start = "measured"             # measured: publish nothing before a joint state, start exactly there | scenario: the scenario's posture, no wait (a run with no plant)
+//! start_timeout_ms = 5000.0      # measured: no joint state this long → exit 3, nothing published
+//! following_error = 0.2          # rad: |q_ref − q_measured| beyond this on any joint …
+//! following_error_cycles = 50    # … this many cycles in a row latch FAULT following_error (0.0 above: off)
 //! setpoint_timeout_ms = 100.0    # no valid setpoint for this long → hold the posture, STALE
 //! max_task_speed = 1.0           # m/s (planar: length unit/s): a farther setpoint is approached at this speed
 //! max_rotation_speed = 1.0       # rad/s: the same for the orientation of a pose task
 //! max_joint_velocity = 3.0       # rad/s: cap on every joint's velocity limit (chains: min with the model's)
 //! max_joint_acceleration = 30.0  # rad/s²: cap on every joint's acceleration limit (chains: min with the model's)
+//! max_joint_jerk = 10000.0       # rad/s³: cap on every joint's jerk limit (chains: min with the model's)
 //! interpolation_delay_ms = 0.0   # the target is the setpoint stream interpolated this long ago (UR's lookahead)
 //! max_extrapolation_ms = 0.0     # past the newest setpoint, extrapolate its velocity this long at most, then stop
 //! setpoint_source = 0            # 0: follow the first publisher heard; > 0: only setpoints with this source_id
@@ -79,6 +84,18 @@ impl Mode {
     }
 }
 
+/// Where the controller's first reference stands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StartPosture {
+    /// At the first valid joint state of the plant or servo driver: nothing is published before
+    /// it arrives, and none within `start_timeout_ms` ends start-up (exit 3).
+    Measured,
+    /// At the scenario's `start`, without waiting: for a run with no plant. A robot standing
+    /// elsewhere would be commanded to jump, which its driver refuses.
+    Scenario,
+}
+
 /// How a latched fault is cleared.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -130,6 +147,16 @@ pub struct ControllerConfig {
     pub state_timeout_ms: f64,
     /// Closed loop: consecutive `PLANT_LOST` cycles (after a first state) that latch a fault.
     pub plant_lost_cycles: u32,
+    /// Where the first reference stands.
+    pub start: StartPosture,
+    /// `start = "measured"`: how long start-up waits for the first joint state, ms.
+    pub start_timeout_ms: f64,
+    /// Largest `|q_ref_i − q_measured_i|`, rad, before `following_error_cycles` in a row latch
+    /// the `following_error` fault (0: off). It must allow the servos' lag: a critically damped
+    /// servo of natural frequency `ω` lags `2v/ω` behind a reference moving at `v`.
+    pub following_error: f64,
+    /// Consecutive cycles over `following_error` that latch the fault.
+    pub following_error_cycles: u32,
     /// Age of the newest valid setpoint after which the posture is held (`STALE`), ms.
     pub setpoint_timeout_ms: f64,
     /// Fastest translation of the target, m/s (the planar arm: its length unit per s).
@@ -141,6 +168,9 @@ pub struct ControllerConfig {
     pub max_joint_velocity: f64,
     /// Cap on every joint's acceleration limit, rad/s², as `max_joint_velocity` is on velocity.
     pub max_joint_acceleration: f64,
+    /// Cap on every joint's jerk limit, rad/s³, as `max_joint_velocity` is on velocity (a URDF
+    /// has no jerk limits: its joints get this cap alone).
+    pub max_joint_jerk: f64,
     /// The per-cycle target is the setpoint stream at `now − interpolation_delay_ms`, ms
     /// (latency traded for smoothness, as UR's `lookahead_time`).
     pub interpolation_delay_ms: f64,
@@ -178,11 +208,16 @@ impl Default for ControllerConfig {
             record_dir: String::new(),
             state_timeout_ms: 20.0,
             plant_lost_cycles: 20,
+            start: StartPosture::Measured,
+            start_timeout_ms: 5000.0,
+            following_error: 0.2,
+            following_error_cycles: 50,
             setpoint_timeout_ms: 100.0,
             max_task_speed: 1.0,
             max_rotation_speed: 1.0,
             max_joint_velocity: 3.0,
             max_joint_acceleration: 30.0,
+            max_joint_jerk: 10_000.0,
             interpolation_delay_ms: 0.0,
             max_extrapolation_ms: 0.0,
             setpoint_source: 0,
@@ -356,6 +391,7 @@ impl SystemConfig {
             ("controller.max_rotation_speed", c.max_rotation_speed),
             ("controller.max_joint_velocity", c.max_joint_velocity),
             ("controller.max_joint_acceleration", c.max_joint_acceleration),
+            ("controller.max_joint_jerk", c.max_joint_jerk),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return bad(key, format!("is {v}; must be finite and > 0"));
@@ -378,6 +414,18 @@ impl SystemConfig {
                     c.setpoint_timeout_ms
                 ),
             );
+        }
+        if !(c.start_timeout_ms.is_finite() && c.start_timeout_ms > 0.0 && c.start_timeout_ms <= 600_000.0) {
+            return bad("controller.start_timeout_ms", format!("is {}; allowed > 0 to 600000", c.start_timeout_ms));
+        }
+        if !(c.following_error.is_finite() && c.following_error >= 0.0) {
+            return bad(
+                "controller.following_error",
+                format!("is {}; allowed 0 (off) or a finite angle > 0, rad", c.following_error),
+            );
+        }
+        if c.following_error_cycles == 0 {
+            return bad("controller.following_error_cycles", "is 0; allowed ≥ 1".into());
         }
         if c.plant_lost_cycles == 0 {
             return bad("controller.plant_lost_cycles", "is 0; allowed ≥ 1".into());

@@ -2,8 +2,10 @@
 //!
 //! Start-up (allocation allowed): load and check the configuration (exit 2 on a bad file,
 //! before any shared memory is created), clean dead iceoryx2 nodes, create the node and the
-//! ports, take the start posture (the running plant's newest joint state if there is one, so a
-//! restarted controller continues from where the robot is; else the scenario's), build the
+//! ports, take the start posture (`start = "measured"`, the default: wait for the plant's or
+//! servo driver's first joint state and start exactly there, publishing nothing before it; no
+//! state within `start_timeout_ms` exits 3; `start = "scenario"`: the scenario's posture, for
+//! a run with no plant), build the
 //! resolver, preallocate histograms, pre-fault the stack, pin, raise the priority, lock memory.
 //! Then the loop, `rg_controller::runner::Runner::pass` until SIGINT/SIGTERM — the same code
 //! `tests/alloc_free.rs` counts allocations around — which allocates nothing in steady state.
@@ -21,9 +23,10 @@ use std::time::Duration;
 use anyhow::Context as _;
 use clap::Parser;
 use rg_config::model::{Model, ModelVisitor};
+use rg_config::system::StartPosture;
 use rg_config::{ConfigError, SystemConfig};
 use rg_controller::recorder::{Recorder, Target};
-use rg_controller::runner::{ControllerPorts, Pass, Runner};
+use rg_controller::runner::{ControllerPorts, FirstState, Pass, Runner};
 use rg_core::kinematics::Kinematics;
 use rg_core::objective::Objective;
 use rg_cycle::cycle::{Controller, Settings};
@@ -49,13 +52,31 @@ struct Cli {
     record_dir: Option<PathBuf>,
 }
 
+/// Exit code when no joint state came within `start_timeout_ms` (nothing was published).
+const EXIT_NO_JOINT_STATE: i32 = 3;
+
+/// Start-up found no plant or servo driver publishing the robot's posture.
+#[derive(Debug, thiserror::Error)]
+#[error(
+    "no valid joint state on instance {instance:?} within start_timeout_ms ({timeout_ms} ms): start the plant or servo driver (it publishes the robot's posture first), or set [controller] start = \"scenario\" for a run with no plant; nothing was published"
+)]
+struct NoJointState {
+    instance: String,
+    timeout_ms: f64,
+}
+
 fn main() {
     let cli = Cli::parse();
     match run(&cli) {
         Ok(()) => {}
         Err(e) => {
             eprintln!("rg-controller: error: {e:#}");
-            std::process::exit(ConfigError::exit_code(&e));
+            let code = if e.downcast_ref::<NoJointState>().is_some() {
+                EXIT_NO_JOINT_STATE
+            } else {
+                ConfigError::exit_code(&e)
+            };
+            std::process::exit(code);
         }
     }
 }
@@ -117,11 +138,21 @@ where
     let ports = ControllerPorts::new(services, c.mode)
         .context("another rg-controller seems to run on this instance (one controller per instance)")?;
     let settings = Settings::new(c, cfg.alpha());
-    // A running plant or servo driver tells where the robot is: start there.
-    let start = ports
-        .first_state(Duration::from_millis(200))
-        .filter(|s| s.layout_version == rg_ipc::LAYOUT_VERSION && s.joint_count as usize == N)
-        .map(|s| rg_core::Vector::<N>::from_fn(|i, _| s.q[i]));
+    // The plant or servo driver tells where the robot is: start exactly there.
+    let start = match c.start {
+        StartPosture::Scenario => None,
+        StartPosture::Measured => match ports.wait_for_state(N, Duration::from_secs_f64(c.start_timeout_ms / 1e3)) {
+            FirstState::State(s) => Some(rg_core::Vector::<N>::from_fn(|i, _| s.q[i])),
+            FirstState::Terminated => {
+                eprintln!("rg-controller: stopped before the first joint state; nothing was published");
+                return Ok(());
+            }
+            FirstState::TimedOut => {
+                let instance = names.instance().to_string();
+                return Err(NoJointState { instance, timeout_ms: c.start_timeout_ms }.into());
+            }
+        },
+    };
     let controller = Controller::<K, O, N, M, R>::new(model, c.method, settings, start);
     let recorder = start_recorder(cfg, names, record_dir, (N, M))?;
     let granted = prepare_thread(c);

@@ -86,11 +86,40 @@ impl ControllerPorts {
         })
     }
 
-    /// The newest joint state within `timeout` at start-up (a running plant or servo driver
-    /// tells where the robot is), if one publishes.
-    pub fn first_state(&self, timeout: Duration) -> Option<JointState> {
-        ports::first_sample(&self.services.state, &self.state_sub, timeout)
+    /// Start-up's wait for where the robot stands: the first joint state of this layout with
+    /// `joints` finite positions within `timeout`, polled every millisecond; a SIGINT or SIGTERM
+    /// ends the wait.
+    pub fn wait_for_state(&self, joints: usize, timeout: Duration) -> FirstState {
+        let until = std::time::Instant::now() + timeout;
+        loop {
+            if let Some(s) = ports::newest(&self.state_sub) {
+                let valid = s.layout_version == rg_ipc::LAYOUT_VERSION
+                    && s.joint_count as usize == joints
+                    && s.q[..joints.min(s.q.len())].iter().all(|v| v.is_finite());
+                if valid {
+                    return FirstState::State(s);
+                }
+            }
+            if rg_rt::signal::termination_requested() {
+                return FirstState::Terminated;
+            }
+            if std::time::Instant::now() >= until {
+                return FirstState::TimedOut;
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
     }
+}
+
+/// What [`ControllerPorts::wait_for_state`] found.
+#[derive(Debug, Clone, Copy)]
+pub enum FirstState {
+    /// The robot's posture.
+    State(JointState),
+    /// SIGINT or SIGTERM before any state.
+    Terminated,
+    /// No valid state within the timeout.
+    TimedOut,
 }
 
 /// What a pass did.

@@ -41,12 +41,12 @@
 //! orientation apart); only when the limiter changed the step does the cycle run one more
 //! forward kinematics for it. A holding cycle at rest keeps the last error and objective; a
 //! braking one evaluates them at its new posture.
-use rg_config::model::{AnyResolver, Model};
+use rg_config::model::{AnyResolver, Caps, Model};
 use rg_config::system::{ControllerConfig, FaultReset, Mode};
 use rg_config::Method;
 use rg_core::chain::Frames;
 use rg_core::kinematics::{Kinematics, Reach};
-use rg_core::limits::JointLimiter;
+use rg_core::limits::{JointLimiter, Motion};
 use rg_core::objective::Objective;
 use rg_core::resolver::{ResolverConfig, StepInput, StepStatus};
 use rg_core::snapshot::{Reader, Snapshot, SnapshotError, Words};
@@ -68,8 +68,13 @@ pub struct Settings {
     pub period_s: f64,
     /// Closed loop: a joint state older than this is not used, ns.
     pub state_timeout_ns: u64,
-    /// Closed loop: consecutive `PLANT_LOST` cycles that latch a fault.
+    /// Consecutive `PLANT_LOST` cycles that latch a fault.
     pub plant_lost_cycles: u32,
+    /// Largest `|q_ref_i − q_measured_i|` before the following-error count starts, rad
+    /// (`+∞`: off).
+    pub following_error: f64,
+    /// Consecutive cycles over [`Settings::following_error`] that latch a fault.
+    pub following_error_cycles: u32,
     /// No valid setpoint for this long: hold, ns.
     pub setpoint_timeout_ns: u64,
     /// Largest target translation per cycle (m; the planar arm: its unit).
@@ -80,6 +85,8 @@ pub struct Settings {
     pub max_joint_velocity: f64,
     /// Cap on every joint's acceleration, rad/s².
     pub max_joint_acceleration: f64,
+    /// Cap on every joint's jerk, rad/s³.
+    pub max_joint_jerk: f64,
     /// The setpoint stream's interpolation, extrapolation and source.
     pub stream: StreamSettings,
     /// Overrun-burst limit in periods (0: off).
@@ -89,6 +96,11 @@ pub struct Settings {
 }
 
 impl Settings {
+    /// The caps on every joint's velocity, acceleration and jerk.
+    pub fn caps(&self) -> Caps {
+        Caps { velocity: self.max_joint_velocity, acceleration: self.max_joint_acceleration, jerk: self.max_joint_jerk }
+    }
+
     /// Settings of `[controller]` with gradient step `alpha`.
     pub fn new(c: &ControllerConfig, alpha: f64) -> Self {
         let period_s = 1.0 / c.rate_hz;
@@ -98,11 +110,14 @@ impl Settings {
             period_s,
             state_timeout_ns: (c.state_timeout_ms * 1e6) as u64,
             plant_lost_cycles: c.plant_lost_cycles,
+            following_error: if c.following_error > 0.0 { c.following_error } else { f64::INFINITY },
+            following_error_cycles: c.following_error_cycles,
             setpoint_timeout_ns: (c.setpoint_timeout_ms * 1e6) as u64,
             max_task_step: c.max_task_speed * period_s,
             max_rotation_step: c.max_rotation_speed * period_s,
             max_joint_velocity: c.max_joint_velocity,
             max_joint_acceleration: c.max_joint_acceleration,
+            max_joint_jerk: c.max_joint_jerk,
             stream: StreamSettings {
                 delay_ns: (c.interpolation_delay_ms * 1e6) as u64,
                 max_extrapolation_ns: (c.max_extrapolation_ms * 1e6) as u64,
@@ -132,10 +147,11 @@ where
     /// The guard's bounds: the model's, kept apart from `limiter` so a wrong limiter is caught.
     guard: JointLimiter<N>,
     overruns: OverrunMonitor,
-    /// Own reference `q^k`: the last one published.
-    q: Vector<N>,
-    /// The step that reached it, `q^k − q^{k−1}`.
-    dq: Vector<N>,
+    /// Own reference `q^k` (the last one published), the step that reached it and that step's
+    /// change.
+    motion: Motion<N>,
+    /// The resolver's previous candidate `q^{k+1}` before the limiter (`None` after a hold).
+    candidate: Option<Vector<N>>,
     /// The target the reference answers, `p^k`.
     p: Vector<M>,
     /// `p`, prepared ([`Kinematics::target`]: a pose's rotation matrix), kept with it so that a
@@ -169,6 +185,8 @@ where
     /// The newest joint state's `status` (the driver's word).
     drive_status: u32,
     lost_cycles: u32,
+    /// Consecutive cycles with a fresh state farther from the reference than the bound.
+    following_cycles: u32,
     fault: u32,
     seq: u64,
     guard_trips: u64,
@@ -208,15 +226,14 @@ where
         let p = model.kinematics.task(&q);
         let p_prepared = model.kinematics.target(&p);
         let h = model.objective.value(&q);
-        let limiter =
-            model.bounds.limiter(settings.period_s, settings.max_joint_velocity, settings.max_joint_acceleration);
+        let limiter = model.bounds.limiter(settings.period_s, &settings.caps());
         Self {
             limiter,
             guard: limiter,
             p,
             p_prepared,
             frames: None,
-            dq: Vector::zeros(),
+            candidate: None,
             stream: SetpointStream::new(settings.stream),
             offered_refused: false,
             offered_new: false,
@@ -232,7 +249,7 @@ where
             reach: model.reach,
             rotation_rows: model.rotation_rows,
             overruns: OverrunMonitor::new(settings.overrun_fault_periods),
-            q,
+            motion: Motion::at_rest(q),
             setpoint_seq: 0,
             setpoint_stamp_ns: 0,
             setpoint_ns: None,
@@ -241,6 +258,7 @@ where
             measured_ns: None,
             drive_status: 0,
             lost_cycles: 0,
+            following_cycles: 0,
             fault: fault::NONE,
             seq: 0,
             guard_trips: 0,
@@ -249,7 +267,7 @@ where
 
     /// The current reference `q^k`.
     pub fn q(&self) -> &Vector<N> {
-        &self.q
+        &self.motion.q
     }
 
     /// The target the current reference answers, `p^k`.
@@ -305,9 +323,9 @@ where
         self.stopping = true;
     }
 
-    /// Whether the reference is at rest (its last step zero).
+    /// Whether the reference is at rest (its last step and that step's change zero).
     pub fn at_rest(&self) -> bool {
-        self.dq.iter().all(|v| *v == 0.0)
+        self.motion.is_at_rest()
     }
 
     /// Offer the setpoint `sp` from publisher `origin` (iceoryx2's publisher id; any fixed
@@ -360,7 +378,21 @@ where
         r.fault = self.fault;
         r.objective = self.h;
         (r.task_error, r.orientation_error) = self.errors;
-        r.q_ref[..N].copy_from_slice(self.q.as_slice());
+        r.q_ref[..N].copy_from_slice(self.motion.q.as_slice());
+    }
+
+    /// Whether a joint of the newest measured state lies farther than `bound` from the
+    /// reference (a non-finite state never reaches here: it is not taken).
+    fn following_error_over(&self, bound: f64) -> bool {
+        (0..N).any(|i| (self.motion.q[i] - self.q_measured[i]).abs() > bound)
+    }
+
+    /// The largest `|q_ref_i − q_measured_i|` of the newest measured state, rad (0 before one).
+    pub fn following_error(&self) -> f64 {
+        if self.measured_ns.is_none() {
+            return 0.0;
+        }
+        (0..N).map(|i| (self.motion.q[i] - self.q_measured[i]).abs()).fold(0.0, f64::max)
     }
 
     fn take_state(&mut self, state: &JointState, now_ns: u64) {
@@ -403,20 +435,28 @@ where
             self.take_state(st, now_ns);
         }
         let fresh = self.measured_ns.is_some_and(|t| now_ns.saturating_sub(t) <= s.state_timeout_ns);
-        let mut q_k = self.q;
-        if s.mode == Mode::ClosedLoop {
-            if fresh {
+        let closed = s.mode == Mode::ClosedLoop;
+        let mut q_k = self.motion.q;
+        if fresh {
+            self.lost_cycles = 0;
+            if closed {
                 q_k = self.q_measured;
-                self.lost_cycles = 0;
-            } else {
-                bits |= status::PLANT_LOST;
-                if self.measured_ns.is_some() {
-                    self.lost_cycles = self.lost_cycles.saturating_add(1);
-                    if self.lost_cycles >= s.plant_lost_cycles && self.fault == fault::NONE {
-                        self.fault = fault::PLANT_LOST;
-                    }
+            }
+        } else if closed || self.measured_ns.is_some() {
+            // Closed loop needs the state from the start; the other modes watch the robot once
+            // it has reported.
+            bits |= status::PLANT_LOST;
+            if self.measured_ns.is_some() {
+                self.lost_cycles = self.lost_cycles.saturating_add(1);
+                if self.lost_cycles >= s.plant_lost_cycles && self.fault == fault::NONE {
+                    self.fault = fault::PLANT_LOST;
                 }
             }
+        }
+        let following = fresh && self.following_error_over(s.following_error);
+        self.following_cycles = if following { self.following_cycles.saturating_add(1) } else { 0 };
+        if self.following_cycles >= s.following_error_cycles && self.fault == fault::NONE {
+            self.fault = fault::FOLLOWING_ERROR;
         }
         if self.drive_status != 0 && self.fault == fault::NONE {
             self.fault = fault::DRIVE;
@@ -425,12 +465,14 @@ where
             let cause_gone = match self.fault {
                 fault::PLANT_LOST => fresh,
                 fault::DRIVE => self.drive_status == 0,
+                fault::FOLLOWING_ERROR => fresh && !following,
                 _ => true,
             };
             if cause_gone {
                 self.fault = fault::NONE;
                 self.overruns.reset();
                 self.lost_cycles = 0;
+                self.following_cycles = 0;
             }
         }
         self.seq += 1;
@@ -467,20 +509,20 @@ where
     /// Step 4's hold: the reference brakes to rest ([`JointLimiter::brake`]), checked by the
     /// guard (the previous reference repeated, were it refused). Returns the status bits it set.
     fn brake(&mut self) -> u32 {
+        self.candidate = None;
         if self.at_rest() {
             return 0;
         }
-        let q_next = self.q + self.limiter.brake(&self.dq);
+        let q_next = self.motion.q + self.limiter.brake(&self.motion);
         let mut bits = status::BRAKING;
-        let q_next = if self.guard.guard(&self.q, &self.dq, &q_next) {
+        let q_next = if self.guard.guard(&self.motion, &q_next) {
             q_next
         } else {
             bits |= status::GUARD_TRIPPED;
             self.guard_trips += 1;
-            self.q
+            self.motion.q
         };
-        self.dq = q_next - self.q;
-        self.q = q_next;
+        self.motion = self.motion.then(q_next);
         self.measure();
         bits
     }
@@ -488,11 +530,12 @@ where
     /// The task error and `H` at the reference `q` against the target `p` (both just set),
     /// from one forward kinematics whose frames are kept for the next step ([`Self::frames`]).
     fn measure(&mut self) {
-        let (error, frames) = self.kin.error_frames(&self.q, &self.p_prepared);
+        let q = self.motion.q;
+        let (error, frames) = self.kin.error_frames(&q, &self.p_prepared);
         self.errors = rg_config::model::split(&error, self.rotation_rows);
         let uses_frames = self.objective.uses_frames();
-        self.h = self.objective.value_in(&self.q, frames.as_ref().filter(|_| uses_frames));
-        self.frames = frames.map(|f| (self.q, f));
+        self.h = self.objective.value_in(&q, frames.as_ref().filter(|_| uses_frames));
+        self.frames = frames.map(|f| (q, f));
     }
 
     /// Steps 5 and 6 of the module docs: the resolver step from `q_k` toward the stream's
@@ -544,7 +587,26 @@ where
                 *basis_mask |= 1 << i;
             }
         }
-        let limited = self.limiter.limit(&self.q, &self.dq, &out.q_next);
+        // The goal's own motion: the step's candidate against the previous cycle's (none after a
+        // hold: a goal at rest).
+        let goal_step = self.candidate.map_or_else(Vector::zeros, |c| out.q_next - c);
+        self.candidate = Some(out.q_next);
+        let mut limited = self.limiter.limit_task_first(&self.motion, &out.q_next, &out.self_motion, &goal_step);
+        if limited.self_motion_scale < 1.0 {
+            // The self-motion gave way: the same step again with that share of α, so its
+            // correction (eq 14) is the one for the motion taken, then the limiter once more.
+            bits |= status::SELF_MOTION_LIMITED;
+            let input = StepInput { alpha: s.alpha * limited.self_motion_scale, ..input };
+            let again = self.resolver.step_prepared(
+                &self.kin,
+                &self.objective,
+                &input,
+                &self.p_prepared,
+                &p_next_prepared,
+                at_q,
+            );
+            limited = self.limiter.limit(&self.motion, &again.q_next, &goal_step);
+        }
         if limited.clamped != 0 {
             bits |= status::POSITION_CLAMPED;
         }
@@ -554,9 +616,11 @@ where
         if limited.accelerating {
             bits |= status::ACCELERATION_LIMITED;
         }
-        if self.guard.guard(&self.q, &self.dq, &limited.q_next) {
-            self.dq = limited.q_next - self.q;
-            self.q = limited.q_next;
+        if limited.jerk_limited {
+            bits |= status::JERK_LIMITED;
+        }
+        if self.guard.guard(&self.motion, &limited.q_next) {
+            self.motion = self.motion.then(limited.q_next);
             self.p = p_next;
             self.p_prepared = p_next_prepared;
             self.measure();
@@ -576,8 +640,8 @@ fn frames_at<'a, const N: usize>(kept: &'a Option<(Vector<N>, Frames<N>)>, q: &V
 }
 
 /// Everything of the controller that changes from cycle to cycle (its model, settings and
-/// limiter come from the configuration): the resolver's basis, the stream, the reference and
-/// its step, the target, the fault, overrun, plant and drive state, the counters. Starts with
+/// limiter come from the configuration): the resolver's basis, the stream, the reference, its
+/// step and that step's change, the previous candidate, the target, the fault, overrun, plant and drive state, the counters. Starts with
 /// `N` and `M` as a check. What [`crate::recording`] keeps at the start of every segment.
 impl<K, O, const N: usize, const M: usize, const R: usize> Snapshot for Controller<K, O, N, M, R>
 where
@@ -589,8 +653,10 @@ where
         w.put(M as u64);
         self.resolver.save(w);
         self.overruns.save(w);
-        self.q.save(w);
-        self.dq.save(w);
+        self.motion.q.save(w);
+        self.motion.step.save(w);
+        self.motion.change.save(w);
+        w.put_option(self.candidate.as_ref(), |w, c| c.save(w));
         self.p.save(w);
         self.stream.save(w);
         for flag in [self.offered_refused, self.offered_new, self.offered_reset, self.stopping] {
@@ -608,6 +674,7 @@ where
         w.put_option(self.measured_ns.as_ref(), |w, t| w.put(*t));
         w.put(self.drive_status.into());
         w.put(self.lost_cycles.into());
+        w.put(self.following_cycles.into());
         w.put(self.fault.into());
         w.put(self.seq);
         w.put(self.guard_trips);
@@ -619,8 +686,13 @@ where
         }
         self.resolver.restore(r)?;
         self.overruns.restore(r)?;
-        self.q.restore(r)?;
-        self.dq.restore(r)?;
+        self.motion.q.restore(r)?;
+        self.motion.step.restore(r)?;
+        self.motion.change.restore(r)?;
+        self.candidate = r.take_option(|r| {
+            let mut c = Vector::<N>::zeros();
+            c.restore(r).map(|()| c)
+        })?;
         self.p.restore(r)?;
         self.p_prepared = self.kin.target(&self.p);
         self.stream.restore(r)?;
@@ -639,6 +711,7 @@ where
         self.measured_ns = r.take_option(|r| r.take())?;
         self.drive_status = r.take_u32()?;
         self.lost_cycles = r.take_u32()?;
+        self.following_cycles = r.take_u32()?;
         self.fault = r.take_u32()?;
         self.seq = r.take()?;
         self.guard_trips = r.take()?;
@@ -671,6 +744,7 @@ mod tests {
             mode,
             max_joint_velocity: 250.0,
             max_joint_acceleration: 1e6,
+            max_joint_jerk: 1e12,
             max_task_speed: 50.0,
             ..Default::default()
         };
@@ -763,6 +837,7 @@ mod tests {
             mode: Mode::OpenLoop,
             max_joint_velocity: 1e6,
             max_joint_acceleration: 1e12,
+            max_joint_jerk: 1e18,
             max_task_speed: 1e6,
             max_rotation_speed: 1e6,
             ..Default::default()
@@ -831,11 +906,15 @@ mod tests {
         c.cycle(0, 0, Some(&Setpoint::new(1, 0, &[p0[0], p0[1]])), None, &mut r);
         c.cycle(50 * MS, 0, None, None, &mut r);
         assert_eq!(r.status & status::STALE, 0, "50 ms < 100 ms timeout");
-        // Stale: the self-motion brakes (in one period at these limits), then the arm rests.
+        // Stale: the self-motion brakes (the step to 0 in one period at these limits, its change
+        // to 0 in the next), then the arm rests.
         let rep = c.cycle(101 * MS, 0, None, None, &mut r);
         assert_eq!(rep.status, status::STALE | status::BRAKING);
         let held = *c.q();
         let rep = c.cycle(102 * MS, 0, None, None, &mut r);
+        assert_eq!(rep.status, status::STALE | status::BRAKING);
+        assert_eq!(*c.q(), held, "the step is 0 already: only its change is released");
+        let rep = c.cycle(103 * MS, 0, None, None, &mut r);
         assert_eq!(rep.status, status::STALE);
         assert_eq!(*c.q(), held, "held, no self-motion");
         // The stream resumes 0.3 away: approached at the task speed, continuously.
@@ -943,6 +1022,7 @@ mod tests {
             upper: [f64::INFINITY; 4],
             max_step: [1e9; 4],
             max_step_change: [1e9; 4],
+            max_step_jerk: [1e9; 4],
             coordinates: rg_core::limits::JointCoordinates::PlanarRelative,
         };
         let mut c = new(&sc, Settings::new(&c, 0.1), None).with_limiter(open);
@@ -993,6 +1073,50 @@ mod tests {
         assert_eq!(b.restore(&mut Reader::new(&words[..n - 1])), Err(SnapshotError::Truncated));
         words[0] = 5;
         assert_eq!(b.restore(&mut Reader::new(&words[..n])), Err(SnapshotError::Invalid));
+    }
+
+    /// The Panda's pose task at its own bounds (velocity, acceleration, jerk): a path, a 300 ms
+    /// pause of the stream, then one pose 2 cm and 0.1 rad away held for 800 ms. The reference
+    /// approaches it without swinging through it and holds it at the resolver's accuracy, and
+    /// every reference keeps all three bounds.
+    #[test]
+    fn a_held_pose_after_a_pause_is_reached_without_overshoot_and_held() {
+        let sc = Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/robots/panda_circle.toml"))
+            .expect("panda");
+        let model = sc.pose_model().expect("pose");
+        let cfg = ControllerConfig { max_task_speed: 0.5, max_rotation_speed: 1.0, ..Default::default() };
+        let p0 = model.p0();
+        let path: Vec<_> = (0..500).map(|k| model.target(&p0, k)).collect();
+        let mut c = Controller::<_, _, 7, 6, 1>::new(model, Method::Rg, Settings::new(&cfg, sc.alpha), None);
+        let limiter = *c.limiter();
+        let mut r = JointReference::default();
+        let mut motion = Motion::at_rest(*c.q());
+        let mut errors = Vec::new();
+        let mut seq = 0;
+        let held = c.kinematics().task_step(&path[499], &Vector::<6>::new(0.02, 0.0, -0.01, 0.0, 0.1, 0.0));
+        for k in 0..1600u64 {
+            let sp = match k {
+                0..500 => Some(path[k as usize]),
+                500..800 => None,
+                _ => Some(held),
+            };
+            let sp = sp.map(|p| {
+                seq += 1;
+                Setpoint::new(seq, k * MS, p.as_slice())
+            });
+            c.cycle(k * MS, 0, sp.as_ref(), None, &mut r);
+            assert!(limiter.guard(&motion, c.q()), "cycle {k}");
+            motion = motion.then(*c.q());
+            if k >= 800 {
+                errors.push(r.task_error);
+            }
+        }
+        // Reached within 0.4 s, and from then on held at the resolver's accuracy while the spare
+        // joints climb H1 (each self-motion step leaves a second-order error, corrected in the
+        // next): no swing through the target.
+        let settled = &errors[400..];
+        let worst = settled.iter().copied().fold(0.0, f64::max);
+        assert!(worst < 1e-8, "{worst:e} m while held");
     }
 
     #[test]

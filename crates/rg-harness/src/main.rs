@@ -227,7 +227,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             println!("{}", rg_harness::streams::table(&rows));
             println!("wrote {}", out.display());
             if rows.iter().any(|r| r.violations > 0) {
-                anyhow::bail!("a reference exceeded its velocity or acceleration bound");
+                anyhow::bail!("a reference exceeded its velocity, acceleration or jerk bound");
             }
             Ok(())
         }
@@ -287,10 +287,15 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
                 problems.push(format!("rg-plant exited with {code}"));
             }
             let s = &report.safety;
-            if s.non_finite_references > 0 || s.step_violations > 0 || report.guard_trips > 0 {
+            if s.non_finite_references > 0
+                || s.step_violations > 0
+                || s.acceleration_violations > 0
+                || s.jerk_violations > 0
+                || report.guard_trips > 0
+            {
                 problems.push(format!(
-                    "unsafe references: {} non-finite, {} steps over the bound, {} guard trips",
-                    s.non_finite_references, s.step_violations, report.guard_trips
+                    "unsafe references: {} non-finite, {} steps over the velocity bound, {} over the acceleration bound, {} over the jerk bound, {} guard trips",
+                    s.non_finite_references, s.step_violations, s.acceleration_violations, s.jerk_violations, report.guard_trips
                 ));
             }
             if report.joint_limit_violations > 0 {

@@ -53,7 +53,8 @@ pub struct StreamRow {
     pub rms_orientation_error_deg: f64,
     /// Largest change of step over its bound (≤ 1).
     pub max_step_change_over_bound: f64,
-    /// Steps over the velocity bound and changes over the acceleration bound (must be 0).
+    /// Steps over the velocity bound, changes over the acceleration bound and jerks over the
+    /// jerk bound (must be 0).
     pub violations: u64,
 }
 
@@ -93,7 +94,9 @@ pub fn run(opts: &StreamsOptions) -> anyhow::Result<Vec<StreamRow>> {
                     max_orientation_error_deg: path.max_orientation_error_deg,
                     rms_orientation_error_deg: path.rms_orientation_error_deg,
                     max_step_change_over_bound: report.safety.max_step_change_over_bound,
-                    violations: report.safety.step_violations + report.safety.acceleration_violations,
+                    violations: report.safety.step_violations
+                        + report.safety.acceleration_violations
+                        + report.safety.jerk_violations,
                 });
             }
         }

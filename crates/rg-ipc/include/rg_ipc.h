@@ -44,6 +44,8 @@ extern "C" {
 #define RG_STATUS_ACCELERATION_LIMITED (1u << 13)
 #define RG_STATUS_BRAKING (1u << 14)
 #define RG_STATUS_EXTRAPOLATING (1u << 15)
+#define RG_STATUS_JERK_LIMITED (1u << 16)
+#define RG_STATUS_SELF_MOTION_LIMITED (1u << 17)
 
 /* setpoint_check codes: why the newest setpoint was refused or limited. */
 #define RG_CHECK_OK 0u

@@ -126,14 +126,24 @@ pub mod status {
     /// step.
     pub const ACCELERATION_LIMITED: u32 = 1 << 13;
     /// Holding (no setpoint, stale, fault, shutting down): the reference decelerates to rest
-    /// within the acceleration bound; clear once it is at rest.
+    /// within the velocity, acceleration and jerk bounds, each joint on its own (a jerk-limited
+    /// brake); clear once it is at rest.
     pub const BRAKING: u32 = 1 << 14;
     /// The target is extrapolated past the newest setpoint (or stands at the end of the
     /// extrapolation): the stream is late.
     pub const EXTRAPOLATING: u32 = 1 << 15;
+    /// The joint jerk bound (`[joint_limits] jerk`, `max_joint_jerk`) changed the step: the
+    /// reference's third difference was scaled down. A new bit in the status word, so the layout
+    /// is unchanged; a peer that does not know it may ignore it.
+    pub const JERK_LIMITED: u32 = 1 << 16;
+    /// The step needed limiting, and the resolver's self-motion (the spare joints' climb of
+    /// `H`) gave way first: it was scaled down, the task's motion kept. With
+    /// `VELOCITY_LIMITED`, `ACCELERATION_LIMITED` or `JERK_LIMITED` as well, the task's motion
+    /// alone exceeded the bounds and was limited with no self-motion.
+    pub const SELF_MOTION_LIMITED: u32 = 1 << 17;
 
     /// Every bit with its name, in bit order.
-    pub const NAMES: [(u32, &str); 16] = [
+    pub const NAMES: [(u32, &str); 18] = [
         (NO_SETPOINT, "no_setpoint"),
         (STALE, "stale"),
         (SETPOINT_REJECTED, "setpoint_rejected"),
@@ -150,6 +160,8 @@ pub mod status {
         (ACCELERATION_LIMITED, "acceleration_limited"),
         (BRAKING, "braking"),
         (EXTRAPOLATING, "extrapolating"),
+        (JERK_LIMITED, "jerk_limited"),
+        (SELF_MOTION_LIMITED, "self_motion_limited"),
     ];
 
     /// The names of the bits set in `bits`, in bit order.
@@ -205,12 +217,17 @@ pub mod setpoint_check {
 pub mod fault {
     /// No fault.
     pub const NONE: u32 = 0;
-    /// Closed loop: the joint state stayed away for the configured number of cycles.
+    /// The joint state stayed away for the configured number of cycles: in closed loop from the
+    /// start, in the other modes once a first state had arrived.
     pub const PLANT_LOST: u32 = 1;
     /// Overruns skipped more periods in a burst than the configured limit.
     pub const OVERRUNS: u32 = 2;
     /// The servo driver reported a non-zero `JointState::status` ([`super::drive_status`]).
     pub const DRIVE: u32 = 3;
+    /// A joint's measured position stayed farther from the reference than `[controller]
+    /// following_error` for `following_error_cycles` cycles in a row: the robot is not where it
+    /// was told to be (blocked, not tracking, or another posture than the controller's).
+    pub const FOLLOWING_ERROR: u32 = 4;
 
     /// The code's name (`unknown` for a code not defined here).
     pub fn name(code: u32) -> &'static str {
@@ -219,6 +236,7 @@ pub mod fault {
             PLANT_LOST => "plant_lost",
             OVERRUNS => "overruns",
             DRIVE => "drive",
+            FOLLOWING_ERROR => "following_error",
             _ => "unknown",
         }
     }

@@ -62,6 +62,11 @@ pub struct StepOutput<const N: usize, const M: usize> {
     pub dq: Vector<N>,
     /// `q^{k+1} = q^k + dq^k`.
     pub q_next: Vector<N>,
+    /// The self-motion part of `dq` (scaled as `dq` was): RG's `[−J_R dq_b; dq_b]` with `dq_b`
+    /// of eq 11, PG's `(I − J⁺J) α∇H` of eq 6, zero for PS and a degenerate step. `dq` minus it
+    /// is the step's task motion (its correction included), to first order the step with
+    /// `α = 0`: the part a limiter gives way first ([`crate::limits`] callers).
+    pub self_motion: Vector<N>,
     /// The basis used (RG only).
     pub basis: Option<Basis<N, M>>,
     /// Whether the basis differs from the previous step's.
@@ -190,6 +195,7 @@ fn invalid<const N: usize, const M: usize>(input: &StepInput<N, M>) -> StepOutpu
     StepOutput {
         dq: Vector::zeros(),
         q_next: input.q,
+        self_motion: Vector::zeros(),
         basis: None,
         basis_changed: false,
         abs_det: 0.0,
@@ -243,6 +249,7 @@ where
     StepOutput {
         dq,
         q_next,
+        self_motion: Vector::zeros(),
         basis: None,
         basis_changed: false,
         abs_det,

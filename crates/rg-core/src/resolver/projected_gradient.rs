@@ -73,7 +73,10 @@ impl<const N: usize, const M: usize> Resolver<N, M> for ProjectedGradient<N, M> 
         if cfg.correction {
             dq -= pinv.apply(&e_tilde);
         }
-        finish(kin, &cfg, input, next, dq, e_tilde.norm(), h, manip, StepStatus::Ok)
+        let mut out = finish(kin, &cfg, input, next, dq, e_tilde.norm(), h, manip, StepStatus::Ok);
+        // Eq 6's second term, the gradient projected into the null space of J.
+        out.self_motion = (g - pinv.apply(&(j * g))) * out.scale;
+        out
     }
 
     fn reset(&mut self) {}

@@ -237,6 +237,8 @@ impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedG
         }
         let abs_det = factor.abs_det();
         let mut out = finish(kin, &cfg, input, next, scatter(&dq_a), e_tilde.norm(), h, abs_det, StepStatus::Ok);
+        // The self-motion: eq 13's second term, `dq_b` and what eq 12 makes of it in `q_a`.
+        out.self_motion = scatter(&-(j_r * dq_b)) * out.scale;
         out.basis = Some(*b);
         out.basis_changed = *changed && had_basis;
         self.basis = Some(*b);

@@ -215,6 +215,14 @@ pub struct Safety {
     pub max_step_change_over_bound: f64,
     /// Such triples with a joint accelerating more than its bound allows (must be 0).
     pub acceleration_violations: u64,
+    /// Each joint's bound on the change of the change of step: `min(jerk_i, max_joint_jerk) /
+    /// rate_hz³` (rad per cycle³).
+    pub allowed_step_jerks: Vec<f64>,
+    /// Largest `|Δ³q_i| / bound_i` over four consecutive references (≤ 1 when every bound held:
+    /// the rule a Franka's FCI applies to a joint-position stream).
+    pub max_step_jerk_over_bound: f64,
+    /// Such quadruples with a joint's jerk over its bound (must be 0).
+    pub jerk_violations: u64,
     /// Each joint's largest velocity `|Δq_i| · rate`, rad/s, and its bound.
     pub joint_velocity_max: Vec<f64>,
     /// The velocity bounds, rad/s.
@@ -223,6 +231,10 @@ pub struct Safety {
     pub joint_acceleration_max: Vec<f64>,
     /// The acceleration bounds, rad/s².
     pub joint_acceleration_bounds: Vec<f64>,
+    /// Each joint's largest jerk `|Δ³q_i| · rate³`, rad/s³.
+    pub joint_jerk_max: Vec<f64>,
+    /// The jerk bounds, rad/s³.
+    pub joint_jerk_bounds: Vec<f64>,
 }
 
 /// The latency histograms of a recording, shared by the live report and `rg-harness bench`.
@@ -334,6 +346,10 @@ pub fn build(
         |m| m.accelerations(cfg.controller.max_joint_acceleration),
     );
     let change_bounds: Vec<f64> = acceleration.iter().map(|a| a / (rate * rate)).collect();
+    let jerk = model
+        .as_ref()
+        .map_or_else(|| vec![cfg.controller.max_joint_jerk; n], |m| m.jerks(cfg.controller.max_joint_jerk));
+    let jerk_bounds: Vec<f64> = jerk.iter().map(|j| j / (rate * rate * rate)).collect();
     let mut safety = Safety {
         allowed_joint_step: bounds.iter().copied().fold(0.0, f64::max),
         allowed_joint_steps: bounds.clone(),
@@ -342,10 +358,15 @@ pub fn build(
         joint_velocity_bounds: bounds.iter().map(|b| b * rate).collect(),
         joint_acceleration_max: vec![0.0; n],
         joint_acceleration_bounds: acceleration.clone(),
+        allowed_step_jerks: jerk_bounds.clone(),
+        joint_jerk_max: vec![0.0; n],
+        joint_jerk_bounds: jerk.clone(),
         ..Safety::default()
     };
-    // The previous step, when the previous two references were consecutive cycles.
+    // The previous step, when the previous two references were consecutive cycles, and its
+    // change, when the previous three were.
     let mut previous_step: Option<Vec<f64>> = None;
+    let mut previous_change: Option<Vec<f64>> = None;
     let mut faults = Faults::default();
     let mut previous: Option<&JointReference> = None;
     for (r, _) in &rec.references {
@@ -377,21 +398,37 @@ pub fn build(
                 for (max, d) in safety.joint_velocity_max.iter_mut().zip(&step) {
                     *max = max.max(d.abs() * rate);
                 }
-                if let Some(prev) = &previous_step {
+                let change: Option<Vec<f64>> =
+                    previous_step.as_ref().map(|prev| step.iter().zip(prev).map(|(a, b)| a - b).collect());
+                if let Some(change) = &change {
                     let mut worst: f64 = 0.0;
                     for i in 0..n {
-                        let change = (step[i] - prev[i]).abs();
-                        safety.joint_acceleration_max[i] = safety.joint_acceleration_max[i].max(change * rate * rate);
-                        worst = worst.max(change / change_bounds[i]);
+                        let c = change[i].abs();
+                        safety.joint_acceleration_max[i] = safety.joint_acceleration_max[i].max(c * rate * rate);
+                        worst = worst.max(c / change_bounds[i]);
                     }
                     safety.max_step_change_over_bound = safety.max_step_change_over_bound.max(worst);
                     if worst > 1.0 + 1e-6 {
                         safety.acceleration_violations += 1;
                     }
+                    if let Some(prev) = &previous_change {
+                        let mut worst: f64 = 0.0;
+                        for i in 0..n {
+                            let j = (change[i] - prev[i]).abs();
+                            safety.joint_jerk_max[i] = safety.joint_jerk_max[i].max(j * rate * rate * rate);
+                            worst = worst.max(j / jerk_bounds[i]);
+                        }
+                        safety.max_step_jerk_over_bound = safety.max_step_jerk_over_bound.max(worst);
+                        if worst > 1.0 + 1e-6 {
+                            safety.jerk_violations += 1;
+                        }
+                    }
                 }
                 previous_step = Some(step);
+                previous_change = change;
             } else {
                 previous_step = None;
+                previous_change = None;
             }
         }
         if r.setpoint_check != 0 {
@@ -666,9 +703,11 @@ pub fn table(report: &LiveReport) -> String {
     );
     let _ = write!(
         s,
-        "\nsafety: largest change of step {:.0} % of its joint's acceleration bound (exceeded {})",
+        "\nsafety: largest change of step {:.0} % of its joint's acceleration bound (exceeded {}) · largest jerk {:.0} % of its joint's bound (exceeded {})",
         report.safety.max_step_change_over_bound * 100.0,
         report.safety.acceleration_violations,
+        report.safety.max_step_jerk_over_bound * 100.0,
+        report.safety.jerk_violations,
     );
     if let Some(p) = &report.tracking.path {
         let _ = write!(

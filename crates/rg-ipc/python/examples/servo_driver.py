@@ -3,10 +3,15 @@ joint states, as a real driver next to a robot would (here the robot is a first-
 
     PYTHONPATH=crates/rg-ipc/python python3 crates/rg-ipc/python/examples/servo_driver.py --instance default
 
-It starts at the controller's first reference (no jump), ticks at --rate Hz on the clock, and on
+A real robot stands somewhere when its driver starts, and the controller starts exactly there
+(`[controller] start = "measured"`): so with --start q1,q2,... (rad) the driver publishes that
+posture from its first tick, before any reference, as a real driver publishes the measured one.
+Without --start it waits for the controller's first reference and starts there (for a
+controller configured with `start = "scenario"`). It ticks at --rate Hz on the clock, and on
 exit prints (and with --out writes) a JSON summary of every reference it received: count, seq
-gaps, non-finite values, the largest joint step and change of step per cycle, the status bits
-seen. --fault-at S sets DriveStatus.DRIVE_FAULT in the states from S seconds on.
+gaps, non-finite values, the largest joint step, change of step and change of that change per
+cycle, the status bits seen. --fault-at S sets DriveStatus.DRIVE_FAULT in the states from S
+seconds on.
 """
 import argparse
 import json
@@ -26,17 +31,18 @@ def main():
     ap.add_argument("--duration", type=float, default=10.0)
     ap.add_argument("--fault-at", type=float, default=None)
     ap.add_argument("--out", default=None)
+    ap.add_argument("--start", default=None, help="the robot's posture, rad, comma-separated")
     a = ap.parse_args()
 
     driver = None
     period = 1.0 / a.rate
     alpha = 1.0 - math.exp(-2.0 * math.pi * a.bandwidth * period)
-    q = None
+    q = [float(v) for v in a.start.split(",")] if a.start else None
     start = time.monotonic()
     deadline = start
     while time.monotonic() - start < a.duration:
         if driver is None:
-            driver = rg_ipc.ServoDriver(a.instance, joints=rg_ipc.MAX_JOINTS, keep=True)
+            driver = rg_ipc.ServoDriver(a.instance, joints=len(q) if q else rg_ipc.MAX_JOINTS, keep=True)
         ref = driver.newest_reference()
         if ref is not None:
             n = ref.joint_count
@@ -64,8 +70,9 @@ def main():
 def summarise(refs):
     """What the references show: count, missing seqs, non-finite values, steps."""
     out = {"references": len(refs), "missing": 0, "non_finite": 0, "max_step": 0.0, "max_step_change": 0.0}
+    out["max_step_jerk"] = 0.0
     bits = 0
-    prev = prev_step = None
+    prev = prev_step = prev_change = None
     for r in refs:
         n = r.joint_count
         q = list(r.q_ref[:n])
@@ -75,13 +82,18 @@ def summarise(refs):
         if prev is not None and r.seq == prev.seq + 1:
             step = [a - b for a, b in zip(q, prev.q_ref[:n])]
             out["max_step"] = max(out["max_step"], max(abs(s) for s in step))
+            change = None
             if prev_step is not None:
-                out["max_step_change"] = max(out["max_step_change"], max(abs(s - p) for s, p in zip(step, prev_step)))
-            prev_step = step
+                change = [s - p for s, p in zip(step, prev_step)]
+                out["max_step_change"] = max(out["max_step_change"], max(abs(c) for c in change))
+                if prev_change is not None:
+                    jerk = max(abs(c - p) for c, p in zip(change, prev_change))
+                    out["max_step_jerk"] = max(out["max_step_jerk"], jerk)
+            prev_step, prev_change = step, change
         else:
             if prev is not None and r.seq > prev.seq:
                 out["missing"] += r.seq - prev.seq - 1
-            prev_step = None
+            prev_step = prev_change = None
         prev = r
     out["status"] = rg_ipc.Status.names(bits)
     out["last_fault"] = refs[-1].fault if refs else None

@@ -32,6 +32,8 @@ class Status:
     ACCELERATION_LIMITED = 1 << 13
     BRAKING = 1 << 14
     EXTRAPOLATING = 1 << 15
+    JERK_LIMITED = 1 << 16
+    SELF_MOTION_LIMITED = 1 << 17
 
     @classmethod
     def names(cls, bits):

@@ -1,0 +1,697 @@
+//! Joint limits on the reference: the one limiter every robot uses, and the uniform step scaling
+//! the resolvers' own step bound shares with it.
+//!
+//! A reference's [`Motion`] is the posture `q`, the step that reached it (`Δq`, the velocity
+//! times `T`) and the change of that step (`Δ²q`, the acceleration times `T²`).
+//! [`JointLimiter::limit`] takes the previous reference's motion and a candidate for the next
+//! reference:
+//!
+//! 1. **Position.** The candidate is clamped into `[lower_i, upper_i]`, in the limiter's
+//!    [`JointCoordinates`] (a chain's own joints, or the planar arm's relative angles
+//!    `θ_i = q_i − q_{i−1}`), each clamped joint reported by a bit. The interval is widened to
+//!    include the previous reference, so a posture that already lies outside may stay where it
+//!    is or move back in, never further out.
+//! 2. **Velocity.** The change from the previous reference is then scaled *as a whole* by
+//!    `s = min(1, min_i max_step_i / |Δq_i|)`, so no joint moves more than its velocity limit
+//!    allows in one period. The direction is kept (the motion is slowed, not bent) and `s` is
+//!    reported.
+//! 3. **Acceleration.** The change of the step, `Δq − Δq_prev`, is scaled as a whole the same
+//!    way so that no `|Δ²q_i|` exceeds `max_step_change_i = a_i T²`.
+//! 4. **Jerk.** The change of that change, `Δ²q − Δ²q_prev`, is scaled as a whole so that no
+//!    `|Δ³q_i|` exceeds `max_step_jerk_i = j_i T³` (libfranka's `limitRate` also bounds the jerk
+//!    first). Each of 3 and 4 is a convex combination of two values within the bound before
+//!    it, so the bounds before it still hold; the velocity is checked again in 5.
+//! 5. **Room to stop.** The reference must always be able to stop inside the position limits
+//!    and within all three bounds. The stop is [`JointLimiter::brake`], each joint's
+//!    jerk-limited brake ([`brake`]: jerk, then acceleration at its bound, then the jerk back to
+//!    rest). Its *release step* (the step each joint reaches however fast it stops
+//!    accelerating) must lie within the velocity bound, and every position it visits, in closed
+//!    form ([`brake::stop_range`]), inside the limits. When the step of 4 leaves no room, it is
+//!    moved toward the braking step by bisection until it does; the braking step itself
+//!    continues a stop that had room, so there is always one.
+//!
+//! The guarantees, per joint and between any four consecutive references, whatever the input:
+//! `|Δq_i| ≤ v_i T`, `|Δ²q_i| ≤ a_i T²`, `|Δ³q_i| ≤ j_i T³`, and no joint further outside its
+//! limits than before (inside them when the start was inside). Property-tested in
+//! `tests/safety_properties.rs`.
+//!
+//! [`JointLimiter::guard`] is the independent last check of a reference: finite, and within
+//! the velocity, acceleration and jerk bounds of the previous motion, and no joint further
+//! outside its limits than before.
+pub mod brake;
+
+use crate::chain::JointLimits;
+pub use crate::objective::JointCoordinates;
+use crate::Vector;
+use brake::{brake_change, release_step, stop_range, StepBounds};
+
+/// A reference and how it moves: the posture, the step that reached it and that step's change.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Motion<const N: usize> {
+    /// The posture `q_k`.
+    pub q: Vector<N>,
+    /// `Δq = q_k − q_{k−1}`.
+    pub step: Vector<N>,
+    /// `Δ²q = Δq_k − Δq_{k−1}`.
+    pub change: Vector<N>,
+}
+
+impl<const N: usize> Motion<N> {
+    /// At rest at `q`.
+    pub fn at_rest(q: Vector<N>) -> Self {
+        Self { q, step: Vector::zeros(), change: Vector::zeros() }
+    }
+
+    /// Whether it is at rest: step and change both zero.
+    pub fn is_at_rest(&self) -> bool {
+        self.step.iter().chain(self.change.iter()).all(|v| *v == 0.0)
+    }
+
+    /// The motion after moving on to `q`.
+    pub fn then(&self, q: Vector<N>) -> Self {
+        let step = q - self.q;
+        Self { q, step, change: step - self.step }
+    }
+}
+
+/// Per-joint position limits and step bounds of one control period.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointLimiter<const N: usize> {
+    /// Lower position limits, in [`JointLimiter::coordinates`].
+    pub lower: [f64; N],
+    /// Upper position limits, in [`JointLimiter::coordinates`].
+    pub upper: [f64; N],
+    /// Largest `|Δq_i|` per period: `velocity_i · T`, in the published joint coordinates.
+    pub max_step: [f64; N],
+    /// Largest `|Δ²q_i|` per period: `acceleration_i · T²` (`+∞`: none).
+    pub max_step_change: [f64; N],
+    /// Largest `|Δ³q_i|` per period: `jerk_i · T³` (`+∞`: none).
+    pub max_step_jerk: [f64; N],
+    /// What the position limits bound.
+    pub coordinates: JointCoordinates,
+}
+
+/// What [`JointLimiter::limit`] did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limited<const N: usize> {
+    /// The limited next posture.
+    pub q_next: Vector<N>,
+    /// The velocity scale `s ≤ 1` (0 when the candidate was not finite: the reference brakes).
+    pub scale: f64,
+    /// Bit `i` set: joint `i` was clamped at a position limit.
+    pub clamped: u32,
+    /// Whether the acceleration bound, or the room to stop, changed the step.
+    pub accelerating: bool,
+    /// Whether the jerk bound changed the step.
+    pub jerk_limited: bool,
+    /// The share of the candidate's self-motion kept ([`JointLimiter::limit_task_first`]; 1
+    /// from [`JointLimiter::limit`]).
+    pub self_motion_scale: f64,
+}
+
+/// Relative slack of the guard's step checks (rounding of the scaling).
+const STEP_SLACK: f64 = 1e-9;
+/// Absolute slack of the guard's position and step checks, rad.
+const POSITION_SLACK: f64 = 1e-12;
+/// Absolute slack of the stopping-range check (rounding of the clamp and the closed form), rad:
+/// below the guard's.
+const ROOM_SLACK: f64 = 1e-13;
+/// Relative slack of the velocity checks of the room to stop: below the guard's.
+const ROOM_STEP_SLACK: f64 = 1e-12;
+/// Periods of braking the planar arm's relative angles are followed through before the
+/// enclosure is taken instead ([`JointLimiter::relative_stopping_range`]).
+const RELATIVE_PERIODS: usize = 400;
+/// The share of the admissible interval's width kept off each end (rounding).
+const SHARE_INSET: f64 = 1e-6;
+/// Bisection steps of the self-motion's share (exact to 2⁻¹⁶).
+const SHARE_BISECTIONS: u32 = 16;
+/// Bisection steps toward the braking step (the fraction kept is exact to 2⁻²⁴).
+const BISECTIONS: u32 = 24;
+
+/// Scale `dq` as a whole so that no `|dq_i|` exceeds `max_step[i]`; returns the scale (1 when
+/// untouched; 0 when `dq` was not finite and has been zeroed).
+pub fn scale_into<const N: usize>(dq: &mut Vector<N>, max_step: &[f64; N]) -> f64 {
+    if !dq.iter().all(|v| v.is_finite()) {
+        *dq = Vector::zeros();
+        return 0.0;
+    }
+    let mut scale: f64 = 1.0;
+    for i in 0..N {
+        let d = dq[i].abs();
+        if d > max_step[i] {
+            scale = scale.min(max_step[i] / d);
+        }
+    }
+    if scale < 1.0 {
+        *dq *= scale;
+    }
+    scale
+}
+
+impl<const N: usize> JointLimiter<N> {
+    const FITS: () = assert!(N <= 32, "JointLimiter reports clamped joints in a u32");
+
+    /// From a chain's limits and the control period `period_s` ([`JointCoordinates::Direct`]),
+    /// without an acceleration or jerk bound (see [`JointLimiter::with_accelerations`]).
+    pub fn new(limits: &[JointLimits; N], period_s: f64) -> Self {
+        #[allow(clippy::let_unit_value)]
+        let () = Self::FITS;
+        Self {
+            lower: core::array::from_fn(|i| limits[i].lower),
+            upper: core::array::from_fn(|i| limits[i].upper),
+            max_step: core::array::from_fn(|i| limits[i].velocity * period_s),
+            max_step_change: [f64::INFINITY; N],
+            max_step_jerk: [f64::INFINITY; N],
+            coordinates: JointCoordinates::Direct,
+        }
+    }
+
+    /// The same limiter with joint `i`'s acceleration bounded by `acceleration[i]` (rad/s²) at
+    /// the period `period_s`.
+    pub fn with_accelerations(mut self, acceleration: &[f64; N], period_s: f64) -> Self {
+        self.max_step_change = core::array::from_fn(|i| acceleration[i] * period_s * period_s);
+        self
+    }
+
+    /// The same limiter with joint `i`'s jerk bounded by `jerk[i]` (rad/s³) at the period
+    /// `period_s` (it takes effect with an acceleration bound).
+    pub fn with_jerks(mut self, jerk: &[f64; N], period_s: f64) -> Self {
+        self.max_step_jerk = core::array::from_fn(|i| jerk[i] * period_s * period_s * period_s);
+        self
+    }
+
+    /// Joint `i`'s bounds per period.
+    pub fn bounds(&self, i: usize) -> StepBounds {
+        StepBounds { step: self.max_step[i], change: self.max_step_change[i], jerk: self.max_step_jerk[i] }
+    }
+
+    /// The step after `motion` when the reference stops as fast as the bounds allow, each
+    /// joint on its own ([`brake::brake_change`]): zero at rest, each joint's jerk,
+    /// acceleration and velocity within its bounds.
+    pub fn brake(&self, motion: &Motion<N>) -> Vector<N> {
+        Vector::<N>::from_fn(|i, _| {
+            let (d, c) = (motion.step[i], motion.change[i]);
+            d + brake_change(d, c, &self.bounds(i))
+        })
+    }
+
+    /// Each joint's offsets `(lo, hi)` from `motion.q` that bound every position the brake
+    /// visits from `motion` ([`brake::stop_range`]).
+    pub fn stopping_range(&self, motion: &Motion<N>) -> (Vector<N>, Vector<N>) {
+        let mut lo = Vector::<N>::zeros();
+        let mut hi = Vector::<N>::zeros();
+        for i in 0..N {
+            (lo[i], hi[i]) = stop_range(motion.step[i], motion.change[i], &self.bounds(i));
+        }
+        (lo, hi)
+    }
+
+    /// Whether the step `dq` after `prev` keeps the reference able to stop: each step within
+    /// its bound, each release step too, and every position the brake would visit inside the
+    /// limits widened to include `prev`'s coordinates `theta_prev` (the box the clamp uses).
+    /// The slack is not added to `theta_prev`, so it cannot creep outward cycle by cycle.
+    fn room_to_stop(&self, theta_prev: &Vector<N>, prev: &Motion<N>, dq: &Vector<N>) -> bool {
+        let mut reach = Vector::<N>::zeros();
+        for i in 0..N {
+            let b = self.bounds(i);
+            let (d, c) = (dq[i], dq[i] - prev.step[i]);
+            let v = b.step * (1.0 + ROOM_STEP_SLACK);
+            let e = release_step(d, c, &b);
+            if d.abs() > v || e.abs() > v {
+                return false;
+            }
+            // A bound on how far the brake goes: never faster than `w`, for at most `w/a`
+            // periods along the acceleration bound, `3 a/j + 2` on the jerk ramps, and the step
+            // onto the bound and the last one.
+            let w = d.abs().max(e.abs());
+            reach[i] = w * (w / b.change + 3.0 * b.change / b.jerk + 4.0);
+        }
+        let theta = self.coordinates.limited(&(prev.q + dq));
+        let relative = self.coordinates == JointCoordinates::PlanarRelative;
+        let far = (0..N).all(|i| {
+            let r = if relative && i > 0 { reach[i] + reach[i - 1] } else { reach[i] };
+            r.is_finite() && theta[i] - r >= self.lower[i] && theta[i] + r <= self.upper[i]
+        });
+        if far {
+            return true;
+        }
+        let (lo, hi) = match self.coordinates {
+            JointCoordinates::Direct => {
+                self.stopping_range(&Motion { q: prev.q + dq, step: *dq, change: dq - prev.step })
+            }
+            JointCoordinates::PlanarRelative => self.relative_stopping_range(prev, dq),
+        };
+        (0..N).all(|i| {
+            theta[i] + lo[i] >= (self.lower[i] - ROOM_SLACK).min(theta_prev[i])
+                && theta[i] + hi[i] <= (self.upper[i] + ROOM_SLACK).max(theta_prev[i])
+        })
+    }
+
+    /// The offsets of the relative angles `θ_i = q_i − q_{i−1}` that bound the brake after the
+    /// step `dq` from `prev`. Each joint brakes on its own, so the two joints of a `θ_i` need
+    /// not reach their ends together: the brake is run period by period, all joints together
+    /// (exact), for up to [`RELATIVE_PERIODS`] periods; a longer stop takes the enclosure
+    /// `[lo_i − hi_{i−1}, hi_i − lo_{i−1}]` of the joints' own ranges.
+    fn relative_stopping_range(&self, prev: &Motion<N>, dq: &Vector<N>) -> (Vector<N>, Vector<N>) {
+        let mut m = Motion { q: Vector::zeros(), step: *dq, change: dq - prev.step };
+        let (mut lo, mut hi) = (Vector::<N>::zeros(), Vector::<N>::zeros());
+        for _ in 0..RELATIVE_PERIODS {
+            if m.is_at_rest() {
+                return (lo, hi);
+            }
+            m = m.then(m.q + self.brake(&m));
+            let theta = self.coordinates.limited(&m.q);
+            lo = lo.inf(&theta);
+            hi = hi.sup(&theta);
+        }
+        let (lo, hi) = self.stopping_range(&Motion { q: prev.q + dq, step: *dq, change: dq - prev.step });
+        let lo_theta = Vector::<N>::from_fn(|i, _| if i == 0 { lo[0] } else { lo[i] - hi[i - 1] });
+        let hi_theta = Vector::<N>::from_fn(|i, _| if i == 0 { hi[0] } else { hi[i] - lo[i - 1] });
+        (lo_theta, hi_theta)
+    }
+
+    /// Whether after the step `dq` from `prev` every joint can still come to rest relative to
+    /// its goal (moving by `goal_step` a period) without passing it: the brake's range of the
+    /// motion relative to the goal lies on the near side of the remaining `gap`.
+    fn no_overshoot(&self, prev: &Motion<N>, dq: &Vector<N>, gap: &Vector<N>, goal_step: &Vector<N>) -> bool {
+        (0..N).all(|i| {
+            let (lo, hi) = stop_range(dq[i] - goal_step[i], dq[i] - prev.step[i], &self.bounds(i));
+            if gap[i] >= 0.0 {
+                hi <= gap[i] + ROOM_SLACK
+            } else {
+                lo >= gap[i] - ROOM_SLACK
+            }
+        })
+    }
+
+    /// Limit the move from the reference `prev` to `candidate` (see the module docs), whose
+    /// goal moves by `goal_step` a period (the candidate's change from the previous cycle; zero
+    /// for a held goal).
+    pub fn limit(&self, prev: &Motion<N>, candidate: &Vector<N>, goal_step: &Vector<N>) -> Limited<N> {
+        let braking = self.brake(prev);
+        if !candidate.iter().all(|v| v.is_finite()) {
+            return Limited {
+                q_next: prev.q + braking,
+                scale: 0.0,
+                clamped: 0,
+                accelerating: true,
+                jerk_limited: true,
+                self_motion_scale: 1.0,
+            };
+        }
+        let theta_prev = self.coordinates.limited(&prev.q);
+        let mut theta = self.coordinates.limited(candidate);
+        let mut clamped = 0;
+        for i in 0..N {
+            let (lo, hi) = (self.lower[i].min(theta_prev[i]), self.upper[i].max(theta_prev[i]));
+            if theta[i] < lo {
+                theta[i] = lo;
+                clamped |= 1 << i;
+            } else if theta[i] > hi {
+                theta[i] = hi;
+                clamped |= 1 << i;
+            }
+        }
+        let q = if clamped != 0 { self.coordinates.joints(&theta) } else { *candidate };
+        let mut dq = q - prev.q;
+        let scale = scale_into(&mut dq, &self.max_step);
+        let mut change = dq - prev.step;
+        let accel = scale_into(&mut change, &self.max_step_change);
+        if accel < 1.0 {
+            dq = prev.step + change;
+        }
+        let mut jerk = dq - prev.step - prev.change;
+        let jerk_scale = scale_into(&mut jerk, &self.max_step_jerk);
+        if jerk_scale < 1.0 {
+            dq = prev.step + prev.change + jerk;
+        }
+        let mut accelerating = accel < 1.0;
+        if !self.room_to_stop(&theta_prev, prev, &dq) {
+            accelerating = true;
+            // The largest fraction of the way from the braking step to `dq` that leaves room
+            // (the velocity, acceleration and jerk bounds hold at both ends, so on the way).
+            let (mut lo, mut hi) = (0.0, 1.0);
+            for _ in 0..BISECTIONS {
+                let mid = 0.5 * (lo + hi);
+                if self.room_to_stop(&theta_prev, prev, &(braking + (dq - braking) * mid)) {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            dq = braking + (dq - braking) * lo;
+        }
+        // 6. No overshoot: a step the bounds cut short must not leave a joint too fast to stop
+        // at its goal, or the next cycles swing through it and back (a limit cycle): blend
+        // toward braking relative to the goal's own motion, as far as needed.
+        let limited = scale < 1.0 || accelerating || jerk_scale < 1.0;
+        let gap = q - prev.q - dq;
+        if limited && !self.no_overshoot(prev, &dq, &gap, goal_step) {
+            let approach = Vector::<N>::from_fn(|i, _| {
+                prev.step[i] + brake_change(prev.step[i] - goal_step[i], prev.change[i], &self.bounds(i))
+            });
+            if approach.iter().all(|v| v.is_finite()) && self.room_to_stop(&theta_prev, prev, &approach) {
+                accelerating = true;
+                let (mut lo, mut hi) = (0.0, 1.0);
+                for _ in 0..BISECTIONS {
+                    let mid = 0.5 * (lo + hi);
+                    let step = approach + (dq - approach) * mid;
+                    let gap = q - prev.q - step;
+                    if self.no_overshoot(prev, &step, &gap, goal_step) && self.room_to_stop(&theta_prev, prev, &step) {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                dq = approach + (dq - approach) * lo;
+            }
+        }
+        let jerk_limited = jerk_scale < 1.0;
+        let q_next = if scale < 1.0 || accelerating || jerk_limited { prev.q + dq } else { q };
+        Limited { q_next, scale, clamped, accelerating, jerk_limited, self_motion_scale: 1.0 }
+    }
+
+    /// Whether [`JointLimiter::limit`] would pass `candidate` unchanged: inside the (widened)
+    /// limits, within the velocity, acceleration and jerk bounds, with room to stop.
+    fn accepts(&self, theta_prev: &Vector<N>, prev: &Motion<N>, candidate: &Vector<N>) -> bool {
+        if !candidate.iter().all(|v| v.is_finite()) {
+            return false;
+        }
+        let theta = self.coordinates.limited(candidate);
+        let dq = candidate - prev.q;
+        (0..N).all(|i| {
+            let change = dq[i] - prev.step[i];
+            theta[i] >= self.lower[i].min(theta_prev[i])
+                && theta[i] <= self.upper[i].max(theta_prev[i])
+                && dq[i].abs() <= self.max_step[i]
+                && change.abs() <= self.max_step_change[i]
+                && (change - prev.change[i]).abs() <= self.max_step_jerk[i]
+        }) && self.room_to_stop(theta_prev, prev, &dq)
+    }
+
+    /// The shares `λ` for which `task + λ·self_motion` keeps every joint inside the (widened)
+    /// limits and within the velocity, acceleration and jerk bounds of `prev`: each bound is
+    /// linear in `λ`, so they are an interval (`None`: empty; the velocity bound is finite, so
+    /// a self-motion that is not zero bounds it on both sides).
+    fn share_interval(
+        &self,
+        theta_prev: &Vector<N>,
+        prev: &Motion<N>,
+        task: &Vector<N>,
+        self_motion: &Vector<N>,
+    ) -> Option<(f64, f64)> {
+        let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        let mut fit = |a: f64, s: f64, lower: f64, upper: f64| {
+            if s == 0.0 {
+                if a < lower || a > upper {
+                    hi = f64::NEG_INFINITY;
+                }
+            } else {
+                let (l, h) = ((lower - a) / s, (upper - a) / s);
+                let (l, h) = if s > 0.0 { (l, h) } else { (h, l) };
+                lo = lo.max(l);
+                hi = hi.min(h);
+            }
+        };
+        let (theta_task, theta_motion) = (self.coordinates.limited(task), self.coordinates.limited(self_motion));
+        for i in 0..N {
+            let (a, s) = (task[i] - prev.q[i], self_motion[i]);
+            fit(a, s, -self.max_step[i], self.max_step[i]);
+            fit(a - prev.step[i], s, -self.max_step_change[i], self.max_step_change[i]);
+            fit(a - prev.step[i] - prev.change[i], s, -self.max_step_jerk[i], self.max_step_jerk[i]);
+            let (lower, upper) = (self.lower[i].min(theta_prev[i]), self.upper[i].max(theta_prev[i]));
+            fit(theta_task[i], theta_motion[i], lower, upper);
+        }
+        (lo <= hi && lo.is_finite() && hi.is_finite()).then_some((lo, hi))
+    }
+
+    /// [`JointLimiter::limit`] with the task first: when the candidate needs limiting, its
+    /// `self_motion` part (the resolver's [`crate::resolver::StepOutput::self_motion`]) gives
+    /// way first: the candidate becomes `task + λ·self_motion` with the largest share `λ ≤ 1`
+    /// the bounds pass unchanged ([`Limited::self_motion_scale`]; `λ` below 0 when the spare
+    /// joints' own motion must first slow down). When no share passes, the task's motion alone
+    /// exceeds the bounds and the whole candidate is limited.
+    pub fn limit_task_first(
+        &self,
+        prev: &Motion<N>,
+        candidate: &Vector<N>,
+        self_motion: &Vector<N>,
+        goal_step: &Vector<N>,
+    ) -> Limited<N> {
+        let theta_prev = self.coordinates.limited(&prev.q);
+        if self_motion.iter().all(|v| *v == 0.0) || self.accepts(&theta_prev, prev, candidate) {
+            return self.limit(prev, candidate, goal_step);
+        }
+        let task = candidate - self_motion;
+        let Some((lo, hi)) = self.share_interval(&theta_prev, prev, &task, self_motion) else {
+            return self.limit(prev, candidate, goal_step);
+        };
+        // The ends lie on a bound: pulled in by a hair, so rounding keeps them inside.
+        let inset = (hi.min(1.0) - lo).abs() * SHARE_INSET;
+        let (lo, top) = (lo + inset, hi.min(1.0) - inset);
+        if top < lo {
+            return self.limit(prev, candidate, goal_step);
+        }
+        // The room to stop is not linear in λ: from the top down to the interval's low end.
+        let fits = |l: f64| self.accepts(&theta_prev, prev, &(task + self_motion * l));
+        let share = if fits(top) {
+            top
+        } else if lo.is_finite() && fits(lo) {
+            let (mut ok, mut bad) = (lo, top);
+            for _ in 0..SHARE_BISECTIONS {
+                let mid = 0.5 * (ok + bad);
+                if fits(mid) {
+                    ok = mid;
+                } else {
+                    bad = mid;
+                }
+            }
+            ok
+        } else {
+            return self.limit(prev, candidate, goal_step);
+        };
+        let q_next = task + self_motion * share;
+        Limited { q_next, scale: 1.0, clamped: 0, accelerating: false, jerk_limited: false, self_motion_scale: share }
+    }
+
+    /// Whether `q` may follow the reference `prev`: finite, no `|Δq_i|` above `max_step_i`, no
+    /// `|Δ²q_i|` above `max_step_change_i`, no `|Δ³q_i|` above `max_step_jerk_i`, and no joint
+    /// further outside its limits than it was at `prev`.
+    pub fn guard(&self, prev: &Motion<N>, q: &Vector<N>) -> bool {
+        if !q.iter().all(|v| v.is_finite()) {
+            return false;
+        }
+        let over = |d: f64, bound: f64| d.abs() > bound * (1.0 + STEP_SLACK) + POSITION_SLACK;
+        let next = prev.then(*q);
+        if (0..N).any(|i| {
+            over(next.step[i], self.max_step[i])
+                || over(next.change[i], self.max_step_change[i])
+                || over(next.change[i] - prev.change[i], self.max_step_jerk[i])
+        }) {
+            return false;
+        }
+        let (theta, theta_prev) = (self.coordinates.limited(q), self.coordinates.limited(&prev.q));
+        let excess = |t: f64, i: usize| (self.lower[i] - t).max(t - self.upper[i]).max(0.0);
+        (0..N).all(|i| excess(theta[i], i) <= excess(theta_prev[i], i) + POSITION_SLACK)
+    }
+
+    /// The smallest distance of `q` to a limit, over the joints (negative: outside).
+    pub fn margin(&self, q: &Vector<N>) -> f64 {
+        let theta = self.coordinates.limited(q);
+        (0..N).map(|i| (theta[i] - self.lower[i]).min(self.upper[i] - theta[i])).fold(f64::INFINITY, f64::min)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn limiter() -> JointLimiter<3> {
+        let l = |lower, upper, velocity| JointLimits { lower, upper, velocity };
+        JointLimiter::new(&[l(-1.0, 1.0, 2.0), l(-1.0, 1.0, 1.0), l(-0.5, 0.5, 4.0)], 0.01)
+    }
+
+    /// A goal that stands still.
+    const HELD: Vector<3> = Vector::<3>::new(0.0, 0.0, 0.0);
+
+    fn rest(q: Vector<3>) -> Motion<3> {
+        Motion::at_rest(q)
+    }
+
+    #[test]
+    fn scales_uniformly_to_the_slowest_joint() {
+        let q = rest(Vector::<3>::zeros());
+        // Joint 1 asks for 0.03 with 0.01 allowed: everything is scaled by 1/3.
+        let l = limiter().limit(&q, &Vector::<3>::new(0.01, 0.03, -0.02), &HELD);
+        assert!((l.scale - 1.0 / 3.0).abs() < 1e-15);
+        assert!((l.q_next - Vector::<3>::new(0.01, 0.03, -0.02) / 3.0).norm() < 1e-15);
+        assert_eq!(l.clamped, 0);
+        assert!(limiter().guard(&q, &l.q_next));
+        assert!(!limiter().guard(&q, &Vector::<3>::new(0.01, 0.03, -0.02)));
+        let l = limiter().limit(&q, &Vector::<3>::new(f64::NAN, 0.0, 0.0), &HELD);
+        assert_eq!((l.scale, l.q_next), (0.0, q.q));
+        assert!(!limiter().guard(&q, &Vector::<3>::new(f64::NAN, 0.0, 0.0)), "the guard refuses NaN");
+        assert!(!limiter().guard(&q, &Vector::<3>::new(0.0, 0.0, f64::INFINITY)));
+        let mut bad = Vector::<3>::new(f64::INFINITY, 0.0, 0.0);
+        assert_eq!(scale_into(&mut bad, &[1.0; 3]), 0.0);
+        assert_eq!(bad, Vector::<3>::zeros());
+    }
+
+    #[test]
+    fn clamps_and_never_moves_further_out() {
+        let l = limiter().limit(&rest(Vector::<3>::new(0.995, 0.0, 0.49)), &Vector::<3>::new(1.005, 0.0, 0.51), &HELD);
+        assert_eq!(l.q_next, Vector::<3>::new(1.0, 0.0, 0.5));
+        assert_eq!(l.clamped, 0b101);
+        // Already outside: holding is allowed, going further out is not, going back in is.
+        let out = rest(Vector::<3>::new(1.2, 0.0, 0.0));
+        let lim = limiter();
+        assert_eq!(lim.limit(&out, &Vector::<3>::new(1.21, 0.0, 0.0), &HELD).q_next[0], 1.2);
+        assert!((lim.limit(&out, &Vector::<3>::new(1.19, 0.0, 0.0), &HELD).q_next[0] - 1.19).abs() < 1e-15);
+        assert!(!lim.guard(&out, &Vector::<3>::new(1.205, 0.0, 0.0)));
+        assert!(lim.guard(&out, &Vector::<3>::new(1.195, 0.0, 0.0)));
+        assert!((lim.margin(&out.q) + 0.2).abs() < 1e-15);
+    }
+
+    /// The planar arm's limits bound the relative angles; clamping there, then scaling, keeps
+    /// both the step bound and the limits.
+    #[test]
+    fn planar_relative_limits_are_clamped_in_theta() {
+        let r = 90f64.to_radians();
+        let lim = JointLimiter {
+            lower: [-r; 4],
+            upper: [r; 4],
+            max_step: [0.01; 4],
+            max_step_change: [f64::INFINITY; 4],
+            max_step_jerk: [f64::INFINITY; 4],
+            coordinates: JointCoordinates::PlanarRelative,
+        };
+        let prev = Motion::at_rest(Vector::<4>::new(0.0, 0.0, 0.0, r - 0.002));
+        let l = lim.limit(&prev, &(prev.q + Vector::<4>::new(0.0, 0.0, 0.0, 0.008)), &Vector::zeros());
+        assert_eq!(l.clamped, 0b1000);
+        assert!((l.q_next[3] - r).abs() < 1e-15);
+        assert!(lim.guard(&prev, &l.q_next));
+        // θ2 = q2 − q1: moving joint 1 alone past nothing, joint 2's relative angle past its limit.
+        let prev = Motion::at_rest(Vector::<4>::new(0.5, 0.5 + r - 0.001, 0.5 + r - 0.001, 0.5 + r - 0.001));
+        let l = lim.limit(&prev, &(prev.q + Vector::<4>::new(-0.005, 0.0, 0.0, 0.0)), &Vector::zeros());
+        assert_ne!(l.clamped & 0b10, 0);
+        assert!(lim.guard(&prev, &l.q_next));
+        assert!(lim.margin(&l.q_next) >= -1e-12);
+    }
+
+    fn accelerating() -> JointLimiter<3> {
+        // a T² = 1e-4 per period on every joint; no jerk bound.
+        limiter().with_accelerations(&[1.0; 3], 0.01)
+    }
+
+    #[test]
+    fn the_change_of_step_is_scaled_as_a_whole() {
+        let lim = accelerating();
+        let q = rest(Vector::<3>::zeros());
+        let l = lim.limit(&q, &Vector::<3>::new(0.004, -0.002, 0.0), &HELD);
+        assert!(l.accelerating);
+        assert!((l.q_next - Vector::<3>::new(1e-4, -0.5e-4, 0.0)).norm() < 1e-15, "{}", l.q_next);
+        assert!(lim.guard(&q, &l.q_next));
+        assert!(!lim.guard(&q, &Vector::<3>::new(0.004, 0.0, 0.0)), "the guard checks the acceleration");
+        // Already moving at 0.005 per period: slowing to 0.0045 is within the bound, untouched.
+        let moving = Motion { q: Vector::zeros(), step: Vector::<3>::new(0.005, 0.0, 0.0), change: Vector::zeros() };
+        let l = lim.limit(&moving, &Vector::<3>::new(0.00495, 0.0, 0.0), &HELD);
+        assert!(!l.accelerating);
+        assert_eq!(l.q_next, Vector::<3>::new(0.00495, 0.0, 0.0));
+    }
+
+    fn jerky() -> JointLimiter<3> {
+        // j T³ = 2.5e-5 per period: the acceleration bound is reached in 4 periods.
+        accelerating().with_jerks(&[25.0; 3], 0.01)
+    }
+
+    /// From rest the change of step grows by the jerk bound a period, the whole change scaled
+    /// together; the guard checks the jerk.
+    #[test]
+    fn the_change_of_the_change_is_scaled_as_a_whole() {
+        let lim = jerky();
+        let q = rest(Vector::<3>::zeros());
+        let l = lim.limit(&q, &Vector::<3>::new(0.004, -0.002, 0.0), &HELD);
+        assert!(l.jerk_limited);
+        assert!((l.q_next - Vector::<3>::new(2.5e-5, -1.25e-5, 0.0)).norm() < 1e-18, "{}", l.q_next);
+        assert!(lim.guard(&q, &l.q_next));
+        assert!(!lim.guard(&q, &Vector::<3>::new(1e-4, 0.0, 0.0)), "within the acceleration, over the jerk");
+        assert!(accelerating().guard(&q, &Vector::<3>::new(1e-4, 0.0, 0.0)));
+    }
+
+    /// Braking brings each joint to rest exactly, within all three bounds each period, and the
+    /// positions it visits are the ones the stopping range gives.
+    #[test]
+    fn braking_stops_where_the_stopping_range_says() {
+        let lim = jerky();
+        let mut m = Motion {
+            q: Vector::zeros(),
+            step: Vector::<3>::new(0.00055, -0.0002, 0.0),
+            change: Vector::<3>::new(5e-5, 0.0, -1e-5),
+        };
+        let (lo, hi) = lim.stopping_range(&m);
+        let start = m.q;
+        let (mut min, mut max) = (m.q, m.q);
+        let mut periods = 0;
+        while !m.is_at_rest() {
+            let next = m.q + lim.brake(&m);
+            assert!(lim.guard(&m, &next), "period {periods}: {m:?} → {next}");
+            m = m.then(next);
+            min = min.inf(&m.q);
+            max = max.sup(&m.q);
+            periods += 1;
+            assert!(periods < 1000);
+        }
+        assert!(
+            (min - start - lo).amax() < 1e-15 && (max - start - hi).amax() < 1e-15,
+            "[{min}, {max}] vs [{lo}, {hi}]"
+        );
+        let none = limiter();
+        assert_eq!(none.brake(&m), Vector::<3>::zeros());
+        assert_eq!(
+            none.stopping_range(&Motion { step: Vector::repeat(0.01), ..m }),
+            (Vector::zeros(), Vector::zeros())
+        );
+    }
+
+    /// Moving fast toward a limit, the reference brakes in time and comes to rest inside it,
+    /// within all three bounds every period; a non-finite candidate brakes too.
+    #[test]
+    fn the_reference_leaves_itself_room_to_stop() {
+        for lim in [accelerating(), jerky()] {
+            let mut m = Motion {
+                q: Vector::<3>::new(0.9, 0.0, 0.0),
+                step: Vector::<3>::new(0.004, 0.0, 0.0),
+                change: Vector::zeros(),
+            };
+            for _ in 0..400 {
+                // A goal always 0.01 ahead: it moves with the reference.
+                let target = m.q + Vector::<3>::new(0.01, 0.0, 0.0);
+                let l = lim.limit(&m, &target, &m.step);
+                assert!(lim.guard(&m, &l.q_next), "{m:?} → {}", l.q_next);
+                m = m.then(l.q_next);
+                assert!(m.q[0] <= 1.0 + 1e-12, "{m:?}");
+            }
+            assert!(m.q[0] > 1.0 - 1e-3 && m.step.amax() < 1e-4, "at rest at the limit: {m:?}");
+            let moving =
+                Motion { q: Vector::zeros(), step: Vector::<3>::new(0.003, 0.0, 0.0), change: Vector::zeros() };
+            let l = lim.limit(&moving, &Vector::<3>::new(f64::NAN, 0.0, 0.0), &HELD);
+            assert_eq!(l.q_next, lim.brake(&moving));
+        }
+    }
+
+    /// Accelerating toward the velocity bound, the change of step is brought back to 0 in time:
+    /// the velocity never exceeds its bound although the jerk bound slows the release.
+    #[test]
+    fn the_velocity_bound_is_approached_without_overshoot() {
+        let lim = JointLimiter { lower: [-100.0; 3], upper: [100.0; 3], ..jerky() };
+        let mut m = rest(Vector::zeros());
+        let mut top: f64 = 0.0;
+        for _ in 0..400 {
+            let l = lim.limit(&m, &(m.q + Vector::<3>::new(0.5, 0.0, 0.0)), &m.step);
+            assert!(lim.guard(&m, &l.q_next));
+            m = m.then(l.q_next);
+            top = top.max(m.step[0]);
+        }
+        assert!(top <= 0.02 * (1.0 + 1e-12) && top > 0.0199, "{top}");
+    }
+}
