@@ -10,7 +10,8 @@
 //! rate_hz = 1000.0
 //! mode = "open_loop"             # open_loop | closed_loop | triggered
 //! method = "rg"                  # rg | pg | ps
-//! # alpha = 0.1                  # gradient step per cycle; default: the scenario's α
+//! # alpha = 0.1                  # gradient step per cycle (the paper's α); default: the scenario's α
+//! # alpha_per_s = 100.0          # or per second: α = alpha_per_s / rate_hz, the same self-motion at any rate
 //! # cpu = 1                      # pin the cycle thread; default: not pinned
 //! fifo_priority = 0              # 1–99: SCHED_FIFO (a warning if refused); 0: normal
 //! lock_memory = true             # mlockall (a warning if refused)
@@ -126,8 +127,12 @@ pub struct ControllerConfig {
     pub mode: Mode,
     /// Resolver.
     pub method: Method,
-    /// Gradient step per cycle; the scenario's α when absent.
+    /// Gradient step per cycle; the scenario's α when absent (and no `alpha_per_s`).
     pub alpha: Option<f64>,
+    /// Gradient step per second: the cycle's α is `alpha_per_s / rate_hz`, so the self-motion
+    /// (`dq_b = α ∇H'`, eq 11, once a cycle) moves as fast at 1 kHz as at 10 kHz. Exclusive
+    /// with `alpha`.
+    pub alpha_per_s: Option<f64>,
     /// Core to pin the cycle thread to.
     pub cpu: Option<usize>,
     /// SCHED_FIFO priority (0: normal scheduling).
@@ -198,6 +203,7 @@ impl Default for ControllerConfig {
             mode: Mode::OpenLoop,
             method: Method::Rg,
             alpha: None,
+            alpha_per_s: None,
             cpu: None,
             fifo_priority: 0,
             lock_memory: true,
@@ -359,6 +365,14 @@ impl SystemConfig {
                 return bad("controller.alpha", format!("is {a}; must be finite and > 0"));
             }
         }
+        if let Some(a) = c.alpha_per_s {
+            if !(a.is_finite() && a > 0.0) {
+                return bad("controller.alpha_per_s", format!("is {a}; must be finite and > 0, 1/s"));
+            }
+            if c.alpha.is_some() {
+                return bad("controller.alpha_per_s", "is set with alpha: set one of the two".into());
+            }
+        }
         if !(0..=99).contains(&c.fifo_priority) {
             return bad("controller.fifo_priority", format!("is {}; allowed 0 (off) to 99", c.fifo_priority));
         }
@@ -502,9 +516,13 @@ impl SystemConfig {
         })
     }
 
-    /// The gradient step per cycle.
+    /// The gradient step per cycle: `alpha`, else `alpha_per_s / rate_hz`, else the scenario's.
     pub fn alpha(&self) -> f64 {
-        self.controller.alpha.unwrap_or(self.scenario.alpha)
+        match (self.controller.alpha, self.controller.alpha_per_s) {
+            (Some(a), _) => a,
+            (None, Some(a)) => a / self.controller.rate_hz,
+            (None, None) => self.scenario.alpha,
+        }
     }
 }
 
@@ -525,6 +543,20 @@ mod tests {
         assert_eq!(c.controller.mode, Mode::OpenLoop);
         assert_eq!(c.alpha(), c.scenario.alpha);
         assert_eq!(c.scenario.name, "fig2");
+    }
+
+    /// A gradient step per second is the same self-motion at any rate: α per cycle scales
+    /// with the period.
+    #[test]
+    fn alpha_per_s_scales_with_the_period() {
+        let at = |rate: f64| {
+            parse(&format!("scenario = \"paper/fig2.toml\"\n[controller]\nrate_hz = {rate:?}\nalpha_per_s = 100.0"))
+                .expect("valid")
+                .alpha()
+        };
+        assert_eq!((at(1000.0), at(4000.0)), (0.1, 0.025));
+        let both = parse("scenario = \"paper/fig2.toml\"\n[controller]\nalpha = 0.1\nalpha_per_s = 100.0");
+        assert!(both.expect_err("refused").to_string().contains("controller.alpha_per_s"));
     }
 
     #[test]

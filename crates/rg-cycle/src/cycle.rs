@@ -1119,6 +1119,35 @@ mod tests {
         assert!(worst < 1e-8, "{worst:e} m while held");
     }
 
+    /// The same config at 1 and at 4 kHz with the gradient step given per second: the Panda's
+    /// self-motion at a held pose (H1 climbing, the bounds in physical units too) reaches the
+    /// same posture after 0.5 s, to within the discretisation.
+    #[test]
+    fn a_gradient_step_per_second_moves_the_spare_joints_alike_at_any_rate() {
+        let sc = Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/robots/panda_circle.toml"))
+            .expect("panda");
+        let after = |rate_hz: f64| {
+            let model = sc.pose_model().expect("pose");
+            let p0 = model.p0();
+            let cfg = ControllerConfig { rate_hz, ..Default::default() };
+            let mut c = Controller::<_, _, 7, 6, 1>::new(model, Method::Rg, Settings::new(&cfg, 100.0 / rate_hz), None);
+            let mut r = JointReference::default();
+            let period = (1e9 / rate_hz) as u64;
+            let cycles = (0.5 * rate_hz) as u64;
+            for k in 0..cycles {
+                c.cycle(k * period, 0, Some(&Setpoint::new(k + 1, k * period, p0.as_slice())), None, &mut r);
+            }
+            (*c.q(), r.objective)
+        };
+        let ((q1, h1), (q4, h4)) = (after(1000.0), after(4000.0));
+        let start = sc.start_rad();
+        let moved = (0..7).map(|i| (q1[i] - start[i]).abs()).fold(0.0, f64::max);
+        assert!(moved > 0.05, "the spare joints moved: {moved} rad");
+        // 2 % measured: the bounds' ramps are discrete, a period long.
+        assert!((q1 - q4).amax() < 0.05 * moved, "{q1} vs {q4}");
+        assert!((h1 - h4).abs() < 1e-3 * h1.abs().max(1e-3), "H {h1} vs {h4}");
+    }
+
     #[test]
     fn starts_at_the_measured_posture_when_given_one() {
         let q = Vector::<4>::new(0.1, 0.2, 0.3, 0.4);
