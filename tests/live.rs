@@ -280,3 +280,28 @@ fn a_controller_with_no_joint_state_publishes_nothing_and_exits_3() {
     assert!(stderr.contains("no valid joint state") && stderr.contains("start = \"scenario\""), "{stderr}");
     assert!(rg_ipc::ports::newest(&watch).is_none(), "a reference was published before the robot's posture");
 }
+
+/// A robot that does not follow (here a servo plant of 0.2 Hz behind the Panda's references):
+/// its measured posture stays more than `following_error` from the reference for
+/// `following_error_cycles`, the `following_error` fault latches and the reference brakes to
+/// rest within all its bounds, with the real binaries.
+#[test]
+fn a_robot_that_does_not_follow_latches_the_following_error_and_the_reference_stops() {
+    let dir = common::temp_dir("live-following");
+    let config = dir.join("following.toml");
+    let scenario = common::config_dir().join("robots/panda_circle.toml");
+    std::fs::write(
+        &config,
+        format!(
+            "scenario = {scenario:?}\n[controller]\nalpha_per_s = 100.0\nmax_task_speed = 0.5\nfollowing_error = 0.005\nfollowing_error_cycles = 20\n[plant]\nmodel = \"servo\"\nbandwidth_hz = 0.2\n[harness]\nduration_s = 2.0\n"
+        ),
+    )
+    .expect("config");
+    let report = harness_run(&config, &common::unique_instance("following"), &dir.join("out"), &[]);
+    assert!(u(&report, "/faults/fault/following_error") > 0, "{report:#}");
+    assert!(u(&report, "/status_counts/fault") > 0, "{report:#}");
+    for key in ["step_violations", "acceleration_violations", "jerk_violations"] {
+        assert_eq!(u(&report, &format!("/safety/{key}")), 0, "{key}: {report:#}");
+    }
+    assert_eq!(u(&report, "/guard_trips"), 0, "{report:#}");
+}
