@@ -18,7 +18,10 @@ fn default_job_runs_cleanly_over_shared_memory() {
     // far along the path as the stall lasted, the controller approaches it at the maximum task
     // speed (TARGET_LIMITED, setpoint check "jump") and may clamp at the hard limits on the way:
     // the error is as large as the stall was long, transient, and must come back down by the end.
-    let limited = report.pointer("/status_counts/target_limited").and_then(|v| v.as_u64()).unwrap_or(0);
+    // A shorter stall's catch-up stays under the task speed but can reach joint 4's limit, which
+    // fig 2 starts at (POSITION_CLAMPED; seen once in CI: 127 overruns, a 9.5 ms wake-up, 6.5e-4).
+    let count = |key: &str| report.pointer(key).and_then(|v| v.as_u64()).unwrap_or(0);
+    let limited = count("/status_counts/target_limited") + count("/status_counts/position_clamped");
     if limited == 0 {
         assert!(f(&report, "/tracking/max_task_error") < 1e-4, "{report:#}");
     }
