@@ -59,6 +59,8 @@ for m in rg_ipc.MESSAGES:
     out[m.__name__] = {"size": ctypes.sizeof(m), "type_name": m.type_name(),
                        "fields": [[n, getattr(m, n).offset] for n, _ in m._fields_]}
 out["constants"] = {"LAYOUT_VERSION": rg_ipc.LAYOUT_VERSION, "FAULT_DRIVE": rg_ipc.Fault.DRIVE,
+                    "FOLLOWING": rg_ipc.Fault.FOLLOWING_ERROR, "JERK": rg_ipc.Status.JERK_LIMITED,
+                    "SELF_MOTION": rg_ipc.Status.SELF_MOTION_LIMITED,
                     "OTHER_SOURCE": rg_ipc.SetpointCheck.OTHER_SOURCE, "BRAKING": rg_ipc.Status.BRAKING,
                     "ESTOP": rg_ipc.DriveStatus.EMERGENCY_STOP, "RELEASE": rg_ipc.FLAG_RELEASE}
 print(json.dumps(out))
@@ -83,6 +85,9 @@ print(json.dumps(out))
     use rg_ipc::messages::{drive_status, fault, setpoint_check, status};
     assert_eq!(c["LAYOUT_VERSION"].as_u64(), Some(rg_ipc::LAYOUT_VERSION.into()));
     assert_eq!(c["FAULT_DRIVE"].as_u64(), Some(fault::DRIVE.into()));
+    assert_eq!(c["FOLLOWING"].as_u64(), Some(fault::FOLLOWING_ERROR.into()));
+    assert_eq!(c["JERK"].as_u64(), Some(status::JERK_LIMITED.into()));
+    assert_eq!(c["SELF_MOTION"].as_u64(), Some(status::SELF_MOTION_LIMITED.into()));
     assert_eq!(c["OTHER_SOURCE"].as_u64(), Some(setpoint_check::OTHER_SOURCE.into()));
     assert_eq!(c["BRAKING"].as_u64(), Some(status::BRAKING.into()));
     assert_eq!(c["ESTOP"].as_u64(), Some(drive_status::EMERGENCY_STOP.into()));

@@ -63,6 +63,7 @@ extern "C" {
 #define RG_FAULT_PLANT_LOST 1u
 #define RG_FAULT_OVERRUNS 2u
 #define RG_FAULT_DRIVE 3u
+#define RG_FAULT_FOLLOWING_ERROR 4u
 
 /* RgJointState.status bits (any non-zero status latches RG_FAULT_DRIVE). */
 #define RG_DRIVE_STATUS_OK 0u

@@ -33,7 +33,7 @@ fn expectations() -> Vec<(String, u64)> {
     for code in setpoint_check::OK..=setpoint_check::BAD_STAMP {
         v.push((format!("RG_CHECK_{}", setpoint_check::name(code).to_uppercase()), code.into()));
     }
-    for code in fault::NONE..=fault::DRIVE {
+    for code in fault::NONE..=fault::FOLLOWING_ERROR {
         v.push((format!("RG_FAULT_{}", fault::name(code).to_uppercase()), code.into()));
     }
     v.push(("RG_DRIVE_STATUS_OK".into(), rg_ipc::messages::drive_status::OK.into()));

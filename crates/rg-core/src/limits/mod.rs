@@ -29,6 +29,14 @@
 //!    form ([`brake::stop_range`]), inside the limits. When the step of 4 leaves no room, it is
 //!    moved toward the braking step by bisection until it does; the braking step itself
 //!    continues a stop that had room, so there is always one.
+//! 6. **No overshoot.** When 2–5 cut the step short, it must not leave a joint too fast to
+//!    stop at its goal (the candidate, moving by `goal_step` a period): else the next cycles
+//!    swing through the goal and back, a limit cycle under the jerk bound. The step is blended
+//!    toward braking relative to the goal's motion as far as needed.
+//!
+//! [`JointLimiter::limit_task_first`] puts the task first: when a candidate needs limiting, its
+//! self-motion part (the resolver's null-space motion) is scaled to the largest share the
+//! bounds pass unchanged, before the task's motion is touched.
 //!
 //! The guarantees, per joint and between any four consecutive references, whatever the input:
 //! `|Δq_i| ≤ v_i T`, `|Δ²q_i| ≤ a_i T²`, `|Δ³q_i| ≤ j_i T³`, and no joint further outside its

@@ -63,6 +63,7 @@ class Fault:
     PLANT_LOST = 1
     OVERRUNS = 2
     DRIVE = 3
+    FOLLOWING_ERROR = 4
 
 
 class DriveStatus:
