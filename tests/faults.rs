@@ -320,7 +320,10 @@ fn a_killed_harness_leaves_the_controller_holding_and_the_next_one_resumes() {
     // setpoint answers one, and the cycles are regular ones, not holding.
     let (sent, answered) = (u(&report, "/setpoints_sent"), u(&report, "/setpoints_answered"));
     assert!(sent > 1000 && answered * 2 >= sent, "{answered} of {sent} answered: {report:#}");
-    assert!(count(&report, "/status_counts/ok") * 10 >= sent * 9, "followed, not holding: {report:#}");
+    // A cycle after an overrun (the VM late: 214 of 1500 in one CI run) is a regular step too.
+    let following = count(&report, "/status_counts/ok") + count(&report, "/status_counts/overrun");
+    assert!(following * 10 >= sent * 9, "followed, not holding: {report:#}");
+    assert!(count(&report, "/status_counts/stale") * 20 <= sent, "followed, not holding: {report:#}");
 }
 
 #[test]

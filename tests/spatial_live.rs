@@ -37,15 +37,17 @@ fn the_panda_pose_task_runs_live_with_a_servo_plant() {
     // The Panda's own velocity limits (2.175 rad/s for joints 1-4 at 1 kHz), not the cap of 3.
     let b0 = report["safety"]["allowed_joint_steps"][0].as_f64().expect("bound");
     assert!((b0 - 2.175e-3).abs() < 1e-12, "{b0}");
-    // The reference tracks the pose: position within 1 mm, orientation within 0.01°, unless a
+    // The reference tracks the pose: position within 2 mm, orientation within 0.5°, unless a
     // stall of the loaded machine made the harness's stream jump (then the controller approaches
-    // at the task speed, TARGET_LIMITED, and the error comes back down).
-    // H1's self-motion starts from rest at the Panda's acceleration limits (7.5-20 rad/s²):
-    // for its first ~0.2 s the whole step is scaled, the task part with it, so the position
-    // lags by up to ~0.5 mm, then the correction closes it (the final error below).
+    // at the task speed, TARGET_LIMITED, and the error comes back down). The path starts from
+    // rest at full speed, and a stream late by a period is a velocity step of the target: a
+    // reference within the Panda's jerk bounds follows either only after a few milliseconds
+    // (measured: 0.10 mm and 0.0067° in a quiet 3 s run; 1.1-1.6 mm and 0.07-0.30° in 5 s runs
+    // with jitter). The spare joints' self-motion gives way first (SELF_MOTION_LIMITED), so its
+    // start from rest no longer costs the task.
     if report.pointer("/status_counts/target_limited").is_none() {
-        assert!(f(&report, "/tracking/max_position_error_mm") < 1.0, "{report:#}");
-        assert!(f(&report, "/tracking/max_orientation_error_deg") < 0.01, "{report:#}");
+        assert!(f(&report, "/tracking/max_position_error_mm") < 2.0, "{report:#}");
+        assert!(f(&report, "/tracking/max_orientation_error_deg") < 0.5, "{report:#}");
     }
     assert!(f(&report, "/tracking/final_task_error") < 1e-4, "{report:#}");
     let csv = std::fs::read_to_string(out.join("trajectory.csv")).expect("trajectory.csv");
