@@ -387,14 +387,6 @@ where
         (0..N).any(|i| (self.motion.q[i] - self.q_measured[i]).abs() > bound)
     }
 
-    /// The largest `|q_ref_i − q_measured_i|` of the newest measured state, rad (0 before one).
-    pub fn following_error(&self) -> f64 {
-        if self.measured_ns.is_none() {
-            return 0.0;
-        }
-        (0..N).map(|i| (self.motion.q[i] - self.q_measured[i]).abs()).fold(0.0, f64::max)
-    }
-
     fn take_state(&mut self, state: &JointState, now_ns: u64) {
         if state.layout_version != LAYOUT_VERSION || state.joint_count as usize != N {
             return;

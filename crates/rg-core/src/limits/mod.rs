@@ -296,10 +296,9 @@ impl<const N: usize> JointLimiter<N> {
     /// goal moves by `goal_step` a period (the candidate's change from the previous cycle; zero
     /// for a held goal).
     pub fn limit(&self, prev: &Motion<N>, candidate: &Vector<N>, goal_step: &Vector<N>) -> Limited<N> {
-        let braking = self.brake(prev);
         if !candidate.iter().all(|v| v.is_finite()) {
             return Limited {
-                q_next: prev.q + braking,
+                q_next: prev.q + self.brake(prev),
                 scale: 0.0,
                 clamped: 0,
                 accelerating: true,
@@ -336,6 +335,7 @@ impl<const N: usize> JointLimiter<N> {
         let mut accelerating = accel < 1.0;
         if !self.room_to_stop(&theta_prev, prev, &dq) {
             accelerating = true;
+            let braking = self.brake(prev);
             // The largest fraction of the way from the braking step to `dq` that leaves room
             // (the velocity, acceleration and jerk bounds hold at both ends, so on the way).
             let (mut lo, mut hi) = (0.0, 1.0);
@@ -447,7 +447,18 @@ impl<const N: usize> JointLimiter<N> {
         goal_step: &Vector<N>,
     ) -> Limited<N> {
         let theta_prev = self.coordinates.limited(&prev.q);
-        if self_motion.iter().all(|v| *v == 0.0) || self.accepts(&theta_prev, prev, candidate) {
+        if self.accepts(&theta_prev, prev, candidate) {
+            // What `limit` returns for a candidate it passes unchanged, without doing it again.
+            return Limited {
+                q_next: *candidate,
+                scale: 1.0,
+                clamped: 0,
+                accelerating: false,
+                jerk_limited: false,
+                self_motion_scale: 1.0,
+            };
+        }
+        if self_motion.iter().all(|v| *v == 0.0) {
             return self.limit(prev, candidate, goal_step);
         }
         let task = candidate - self_motion;
