@@ -48,8 +48,10 @@ fn check_safe(report: &Value) {
 
 /// The paper replay's limits (a joint may move 0.25 rad per cycle: the paper's steps).
 const REPLAY: &str =
-    "max_joint_velocity = 250.0\nmax_joint_acceleration = 1e6\nmax_joint_jerk = 1e12\nmax_task_speed = 50.0";
-/// A real arm's limits: 3 rad/s (3 mrad per cycle at 1 kHz), 30 rad/s² (the default), 1 unit/s.
+    "max_joint_velocity = 250.0\nmax_joint_acceleration = 1e6\nmax_joint_jerk = 1e12\nmax_task_speed = 50.0\n\
+                      max_task_acceleration = 1e12\nmax_task_jerk = 1e18";
+/// A real arm's limits: 3 rad/s (3 mrad per cycle at 1 kHz), 30 rad/s² (the default), 1 unit/s
+/// (the target's acceleration and jerk: the defaults).
 const REALISTIC: &str = "max_joint_velocity = 3.0\nmax_task_speed = 1.0";
 
 /// A config for fig2 with these `[controller]` and `[plant]` lines (the black box records into

@@ -5,7 +5,6 @@
 //! Set-up needs nothing by hand: the first test makes a virtual environment under `target/`
 //! with `python3 -m venv` and installs `iceoryx2==0.9.3` (the wheel of the Rust pin) from PyPI
 //! into it; later runs reuse it.
-use std::os::fd::AsRawFd as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -22,28 +21,9 @@ fn python_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("crates/rg-ipc/python")
 }
 
-/// `target/python-iceoryx2-0.9.3/bin/python`, made on first use (under a file lock: the tests
-/// of this file run in parallel processes).
+/// `target/python-iceoryx2-0.9.3/bin/python`, made on first use ([`common::venv`]).
 fn python() -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/python-iceoryx2-0.9.3");
-    std::fs::create_dir_all(dir.parent().expect("target")).expect("target dir");
-    let lock = std::fs::File::create(dir.with_extension("lock")).expect("lock file");
-    // SAFETY: flock(2) on a file descriptor we own; released when `lock` is dropped.
-    assert_eq!(unsafe { libc::flock(lock.as_raw_fd(), libc::LOCK_EX) }, 0, "flock");
-    let python = dir.join("bin/python");
-    let ready = dir.join("ready");
-    if !ready.exists() {
-        let _ = std::fs::remove_dir_all(&dir);
-        let ok = Command::new("python3").args(["-m", "venv"]).arg(&dir).status().expect("python3 -m venv");
-        assert!(ok.success(), "python3 -m venv failed");
-        let ok = Command::new(&python)
-            .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", ICEORYX2])
-            .status()
-            .expect("pip install");
-        assert!(ok.success(), "pip install {ICEORYX2} failed");
-        std::fs::write(&ready, ICEORYX2).expect("marker");
-    }
-    python
+    common::venv("python-iceoryx2-0.9.3", &[ICEORYX2])
 }
 
 fn run_python(args: &[&str]) -> std::process::Output {

@@ -25,8 +25,12 @@
 //! following_error = 0.2          # rad: |q_ref − q_measured| beyond this on any joint …
 //! following_error_cycles = 50    # … this many cycles in a row latch FAULT following_error (0.0 above: off)
 //! setpoint_timeout_ms = 100.0    # no valid setpoint for this long → hold the posture, STALE
-//! max_task_speed = 1.0           # m/s (planar: length unit/s): a farther setpoint is approached at this speed
-//! max_rotation_speed = 1.0       # rad/s: the same for the orientation of a pose task
+//! max_task_speed = 1.7           # m/s (planar: length unit/s): the target moves toward the setpoints' goal within
+//! max_task_acceleration = 13.0   # m/s²    these bounds on the norm of its translation (rg_core::smooth_target;
+//! max_task_jerk = 6500.0         # m/s³    the defaults are Franka's Cartesian limits)
+//! max_rotation_speed = 2.5       # rad/s: the same for the rotation of a pose task's target
+//! max_rotation_acceleration = 25.0  # rad/s²
+//! max_rotation_jerk = 12500.0    # rad/s³
 //! max_joint_velocity = 3.0       # rad/s: cap on every joint's velocity limit (chains: min with the model's)
 //! max_joint_acceleration = 30.0  # rad/s²: cap on every joint's acceleration limit (chains: min with the model's)
 //! max_joint_jerk = 10000.0       # rad/s³: cap on every joint's jerk limit (chains: min with the model's)
@@ -166,8 +170,16 @@ pub struct ControllerConfig {
     pub setpoint_timeout_ms: f64,
     /// Fastest translation of the target, m/s (the planar arm: its length unit per s).
     pub max_task_speed: f64,
+    /// Largest acceleration of the target's translation, m/s².
+    pub max_task_acceleration: f64,
+    /// Largest jerk of the target's translation, m/s³.
+    pub max_task_jerk: f64,
     /// Fastest rotation of a pose task's target, rad/s.
     pub max_rotation_speed: f64,
+    /// Largest angular acceleration of a pose task's target, rad/s².
+    pub max_rotation_acceleration: f64,
+    /// Largest angular jerk of a pose task's target, rad/s³.
+    pub max_rotation_jerk: f64,
     /// Cap on every joint's velocity limit, rad/s: the planar arm's joints all get it; a chain's
     /// joint `i` gets `min(model velocity_i, max_joint_velocity)`.
     pub max_joint_velocity: f64,
@@ -219,8 +231,13 @@ impl Default for ControllerConfig {
             following_error: 0.2,
             following_error_cycles: 50,
             setpoint_timeout_ms: 100.0,
-            max_task_speed: 1.0,
-            max_rotation_speed: 1.0,
+            // Franka's Cartesian limits (the Panda's datasheet).
+            max_task_speed: 1.7,
+            max_task_acceleration: 13.0,
+            max_task_jerk: 6500.0,
+            max_rotation_speed: 2.5,
+            max_rotation_acceleration: 25.0,
+            max_rotation_jerk: 12_500.0,
             max_joint_velocity: 3.0,
             max_joint_acceleration: 30.0,
             max_joint_jerk: 10_000.0,
@@ -402,7 +419,11 @@ impl SystemConfig {
             ("controller.state_timeout_ms", c.state_timeout_ms),
             ("controller.setpoint_timeout_ms", c.setpoint_timeout_ms),
             ("controller.max_task_speed", c.max_task_speed),
+            ("controller.max_task_acceleration", c.max_task_acceleration),
+            ("controller.max_task_jerk", c.max_task_jerk),
             ("controller.max_rotation_speed", c.max_rotation_speed),
+            ("controller.max_rotation_acceleration", c.max_rotation_acceleration),
+            ("controller.max_rotation_jerk", c.max_rotation_jerk),
             ("controller.max_joint_velocity", c.max_joint_velocity),
             ("controller.max_joint_acceleration", c.max_joint_acceleration),
             ("controller.max_joint_jerk", c.max_joint_jerk),

@@ -14,6 +14,8 @@
 //!   chains manipulability `√det(J Jᵀ)` and capsule–sphere clearance, all with analytic gradients.
 //! * [`linalg`]: the small `M×M` solves (closed form for 2×2 and 3×3, fixed-size pivoted LU above).
 //! * [`limits`]: per-period joint velocity scaling and the hard position clamp for a step.
+//! * [`smooth_target`]: the task target the resolver tracks, following the setpoints' goal
+//!   under task-space velocity, acceleration and jerk bounds.
 //! * [`basis`]: choice of the basic joints `q_a` (best-conditioned `J_a`, with hysteresis).
 //! * [`resolver`]: [`resolver::ReducedGradient`], [`resolver::ProjectedGradient`],
 //!   [`resolver::PseudoInverse`], one trait, same inputs and diagnostics.
@@ -36,6 +38,7 @@ pub mod objective;
 pub mod planar;
 pub mod resolver;
 pub mod sincos;
+pub mod smooth_target;
 pub mod snapshot;
 pub mod task;
 #[cfg(feature = "urdf")]

@@ -27,9 +27,11 @@
 //!    reference to rest within the acceleration bound (`BRAKING` while it moves;
 //!    `rg_core::limits::JointLimiter::brake`), never the measured state, so the output never
 //!    jumps and its velocity never steps.
-//! 5. Else one resolver step `q^{k+1} = q^k + dq^k` (eq 4) toward `p^{k+1}`: the stream's target
-//!    at `now − interpolation_delay` ([`crate::stream`]; `EXTRAPOLATING` past its newest
-//!    setpoint), limited to the maximum task speed (`TARGET_LIMITED`).
+//! 5. Else one resolver step `q^{k+1} = q^k + dq^k` (eq 4) toward `p^{k+1}`: the smooth target
+//!    (`rg_core::smooth_target`), which follows the stream's goal at `now − interpolation_delay`
+//!    ([`crate::stream`]; `EXTRAPOLATING` past its newest setpoint) within the task-space
+//!    velocity, acceleration and jerk bounds, and is the goal itself whenever they allow
+//!    (`TARGET_LIMITED` when not). After a hold it restarts at rest at `f(q^k)`.
 //! 6. Hard-limit clamp, velocity and acceleration scaling, room to stop, against the previous
 //!    reference and its step (`rg_core::limits`), then the output guard; a guard trip brakes
 //!    instead (`GUARD_TRIPPED`).
@@ -49,12 +51,13 @@ use rg_core::kinematics::{Kinematics, Reach};
 use rg_core::limits::{JointLimiter, Motion};
 use rg_core::objective::Objective;
 use rg_core::resolver::{ResolverConfig, StepInput, StepStatus};
+use rg_core::smooth_target::{SmoothTarget, TaskBounds};
 use rg_core::snapshot::{Reader, Snapshot, SnapshotError, Words};
 use rg_core::Vector;
 use rg_ipc::messages::{fault, setpoint_check, status};
 use rg_ipc::{JointReference, JointState, Setpoint, LAYOUT_VERSION, MAX_JOINTS, MAX_TASK};
 
-use crate::safety::{check_setpoint, limit_target, OverrunMonitor};
+use crate::safety::{check_setpoint, OverrunMonitor};
 use crate::stream::{Phase, SetpointStream, StreamSettings};
 
 /// The controller's settings, in cycle units (from `[controller]` and the rate).
@@ -77,10 +80,9 @@ pub struct Settings {
     pub following_error_cycles: u32,
     /// No valid setpoint for this long: hold, ns.
     pub setpoint_timeout_ns: u64,
-    /// Largest target translation per cycle (m; the planar arm: its unit).
-    pub max_task_step: f64,
-    /// Largest target rotation per cycle, rad.
-    pub max_rotation_step: f64,
+    /// The target's bounds per cycle, translation and rotation apart
+    /// ([`rg_core::smooth_target`]).
+    pub task: TaskBounds,
     /// Cap on every joint's velocity, rad/s.
     pub max_joint_velocity: f64,
     /// Cap on every joint's acceleration, rad/s².
@@ -113,8 +115,12 @@ impl Settings {
             following_error: if c.following_error > 0.0 { c.following_error } else { f64::INFINITY },
             following_error_cycles: c.following_error_cycles,
             setpoint_timeout_ns: (c.setpoint_timeout_ms * 1e6) as u64,
-            max_task_step: c.max_task_speed * period_s,
-            max_rotation_step: c.max_rotation_speed * period_s,
+            task: TaskBounds::per_period(
+                period_s,
+                [c.max_task_speed, c.max_rotation_speed],
+                [c.max_task_acceleration, c.max_rotation_acceleration],
+                [c.max_task_jerk, c.max_rotation_jerk],
+            ),
             max_joint_velocity: c.max_joint_velocity,
             max_joint_acceleration: c.max_joint_acceleration,
             max_joint_jerk: c.max_joint_jerk,
@@ -157,6 +163,8 @@ where
     /// `p`, prepared ([`Kinematics::target`]: a pose's rotation matrix), kept with it so that a
     /// cycle prepares only its new target.
     p_prepared: <K as Kinematics<N, M>>::Target,
+    /// How `p` moves toward the stream's goal: its step, that step's change, the last goal.
+    target: SmoothTarget<<K as Kinematics<N, M>>::Target, M>,
     /// The chain's frames at the posture beside them, from the last measurement
     /// ([`Controller::measure`]): the next step builds its Jacobian from them when it starts
     /// from that posture, bit for bit (open loop, triggered; closed loop only when the measured
@@ -232,6 +240,7 @@ where
             guard: limiter,
             p,
             p_prepared,
+            target: SmoothTarget::new(settings.task, model.rotation_rows),
             frames: None,
             candidate: None,
             stream: SetpointStream::new(settings.stream),
@@ -502,6 +511,7 @@ where
     /// guard (the previous reference repeated, were it refused). Returns the status bits it set.
     fn brake(&mut self) -> u32 {
         self.candidate = None;
+        self.target.restart();
         if self.at_rest() {
             return 0;
         }
@@ -546,16 +556,17 @@ where
             }
             None => self.p,
         };
-        let (p_next, p_next_prepared, limited) = limit_target(
-            &self.kin,
-            &self.p,
-            &self.p_prepared,
-            &goal,
-            s.max_task_step,
-            s.max_rotation_step,
-            self.rotation_rows,
-        );
-        if limited {
+        if self.target.restarted() {
+            // The first step after a hold (or the first of all): the target starts at rest where
+            // the step starts, so neither it nor the resolver's feed-forward `p^{k+1} ⊖ p^k`
+            // jumps from a target the reference has left.
+            self.p = self.kin.task(&q_k);
+            self.p_prepared = self.kin.target(&self.p);
+        }
+        let goal_step = self.stream.velocity_at(&self.kin, t_ns).map(|v| v * s.period_s);
+        let next = self.target.next(&self.kin, &self.p, &self.p_prepared, &goal, goal_step.as_ref());
+        let (p_next, p_next_prepared) = (next.p, next.prepared);
+        if next.limited {
             bits |= status::TARGET_LIMITED;
             if self.check == setpoint_check::OK {
                 self.check = setpoint_check::JUMP;
@@ -650,6 +661,7 @@ where
         self.motion.change.save(w);
         w.put_option(self.candidate.as_ref(), |w, c| c.save(w));
         self.p.save(w);
+        self.target.save(w);
         self.stream.save(w);
         for flag in [self.offered_refused, self.offered_new, self.offered_reset, self.stopping] {
             w.put(flag as u64);
@@ -687,6 +699,8 @@ where
         })?;
         self.p.restore(r)?;
         self.p_prepared = self.kin.target(&self.p);
+        let kin = &self.kin;
+        self.target.restore(r, |g| kin.target(g))?;
         self.stream.restore(r)?;
         self.offered_refused = r.take_bool()?;
         self.offered_new = r.take_bool()?;
@@ -738,6 +752,8 @@ mod tests {
             max_joint_acceleration: 1e6,
             max_joint_jerk: 1e12,
             max_task_speed: 50.0,
+            max_task_acceleration: 1e12,
+            max_task_jerk: 1e18,
             ..Default::default()
         };
         Settings::new(&c, 0.1)
@@ -870,24 +886,46 @@ mod tests {
     }
 
     #[test]
-    fn a_jump_is_approached_at_the_maximum_task_speed() {
-        let mut c = controller(Mode::OpenLoop);
+    fn a_jump_is_approached_within_the_task_bounds_and_reached_without_overshoot() {
+        let (v, a, j) = (1.0, 10.0, 5000.0);
+        let cfg = ControllerConfig {
+            max_joint_velocity: 250.0,
+            max_joint_acceleration: 1e6,
+            max_joint_jerk: 1e12,
+            max_task_speed: v,
+            max_task_acceleration: a,
+            max_task_jerk: j,
+            ..Default::default()
+        };
+        let mut c = new(&fig2(), Settings::new(&cfg, 0.1), None);
         let p0 = c.kinematics().task(c.q());
-        let far = p0 + Vector::<2>::new(-0.5, 0.0); // 0.5 away; 50 units/s at 1 kHz: 0.05 per cycle
+        let far = p0 + Vector::<2>::new(-0.3, 0.4); // 0.5 away
+        let u = (far - p0) / 0.5;
         let mut r = JointReference::default();
-        let mut prev = *c.q();
-        let sp = Setpoint::new(1, 0, &[far[0], far[1]]);
-        for k in 0..10u64 {
-            let rep = c.cycle(k * MS, 0, (k == 0).then_some(&sp), None, &mut r);
-            assert_ne!(rep.status & status::TARGET_LIMITED, 0, "cycle {k}");
+        let t = 1e-3;
+        let (mut p, mut d, mut dd) = (p0, Vector::<2>::zeros(), Vector::<2>::zeros());
+        for k in 0..2000u64 {
+            // The goal held by a stream of setpoints (one alone goes stale after 100 ms).
+            let sp = Setpoint::new(k + 1, k * MS, &[far[0], far[1]]);
+            let rep = c.cycle(k * MS, 0, Some(&sp), None, &mut r);
+            let step = c.p() - p;
+            let change = step - d;
+            assert!(step.norm() <= v * t * (1.0 + 1e-9), "cycle {k}: velocity");
+            assert!(change.norm() <= a * t * t * (1.0 + 1e-9), "cycle {k}: acceleration");
+            assert!((change - dd).norm() <= j * t * t * t * (1.0 + 1e-9), "cycle {k}: jerk");
+            let along = (c.p() - p0).dot(&u);
+            assert!(((c.p() - p0) - u * along).norm() < 1e-12, "cycle {k}: off the line");
+            assert!(along <= 0.5 + 1e-12, "cycle {k}: past the goal by {}", along - 0.5);
+            (p, d, dd) = (*c.p(), step, change);
+            if rep.status & status::TARGET_LIMITED == 0 && k > 0 {
+                assert_eq!(*c.p(), far, "reached exactly");
+                // 0.5 at 1/s, 10/s², 5000/s³: 0.6 s
+                assert!((590..620).contains(&k), "reached after {k} cycles");
+                return;
+            }
             assert_eq!(r.setpoint_check, setpoint_check::JUMP);
-            assert!(((c.p() - p0).norm() - 0.05 * (k + 1) as f64).abs() < 1e-12);
-            assert!((c.q() - prev).amax() <= 0.25 + 1e-12);
-            prev = *c.q();
         }
-        let rep = c.cycle(10 * MS, 0, None, None, &mut r);
-        assert_eq!(rep.status & status::TARGET_LIMITED, 0, "reached");
-        assert_eq!(*c.p(), far);
+        panic!("not reached: {}", c.p());
     }
 
     #[test]

@@ -8,13 +8,14 @@
 //!    its shoulder). A pose's rotation vector of any norm is accepted and normalised to
 //!    `|r| ≤ π` (the same rotation). A refused setpoint changes nothing: the previous target is
 //!    kept.
-//! 2. [`limit_target`]: the target the resolver is given moves toward the accepted setpoint by at
-//!    most `max_task_speed · T` in translation and `max_rotation_speed · T` in rotation per
-//!    cycle, measured with the task's own `task_delta` (a pose's rotation on SO(3)), both parts
-//!    scaled by one factor so the motion stays on the straight screw (`TARGET_LIMITED`). A jump
-//!    is never passed through: it becomes an approach at the maximum speed. (We chose
-//!    saturation over holding: a retargeted setpoint, or a stream resuming after a pause, is
-//!    legitimate and must be reached smoothly; garbage is caught by step 1.)
+//! 2. `rg_core::smooth_target`: the target the resolver is given follows the accepted setpoints'
+//!    goal within the task-space velocity, acceleration and jerk bounds (`max_task_*`,
+//!    `max_rotation_*`), translation and rotation apart, measured with the task's own
+//!    `target_delta` (a pose's rotation on SO(3)); a goal within them is passed through exactly
+//!    (`TARGET_LIMITED` when it is not). A jump is never passed through: it becomes an approach
+//!    that arrives without overshoot. (We chose saturation over holding: a retargeted setpoint,
+//!    or a stream resuming after a pause, is legitimate and must be reached smoothly; garbage is
+//!    caught by step 1.)
 //! 3. The resolver step (its own step bound: `STEP_BOUNDED`).
 //! 4. `rg_core::limits::JointLimiter::limit`: clamp to the hard joint limits (`POSITION_CLAMPED`),
 //!    then scale the change from the previous reference as a whole so no joint moves faster than
@@ -24,7 +25,7 @@
 //!    finite, no joint further outside its limits than before, none faster than its bound. If it
 //!    fails the previous reference is repeated and the guard-trip counter increments. Step 4
 //!    makes this unreachable in correct code; it is there for the code that is not.
-use rg_core::kinematics::{Kinematics, Reach};
+use rg_core::kinematics::Reach;
 use rg_core::snapshot::{Reader, Snapshot, SnapshotError, Words};
 use rg_core::Vector;
 use rg_ipc::messages::setpoint_check;
@@ -70,44 +71,6 @@ fn normalise_rotation(r: &mut [f64]) {
     let k = angle / n;
     for v in r.iter_mut() {
         *v *= k;
-    }
-}
-
-/// Move from the current target `p` (and `prepared`, its [`Kinematics::target`]) toward `goal`
-/// by at most `max_translation` (the position rows) and `max_rotation` (the last
-/// `rotation_rows` rows) along `kin`'s `task_delta`; returns the next target, prepared too (for
-/// the step), and whether it was limited. Unlimited, the result is `goal` itself (bit for bit,
-/// so a live run equals the offline one).
-pub fn limit_target<K, const N: usize, const M: usize>(
-    kin: &K,
-    p: &Vector<M>,
-    prepared: &K::Target,
-    goal: &Vector<M>,
-    max_translation: f64,
-    max_rotation: f64,
-    rotation_rows: usize,
-) -> (Vector<M>, K::Target, bool)
-where
-    K: Kinematics<N, M> + ?Sized,
-{
-    if p == goal {
-        return (*goal, *prepared, false);
-    }
-    let goal_prepared = kin.target(goal);
-    let d = kin.target_delta(prepared, &goal_prepared);
-    let (t, r) = rg_config::model::split(&d, rotation_rows);
-    let mut scale: f64 = 1.0;
-    if t > max_translation {
-        scale = max_translation / t;
-    }
-    if r > max_rotation {
-        scale = scale.min(max_rotation / r);
-    }
-    if scale >= 1.0 || !d.iter().all(|v| v.is_finite()) {
-        (*goal, goal_prepared, false)
-    } else {
-        let next = kin.target_step(prepared, &(d * scale));
-        (next, kin.target(&next), true)
     }
 }
 
@@ -168,8 +131,6 @@ impl Snapshot for OverrunMonitor {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rg_core::planar::Planar;
-    use rg_core::task::PoseTask;
 
     const REACH: Reach = Reach { centre: [0.0; 3], r_min: 0.0, r_max: 4.0 };
 
@@ -223,36 +184,6 @@ mod tests {
             Err(setpoint_check::WRONG_DIMENSION)
         );
         assert_eq!(check_setpoint::<6>(&pose([f64::NAN, 0.0, 0.0]), &reach, 3), Err(setpoint_check::NON_FINITE));
-    }
-
-    #[test]
-    fn a_jump_is_approached_at_the_maximum_speed() {
-        let arm = Planar::<2>::unit();
-        let p = Vector::<2>::new(1.0, 0.0);
-        let near = Vector::<2>::new(1.001, 0.0);
-        assert_eq!(limit_target(&arm, &p, &p, &near, 0.01, 0.01, 0), (near, near, false));
-        let far = Vector::<2>::new(2.0, 0.0);
-        let (next, prepared, limited) = limit_target(&arm, &p, &p, &far, 0.01, 0.01, 0);
-        assert!(limited);
-        assert!((next - Vector::<2>::new(1.01, 0.0)).norm() < 1e-15);
-        assert_eq!(prepared, next);
-    }
-
-    /// Translation and rotation are limited separately, by one common factor.
-    #[test]
-    fn a_pose_jump_is_limited_in_translation_and_in_rotation() {
-        let task = PoseTask { chain: rg_core::chain::panda() };
-        let p = Vector::<6>::new(0.5, 0.0, 0.4, 0.0, 0.0, 0.0);
-        let goal = Vector::<6>::new(0.5, 0.0, 0.5, 0.0, 0.0, 1.0); // 0.1 m and 1 rad away
-        let prepared = task.target(&p);
-        let (next, next_prepared, limited) = limit_target(&task, &p, &prepared, &goal, 0.01, 1.0, 3);
-        assert!(limited);
-        assert_eq!(next_prepared, task.target(&next));
-        let (t, r) = rg_config::model::split(&task.task_delta(&p, &next), 3);
-        assert!((t - 0.01).abs() < 1e-12 && (r - 0.1).abs() < 1e-12, "translation bound: {t} m, {r} rad");
-        let (next, _, _) = limit_target(&task, &p, &prepared, &goal, 1.0, 0.02, 3);
-        let (t, r) = rg_config::model::split(&task.task_delta(&p, &next), 3);
-        assert!((r - 0.02).abs() < 1e-12 && (t - 0.002).abs() < 1e-12, "rotation bound: {t} m, {r} rad");
     }
 
     #[test]

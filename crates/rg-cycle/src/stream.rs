@@ -197,6 +197,51 @@ impl<const M: usize> SetpointStream<M> {
         Some((segment(kin, &a, &b, t_ns), Phase::Interpolated))
     }
 
+    /// The goal's velocity at `t_ns`, per second in the task's `target_delta` coordinates, for
+    /// the smooth target (`rg_core::smooth_target`) to match: after [`SetpointStream::target_at`]
+    /// at the same time. Between two setpoints: the segment's (the Hermite curve's derivative, or
+    /// its mean velocity). Past the newest: its feed-forward velocity, else the last segment's
+    /// mean one, while the target extrapolates or the next setpoint is due (within one interval
+    /// of the last two: a stream of samples is a staircase between them, not a stop), then zero.
+    /// `None` when the stream cannot tell (fewer than two setpoints and no feed-forward).
+    pub fn velocity_at<K, const N: usize>(&self, kin: &K, t_ns: u64) -> Option<Vector<M>>
+    where
+        K: Kinematics<N, M> + ?Sized,
+    {
+        let newest = self.samples.back()?;
+        let n = self.samples.len();
+        let prev = n.checked_sub(2).and_then(|i| self.samples.iter().nth(i));
+        if t_ns >= newest.t_ns {
+            let late = t_ns - newest.t_ns;
+            let moving =
+                late <= self.settings.max_extrapolation_ns || prev.is_some_and(|prev| late < newest.t_ns - prev.t_ns);
+            if !moving {
+                return Some(Vector::zeros());
+            }
+            return newest.v.or_else(|| {
+                let prev = prev?;
+                let dt = (newest.t_ns - prev.t_ns) as f64 * 1e-9;
+                Some(kin.target_delta(&kin.target(&prev.p), &kin.target(&newest.p)) / dt)
+            });
+        }
+        let a = self.samples.front()?;
+        if t_ns <= a.t_ns {
+            return Some(Vector::zeros());
+        }
+        let b = self.samples.iter().nth(1)?;
+        let dt = (b.t_ns - a.t_ns) as f64 * 1e-9;
+        let d = kin.target_delta(&kin.target(&a.p), &kin.target(&b.p));
+        Some(match (a.v, b.v) {
+            (Some(va), Some(vb)) => {
+                let s = (t_ns - a.t_ns) as f64 * 1e-9 / dt;
+                let s2 = s * s;
+                let (h01, h10, h11) = (-6.0 * s2 + 6.0 * s, 3.0 * s2 - 4.0 * s + 1.0, 3.0 * s2 - 2.0 * s);
+                d * (h01 / dt) + va * h10 + vb * h11
+            }
+            _ => d / dt,
+        })
+    }
+
     fn extrapolate<K, const N: usize>(&self, kin: &K, newest: &Sample<M>, late_ns: u64) -> (Vector<M>, Phase)
     where
         K: Kinematics<N, M> + ?Sized,

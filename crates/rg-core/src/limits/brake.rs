@@ -93,7 +93,7 @@ fn after_release(x: f64, j: f64) -> f64 {
 }
 
 /// The inverse of [`after_release`]: `|x| = n j + r` solves `(n + 1) r + j n(n + 1)/2 = |y|`.
-fn release_inverse(y: f64, j: f64) -> f64 {
+pub(crate) fn release_inverse(y: f64, j: f64) -> f64 {
     if j == f64::INFINITY {
         return y;
     }

@@ -1,0 +1,547 @@
+//! The task target the resolver tracks: it follows the setpoints' goal under task-space
+//! velocity, acceleration and jerk bounds, the linear and angular parts apart, so that the
+//! resolver is never asked for the whole gap after a jump, a stall, a new source or a resume.
+//!
+//! The target moves in the task's own geometry ([`Kinematics::target_delta`] and
+//! [`Kinematics::target_step`]): each period the gap to the goal is taken in the chart at the
+//! target (a pose: the translation and the base-frame rotation vector `log(R_goal R_targetᵀ)`),
+//! the target's motion is its last step and that step's change in the same coordinates, and the
+//! new target is the old one stepped by the new step, so a rotation stays on SO(3). The
+//! coordinates form two groups, the linear ones and the `rotation_rows` angular ones, each with
+//! its own [`StepBounds`] (velocity · T, acceleration · T², jerk · T³). Per group, per period:
+//!
+//! 1. **Pass through.** When the goal can be reached this period and its own step matched the
+//!    next within the bounds (norms of the group's step, change and jerk, the release step of
+//!    [`brake`] included; to `1e-9` of the smallest bound, so that the plan's second period is
+//!    not refused for rounding), the target *is* the goal, bit for bit: with unbounded limits the
+//!    controller equals the offline scheme exactly, and a path within the bounds is followed
+//!    without lag.
+//! 2. **Straight.** Else, when the goal is at rest and the target moves along the gap (at rest,
+//!    after a jump or a stall, or already on such an approach), the approach is one coordinate
+//!    along the gap: a translation on the straight line, a rotation on the geodesic, with the
+//!    group's bounds on the norm. The line is kept while the goal stays (near the goal the gap's
+//!    own direction is mostly rounding); what the target moves across it, at most `1e-9` of the
+//!    smallest bound, is dropped and taken out of the jerk bound.
+//! 3. **Each coordinate.** Else (the goal moves, or the motion is not along the gap) each
+//!    coordinate approaches its goal coordinate apart, each within the group's bounds (so the
+//!    norm stays within `√k` times them, `k` the group's size).
+//!
+//! One coordinate's approach ([`approach`]) picks each period the largest change of step toward
+//! the goal, within the jerk, acceleration and velocity bounds (the release step included),
+//! after which the jerk-limited brake relative to the goal (moving on at its step) does not pass
+//! it ([`brake::stop_range`]): the discrete form of a time-optimal approach, jerk, acceleration
+//! and velocity at their bounds, then the brake. A goal the bounds cannot reach without passing
+//! it (it jumped behind a fast target) gets the hardest brake. The rest-to-rest times are within
+//! a few periods of Ruckig's (`tests/ruckig_peer.rs`).
+use crate::kinematics::Kinematics;
+use crate::limits::brake::{self, brake_change, release, release_inverse, StepBounds};
+use crate::math::sqrt;
+use crate::snapshot::{Reader, Snapshot, SnapshotError, Words};
+use crate::Vector;
+
+/// The bounds of the two groups, per period.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TaskBounds {
+    /// The linear coordinates (m; the planar arm: its length unit).
+    pub linear: StepBounds,
+    /// The angular coordinates (rad).
+    pub angular: StepBounds,
+}
+
+impl TaskBounds {
+    /// The bounds for a period of `period_s` from velocities, accelerations and jerks per second
+    /// (`[linear, angular]` each).
+    pub fn per_period(period_s: f64, velocity: [f64; 2], acceleration: [f64; 2], jerk: [f64; 2]) -> Self {
+        let t = period_s;
+        let of =
+            |i: usize| StepBounds { step: velocity[i] * t, change: acceleration[i] * t * t, jerk: jerk[i] * t * t * t };
+        Self { linear: of(0), angular: of(1) }
+    }
+}
+
+/// [`approach`]'s search ends when the bracket is this share of its first width: the change it
+/// picks is then within `2e-6 j` of the largest one that does not pass the goal (the short
+/// landing this leaves is within what step 1 passes through).
+const RESOLUTION: f64 = 1e-6;
+/// The most evaluations of the brake the search makes (each a [`brake::stop_range`]).
+const SEARCH_STEPS: usize = 40;
+/// A motion is along the gap when its part across it is below this share of it.
+const ALONG: f64 = 1e-9;
+
+/// The target's state between periods: its last step, that step's change, the goal it had.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SmoothTarget<T, const M: usize> {
+    bounds: TaskBounds,
+    rotation_rows: usize,
+    step: Vector<M>,
+    change: Vector<M>,
+    /// The previous goal, prepared (`None`: restarted; the goal is taken to be at rest).
+    goal: Option<(Vector<M>, T)>,
+    /// Each group's direction while on a straight approach (step 2 of the module docs).
+    lines: [Option<Vector<M>>; 2],
+}
+
+/// What one period gave.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Next<T, const M: usize> {
+    /// The new target.
+    pub p: Vector<M>,
+    /// The new target, prepared.
+    pub prepared: T,
+    /// Whether the target is not the goal (a group did not pass through).
+    pub limited: bool,
+}
+
+impl<T: Copy, const M: usize> SmoothTarget<T, M> {
+    /// A target at rest with `bounds`; the last `rotation_rows` coordinates are angular.
+    pub fn new(bounds: TaskBounds, rotation_rows: usize) -> Self {
+        Self {
+            bounds,
+            rotation_rows: rotation_rows.min(M),
+            step: Vector::zeros(),
+            change: Vector::zeros(),
+            goal: None,
+            lines: [None; 2],
+        }
+    }
+
+    /// The bounds.
+    pub fn bounds(&self) -> &TaskBounds {
+        &self.bounds
+    }
+
+    /// Put the target at rest and forget the goal (after a hold: the cycle restarts the target
+    /// where the reference stands).
+    pub fn restart(&mut self) {
+        self.step = Vector::zeros();
+        self.change = Vector::zeros();
+        self.goal = None;
+        self.lines = [None; 2];
+    }
+
+    /// Whether the target is at rest with no goal (new, or [`SmoothTarget::restart`]ed).
+    pub fn restarted(&self) -> bool {
+        self.goal.is_none() && self.step == Vector::<M>::zeros() && self.change == Vector::<M>::zeros()
+    }
+
+    /// The target's last step (per period, in the chart at the target).
+    pub fn step(&self) -> &Vector<M> {
+        &self.step
+    }
+
+    /// One period: from the target `p` (`p_prepared`) toward `goal`, which moves by
+    /// `goal_step` a period (as the setpoint stream tells it; `None`: by its change since the
+    /// last period).
+    pub fn next<K, const N: usize>(
+        &mut self,
+        kin: &K,
+        p: &Vector<M>,
+        p_prepared: &T,
+        goal: &Vector<M>,
+        goal_step: Option<&Vector<M>>,
+    ) -> Next<T, M>
+    where
+        K: Kinematics<N, M, Target = T> + ?Sized,
+    {
+        let goal_prepared = kin.target(goal);
+        let gap = if p == goal { Vector::zeros() } else { kin.target_delta(p_prepared, &goal_prepared) };
+        let goal_step = match (goal_step, &self.goal) {
+            (Some(step), _) => *step,
+            (None, None) => Vector::zeros(),
+            (None, Some((g, _))) if g == goal => Vector::zeros(),
+            // On the goal last period: its step is the gap, bit for bit.
+            (None, Some((g, _))) if g == p => gap,
+            (None, Some((_, g))) => kin.target_delta(g, &goal_prepared),
+        };
+        if !gap.iter().chain(goal_step.iter()).all(|v| v.is_finite()) {
+            // Goals are checked before they get here; were one not, the target holds.
+            self.restart();
+            return Next { p: *p, prepared: *p_prepared, limited: true };
+        }
+        let linear = M - self.rotation_rows;
+        let mut step = gap;
+        let mut limited = false;
+        let groups = [(0..linear, self.bounds.linear), (linear..M, self.bounds.angular)];
+        for ((rows, b), line) in groups.into_iter().zip(self.lines.iter_mut()) {
+            if rows.is_empty() {
+                continue;
+            }
+            let g = Group { gap: &gap, goal_step: &goal_step, step: &self.step, change: &self.change, rows };
+            limited |= g.next(&b, line, &mut step);
+        }
+        self.change = step - self.step;
+        self.step = step;
+        self.goal = Some((*goal, goal_prepared));
+        if limited {
+            let p_next = kin.target_step(p_prepared, &step);
+            Next { p: p_next, prepared: kin.target(&p_next), limited }
+        } else {
+            Next { p: *goal, prepared: goal_prepared, limited }
+        }
+    }
+}
+
+/// One group's rows of the gap, the goal's step and the target's motion.
+struct Group<'a, const M: usize> {
+    gap: &'a Vector<M>,
+    goal_step: &'a Vector<M>,
+    step: &'a Vector<M>,
+    change: &'a Vector<M>,
+    rows: core::ops::Range<usize>,
+}
+
+fn norm_of(rows: &core::ops::Range<usize>, f: impl Fn(usize) -> f64) -> f64 {
+    sqrt(rows.clone().map(|i| f(i) * f(i)).sum::<f64>())
+}
+
+impl<const M: usize> Group<'_, M> {
+    /// Write the group's new step into `out`'s rows; whether it is not the gap.
+    fn next(&self, b: &StepBounds, line: &mut Option<Vector<M>>, out: &mut Vector<M>) -> bool {
+        if self.passes(b) {
+            *line = None;
+            return false;
+        }
+        if !self.straight(b, line, out) {
+            for i in self.rows.clone() {
+                let (g, dg, d, c) = (self.gap[i], self.goal_step[i], self.step[i], self.change[i]);
+                // A coordinate whose own plan passes takes its gap (the others approach).
+                out[i] = if passes_1d(g, dg, d, c, b) { g } else { d + approach(g, dg, d, c, b) };
+            }
+        }
+        true
+    }
+
+    fn norm(&self, f: impl Fn(usize) -> f64) -> f64 {
+        norm_of(&self.rows, f)
+    }
+
+    /// Step 1 of the module docs: the gap this period, the goal's step the next, all within the
+    /// bounds.
+    fn passes(&self, b: &StepBounds) -> bool {
+        let (g, dg, d, c) = (self.gap, self.goal_step, self.step, self.change);
+        let c1 = |i: usize| g[i] - d[i];
+        let c2 = |i: usize| dg[i] - g[i];
+        let c1_norm = self.norm(c1);
+        let c2_norm = self.norm(c2);
+        let release_of = |x: f64| if x > 0.0 { release(x, b.jerk) / x } else { 0.0 };
+        let (r1, r2) = (release_of(c1_norm), release_of(c2_norm));
+        // The plan's second period is the next one's first: rounding must not refuse it then.
+        let tolerance = ALONG * b.step.min(b.change).min(b.jerk);
+        let (step, change, jerk) = (b.step + tolerance, b.change + tolerance, b.jerk + tolerance);
+        self.norm(|i| g[i]) <= step
+            && self.norm(|i| dg[i]) <= step
+            && c1_norm <= change
+            && c2_norm <= change
+            && self.norm(|i| c1(i) - c[i]) <= jerk
+            && self.norm(|i| c2(i) - c1(i)) <= jerk
+            && self.norm(|i| g[i] + r1 * c1(i)) <= step
+            && self.norm(|i| dg[i] + r2 * c2(i)) <= step
+    }
+
+    /// Step 2 of the module docs, when it applies: the approach along the gap. `line` is the
+    /// group's direction of such an approach (its rows; `None`: not on one). It is taken from the
+    /// gap when the approach starts, and kept while the goal stays where it is: near the goal the
+    /// gap's own direction is mostly rounding.
+    fn straight(&self, b: &StepBounds, line: &mut Option<Vector<M>>, out: &mut Vector<M>) -> bool {
+        let (g, dg, d, c) = (self.gap, self.goal_step, self.step, self.change);
+        if self.rows.clone().any(|i| dg[i] != 0.0) {
+            *line = None;
+            return false;
+        }
+        let along = |v: &Vector<M>, u: &Vector<M>| self.rows.clone().map(|i| v[i] * u[i]).sum::<f64>();
+        let across = |v: &Vector<M>, a: f64, u: &Vector<M>| self.norm(|i| v[i] - a * u[i]);
+        // The part of the motion across the line is dropped: a share `ALONG` of the smallest
+        // bound, kept out of the approach's jerk bound below.
+        let tolerance = ALONG * b.step.min(b.change).min(b.jerk);
+        let u = match line {
+            Some(u) => *u,
+            None => {
+                // Along the gap; on the goal already, along the motion.
+                let (distance, motion) = (self.norm(|i| g[i]), self.norm(|i| d[i]));
+                let (v, length) = if distance > 0.0 { (g, distance) } else { (d, motion) };
+                if length.is_nan() || length <= 0.0 {
+                    return false;
+                }
+                let mut u = Vector::<M>::zeros();
+                for i in self.rows.clone() {
+                    u[i] = v[i] / length;
+                }
+                u
+            }
+        };
+        let (d_a, c_a) = (along(d, &u), along(c, &u));
+        if across(d, d_a, &u) > tolerance || across(c, c_a, &u) > tolerance {
+            *line = None;
+            return false;
+        }
+        // A motion at its bound projects onto the line with rounding: within the tolerance of
+        // it is on, and clamped.
+        let within = |x: f64, bound: f64| x.abs() <= bound + tolerance;
+        if !within(d_a, b.step) || !within(c_a, b.change) || !within(d_a + release(c_a, b.jerk), b.step) {
+            *line = None;
+            return false;
+        }
+        let (d_a, c_a) = (d_a.clamp(-b.step, b.step), c_a.clamp(-b.change, b.change));
+        // What the projection and the clamps moved (each at most the tolerance) comes out of the
+        // jerk bound.
+        let inner = StepBounds { jerk: b.jerk - 4.0 * tolerance, ..*b };
+        let c_next = approach(along(g, &u), 0.0, d_a, c_a, &inner);
+        for i in self.rows.clone() {
+            out[i] = (d_a + c_next) * u[i];
+        }
+        *line = Some(u);
+        true
+    }
+}
+
+/// [`Group::passes`] for one coordinate, within the bounds exactly.
+fn passes_1d(g: f64, dg: f64, d: f64, c: f64, b: &StepBounds) -> bool {
+    let (c1, c2) = (g - d, dg - g);
+    g.abs() <= b.step
+        && dg.abs() <= b.step
+        && c1.abs() <= b.change
+        && c2.abs() <= b.change
+        && (c1 - c).abs() <= b.jerk
+        && (c2 - c1).abs() <= b.jerk
+        && (g + release(c1, b.jerk)).abs() <= b.step
+        && (dg + release(c2, b.jerk)).abs() <= b.step
+}
+
+/// One coordinate's next change of step: the coordinate is `gap` short of its goal, which moves
+/// by `goal_step` a period; its last step is `d` and that step's change `c`. See the module docs.
+pub fn approach(gap: f64, goal_step: f64, d: f64, c: f64, b: &StepBounds) -> f64 {
+    let (v, a, j) = (b.step, b.change, b.jerk);
+    let lo = (c - j).max(-a).max(release_inverse(-v - d, j));
+    let hi = (c + j).min(a).min(release_inverse(v - d, j));
+    if lo.is_nan() || hi.is_nan() || lo > hi {
+        // Outside the bounds (rounding at their edge): the brake keeps them.
+        return brake_change(d, c, b);
+    }
+    // The side of the goal the coordinate must not pass.
+    let s = if gap > 0.0 {
+        1.0
+    } else if gap < 0.0 || d - goal_step > 0.0 {
+        -1.0
+    } else {
+        1.0
+    };
+    // How far past the goal (> 0) the brake relative to the goal ends after the change `x`.
+    let past = |x: f64| {
+        let offset = d + x - gap;
+        let (low, high) = brake::stop_range(d + x - goal_step, x, b);
+        s * (offset + if s > 0.0 { high } else { low })
+    };
+    let (mut ok, mut bad) = if s > 0.0 { (lo, hi) } else { (hi, lo) };
+    if past(bad) <= 0.0 {
+        return bad;
+    }
+    if past(ok) > 0.0 {
+        return ok;
+    }
+    // The largest change that does not pass: regula falsi with the Illinois step (the side kept
+    // twice has its value halved), bracketing all along; a bisection step when it stalls.
+    let (mut f_ok, mut f_bad) = (past(ok), past(bad));
+    let width = (bad - ok).abs() * RESOLUTION;
+    let mut kept = 0i8;
+    for _ in 0..SEARCH_STEPS {
+        if (bad - ok).abs() <= width {
+            break;
+        }
+        let mut x = ok - f_ok * (bad - ok) / (f_bad - f_ok);
+        if !(x.is_finite() && (x - ok) * (bad - x) > 0.0) {
+            x = 0.5 * (ok + bad);
+        }
+        let fx = past(x);
+        if fx <= 0.0 {
+            (ok, f_ok) = (x, fx);
+            if kept == 1 {
+                f_bad *= 0.5;
+            }
+            kept = 1;
+        } else {
+            (bad, f_bad) = (x, fx);
+            if kept == -1 {
+                f_ok *= 0.5;
+            }
+            kept = -1;
+        }
+    }
+    ok
+}
+
+impl<T, const M: usize> SmoothTarget<T, M> {
+    /// Save the motion and the goal (its prepared form is made again on restore).
+    pub fn save(&self, w: &mut Words<'_>) {
+        self.step.save(w);
+        self.change.save(w);
+        w.put_option(self.goal.as_ref().map(|(g, _)| g), |w, g| g.save(w));
+        for line in &self.lines {
+            w.put_option(line.as_ref(), |w, u| u.save(w));
+        }
+    }
+
+    /// Restore what [`SmoothTarget::save`] wrote; `prepare` makes a goal's prepared form.
+    pub fn restore(&mut self, r: &mut Reader<'_>, prepare: impl FnOnce(&Vector<M>) -> T) -> Result<(), SnapshotError> {
+        self.step.restore(r)?;
+        self.change.restore(r)?;
+        let goal = r.take_option(|r| {
+            let mut g = Vector::<M>::zeros();
+            g.restore(r).map(|()| g)
+        })?;
+        self.goal = goal.map(|g| (g, prepare(&g)));
+        for line in &mut self.lines {
+            *line = r.take_option(|r| {
+                let mut u = Vector::<M>::zeros();
+                u.restore(r).map(|()| u)
+            })?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::planar::Planar;
+    use proptest::prelude::*;
+
+    fn bounds(v: f64, a: f64, j: f64) -> StepBounds {
+        let t = 1e-3;
+        StepBounds { step: v * t, change: a * t * t, jerk: j * t * t * t }
+    }
+
+    /// One coordinate from rest at 0 to rest at `goal`: the periods it takes and the states.
+    fn rest_to_rest(goal: f64, b: &StepBounds) -> (usize, f64, f64) {
+        let (mut x, mut d, mut c) = (0.0f64, 0.0f64, 0.0f64);
+        let mut passed = 0.0f64;
+        for k in 0..100_000 {
+            let gap = goal - x;
+            if gap.abs() <= 1e-15 && d == 0.0 && c == 0.0 {
+                return (k, passed, x);
+            }
+            let c1 = if gap.abs() <= b.step && (gap - d).abs() <= b.change && (gap - d - c).abs() <= b.jerk {
+                // passes through, as the group does
+                let c2 = -gap;
+                if c2.abs() <= b.change && (c2 - (gap - d)).abs() <= b.jerk {
+                    gap - d
+                } else {
+                    approach(gap, 0.0, d, c, b)
+                }
+            } else {
+                approach(gap, 0.0, d, c, b)
+            };
+            assert!((c1 - c).abs() <= b.jerk * (1.0 + 1e-12), "jerk at {k}");
+            assert!(c1.abs() <= b.change * (1.0 + 1e-12), "acceleration at {k}");
+            c = c1;
+            d += c;
+            assert!(d.abs() <= b.step * (1.0 + 1e-12), "velocity at {k}");
+            x += d;
+            passed = passed.max((x - goal) * goal.signum());
+        }
+        panic!("no arrival at {goal}: at {x}, step {d}, change {c}");
+    }
+
+    #[test]
+    fn a_rest_to_rest_move_arrives_without_overshoot() {
+        let b = bounds(1.7, 13.0, 6500.0);
+        for goal in [0.1, -0.5, 0.02, 1e-6, 3.0] {
+            let (periods, passed, x) = rest_to_rest(goal, &b);
+            assert!(passed <= 1e-12, "{goal}: passed by {passed}");
+            assert!((x - goal).abs() < 1e-12, "{goal}: at {x}");
+            assert!(periods > 0, "{goal}");
+        }
+    }
+
+    #[test]
+    fn unbounded_limits_pass_through_bit_for_bit() {
+        let arm = Planar::new([1.0; 4]);
+        let inf = StepBounds { step: f64::INFINITY, change: f64::INFINITY, jerk: f64::INFINITY };
+        let mut t = SmoothTarget::<Vector<2>, 2>::new(TaskBounds { linear: inf, angular: inf }, 0);
+        let mut p = Vector::<2>::new(1.0, 2.0);
+        for k in 0..50 {
+            let goal = Vector::<2>::new(1.0 + 0.37 * k as f64, 2.0 - (k as f64).sin());
+            let n = Kinematics::<4, 2>::target(&arm, &p);
+            let next = t.next::<_, 4>(&arm, &p, &n, &goal, None);
+            assert!(!next.limited);
+            assert_eq!(next.p, goal);
+            p = next.p;
+        }
+    }
+
+    #[test]
+    fn a_far_goal_is_approached_along_the_straight_line_within_the_norm_bounds() {
+        let arm = Planar::new([1.0; 4]);
+        let b = bounds(1.0, 10.0, 5000.0);
+        let mut t = SmoothTarget::<Vector<2>, 2>::new(TaskBounds { linear: b, angular: b }, 0);
+        let start = Vector::<2>::new(1.0, 2.0);
+        let goal = Vector::<2>::new(1.3, 1.6);
+        let mut p = start;
+        let (mut d, mut c) = (Vector::<2>::zeros(), Vector::<2>::zeros());
+        for k in 0..2000 {
+            let next = t.next::<_, 4>(&arm, &p, &p, &goal, None);
+            let d1 = next.p - p;
+            let c1 = d1 - d;
+            assert!(d1.norm() <= b.step * (1.0 + 1e-9), "{k}: velocity");
+            assert!(
+                c1.norm() <= b.change * (1.0 + 1e-9),
+                "{k}: acceleration {} {} d1 {d1} d {d} limited {}",
+                c1.norm(),
+                b.change,
+                next.limited
+            );
+            assert!(
+                (c1 - c).norm() <= b.jerk * (1.0 + 1e-9),
+                "{k}: jerk {:e} > {:e}, limited {}",
+                (c1 - c).norm(),
+                b.jerk,
+                next.limited
+            );
+            // on the line from start to goal, never past the goal
+            let u = (goal - start).normalize();
+            let off = next.p - start;
+            assert!((off - u * off.dot(&u)).norm() < 1e-12, "{k}: off the line by {}", (off - u * off.dot(&u)).norm());
+            assert!(off.dot(&u) <= (goal - start).norm() + 1e-12, "{k}: past the goal");
+            (p, d, c) = (next.p, d1, c1);
+            if !next.limited && d == Vector::<2>::zeros() {
+                assert_eq!(p, goal);
+                // 0.5 m at 1 m/s, 10 m/s², 5000 m/s³: about 0.6 s
+                assert!((550..700).contains(&k), "arrived after {k} periods");
+                return;
+            }
+        }
+        panic!("not arrived: {p}");
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+        /// From any state within the bounds, toward any goal moving at a speed within them: every
+        /// period within the bounds, and a goal at rest reached.
+        #[test]
+        fn any_approach_keeps_the_bounds_and_a_goal_at_rest_is_reached(
+            gap in -0.5f64..0.5, v0 in -1.0f64..1.0, a0 in -1.0f64..1.0, goal_v in -0.8f64..0.8, moving in 0usize..300,
+        ) {
+            let b = bounds(1.7, 13.0, 6500.0);
+            let mut d = v0 * b.step * 0.5;
+            let mut c = a0 * b.change * 0.3;
+            if (d + release(c, b.jerk)).abs() > b.step { c = 0.0; }
+            let (mut x, mut goal) = (0.0f64, gap);
+            let mut arrived = false;
+            for k in 0..5000 {
+                let dg = if k < moving { goal_v * b.step } else { 0.0 };
+                goal += dg;
+                let c1 = approach(goal - x, dg, d, c, &b);
+                prop_assert!((c1 - c).abs() <= b.jerk * (1.0 + 1e-9));
+                prop_assert!(c1.abs() <= b.change * (1.0 + 1e-9));
+                c = c1;
+                d += c;
+                prop_assert!(d.abs() <= b.step * (1.0 + 1e-9));
+                x += d;
+                if k > moving && (goal - x).abs() < 1e-9 && d.abs() < 1e-9 {
+                    arrived = true;
+                    break;
+                }
+            }
+            prop_assert!(arrived, "not arrived: gap {}, step {d}", goal - x);
+        }
+    }
+}
