@@ -18,6 +18,7 @@ use rg_core::kinematics::Kinematics;
 use rg_core::objective::Objective;
 use rg_core::resolver::{ProjectedGradient, PseudoInverse, ReducedGradient, Resolver, StepInput};
 
+mod args;
 mod cases;
 
 /// One timed step: its shape, its method, and a loop of `n` steps returning a sink.
@@ -70,10 +71,7 @@ fn parse_args() -> Result<Args> {
     let mut args = Args { rounds: 21, steps: 10_000, cpu: None, shapes: Vec::new() };
     let mut it = std::env::args().skip(1);
     while let Some(a) = it.next() {
-        let mut value = |name: &str| -> Result<usize> {
-            let v = it.next().with_context(|| format!("{name} needs a value"))?;
-            v.parse().with_context(|| format!("{name} {v}: not a count"))
-        };
+        let mut value = |name: &str| args::count(&mut it, name);
         match a.as_str() {
             // `cargo bench` passes `--bench` to every bench binary.
             "--bench" => {}
