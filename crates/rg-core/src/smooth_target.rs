@@ -23,14 +23,17 @@
 //!    own direction is mostly rounding); what the target moves across it, at most `1e-9` of the
 //!    smallest bound, is dropped and taken out of the jerk bound.
 //! 3. **Each coordinate.** Else (the goal moves, or the motion is not along the gap) each
-//!    coordinate approaches its goal coordinate apart, each within the group's bounds (so the
-//!    norm stays within `√k` times them, `k` the group's size).
+//!    coordinate approaches its goal coordinate apart (or passes through, when its own plan
+//!    fits), within the group's bounds scaled by its share of the gap's direction, but never
+//!    below the share its own motion and the goal's step need: the group heads for the goal,
+//!    not along a diagonal of the box, and the norm stays within `√k` times the bounds (`k` the
+//!    group's size).
 //!
 //! One coordinate's approach ([`approach`]) picks each period the largest change of step toward
 //! the goal, within the jerk, acceleration and velocity bounds (the release step included),
 //! after which the jerk-limited brake relative to the goal (moving on at its step) does not pass
-//! it ([`brake::stop_range`]): the discrete form of a time-optimal approach, jerk, acceleration
-//! and velocity at their bounds, then the brake. A goal the bounds cannot reach without passing
+//! it ([`brake::stop_range`], searched by regula falsi from the last change): the discrete form
+//! of a time-optimal approach, jerk, acceleration and velocity at their bounds, then the brake. A goal the bounds cannot reach without passing
 //! it (it jumped behind a fast target) gets the hardest brake. The rest-to-rest times are within
 //! a few periods of Ruckig's (`tests/ruckig_peer.rs`).
 use crate::kinematics::Kinematics;
@@ -202,13 +205,30 @@ impl<const M: usize> Group<'_, M> {
             return false;
         }
         if !self.straight(b, line, out) {
-            for i in self.rows.clone() {
-                let (g, dg, d, c) = (self.gap[i], self.goal_step[i], self.step[i], self.change[i]);
-                // A coordinate whose own plan passes takes its gap (the others approach).
-                out[i] = if passes_1d(g, dg, d, c, b) { g } else { d + approach(g, dg, d, c, b) };
-            }
+            self.each_coordinate(b, out);
         }
         true
+    }
+
+    /// Step 3 of the module docs. Each coordinate's bounds are the group's scaled by its share of
+    /// the gap's direction, so the group heads for the goal rather than along a diagonal of
+    /// the box, but never below the share its own motion and the goal's step need: within them
+    /// the coordinate can go on, or stop.
+    fn each_coordinate(&self, b: &StepBounds, out: &mut Vector<M>) {
+        let distance = self.norm(|i| self.gap[i]);
+        for i in self.rows.clone() {
+            let (g, dg, d, c) = (self.gap[i], self.goal_step[i], self.step[i], self.change[i]);
+            let direction = if distance > 0.0 { g.abs() / distance } else { 1.0 };
+            let motion = (d.abs() / b.step).max(c.abs() / b.change).max(dg.abs() / b.step);
+            let share = direction.max(motion).min(1.0);
+            let bi = if share.is_nan() || share <= 0.0 {
+                *b
+            } else {
+                StepBounds { step: b.step * share, change: b.change * share, jerk: b.jerk * share }
+            };
+            // A coordinate whose own plan passes takes its gap (the others approach).
+            out[i] = if passes_1d(g, dg, d, c, b) { g } else { d + approach(g, dg, d, c, &bi) };
+        }
     }
 
     fn norm(&self, f: impl Fn(usize) -> f64) -> f64 {
@@ -332,16 +352,28 @@ pub fn approach(gap: f64, goal_step: f64, d: f64, c: f64, b: &StepBounds) -> f64
         s * (offset + if s > 0.0 { high } else { low })
     };
     let (mut ok, mut bad) = if s > 0.0 { (lo, hi) } else { (hi, lo) };
-    if past(bad) <= 0.0 {
+    let mut f_bad = past(bad);
+    if f_bad <= 0.0 {
         return bad;
     }
-    if past(ok) > 0.0 {
+    let width = (bad - ok).abs() * RESOLUTION;
+    // Warm start: the last change (the jerk 0) is where an approach riding its brake was.
+    let warm = (c - ok) * (bad - c) > 0.0;
+    let f_c = if warm { past(c) } else { f64::INFINITY };
+    let mut f_ok = if f_c <= 0.0 {
+        ok = c;
+        f_c
+    } else {
+        if warm {
+            (bad, f_bad) = (c, f_c);
+        }
+        past(ok)
+    };
+    if f_ok > 0.0 {
         return ok;
     }
     // The largest change that does not pass: regula falsi with the Illinois step (the side kept
     // twice has its value halved), bracketing all along; a bisection step when it stalls.
-    let (mut f_ok, mut f_bad) = (past(ok), past(bad));
-    let width = (bad - ok).abs() * RESOLUTION;
     let mut kept = 0i8;
     for _ in 0..SEARCH_STEPS {
         if (bad - ok).abs() <= width {

@@ -10,7 +10,7 @@
 //! share it, e.g. a restarted planner, but the one-at-a-time rule still holds among them).
 //! Setpoints from any other publisher are refused with [`setpoint_check::OTHER_SOURCE`] and
 //! counted. A takeover starts a new stream: the buffer is cleared and the new source's first
-//! target is approached at the maximum task speed.
+//! target is approached by the smooth target (`rg_core::smooth_target`) within the task bounds.
 //!
 //! **Order.** Within a source, `seq` must increase and the setpoint's time must increase:
 //! a replayed, duplicated or reordered message is refused with [`setpoint_check::OUT_OF_ORDER`]

@@ -117,8 +117,9 @@ pub mod status {
     pub const FAULT: u32 = 1 << 9;
     /// The controller is shutting down; this is its last reference.
     pub const SHUTDOWN: u32 = 1 << 10;
-    /// The setpoint jumped farther than the maximum task speed allows: the target moves toward
-    /// it at that speed.
+    /// The goal is not where the task bounds let the target be this cycle (a jump, a stall's
+    /// catch-up, a path faster than `max_task_*` / `max_rotation_*` allow): the target
+    /// approaches it within those bounds.
     pub const TARGET_LIMITED: u32 = 1 << 11;
     /// The resolver's own per-step bound (`[resolver] max_joint_step`) scaled its step down.
     pub const STEP_BOUNDED: u32 = 1 << 12;
@@ -183,8 +184,9 @@ pub mod setpoint_check {
     pub const NON_FINITE: u32 = 3;
     /// The target lies outside the arm's reachable workspace: refused.
     pub const UNREACHABLE: u32 = 4;
-    /// The target is farther from the current one than the maximum task speed allows in one
-    /// period: accepted, approached at that speed (`TARGET_LIMITED`).
+    /// The target cannot be reached this period within the task bounds (farther than the task
+    /// speed allows, or needing more acceleration or jerk): accepted, approached within them
+    /// (`TARGET_LIMITED`).
     pub const JUMP: u32 = 5;
     /// `seq` did not increase, or the setpoint's time did not, within its source: refused (a
     /// replayed or duplicated message never moves the arm).

@@ -433,10 +433,14 @@ pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
         let sp = p.services.setpoint.dynamic_config();
         let rf = p.services.reference.dynamic_config();
         let st = p.services.state.dynamic_config();
+        // A clocked controller is up once it publishes: with `start = "measured"` it waits for
+        // the plant's first state, and a stream begun before would meet it mid-path, a jump.
+        // A triggered one cycles on setpoints only.
+        let cycling = cfg.controller.mode == Mode::Triggered || !rec.references.is_empty();
         let reachable = if opts.remote {
             !rec.references.is_empty()
         } else {
-            rf.number_of_publishers() >= 1 && st.number_of_publishers() >= 1
+            rf.number_of_publishers() >= 1 && st.number_of_publishers() >= 1 && cycling
         };
         if sp.number_of_subscribers() >= 1 && reachable {
             break;
