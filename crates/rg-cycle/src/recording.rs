@@ -414,8 +414,14 @@ impl Recording {
         }
         let mut text = |len: u64| -> Result<String, RecordingError> {
             let len = usize::try_from(len).map_err(|_| RecordingError::Format("length"))?;
-            let mut bytes = vec![0u8; len + padding(len)];
-            input.read_exact(&mut bytes)?;
+            let whole = len.checked_add(padding(len)).ok_or(RecordingError::Format("length"))?;
+            // Read what is there, at most the claimed length: memory grows with the file, never
+            // with a corrupt header's claim.
+            let mut bytes = Vec::new();
+            input.by_ref().take(whole as u64).read_to_end(&mut bytes)?;
+            if bytes.len() != whole {
+                return Err(RecordingError::Format("truncated: a text is shorter than its header says"));
+            }
             bytes.truncate(len);
             String::from_utf8(bytes).map_err(|_| RecordingError::Format("text not UTF-8"))
         };
@@ -443,7 +449,7 @@ fn read_pod<T: Pod, R: Read>(input: &mut R) -> Result<T, RecordingError> {
 fn read_pods<T: Pod, R: Read>(input: &mut R, count: u64) -> Result<Vec<T>, RecordingError> {
     // Read in bounded chunks: a corrupt count fails at the end of the file, not in `vec!`.
     let count = usize::try_from(count).map_err(|_| RecordingError::Format("count"))?;
-    let mut out = Vec::with_capacity(count.min(1 << 16));
+    let mut out = Vec::with_capacity(count.min(1 << 10));
     for _ in 0..count {
         out.push(read_pod(input)?);
     }
@@ -591,6 +597,45 @@ mod tests {
         assert_eq!(out.mismatches, vec![10], "one bit off in one reference, and only there");
         bytes[0] ^= 0xff;
         assert!(matches!(Recording::read(&mut &bytes[..]), Err(RecordingError::Format(_))));
+    }
+
+    /// A corrupt header's lengths and counts, and a file cut anywhere, are a clear error with
+    /// bounded memory, never an abort (a header claiming a 1 TiB config path aborted the replay
+    /// in `vec!` before). Seen caught: the old `vec![0u8; len + padding]` reader aborts this
+    /// test ("memory allocation of 1099511627776 bytes failed"). The fuzz target
+    /// `crates/rg-fuzz` `recording_read` takes any bytes.
+    #[test]
+    fn a_corrupt_or_truncated_recording_is_an_error_not_an_abort() {
+        let mut c = controller();
+        let mut bb = BlackBox::new(400);
+        run(&mut c, &mut bb, 300);
+        let origin = Origin { config_path: "/x/fig2.toml".into(), config_text: "a = 1\n".into(), instance: "i".into() };
+        let mut bytes = Vec::new();
+        bb.write(&mut bytes, (4, 2), reason::REQUEST, 0, 5, &origin).expect("write");
+        let field = |name: &str| {
+            let offset = match name {
+                "config_path_len" => core::mem::offset_of!(Header, config_path_len),
+                "config_text_len" => core::mem::offset_of!(Header, config_text_len),
+                "instance_len" => core::mem::offset_of!(Header, instance_len),
+                "snapshot_words" => core::mem::offset_of!(Header, snapshot_words),
+                "entries" => core::mem::offset_of!(Header, entries),
+                _ => core::mem::offset_of!(Header, offers),
+            };
+            MAGIC.len() + offset
+        };
+        for name in ["config_path_len", "config_text_len", "instance_len", "snapshot_words", "entries", "offers"] {
+            for claim in [1u64 << 40, u64::MAX, u64::MAX / 2] {
+                let mut corrupt = bytes.clone();
+                let at = field(name);
+                corrupt[at..at + 8].copy_from_slice(&claim.to_ne_bytes());
+                let read = Recording::read(&mut &corrupt[..]);
+                assert!(read.is_err(), "{name} = {claim}: read");
+            }
+        }
+        for cut in [8, 9, 100, bytes.len() / 2, bytes.len() - 1] {
+            assert!(Recording::read(&mut &bytes[..cut]).is_err(), "cut at {cut}");
+        }
+        assert!(Recording::read(&mut &bytes[..]).is_ok());
     }
 
     #[test]

@@ -316,6 +316,15 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             if report.allocations_in_cycle > 0 {
                 problems.push(format!("{} allocations in steady-state cycles", report.allocations_in_cycle));
             }
+            // No data is not a clean run: the allocation, guard and overrun counts come from the
+            // controller's telemetry, and the tracking from the plant's states (a tunnelled run
+            // carries neither).
+            if !remote && report.telemetry_received == 0 {
+                problems.push("no telemetry arrived: allocations, guard trips and overruns are unknown".into());
+            }
+            if !remote && report.states_received == 0 {
+                problems.push("no joint state arrived from the plant or servo driver".into());
+            }
             if !problems.is_empty() {
                 anyhow::bail!("{}", problems.join("; "));
             }

@@ -722,3 +722,138 @@ pub fn table(report: &LiveReport) -> String {
     }
     s
 }
+
+#[cfg(test)]
+mod tests {
+    //! The report's safety figures on synthetic reference streams: each violation kind is seen
+    //! and counted, a clean stream reports none (issue 32).
+    use super::*;
+
+    /// Fig. 2's planar arm at 1 kHz with bounds of 1 rad/s, 100 rad/s², 1e5 rad/s³: per cycle a
+    /// step of 1e-3, a change of 1e-4 and a jerk of 1e-4.
+    fn config() -> SystemConfig {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config");
+        let text = format!(
+            "scenario = {:?}\n[controller]\nmax_joint_velocity = 1.0\nmax_joint_acceleration = 100.0\nmax_joint_jerk = 1e5\n",
+            dir.join("paper/fig2.toml")
+        );
+        SystemConfig::parse(&text, &dir.join("report_test.toml")).expect("config")
+    }
+
+    /// References `seq` 1..=len at the start posture moved by `offset(k)` (per joint).
+    fn stream(cfg: &SystemConfig, len: u64, offset: impl Fn(u64) -> [f64; 4]) -> Recording {
+        let start = cfg.scenario.start_rad();
+        let references = (1..=len)
+            .map(|k| {
+                let mut r = JointReference { joint_count: 4, seq: k, ..JointReference::default() };
+                let o = offset(k);
+                for i in 0..4 {
+                    r.q_ref[i] = start[i] + o[i];
+                }
+                (r, k * 1_000_000)
+            })
+            .collect();
+        Recording { references, ..Recording::default() }
+    }
+
+    fn report(rec: &Recording) -> LiveReport {
+        build(&config(), rec, 1.0, Some(0), Some(0))
+    }
+
+    /// Joint 1 (absolute angles: θ1 up, θ2 down by the same) moved by `x`.
+    fn joint1(x: f64) -> [f64; 4] {
+        [x, 0.0, 0.0, 0.0]
+    }
+
+    #[test]
+    fn a_clean_stream_reports_no_violation() {
+        let cfg = config();
+        // A smooth move within all three bounds: a cosine of 0.05 rad over 1 s.
+        let r =
+            report(&stream(&cfg, 1000, |k| joint1(-0.025 * (1.0 - (k as f64 * 1e-3 * core::f64::consts::TAU).cos()))));
+        let s = &r.safety;
+        assert_eq!(
+            (s.non_finite_references, s.step_violations, s.acceleration_violations, s.jerk_violations),
+            (0, 0, 0, 0)
+        );
+        assert_eq!((r.references_missing, r.joint_limit_violations, r.controller_runs), (0, 0, 1));
+        assert!(s.max_step_over_bound > 0.1 && s.max_step_over_bound < 1.0, "{}", s.max_step_over_bound);
+    }
+
+    #[test]
+    fn a_velocity_step_is_counted_and_so_are_its_acceleration_and_jerk() {
+        let cfg = config();
+        // A jump of twice the step bound at seq 50.
+        let r = report(&stream(&cfg, 100, |k| joint1(if k >= 50 { -2e-3 } else { 0.0 })));
+        let s = &r.safety;
+        assert_eq!(s.step_violations, 1);
+        assert!((s.max_step_over_bound - 2.0).abs() < 1e-9, "{}", s.max_step_over_bound);
+        // The change: +2e-3 then −2e-3 (20× the bound, twice); the jerk: three times over.
+        assert_eq!((s.acceleration_violations, s.jerk_violations), (2, 3));
+    }
+
+    #[test]
+    fn an_acceleration_step_within_the_velocity_bound_is_counted() {
+        let cfg = config();
+        // From rest to half the velocity bound at once (seq 50 on).
+        let r = report(&stream(&cfg, 100, |k| joint1(-5e-4 * k.saturating_sub(49) as f64)));
+        let s = &r.safety;
+        assert_eq!(s.step_violations, 0);
+        assert_eq!(s.acceleration_violations, 1, "the change 5e-4 at the onset, 5x its bound");
+        assert_eq!(s.jerk_violations, 2, "the change's own change at the onset and just after");
+        assert!((s.joint_acceleration_max[0] - 500.0).abs() < 1e-6, "{:?}", s.joint_acceleration_max);
+    }
+
+    #[test]
+    fn a_jerk_within_the_acceleration_bound_is_counted() {
+        let cfg = config();
+        // Accelerations of ±0.8 of the bound, alternating each cycle from seq 50: each change
+        // within its bound, each change of it 1.6x the jerk bound.
+        let mut q = 0.0;
+        let mut d = 0.0;
+        let mut path = vec![0.0];
+        for k in 1..=100u64 {
+            let c = if k >= 50 {
+                if k % 2 == 0 {
+                    -8e-5
+                } else {
+                    8e-5
+                }
+            } else {
+                0.0
+            };
+            d += c;
+            q += d;
+            path.push(q);
+        }
+        let r = report(&stream(&cfg, 100, |k| joint1(path[k as usize])));
+        let s = &r.safety;
+        assert_eq!((s.step_violations, s.acceleration_violations), (0, 0));
+        assert!(s.jerk_violations >= 49, "{}", s.jerk_violations);
+        assert!((s.max_step_jerk_over_bound - 1.6).abs() < 1e-6, "{}", s.max_step_jerk_over_bound);
+    }
+
+    #[test]
+    fn non_finite_references_gaps_and_restarts_are_counted_and_located() {
+        let cfg = config();
+        let mut rec = stream(&cfg, 100, |_| [0.0; 4]);
+        rec.references[30].0.q_ref[2] = f64::NAN;
+        // seq 61 and 62 lost; a restart (seq from 1 again) after seq 100.
+        rec.references.retain(|(r, _)| r.seq != 61 && r.seq != 62);
+        let again = stream(&cfg, 10, |_| [0.0; 4]);
+        rec.references.extend(again.references);
+        let r = report(&rec);
+        assert_eq!(r.safety.non_finite_references, 1);
+        assert_eq!(r.references_missing, 2);
+        assert_eq!(r.controller_runs, 2);
+    }
+
+    #[test]
+    fn a_reference_past_a_joint_limit_is_counted() {
+        let cfg = config();
+        // fig2 starts with θ4 at its upper limit (90°); 1e-3 rad past it for ten references.
+        let r = report(&stream(&cfg, 100, |k| [0.0, 0.0, 0.0, if (40..50).contains(&k) { 1e-3 } else { 0.0 }]));
+        assert_eq!(r.joint_limit_violations, 10);
+        assert!(r.tracking.min_limit_margin < -9e-4, "{}", r.tracking.min_limit_margin);
+    }
+}
