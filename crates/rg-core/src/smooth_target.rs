@@ -108,11 +108,6 @@ impl<T: Copy, const M: usize> SmoothTarget<T, M> {
         }
     }
 
-    /// The bounds.
-    pub fn bounds(&self) -> &TaskBounds {
-        &self.bounds
-    }
-
     /// Put the target at rest and forget the goal (after a hold: the cycle restarts the target
     /// where the reference stands).
     pub fn restart(&mut self) {
@@ -122,14 +117,10 @@ impl<T: Copy, const M: usize> SmoothTarget<T, M> {
         self.lines = [None; 2];
     }
 
-    /// Whether the target is at rest with no goal (new, or [`SmoothTarget::restart`]ed).
+    /// Whether the target is at rest with no goal (new, or [`SmoothTarget::restart`]ed): every
+    /// period sets the goal, and only a restart clears it, with the motion.
     pub fn restarted(&self) -> bool {
-        self.goal.is_none() && self.step == Vector::<M>::zeros() && self.change == Vector::<M>::zeros()
-    }
-
-    /// The target's last step (per period, in the chart at the target).
-    pub fn step(&self) -> &Vector<M> {
-        &self.step
+        self.goal.is_none()
     }
 
     /// One period: from the target `p` (`p_prepared`) toward `goal`, which moves by
@@ -247,15 +238,13 @@ impl<const M: usize> Group<'_, M> {
         let (r1, r2) = (release_of(c1_norm), release_of(c2_norm));
         // The plan's second period is the next one's first: rounding must not refuse it then.
         let tolerance = ALONG * b.step.min(b.change).min(b.jerk);
-        let (step, change, jerk) = (b.step + tolerance, b.change + tolerance, b.jerk + tolerance);
-        self.norm(|i| g[i]) <= step
-            && self.norm(|i| dg[i]) <= step
-            && c1_norm <= change
-            && c2_norm <= change
-            && self.norm(|i| c1(i) - c[i]) <= jerk
-            && self.norm(|i| c2(i) - c1(i)) <= jerk
-            && self.norm(|i| g[i] + r1 * c1(i)) <= step
-            && self.norm(|i| dg[i] + r2 * c2(i)) <= step
+        let plan = Plan {
+            steps: [self.norm(|i| g[i]), self.norm(|i| dg[i])],
+            changes: [c1_norm, c2_norm],
+            jerks: [self.norm(|i| c1(i) - c[i]), self.norm(|i| c2(i) - c1(i))],
+            releases: [self.norm(|i| g[i] + r1 * c1(i)), self.norm(|i| dg[i] + r2 * c2(i))],
+        };
+        plan.fits(b, tolerance)
     }
 
     /// Step 2 of the module docs, when it applies: the approach along the gap. `line` is the
@@ -314,17 +303,36 @@ impl<const M: usize> Group<'_, M> {
     }
 }
 
+/// Step 1's two-period plan (the gap this period, the goal's step the next), as the sizes of
+/// its two steps, their changes, the changes' changes and the release steps ([`release`]).
+struct Plan {
+    steps: [f64; 2],
+    changes: [f64; 2],
+    jerks: [f64; 2],
+    releases: [f64; 2],
+}
+
+impl Plan {
+    /// Whether every size is within its bound of `b`, to `tolerance`.
+    fn fits(&self, b: &StepBounds, tolerance: f64) -> bool {
+        let within = |sizes: &[f64; 2], bound: f64| sizes.iter().all(|&x| x <= bound + tolerance);
+        within(&self.steps, b.step)
+            && within(&self.changes, b.change)
+            && within(&self.jerks, b.jerk)
+            && within(&self.releases, b.step)
+    }
+}
+
 /// [`Group::passes`] for one coordinate, within the bounds exactly.
 fn passes_1d(g: f64, dg: f64, d: f64, c: f64, b: &StepBounds) -> bool {
     let (c1, c2) = (g - d, dg - g);
-    g.abs() <= b.step
-        && dg.abs() <= b.step
-        && c1.abs() <= b.change
-        && c2.abs() <= b.change
-        && (c1 - c).abs() <= b.jerk
-        && (c2 - c1).abs() <= b.jerk
-        && (g + release(c1, b.jerk)).abs() <= b.step
-        && (dg + release(c2, b.jerk)).abs() <= b.step
+    let plan = Plan {
+        steps: [g.abs(), dg.abs()],
+        changes: [c1.abs(), c2.abs()],
+        jerks: [(c1 - c).abs(), (c2 - c1).abs()],
+        releases: [(g + release(c1, b.jerk)).abs(), (dg + release(c2, b.jerk)).abs()],
+    };
+    plan.fits(b, 0.0)
 }
 
 /// One coordinate's next change of step: the coordinate is `gap` short of its goal, which moves
