@@ -203,7 +203,8 @@ impl<const M: usize> SetpointStream<M> {
     /// its mean velocity). Past the newest: its feed-forward velocity, else the last segment's
     /// mean one, while the target extrapolates or the next setpoint is due (within one interval
     /// of the last two: a stream of samples is a staircase between them, not a stop), then zero.
-    /// `None` when the stream cannot tell (fewer than two setpoints and no feed-forward).
+    /// `None` when the stream cannot tell: a lone setpoint without feed-forward while it is
+    /// still current (after that, held, zero).
     pub fn velocity_at<K, const N: usize>(&self, kin: &K, t_ns: u64) -> Option<Vector<M>>
     where
         K: Kinematics<N, M> + ?Sized,
@@ -372,6 +373,39 @@ mod tests {
             Some((Vector::<2>::new(1.2, 0.4), Phase::Interpolated)),
             "no extrapolation"
         );
+    }
+
+    /// The goal's velocity for the smooth target: none from one setpoint at its time, zero past
+    /// it (held), the segment's
+    /// between two, and past the newest the last segment's mean while the next setpoint is due
+    /// (a staircase, not a stop), then zero. Seen caught: the rule's `late < interval` as `late < 1`
+    /// (no staircase) makes the velocity zero at 15 ms.
+    #[test]
+    fn the_goal_velocity_rides_a_staircase_until_the_next_setpoint_is_due() {
+        let arm = Planar::<2>::unit();
+        let close = |v: Option<Vector<2>>, want: [f64; 2]| {
+            let v = v.expect("a velocity");
+            assert!((v - Vector::<2>::new(want[0], want[1])).norm() < 1e-9, "{v} against {want:?}");
+        };
+        let mut s = stream(0, 0);
+        offer(&mut s, &sp(1, 0, [1.0, 0.0]), 7, 0).expect("accepted");
+        s.target_at(&arm, 0);
+        assert_eq!(s.velocity_at(&arm, 0), None, "one setpoint, at its time, tells no velocity");
+        s.target_at(&arm, 5 * MS);
+        close(s.velocity_at(&arm, 5 * MS), [0.0, 0.0]); // past it, held: the goal stands
+        offer(&mut s, &sp(2, 10, [1.1, 0.2]), 7, 10).expect("accepted");
+        for t in [10, 15, 19] {
+            s.target_at(&arm, t * MS);
+            close(s.velocity_at(&arm, t * MS), [10.0, 20.0]);
+        }
+        s.target_at(&arm, 21 * MS);
+        close(s.velocity_at(&arm, 21 * MS), [0.0, 0.0]);
+        // Interpolated (a delay of 10 ms): the segment's own velocity.
+        let mut s = stream(10, 0);
+        offer(&mut s, &sp(1, 100, [1.0, 0.0]), 7, 100).expect("accepted");
+        offer(&mut s, &sp(2, 110, [1.2, 0.4]), 7, 110).expect("accepted");
+        s.target_at(&arm, 105 * MS);
+        close(s.velocity_at(&arm, 105 * MS), [20.0, 40.0]);
     }
 
     #[test]
