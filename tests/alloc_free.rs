@@ -30,7 +30,8 @@ fn steps<Rv: Resolver<4, 2>>(mut resolver: Rv, count: usize) -> (u64, Vector<4>)
                 2.0 - t
             }
         };
-        let input = StepInput { q, p_current: a + (b - a) * s(k), p_next: a + (b - a) * s(k + 1), alpha: 0.1 };
+        let input =
+            StepInput { q, p_current: a + (b - a) * s(k), p_next: a + (b - a) * s(k + 1), alpha: 0.1, bounds: None };
         q = std::hint::black_box(resolver.step(&arm, &h, &input)).q_next;
     }
     (thread_allocations() - before, q)
@@ -53,6 +54,42 @@ fn hundred_thousand_steps_allocate_nothing() {
     assert_eq!(pg, 0, "PG allocated");
     let (ps, _) = steps(PseudoInverse::<4, 2>::new(cfg), 100_000);
     assert_eq!(ps, 0, "PS allocated");
+}
+
+/// The bounded step allocates nothing either: the fig2 arm from its start, walking a line to `b`
+/// and back that folds it into its relative-angle limits, with the limiter's box of every step
+/// (`JointLimiter::step_box`), the reference limited as the cycle limits it. Returns the
+/// allocations, the steps that held a joint and the last posture.
+fn bounded_steps(count: usize, b: Vector<2>) -> (u64, usize, Vector<4>) {
+    use rg_core::limits::Motion;
+    let arm = Planar::<4>::unit();
+    let r = 90f64.to_radians();
+    let h = JointRange::<4>::symmetric([r; 4], JointCoordinates::PlanarRelative);
+    let limiter = common::planar_limiter();
+    let mut rg = ReducedGradient::<4, 2, 2>::new(ResolverConfig::default());
+    let mut m = Motion::at_rest(Vector::<4>::new(15f64, -15.0, 0.0, 90.0).map(f64::to_radians));
+    let a = arm.task(&m.q);
+    let mut held = 0;
+    let before = thread_allocations();
+    for k in 0..count {
+        let s = |k: usize| 1.0 - ((k % 400) as f64 / 199.0 - 1.0).abs();
+        let bounds = Some(limiter.step_box(&m, &m.q));
+        let input =
+            StepInput { q: m.q, p_current: a + (b - a) * s(k), p_next: a + (b - a) * s(k + 1), alpha: 0.1, bounds };
+        let out = std::hint::black_box(rg.step(&arm, &h, &input));
+        held += usize::from(out.held != 0);
+        let l = limiter.limit_task_first(&m, &out.q_next, &out.self_motion, &Vector::zeros());
+        m = m.then(l.q_next);
+    }
+    (thread_allocations() - before, held, m.q)
+}
+
+#[test]
+fn hundred_thousand_bounded_steps_allocate_nothing() {
+    let (allocated, held, q) = bounded_steps(100_000, Vector::<2>::new(-0.5, 0.5));
+    assert_eq!(allocated, 0, "the bounded RG step allocated");
+    assert!(held > 1000, "the bounds held a joint in {held} steps only");
+    assert!(q.iter().all(|v| v.is_finite()));
 }
 
 /// The binary's own loop (`rg_controller::runner::Runner::pass`, the code `rg-controller`
@@ -372,7 +409,12 @@ fn the_loop_allocates_nothing_triggered_ps_with_idle_passes() {
 #[test]
 fn the_loop_allocates_nothing_for_the_panda_pose_task() {
     use rg_ipc::messages::status as s;
-    let sc = rg_config::Scenario::load(&common::config_dir().join("robots/panda_circle.toml")).expect("panda");
+    let mut sc = rg_config::Scenario::load(&common::config_dir().join("robots/panda_circle.toml")).expect("panda");
+    // Wrist joint 6 starts 10 mrad above its lower limit, where the circle drives it: the
+    // bounded step holds it there (`BOUND_HELD`) and the basis leaves it.
+    if let rg_config::scenario::Arm::Chain(arm) = &mut sc.arm {
+        arm.start[5] = -0.0075;
+    }
     let (seen, _, _) = loop_passes::<_, _, 7, 6, 1>(
         &sc,
         sc.pose_model().expect("pose"),
@@ -380,7 +422,11 @@ fn the_loop_allocates_nothing_for_the_panda_pose_task() {
         rg_config::Method::Rg,
         "panda",
     );
-    expect_bits("panda", seen, &[s::STALE, s::PLANT_LOST, s::FAULT, s::SETPOINT_REJECTED, s::TARGET_LIMITED]);
+    expect_bits(
+        "panda",
+        seen,
+        &[s::STALE, s::PLANT_LOST, s::FAULT, s::SETPOINT_REJECTED, s::TARGET_LIMITED, s::BOUND_HELD],
+    );
 }
 
 /// The triggered controller's wait, blocking and busy-polling: an event pending or a timeout, 0 allocations (iceoryx2

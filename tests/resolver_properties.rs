@@ -40,7 +40,7 @@ proptest! {
         let mut rg = ReducedGradient::<3, 2, 1>::new(raw());
         let mut pg = ProjectedGradient::<3, 2>::new(raw());
         let h = Linear(c);
-        let input = StepInput { q, p_current: p, p_next: p, alpha: 0.1 };
+        let input = StepInput { q, p_current: p, p_next: p, alpha: 0.1, bounds: None };
         let a = rg.step(&arm, &h, &input);
         let b = pg.step(&arm, &h, &input);
         prop_assume!(a.status == rg_core::resolver::StepStatus::Ok && b.status == a.status);
@@ -60,7 +60,7 @@ proptest! {
         let (p, j) = arm.task_jacobian(&q);
         let dp = Vector::<2>::new(dp[0], dp[1]);
         let mut rg = ReducedGradient::<4, 2, 2>::new(raw());
-        let out = rg.step(&arm, &Linear(c), &StepInput { q, p_current: p, p_next: p + dp, alpha: 1.0 });
+        let out = rg.step(&arm, &Linear(c), &StepInput { q, p_current: p, p_next: p + dp, alpha: 1.0, bounds: None });
         prop_assume!(out.status == rg_core::resolver::StepStatus::Ok);
         let b = out.basis.expect("basis");
         let ja_inv = b.j_a(&j).try_inverse().expect("J_a invertible");
@@ -112,7 +112,7 @@ proptest! {
         let arm = Planar::<4>::unit();
         let (p, j) = arm.task_jacobian(&q);
         let dp = Vector::<2>::new(dp[0], dp[1]);
-        let input = StepInput { q, p_current: p, p_next: p + dp, alpha: 0.1 };
+        let input = StepInput { q, p_current: p, p_next: p + dp, alpha: 0.1, bounds: None };
         let h = Linear(c);
         let outs = [
             ReducedGradient::<4, 2, 2>::new(raw()).step(&arm, &h, &input),
@@ -132,7 +132,7 @@ proptest! {
         let arm = Planar::<4>::unit();
         let (p, _) = arm.task_jacobian(&q);
         let dp = Vector::<2>::new(0.01, -0.02);
-        let input = StepInput { q, p_current: p, p_next: p + dp, alpha: 0.1 };
+        let input = StepInput { q, p_current: p, p_next: p + dp, alpha: 0.1, bounds: None };
         let h = Linear(c);
         let rg = ReducedGradient::<4, 2, 2>::new(raw()).step(&arm, &h, &input);
         let ps = PseudoInverse::<4, 2>::new(raw()).step(&arm, &h, &input);
@@ -150,7 +150,7 @@ proptest! {
     fn steps_are_finite_and_bounded(q in angles::<4>(), dp in proptest::array::uniform2(-5.0f64..5.0)) {
         let arm = Planar::<4>::unit();
         let p = arm.task(&q);
-        let input = StepInput { q, p_current: p, p_next: p + Vector::<2>::new(dp[0], dp[1]), alpha: 0.1 };
+        let input = StepInput { q, p_current: p, p_next: p + Vector::<2>::new(dp[0], dp[1]), alpha: 0.1, bounds: None };
         let h = JointRange::<4>::symmetric([1.5; 4], JointCoordinates::PlanarRelative);
         let cfg = ResolverConfig::default();
         let outs = [
@@ -179,7 +179,7 @@ fn example1_closed_form_and_the_misprinted_factor() {
         .with_initial_basis(basis);
     let c = Vector::<3>::new(0.7, -0.2, 0.4);
     let dp = Vector::<2>::new(0.01, 0.02);
-    let out = rg.step(&arm, &Linear(c), &StepInput { q, p_current: p, p_next: p + dp, alpha: 1.0 });
+    let out = rg.step(&arm, &Linear(c), &StepInput { q, p_current: p, p_next: p + dp, alpha: 1.0, bounds: None });
 
     let j_a = Matrix::<2, 2>::new(j[(0, 0)], j[(0, 1)], j[(1, 0)], j[(1, 1)]);
     let j_r = j_a.try_inverse().expect("regular") * Vector::<2>::new(j[(0, 2)], j[(1, 2)]);
@@ -201,7 +201,11 @@ fn non_finite_input_is_refused() {
     let p = arm.task(&q);
     let h = Linear(Vector::<4>::new(1.0, 0.0, 0.0, 0.0));
     let mut rg = ReducedGradient::<4, 2, 2>::new(ResolverConfig::default());
-    let out = rg.step(&arm, &h, &StepInput { q, p_current: p, p_next: Vector::<2>::new(f64::NAN, 0.0), alpha: 0.1 });
+    let out = rg.step(
+        &arm,
+        &h,
+        &StepInput { q, p_current: p, p_next: Vector::<2>::new(f64::NAN, 0.0), alpha: 0.1, bounds: None },
+    );
     assert_eq!(out.status, rg_core::resolver::StepStatus::InvalidInput);
     assert_eq!(out.q_next, q);
     assert_eq!(out.dq, Vector::<4>::zeros());
@@ -215,7 +219,7 @@ fn degenerate_configuration_gives_a_bounded_step() {
     let p = arm.task(&q);
     let h = JointRange::<4>::symmetric([1.5; 4], JointCoordinates::PlanarRelative);
     let cfg = ResolverConfig::default();
-    let input = StepInput { q, p_current: p, p_next: p + Vector::<2>::new(0.5, 0.0), alpha: 0.1 };
+    let input = StepInput { q, p_current: p, p_next: p + Vector::<2>::new(0.5, 0.0), alpha: 0.1, bounds: None };
     for out in [
         ReducedGradient::<4, 2, 2>::new(cfg).step(&arm, &h, &input),
         ProjectedGradient::<4, 2>::new(cfg).step(&arm, &h, &input),

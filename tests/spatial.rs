@@ -40,7 +40,7 @@ proptest! {
         let (p, j) = task.task_jacobian(&q);
         let h = h1();
         prop_assume!(h.gradient(&q).norm() > 1e-6);
-        let input = StepInput { q, p_current: p, p_next: p, alpha: 0.05 };
+        let input = StepInput { q, p_current: p, p_next: p, alpha: 0.05, bounds: None };
         let a = ReducedGradient::<7, 6, 1>::new(raw()).step(&task, &h, &input);
         let b = ProjectedGradient::<7, 6>::new(raw()).step(&task, &h, &input);
         prop_assume!(a.status == StepStatus::Ok && b.status == StepStatus::Ok);
@@ -73,7 +73,7 @@ fn hundred_thousand_rg_steps_on_the_panda_pose_task_allocate_nothing() {
     let before = thread_allocations();
     let mut worst: f64 = 0.0;
     for k in 0..100_000 {
-        let input = StepInput { q, p_current: target(k), p_next: target(k + 1), alpha: 0.01 };
+        let input = StepInput { q, p_current: target(k), p_next: target(k + 1), alpha: 0.01, bounds: None };
         let out = std::hint::black_box(rg.step(&task, &h, &input));
         q = out.q_next;
         worst = worst.max(out.task_error_after);
@@ -127,7 +127,7 @@ fn rg_with_h1_stays_inside_the_limits_on_a_6d_circle_where_ps_leaves_them() {
         (f64::INFINITY, f64::INFINITY, 0f64, 1f64, 0);
     let mut lap_ends = vec![];
     for k in 0..3 * lap {
-        let input = StepInput { q: q_rg, p_current: target(k), p_next: target(k + 1), alpha: 0.1 };
+        let input = StepInput { q: q_rg, p_current: target(k), p_next: target(k + 1), alpha: 0.1, bounds: None };
         let out = rg.step(&task, &h, &input);
         assert_eq!(out.status, StepStatus::Ok);
         let limited = limiter.limit(&motion, &out.q_next, &(out.q_next - candidate));
@@ -185,6 +185,7 @@ fn the_stretched_panda_gives_a_status_and_a_bounded_finite_step() {
                 p_current: p0 + beyond * (k as f64),
                 p_next: p0 + beyond * (k as f64 + 1.0),
                 alpha: 0.05,
+                bounds: None,
             };
             let out = r.step(kin, h, &input);
             assert!(out.dq.iter().all(|v| v.is_finite()) && out.q_next.iter().all(|v| v.is_finite()), "{}", r.name());
@@ -250,12 +251,19 @@ fn objectives_on_the_steps_frames_give_the_same_steps() {
                 let t0 = (k as f64 - 1.0).max(0.0) * 0.02;
                 p_now[0] += 0.05 * (t0.cos() - 1.0);
                 p_now[1] += 0.05 * t0.sin();
-                let a = shared.step(&$kin, &$sum, &StepInput { q: qa, p_current: p_now, p_next, alpha: 0.05 });
-                let b =
-                    own.step(&$kin, &OwnKinematics(&$sum), &StepInput { q: qb, p_current: p_now, p_next, alpha: 0.05 });
+                let a = shared.step(
+                    &$kin,
+                    &$sum,
+                    &StepInput { q: qa, p_current: p_now, p_next, alpha: 0.05, bounds: None },
+                );
+                let b = own.step(
+                    &$kin,
+                    &OwnKinematics(&$sum),
+                    &StepInput { q: qb, p_current: p_now, p_next, alpha: 0.05, bounds: None },
+                );
                 assert_eq!(a, b, "step {k}");
                 let (current, next) = ($kin.target(&p_now), $kin.target(&p_next));
-                let input = StepInput { q: qc, p_current: p_now, p_next, alpha: 0.05 };
+                let input = StepInput { q: qc, p_current: p_now, p_next, alpha: 0.05, bounds: None };
                 let c = handed.step_prepared(&$kin, &$sum, &input, &current, &next, Some(&chain.frames(&qc)));
                 assert_eq!(a, c, "step {k}, the frames at q handed in");
                 (qa, qb, qc) = (a.q_next, b.q_next, c.q_next);

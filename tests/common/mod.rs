@@ -9,6 +9,20 @@ use serde_json::Value;
 use rg_harness::paper::{Method, Run, Scenario};
 
 /// The repository's `config/` directory.
+/// The fig 2 arm's limiter at 1 kHz as the bounded-step tests use it: ±90° on every relative
+/// angle, 0.05 rad a period, no acceleration or jerk bound.
+pub fn planar_limiter() -> rg_core::limits::JointLimiter<4> {
+    let r = 90f64.to_radians();
+    rg_core::limits::JointLimiter {
+        lower: [-r; 4],
+        upper: [r; 4],
+        max_step: [0.05; 4],
+        max_step_change: [f64::INFINITY; 4],
+        max_step_jerk: [f64::INFINITY; 4],
+        coordinates: rg_core::limits::JointCoordinates::PlanarRelative,
+    }
+}
+
 pub fn config_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("config")
 }

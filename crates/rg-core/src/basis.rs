@@ -312,6 +312,30 @@ pub fn best_exchange<const N: usize, const M: usize>(
     Basis::try_from_basic(&basic).map(|b| (b, best))
 }
 
+/// The basis without the basic joint at position `i`, which must leave it (a joint held at a
+/// bound, [`crate::resolver::ReducedGradient`]): swapped for the free joint, among those `may_enter`
+/// admits (by free position), whose `|J_R[i, k]| = |det J_a'| / |det J_a|` is largest (the
+/// max-volume rule's single swap, forced). `None` when every admitted ratio is zero or NaN: no
+/// such swap keeps `J_a` regular.
+pub fn leave<const N: usize, const M: usize>(
+    current: &Basis<N, M>,
+    i: usize,
+    may_enter: impl Fn(usize) -> bool,
+    j_r: impl Fn(usize, usize) -> f64,
+) -> Option<Basis<N, M>> {
+    let mut best: Option<(usize, f64)> = None;
+    for k in (0..N - M).filter(|&k| may_enter(k)) {
+        let v = j_r(i, k).abs();
+        if v > best.map_or(0.0, |(_, b)| b) {
+            best = Some((k, v));
+        }
+    }
+    let (k, _) = best?;
+    let mut basic: [usize; M] = core::array::from_fn(|a| current.basic()[a]);
+    basic[i] = current.free()[k];
+    Basis::try_from_basic(&basic)
+}
+
 /// An exchange of `size ≥ 2` joints: the basic positions `rows[..size]` for the free
 /// positions `cols[..size]`.
 #[derive(Clone, Copy)]
@@ -513,5 +537,21 @@ mod tests {
         assert!(!select(&j, Some(other), BasisPolicy::Exhaustive { hysteresis: 1.0 }, 1e-9).changed);
         let j = Matrix::<2, 3>::new(1.0 + 1e-6, 0.0, 1.0, 0.0, 1.0, 0.0);
         assert!(select(&j, Some(other), BasisPolicy::Exhaustive { hysteresis: 1.0 }, 1e-9).changed);
+    }
+
+    /// A joint that must leave the basis swaps for the admitted free joint of the largest
+    /// `|J_R[i, k]|`; with none admitted, or only zero ratios, there is no swap.
+    #[test]
+    fn a_leaving_joint_swaps_for_the_largest_admitted_ratio() {
+        let cur = Basis::<4, 2>::try_from_basic(&[0, 2]).expect("valid");
+        let j_r = Matrix::<2, 2>::new(0.5, -2.0, 3.0, 0.0);
+        // Basic position 0 (joint 0): free joints 1 and 3, ratios 0.5 and 2.
+        let b = leave(&cur, 0, |_| true, |i, k| j_r[(i, k)]).expect("a swap");
+        assert_eq!(b.basic(), &[2, 3]);
+        let b = leave(&cur, 0, |k| k == 0, |i, k| j_r[(i, k)]).expect("a swap");
+        assert_eq!(b.basic(), &[1, 2]);
+        // Basic position 1 (joint 2): only free joint 1 has a ratio.
+        assert_eq!(leave(&cur, 1, |_| true, |i, k| j_r[(i, k)]).expect("a swap").basic(), &[0, 1]);
+        assert_eq!(leave(&cur, 1, |k| k == 1, |i, k| j_r[(i, k)]), None);
     }
 }

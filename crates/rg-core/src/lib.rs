@@ -13,7 +13,8 @@
 //! * [`objective`]: the objective trait and H1 (eq 25), H2 (eq 26), H3 (eq 27); for spatial
 //!   chains manipulability `√det(J Jᵀ)` and capsule–sphere clearance, all with analytic gradients.
 //! * [`linalg`]: the small `M×M` solves (closed form for 2×2 and 3×3, fixed-size pivoted LU above).
-//! * [`limits`]: per-period joint velocity scaling and the hard position clamp for a step.
+//! * [`limits`]: the one joint limiter (position, velocity, acceleration, jerk, room to stop), and
+//!   the box of steps the limits allow a period, which the RG step keeps to.
 //! * [`smooth_target`]: the task target the resolver tracks, following the setpoints' goal
 //!   under task-space velocity, acceleration and jerk bounds.
 //! * [`basis`]: choice of the basic joints `q_a` (best-conditioned `J_a`, with hysteresis).

@@ -577,18 +577,25 @@ where
                 self.check = setpoint_check::JUMP;
             }
         }
-        let input = StepInput { q: q_k, p_current: self.p, p_next, alpha: s.alpha };
+        // The steps the limiter passes from `q_k`: RG holds a joint that would leave them at their
+        // face and keeps the task with the others.
+        let bounds = Some(self.limiter.step_box(&self.motion, &q_k));
+        let input = StepInput { q: q_k, p_current: self.p, p_next, alpha: s.alpha, bounds };
         let at_q = frames_at(&self.frames, &q_k);
         let out =
             self.resolver.step_prepared(&self.kin, &self.objective, &input, &self.p_prepared, &p_next_prepared, at_q);
         match out.status {
             StepStatus::Ok => {}
             StepStatus::Degenerate => bits |= status::DEGENERATE,
+            StepStatus::Infeasible => bits |= status::TASK_INFEASIBLE,
             // Inputs are checked above; were one not finite, dq = 0 and the guard decides.
             StepStatus::InvalidInput => {}
         }
         if out.scale < 1.0 {
             bits |= status::STEP_BOUNDED;
+        }
+        if out.held != 0 {
+            bits |= status::BOUND_HELD;
         }
         if let Some(b) = out.basis {
             for &i in b.basic() {
@@ -811,7 +818,7 @@ mod tests {
         assert_eq!((r.setpoint_seq, r.setpoint_stamp_ns, r.status), (1, 5, 0));
         // The same step taken by the bare resolver, as the offline runner takes it: equal bits.
         let mut rg = ReducedGradient::<4, 2, 2>::new(model.resolver_config(Method::Rg));
-        let input = StepInput { q: model.start, p_current: p0, p_next: target, alpha: 0.1 };
+        let input = StepInput { q: model.start, p_current: p0, p_next: target, alpha: 0.1, bounds: None };
         let out = rg.step(&model.kinematics, &model.objective, &input);
         assert_eq!(&r.q_ref[..4], out.q_next.as_slice());
         assert_eq!(r.task_error, out.task_error_after);
@@ -867,7 +874,11 @@ mod tests {
             let (p_current, target) = (*c.p(), model.kinematics.task_step(&p0, &(step * (k * k) as f64)));
             c.cycle(10 * k, 0, Some(&Setpoint::new(k, 5 * k, target.as_slice())), None, &mut r);
             assert_eq!(r.status, 0, "cycle {k}");
-            let out = rg.step(&model.kinematics, &model.objective, &StepInput { q, p_current, p_next: target, alpha });
+            let out = rg.step(
+                &model.kinematics,
+                &model.objective,
+                &StepInput { q, p_current, p_next: target, alpha, bounds: None },
+            );
             assert_eq!(&r.q_ref[..7], out.q_next.as_slice(), "cycle {k}");
             assert_eq!((r.task_error, r.orientation_error), model.split_error(&out.error_after), "cycle {k}");
             assert_eq!(r.objective, model.objective.value(&out.q_next), "cycle {k}");

@@ -46,6 +46,8 @@ extern "C" {
 #define RG_STATUS_EXTRAPOLATING (1u << 15)
 #define RG_STATUS_JERK_LIMITED (1u << 16)
 #define RG_STATUS_SELF_MOTION_LIMITED (1u << 17)
+#define RG_STATUS_BOUND_HELD (1u << 18)
+#define RG_STATUS_TASK_INFEASIBLE (1u << 19)
 
 /* setpoint_check codes: why the newest setpoint was refused or limited. */
 #define RG_CHECK_OK 0u

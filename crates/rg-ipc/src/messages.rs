@@ -142,9 +142,17 @@ pub mod status {
     /// `VELOCITY_LIMITED`, `ACCELERATION_LIMITED` or `JERK_LIMITED` as well, the task's motion
     /// alone exceeded the bounds and was limited with no self-motion.
     pub const SELF_MOTION_LIMITED: u32 = 1 << 17;
+    /// A joint's step would have left the steps its limits allow this period (position, room to
+    /// stop, velocity, acceleration, jerk): the Reduced Gradient step held it at that bound, out
+    /// of the basis, and kept the task with the other joints. Informational: the task is kept.
+    pub const BOUND_HELD: u32 = 1 << 18;
+    /// The joints' bounds leave fewer joints able to move than the task has coordinates: the step
+    /// is the one within the bounds that comes closest to the target, and the task error grows
+    /// (reported in telemetry).
+    pub const TASK_INFEASIBLE: u32 = 1 << 19;
 
     /// Every bit with its name, in bit order.
-    pub const NAMES: [(u32, &str); 18] = [
+    pub const NAMES: [(u32, &str); 20] = [
         (NO_SETPOINT, "no_setpoint"),
         (STALE, "stale"),
         (SETPOINT_REJECTED, "setpoint_rejected"),
@@ -163,6 +171,8 @@ pub mod status {
         (EXTRAPOLATING, "extrapolating"),
         (JERK_LIMITED, "jerk_limited"),
         (SELF_MOTION_LIMITED, "self_motion_limited"),
+        (BOUND_HELD, "bound_held"),
+        (TASK_INFEASIBLE, "task_infeasible"),
     ];
 
     /// The names of the bits set in `bits`, in bit order.

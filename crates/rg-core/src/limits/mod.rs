@@ -47,11 +47,13 @@
 //! the velocity, acceleration and jerk bounds of the previous motion, and no joint further
 //! outside its limits than before.
 pub mod brake;
+pub mod step_box;
 
 use crate::chain::JointLimits;
 pub use crate::objective::JointCoordinates;
 use crate::Vector;
 use brake::{brake_change, release_step, stop_range, StepBounds};
+pub use step_box::{Excess, StepBox};
 
 /// A reference and how it moves: the posture, the step that reached it and that step's change.
 #[derive(Debug, Clone, Copy, PartialEq)]

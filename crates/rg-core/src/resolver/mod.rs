@@ -17,10 +17,12 @@
 //! [`StepStatus::Degenerate`]. Non-finite inputs give `dq = 0` and [`StepStatus::InvalidInput`].
 use crate::basis::{Basis, BasisPolicy};
 use crate::kinematics::Kinematics;
+use crate::limits::StepBox;
 use crate::linalg::Factor;
 use crate::objective::Objective;
 use crate::{Matrix, Vector};
 
+mod holds;
 mod pinv;
 mod projected_gradient;
 mod pseudo_inverse;
@@ -42,6 +44,13 @@ pub struct StepInput<const N: usize, const M: usize> {
     pub p_next: Vector<M>,
     /// Step size `α` along the (reduced or projected) gradient; ignored by PS.
     pub alpha: f64,
+    /// The steps the joint limits allow this period ([`JointLimiter::step_box`]): RG holds a
+    /// joint its step would carry out at the box's face and keeps the task with the others
+    /// ([`ReducedGradient`]). `None`: no bound (the paper's scheme). PG and PS ignore it (the
+    /// limiter alone bounds their steps).
+    ///
+    /// [`JointLimiter::step_box`]: crate::limits::JointLimiter::step_box
+    pub bounds: Option<StepBox<N>>,
 }
 
 /// How a step went.
@@ -53,6 +62,9 @@ pub enum StepStatus {
     Degenerate,
     /// An input was not finite: `dq = 0`.
     InvalidInput,
+    /// The bounds ([`StepInput::bounds`]) leave fewer than `M` joints able to move for the task:
+    /// the step is the unbounded one, for the limiter to slow as a whole.
+    Infeasible,
 }
 
 /// What a step returns: the update and its diagnostics.
@@ -71,6 +83,8 @@ pub struct StepOutput<const N: usize, const M: usize> {
     pub basis: Option<Basis<N, M>>,
     /// Whether the basis differs from the previous step's.
     pub basis_changed: bool,
+    /// Bit `i` set: joint `i` was held at a face of [`StepInput::bounds`] (RG only).
+    pub held: u32,
     /// `|det J_a|` of the basis used (RG), or `√det(J Jᵀ)` (PG, PS).
     pub abs_det: f64,
     /// `|f(q^k + dq) − p^{k+1}|` before the correction step (the paper's `|ẽ^{k+1}|`).
@@ -198,6 +212,7 @@ fn invalid<const N: usize, const M: usize>(input: &StepInput<N, M>) -> StepOutpu
         self_motion: Vector::zeros(),
         basis: None,
         basis_changed: false,
+        held: 0,
         abs_det: 0.0,
         task_error_before: f64::INFINITY,
         task_error_after: f64::INFINITY,
@@ -252,6 +267,7 @@ where
         self_motion: Vector::zeros(),
         basis: None,
         basis_changed: false,
+        held: 0,
         abs_det,
         task_error_before,
         task_error_after,

@@ -8,6 +8,45 @@
 //! * correction `dq̃_a = −J_a⁻¹ ẽ`, `ẽ = f(q + dq) − p^{k+1}` (eq 14), giving eq 15.
 //!
 //! No pseudo-inverse and no `N×N` projector: one `M×M` factorisation per step.
+//!
+//! # Bounds: a joint at its limit leaves the basis
+//!
+//! The method comes from optimisation: Wolfe's reduced gradient method (P. Wolfe, "Methods of
+//! nonlinear programming", in *Recent Advances in Mathematical Programming*, 1963; generalised
+//! by Abadie and Carpentier, 1969) splits the variables of a problem with bounds into *basic*
+//! ones, solved for and strictly inside their bounds, *superbasic* ones, moved along the reduced
+//! gradient, and *non-basic* ones, fixed at a bound. The paper's step uses the first two. Given
+//! the box `l ≤ dq ≤ u` the joint limits allow this period ([`StepInput::bounds`]: position
+//! limits and room to stop, from [`crate::limits::JointLimiter::step_box`]), the step is:
+//!
+//! 1. The step of eqs 10–15. Inside the box, it is the step: no bound is active, and the
+//!    paper's scheme is unchanged, bit for bit.
+//! 2. If the task's motion with a share `λ ∈ [0, 1]` of the self-motion (eq 13's second term)
+//!    lies in the box, the self-motion gives way, as it did before: the limiter takes the
+//!    largest share ([`crate::limits::JointLimiter::limit_task_first`]).
+//! 3. Else the basic joint `q_h` furthest outside (at the share nearest 1) becomes non-basic,
+//!    held at the face it crossed: `dq_h = u_h` (or `l_h`). It leaves the basis by the
+//!    max-volume swap for the free joint `k` with the largest `|J_R[h, k]|`, which is
+//!    `|det J_a'| / |det J_a|` (Cramer's rule), then the basis policy goes on as at every step.
+//!    With `J_h dq_h` moved to the task side, `dp' = dp − J_h dq_h`, and `J_h` out of `J`, eqs
+//!    10–15 are taken again over the joints free to move: `dq_b = α ∇H'` for the remaining free
+//!    joints (eq 11), `dq_a = J_a⁻¹ dp' − J_R dq_b` (eq 12), the correction with the new `J_a`
+//!    (eq 14).
+//! 4. Repeat from 2, at most `N` times. When no basis among the joints free to move has
+//!    `|det J_a| > min_abs_det`, fewer than `M` joints can move for the task: the task is
+//!    infeasible within the bounds ([`StepStatus::Infeasible`]), and the step of 1 is taken,
+//!    for the limiter to slow as a whole.
+//!
+//! **Leaving a bound.** Every step starts with no joint held. A non-basic joint moves again by
+//! eq 11, `α ∇H'_h`: the reduced gradient's component is its bound's multiplier, and the joint
+//! leaves the face exactly when that sign points inside (and a basic one when the task pulls it
+//! inside); else the box holds it again.
+//!
+//! For the planar arm, whose limits bind the relative angles `θ_i = q_i − q_{i−1}`, holding
+//! `θ_h` makes joint `h` move with joint `h − 1`: its column of `J` joins that joint's. Velocity,
+//! acceleration and jerk bounds are not held: a step that exceeds them is slowed as a whole by
+//! the limiter, its direction kept (see [`crate::limits::step_box`] for why).
+use super::holds::Holds;
 use super::{
     degenerate, finish, inputs_finite, invalid, jacobian_for, Resolver, ResolverConfig, StepInput, StepOutput,
     StepStatus,
@@ -15,6 +54,7 @@ use super::{
 use crate::basis::{self, Basis, BasisPolicy, Selection};
 use crate::chain::Frames;
 use crate::kinematics::Kinematics;
+use crate::limits::StepBox;
 use crate::linalg::Factor;
 use crate::objective::Objective;
 use crate::snapshot::{Reader, Snapshot, SnapshotError, Words};
@@ -110,7 +150,6 @@ struct Chosen<const N: usize, const M: usize, const R: usize> {
     j_r: Matrix<M, R>,
     /// `J_a⁻¹ dp`, the first term of eq 12.
     a_dp: Vector<M>,
-    changed: bool,
 }
 
 impl<const N: usize, const M: usize, const R: usize> Chosen<N, M, R> {
@@ -122,13 +161,12 @@ impl<const N: usize, const M: usize, const R: usize> Chosen<N, M, R> {
         j: &Matrix<M, N>,
         dp: &Vector<M>,
         min_abs_det: f64,
-        changed: bool,
         pivots: &mut [usize; M],
     ) -> Option<Self> {
         let basic: [usize; M] = core::array::from_fn(|i| basis.order()[i]);
         let factor = Factor::try_new_hinted(j, &basic, min_abs_det, pivots)?;
         let (j_r, a_dp) = factor.solve_with(&basis.j_b::<R>(j), dp);
-        Some(Self { basis, factor, j_r, a_dp, changed })
+        Some(Self { basis, factor, j_r, a_dp })
     }
 }
 
@@ -145,7 +183,7 @@ impl<const N: usize, const M: usize, const R: usize> ReducedGradient<N, M, R> {
     fn choose(&mut self, j: &Matrix<M, N>, dp: &Vector<M>) -> Result<Chosen<N, M, R>, Selection<N, M>> {
         let cfg = self.config;
         if let Some(cur) = self.basis {
-            if let Some(kept) = Chosen::try_new(cur, j, dp, cfg.min_abs_det, false, &mut self.pivots) {
+            if let Some(kept) = Chosen::try_new(cur, j, dp, cfg.min_abs_det, &mut self.pivots) {
                 let exchange = match cfg.basis {
                     BasisPolicy::Fixed => None,
                     BasisPolicy::MaxVolume { hysteresis } => {
@@ -159,7 +197,7 @@ impl<const N: usize, const M: usize, const R: usize> ReducedGradient<N, M, R> {
                     }
                 };
                 if let Some(swapped) =
-                    exchange.and_then(|(b, _)| Chosen::try_new(b, j, dp, cfg.min_abs_det, true, &mut self.pivots))
+                    exchange.and_then(|(b, _)| Chosen::try_new(b, j, dp, cfg.min_abs_det, &mut self.pivots))
                 {
                     return Ok(swapped);
                 }
@@ -167,8 +205,155 @@ impl<const N: usize, const M: usize, const R: usize> ReducedGradient<N, M, R> {
             }
         }
         let sel = basis::select(j, self.basis, cfg.basis, cfg.min_abs_det);
-        Chosen::try_new(sel.basis, j, dp, cfg.min_abs_det, sel.changed, &mut self.pivots).ok_or(sel)
+        Chosen::try_new(sel.basis, j, dp, cfg.min_abs_det, &mut self.pivots).ok_or(sel)
     }
+}
+
+/// A step's joint displacement and what it is made of.
+#[derive(Clone, Copy)]
+struct Solved<const N: usize> {
+    /// `dq`, the correction included (not yet bounded by `max_joint_step`).
+    dq: Vector<N>,
+    /// Its self-motion part (see [`StepOutput::self_motion`]).
+    self_motion: Vector<N>,
+    /// `|ẽ|` before the correction.
+    e_tilde: f64,
+    /// `|det J_a|`.
+    abs_det: f64,
+}
+
+/// Eqs 10–12 and the correction (14–15) in the basis `chosen`, in the coordinates `y` of a set
+/// of holds: `step(y)` is the joints' displacement (the holds' substitution `S y + c`), `motion(y)` the
+/// same without the holds' offsets (both the identity without holds).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn solve<K, const N: usize, const M: usize, const R: usize>(
+    kin: &K,
+    cfg: &ResolverConfig,
+    chosen: &Chosen<N, M, R>,
+    grad: &Vector<N>,
+    q: &Vector<N>,
+    next: &K::Target,
+    alpha: f64,
+    step: impl Fn(&Vector<N>) -> Vector<N>,
+    motion: impl Fn(&Vector<N>) -> Vector<N>,
+) -> Solved<N>
+where
+    K: Kinematics<N, M> + ?Sized,
+{
+    let Chosen { basis: b, factor, j_r, a_dp, .. } = chosen;
+    let order = b.order();
+    let grad_a = Vector::<M>::from_fn(|i, _| grad[order[i]]);
+    let grad_b = Vector::<R>::from_fn(|i, _| grad[order[M + i]]);
+
+    let dq_b = reduced_gradient(j_r, &grad_a, &grad_b) * alpha;
+    let mut dq_a = a_dp - j_r * dq_b;
+
+    let scatter = |dq_a: &Vector<M>| {
+        let mut dq = Vector::<N>::zeros();
+        for i in 0..M {
+            dq[order[i]] = dq_a[i];
+        }
+        for i in 0..R {
+            dq[order[M + i]] = dq_b[i];
+        }
+        dq
+    };
+    let e_tilde = kin.error(&(q + step(&scatter(&dq_a))), next);
+    if cfg.correction {
+        dq_a += correction(factor, &e_tilde);
+    }
+    Solved {
+        dq: step(&scatter(&dq_a)),
+        // The self-motion: eq 13's second term, `dq_b` and what eq 12 makes of it in `q_a`.
+        self_motion: motion(&scatter(&-(j_r * dq_b))),
+        e_tilde: e_tilde.norm(),
+        abs_det: factor.abs_det(),
+    }
+}
+
+impl<const N: usize, const M: usize, const R: usize> ReducedGradient<N, M, R> {
+    /// Steps 2–4 of the module docs: the step again with joints held at the faces of `bounds`,
+    /// which the unbounded step (`first`, whose `J_R` is `first_j_r`) leaves. Returns the step,
+    /// the held joints and the status.
+    #[allow(clippy::too_many_arguments)]
+    fn bounded<K>(
+        &mut self,
+        kin: &K,
+        j: &Matrix<M, N>,
+        grad: &Vector<N>,
+        dp: &Vector<M>,
+        input: &StepInput<N, M>,
+        next: &K::Target,
+        bounds: &StepBox<N>,
+        first: Solved<N>,
+        first_j_r: &Matrix<M, R>,
+    ) -> (Solved<N>, u32, StepStatus)
+    where
+        K: Kinematics<N, M> + ?Sized,
+    {
+        let cfg = self.config;
+        let mut holds = Holds::<N>::none();
+        let first_basis = self.basis;
+        let mut last = first;
+        let mut j_r = *first_j_r;
+        for _ in 0..N {
+            let Some(current) = self.basis else { break };
+            // The self-motion may give way (the limiter's task-first share does it), not turn
+            // back down `H`: what must fit is the task's motion with a share of it in [0, 1].
+            let task = last.dq - last.self_motion;
+            let (lo, hi) = bounds.shares(&task, &last.self_motion);
+            if lo <= hi && lo <= 1.0 && hi >= 0.0 {
+                break;
+            }
+            // The share nearest the whole self-motion among those closest to fitting: within the
+            // shares' interval, or between its crossed ends; in [0, 1].
+            let share = 1.0f64.max(lo.min(hi)).min(lo.max(hi)).clamp(0.0, 1.0);
+            let at = task + last.self_motion * if share.is_finite() { share } else { 0.0 };
+            let Some(i) = hold_outside(&mut holds, bounds, &at, &current) else { break };
+            // The held joint leaves the basis by the swap that keeps `|det J_a|` largest.
+            let free = current.free();
+            if let Some(b) = basis::leave(&current, i, |k| !holds.is_held(free[k]), |i, k| j_r[(i, k)]) {
+                self.basis = Some(b);
+            }
+            let fold = holds.fold(bounds.coordinates);
+            let dp_s = dp - j * fold.offset;
+            let Ok(chosen) = self.choose(&fold.jacobian(j), &dp_s) else {
+                // Fewer than `M` joints can move for the task: the unbounded step, which the
+                // limiter slows as a whole (its direction kept), in its own basis.
+                self.basis = first_basis;
+                return (first, 0, StepStatus::Infeasible);
+            };
+            self.basis = Some(chosen.basis);
+            j_r = chosen.j_r;
+            let grad_s = fold.gradient(grad);
+            last =
+                solve(kin, &cfg, &chosen, &grad_s, &input.q, next, input.alpha, |y| fold.step(y), |y| fold.motion(y));
+        }
+        (last, holds.mask(), StepStatus::Ok)
+    }
+}
+
+/// Hold the basic joint of `dq` furthest outside `bounds` at the face it crossed (see
+/// [`ReducedGradient::bounded`]); its position in the basis, `None` when no basic joint is
+/// outside.
+fn hold_outside<const N: usize, const M: usize>(
+    holds: &mut Holds<N>,
+    bounds: &StepBox<N>,
+    dq: &Vector<N>,
+    basis: &Basis<N, M>,
+) -> Option<usize> {
+    let (i, worst) = (0..M).filter_map(|i| bounds.excess(dq, basis.basic()[i]).map(|e| (i, e))).fold(
+        None,
+        |w: Option<(usize, crate::limits::Excess)>, (i, e)| {
+            if w.is_some_and(|(_, w)| w.by >= e.by) {
+                w
+            } else {
+                Some((i, e))
+            }
+        },
+    )?;
+    holds.add(&worst).then_some(i)
 }
 
 impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedGradient<N, M, R> {
@@ -176,7 +361,9 @@ impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedG
         "rg"
     }
 
-    /// One RG iteration: basis, `J_R`, eqs 10–12, then the correction of eqs 14–15.
+    /// One RG iteration: basis, `J_R`, eqs 10–12, then the correction of eqs 14–15; with
+    /// [`StepInput::bounds`], a step that leaves them is taken again with joints held at the
+    /// bounds (see the module docs).
     fn step_prepared<K, O>(
         &mut self,
         kin: &K,
@@ -202,9 +389,9 @@ impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedG
         } else {
             Err(basis::select(&j, self.basis, cfg.basis, cfg.min_abs_det))
         };
-        let had_basis = self.basis.is_some();
+        let (had_basis, start) = (self.basis.is_some(), self.basis);
         // Read in place: moving the factor out of the `Result` is a ~0.5 kB copy.
-        let Chosen { basis: b, factor, j_r, a_dp, changed } = match &chosen {
+        let chosen = match &chosen {
             Ok(c) => c,
             Err(sel) => {
                 let mut out = degenerate(kin, &cfg, input, next, &j, h, sel.abs_det);
@@ -214,34 +401,19 @@ impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedG
                 return out;
             }
         };
-        let order = b.order();
-        let grad_a = Vector::<M>::from_fn(|i, _| grad[order[i]]);
-        let grad_b = Vector::<R>::from_fn(|i, _| grad[order[M + i]]);
-
-        let dq_b = reduced_gradient(j_r, &grad_a, &grad_b) * input.alpha;
-        let mut dq_a = a_dp - j_r * dq_b;
-
-        let scatter = |dq_a: &Vector<M>| {
-            let mut dq = Vector::<N>::zeros();
-            for i in 0..M {
-                dq[order[i]] = dq_a[i];
+        self.basis = Some(chosen.basis);
+        let solved = solve(kin, &cfg, chosen, &grad, &input.q, next, input.alpha, |y| *y, |y| *y);
+        let (solved, held, status) = match &input.bounds {
+            Some(bounds) if !bounds.contains(&solved.dq) => {
+                self.bounded(kin, &j, &grad, &dp, input, next, bounds, solved, &chosen.j_r)
             }
-            for i in 0..R {
-                dq[order[M + i]] = dq_b[i];
-            }
-            dq
+            _ => (solved, 0, StepStatus::Ok),
         };
-        let e_tilde = kin.error(&(input.q + scatter(&dq_a)), next);
-        if cfg.correction {
-            dq_a += correction(factor, &e_tilde);
-        }
-        let abs_det = factor.abs_det();
-        let mut out = finish(kin, &cfg, input, next, scatter(&dq_a), e_tilde.norm(), h, abs_det, StepStatus::Ok);
-        // The self-motion: eq 13's second term, `dq_b` and what eq 12 makes of it in `q_a`.
-        out.self_motion = scatter(&-(j_r * dq_b)) * out.scale;
-        out.basis = Some(*b);
-        out.basis_changed = *changed && had_basis;
-        self.basis = Some(*b);
+        let mut out = finish(kin, &cfg, input, next, solved.dq, solved.e_tilde, h, solved.abs_det, status);
+        out.self_motion = solved.self_motion * out.scale;
+        out.basis = self.basis;
+        out.basis_changed = had_basis && self.basis != start;
+        out.held = held;
         out
     }
 

@@ -151,7 +151,7 @@ where
             orientation_error,
         };
         if k + 1 < sc.samples {
-            let input = StepInput { q, p_current: p_k, p_next: target(k + 1), alpha: sc.alpha };
+            let input = StepInput { q, p_current: p_k, p_next: target(k + 1), alpha: sc.alpha, bounds: None };
             let out = resolver.step(kin, h, &input);
             if let Some(b) = out.basis {
                 last_basis = b.to_string();

@@ -34,6 +34,8 @@ class Status:
     EXTRAPOLATING = 1 << 15
     JERK_LIMITED = 1 << 16
     SELF_MOTION_LIMITED = 1 << 17
+    BOUND_HELD = 1 << 18
+    TASK_INFEASIBLE = 1 << 19
 
     @classmethod
     def names(cls, bits):
