@@ -140,6 +140,11 @@ fn panda_steps(c: &mut Criterion) {
     let mut g = c.benchmark_group("panda_pose");
     let mut rg = ReducedGradient::<7, 6, 1>::new(cfg);
     g.bench_function("rg", |b| b.iter(|| rg.step(&pose, &h, black_box(&input))));
+    // Given the limiter's box, which the step does not leave: the check's cost (issue 36: ≤ 3 %).
+    let limits = rg_core::chain::panda().limits;
+    let boxed = cases::not_binding(&input, &limits);
+    let mut rg_box = ReducedGradient::<7, 6, 1>::new(cfg);
+    g.bench_function("rg_box_free", |b| b.iter(|| rg_box.step(&pose, &h, black_box(&boxed))));
     let mut rg_after = ReducedGradient::<7, 6, 1>::new(ResolverConfig { measure_error_after: true, ..cfg });
     g.bench_function("rg_with_error_after", |b| b.iter(|| rg_after.step(&pose, &h, black_box(&input))));
     let mut pg = ProjectedGradient::<7, 6>::new(cfg);
@@ -153,6 +158,9 @@ fn panda_steps(c: &mut Criterion) {
     let mut g = c.benchmark_group("panda_position");
     let mut rg = ReducedGradient::<7, 3, 4>::new(cfg);
     g.bench_function("rg", |b| b.iter(|| rg.step(&position, &h, black_box(&input))));
+    let boxed = cases::not_binding(&input, &limits);
+    let mut rg_box = ReducedGradient::<7, 3, 4>::new(cfg);
+    g.bench_function("rg_box_free", |b| b.iter(|| rg_box.step(&position, &h, black_box(&boxed))));
     let mut pg = ProjectedGradient::<7, 3>::new(cfg);
     g.bench_function("pg_closed_form", |b| b.iter(|| pg.step(&position, &h, black_box(&input))));
     let mut pg_svd = ProjectedGradient::<7, 3> { pinv: PinvMethod::svd(), ..ProjectedGradient::new(cfg) };

@@ -8,6 +8,11 @@
 //! Criterion's `solver` bench times the same inputs ([`cases`]) one step after another, so on a
 //! noisy host its ratios compare minutes apart; these compare within a round.
 //!
+//! `rg_box_free` is RG given the limiter's box (`StepInput::bounds`) that its step stays in,
+//! the cost of the check (issue 36: within 3 % of `rg`); `rg_box_held` a box that holds its
+//! basic joint that moves most, at half its step, from the basis that has it basic: the step,
+//! the hold and the step again in a basis without it.
+//!
 //! It also prints the Panda's end pose at the benches' posture, for checking another library's
 //! model of the arm against ours (README, "Against KDL").
 use std::hint::black_box;
@@ -53,10 +58,68 @@ where
     Entry { shape, method, run: Box::new(run) }
 }
 
+/// A box that binds `input`'s RG step: the limiter's box at rest at `input.q` with the basic
+/// joint that moves most held at half its step (so the step holds it and changes the basis).
+/// `rg` is the step's resolver, run once here.
+pub fn binding<K, O, R, const N: usize, const M: usize>(
+    mut rg: R,
+    kin: &K,
+    objective: &O,
+    input: &StepInput<N, M>,
+    limits: &[rg_core::chain::JointLimits; N],
+) -> StepInput<N, M>
+where
+    R: Resolver<N, M>,
+    K: Kinematics<N, M>,
+    O: Objective<N>,
+{
+    let limiter = rg_core::limits::JointLimiter::new(limits, 1e-3);
+    let mut bx = limiter.step_box(&rg_core::limits::Motion::at_rest(input.q), &input.q);
+    let out = rg.step(kin, objective, input);
+    let basic = out.basis.expect("RG's basis");
+    let k = *basic.basic().iter().max_by(|a, b| out.dq[**a].abs().total_cmp(&out.dq[**b].abs())).expect("M > 0");
+    if out.dq[k] > 0.0 {
+        bx.upper[k] = 0.5 * out.dq[k];
+    } else {
+        bx.lower[k] = 0.5 * out.dq[k];
+    }
+    StepInput { bounds: Some(bx), ..*input }
+}
+
+/// [`entry`] for a step that holds a joint every time: the resolver returns to `basis` (which
+/// holds it as basic) before each step, as it would stand before the step that reaches a limit.
+fn held_entry<'a, K, O, const N: usize, const M: usize, const R: usize>(
+    shape: &'static str,
+    resolver: ReducedGradient<N, M, R>,
+    kin: &'a K,
+    objective: &'a O,
+    input: &'a StepInput<N, M>,
+) -> Vec<Entry<'a>>
+where
+    K: Kinematics<N, M>,
+    O: Objective<N>,
+{
+    let first = resolver.clone().step(kin, objective, &StepInput { bounds: None, ..*input }).basis;
+    let mut resolver = match first {
+        Some(b) => resolver.with_initial_basis(b),
+        None => resolver,
+    };
+    assert_ne!(resolver.clone().step(kin, objective, input).held, 0, "{shape}: the box holds no joint");
+    let run = move |n: usize| {
+        let mut sink = 0.0;
+        for _ in 0..n {
+            resolver.reset();
+            sink += black_box(resolver.step(kin, objective, black_box(input))).dq[0];
+        }
+        sink
+    };
+    vec![Entry { shape, method: "rg_box_held", run: Box::new(run) }]
+}
+
 /// One shape's entries: its kinematics, objective and input, and each `method => resolver`.
 macro_rules! shape {
     ($shape:expr, $kin:expr, $objective:expr, $input:expr, $($method:expr => $resolver:expr),+ $(,)?) => {
-        [$(entry($shape, $method, $resolver, $kin, $objective, $input)),+]
+        vec![$(entry($shape, $method, $resolver, $kin, $objective, $input)),+]
     };
 }
 
@@ -93,6 +156,12 @@ fn main() -> Result<()> {
     let planar = cases::planar4();
     let panda = cases::panda();
     let (p, a) = (&planar, &panda);
+    // RG given the limiter's box: one its step stays in, and one that holds a basic joint.
+    let limits = rg_core::chain::panda().limits;
+    let pose_free = cases::not_binding(&a.pose_input, &limits);
+    let pose_held = binding(ReducedGradient::<7, 6, 1>::new(a.cfg), &a.pose, &a.h, &a.pose_input, &limits);
+    let position_free = cases::not_binding(&a.position_input, &limits);
+    let position_held = binding(ReducedGradient::<7, 3, 4>::new(a.cfg), &a.position, &a.h, &a.position_input, &limits);
     let mut entries: Vec<Entry<'_>> = [
         shape!("step_planar4", &p.arm, &p.h, &p.input,
             "rg" => ReducedGradient::<4, 2, 2>::new(p.cfg),
@@ -102,10 +171,15 @@ fn main() -> Result<()> {
             "rg" => ReducedGradient::<7, 6, 1>::new(a.cfg),
             "pg_cholesky" => ProjectedGradient::<7, 6>::new(a.cfg),
             "ps" => PseudoInverse::<7, 6>::new(a.cfg)),
+        shape!("panda_pose", &a.pose, &a.h, &pose_free, "rg_box_free" => ReducedGradient::<7, 6, 1>::new(a.cfg)),
+        held_entry("panda_pose", ReducedGradient::<7, 6, 1>::new(a.cfg), &a.pose, &a.h, &pose_held),
         shape!("panda_position", &a.position, &a.h, &a.position_input,
             "rg" => ReducedGradient::<7, 3, 4>::new(a.cfg),
             "pg_closed_form" => ProjectedGradient::<7, 3>::new(a.cfg),
             "ps" => PseudoInverse::<7, 3>::new(a.cfg)),
+        shape!("panda_position", &a.position, &a.h, &position_free,
+            "rg_box_free" => ReducedGradient::<7, 3, 4>::new(a.cfg)),
+        held_entry("panda_position", ReducedGradient::<7, 3, 4>::new(a.cfg), &a.position, &a.h, &position_held),
     ]
     .into_iter()
     .flatten()

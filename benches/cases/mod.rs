@@ -23,7 +23,7 @@ pub fn planar4() -> Planar4 {
     let h = JointRange::<4>::symmetric([90f64.to_radians(); 4], JointCoordinates::PlanarRelative);
     let q = Vector::<4>::new(15f64, -15.0, 0.0, 90.0).map(f64::to_radians);
     let p = arm.task(&q);
-    let input = StepInput { q, p_current: p, p_next: p + Vector::<2>::new(-0.002, -0.0015), alpha: 0.1 };
+    let input = StepInput { q, p_current: p, p_next: p + Vector::<2>::new(-0.002, -0.0015), alpha: 0.1, bounds: None };
     Planar4 { arm, h, input, cfg: ResolverConfig::default() }
 }
 
@@ -56,7 +56,7 @@ pub fn panda() -> Panda {
     let mut dp = Vector::<6>::zeros();
     dp[0] = 1e-4;
     dp[4] = 1e-4;
-    let pose_input = StepInput { q, p_current: p, p_next: p + dp, alpha: 0.01 };
+    let pose_input = StepInput { q, p_current: p, p_next: p + dp, alpha: 0.01, bounds: None };
     let position = PositionTask { chain };
     let position_input = position_input(&position);
     Panda { pose, pose_input, position, position_input, h, cfg: arm_config() }
@@ -75,5 +75,14 @@ pub fn arm_config() -> ResolverConfig {
 pub fn position_input(task: &PositionTask<7>) -> StepInput<7, 3> {
     let q = Vector::<7>::from_column_slice(&ARM_Q);
     let p = task.task(&q);
-    StepInput { q, p_current: p, p_next: p + Vector::<3>::new(1e-4, 0.0, 0.0), alpha: 0.01 }
+    StepInput { q, p_current: p, p_next: p + Vector::<3>::new(1e-4, 0.0, 0.0), alpha: 0.01, bounds: None }
+}
+
+/// `input` with the limiter's box at rest at `input.q`, which its step does not leave.
+pub fn not_binding<const N: usize, const M: usize>(
+    input: &StepInput<N, M>,
+    limits: &[rg_core::chain::JointLimits; N],
+) -> StepInput<N, M> {
+    let limiter = rg_core::limits::JointLimiter::new(limits, 1e-3);
+    StepInput { bounds: Some(limiter.step_box(&rg_core::limits::Motion::at_rest(input.q), &input.q)), ..*input }
 }
