@@ -278,7 +278,7 @@ pub fn best<const N: usize, const M: usize>(j: &Matrix<M, N>) -> (Basis<N, M>, f
 /// `j_r(i, k)` is `J_R[i, k]`, basic position `i`, free position `k`. Equal ratios go to the
 /// first exchange in the order searched: smaller exchanges first, then basic positions, then
 /// free ones. A NaN ratio never wins.
-#[inline]
+#[inline(always)]
 pub fn best_exchange<const N: usize, const M: usize>(
     current: &Basis<N, M>,
     hysteresis: f64,

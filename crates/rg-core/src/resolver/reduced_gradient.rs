@@ -150,6 +150,7 @@ struct Chosen<const N: usize, const M: usize, const R: usize> {
     j_r: Matrix<M, R>,
     /// `J_a⁻¹ dp`, the first term of eq 12.
     a_dp: Vector<M>,
+    changed: bool,
 }
 
 impl<const N: usize, const M: usize, const R: usize> Chosen<N, M, R> {
@@ -161,12 +162,13 @@ impl<const N: usize, const M: usize, const R: usize> Chosen<N, M, R> {
         j: &Matrix<M, N>,
         dp: &Vector<M>,
         min_abs_det: f64,
+        changed: bool,
         pivots: &mut [usize; M],
     ) -> Option<Self> {
         let basic: [usize; M] = core::array::from_fn(|i| basis.order()[i]);
         let factor = Factor::try_new_hinted(j, &basic, min_abs_det, pivots)?;
         let (j_r, a_dp) = factor.solve_with(&basis.j_b::<R>(j), dp);
-        Some(Self { basis, factor, j_r, a_dp })
+        Some(Self { basis, factor, j_r, a_dp, changed })
     }
 }
 
@@ -179,11 +181,13 @@ impl<const N: usize, const M: usize, const R: usize> ReducedGradient<N, M, R> {
     /// an exchange (rare) costs a second factor. The exchange sizes are
     /// [`BasisPolicy::exchange_size`]'s, written as constants so that max-volume's search is
     /// only its single swaps.
-    #[inline]
+    // Always: the step's own call must stay inline (its `Result` carries the factor, ~0.5 kB);
+    // the bounded step's rounds call it too.
+    #[inline(always)]
     fn choose(&mut self, j: &Matrix<M, N>, dp: &Vector<M>) -> Result<Chosen<N, M, R>, Selection<N, M>> {
         let cfg = self.config;
         if let Some(cur) = self.basis {
-            if let Some(kept) = Chosen::try_new(cur, j, dp, cfg.min_abs_det, &mut self.pivots) {
+            if let Some(kept) = Chosen::try_new(cur, j, dp, cfg.min_abs_det, false, &mut self.pivots) {
                 let exchange = match cfg.basis {
                     BasisPolicy::Fixed => None,
                     BasisPolicy::MaxVolume { hysteresis } => {
@@ -197,7 +201,7 @@ impl<const N: usize, const M: usize, const R: usize> ReducedGradient<N, M, R> {
                     }
                 };
                 if let Some(swapped) =
-                    exchange.and_then(|(b, _)| Chosen::try_new(b, j, dp, cfg.min_abs_det, &mut self.pivots))
+                    exchange.and_then(|(b, _)| Chosen::try_new(b, j, dp, cfg.min_abs_det, true, &mut self.pivots))
                 {
                     return Ok(swapped);
                 }
@@ -205,7 +209,7 @@ impl<const N: usize, const M: usize, const R: usize> ReducedGradient<N, M, R> {
             }
         }
         let sel = basis::select(j, self.basis, cfg.basis, cfg.min_abs_det);
-        Chosen::try_new(sel.basis, j, dp, cfg.min_abs_det, &mut self.pivots).ok_or(sel)
+        Chosen::try_new(sel.basis, j, dp, cfg.min_abs_det, sel.changed, &mut self.pivots).ok_or(sel)
     }
 }
 
@@ -226,7 +230,7 @@ struct Solved<const N: usize> {
 /// of holds: `step(y)` is the joints' displacement (the holds' substitution `S y + c`), `motion(y)` the
 /// same without the holds' offsets (both the identity without holds).
 #[allow(clippy::too_many_arguments)]
-#[inline]
+#[inline(always)]
 fn solve<K, const N: usize, const M: usize, const R: usize>(
     kin: &K,
     cfg: &ResolverConfig,
@@ -389,7 +393,7 @@ impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedG
         } else {
             Err(basis::select(&j, self.basis, cfg.basis, cfg.min_abs_det))
         };
-        let (had_basis, start) = (self.basis.is_some(), self.basis);
+        let had_basis = self.basis.is_some();
         // Read in place: moving the factor out of the `Result` is a ~0.5 kB copy.
         let chosen = match &chosen {
             Ok(c) => c,
@@ -401,18 +405,20 @@ impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedG
                 return out;
             }
         };
+        let mut solved = solve(kin, &cfg, chosen, &grad, &input.q, next, input.alpha, |y| *y, |y| *y);
+        let (mut held, mut status, mut changed) = (0, StepStatus::Ok, chosen.changed);
         self.basis = Some(chosen.basis);
-        let solved = solve(kin, &cfg, chosen, &grad, &input.q, next, input.alpha, |y| *y, |y| *y);
-        let (solved, held, status) = match &input.bounds {
-            Some(bounds) if !bounds.contains(&solved.dq) => {
-                self.bounded(kin, &j, &grad, &dp, input, next, bounds, solved, &chosen.j_r)
+        if let Some(bounds) = &input.bounds {
+            if !bounds.contains(&solved.dq) {
+                let start = self.basis;
+                (solved, held, status) = self.bounded(kin, &j, &grad, &dp, input, next, bounds, solved, &chosen.j_r);
+                changed |= self.basis != start;
             }
-            _ => (solved, 0, StepStatus::Ok),
-        };
+        }
         let mut out = finish(kin, &cfg, input, next, solved.dq, solved.e_tilde, h, solved.abs_det, status);
         out.self_motion = solved.self_motion * out.scale;
         out.basis = self.basis;
-        out.basis_changed = had_basis && self.basis != start;
+        out.basis_changed = changed && had_basis;
         out.held = held;
         out
     }
