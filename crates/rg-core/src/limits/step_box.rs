@@ -271,9 +271,9 @@ mod tests {
             .with_jerks(&[25.0; 3], 0.01)
     }
 
-    /// Every step inside the box that the acceleration and jerk bounds reach is passed
-    /// unchanged by the limiter, and just past a face is a step it does not pass: the box is
-    /// the limiter's, not a smaller one.
+    /// Every step inside the box that the acceleration and jerk bounds reach is passed unchanged
+    /// by the limiter; at rest the faces are the limits; moving toward a limit, the face (the
+    /// gentle brake's) comes before the limiter's own.
     #[test]
     fn the_box_is_what_the_limiter_passes() {
         let lim = limiter();
@@ -320,15 +320,30 @@ mod tests {
                     l.q_next - prev.q
                 );
             }
-            for i in 0..3 {
-                for (face, out) in [(bx.upper[i], 1e-6), (bx.lower[i], -1e-6)] {
-                    let mut dq = (bx.lower + bx.upper) * 0.5;
-                    dq[i] = face + out;
-                    let l = lim.limit(&prev, &(prev.q + dq), &Vector::zeros());
-                    assert_ne!(l.q_next, prev.q + dq, "{prev:?}: joint {i} past {face}");
+            // At rest far from the limits the faces are the limits themselves.
+            if prev.is_at_rest() {
+                for i in 0..3 {
+                    assert!((bx.upper[i] - (lim.upper[i] - prev.q[i])).abs() < 1e-11, "joint {i}: {}", bx.upper[i]);
+                    assert!((bx.lower[i] - (lim.lower[i] - prev.q[i])).abs() < 1e-11, "joint {i}: {}", bx.lower[i]);
                 }
             }
         }
+        // Moving toward a limit, the face is where the gentle brake must start: before the limit,
+        // and no farther than the limiter itself lets the joint go.
+        let prev = Motion {
+            q: Vector::<3>::new(0.98, 0.0, 0.0),
+            step: Vector::<3>::new(4e-3, 0.0, 0.0),
+            change: Vector::zeros(),
+        };
+        let bx = lim.step_box(&prev, &prev.q);
+        assert!(bx.upper[0] < lim.upper[0] - prev.q[0] - 1e-3, "{}", bx.upper[0]);
+        let full = lim.limit(&prev, &(prev.q + Vector::<3>::new(0.01, 0.0, 0.0)), &Vector::zeros());
+        assert!(
+            bx.upper[0] <= full.q_next[0] - prev.q[0] + 1e-12,
+            "the gentle face is the stricter: {} vs {}",
+            bx.upper[0],
+            full.q_next[0] - prev.q[0]
+        );
     }
 
     /// The box is from the step's start: in closed loop the measured joints, not the reference.
