@@ -165,7 +165,17 @@ proptest! {
         let p_next = arm.task(&(q + JointCoordinates::PlanarRelative.joints(&dth)));
         let input = StepInput { q, p_current: arm.task(&q), p_next, alpha: 0.0, bounds: Some(bx) };
         let free = ReducedGradient::<4, 2, 2>::new(ResolverConfig::default()).step(&arm, &h, &StepInput { bounds: None, ..input });
-        prop_assume!(!bx.contains(&free.dq) && free.abs_det > 1e-2);
+        // The arm with that angle held (joint `joint` moving with the one before) can keep the
+        // task: a regular `J_a` among its columns (RG's own assumption, for the joints that move).
+        let j = arm.task_jacobian(&q).1;
+        let mut folded = j;
+        folded.set_column(joint - 1, &(j.column(joint - 1) + j.column(joint)));
+        let others: Vec<usize> = (0..4).filter(|&i| i != joint).collect();
+        let best = (0..3)
+            .flat_map(|a| (a + 1..3).map(move |b| (a, b)))
+            .map(|(a, b)| rg_core::Matrix::<2, 2>::from_columns(&[folded.column(others[a]), folded.column(others[b])]).determinant().abs())
+            .fold(0.0, f64::max);
+        prop_assume!(!bx.contains(&free.dq) && free.abs_det > 1e-2 && best > 0.1);
         let out = ReducedGradient::<4, 2, 2>::new(ResolverConfig::default()).step(&arm, &h, &input);
         prop_assert_eq!(out.status, StepStatus::Ok);
         prop_assert!(bx.contains(&out.dq), "{} outside the relative box", out.dq);

@@ -43,7 +43,9 @@
 //! inside); else the box holds it again.
 //!
 //! For the planar arm, whose limits bind the relative angles `θ_i = q_i − q_{i−1}`, holding
-//! `θ_h` makes joint `h` move with joint `h − 1`: its column of `J` joins that joint's. Velocity,
+//! `θ_h` makes joint `h` move with joint `h − 1`: its column of `J` joins that joint's. That
+//! changes the other column too, so the basis is then the best of all partitions of the new `J`
+//! rather than a swap read off `J_R`. Velocity,
 //! acceleration and jerk bounds are not held: a step that exceeds them is slowed as a whole by
 //! the limiter, its direction kept (see [`crate::limits::step_box`] for why).
 use super::holds::Holds;
@@ -314,11 +316,16 @@ impl<const N: usize, const M: usize, const R: usize> ReducedGradient<N, M, R> {
             // shares' interval, or between its crossed ends; in [0, 1].
             let share = 1.0f64.max(lo.min(hi)).min(lo.max(hi)).clamp(0.0, 1.0);
             let at = task + last.self_motion * if share.is_finite() { share } else { 0.0 };
-            let Some(i) = hold_outside(&mut holds, bounds, &at, &current) else { break };
-            // The held joint leaves the basis by the swap that keeps `|det J_a|` largest.
+            let Some((i, relative)) = hold_outside(&mut holds, bounds, &at, &current) else { break };
+            // A held joint leaves the basis by the swap that keeps `|det J_a|` largest, read off
+            // `J_R`. A held relative angle also changes the column of the joint it moves with, so
+            // `J_R` no longer tells: the basis policy's search of all partitions chooses (the
+            // current `J_a` has a zero column).
             let free = current.free();
-            if let Some(b) = basis::leave(&current, i, |k| !holds.is_held(free[k]), |i, k| j_r[(i, k)]) {
-                self.basis = Some(b);
+            if !relative {
+                if let Some(b) = basis::leave(&current, i, |k| !holds.is_held(free[k]), |i, k| j_r[(i, k)]) {
+                    self.basis = Some(b);
+                }
             }
             let fold = holds.fold(bounds.coordinates);
             let dp_s = dp - j * fold.offset;
@@ -339,14 +346,14 @@ impl<const N: usize, const M: usize, const R: usize> ReducedGradient<N, M, R> {
 }
 
 /// Hold the basic joint of `dq` furthest outside `bounds` at the face it crossed (see
-/// [`ReducedGradient::bounded`]); its position in the basis, `None` when no basic joint is
-/// outside.
+/// [`ReducedGradient::bounded`]); its position in the basis and whether its relative angle is
+/// held, `None` when no basic joint is outside.
 fn hold_outside<const N: usize, const M: usize>(
     holds: &mut Holds<N>,
     bounds: &StepBox<N>,
     dq: &Vector<N>,
     basis: &Basis<N, M>,
-) -> Option<usize> {
+) -> Option<(usize, bool)> {
     let (i, worst) = (0..M).filter_map(|i| bounds.excess(dq, basis.basic()[i]).map(|e| (i, e))).fold(
         None,
         |w: Option<(usize, crate::limits::Excess)>, (i, e)| {
@@ -357,7 +364,7 @@ fn hold_outside<const N: usize, const M: usize>(
             }
         },
     )?;
-    holds.add(&worst).then_some(i)
+    holds.add(&worst).then_some((i, worst.relative))
 }
 
 impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedGradient<N, M, R> {
