@@ -287,6 +287,12 @@ pub enum AnyResolver<const N: usize, const M: usize, const R: usize> {
 }
 
 impl<const N: usize, const M: usize, const R: usize> AnyResolver<N, M, R> {
+    /// Whether its step reads [`StepInput::bounds`] (RG's; PG and PS ignore them, so a caller
+    /// need not compute them).
+    pub fn uses_bounds(&self) -> bool {
+        matches!(self, AnyResolver::Rg(_))
+    }
+
     /// `method` with `config`, RG starting from `initial_basis` when given.
     pub fn new(method: Method, config: ResolverConfig, initial_basis: Option<Basis<N, M>>) -> Self {
         match method {

@@ -578,8 +578,8 @@ where
             }
         }
         // The steps the limiter passes from `q_k`: RG holds a joint that would leave them at their
-        // face and keeps the task with the others.
-        let bounds = Some(self.limiter.step_box(&self.motion, &q_k));
+        // face and keeps the task with the others (PG and PS ignore them: not computed).
+        let bounds = self.resolver.uses_bounds().then(|| self.limiter.step_box(&self.motion, &q_k));
         let input = StepInput { q: q_k, p_current: self.p, p_next, alpha: s.alpha, bounds };
         let at_q = frames_at(&self.frames, &q_k);
         let out =
