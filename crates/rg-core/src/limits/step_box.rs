@@ -176,10 +176,11 @@ impl<const N: usize> JointLimiter<N> {
             JointCoordinates::PlanarRelative => {
                 let (theta_prev, theta_from) = (self.coordinates.limited(&prev.q), self.coordinates.limited(from));
                 for i in 0..N {
-                    let (lo, hi) = (self.lower[i].min(theta_prev[i]), self.upper[i].max(theta_prev[i]));
-                    let inset = INSET.min(0.5 * (hi - lo).max(0.0));
-                    bx.relative_lower[i] = lo + inset - theta_from[i];
-                    bx.relative_upper[i] = hi - inset - theta_from[i];
+                    let t = theta_prev[i];
+                    let (lo, hi) = inset(self.lower[i].min(t) - t, self.upper[i].max(t) - t);
+                    let shift = theta_from[i] - t;
+                    bx.relative_lower[i] = lo - shift;
+                    bx.relative_upper[i] = hi - shift;
                 }
             }
         }
@@ -378,5 +379,8 @@ mod tests {
         let e = bx.excess(&dq, 1).expect("θ_1 past its limit");
         assert!(e.relative && (e.face - 0.002).abs() < 1e-9 && (e.by - 0.002).abs() < 1e-9, "{e:?}");
         assert_eq!(bx.excess(&dq, 2), None, "θ_2 = q_2 − q_1 does not move");
+        // A relative angle exactly at its limit may stand still (the faces' inset stops there).
+        let at = Motion::at_rest(JointCoordinates::PlanarRelative.joints(&Vector::<3>::new(0.0, r, 0.0)));
+        assert!(lim.step_box(&at, &at.q).contains(&Vector::zeros()));
     }
 }
