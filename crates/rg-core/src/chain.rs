@@ -90,9 +90,9 @@ pub struct JointLimits {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Chain<const N: usize> {
     origins: [Origin; N],
-    tool: Transform,
-    /// `tool`'s entries, each in both lanes (see [`Pair3`]).
-    tool_lanes: Lanes,
+    /// The end frame after the last joint, read like a joint's origin: a flange offset has no
+    /// rotation to multiply by.
+    tool: Origin,
     /// Joint limits.
     pub limits: [JointLimits; N],
 }
@@ -300,6 +300,16 @@ pub struct Frames<const N: usize> {
     pub pose: Transform,
 }
 
+/// Every axis and origin zero, the end frame the identity: the value a [`Kinematics::Data`]
+/// starts from before its first forward kinematics.
+///
+/// [`Kinematics::Data`]: crate::kinematics::Kinematics::Data
+impl<const N: usize> Default for Frames<N> {
+    fn default() -> Self {
+        Self { z: [Vector::<3>::zeros(); N], o: [Vector::<3>::zeros(); N], pose: Transform::identity() }
+    }
+}
+
 impl<const N: usize> Frames<N> {
     /// The geometric Jacobian of these frames: column `i` is `[z_i × (p_e − o_i); z_i]`.
     #[inline]
@@ -321,7 +331,7 @@ impl<const N: usize> Chain<N> {
     /// after that joint's rotation; the first relative to the base), the tool (end frame
     /// relative to the last joint's frame after its rotation) and the limits.
     pub fn new(origins: [Transform; N], tool: Transform, limits: [JointLimits; N]) -> Self {
-        Self { origins: origins.map(Origin::new), tool, tool_lanes: Lanes::of(&tool), limits }
+        Self { origins: origins.map(Origin::new), tool: Origin::new(tool), limits }
     }
 
     /// Joint `i`'s origin, as [`Chain::new`] took it (rounding noise snapped, see `Origin`).
@@ -331,7 +341,7 @@ impl<const N: usize> Chain<N> {
 
     /// The tool transform.
     pub fn tool(&self) -> &Transform {
-        &self.tool
+        &self.tool.t
     }
 
     /// From modified (Craig) DH parameters `a_{i−1}`, `d_i`, `α_{i−1}`.
@@ -371,17 +381,24 @@ impl<const N: usize> Chain<N> {
     /// Each joint's axis `z_i` and origin `o_i` in the base frame, and the end pose, at `q`.
     #[inline]
     pub fn frames(&self, q: &Vector<N>) -> Frames<N> {
+        let mut frames = Frames::default();
+        self.frames_into(q, &mut frames);
+        frames
+    }
+
+    /// [`Chain::frames`] written into `frames` in place (a step's data,
+    /// [`crate::kinematics::Kinematics::forward`]).
+    #[inline]
+    pub fn frames_into(&self, q: &Vector<N>, frames: &mut Frames<N>) {
         let mut t = Frame::IDENTITY;
-        let mut z = [Vector::<3>::zeros(); N];
-        let mut o = [Vector::<3>::zeros(); N];
         let (s, c) = sin_cos_lanes(&q.data.0[0]);
         for i in 0..N {
             t = t.then_origin(&self.origins[i]);
-            z[i] = t.z.vector();
-            o[i] = t.p.vector();
+            frames.z[i] = t.z.vector();
+            frames.o[i] = t.p.vector();
             t = t.then_rot_z(s[i], c[i]);
         }
-        Frames { z, o, pose: t.then(&self.tool_lanes).transform() }
+        frames.pose = t.then_origin(&self.tool).transform();
     }
 
     /// Pose of the end frame and the geometric Jacobian at `q`, in one pass.
@@ -412,7 +429,7 @@ impl<const N: usize> Chain<N> {
         crate::kinematics::Reach {
             centre: [centre[0], centre[1], centre[2]],
             r_min: 0.0,
-            r_max: links + self.tool.p.norm(),
+            r_max: links + self.tool.t.p.norm(),
         }
     }
 
@@ -424,7 +441,7 @@ impl<const N: usize> Chain<N> {
         for i in 0..N {
             t = t.then_origin(&self.origins[i]).then_rot_z(s[i], c[i]);
         }
-        t.then(&self.tool_lanes).transform()
+        t.then_origin(&self.tool).transform()
     }
 }
 
@@ -540,19 +557,21 @@ mod tests {
     /// must give its bits exactly, frames and pose, for DH chains and for general origins.
     #[test]
     fn the_working_layout_gives_the_matrix_forward_kinematics_bit_for_bit() {
+        fn then_origin(t: &Transform, origin: &Origin) -> Transform {
+            let (x, y, zc) = (t.r.column(0).into_owned(), t.r.column(1).into_owned(), t.r.column(2).into_owned());
+            let p = t.r * origin.t.p + t.p;
+            match origin.kind {
+                RotKind::Identity => Transform { r: t.r, p },
+                RotKind::XPlus => Transform { r: Matrix::<3, 3>::from_columns(&[x, zc, -y]), p },
+                RotKind::XMinus => Transform { r: Matrix::<3, 3>::from_columns(&[x, -zc, y]), p },
+                RotKind::General => t.then(&origin.t),
+            }
+        }
         fn reference<const N: usize>(chain: &Chain<N>, q: &Vector<N>) -> Frames<N> {
             let (mut z, mut o) = ([Vector::<3>::zeros(); N], [Vector::<3>::zeros(); N]);
             let mut t = Transform::identity();
             for i in 0..N {
-                let origin = &chain.origins[i];
-                let (x, y, zc) = (t.r.column(0).into_owned(), t.r.column(1).into_owned(), t.r.column(2).into_owned());
-                let p = t.r * origin.t.p + t.p;
-                t = match origin.kind {
-                    RotKind::Identity => Transform { r: t.r, p },
-                    RotKind::XPlus => Transform { r: Matrix::<3, 3>::from_columns(&[x, zc, -y]), p },
-                    RotKind::XMinus => Transform { r: Matrix::<3, 3>::from_columns(&[x, -zc, y]), p },
-                    RotKind::General => t.then(&origin.t),
-                };
+                t = then_origin(&t, &chain.origins[i]);
                 z[i] = t.r.column(2).into_owned();
                 o[i] = t.p;
                 let (s, c) = sin_cos_lanes(&[q[i]]);
@@ -560,7 +579,7 @@ mod tests {
                 t.r.set_column(0, &(x * c[0] + y * s[0]));
                 t.r.set_column(1, &(y * c[0] - x * s[0]));
             }
-            Frames { z, o, pose: t.then(&chain.tool) }
+            Frames { z, o, pose: then_origin(&t, &chain.tool) }
         }
         let general = Chain::new(
             core::array::from_fn(|i| {
