@@ -46,7 +46,7 @@ fn bench_cycle<K, O, const N: usize, const M: usize, const R: usize>(
     plant: Plant,
 ) where
     K: Kinematics<N, M> + Clone,
-    O: Objective<N> + Clone,
+    O: Objective<N, K::Data> + Clone,
 {
     let mode = if plant == Plant::None { Mode::OpenLoop } else { Mode::ClosedLoop };
     let cfg = ControllerConfig { rate_hz: 1000.0, mode, ..ControllerConfig::default() };

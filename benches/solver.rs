@@ -1,6 +1,10 @@
 //! Solver benches: the full step (FK + Jacobian + gradient + basis + update + correction) of RG,
 //! PG (closed-form and SVD pseudo-inverse) and PS on the paper's 4R arm, and the raw M×M solves.
 //! Compare ratios within one run; absolute times on a shared VM move from run to run.
+//!
+//! Every bench keeps its step's data ([`Kinematics::Data`]) outside the timed loop, as the
+//! controller does; for the planar arm that data is `()`.
+#![allow(clippy::let_unit_value)]
 use std::hint::black_box;
 
 mod cases;
@@ -16,13 +20,25 @@ fn full_step(c: &mut Criterion) {
     let cases::Planar4 { arm, h, input, cfg } = cases::planar4();
     let mut g = c.benchmark_group("step_planar4");
     let mut rg = ReducedGradient::<4, 2, 2>::new(cfg);
-    g.bench_function("rg", |b| b.iter(|| rg.step(&arm, &h, black_box(&input))));
+    g.bench_function("rg", |b| {
+        let mut data = Default::default();
+        b.iter(|| rg.step(&arm, &mut data, &h, black_box(&input)))
+    });
     let mut pg = ProjectedGradient::<4, 2>::new(cfg);
-    g.bench_function("pg_closed_form", |b| b.iter(|| pg.step(&arm, &h, black_box(&input))));
+    g.bench_function("pg_closed_form", |b| {
+        let mut data = Default::default();
+        b.iter(|| pg.step(&arm, &mut data, &h, black_box(&input)))
+    });
     let mut pg_svd = ProjectedGradient::<4, 2> { pinv: PinvMethod::svd(), ..ProjectedGradient::new(cfg) };
-    g.bench_function("pg_svd", |b| b.iter(|| pg_svd.step(&arm, &h, black_box(&input))));
+    g.bench_function("pg_svd", |b| {
+        let mut data = Default::default();
+        b.iter(|| pg_svd.step(&arm, &mut data, &h, black_box(&input)))
+    });
     let mut ps = PseudoInverse::<4, 2>::new(cfg);
-    g.bench_function("ps", |b| b.iter(|| ps.step(&arm, &h, black_box(&input))));
+    g.bench_function("ps", |b| {
+        let mut data = Default::default();
+        b.iter(|| ps.step(&arm, &mut data, &h, black_box(&input)))
+    });
     g.finish();
 }
 
@@ -36,6 +52,8 @@ struct Affine {
 
 impl Kinematics<4, 2> for Affine {
     rg_core::vector_space_target!(4, 2);
+    type Data = ();
+    fn forward(&self, _q: &Vector<4>, _data: &mut ()) {}
     fn task(&self, q: &Vector<4>) -> Vector<2> {
         self.p0 + self.j0 * (q - self.q0)
     }
@@ -50,17 +68,32 @@ fn algebra(c: &mut Criterion) {
     let lin = Affine { q0: input.q, p0, j0 };
     let mut g = c.benchmark_group("algebra_planar4");
     let mut rg = ReducedGradient::<4, 2, 2>::new(cfg);
-    g.bench_function("rg", |b| b.iter(|| rg.step(&lin, &h, black_box(&input))));
+    g.bench_function("rg", |b| {
+        let mut data = Default::default();
+        b.iter(|| rg.step(&lin, &mut data, &h, black_box(&input)))
+    });
     let mut rg_fixed =
         ReducedGradient::<4, 2, 2>::new(ResolverConfig { basis: rg_core::basis::BasisPolicy::Fixed, ..cfg });
-    g.bench_function("rg_fixed_basis", |b| b.iter(|| rg_fixed.step(&lin, &h, black_box(&input))));
+    g.bench_function("rg_fixed_basis", |b| {
+        let mut data = Default::default();
+        b.iter(|| rg_fixed.step(&lin, &mut data, &h, black_box(&input)))
+    });
     let zero = rg_core::objective::Zero;
     let mut rg0 = ReducedGradient::<4, 2, 2>::new(cfg);
-    g.bench_function("rg_zero_objective", |b| b.iter(|| rg0.step(&lin, &zero, black_box(&input))));
+    g.bench_function("rg_zero_objective", |b| {
+        let mut data = Default::default();
+        b.iter(|| rg0.step(&lin, &mut data, &zero, black_box(&input)))
+    });
     let mut pg = ProjectedGradient::<4, 2>::new(cfg);
-    g.bench_function("pg_closed_form", |b| b.iter(|| pg.step(&lin, &h, black_box(&input))));
+    g.bench_function("pg_closed_form", |b| {
+        let mut data = Default::default();
+        b.iter(|| pg.step(&lin, &mut data, &h, black_box(&input)))
+    });
     let mut ps = PseudoInverse::<4, 2>::new(cfg);
-    g.bench_function("ps", |b| b.iter(|| ps.step(&lin, &h, black_box(&input))));
+    g.bench_function("ps", |b| {
+        let mut data = Default::default();
+        b.iter(|| ps.step(&lin, &mut data, &h, black_box(&input)))
+    });
     g.finish();
 }
 
@@ -139,59 +172,95 @@ fn panda_steps(c: &mut Criterion) {
     let cases::Panda { pose, pose_input: input, position, position_input, h, cfg } = cases::panda();
     let mut g = c.benchmark_group("panda_pose");
     let mut rg = ReducedGradient::<7, 6, 1>::new(cfg);
-    g.bench_function("rg", |b| b.iter(|| rg.step(&pose, &h, black_box(&input))));
+    g.bench_function("rg", |b| {
+        let mut data = Default::default();
+        b.iter(|| rg.step(&pose, &mut data, &h, black_box(&input)))
+    });
     // Given the limiter's box, which the step does not leave: the check's cost (issue 36: ≤ 3 %).
     let limits = rg_core::chain::panda().limits;
     let boxed = cases::not_binding(&input, &limits);
     let mut rg_box = ReducedGradient::<7, 6, 1>::new(cfg);
-    g.bench_function("rg_box_free", |b| b.iter(|| rg_box.step(&pose, &h, black_box(&boxed))));
+    g.bench_function("rg_box_free", |b| {
+        let mut data = Default::default();
+        b.iter(|| rg_box.step(&pose, &mut data, &h, black_box(&boxed)))
+    });
     let mut rg_after = ReducedGradient::<7, 6, 1>::new(ResolverConfig { measure_error_after: true, ..cfg });
-    g.bench_function("rg_with_error_after", |b| b.iter(|| rg_after.step(&pose, &h, black_box(&input))));
+    g.bench_function("rg_with_error_after", |b| {
+        let mut data = Default::default();
+        b.iter(|| rg_after.step(&pose, &mut data, &h, black_box(&input)))
+    });
     let mut pg = ProjectedGradient::<7, 6>::new(cfg);
-    g.bench_function("pg_cholesky", |b| b.iter(|| pg.step(&pose, &h, black_box(&input))));
+    g.bench_function("pg_cholesky", |b| {
+        let mut data = Default::default();
+        b.iter(|| pg.step(&pose, &mut data, &h, black_box(&input)))
+    });
     let mut pg_svd = ProjectedGradient::<7, 6> { pinv: PinvMethod::svd(), ..ProjectedGradient::new(cfg) };
-    g.bench_function("pg_svd", |b| b.iter(|| pg_svd.step(&pose, &h, black_box(&input))));
+    g.bench_function("pg_svd", |b| {
+        let mut data = Default::default();
+        b.iter(|| pg_svd.step(&pose, &mut data, &h, black_box(&input)))
+    });
     let mut ps = PseudoInverse::<7, 6>::new(cfg);
-    g.bench_function("ps", |b| b.iter(|| ps.step(&pose, &h, black_box(&input))));
+    g.bench_function("ps", |b| {
+        let mut data = Default::default();
+        b.iter(|| ps.step(&pose, &mut data, &h, black_box(&input)))
+    });
     g.finish();
     let input = position_input;
     let mut g = c.benchmark_group("panda_position");
     let mut rg = ReducedGradient::<7, 3, 4>::new(cfg);
-    g.bench_function("rg", |b| b.iter(|| rg.step(&position, &h, black_box(&input))));
+    g.bench_function("rg", |b| {
+        let mut data = Default::default();
+        b.iter(|| rg.step(&position, &mut data, &h, black_box(&input)))
+    });
     let boxed = cases::not_binding(&input, &limits);
     let mut rg_box = ReducedGradient::<7, 3, 4>::new(cfg);
-    g.bench_function("rg_box_free", |b| b.iter(|| rg_box.step(&position, &h, black_box(&boxed))));
+    g.bench_function("rg_box_free", |b| {
+        let mut data = Default::default();
+        b.iter(|| rg_box.step(&position, &mut data, &h, black_box(&boxed)))
+    });
     let mut pg = ProjectedGradient::<7, 3>::new(cfg);
-    g.bench_function("pg_closed_form", |b| b.iter(|| pg.step(&position, &h, black_box(&input))));
+    g.bench_function("pg_closed_form", |b| {
+        let mut data = Default::default();
+        b.iter(|| pg.step(&position, &mut data, &h, black_box(&input)))
+    });
     let mut pg_svd = ProjectedGradient::<7, 3> { pinv: PinvMethod::svd(), ..ProjectedGradient::new(cfg) };
-    g.bench_function("pg_svd", |b| b.iter(|| pg_svd.step(&position, &h, black_box(&input))));
+    g.bench_function("pg_svd", |b| {
+        let mut data = Default::default();
+        b.iter(|| pg_svd.step(&position, &mut data, &h, black_box(&input)))
+    });
     let mut ps = PseudoInverse::<7, 3>::new(cfg);
-    g.bench_function("ps", |b| b.iter(|| ps.step(&position, &h, black_box(&input))));
+    g.bench_function("ps", |b| {
+        let mut data = Default::default();
+        b.iter(|| ps.step(&position, &mut data, &h, black_box(&input)))
+    });
     g.finish();
 }
 
 /// The iiwa's position task with H1 + manipulability (`config/iiwa14.toml`'s objective): the
-/// manipulability term reads the step's frames (`shared_frames`) or runs its own forward
-/// kinematics (`own_kinematics`), same run.
+/// manipulability term reads the step's data, the frames of its one forward kinematics.
 fn shared_frames(c: &mut Criterion) {
-    use rg_core::objective::{Manipulability, OwnKinematics, WeightedSum};
+    use rg_core::chain::Frames;
+    use rg_core::objective::{Manipulability, WeightedSum};
     use rg_core::task::PositionTask;
     let chain = rg_core::chain::iiwa14();
     let h1 = JointRange::of_chain(&chain);
-    let w = Manipulability::<7, 3>::new(chain);
-    let terms: [(f64, &dyn Objective<7>); 2] = [(1.0, &h1), (1.0, &w)];
+    let w = Manipulability::<7, 3>::new();
+    let terms: [(f64, &dyn Objective<7, Frames<7>>); 2] = [(1.0, &h1), (1.0, &w)];
     let sum = WeightedSum { terms: &terms };
-    let own = OwnKinematics(&sum);
     let position = PositionTask { chain };
     let input = cases::position_input(&position);
     let cfg = cases::arm_config();
     let mut g = c.benchmark_group("iiwa_position_h1_manip");
     let mut rg = ReducedGradient::<7, 3, 4>::new(cfg);
-    g.bench_function("rg_shared_frames", |b| b.iter(|| rg.step(&position, &sum, black_box(&input))));
-    let mut rg = ReducedGradient::<7, 3, 4>::new(cfg);
-    g.bench_function("rg_own_kinematics", |b| b.iter(|| rg.step(&position, &own, black_box(&input))));
+    g.bench_function("rg_shared_frames", |b| {
+        let mut data = Default::default();
+        b.iter(|| rg.step(&position, &mut data, &sum, black_box(&input)))
+    });
     let mut pg = ProjectedGradient::<7, 3>::new(cfg);
-    g.bench_function("pg_shared_frames", |b| b.iter(|| pg.step(&position, &sum, black_box(&input))));
+    g.bench_function("pg_shared_frames", |b| {
+        let mut data = Default::default();
+        b.iter(|| pg.step(&position, &mut data, &sum, black_box(&input)))
+    });
     g.finish();
 }
 

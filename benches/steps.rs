@@ -1,6 +1,8 @@
 //! The solver benches' steps timed in interleaved rounds, in one process, for RG / PG ratios that
 //! a shared VM's drift does not bias: `cargo bench --bench steps -- [--rounds N] [--steps N]
-//! [--cpu K] [SHAPE …]` (shapes: `step_planar4`, `panda_pose`, `panda_position`).
+//! [--cpu K] [--method NAME …] [SHAPE …]` (shapes: `step_planar4`, `panda_pose`,
+//! `panda_position`; `--method` keeps only the named methods, e.g. for counting one step's
+//! instructions under valgrind).
 //!
 //! Each round runs every step `--steps` times in a row and takes its mean time a step; the
 //! order of the steps reverses from one round to the next. The report gives, for each step, the
@@ -46,12 +48,13 @@ fn entry<'a, R, K, O, const N: usize, const M: usize>(
 where
     R: Resolver<N, M> + 'a,
     K: Kinematics<N, M>,
-    O: Objective<N>,
+    O: Objective<N, K::Data>,
 {
+    let mut data = K::Data::default();
     let run = move |n: usize| {
         let mut sink = 0.0;
         for _ in 0..n {
-            sink += black_box(resolver.step(kin, objective, black_box(input))).dq[0];
+            sink += black_box(resolver.step(kin, &mut data, objective, black_box(input))).dq[0];
         }
         sink
     };
@@ -71,11 +74,11 @@ pub fn binding<K, O, R, const N: usize, const M: usize>(
 where
     R: Resolver<N, M>,
     K: Kinematics<N, M>,
-    O: Objective<N>,
+    O: Objective<N, K::Data>,
 {
     let limiter = rg_core::limits::JointLimiter::new(limits, 1e-3);
     let mut bx = limiter.step_box(&rg_core::limits::Motion::at_rest(input.q), &input.q);
-    let out = rg.step(kin, objective, input);
+    let out = rg.step(kin, &mut Default::default(), objective, input);
     let basic = out.basis.expect("RG's basis");
     let k = *basic.basic().iter().max_by(|a, b| out.dq[**a].abs().total_cmp(&out.dq[**b].abs())).expect("M > 0");
     if out.dq[k] > 0.0 {
@@ -97,19 +100,25 @@ fn held_entry<'a, K, O, const N: usize, const M: usize, const R: usize>(
 ) -> Vec<Entry<'a>>
 where
     K: Kinematics<N, M>,
-    O: Objective<N>,
+    O: Objective<N, K::Data>,
 {
-    let first = resolver.clone().step(kin, objective, &StepInput { bounds: None, ..*input }).basis;
+    let first =
+        resolver.clone().step(kin, &mut Default::default(), objective, &StepInput { bounds: None, ..*input }).basis;
     let mut resolver = match first {
         Some(b) => resolver.with_initial_basis(b),
         None => resolver,
     };
-    assert_ne!(resolver.clone().step(kin, objective, input).held, 0, "{shape}: the box holds no joint");
+    assert_ne!(
+        resolver.clone().step(kin, &mut Default::default(), objective, input).held,
+        0,
+        "{shape}: the box holds no joint"
+    );
+    let mut data = K::Data::default();
     let run = move |n: usize| {
         let mut sink = 0.0;
         for _ in 0..n {
             resolver.reset();
-            sink += black_box(resolver.step(kin, objective, black_box(input))).dq[0];
+            sink += black_box(resolver.step(kin, &mut data, objective, black_box(input))).dq[0];
         }
         sink
     };
@@ -128,10 +137,11 @@ struct Args {
     steps: usize,
     cpu: Option<usize>,
     shapes: Vec<String>,
+    methods: Vec<String>,
 }
 
 fn parse_args() -> Result<Args> {
-    let mut args = Args { rounds: 21, steps: 10_000, cpu: None, shapes: Vec::new() };
+    let mut args = Args { rounds: 21, steps: 10_000, cpu: None, shapes: Vec::new(), methods: Vec::new() };
     let mut it = std::env::args().skip(1);
     while let Some(a) = it.next() {
         let mut value = |name: &str| args::count(&mut it, name);
@@ -141,7 +151,8 @@ fn parse_args() -> Result<Args> {
             "--rounds" => args.rounds = value("--rounds")?.max(1),
             "--steps" => args.steps = value("--steps")?.max(1),
             "--cpu" => args.cpu = Some(value("--cpu")?),
-            s if s.starts_with("--") => bail!("unknown option {s} (--rounds N, --steps N, --cpu K)"),
+            "--method" => args.methods.push(it.next().context("--method needs a name")?),
+            s if s.starts_with("--") => bail!("unknown option {s} (--rounds N, --steps N, --cpu K, --method NAME)"),
             s => args.shapes.push(s.to_owned()),
         }
     }
@@ -185,6 +196,7 @@ fn main() -> Result<()> {
     .flatten()
     .collect();
     entries.retain(|e| args.shapes.is_empty() || args.shapes.iter().any(|s| s == e.shape));
+    entries.retain(|e| args.methods.is_empty() || args.methods.iter().any(|m| m == e.method));
     if entries.is_empty() {
         bail!("no such shape among {:?} (step_planar4, panda_pose, panda_position)", args.shapes);
     }

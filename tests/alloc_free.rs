@@ -32,7 +32,7 @@ fn steps<Rv: Resolver<4, 2>>(mut resolver: Rv, count: usize) -> (u64, Vector<4>)
         };
         let input =
             StepInput { q, p_current: a + (b - a) * s(k), p_next: a + (b - a) * s(k + 1), alpha: 0.1, bounds: None };
-        q = std::hint::black_box(resolver.step(&arm, &h, &input)).q_next;
+        q = std::hint::black_box(resolver.step(&arm, &mut Default::default(), &h, &input)).q_next;
     }
     (thread_allocations() - before, q)
 }
@@ -76,7 +76,7 @@ fn bounded_steps(count: usize, b: Vector<2>) -> (u64, usize, Vector<4>) {
         let bounds = Some(limiter.step_box(&m, &m.q));
         let input =
             StepInput { q: m.q, p_current: a + (b - a) * s(k), p_next: a + (b - a) * s(k + 1), alpha: 0.1, bounds };
-        let out = std::hint::black_box(rg.step(&arm, &h, &input));
+        let out = std::hint::black_box(rg.step(&arm, &mut Default::default(), &h, &input));
         held += usize::from(out.held != 0);
         let l = limiter.limit_task_first(&m, &out.q_next, &out.self_motion, &Vector::zeros());
         m = m.then(l.q_next);
@@ -114,7 +114,7 @@ fn loop_passes<K, O, const N: usize, const M: usize, const R: usize>(
 ) -> (u32, rg_ipc::JointReference, u64)
 where
     K: rg_core::kinematics::Kinematics<N, M> + Clone,
-    O: rg_core::objective::Objective<N> + Clone,
+    O: rg_core::objective::Objective<N, K::Data> + Clone,
 {
     use std::time::{Duration, Instant};
 
@@ -309,7 +309,7 @@ fn replay_recordings<K, O, const N: usize, const M: usize, const R: usize>(
     tag: &str,
 ) where
     K: rg_core::kinematics::Kinematics<N, M> + Clone,
-    O: rg_core::objective::Objective<N> + Clone,
+    O: rg_core::objective::Objective<N, K::Data> + Clone,
 {
     use rg_cycle::recording::{replay, Recording};
     let (written, failed) = runner.take_recorder().expect("recorder").finish(runner.controller.fault());

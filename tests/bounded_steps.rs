@@ -74,7 +74,7 @@ proptest! {
         let p = task.task(&q);
         let p_next = task.task(&(q + feasible_step(&bx, f)));
         let input = StepInput { q, p_current: p, p_next, alpha: 0.0, bounds: Some(bx) };
-        let free = ReducedGradient::<7, 3, 4>::new(config()).step(&task, &h, &StepInput { bounds: None, ..input });
+        let free = ReducedGradient::<7, 3, 4>::new(config()).step(&task, &mut Default::default(), &h, &StepInput { bounds: None, ..input });
         // The joints off their limits can keep the task: a regular `J_a` among them (RG's own
         // assumption, section 3, for the joints that may move).
         let j = task.task_jacobian(&q).1;
@@ -83,7 +83,7 @@ proptest! {
             .map(|b| b.j_a(&j).determinant().abs())
             .fold(0.0, f64::max);
         prop_assume!(!bx.contains(&free.dq) && best > 1e-3);
-        let out = ReducedGradient::<7, 3, 4>::new(config()).step(&task, &h, &input);
+        let out = ReducedGradient::<7, 3, 4>::new(config()).step(&task, &mut Default::default(), &h, &input);
         prop_assert_eq!(out.status, StepStatus::Ok);
         prop_assert!(out.held != 0);
         prop_assert!(bx.contains(&out.dq), "{} outside [{}, {}]", out.dq, bx.lower, bx.upper);
@@ -105,14 +105,14 @@ proptest! {
         let p = task.task(&q);
         let p_next = task.task(&(q + feasible_step(&bx, f)));
         let input = StepInput { q, p_current: p, p_next, alpha: 0.0, bounds: Some(bx) };
-        let free = ReducedGradient::<7, 6, 1>::new(config()).step(&task, &h, &StepInput { bounds: None, ..input });
+        let free = ReducedGradient::<7, 6, 1>::new(config()).step(&task, &mut Default::default(), &h, &StepInput { bounds: None, ..input });
         // The six other joints can keep the task: their `J_a` is regular.
         let j = task.task_jacobian(&q).1;
         let others: [usize; 6] = core::array::from_fn(|k| if k < joint { k } else { k + 1 });
         let j_a = rg_core::Matrix::<6, 6>::from_fn(|r, c| j[(r, others[c])]);
         prop_assume!(!bx.contains(&free.dq) && free.abs_det > 1e-2 && j_a.determinant().abs() > 1e-2);
         let mut rg = ReducedGradient::<7, 6, 1>::new(config());
-        let out = rg.step(&task, &h, &input);
+        let out = rg.step(&task, &mut Default::default(), &h, &input);
         prop_assert_eq!(out.status, StepStatus::Ok);
         prop_assert_eq!(out.held, 1 << joint);
         prop_assert!(!rg.basis().expect("a basis").basic().contains(&joint), "the held joint left the basis");
@@ -134,12 +134,12 @@ proptest! {
         let p = task.task(&q);
         let p_next = p + Vector::<6>::from_row_slice(&d);
         let input = StepInput { q, p_current: p, p_next, alpha, bounds: None };
-        let free = ReducedGradient::<7, 6, 1>::new(config()).step(&task, &h, &input);
+        let free = ReducedGradient::<7, 6, 1>::new(config()).step(&task, &mut Default::default(), &h, &input);
         // Around the step before the resolver's own `max_joint_step` scaled it.
         let dq = free.dq / free.scale;
         let wide = StepBox { lower: dq.add_scalar(-1e-3), upper: dq.add_scalar(1e-3), ..StepBox::unbounded(JointCoordinates::Direct) };
         for bounds in [Some(wide), Some(StepBox::unbounded(JointCoordinates::Direct))] {
-            let out = ReducedGradient::<7, 6, 1>::new(config()).step(&task, &h, &StepInput { bounds, ..input });
+            let out = ReducedGradient::<7, 6, 1>::new(config()).step(&task, &mut Default::default(), &h, &StepInput { bounds, ..input });
             prop_assert_eq!(out, free);
         }
     }
@@ -164,7 +164,7 @@ proptest! {
         let dth = Vector::<4>::from_fn(|i, _| (0.02 * f[i]).max(bx.relative_lower[i]).min(bx.relative_upper[i]));
         let p_next = arm.task(&(q + JointCoordinates::PlanarRelative.joints(&dth)));
         let input = StepInput { q, p_current: arm.task(&q), p_next, alpha: 0.0, bounds: Some(bx) };
-        let free = ReducedGradient::<4, 2, 2>::new(ResolverConfig::default()).step(&arm, &h, &StepInput { bounds: None, ..input });
+        let free = ReducedGradient::<4, 2, 2>::new(ResolverConfig::default()).step(&arm, &mut Default::default(), &h, &StepInput { bounds: None, ..input });
         // The arm with that angle held (joint `joint` moving with the one before) can keep the
         // task: a regular `J_a` among its columns (RG's own assumption, for the joints that move).
         let j = arm.task_jacobian(&q).1;
@@ -176,7 +176,7 @@ proptest! {
             .map(|(a, b)| rg_core::Matrix::<2, 2>::from_columns(&[folded.column(others[a]), folded.column(others[b])]).determinant().abs())
             .fold(0.0, f64::max);
         prop_assume!(!bx.contains(&free.dq) && free.abs_det > 1e-2 && best > 0.1);
-        let out = ReducedGradient::<4, 2, 2>::new(ResolverConfig::default()).step(&arm, &h, &input);
+        let out = ReducedGradient::<4, 2, 2>::new(ResolverConfig::default()).step(&arm, &mut Default::default(), &h, &input);
         prop_assert_eq!(out.status, StepStatus::Ok);
         prop_assert!(bx.contains(&out.dq), "{} outside the relative box", out.dq);
         prop_assert!(out.task_error_after <= second_order(&out.dq), "error {:e} (unbounded {:e}), |dq| {:e}", out.task_error_after, free.task_error_after, out.dq.norm());

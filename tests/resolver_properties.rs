@@ -10,11 +10,8 @@ use rg_core::{Matrix, Vector};
 /// `H = cᵀ q`: a constant, arbitrary gradient.
 struct Linear<const N: usize>(Vector<N>);
 impl<const N: usize> Objective<N> for Linear<N> {
-    fn value(&self, q: &Vector<N>) -> f64 {
-        self.0.dot(q)
-    }
-    fn gradient(&self, _q: &Vector<N>) -> Vector<N> {
-        self.0
+    fn value_gradient(&self, q: &Vector<N>, _data: &()) -> (f64, Vector<N>) {
+        (self.0.dot(q), self.0)
     }
 }
 
@@ -41,8 +38,8 @@ proptest! {
         let mut pg = ProjectedGradient::<3, 2>::new(raw());
         let h = Linear(c);
         let input = StepInput { q, p_current: p, p_next: p, alpha: 0.1, bounds: None };
-        let a = rg.step(&arm, &h, &input);
-        let b = pg.step(&arm, &h, &input);
+        let a = rg.step(&arm, &mut Default::default(), &h, &input);
+        let b = pg.step(&arm, &mut Default::default(), &h, &input);
         prop_assume!(a.status == rg_core::resolver::StepStatus::Ok && b.status == a.status);
         let basis = a.basis.expect("RG reports its basis");
         let det_ja = basis.j_a(&j).determinant();
@@ -60,7 +57,7 @@ proptest! {
         let (p, j) = arm.task_jacobian(&q);
         let dp = Vector::<2>::new(dp[0], dp[1]);
         let mut rg = ReducedGradient::<4, 2, 2>::new(raw());
-        let out = rg.step(&arm, &Linear(c), &StepInput { q, p_current: p, p_next: p + dp, alpha: 1.0, bounds: None });
+        let out = rg.step(&arm, &mut Default::default(), &Linear(c), &StepInput { q, p_current: p, p_next: p + dp, alpha: 1.0, bounds: None });
         prop_assume!(out.status == rg_core::resolver::StepStatus::Ok);
         let b = out.basis.expect("basis");
         let ja_inv = b.j_a(&j).try_inverse().expect("J_a invertible");
@@ -115,9 +112,9 @@ proptest! {
         let input = StepInput { q, p_current: p, p_next: p + dp, alpha: 0.1, bounds: None };
         let h = Linear(c);
         let outs = [
-            ReducedGradient::<4, 2, 2>::new(raw()).step(&arm, &h, &input),
-            ProjectedGradient::<4, 2>::new(raw()).step(&arm, &h, &input),
-            PseudoInverse::<4, 2>::new(raw()).step(&arm, &h, &input),
+            ReducedGradient::<4, 2, 2>::new(raw()).step(&arm, &mut Default::default(), &h, &input),
+            ProjectedGradient::<4, 2>::new(raw()).step(&arm, &mut Default::default(), &h, &input),
+            PseudoInverse::<4, 2>::new(raw()).step(&arm, &mut Default::default(), &h, &input),
         ];
         for o in outs {
             prop_assume!(o.status == rg_core::resolver::StepStatus::Ok);
@@ -134,8 +131,8 @@ proptest! {
         let dp = Vector::<2>::new(0.01, -0.02);
         let input = StepInput { q, p_current: p, p_next: p + dp, alpha: 0.1, bounds: None };
         let h = Linear(c);
-        let rg = ReducedGradient::<4, 2, 2>::new(raw()).step(&arm, &h, &input);
-        let ps = PseudoInverse::<4, 2>::new(raw()).step(&arm, &h, &input);
+        let rg = ReducedGradient::<4, 2, 2>::new(raw()).step(&arm, &mut Default::default(), &h, &input);
+        let ps = PseudoInverse::<4, 2>::new(raw()).step(&arm, &mut Default::default(), &h, &input);
         prop_assume!(rg.status == rg_core::resolver::StepStatus::Ok && ps.status == rg.status);
         let (_, j) = arm.task_jacobian(&q);
         // The null-space part of the gradient is what RG adds; skip gradients with none.
@@ -154,9 +151,9 @@ proptest! {
         let h = JointRange::<4>::symmetric([1.5; 4], JointCoordinates::PlanarRelative);
         let cfg = ResolverConfig::default();
         let outs = [
-            ReducedGradient::<4, 2, 2>::new(cfg).step(&arm, &h, &input),
-            ProjectedGradient::<4, 2>::new(cfg).step(&arm, &h, &input),
-            PseudoInverse::<4, 2>::new(cfg).step(&arm, &h, &input),
+            ReducedGradient::<4, 2, 2>::new(cfg).step(&arm, &mut Default::default(), &h, &input),
+            ProjectedGradient::<4, 2>::new(cfg).step(&arm, &mut Default::default(), &h, &input),
+            PseudoInverse::<4, 2>::new(cfg).step(&arm, &mut Default::default(), &h, &input),
         ];
         for o in outs {
             prop_assert!(o.dq.iter().all(|v| v.is_finite() && v.abs() <= cfg.max_joint_step + 1e-12));
@@ -179,7 +176,12 @@ fn example1_closed_form_and_the_misprinted_factor() {
         .with_initial_basis(basis);
     let c = Vector::<3>::new(0.7, -0.2, 0.4);
     let dp = Vector::<2>::new(0.01, 0.02);
-    let out = rg.step(&arm, &Linear(c), &StepInput { q, p_current: p, p_next: p + dp, alpha: 1.0, bounds: None });
+    let out = rg.step(
+        &arm,
+        &mut Default::default(),
+        &Linear(c),
+        &StepInput { q, p_current: p, p_next: p + dp, alpha: 1.0, bounds: None },
+    );
 
     let j_a = Matrix::<2, 2>::new(j[(0, 0)], j[(0, 1)], j[(1, 0)], j[(1, 1)]);
     let j_r = j_a.try_inverse().expect("regular") * Vector::<2>::new(j[(0, 2)], j[(1, 2)]);
@@ -203,6 +205,7 @@ fn non_finite_input_is_refused() {
     let mut rg = ReducedGradient::<4, 2, 2>::new(ResolverConfig::default());
     let out = rg.step(
         &arm,
+        &mut Default::default(),
         &h,
         &StepInput { q, p_current: p, p_next: Vector::<2>::new(f64::NAN, 0.0), alpha: 0.1, bounds: None },
     );
@@ -221,9 +224,9 @@ fn degenerate_configuration_gives_a_bounded_step() {
     let cfg = ResolverConfig::default();
     let input = StepInput { q, p_current: p, p_next: p + Vector::<2>::new(0.5, 0.0), alpha: 0.1, bounds: None };
     for out in [
-        ReducedGradient::<4, 2, 2>::new(cfg).step(&arm, &h, &input),
-        ProjectedGradient::<4, 2>::new(cfg).step(&arm, &h, &input),
-        PseudoInverse::<4, 2>::new(cfg).step(&arm, &h, &input),
+        ReducedGradient::<4, 2, 2>::new(cfg).step(&arm, &mut Default::default(), &h, &input),
+        ProjectedGradient::<4, 2>::new(cfg).step(&arm, &mut Default::default(), &h, &input),
+        PseudoInverse::<4, 2>::new(cfg).step(&arm, &mut Default::default(), &h, &input),
     ] {
         assert_eq!(out.status, rg_core::resolver::StepStatus::Degenerate);
         assert!(out.dq.iter().all(|v| v.is_finite() && v.abs() <= cfg.max_joint_step));

@@ -144,7 +144,7 @@ fn drive<K, O, const N: usize, const M: usize, const R: usize>(
 ) -> Result<(), TestCaseError>
 where
     K: Kinematics<N, M>,
-    O: Objective<N>,
+    O: Objective<N, K::Data>,
 {
     let c = ControllerConfig {
         mode: if closed { Mode::ClosedLoop } else { Mode::OpenLoop },

@@ -41,8 +41,8 @@ proptest! {
         let h = h1();
         prop_assume!(h.gradient(&q).norm() > 1e-6);
         let input = StepInput { q, p_current: p, p_next: p, alpha: 0.05, bounds: None };
-        let a = ReducedGradient::<7, 6, 1>::new(raw()).step(&task, &h, &input);
-        let b = ProjectedGradient::<7, 6>::new(raw()).step(&task, &h, &input);
+        let a = ReducedGradient::<7, 6, 1>::new(raw()).step(&task, &mut Default::default(), &h, &input);
+        let b = ProjectedGradient::<7, 6>::new(raw()).step(&task, &mut Default::default(), &h, &input);
         prop_assume!(a.status == StepStatus::Ok && b.status == StepStatus::Ok);
         let det_ja = a.basis.expect("basis").j_a(&j).determinant();
         let beta = det_ja * det_ja / (j * j.transpose()).determinant();
@@ -74,7 +74,7 @@ fn hundred_thousand_rg_steps_on_the_panda_pose_task_allocate_nothing() {
     let mut worst: f64 = 0.0;
     for k in 0..100_000 {
         let input = StepInput { q, p_current: target(k), p_next: target(k + 1), alpha: 0.01, bounds: None };
-        let out = std::hint::black_box(rg.step(&task, &h, &input));
+        let out = std::hint::black_box(rg.step(&task, &mut Default::default(), &h, &input));
         q = out.q_next;
         worst = worst.max(out.task_error_after);
     }
@@ -128,7 +128,7 @@ fn rg_with_h1_stays_inside_the_limits_on_a_6d_circle_where_ps_leaves_them() {
     let mut lap_ends = vec![];
     for k in 0..3 * lap {
         let input = StepInput { q: q_rg, p_current: target(k), p_next: target(k + 1), alpha: 0.1, bounds: None };
-        let out = rg.step(&task, &h, &input);
+        let out = rg.step(&task, &mut Default::default(), &h, &input);
         assert_eq!(out.status, StepStatus::Ok);
         let limited = limiter.limit(&motion, &out.q_next, &(out.q_next - candidate));
         candidate = out.q_next;
@@ -138,7 +138,7 @@ fn rg_with_h1_stays_inside_the_limits_on_a_6d_circle_where_ps_leaves_them() {
         q_rg = limited.q_next;
         rg_margin = rg_margin.min(margin(&q_rg));
         worst_error = worst_error.max(task.task_delta(&target(k + 1), &task.task(&q_rg)).norm());
-        q_ps = ps.step(&task, &Zero, &StepInput { q: q_ps, ..input }).q_next;
+        q_ps = ps.step(&task, &mut Default::default(), &Zero, &StepInput { q: q_ps, ..input }).q_next;
         ps_margin = ps_margin.min(margin(&q_ps));
         if (k + 1) % lap == 0 {
             lap_ends.push(q_rg);
@@ -187,7 +187,7 @@ fn the_stretched_panda_gives_a_status_and_a_bounded_finite_step() {
                 alpha: 0.05,
                 bounds: None,
             };
-            let out = r.step(kin, h, &input);
+            let out = r.step(kin, &mut Default::default(), h, &input);
             assert!(out.dq.iter().all(|v| v.is_finite()) && out.q_next.iter().all(|v| v.is_finite()), "{}", r.name());
             assert!(out.dq.amax() <= max_step + 1e-12, "{} step {}", r.name(), out.dq.amax());
             if k == 0 {
@@ -213,25 +213,23 @@ fn the_stretched_panda_gives_a_status_and_a_bounded_finite_step() {
     run(PseudoInverse::<7, 3>::new(cfg), &position, &h, stretched, radial, m);
 }
 
-/// Issue 16: the step hands its frames to the objectives that need the chain. Along the circle
-/// of the pose task, with H1 + manipulability + clearance, every RG, PG and PS step is the same
-/// bit for bit whether the objectives read the step's frames or run their own kinematics, and
-/// whether the step runs its forward kinematics at `q` or is handed the frames there (as the
-/// controller hands it those of its last measurement).
+/// Issue 16, then issue 30: the objectives that need the chain read the step's data, the
+/// frames of its one forward kinematics. Along the circle of the pose task, with H1 +
+/// manipulability + clearance, every RG, PG and PS step is the same bit for bit whether it
+/// runs its forward kinematics at `q` ([`Resolver::step`]) or is handed data filled there
+/// ([`Resolver::step_from`], as the controller hands it that of its last measurement).
 #[test]
 fn objectives_on_the_steps_frames_give_the_same_steps() {
-    use rg_core::objective::{CapsuleClearance, Manipulability, OwnKinematics, Sphere, WeightedSum};
-    use rg_core::resolver::PseudoInverse;
+    use rg_core::chain::Frames;
+    use rg_core::objective::{CapsuleClearance, Manipulability, Sphere, WeightedSum};
+    use rg_core::resolver::{PseudoInverse, Targets};
     use rg_core::task::PositionTask;
     let chain = panda();
-    let (range, w6, w3) = (h1(), Manipulability::<7, 6>::new(chain), Manipulability::<7, 3>::new(chain));
-    let clear = CapsuleClearance {
-        chain,
-        link_radii: [0.06; 7],
-        obstacles: [Sphere { centre: [0.45, 0.2, 0.5], radius: 0.1 }],
-    };
-    let pose_terms: [(f64, &dyn Objective<7>); 3] = [(1.0, &range), (0.5, &w6), (2.0, &clear)];
-    let position_terms: [(f64, &dyn Objective<7>); 3] = [(1.0, &range), (0.5, &w3), (2.0, &clear)];
+    let (range, w6, w3) = (h1(), Manipulability::<7, 6>::new(), Manipulability::<7, 3>::new());
+    let clear =
+        CapsuleClearance { link_radii: [0.06; 7], obstacles: [Sphere { centre: [0.45, 0.2, 0.5], radius: 0.1 }] };
+    let pose_terms: [(f64, &dyn Objective<7, Frames<7>>); 3] = [(1.0, &range), (0.5, &w6), (2.0, &clear)];
+    let position_terms: [(f64, &dyn Objective<7, Frames<7>>); 3] = [(1.0, &range), (0.5, &w3), (2.0, &clear)];
     let (pose_sum, position_sum) = (WeightedSum { terms: &pose_terms }, WeightedSum { terms: &position_terms });
     let (pose, position) = (PoseTask { chain }, PositionTask { chain });
     let cfg = ResolverConfig::default();
@@ -240,8 +238,9 @@ fn objectives_on_the_steps_frames_give_the_same_steps() {
     let mut runs = 0;
     macro_rules! same {
         ($kin:expr, $sum:expr, $p0:expr, $make:expr) => {{
-            let (mut shared, mut own, mut handed) = ($make, $make, $make);
-            let (mut qa, mut qb, mut qc) = (q0, q0, q0);
+            let (mut own, mut handed) = ($make, $make);
+            let (mut qa, mut qc) = (q0, q0);
+            let mut data = Frames::default();
             for k in 0..200 {
                 let t = k as f64 * 0.02;
                 let mut p_next = $p0;
@@ -251,22 +250,17 @@ fn objectives_on_the_steps_frames_give_the_same_steps() {
                 let t0 = (k as f64 - 1.0).max(0.0) * 0.02;
                 p_now[0] += 0.05 * (t0.cos() - 1.0);
                 p_now[1] += 0.05 * t0.sin();
-                let a = shared.step(
+                let a = own.step(
                     &$kin,
+                    &mut data,
                     &$sum,
                     &StepInput { q: qa, p_current: p_now, p_next, alpha: 0.05, bounds: None },
                 );
-                let b = own.step(
-                    &$kin,
-                    &OwnKinematics(&$sum),
-                    &StepInput { q: qb, p_current: p_now, p_next, alpha: 0.05, bounds: None },
-                );
-                assert_eq!(a, b, "step {k}");
-                let (current, next) = ($kin.target(&p_now), $kin.target(&p_next));
+                let targets = Targets { current: $kin.target(&p_now), next: $kin.target(&p_next) };
                 let input = StepInput { q: qc, p_current: p_now, p_next, alpha: 0.05, bounds: None };
-                let c = handed.step_prepared(&$kin, &$sum, &input, &current, &next, Some(&chain.frames(&qc)));
+                let c = handed.step_from(&$kin, &chain.frames(&qc), &$sum, &input, &targets);
                 assert_eq!(a, c, "step {k}, the frames at q handed in");
-                (qa, qb, qc) = (a.q_next, b.q_next, c.q_next);
+                (qa, qc) = (a.q_next, c.q_next);
                 runs += 1;
             }
         }};

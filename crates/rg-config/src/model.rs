@@ -25,7 +25,7 @@ use rg_core::objective::{
 };
 use rg_core::planar::Planar;
 use rg_core::resolver::{
-    ProjectedGradient, PseudoInverse, ReducedGradient, Resolver, ResolverConfig, StepInput, StepOutput,
+    ProjectedGradient, PseudoInverse, ReducedGradient, Resolver, ResolverConfig, Start, StepInput, StepOutput,
 };
 use rg_core::task::{PoseTask, PositionTask};
 use rg_core::Vector;
@@ -206,19 +206,22 @@ pub enum ScenarioObjective<const N: usize> {
     Manip(PlanarManipulability),
 }
 
-impl<const N: usize> Objective<N> for ScenarioObjective<N> {
-    fn value(&self, q: &Vector<N>) -> f64 {
+/// The planar objectives read only `q`, whatever the data.
+impl<const N: usize, D> Objective<N, D> for ScenarioObjective<N> {
+    fn value_gradient(&self, q: &Vector<N>, _data: &D) -> (f64, Vector<N>) {
+        // H1's value and gradient each by its own formula (not its one-pass form), as the
+        // paper's runs have always taken them.
+        match self {
+            Self::Range(h) => (h.value(q), h.gradient(q)),
+            Self::Line(h) => (h.value(q), h.gradient(q)),
+            Self::Manip(h) => (h.value(q), h.gradient(q)),
+        }
+    }
+    fn value(&self, q: &Vector<N>, _data: &D) -> f64 {
         match self {
             Self::Range(h) => h.value(q),
             Self::Line(h) => h.value(q),
-            Self::Manip(h) => Objective::<N>::value(h, q),
-        }
-    }
-    fn gradient(&self, q: &Vector<N>) -> Vector<N> {
-        match self {
-            Self::Range(h) => h.gradient(q),
-            Self::Line(h) => h.gradient(q),
-            Self::Manip(h) => Objective::<N>::gradient(h, q),
+            Self::Manip(h) => h.value(q),
         }
     }
 }
@@ -234,9 +237,9 @@ pub struct ChainObjective<const N: usize, const M: usize> {
 }
 
 impl<const N: usize, const M: usize> ChainObjective<N, M> {
-    fn sum<T>(&self, f: impl FnOnce(&WeightedSum<'_, N>) -> T) -> T {
-        let all: [&dyn Objective<N>; 3] = [&self.range, &self.manipulability, &self.clearance];
-        let mut terms: [(f64, &dyn Objective<N>); 3] = [(0.0, &self.range); 3];
+    fn sum<T>(&self, f: impl FnOnce(&WeightedSum<'_, N, Frames<N>>) -> T) -> T {
+        let all: [&dyn Objective<N, Frames<N>>; 3] = [&self.range, &self.manipulability, &self.clearance];
+        let mut terms: [(f64, &dyn Objective<N, Frames<N>>); 3] = [(0.0, &self.range); 3];
         let mut n = 0;
         for (w, h) in self.weights.iter().zip(all) {
             if *w > 0.0 {
@@ -248,29 +251,13 @@ impl<const N: usize, const M: usize> ChainObjective<N, M> {
     }
 }
 
-impl<const N: usize, const M: usize> Objective<N> for ChainObjective<N, M> {
-    fn value(&self, q: &Vector<N>) -> f64 {
-        self.value_in(q, None)
+/// The terms read the chain's frames at `q` (manipulability, clearance) or `q` alone (H1).
+impl<const N: usize, const M: usize> Objective<N, Frames<N>> for ChainObjective<N, M> {
+    fn value_gradient(&self, q: &Vector<N>, frames: &Frames<N>) -> (f64, Vector<N>) {
+        self.sum(|s| s.value_gradient(q, frames))
     }
-    fn gradient(&self, q: &Vector<N>) -> Vector<N> {
-        self.sum(|s| s.gradient(q))
-    }
-    fn value_gradient(&self, q: &Vector<N>) -> (f64, Vector<N>) {
-        self.value_gradient_in(q, None)
-    }
-    /// Asked every step and cycle: each weighted term by its own type, not through
-    /// `sum`'s `dyn` terms (25 ns a cycle on the Panda's pose job).
-    fn uses_frames(&self) -> bool {
-        let [range, manipulability, clearance] = self.weights.map(|w| w > 0.0);
-        (range && self.range.uses_frames())
-            || (manipulability && self.manipulability.uses_frames())
-            || (clearance && self.clearance.uses_frames())
-    }
-    fn value_in(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> f64 {
-        self.sum(|s| s.value_in(q, frames))
-    }
-    fn value_gradient_in(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> (f64, Vector<N>) {
-        self.sum(|s| s.value_gradient_in(q, frames))
+    fn value(&self, q: &Vector<N>, frames: &Frames<N>) -> f64 {
+        self.sum(|s| s.value(q, frames))
     }
 }
 
@@ -307,41 +294,51 @@ impl<const N: usize, const M: usize, const R: usize> AnyResolver<N, M, R> {
             Method::Ps => AnyResolver::Ps(PseudoInverse::new(config)),
         }
     }
+}
 
-    /// One step of the chosen resolver.
-    #[inline]
-    pub fn step<K, O>(&mut self, kin: &K, objective: &O, input: &StepInput<N, M>) -> StepOutput<N, M>
-    where
-        K: Kinematics<N, M> + ?Sized,
-        O: Objective<N> + ?Sized,
-    {
+/// The one dispatch: the shared prologue ([`Resolver::step_from`]) once, then the chosen
+/// resolver's own part.
+impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for AnyResolver<N, M, R> {
+    fn name(&self) -> &'static str {
         match self {
-            AnyResolver::Rg(r) => r.step(kin, objective, input),
-            AnyResolver::Pg(r) => r.step(kin, objective, input),
-            AnyResolver::Ps(r) => r.step(kin, objective, input),
+            AnyResolver::Rg(r) => r.name(),
+            AnyResolver::Pg(r) => r.name(),
+            AnyResolver::Ps(r) => r.name(),
         }
     }
 
-    /// One step of the chosen resolver on prepared targets, with the chain's frames at
-    /// `input.q` when the caller has them ([`Resolver::step_prepared`]).
     #[inline]
-    pub fn step_prepared<K, O>(
+    fn reads_gradient(&self) -> bool {
+        match self {
+            AnyResolver::Rg(r) => r.reads_gradient(),
+            AnyResolver::Pg(r) => r.reads_gradient(),
+            AnyResolver::Ps(r) => r.reads_gradient(),
+        }
+    }
+
+    #[inline]
+    fn resolve<K>(
         &mut self,
         kin: &K,
-        objective: &O,
         input: &StepInput<N, M>,
-        current: &K::Target,
         next: &K::Target,
-        at_q: Option<&Frames<N>>,
+        start: &Start<N, M>,
     ) -> StepOutput<N, M>
     where
         K: Kinematics<N, M> + ?Sized,
-        O: Objective<N> + ?Sized,
     {
         match self {
-            AnyResolver::Rg(r) => r.step_prepared(kin, objective, input, current, next, at_q),
-            AnyResolver::Pg(r) => r.step_prepared(kin, objective, input, current, next, at_q),
-            AnyResolver::Ps(r) => r.step_prepared(kin, objective, input, current, next, at_q),
+            AnyResolver::Rg(r) => r.resolve(kin, input, next, start),
+            AnyResolver::Pg(r) => r.resolve(kin, input, next, start),
+            AnyResolver::Ps(r) => r.resolve(kin, input, next, start),
+        }
+    }
+
+    fn reset(&mut self) {
+        match self {
+            AnyResolver::Rg(r) => r.reset(),
+            AnyResolver::Pg(r) => r.reset(),
+            AnyResolver::Ps(r) => r.reset(),
         }
     }
 }
@@ -385,7 +382,7 @@ pub trait ModelVisitor {
     fn visit<K, O, const N: usize, const M: usize, const R: usize>(self, model: Model<K, O, N, M>) -> Self::Output
     where
         K: Kinematics<N, M> + Copy + Debug + Send + 'static,
-        O: Objective<N> + Copy + Debug + Send + 'static;
+        O: Objective<N, K::Data> + Copy + Debug + Send + 'static;
 }
 
 /// A scenario whose shape this build has no instance for (cannot happen for a scenario that
@@ -460,8 +457,8 @@ fn chain_model<K, const N: usize, const M: usize>(
     let w = &c.objectives;
     let objective = ChainObjective {
         range: JointRange::of_chain(&chain),
-        manipulability: Manipulability::new(chain),
-        clearance: CapsuleClearance { chain, link_radii: [w.link_radius; N], obstacles },
+        manipulability: Manipulability::new(),
+        clearance: CapsuleClearance { link_radii: [w.link_radius; N], obstacles },
         weights: [w.joint_range, w.manipulability, if spheres.is_empty() { 0.0 } else { w.clearance }],
     };
     Model {
@@ -560,7 +557,7 @@ impl Scenario {
             ) -> Self::Output
             where
                 K: Kinematics<N, M> + Copy + Debug + Send + 'static,
-                O: Objective<N> + Copy + Debug + Send + 'static,
+                O: Objective<N, K::Data> + Copy + Debug + Send + 'static,
             {
                 Box::new(model)
             }
@@ -617,7 +614,7 @@ fn vector<const D: usize>(v: &[f64]) -> Vector<D> {
 impl<K, O, const N: usize, const M: usize> Evaluate for Model<K, O, N, M>
 where
     K: Kinematics<N, M> + Send,
-    O: Objective<N> + Send,
+    O: Objective<N, K::Data> + Send,
 {
     fn joints(&self) -> usize {
         N
@@ -635,7 +632,8 @@ where
         self.kinematics.task(&vector(q)).as_slice().to_vec()
     }
     fn objective_at(&self, q: &[f64]) -> f64 {
-        self.objective.value(&vector(q))
+        let q = vector(q);
+        self.objective.value(&q, &self.kinematics.data_at(&q))
     }
     fn errors_at(&self, q: &[f64], target: &[f64]) -> (f64, f64) {
         let t = self.kinematics.target(&vector(target));

@@ -112,7 +112,7 @@ impl ModelVisitor for Run<'_> {
     fn visit<K, O, const N: usize, const M: usize, const R: usize>(self, model: Model<K, O, N, M>) -> Self::Output
     where
         K: Kinematics<N, M> + Copy + std::fmt::Debug + Send + 'static,
-        O: Objective<N> + Copy + std::fmt::Debug + Send + 'static,
+        O: Objective<N, K::Data> + Copy + std::fmt::Debug + Send + 'static,
     {
         run_model::<K, O, N, M, R>(self.cfg, self.names, &self.record_dir, model)
     }
@@ -130,7 +130,7 @@ fn run_model<K, O, const N: usize, const M: usize, const R: usize>(
 ) -> anyhow::Result<()>
 where
     K: Kinematics<N, M>,
-    O: Objective<N>,
+    O: Objective<N, K::Data>,
 {
     let c = &cfg.controller;
     let node = ports::open_node(&format!("rg-controller.{}", names.instance())).context("creating the node")?;
@@ -244,7 +244,7 @@ fn summary<K, O, const N: usize, const M: usize, const R: usize>(
     recordings: Option<(u64, u64)>,
 ) where
     K: Kinematics<N, M>,
-    O: Objective<N>,
+    O: Objective<N, K::Data>,
 {
     let (clock, allocations, stats) = (runner.clock(), &runner.allocations, &runner.stats);
     eprintln!(

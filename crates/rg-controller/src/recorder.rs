@@ -116,7 +116,7 @@ impl Recorder {
         controller: &Controller<K, O, N, M, R>,
     ) where
         K: Kinematics<N, M>,
-        O: Objective<N>,
+        O: Objective<N, K::Data>,
     {
         if self.spare.is_none() {
             self.spare = self.from_writer.dequeue();

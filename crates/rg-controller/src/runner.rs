@@ -176,7 +176,7 @@ where
 impl<K, O, const N: usize, const M: usize, const R: usize> Runner<K, O, N, M, R>
 where
     K: Kinematics<N, M>,
-    O: Objective<N>,
+    O: Objective<N, K::Data>,
 {
     /// A loop for `controller` on `ports`, clocked at `period` (busy-waiting the last `spin`
     /// before each deadline; zero: none) unless `settings.mode` is triggered.

@@ -26,21 +26,33 @@ pub trait Kinematics<const N: usize, const M: usize> {
         self.task_jacobian(q).1
     }
 
-    /// The task Jacobian and, for a task on a spatial chain, the chain's frames it was built
-    /// from, for the objectives ([`crate::objective::Objective::value_gradient_in`]): one
-    /// forward kinematics per step serves both. `None` by default (no chain).
+    /// The per-step data of this model (Pinocchio's `Data` beside its immutable `Model`): what
+    /// one forward kinematics at a posture leaves for the step's other readers, the task
+    /// Jacobian ([`Kinematics::jacobian_of`]), the task error ([`Kinematics::error_of`]) and
+    /// the objectives ([`crate::objective::Objective`]). A chain's is its [`Frames`]; the
+    /// planar arm's objectives read only `q`, so its data is `()`. A plain value: a caller
+    /// keeps one, made once ([`Default`]), and fills it every step.
+    ///
+    /// [`Frames`]: crate::chain::Frames
+    type Data: Copy + Default + core::fmt::Debug;
+
+    /// Fill `data` at `q`: Pinocchio's `forwardKinematics(model, data, q)`.
+    fn forward(&self, q: &Vector<N>, data: &mut Self::Data);
+
+    /// A fresh [`Kinematics::Data`] at `q`.
     #[inline]
-    fn jacobian_frames(&self, q: &Vector<N>) -> (Matrix<M, N>, Option<crate::chain::Frames<N>>) {
-        (self.jacobian(q), None)
+    fn data_at(&self, q: &Vector<N>) -> Self::Data {
+        let mut data = Self::Data::default();
+        self.forward(q, &mut data);
+        data
     }
 
-    /// The task Jacobian built from the chain's frames at a posture, as
-    /// [`Kinematics::jacobian_frames`] and [`Kinematics::error_frames`] give them: a caller that
-    /// kept the frames of its last measurement skips a forward kinematics when the next step
-    /// starts from the same posture. `None` by default (no chain).
+    /// `J(q)` (eq 2) from `data` filled at `q` ([`Kinematics::forward`]): the same bits as
+    /// [`Kinematics::jacobian`]`(q)`, which it is by default.
     #[inline]
-    fn jacobian_in(&self, _frames: &crate::chain::Frames<N>) -> Option<Matrix<M, N>> {
-        None
+    fn jacobian_of(&self, q: &Vector<N>, data: &Self::Data) -> Matrix<M, N> {
+        let _ = data;
+        self.jacobian(q)
     }
 
     /// Displacement in task space that takes `from` to `to`; plain subtraction by default.
@@ -80,12 +92,12 @@ pub trait Kinematics<const N: usize, const M: usize> {
     /// `f(q) ⊖ target`, i.e. `task_delta(target, f(q))`: how far posture `q` is from `target`.
     fn error(&self, q: &Vector<N>, target: &Self::Target) -> Vector<M>;
 
-    /// [`Kinematics::error`] and, for a task on a spatial chain, the chain's frames at `q` it
-    /// was measured from (for an objective at the same posture,
-    /// [`crate::objective::Objective::value_in`]); `None` by default (no chain).
+    /// [`Kinematics::error`]`(q, target)` from `data` filled at `q`
+    /// ([`Kinematics::forward`]), the same bits; by default it runs the kinematics again.
     #[inline]
-    fn error_frames(&self, q: &Vector<N>, target: &Self::Target) -> (Vector<M>, Option<crate::chain::Frames<N>>) {
-        (self.error(q, target), None)
+    fn error_of(&self, q: &Vector<N>, data: &Self::Data, target: &Self::Target) -> Vector<M> {
+        let _ = data;
+        self.error(q, target)
     }
 }
 

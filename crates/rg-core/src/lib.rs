@@ -5,7 +5,15 @@
 //! Everything here is `no_std`, allocation-free and sized at compile time: `N` joints, `M` task
 //! coordinates and, for RG, `R = N − M` free joints (checked at compile time).
 //!
-//! * [`kinematics::Kinematics`]: forward kinematics and task Jacobian of a chain.
+//! **Model and data**, as in Pinocchio: a model (a kinematics, an objective, a resolver's
+//! settings) is immutable; what one posture gives is the model's per-step data
+//! ([`kinematics::Kinematics::Data`]: a chain's frames), filled once by
+//! [`kinematics::Kinematics::forward`] and read by the Jacobian, the task error and the
+//! objectives, `f(model, data, input)`. A step is `resolver.step(kin, &mut data, objective,
+//! input)`.
+//!
+//! * [`kinematics::Kinematics`]: forward kinematics into the per-step data, the task Jacobian
+//!   and the task error.
 //! * [`planar::Planar`]: the paper's planar arm (absolute joint angles, eq 24).
 //! * [`chain::Chain`]: spatial serial chains (DH, modified DH), FK + geometric Jacobian; Panda, iiwa 14.
 //! * `urdf` (feature `urdf`, std, start-up only): a [`chain::Chain`] from a URDF file.

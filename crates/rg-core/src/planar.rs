@@ -57,6 +57,12 @@ impl<const N: usize> Planar<N> {
 impl<const N: usize> Kinematics<N, 2> for Planar<N> {
     crate::vector_space_target!(N, 2);
 
+    /// None: the planar objectives read only `q`.
+    type Data = ();
+
+    #[inline]
+    fn forward(&self, _q: &Vector<N>, _data: &mut ()) {}
+
     /// `p = Σ l_i (cos q_i, sin q_i)` (eq 16 for N = 3).
     #[inline]
     fn task(&self, q: &Vector<N>) -> Vector<2> {

@@ -39,21 +39,22 @@ impl<const N: usize> Kinematics<N, 3> for PositionTask<N> {
         (frames.pose.p, linear_rows(&frames))
     }
 
+    /// The chain's frames.
+    type Data = Frames<N>;
+
     #[inline]
-    fn jacobian_frames(&self, q: &Vector<N>) -> (Matrix<3, N>, Option<Frames<N>>) {
-        let frames = self.chain.frames(q);
-        (linear_rows(&frames), Some(frames))
+    fn forward(&self, q: &Vector<N>, data: &mut Frames<N>) {
+        self.chain.frames_into(q, data);
     }
 
     #[inline]
-    fn jacobian_in(&self, frames: &Frames<N>) -> Option<Matrix<3, N>> {
-        Some(linear_rows(frames))
+    fn jacobian_of(&self, _q: &Vector<N>, frames: &Frames<N>) -> Matrix<3, N> {
+        linear_rows(frames)
     }
 
     #[inline]
-    fn error_frames(&self, q: &Vector<N>, target: &Vector<3>) -> (Vector<3>, Option<Frames<N>>) {
-        let frames = self.chain.frames(q);
-        (frames.pose.p - target, Some(frames))
+    fn error_of(&self, _q: &Vector<N>, frames: &Frames<N>, target: &Vector<3>) -> Vector<3> {
+        frames.pose.p - target
     }
 }
 
@@ -77,15 +78,17 @@ impl<const N: usize> Kinematics<N, 6> for PoseTask<N> {
         self.chain.kinematics(q).jacobian
     }
 
+    /// The chain's frames.
+    type Data = Frames<N>;
+
     #[inline]
-    fn jacobian_frames(&self, q: &Vector<N>) -> (Matrix<6, N>, Option<Frames<N>>) {
-        let frames = self.chain.frames(q);
-        (frames.jacobian(), Some(frames))
+    fn forward(&self, q: &Vector<N>, data: &mut Frames<N>) {
+        self.chain.frames_into(q, data);
     }
 
     #[inline]
-    fn jacobian_in(&self, frames: &Frames<N>) -> Option<Matrix<6, N>> {
-        Some(frames.jacobian())
+    fn jacobian_of(&self, _q: &Vector<N>, frames: &Frames<N>) -> Matrix<6, N> {
+        frames.jacobian()
     }
 
     fn task_delta(&self, from: &Vector<6>, to: &Vector<6>) -> Vector<6> {
@@ -130,9 +133,8 @@ impl<const N: usize> Kinematics<N, 6> for PoseTask<N> {
     }
 
     #[inline]
-    fn error_frames(&self, q: &Vector<N>, target: &Transform) -> (Vector<6>, Option<Frames<N>>) {
-        let frames = self.chain.frames(q);
-        (frame_delta(target, &frames.pose), Some(frames))
+    fn error_of(&self, _q: &Vector<N>, frames: &Frames<N>, target: &Transform) -> Vector<6> {
+        frame_delta(target, &frames.pose)
     }
 }
 

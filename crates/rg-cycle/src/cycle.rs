@@ -46,11 +46,10 @@
 use rg_config::model::{AnyResolver, Caps, Model};
 use rg_config::system::{ControllerConfig, FaultReset, Mode};
 use rg_config::Method;
-use rg_core::chain::Frames;
 use rg_core::kinematics::{Kinematics, Reach};
 use rg_core::limits::{JointLimiter, Motion};
 use rg_core::objective::Objective;
-use rg_core::resolver::{ResolverConfig, StepInput, StepStatus};
+use rg_core::resolver::{Resolver, ResolverConfig, StepInput, StepStatus, Targets};
 use rg_core::smooth_target::{SmoothTarget, TaskBounds};
 use rg_core::snapshot::{Reader, Snapshot, SnapshotError, Words};
 use rg_core::Vector;
@@ -165,13 +164,12 @@ where
     p_prepared: <K as Kinematics<N, M>>::Target,
     /// How `p` moves toward the stream's goal: its step, that step's change, the last goal.
     target: SmoothTarget<<K as Kinematics<N, M>>::Target, M>,
-    /// The chain's frames at the posture beside them, from the last measurement
-    /// ([`Controller::measure`]): the next step builds its Jacobian from them when it starts
-    /// from that posture, bit for bit (open loop, triggered; closed loop only when the measured
-    /// state is the reference itself, as from the ideal emulated plant), instead of running
-    /// the forward kinematics again. Keyed by the posture ([`frames_at`]), so never stale; `None` without a
-    /// chain.
-    frames: Option<(Vector<N>, Frames<N>)>,
+    /// The kinematics' per-step data at the reference `motion.q` (Pinocchio's `Data`), filled
+    /// by every measurement there ([`Controller::measure`]): the error and `H` at the reference
+    /// read it, and so does the next step when it starts from the reference (open loop,
+    /// triggered; closed loop when the measured state is the reference itself, as from the
+    /// ideal emulated plant), instead of running the forward kinematics again.
+    data: <K as Kinematics<N, M>>::Data,
     /// The accepted setpoints.
     stream: SetpointStream<M>,
     /// What the setpoints offered since the last cycle brought: a refusal, an accepted one, a
@@ -212,7 +210,7 @@ pub struct CycleReport {
 impl<K, O, const N: usize, const M: usize, const R: usize> Controller<K, O, N, M, R>
 where
     K: Kinematics<N, M>,
-    O: Objective<N>,
+    O: Objective<N, K::Data>,
 {
     const SIZES_OK: () =
         assert!(N == R + M && N <= MAX_JOINTS && M <= MAX_TASK, "R must be N − M, N ≤ MAX_JOINTS, M ≤ MAX_TASK");
@@ -233,7 +231,8 @@ where
         let q = start.filter(|q| q.iter().all(|v| v.is_finite())).unwrap_or(model.start);
         let p = model.kinematics.task(&q);
         let p_prepared = model.kinematics.target(&p);
-        let h = model.objective.value(&q);
+        let data = model.kinematics.data_at(&q);
+        let h = model.objective.value(&q, &data);
         let limiter = model.bounds.limiter(settings.period_s, &settings.caps());
         Self {
             limiter,
@@ -241,7 +240,7 @@ where
             p,
             p_prepared,
             target: SmoothTarget::new(settings.task, model.rotation_rows),
-            frames: None,
+            data,
             candidate: None,
             stream: SetpointStream::new(settings.stream),
             offered_refused: false,
@@ -530,14 +529,13 @@ where
     }
 
     /// The task error and `H` at the reference `q` against the target `p` (both just set),
-    /// from one forward kinematics whose frames are kept for the next step ([`Self::frames`]).
+    /// from one forward kinematics into [`Self::data`], kept for the next step.
     fn measure(&mut self) {
         let q = self.motion.q;
-        let (error, frames) = self.kin.error_frames(&q, &self.p_prepared);
+        self.kin.forward(&q, &mut self.data);
+        let error = self.kin.error_of(&q, &self.data, &self.p_prepared);
         self.errors = rg_config::model::split(&error, self.rotation_rows);
-        let uses_frames = self.objective.uses_frames();
-        self.h = self.objective.value_in(&q, frames.as_ref().filter(|_| uses_frames));
-        self.frames = frames.map(|f| (q, f));
+        self.h = self.objective.value(&q, &self.data);
     }
 
     /// Steps 5 and 6 of the module docs: the resolver step from `q_k` toward the stream's
@@ -581,9 +579,16 @@ where
         // face and keeps the task with the others (PG and PS ignore them: not computed).
         let bounds = self.resolver.uses_bounds().then(|| self.limiter.step_box(&self.motion, &q_k));
         let input = StepInput { q: q_k, p_current: self.p, p_next, alpha: s.alpha, bounds };
-        let at_q = frames_at(&self.frames, &q_k);
-        let out =
-            self.resolver.step_prepared(&self.kin, &self.objective, &input, &self.p_prepared, &p_next_prepared, at_q);
+        let targets = Targets { current: self.p_prepared, next: p_next_prepared };
+        // The data at `q_k`: the reference's, or a forward kinematics of the measured state.
+        let measured;
+        let data = if same_posture(&q_k, &self.motion.q) {
+            &self.data
+        } else {
+            measured = self.kin.data_at(&q_k);
+            &measured
+        };
+        let out = self.resolver.step_from(&self.kin, data, &self.objective, &input, &targets);
         match out.status {
             StepStatus::Ok => {}
             StepStatus::Degenerate => bits |= status::DEGENERATE,
@@ -612,14 +617,7 @@ where
             // correction (eq 14) is the one for the motion taken, then the limiter once more.
             bits |= status::SELF_MOTION_LIMITED;
             let input = StepInput { alpha: s.alpha * limited.self_motion_scale, ..input };
-            let again = self.resolver.step_prepared(
-                &self.kin,
-                &self.objective,
-                &input,
-                &self.p_prepared,
-                &p_next_prepared,
-                at_q,
-            );
+            let again = self.resolver.step_from(&self.kin, data, &self.objective, &input, &targets);
             limited = self.limiter.limit(&self.motion, &again.q_next, &goal_step);
         }
         if limited.clamped != 0 {
@@ -647,11 +645,10 @@ where
     }
 }
 
-/// Kept frames ([`Controller::measure`]) when they are at exactly `q`, bit for bit (`-0.0` is
-/// not `0.0` to a sine).
-fn frames_at<'a, const N: usize>(kept: &'a Option<(Vector<N>, Frames<N>)>, q: &Vector<N>) -> Option<&'a Frames<N>> {
-    let (at, frames) = kept.as_ref()?;
-    at.iter().zip(q.iter()).all(|(a, b)| a.to_bits() == b.to_bits()).then_some(frames)
+/// Whether `a` and `b` are the same posture bit for bit (`-0.0` is not `0.0` to a sine), so that
+/// data filled at one serves the other.
+fn same_posture<const N: usize>(a: &Vector<N>, b: &Vector<N>) -> bool {
+    a.iter().zip(b.iter()).all(|(a, b)| a.to_bits() == b.to_bits())
 }
 
 /// Everything of the controller that changes from cycle to cycle (its model, settings and
@@ -661,7 +658,7 @@ fn frames_at<'a, const N: usize>(kept: &'a Option<(Vector<N>, Frames<N>)>, q: &V
 impl<K, O, const N: usize, const M: usize, const R: usize> Snapshot for Controller<K, O, N, M, R>
 where
     K: Kinematics<N, M>,
-    O: Objective<N>,
+    O: Objective<N, K::Data>,
 {
     fn save(&self, w: &mut Words<'_>) {
         w.put(N as u64);
@@ -733,6 +730,7 @@ where
         self.fault = r.take_u32()?;
         self.seq = r.take()?;
         self.guard_trips = r.take()?;
+        self.data = self.kin.data_at(&self.motion.q);
         Ok(())
     }
 }
@@ -819,10 +817,10 @@ mod tests {
         // The same step taken by the bare resolver, as the offline runner takes it: equal bits.
         let mut rg = ReducedGradient::<4, 2, 2>::new(model.resolver_config(Method::Rg));
         let input = StepInput { q: model.start, p_current: p0, p_next: target, alpha: 0.1, bounds: None };
-        let out = rg.step(&model.kinematics, &model.objective, &input);
+        let out = rg.step(&model.kinematics, &mut Default::default(), &model.objective, &input);
         assert_eq!(&r.q_ref[..4], out.q_next.as_slice());
         assert_eq!(r.task_error, out.task_error_after);
-        assert_eq!(r.objective, model.objective.value(&out.q_next));
+        assert_eq!(r.objective, model.objective.value(&out.q_next, &model.kinematics.data_at(&out.q_next)));
         let mask = out.basis.expect("RG has a basis").basic().iter().fold(0, |m, i| m | 1 << i);
         assert_eq!(r.basis_mask, mask);
     }
@@ -839,10 +837,8 @@ mod tests {
                 .expect("a robot scenario")
         };
         let iiwa = robot("iiwa14_position.toml").position_model().expect("7 joints, position");
-        assert!(iiwa.objective.uses_frames());
         matches_the_bare_resolver::<_, _, 3, 4>(iiwa, Vector::<3>::new(2e-8, -1e-8, 1e-8));
         let panda = robot("panda_circle.toml").pose_model().expect("7 joints, pose");
-        assert!(!panda.objective.uses_frames());
         matches_the_bare_resolver::<_, _, 6, 1>(panda, Vector::<6>::new(2e-8, -1e-8, 1e-8, 1e-8, 0.0, -2e-8));
     }
 
@@ -850,7 +846,7 @@ mod tests {
     fn matches_the_bare_resolver<K, O, const M: usize, const R: usize>(model: Model<K, O, 7, M>, step: Vector<M>)
     where
         K: Kinematics<7, M> + Clone,
-        O: Objective<7> + Clone,
+        O: Objective<7, K::Data> + Clone,
     {
         // Limits out of the way: the comparison is with the bare step.
         let free = ControllerConfig {
@@ -876,29 +872,31 @@ mod tests {
             assert_eq!(r.status, 0, "cycle {k}");
             let out = rg.step(
                 &model.kinematics,
+                &mut Default::default(),
                 &model.objective,
                 &StepInput { q, p_current, p_next: target, alpha, bounds: None },
             );
             assert_eq!(&r.q_ref[..7], out.q_next.as_slice(), "cycle {k}");
             assert_eq!((r.task_error, r.orientation_error), model.split_error(&out.error_after), "cycle {k}");
-            assert_eq!(r.objective, model.objective.value(&out.q_next), "cycle {k}");
+            assert_eq!(
+                r.objective,
+                model.objective.value(&out.q_next, &model.kinematics.data_at(&out.q_next)),
+                "cycle {k}"
+            );
             q = out.q_next;
         }
     }
 
     #[test]
-    fn kept_frames_serve_only_their_own_posture() {
-        let chain = rg_core::chain::panda();
+    fn the_reference_data_serves_only_its_own_posture() {
         let q = Vector::<7>::from_column_slice(&[0.0, -0.8, 0.0, -2.6, 0.0, 0.4, 0.8]);
-        let kept = Some((q, chain.frames(&q)));
-        assert!(frames_at(&kept, &q).is_some());
+        assert!(same_posture(&q, &q));
         let mut minus_zero = q;
         minus_zero[0] = -0.0;
-        assert!(frames_at(&kept, &minus_zero).is_none(), "sin(-0) is -0");
+        assert!(!same_posture(&q, &minus_zero), "sin(-0) is -0");
         let mut moved = q;
         moved[6] = f64::from_bits(moved[6].to_bits() + 1);
-        assert!(frames_at(&kept, &moved).is_none());
-        assert!(frames_at(&None, &q).is_none());
+        assert!(!same_posture(&q, &moved));
     }
 
     #[test]

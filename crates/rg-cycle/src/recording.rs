@@ -481,7 +481,7 @@ pub fn replay<K, O, const N: usize, const M: usize, const R: usize>(
 ) -> Result<Replayed, RecordingError>
 where
     K: Kinematics<N, M>,
-    O: Objective<N>,
+    O: Objective<N, K::Data>,
 {
     let recorded = (recording.header.joints as usize, recording.header.task_dim as usize);
     if recorded != (N, M) {

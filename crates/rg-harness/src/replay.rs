@@ -93,7 +93,7 @@ impl ModelVisitor for Replay<'_> {
     fn visit<K, O, const N: usize, const M: usize, const R: usize>(self, model: Model<K, O, N, M>) -> Self::Output
     where
         K: Kinematics<N, M> + Copy + std::fmt::Debug + Send + 'static,
-        O: Objective<N> + Copy + std::fmt::Debug + Send + 'static,
+        O: Objective<N, K::Data> + Copy + std::fmt::Debug + Send + 'static,
     {
         let (rec, c) = (self.rec, &self.cfg.controller);
         let h = &rec.header;

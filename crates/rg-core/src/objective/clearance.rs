@@ -12,7 +12,7 @@
 //! with `n̂ = (c − x*)/|c − x*|`. Where the closest pair changes, `H` has a kink (the gradient
 //! of the new closest pair applies), as any min-distance criterion does.
 use super::Objective;
-use crate::chain::{Chain, Frames};
+use crate::chain::Frames;
 use crate::Vector;
 
 /// A sphere obstacle.
@@ -27,8 +27,6 @@ pub struct Sphere {
 /// `H = min over links i, obstacles s of (|c_s − x*_i| − ρ_s − r_i)`, to be maximised.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CapsuleClearance<const N: usize, const K: usize> {
-    /// The chain.
-    pub chain: Chain<N>,
     /// Capsule radius of each link.
     pub link_radii: [f64; N],
     /// The obstacles.
@@ -44,8 +42,8 @@ struct Closest {
 }
 
 impl<const N: usize, const K: usize> CapsuleClearance<N, K> {
-    fn closest(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> Option<(Closest, Frames<N>)> {
-        let frames = frames.copied().unwrap_or_else(|| self.chain.frames(q));
+    /// The closest pair, from the chain's frames.
+    fn closest(&self, frames: &Frames<N>) -> Option<Closest> {
         let mut best: Option<Closest> = None;
         for i in 0..N {
             let a = frames.o[i];
@@ -65,34 +63,19 @@ impl<const N: usize, const K: usize> CapsuleClearance<N, K> {
                 }
             }
         }
-        best.map(|b| (b, frames))
+        best
     }
 }
 
-impl<const N: usize, const K: usize> Objective<N> for CapsuleClearance<N, K> {
+/// The clearance and its gradient from the chain's frames at `q`.
+impl<const N: usize, const K: usize> Objective<N, Frames<N>> for CapsuleClearance<N, K> {
     /// The smallest clearance (`+∞` without obstacles).
-    fn value(&self, q: &Vector<N>) -> f64 {
-        self.value_in(q, None)
+    fn value(&self, _q: &Vector<N>, frames: &Frames<N>) -> f64 {
+        self.closest(frames).map_or(f64::INFINITY, |c| c.clearance)
     }
 
-    fn gradient(&self, q: &Vector<N>) -> Vector<N> {
-        self.value_gradient(q).1
-    }
-
-    fn value_gradient(&self, q: &Vector<N>) -> (f64, Vector<N>) {
-        self.value_gradient_in(q, None)
-    }
-
-    fn uses_frames(&self) -> bool {
-        true
-    }
-
-    fn value_in(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> f64 {
-        self.closest(q, frames).map_or(f64::INFINITY, |(c, _)| c.clearance)
-    }
-
-    fn value_gradient_in(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> (f64, Vector<N>) {
-        let Some((c, frames)) = self.closest(q, frames) else { return (f64::INFINITY, Vector::zeros()) };
+    fn value_gradient(&self, _q: &Vector<N>, frames: &Frames<N>) -> (f64, Vector<N>) {
+        let Some(c) = self.closest(frames) else { return (f64::INFINITY, Vector::zeros()) };
         let mut g = Vector::<N>::zeros();
         for j in 0..=c.link {
             // Joint `link` turns its own link about o_link, so the segment's start stays put.
@@ -109,8 +92,9 @@ mod tests {
 
     #[test]
     fn gradient_matches_finite_differences_on_the_panda() {
+        let chain = crate::chain::panda();
+        let frames = |q: &Vector<7>| chain.frames(q);
         let h = CapsuleClearance {
-            chain: crate::chain::panda(),
             link_radii: [0.06; 7],
             obstacles: [
                 Sphere { centre: [0.45, 0.2, 0.5], radius: 0.1 },
@@ -125,9 +109,10 @@ mod tests {
             [-1.5, -0.2, 0.2, -2.5, 0.3, 2.8, 0.4],
         ] {
             let q = Vector::<7>::from_column_slice(&q);
-            let e = gradient_error(&h, &q);
+            let e = gradient_error(&h, &q, frames);
             assert!(e < 1e-6, "at {q:?}: {e}");
-            assert!(h.value(&q).is_finite());
+            assert!(h.value(&q, &frames(&q)).is_finite());
+            assert_eq!(h.value(&q, &frames(&q)), h.value_gradient(&q, &frames(&q)).0);
             checked += 1;
         }
         assert_eq!(checked, 4);
@@ -136,14 +121,12 @@ mod tests {
     #[test]
     fn is_the_distance_to_a_capsule() {
         // One straight link along z (the iiwa at rest), a ball 0.5 m to its side.
-        let chain = crate::chain::iiwa14();
-        let h = CapsuleClearance {
-            chain,
-            link_radii: [0.05; 7],
-            obstacles: [Sphere { centre: [0.5, 0.0, 0.6], radius: 0.1 }],
-        };
-        assert!((h.value(&Vector::<7>::zeros()) - (0.5 - 0.1 - 0.05)).abs() < 1e-12);
-        let none = CapsuleClearance::<7, 0> { chain, link_radii: [0.05; 7], obstacles: [] };
-        assert_eq!(none.value(&Vector::<7>::zeros()), f64::INFINITY);
+        let zero = Vector::<7>::zeros();
+        let at_rest = crate::chain::iiwa14().frames(&zero);
+        let h =
+            CapsuleClearance { link_radii: [0.05; 7], obstacles: [Sphere { centre: [0.5, 0.0, 0.6], radius: 0.1 }] };
+        assert!((h.value(&zero, &at_rest) - (0.5 - 0.1 - 0.05)).abs() < 1e-12);
+        let none = CapsuleClearance::<7, 0> { link_radii: [0.05; 7], obstacles: [] };
+        assert_eq!(none.value(&zero, &at_rest), f64::INFINITY);
     }
 }

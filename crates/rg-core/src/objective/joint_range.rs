@@ -82,8 +82,9 @@ impl<const N: usize> JointRange<N> {
     }
 }
 
-impl<const N: usize> Objective<N> for JointRange<N> {
-    fn value(&self, q: &Vector<N>) -> f64 {
+impl<const N: usize> JointRange<N> {
+    /// `H1(q)`.
+    pub fn value(&self, q: &Vector<N>) -> f64 {
         let mut h = 0.0;
         for i in 0..N {
             let range = self.upper[i] - self.lower[i];
@@ -97,7 +98,8 @@ impl<const N: usize> Objective<N> for JointRange<N> {
         h
     }
 
-    fn gradient(&self, q: &Vector<N>) -> Vector<N> {
+    /// `∇H1(q)`.
+    pub fn gradient(&self, q: &Vector<N>) -> Vector<N> {
         let mut g = Vector::zeros();
         for i in 0..N {
             let s = self.slope(q, i);
@@ -113,7 +115,7 @@ impl<const N: usize> Objective<N> for JointRange<N> {
     /// Both in one pass over the joints, one division each: `u_i = (θ_i − θ̄_i)/r_i` gives the
     /// term `−½u_i²` and the slope `u_i/r_i`.
     #[inline]
-    fn value_gradient(&self, q: &Vector<N>) -> (f64, Vector<N>) {
+    pub fn value_gradient(&self, q: &Vector<N>) -> (f64, Vector<N>) {
         let mut h = 0.0;
         let mut g = Vector::zeros();
         for i in 0..N {
@@ -134,17 +136,29 @@ impl<const N: usize> Objective<N> for JointRange<N> {
     }
 }
 
+/// H1 reads only `q`, whatever the data.
+impl<const N: usize, D> Objective<N, D> for JointRange<N> {
+    #[inline]
+    fn value_gradient(&self, q: &Vector<N>, _data: &D) -> (f64, Vector<N>) {
+        JointRange::value_gradient(self, q)
+    }
+    #[inline]
+    fn value(&self, q: &Vector<N>, _data: &D) -> f64 {
+        JointRange::value(self, q)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::objective::fd::gradient_error;
+    use crate::objective::fd::{gradient_error, none};
 
     #[test]
     fn gradients_match_finite_differences() {
         let q = Vector::<4>::new(0.2, -0.5, 1.1, 2.6);
         for c in [JointCoordinates::Direct, JointCoordinates::PlanarRelative] {
             let h = JointRange { lower: [-1.0, -2.0, -0.5, -1.5], upper: [1.5, 2.0, 2.5, 1.5], coordinates: c };
-            assert!(gradient_error(&h, &q) < 1e-8, "{c:?}");
+            assert!(gradient_error(&h, &q, none) < 1e-8, "{c:?}");
         }
     }
 

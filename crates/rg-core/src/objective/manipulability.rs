@@ -15,7 +15,7 @@
 //!   `k > i` (only the end point moves);
 //! * angular: `z_k × z_i` when `k < i`, else 0.
 use super::Objective;
-use crate::chain::{Chain, Frames};
+use crate::chain::Frames;
 use crate::linalg::SmallCholesky;
 use crate::math::sin_cos;
 use crate::{Matrix, Vector};
@@ -24,8 +24,9 @@ use crate::{Matrix, Vector};
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PlanarManipulability;
 
-impl<const N: usize> Objective<N> for PlanarManipulability {
-    fn value(&self, q: &Vector<N>) -> f64 {
+impl PlanarManipulability {
+    /// `H3(q)`.
+    pub fn value<const N: usize>(&self, q: &Vector<N>) -> f64 {
         let mut h = 0.0;
         for i in 1..N {
             let (s, _) = sin_cos(q[i] - q[i - 1]);
@@ -35,7 +36,7 @@ impl<const N: usize> Objective<N> for PlanarManipulability {
     }
 
     /// `∂/∂q_j = sin 2(q_j − q_{j−1}) − sin 2(q_{j+1} − q_j)` (missing terms at the ends).
-    fn gradient(&self, q: &Vector<N>) -> Vector<N> {
+    pub fn gradient<const N: usize>(&self, q: &Vector<N>) -> Vector<N> {
         let mut g = Vector::zeros();
         for i in 1..N {
             let (s, c) = sin_cos(q[i] - q[i - 1]);
@@ -47,25 +48,35 @@ impl<const N: usize> Objective<N> for PlanarManipulability {
     }
 }
 
+/// H3 reads only `q`, whatever the data.
+impl<const N: usize, D> Objective<N, D> for PlanarManipulability {
+    #[inline]
+    fn value_gradient(&self, q: &Vector<N>, _data: &D) -> (f64, Vector<N>) {
+        (PlanarManipulability::value(self, q), PlanarManipulability::gradient(self, q))
+    }
+    #[inline]
+    fn value(&self, q: &Vector<N>, _data: &D) -> f64 {
+        PlanarManipulability::value(self, q)
+    }
+}
+
 /// `w = √det(J_t J_tᵀ)` of a chain, with `J_t` the first `M` rows of the geometric Jacobian:
 /// `M = 3` for a position task, `M = 6` for a pose task.
 ///
 /// Zero, with a zero gradient, where `J_t` loses rank (the gradient of `w` does not exist
-/// there). Costs one forward kinematics and `O(N²)` cross products per evaluation.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Manipulability<const N: usize, const M: usize> {
-    /// The chain.
-    pub chain: Chain<N>,
-}
+/// there). It reads the chain's frames at `q` (the step's data: no kinematics of its own) and
+/// costs `O(N²)` cross products per evaluation.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Manipulability<const N: usize, const M: usize>;
 
 impl<const N: usize, const M: usize> Manipulability<N, M> {
     const ROWS: () = assert!(M == 3 || M == 6, "Manipulability<N, M>: M is 3 (position) or 6 (pose)");
 
-    /// `w` of `chain`'s first `M` Jacobian rows.
-    pub fn new(chain: Chain<N>) -> Self {
+    /// `w` of the first `M` rows of the Jacobian of the frames it is given.
+    pub fn new() -> Self {
         #[allow(clippy::let_unit_value)]
         let () = Self::ROWS;
-        Self { chain }
+        Self
     }
 }
 
@@ -86,38 +97,15 @@ pub fn jacobian_derivative<const N: usize>(j: &Matrix<6, N>, k: usize) -> Matrix
     h
 }
 
-impl<const N: usize, const M: usize> Manipulability<N, M> {
-    /// The full geometric Jacobian at `q`, from the caller's frames when given.
-    #[inline]
-    fn full_jacobian(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> Matrix<6, N> {
-        frames.map_or_else(|| self.chain.kinematics(q).jacobian, Frames::jacobian)
-    }
-}
-
-impl<const N: usize, const M: usize> Objective<N> for Manipulability<N, M> {
-    fn value(&self, q: &Vector<N>) -> f64 {
-        self.value_in(q, None)
-    }
-
-    fn gradient(&self, q: &Vector<N>) -> Vector<N> {
-        self.value_gradient(q).1
-    }
-
-    fn value_gradient(&self, q: &Vector<N>) -> (f64, Vector<N>) {
-        self.value_gradient_in(q, None)
-    }
-
-    fn uses_frames(&self) -> bool {
-        true
-    }
-
-    fn value_in(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> f64 {
-        let j = self.full_jacobian(q, frames).fixed_rows::<M>(0).into_owned();
+/// `w` and its gradient from the chain's frames at `q`.
+impl<const N: usize, const M: usize> Objective<N, Frames<N>> for Manipulability<N, M> {
+    fn value(&self, _q: &Vector<N>, frames: &Frames<N>) -> f64 {
+        let j = frames.jacobian().fixed_rows::<M>(0).into_owned();
         SmallCholesky::try_new(&(j * j.transpose())).map_or(0.0, |c| c.sqrt_det())
     }
 
-    fn value_gradient_in(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> (f64, Vector<N>) {
-        let full = self.full_jacobian(q, frames);
+    fn value_gradient(&self, _q: &Vector<N>, frames: &Frames<N>) -> (f64, Vector<N>) {
+        let full = frames.jacobian();
         let j = full.fixed_rows::<M>(0).into_owned();
         let Some(c) = SmallCholesky::try_new(&(j * j.transpose())) else { return (0.0, Vector::zeros()) };
         let w = c.sqrt_det();
@@ -133,7 +121,7 @@ impl<const N: usize, const M: usize> Objective<N> for Manipulability<N, M> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::objective::fd::gradient_error;
+    use crate::objective::fd::{gradient_error, none};
 
     fn panda_q() -> [Vector<7>; 3] {
         [
@@ -163,35 +151,38 @@ mod tests {
     #[test]
     fn spatial_manipulability_gradient_matches_finite_differences() {
         let chain = crate::chain::panda();
+        let frames = |q: &Vector<7>| chain.frames(q);
         for q in panda_q() {
-            let pose = Manipulability::<7, 6>::new(chain);
-            let position = Manipulability::<7, 3>::new(chain);
-            let (wp, wq) = (pose.value(&q), position.value(&q));
+            let pose = Manipulability::<7, 6>::new();
+            let position = Manipulability::<7, 3>::new();
+            let (wp, wq) = (pose.value(&q, &frames(&q)), position.value(&q, &frames(&q)));
             assert!(wp > 1e-3 && wq > 1e-3);
-            assert!(gradient_error(&pose, &q) < 1e-7 * wp.max(1.0), "pose at {q:?}");
-            assert!(gradient_error(&position, &q) < 1e-7 * wq.max(1.0), "position at {q:?}");
+            assert!(gradient_error(&pose, &q, frames) < 1e-7 * wp.max(1.0), "pose at {q:?}");
+            assert!(gradient_error(&position, &q, frames) < 1e-7 * wq.max(1.0), "position at {q:?}");
+            assert_eq!(pose.value(&q, &frames(&q)), pose.value_gradient(&q, &frames(&q)).0);
             let j = chain.kinematics(&q).jacobian;
             assert!((wp - (j * j.transpose()).determinant().sqrt()).abs() < 1e-12);
         }
         // Stretched arm: singular for the pose task, w = 0 and a zero gradient.
         let stretched = Vector::<7>::from_column_slice(&[0.0, 0.0, 0.0, -0.0698, 0.0, 0.0, 0.0]);
-        let (w, g) = Manipulability::<7, 6>::new(chain).value_gradient(&Vector::<7>::zeros());
+        let zero = Vector::<7>::zeros();
+        let (w, g) = Manipulability::<7, 6>::new().value_gradient(&zero, &frames(&zero));
         assert!(w < 1e-6 && g.iter().all(|v| v.is_finite()), "{w} {g:?}");
-        assert!(Manipulability::<7, 6>::new(chain).value(&stretched) < 0.05);
+        assert!(Manipulability::<7, 6>::new().value(&stretched, &frames(&stretched)) < 0.05);
     }
 
     #[test]
     fn gradient_matches_finite_differences() {
         let q = Vector::<4>::new(-0.05, 0.05, 3.09, -3.09);
-        assert!(gradient_error(&PlanarManipulability, &q) < 1e-8);
+        assert!(gradient_error(&PlanarManipulability, &q, none) < 1e-8);
         let q = Vector::<5>::new(0.3, -1.2, 2.2, 0.1, 1.0);
-        assert!(gradient_error(&PlanarManipulability, &q) < 1e-8);
+        assert!(gradient_error(&PlanarManipulability, &q, none) < 1e-8);
     }
 
     #[test]
     fn maximum_posture_of_fig6() {
         let q = Vector::<4>::new(-45f64, 45.0, 135.0, -135.0).map(f64::to_radians);
-        assert!((Objective::<4>::value(&PlanarManipulability, &q) - 3.0).abs() < 1e-12);
+        assert!((PlanarManipulability.value(&q) - 3.0).abs() < 1e-12);
         assert!(PlanarManipulability.gradient(&q).norm() < 1e-12);
     }
 }

@@ -3,13 +3,15 @@
 //! Every objective gives its value and its analytic gradient `∇_q H` (no finite differences in
 //! the cycle); tests check each gradient against central differences.
 //!
-//! **One forward kinematics per step.** A resolver computes the chain's frames at `q` for the
-//! Jacobian anyway ([`Kinematics::jacobian_frames`](crate::kinematics::Kinematics::jacobian_frames)),
-//! or is handed them by its caller ([`Resolver::step_prepared`](crate::resolver::Resolver::step_prepared));
-//! it hands them to [`Objective::value_gradient_in`], and the objectives that need the chain
-//! (manipulability, clearance) read them instead of running their own (Pinocchio's split: the
-//! immutable model in the objective, the per-step data passed in).
-use crate::chain::Frames;
+//! **Model and data.** An objective is an immutable model (its parameters: limits, radii,
+//! obstacles); what it reads of the posture comes as `(q, &data)`, the per-step data one
+//! forward kinematics filled at `q` ([`Kinematics::forward`], Pinocchio's split). `D` is that
+//! data's type: a chain's [`Frames`] for the objectives of a chain (manipulability,
+//! clearance), which then run no kinematics of their own; any `D` for those that read only `q`
+//! (joint range, the planar arm's), `()` by default.
+//!
+//! [`Kinematics::forward`]: crate::kinematics::Kinematics::forward
+//! [`Frames`]: crate::chain::Frames
 use crate::Vector;
 
 mod clearance;
@@ -22,60 +24,16 @@ pub use joint_range::{JointCoordinates, JointRange};
 pub use manipulability::{jacobian_derivative, Manipulability, PlanarManipulability};
 pub use obstacle::PlanarLinkLineDistance;
 
-/// A scalar criterion of the joint configuration, to be maximised.
-pub trait Objective<const N: usize> {
-    /// `H(q)`.
-    fn value(&self, q: &Vector<N>) -> f64;
+/// A scalar criterion of the joint configuration, to be maximised, reading the per-step data
+/// `D` at `q` (see the module docs).
+pub trait Objective<const N: usize, D = ()> {
+    /// `H(q)` and `∇_q H(q)` (a column, the paper's `(∂H/∂q)ᵀ`), from `data` filled at `q`.
+    fn value_gradient(&self, q: &Vector<N>, data: &D) -> (f64, Vector<N>);
 
-    /// `∇_q H(q)` (a column, the paper's `(∂H/∂q)ᵀ`).
-    fn gradient(&self, q: &Vector<N>) -> Vector<N>;
-
-    /// Value and gradient together; override when they share work.
+    /// `H(q)` alone; override when it costs less than the gradient.
     #[inline]
-    fn value_gradient(&self, q: &Vector<N>) -> (f64, Vector<N>) {
-        (self.value(q), self.gradient(q))
-    }
-
-    /// Whether the `_in` methods read the frames: the resolvers ask for the chain's frames
-    /// only then (carrying them costs the other objectives a few per cent of a step).
-    #[inline]
-    fn uses_frames(&self) -> bool {
-        false
-    }
-
-    /// `H(q)`, given the frames at `q` of the objective's own chain when the caller has them
-    /// (see the module docs); the same value as [`Objective::value`].
-    #[inline]
-    fn value_in(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> f64 {
-        let _ = frames;
-        self.value(q)
-    }
-
-    /// [`Objective::value_gradient`], given the frames at `q` of the objective's own chain when
-    /// the caller has them; objectives of a chain override it to skip their forward kinematics.
-    #[inline]
-    fn value_gradient_in(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> (f64, Vector<N>) {
-        let _ = frames;
-        self.value_gradient(q)
-    }
-}
-
-/// An objective that runs its own kinematics: it forwards `value`, `gradient` and
-/// `value_gradient` and says it reads no frames, so a resolver's frames never reach it. For an
-/// objective on a chain other than the task's (the frames a resolver passes are the task's), and
-/// to compare a step with and without shared frames.
-#[derive(Clone, Copy)]
-pub struct OwnKinematics<'a, const N: usize>(pub &'a dyn Objective<N>);
-
-impl<const N: usize> Objective<N> for OwnKinematics<'_, N> {
-    fn value(&self, q: &Vector<N>) -> f64 {
-        self.0.value(q)
-    }
-    fn gradient(&self, q: &Vector<N>) -> Vector<N> {
-        self.0.gradient(q)
-    }
-    fn value_gradient(&self, q: &Vector<N>) -> (f64, Vector<N>) {
-        self.0.value_gradient(q)
+    fn value(&self, q: &Vector<N>, data: &D) -> f64 {
+        self.value_gradient(q, data).0
     }
 }
 
@@ -83,80 +41,49 @@ impl<const N: usize> Objective<N> for OwnKinematics<'_, N> {
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Zero;
 
-impl<const N: usize> Objective<N> for Zero {
+impl<const N: usize, D> Objective<N, D> for Zero {
     #[inline]
-    fn value(&self, _q: &Vector<N>) -> f64 {
+    fn value_gradient(&self, _q: &Vector<N>, _data: &D) -> (f64, Vector<N>) {
+        (0.0, Vector::zeros())
+    }
+    #[inline]
+    fn value(&self, _q: &Vector<N>, _data: &D) -> f64 {
         0.0
     }
-    #[inline]
-    fn gradient(&self, _q: &Vector<N>) -> Vector<N> {
-        Vector::zeros()
-    }
 }
 
-/// `H = Σ w_k H_k`, over borrowed terms (no allocation: the caller owns the slice).
+/// `H = Σ w_k H_k`, over borrowed terms (no allocation: the caller owns the slice), all reading
+/// the same data.
 #[derive(Clone, Copy)]
-pub struct WeightedSum<'a, const N: usize> {
+pub struct WeightedSum<'a, const N: usize, D = ()> {
     /// `(w_k, H_k)` pairs.
-    pub terms: &'a [(f64, &'a dyn Objective<N>)],
+    pub terms: &'a [(f64, &'a dyn Objective<N, D>)],
 }
 
-impl<const N: usize> Objective<N> for WeightedSum<'_, N> {
-    fn value(&self, q: &Vector<N>) -> f64 {
-        self.value_in(q, None)
-    }
-    fn gradient(&self, q: &Vector<N>) -> Vector<N> {
-        let mut g = Vector::zeros();
-        for (w, h) in self.terms {
-            g += h.gradient(q) * *w;
-        }
-        g
-    }
-    fn value_gradient(&self, q: &Vector<N>) -> (f64, Vector<N>) {
-        self.value_gradient_in(q, None)
-    }
-    fn uses_frames(&self) -> bool {
-        self.terms.iter().any(|(_, h)| h.uses_frames())
-    }
-    fn value_in(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> f64 {
-        self.terms.iter().map(|(w, h)| w * h.value_in(q, frames)).sum()
-    }
-    fn value_gradient_in(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> (f64, Vector<N>) {
+impl<const N: usize, D> Objective<N, D> for WeightedSum<'_, N, D> {
+    fn value_gradient(&self, q: &Vector<N>, data: &D) -> (f64, Vector<N>) {
         let mut v = 0.0;
         let mut g = Vector::zeros();
         for (w, h) in self.terms {
-            let (hv, hg) = h.value_gradient_in(q, frames);
+            let (hv, hg) = h.value_gradient(q, data);
             v += w * hv;
             g += hg * *w;
         }
         (v, g)
     }
+    fn value(&self, q: &Vector<N>, data: &D) -> f64 {
+        self.terms.iter().map(|(w, h)| w * h.value(q, data)).sum()
+    }
 }
 
-impl<const N: usize, T: Objective<N> + ?Sized> Objective<N> for &T {
+impl<const N: usize, D, T: Objective<N, D> + ?Sized> Objective<N, D> for &T {
     #[inline]
-    fn value(&self, q: &Vector<N>) -> f64 {
-        (**self).value(q)
+    fn value_gradient(&self, q: &Vector<N>, data: &D) -> (f64, Vector<N>) {
+        (**self).value_gradient(q, data)
     }
     #[inline]
-    fn gradient(&self, q: &Vector<N>) -> Vector<N> {
-        (**self).gradient(q)
-    }
-    #[inline]
-    fn value_gradient(&self, q: &Vector<N>) -> (f64, Vector<N>) {
-        (**self).value_gradient(q)
-    }
-    #[inline]
-    fn uses_frames(&self) -> bool {
-        (**self).uses_frames()
-    }
-    #[inline]
-    fn value_in(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> f64 {
-        (**self).value_in(q, frames)
-    }
-    #[inline]
-    fn value_gradient_in(&self, q: &Vector<N>, frames: Option<&Frames<N>>) -> (f64, Vector<N>) {
-        (**self).value_gradient_in(q, frames)
+    fn value(&self, q: &Vector<N>, data: &D) -> f64 {
+        (**self).value(q, data)
     }
 }
 
@@ -166,9 +93,14 @@ pub(crate) mod fd {
     use super::Objective;
     use crate::Vector;
 
-    /// Largest |analytic − numeric| over the components of the gradient at `q`.
-    pub fn gradient_error<const N: usize>(h: &dyn Objective<N>, q: &Vector<N>) -> f64 {
-        let g = h.gradient(q);
+    /// Largest |analytic − numeric| over the components of the gradient at `q`, with the data
+    /// at each posture from `data`.
+    pub fn gradient_error<const N: usize, D>(
+        h: &dyn Objective<N, D>,
+        q: &Vector<N>,
+        data: impl Fn(&Vector<N>) -> D,
+    ) -> f64 {
+        let g = h.value_gradient(q, &data(q)).1;
         let eps = 1e-6;
         let mut worst: f64 = 0.0;
         for i in 0..N {
@@ -176,16 +108,20 @@ pub(crate) mod fd {
             let mut qm = *q;
             qp[i] += eps;
             qm[i] -= eps;
-            let num = (h.value(&qp) - h.value(&qm)) / (2.0 * eps);
+            let num = (h.value(&qp, &data(&qp)) - h.value(&qm, &data(&qm))) / (2.0 * eps);
             worst = worst.max((num - g[i]).abs());
         }
         worst
     }
+
+    /// No data: for the objectives that read only `q`.
+    pub fn none<const N: usize>(_q: &Vector<N>) {}
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::chain::Frames;
 
     #[test]
     fn weighted_sum_gradient() {
@@ -194,30 +130,25 @@ mod tests {
         let terms: [(f64, &dyn Objective<4>); 2] = [(2.0, &h1), (0.5, &h3)];
         let sum = WeightedSum { terms: &terms };
         let q = Vector::<4>::new(0.1, 0.7, -0.4, 1.9);
-        assert!(fd::gradient_error(&sum, &q) < 1e-8);
-        let (v, g) = sum.value_gradient(&q);
-        assert!((v - (2.0 * h1.value(&q) + 0.5 * Objective::<4>::value(&h3, &q))).abs() < 1e-15);
-        assert!((g - sum.gradient(&q)).norm() < 1e-15);
+        assert!(fd::gradient_error(&sum, &q, fd::none) < 1e-8);
+        let (v, g) = sum.value_gradient(&q, &());
+        assert!((v - (2.0 * h1.value(&q) + 0.5 * h3.value(&q))).abs() < 1e-15);
+        assert!((g - (h1.gradient(&q) * 2.0 + h3.gradient(&q) * 0.5)).norm() < 1e-15);
+        assert_eq!(v, sum.value(&q, &()));
     }
 
-    /// The spatial objectives sum like the planar ones: H1 + manipulability + clearance on the Panda.
+    /// The spatial objectives sum like the planar ones: H1 + manipulability + clearance on the
+    /// Panda, all reading the chain's frames.
     #[test]
     fn spatial_weighted_sum_gradient() {
         let chain = crate::chain::panda();
         let h1 = JointRange::of_chain(&chain);
-        let w = Manipulability::<7, 6>::new(chain);
-        let clear = CapsuleClearance {
-            chain,
-            link_radii: [0.06; 7],
-            obstacles: [Sphere { centre: [0.45, 0.2, 0.5], radius: 0.1 }],
-        };
-        let terms: [(f64, &dyn Objective<7>); 3] = [(1.0, &h1), (0.5, &w), (2.0, &clear)];
+        let w = Manipulability::<7, 6>::new();
+        let clear =
+            CapsuleClearance { link_radii: [0.06; 7], obstacles: [Sphere { centre: [0.45, 0.2, 0.5], radius: 0.1 }] };
+        let terms: [(f64, &dyn Objective<7, Frames<7>>); 3] = [(1.0, &h1), (0.5, &w), (2.0, &clear)];
         let sum = WeightedSum { terms: &terms };
         let q = Vector::<7>::from_column_slice(&[0.1, -0.4, 0.3, -1.8, 0.2, 1.5, 0.7]);
-        assert!(fd::gradient_error(&sum, &q) < 1e-6);
-        // With the step's frames the same value and gradient, bit for bit.
-        let frames = chain.frames(&q);
-        assert_eq!(sum.value_gradient_in(&q, Some(&frames)), sum.value_gradient(&q));
-        assert_eq!(sum.value_in(&q, Some(&frames)), sum.value(&q));
+        assert!(fd::gradient_error(&sum, &q, |q| chain.frames(q)) < 1e-6);
     }
 }

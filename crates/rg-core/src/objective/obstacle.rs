@@ -38,14 +38,15 @@ impl<const N: usize> PlanarLinkLineDistance<N> {
     }
 }
 
-impl<const N: usize> Objective<N> for PlanarLinkLineDistance<N> {
-    fn value(&self, q: &Vector<N>) -> f64 {
+impl<const N: usize> PlanarLinkLineDistance<N> {
+    /// `H2(q) = |d|`.
+    pub fn value(&self, q: &Vector<N>) -> f64 {
         self.signed(q).abs()
     }
 
     /// `∂d/∂q_i = l_i cos(q_k − q_i)` for `i < k`, `∂d/∂q_k = (c − p_{k−1})·u_k`, 0 beyond;
     /// times `sign d` (0 on the line itself, where `|d|` has no gradient).
-    fn gradient(&self, q: &Vector<N>) -> Vector<N> {
+    pub fn gradient(&self, q: &Vector<N>) -> Vector<N> {
         let k = self.link;
         let mut g = Vector::zeros();
         let (sk, ck) = sin_cos(q[k]);
@@ -70,10 +71,22 @@ impl<const N: usize> Objective<N> for PlanarLinkLineDistance<N> {
     }
 }
 
+/// H2 reads only `q`, whatever the data.
+impl<const N: usize, D> Objective<N, D> for PlanarLinkLineDistance<N> {
+    #[inline]
+    fn value_gradient(&self, q: &Vector<N>, _data: &D) -> (f64, Vector<N>) {
+        (PlanarLinkLineDistance::value(self, q), PlanarLinkLineDistance::gradient(self, q))
+    }
+    #[inline]
+    fn value(&self, q: &Vector<N>, _data: &D) -> f64 {
+        PlanarLinkLineDistance::value(self, q)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::objective::fd::gradient_error;
+    use crate::objective::fd::{gradient_error, none};
 
     #[test]
     fn is_eq_26_for_the_paper_arm() {
@@ -88,7 +101,7 @@ mod tests {
     fn gradient_matches_finite_differences() {
         let h = PlanarLinkLineDistance { lengths: [1.0, 0.8, 1.2, 0.9], link: 2, centre: [1.5, -0.4] };
         for q in [Vector::<4>::new(0.1, 0.3, 0.8, -0.6), Vector::<4>::new(-1.0, 2.0, 0.2, 0.4)] {
-            assert!(gradient_error(&h, &q) < 1e-8);
+            assert!(gradient_error(&h, &q, none) < 1e-8);
         }
     }
 }

@@ -133,70 +133,107 @@ impl Default for ResolverConfig {
     }
 }
 
+/// `p^k` and `p^{k+1}` prepared ([`Kinematics::target`]), as a step compares against them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Targets<T> {
+    /// `p^k`.
+    pub current: T,
+    /// `p^{k+1}`.
+    pub next: T,
+}
+
+/// What every resolver starts from at `q^k`: the step's shared prologue
+/// ([`Resolver::step_from`]) computes it once, from the data there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Start<const N: usize, const M: usize> {
+    /// `J(q^k)` (eq 2).
+    pub j: Matrix<M, N>,
+    /// `H(q^k)`.
+    pub h: f64,
+    /// `∇H(q^k)`; zero when the resolver reads no gradient ([`Resolver::reads_gradient`]).
+    pub grad: Vector<N>,
+    /// `dp^k = p^{k+1} ⊖ p^k` (section 2).
+    pub dp: Vector<M>,
+}
+
 /// A redundancy resolution scheme.
+///
+/// A step is Pinocchio's shape, `step(model, &mut data, objective, input)`: [`Resolver::step`]
+/// fills the data at `q^k` ([`Kinematics::forward`]) and prepares the targets,
+/// [`Resolver::step_from`] (for a caller whose data is at `q^k` already, such as the
+/// controller after measuring its last reference there) runs the shared prologue (the input
+/// check, `J`, `H` and `∇H` from the data, `dp`), and [`Resolver::resolve`] is each scheme's
+/// own part.
 pub trait Resolver<const N: usize, const M: usize> {
     /// Short name: `rg`, `pg` or `ps`.
     fn name(&self) -> &'static str;
 
-    /// One iteration `q^k → q^{k+1}`.
+    /// Whether [`Resolver::resolve`] reads [`Start::grad`]: PS does not, so its prologue asks
+    /// the objective for `H` alone.
     #[inline]
-    fn step<K, O>(&mut self, kin: &K, objective: &O, input: &StepInput<N, M>) -> StepOutput<N, M>
-    where
-        K: Kinematics<N, M> + ?Sized,
-        O: Objective<N> + ?Sized,
-    {
-        let (current, next) = kin.targets(&input.p_current, &input.p_next);
-        self.step_prepared(kin, objective, input, &current, &next, None)
+    fn reads_gradient(&self) -> bool {
+        true
     }
 
-    /// [`Resolver::step`] given `p^k` and `p^{k+1}` already prepared
-    /// ([`Kinematics::target`] of `input.p_current` and `input.p_next`): a caller that keeps its
-    /// targets prepared (the controller, from cycle to cycle) skips their exponential maps.
-    ///
-    /// `at_q`: the chain's frames at `input.q` when the caller has them (the controller's
-    /// measurement of its last reference, [`Kinematics::error_frames`], when the step starts
-    /// from that reference); the step then builds `J` from them
-    /// ([`Kinematics::jacobian_in`]) instead of running the forward kinematics again. They must
-    /// be the frames at exactly `input.q`: the output is then the same, bit for bit.
-    fn step_prepared<K, O>(
+    /// The scheme's own part of the step from `q^k` = `input.q`: `start` is what the prologue
+    /// computed there, `next` is `p^{k+1}` prepared. The inputs are finite.
+    fn resolve<K>(
         &mut self,
         kin: &K,
+        input: &StepInput<N, M>,
+        next: &K::Target,
+        start: &Start<N, M>,
+    ) -> StepOutput<N, M>
+    where
+        K: Kinematics<N, M> + ?Sized;
+
+    /// One iteration `q^k → q^{k+1}` from `data` filled at `input.q`
+    /// ([`Kinematics::forward`]) and the prepared `targets` of `input.p_current` and
+    /// `input.p_next`: a caller that keeps both (the controller, from cycle to cycle) skips a
+    /// forward kinematics and the targets' exponential maps. With the data at exactly
+    /// `input.q`, the output is [`Resolver::step`]'s, bit for bit.
+    #[inline]
+    fn step_from<K, O>(
+        &mut self,
+        kin: &K,
+        data: &K::Data,
         objective: &O,
         input: &StepInput<N, M>,
-        current: &K::Target,
-        next: &K::Target,
-        at_q: Option<&crate::chain::Frames<N>>,
+        targets: &Targets<K::Target>,
     ) -> StepOutput<N, M>
     where
         K: Kinematics<N, M> + ?Sized,
-        O: Objective<N> + ?Sized;
+        O: Objective<N, K::Data> + ?Sized,
+    {
+        if !inputs_finite(input) {
+            return invalid(input);
+        }
+        let q = &input.q;
+        let j = kin.jacobian_of(q, data);
+        let (h, grad) = if self.reads_gradient() {
+            objective.value_gradient(q, data)
+        } else {
+            (objective.value(q, data), Vector::zeros())
+        };
+        let dp = kin.target_delta(&targets.current, &targets.next);
+        self.resolve(kin, input, &targets.next, &Start { j, h, grad, dp })
+    }
+
+    /// One iteration `q^k → q^{k+1}`: the forward kinematics at `input.q` into `data`, the
+    /// targets prepared, then [`Resolver::step_from`].
+    #[inline]
+    fn step<K, O>(&mut self, kin: &K, data: &mut K::Data, objective: &O, input: &StepInput<N, M>) -> StepOutput<N, M>
+    where
+        K: Kinematics<N, M> + ?Sized,
+        O: Objective<N, K::Data> + ?Sized,
+    {
+        kin.forward(&input.q, data);
+        let (current, next) = kin.targets(&input.p_current, &input.p_next);
+        self.step_from(kin, data, objective, input, &Targets { current, next })
+    }
 
     /// Forget state carried between steps (RG's current basis).
     fn reset(&mut self);
-}
-
-/// `J(q)`, with the chain's frames at `q` when the objective reads them
-/// ([`Objective::uses_frames`]), for its `_in` methods: one forward kinematics serves both, and
-/// none when the caller has the frames at `q` already (`at_q`).
-#[inline]
-fn jacobian_for<K, O, const N: usize, const M: usize>(
-    kin: &K,
-    objective: &O,
-    q: &Vector<N>,
-    at_q: Option<&crate::chain::Frames<N>>,
-) -> (Matrix<M, N>, Option<crate::chain::Frames<N>>)
-where
-    K: Kinematics<N, M> + ?Sized,
-    O: Objective<N> + ?Sized,
-{
-    let uses_frames = objective.uses_frames();
-    if let Some((j, frames)) = at_q.and_then(|f| kin.jacobian_in(f).map(|j| (j, f))) {
-        (j, uses_frames.then_some(*frames))
-    } else if uses_frames {
-        kin.jacobian_frames(q)
-    } else {
-        (kin.jacobian(q), None)
-    }
 }
 
 fn inputs_finite<const N: usize, const M: usize>(input: &StepInput<N, M>) -> bool {

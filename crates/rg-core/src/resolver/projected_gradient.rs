@@ -5,13 +5,8 @@
 //! correction on (the default), `−J⁺ ẽ` with `ẽ = f(q + dq) − p^{k+1}` is added, the analogue of
 //! RG's eq 14.
 use super::pinv::{Pinv, PinvMethod};
-use super::{
-    degenerate, finish, inputs_finite, invalid, jacobian_for, Resolver, ResolverConfig, StepInput, StepOutput,
-    StepStatus,
-};
-use crate::chain::Frames;
+use super::{degenerate, finish, Resolver, ResolverConfig, Start, StepInput, StepOutput, StepStatus};
 use crate::kinematics::Kinematics;
-use crate::objective::Objective;
 
 /// The PG resolver.
 #[derive(Debug, Clone, Copy)]
@@ -43,30 +38,22 @@ impl<const N: usize, const M: usize> Resolver<N, M> for ProjectedGradient<N, M> 
     }
 
     /// One PG iteration (eq 6).
-    fn step_prepared<K, O>(
+    fn resolve<K>(
         &mut self,
         kin: &K,
-        objective: &O,
         input: &StepInput<N, M>,
-        current: &K::Target,
         next: &K::Target,
-        at_q: Option<&Frames<N>>,
+        start: &Start<N, M>,
     ) -> StepOutput<N, M>
     where
         K: Kinematics<N, M> + ?Sized,
-        O: Objective<N> + ?Sized,
     {
-        if !inputs_finite(input) {
-            return invalid(input);
-        }
         let cfg = self.config;
-        let (j, frames) = jacobian_for(kin, objective, &input.q, at_q);
-        let (h, grad) = objective.value_gradient_in(&input.q, frames.as_ref());
+        let Start { j, h, grad, dp } = *start;
         let (pinv, manip) = Pinv::try_new(&self.pinv, &j, cfg.min_abs_det);
         let Some(pinv) = pinv.filter(|_| grad.iter().all(|g| g.is_finite())) else {
             return degenerate(kin, &cfg, input, next, &j, h, manip);
         };
-        let dp = kin.target_delta(current, next);
         let g = grad * input.alpha;
         let mut dq = pinv.apply(&(dp - j * g)) + g;
         let e_tilde = kin.error(&(input.q + dq), next);

@@ -1,13 +1,8 @@
 //! The plain pseudo-inverse resolver "PS": `dq = J⁺ dp`, the minimum-norm displacement, no
 //! optimisation and no correction (the paper's comparison curve in figs 2–3).
 use super::pinv::{Pinv, PinvMethod};
-use super::{
-    degenerate, finish, inputs_finite, invalid, jacobian_for, Resolver, ResolverConfig, StepInput, StepOutput,
-    StepStatus,
-};
-use crate::chain::Frames;
+use super::{degenerate, finish, Resolver, ResolverConfig, Start, StepInput, StepOutput, StepStatus};
 use crate::kinematics::Kinematics;
-use crate::objective::Objective;
 
 /// The PS resolver. The objective is only evaluated (reported), never followed.
 #[derive(Debug, Clone, Copy)]
@@ -38,31 +33,28 @@ impl<const N: usize, const M: usize> Resolver<N, M> for PseudoInverse<N, M> {
         "ps"
     }
 
+    /// No gradient: PS does not optimise.
+    fn reads_gradient(&self) -> bool {
+        false
+    }
+
     /// `dq = J⁺ dp` (eq 6 without its null-space term).
-    fn step_prepared<K, O>(
+    fn resolve<K>(
         &mut self,
         kin: &K,
-        objective: &O,
         input: &StepInput<N, M>,
-        current: &K::Target,
         next: &K::Target,
-        at_q: Option<&Frames<N>>,
+        start: &Start<N, M>,
     ) -> StepOutput<N, M>
     where
         K: Kinematics<N, M> + ?Sized,
-        O: Objective<N> + ?Sized,
     {
-        if !inputs_finite(input) {
-            return invalid(input);
-        }
         let cfg = self.config;
-        let (j, frames) = jacobian_for(kin, objective, &input.q, at_q);
-        let h = objective.value_in(&input.q, frames.as_ref());
+        let Start { j, h, dp, .. } = *start;
         let (pinv, manip) = Pinv::try_new(&self.pinv, &j, cfg.min_abs_det);
         let Some(pinv) = pinv else {
             return degenerate(kin, &cfg, input, next, &j, h, manip);
         };
-        let dp = kin.target_delta(current, next);
         let dq = pinv.apply(&dp);
         let before = kin.error(&(input.q + dq), next).norm();
         finish(kin, &cfg, input, next, dq, before, h, manip, StepStatus::Ok)

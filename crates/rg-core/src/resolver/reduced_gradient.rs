@@ -49,16 +49,11 @@
 //! acceleration and jerk bounds are not held: a step that exceeds them is slowed as a whole by
 //! the limiter, its direction kept (see [`crate::limits::step_box`] for why).
 use super::holds::Holds;
-use super::{
-    degenerate, finish, inputs_finite, invalid, jacobian_for, Resolver, ResolverConfig, StepInput, StepOutput,
-    StepStatus,
-};
+use super::{degenerate, finish, Resolver, ResolverConfig, Start, StepInput, StepOutput, StepStatus};
 use crate::basis::{self, Basis, BasisPolicy, Selection};
-use crate::chain::Frames;
 use crate::kinematics::Kinematics;
 use crate::limits::StepBox;
 use crate::linalg::Factor;
-use crate::objective::Objective;
 use crate::snapshot::{Reader, Snapshot, SnapshotError, Words};
 use crate::{Matrix, Vector};
 
@@ -375,50 +370,43 @@ impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedG
     /// One RG iteration: basis, `J_R`, eqs 10–12, then the correction of eqs 14–15; with
     /// [`StepInput::bounds`], a step that leaves them is taken again with joints held at the
     /// bounds (see the module docs).
-    fn step_prepared<K, O>(
+    fn resolve<K>(
         &mut self,
         kin: &K,
-        objective: &O,
         input: &StepInput<N, M>,
-        current: &K::Target,
         next: &K::Target,
-        at_q: Option<&Frames<N>>,
+        start: &Start<N, M>,
     ) -> StepOutput<N, M>
     where
         K: Kinematics<N, M> + ?Sized,
-        O: Objective<N> + ?Sized,
     {
-        if !inputs_finite(input) {
-            return invalid(input);
-        }
         let cfg = self.config;
-        let (j, frames) = jacobian_for(kin, objective, &input.q, at_q);
-        let (h, grad) = objective.value_gradient_in(&input.q, frames.as_ref());
-        let dp = kin.target_delta(current, next);
+        let Start { j, h, grad, dp } = start;
+        let h = *h;
         let chosen = if grad.iter().all(|g| g.is_finite()) {
-            self.choose(&j, &dp)
+            self.choose(j, dp)
         } else {
-            Err(basis::select(&j, self.basis, cfg.basis, cfg.min_abs_det))
+            Err(basis::select(j, self.basis, cfg.basis, cfg.min_abs_det))
         };
         let had_basis = self.basis.is_some();
         // Read in place: moving the factor out of the `Result` is a ~0.5 kB copy.
         let chosen = match &chosen {
             Ok(c) => c,
             Err(sel) => {
-                let mut out = degenerate(kin, &cfg, input, next, &j, h, sel.abs_det);
+                let mut out = degenerate(kin, &cfg, input, next, j, h, sel.abs_det);
                 out.basis = Some(sel.basis);
                 out.basis_changed = sel.changed && had_basis;
                 self.basis = Some(sel.basis);
                 return out;
             }
         };
-        let mut solved = solve(kin, &cfg, chosen, &grad, &input.q, next, input.alpha, |y| *y, |y| *y);
+        let mut solved = solve(kin, &cfg, chosen, grad, &input.q, next, input.alpha, |y| *y, |y| *y);
         let (mut held, mut status, mut changed) = (0, StepStatus::Ok, chosen.changed);
         self.basis = Some(chosen.basis);
         if let Some(bounds) = &input.bounds {
             if !bounds.contains(&solved.dq) {
                 let start = self.basis;
-                (solved, held, status) = self.bounded(kin, &j, &grad, &dp, input, next, bounds, solved, &chosen.j_r);
+                (solved, held, status) = self.bounded(kin, j, grad, dp, input, next, bounds, solved, &chosen.j_r);
                 changed |= self.basis != start;
             }
         }

@@ -11,7 +11,7 @@ use rg_config::model::{Model, ModelVisitor};
 use rg_core::kinematics::Kinematics;
 use rg_core::objective::Objective;
 use rg_core::planar::Planar;
-use rg_core::resolver::{StepInput, StepStatus};
+use rg_core::resolver::{Resolver, StepInput, StepStatus};
 use rg_core::Vector;
 use serde::Serialize;
 
@@ -113,7 +113,7 @@ impl ModelVisitor for Offline<'_> {
     fn visit<K, O, const N: usize, const M: usize, const R: usize>(self, model: Model<K, O, N, M>) -> Run
     where
         K: Kinematics<N, M> + Copy + core::fmt::Debug + Send + 'static,
-        O: Objective<N> + Copy + core::fmt::Debug + Send + 'static,
+        O: Objective<N, K::Data> + Copy + core::fmt::Debug + Send + 'static,
     {
         run_model::<K, O, N, M, R>(self.sc, self.method, &model)
     }
@@ -126,7 +126,7 @@ fn run_model<K, O, const N: usize, const M: usize, const R: usize>(
 ) -> Run
 where
     K: Kinematics<N, M>,
-    O: Objective<N>,
+    O: Objective<N, K::Data>,
 {
     let (kin, h) = (&model.kinematics, &model.objective);
     let mut resolver = model.resolver::<R>(method);
@@ -137,6 +137,7 @@ where
     let mut basis_changes = 0;
     let mut degenerate_steps = 0;
     let mut last_basis = String::new();
+    let mut data = K::Data::default();
     for k in 0..sc.samples {
         let p_k = target(k);
         let (task_error, orientation_error) = model.split_error(&kin.error(&q, &kin.target(&p_k)));
@@ -145,14 +146,14 @@ where
             q: q.as_slice().to_vec(),
             theta: model.bounds.coordinates.limited(&q).as_slice().to_vec(),
             p: kin.task(&q).as_slice().to_vec(),
-            h: h.value(&q),
+            h: h.value(&q, &kin.data_at(&q)),
             basis: String::new(),
             task_error,
             orientation_error,
         };
         if k + 1 < sc.samples {
             let input = StepInput { q, p_current: p_k, p_next: target(k + 1), alpha: sc.alpha, bounds: None };
-            let out = resolver.step(kin, h, &input);
+            let out = resolver.step(kin, &mut data, h, &input);
             if let Some(b) = out.basis {
                 last_basis = b.to_string();
             }
