@@ -3,7 +3,7 @@
 //! optional tool and per-joint limit overrides. Loaded once, at start-up, into a [`ChainModel`]
 //! whose joint count is known at run time; [`ChainModel::chain`] gives the const-sized
 //! `rg_core::chain::Chain<N>` the cycle runs.
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use rg_core::chain::{Chain, JointLimits, Transform};
 use serde::Deserialize;
@@ -104,25 +104,25 @@ impl ChainModel {
     }
 
     /// Put `tool` after the model's end frame.
-    pub fn set_tool(&mut self, tool: &ToolSpec) -> Result<(), String> {
+    pub fn set_tool(&mut self, tool: &ToolSpec) -> Result<(), RobotError> {
         if tool.xyz.iter().chain(&tool.rpy).any(|v| !v.is_finite()) {
-            return Err("xyz and rpy must be finite".into());
+            return Err(RobotError::ToolNotFinite);
         }
         self.tool = self.tool.then(&Transform::from_xyz_rpy(tool.xyz, tool.rpy));
         Ok(())
     }
 
     /// Apply per-joint overrides; the error names the key.
-    pub fn override_limits(&mut self, o: &JointLimitOverrides) -> Result<(), (&'static str, String)> {
+    pub fn override_limits(&mut self, o: &JointLimitOverrides) -> Result<(), RobotError> {
         let n = self.joints();
-        let check = |key: &'static str, v: &Option<Vec<f64>>, positive: bool| -> Result<(), (&'static str, String)> {
+        let check = |key: &'static str, v: &Option<Vec<f64>>, positive: bool| -> Result<(), RobotError> {
             let Some(v) = v else { return Ok(()) };
             if v.len() != n {
-                return Err((key, format!("has {} entries; the robot has {n} joints", v.len())));
+                return Err(RobotError::LimitCount { key, found: v.len(), joints: n });
             }
             if let Some(i) = v.iter().position(|x| x.is_nan() || (positive && !(x.is_finite() && *x > 0.0))) {
-                let what = if positive { "finite and > 0" } else { "a number" };
-                return Err((key, format!("joint {}: {} must be {what}", i + 1, v[i])));
+                let allowed = if positive { "finite and > 0" } else { "a number" };
+                return Err(RobotError::LimitValue { key, joint: i + 1, value: v[i], allowed });
             }
             Ok(())
         };
@@ -143,10 +143,7 @@ impl ChainModel {
                 l.velocity = v[i];
             }
             if l.lower.is_nan() || l.upper.is_nan() || l.lower >= l.upper {
-                return Err((
-                    "joint_limits",
-                    format!("joint {}: lower {} must be < upper {}", i + 1, l.lower, l.upper),
-                ));
+                return Err(RobotError::LimitRange { joint: i + 1, lower: l.lower, upper: l.upper });
             }
         }
         if let Some(a) = &o.acceleration {
@@ -159,11 +156,116 @@ impl ChainModel {
     }
 }
 
+/// Why a robot could not be loaded or configured. Each names the scenario key it is about
+/// ([`RobotError::key`]); its text says what is allowed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RobotError {
+    /// `tip` was given for a built-in robot.
+    #[error("is for URDF robots; {robot:?} is built in")]
+    TipOfBuiltIn {
+        /// The robot named.
+        robot: String,
+    },
+    /// `robot` is neither built in nor a `.urdf` path.
+    #[error("is {robot:?}; allowed: \"panda\", \"iiwa14\", or a path to a .urdf file")]
+    Unknown {
+        /// The robot named.
+        robot: String,
+    },
+    /// The URDF file cannot be read.
+    #[error("URDF {} cannot be read: {reason}", file.display())]
+    Unreadable {
+        /// The file.
+        file: PathBuf,
+        /// The system's reason.
+        reason: String,
+    },
+    /// The URDF has no link `tip` below its root.
+    #[error("link {tip:?} is not in {} (below its root)", file.display())]
+    NoSuchTip {
+        /// The file.
+        file: PathBuf,
+        /// The link named.
+        tip: String,
+    },
+    /// The URDF's chain has a joint count this build does not run.
+    #[error(
+        "{}: the chain has {found} moving joints ({names:?}); this build runs chains of {CHAIN_JOINTS} joints (planar arms of 3 to 6)",
+        file.display()
+    )]
+    JointCount {
+        /// The file.
+        file: PathBuf,
+        /// Its moving joints.
+        found: usize,
+        /// Their names.
+        names: Vec<String>,
+    },
+    /// The URDF is not a chain this loader takes.
+    #[error("{}: {reason}", file.display())]
+    Urdf {
+        /// The file.
+        file: PathBuf,
+        /// The loader's reason.
+        reason: String,
+    },
+    /// `tool.xyz` or `tool.rpy` has a value that is not finite.
+    #[error("xyz and rpy must be finite")]
+    ToolNotFinite,
+    /// A per-joint override has the wrong number of entries.
+    #[error("has {found} entries; the robot has {joints} joints")]
+    LimitCount {
+        /// The override's key, e.g. `joint_limits.lower`.
+        key: &'static str,
+        /// Its entries.
+        found: usize,
+        /// The robot's joints.
+        joints: usize,
+    },
+    /// A per-joint override has a value outside what is allowed.
+    #[error("joint {joint}: {value} must be {allowed}")]
+    LimitValue {
+        /// The override's key.
+        key: &'static str,
+        /// The joint, from 1.
+        joint: usize,
+        /// Its value.
+        value: f64,
+        /// What is allowed.
+        allowed: &'static str,
+    },
+    /// A joint's limits, overrides applied, are not an interval.
+    #[error("joint {joint}: lower {lower} must be < upper {upper}")]
+    LimitRange {
+        /// The joint, from 1.
+        joint: usize,
+        /// Its lower limit.
+        lower: f64,
+        /// Its upper limit.
+        upper: f64,
+    },
+}
+
+impl RobotError {
+    /// The scenario key the error is about.
+    pub fn key(&self) -> &'static str {
+        match self {
+            RobotError::TipOfBuiltIn { .. } | RobotError::NoSuchTip { .. } => "tip",
+            RobotError::Unknown { .. }
+            | RobotError::Unreadable { .. }
+            | RobotError::JointCount { .. }
+            | RobotError::Urdf { .. } => "robot",
+            RobotError::ToolNotFinite => "tool",
+            RobotError::LimitCount { key, .. } | RobotError::LimitValue { key, .. } => key,
+            RobotError::LimitRange { .. } => "joint_limits",
+        }
+    }
+}
+
 /// Load `robot` (`panda`, `iiwa14`, or a `.urdf` path relative to `dir`) with the URDF's `tip`.
-/// The error names the scenario key and says what is allowed.
-pub fn load(robot: &str, tip: Option<&str>, dir: &Path) -> Result<ChainModel, (&'static str, String)> {
+pub fn load(robot: &str, tip: Option<&str>, dir: &Path) -> Result<ChainModel, RobotError> {
     if tip.is_some() && !robot.ends_with(".urdf") {
-        return Err(("tip", format!("is for URDF robots; {robot:?} is built in")));
+        return Err(RobotError::TipOfBuiltIn { robot: robot.into() });
     }
     match robot {
         "panda" => {
@@ -177,25 +279,51 @@ pub fn load(robot: &str, tip: Option<&str>, dir: &Path) -> Result<ChainModel, (&
         _ => {}
     }
     if !robot.ends_with(".urdf") {
-        return Err(("robot", format!("is {robot:?}; allowed: \"panda\", \"iiwa14\", or a path to a .urdf file")));
+        return Err(RobotError::Unknown { robot: robot.into() });
     }
     let file = dir.join(robot);
     let text = std::fs::read_to_string(&file)
-        .map_err(|e| ("robot", format!("URDF {} cannot be read: {e}", file.display())))?;
+        .map_err(|e| RobotError::Unreadable { file: file.clone(), reason: e.to_string() })?;
     use rg_core::urdf::UrdfError;
     match rg_core::urdf::chain_from_urdf::<CHAIN_JOINTS>(&text, tip) {
         Ok(chain) => {
             let name = file.file_name().map_or(robot.into(), |n| n.to_string_lossy().into_owned());
             Ok(ChainModel::of(&name, &chain, None, None))
         }
-        Err(UrdfError::NoSuchTip(t)) => Err(("tip", format!("link {t:?} is not in {} (below its root)", file.display()))),
-        Err(UrdfError::JointCount { found, names, .. }) => Err((
-            "robot",
-            format!(
-                "{}: the chain has {found} moving joints ({names:?}); this build runs chains of {CHAIN_JOINTS} joints (planar arms of 3 to 6)",
-                file.display()
-            ),
-        )),
-        Err(e) => Err(("robot", format!("{}: {e}", file.display()))),
+        Err(UrdfError::NoSuchTip(tip)) => Err(RobotError::NoSuchTip { file, tip }),
+        Err(UrdfError::JointCount { found, names, .. }) => Err(RobotError::JointCount { file, found, names }),
+        Err(e) => Err(RobotError::Urdf { file, reason: e.to_string() }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each refusal names its key and keeps the text the configs' users see.
+    #[test]
+    fn refusals_name_their_key() {
+        let dir = Path::new(".");
+        let err = |r: Result<ChainModel, RobotError>| r.expect_err("refused");
+        let e = err(load("kuka", None, dir));
+        assert_eq!(
+            (e.key(), e.to_string()),
+            ("robot", r#"is "kuka"; allowed: "panda", "iiwa14", or a path to a .urdf file"#.into())
+        );
+        let e = err(load("panda", Some("hand"), dir));
+        assert_eq!((e.key(), e.to_string()), ("tip", r#"is for URDF robots; "panda" is built in"#.into()));
+        let e = err(load("missing.urdf", None, dir));
+        assert_eq!(e.key(), "robot");
+        assert!(e.to_string().starts_with("URDF ./missing.urdf cannot be read: "), "{e}");
+        let mut panda = load("panda", None, dir).expect("built in");
+        let tool = ToolSpec { xyz: [0.0, 0.0, f64::NAN], rpy: [0.0; 3] };
+        assert_eq!(panda.set_tool(&tool).map_err(|e| e.key()), Err("tool"));
+        let short = JointLimitOverrides { lower: Some(vec![-1.0]), ..Default::default() };
+        let e = panda.override_limits(&short).expect_err("one entry for seven joints");
+        assert_eq!((e.key(), e.to_string()), ("joint_limits.lower", "has 1 entries; the robot has 7 joints".into()));
+        let crossed =
+            JointLimitOverrides { lower: Some(vec![3.0; 7]), upper: Some(vec![2.0; 7]), ..Default::default() };
+        let e = panda.override_limits(&crossed).expect_err("lower above upper");
+        assert_eq!((e.key(), e.to_string()), ("joint_limits", "joint 1: lower 3 must be < upper 2".into()));
     }
 }

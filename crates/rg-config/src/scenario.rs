@@ -596,12 +596,12 @@ fn chain(f: &File, path: &Path) -> Result<ChainArm, ConfigError> {
     )?;
     let name = f.robot.as_deref().unwrap_or_default();
     let dir = path.parent().unwrap_or(Path::new("."));
-    let mut model = robot::load(name, f.tip.as_deref(), dir).map_err(|(key, message)| bad(key, message))?;
+    let mut model = robot::load(name, f.tip.as_deref(), dir).map_err(|e| bad(e.key(), e.to_string()))?;
     if let Some(tool) = &f.tool {
-        model.set_tool(tool).map_err(|message| bad("tool", message))?;
+        model.set_tool(tool).map_err(|e| bad(e.key(), e.to_string()))?;
     }
     if let Some(o) = &f.joint_limits {
-        model.override_limits(o).map_err(|(key, message)| bad(key, message))?;
+        model.override_limits(o).map_err(|e| bad(e.key(), e.to_string()))?;
     }
     let n = model.joints();
     let task = f.task.ok_or_else(|| bad("task", "missing: pose or position".into()))?;
