@@ -1,0 +1,27 @@
+//! Everything a run received, in arrival order.
+use rg_ipc::{ControllerTelemetry, JointReference, JointState};
+
+use super::PathClock;
+
+/// Everything received during a run.
+#[derive(Debug, Default)]
+pub struct Recording {
+    /// References with their receive time, in arrival order.
+    pub references: Vec<(JointReference, u64)>,
+    /// Joint states.
+    pub states: Vec<JointState>,
+    /// Telemetry.
+    pub telemetry: Vec<ControllerTelemetry>,
+    /// Setpoints sent.
+    pub setpoints_sent: u64,
+    /// Per setpoint sent, its `stamp_ns` and when it was really handed to iceoryx2 (a streamed
+    /// setpoint is stamped with its nominal time and sent once the harness woke, later).
+    pub sent_ns: Vec<(u64, u64)>,
+    /// When the first of them was sent (CLOCK_MONOTONIC ns; 0: none): references answering an
+    /// earlier setpoint (another harness's, before an attach) are not this run's.
+    pub first_setpoint_ns: u64,
+    /// Setpoint periods the harness itself skipped (it was late by more than a period).
+    pub setpoint_periods_skipped: u64,
+    /// The streamed path's clock (`None` in lock step).
+    pub path_clock: Option<PathClock>,
+}
