@@ -165,7 +165,7 @@ where
     // wrap and snapshot hundreds of times, and a latched fault or a request hands a box over.
     let record_dir = common::temp_dir(&format!("alloc-{tag}")).join("recordings");
     let _ = std::fs::remove_dir_all(&record_dir);
-    let origin = rg_cycle::recording::Origin { instance: tag.into(), ..Default::default() };
+    let origin = rg_cycle::recording::Provenance { instance: tag.into(), ..Default::default() };
     let target = Target { dir: record_dir.clone(), origin, shape: (N, M) };
     let recorder = Recorder::start(2000, target).expect("recorder");
     let mut runner =

@@ -30,7 +30,7 @@ use rg_controller::runner::{ControllerPorts, FirstState, Pass, Runner};
 use rg_core::kinematics::Kinematics;
 use rg_core::objective::Objective;
 use rg_cycle::cycle::{Controller, Settings};
-use rg_cycle::recording::Origin;
+use rg_cycle::recording::Provenance;
 use rg_ipc::ports::{self, Services};
 use rg_ipc::ServiceNames;
 use rg_rt::alloc_counter::CountingAllocator;
@@ -197,7 +197,7 @@ fn start_recorder(
         return Ok(None);
     }
     let config_path = std::fs::canonicalize(&cfg.path).unwrap_or_else(|_| cfg.path.clone());
-    let origin = Origin {
+    let origin = Provenance {
         config_text: cfg.text.clone(),
         config_path: config_path.display().to_string(),
         instance: names.instance().to_string(),

@@ -28,7 +28,7 @@ use heapless::spsc::{Consumer, Producer, Queue};
 use rg_core::kinematics::Kinematics;
 use rg_core::objective::Objective;
 use rg_cycle::cycle::Controller;
-use rg_cycle::recording::{reason, BlackBox, Origin};
+use rg_cycle::recording::{reason, BlackBox, Provenance};
 use rg_ipc::messages::fault;
 use rg_ipc::{JointReference, JointState, Setpoint};
 use rg_rt::clock::monotonic_ns;
@@ -53,8 +53,8 @@ type ReturnQueue = Queue<Box<BlackBox>, 4>;
 pub struct Target {
     /// The directory.
     pub dir: PathBuf,
-    /// Configuration and instance (see [`Origin`]).
-    pub origin: Origin,
+    /// Configuration and instance (see [`Provenance`]).
+    pub origin: Provenance,
     /// The controller's `(N, M)`.
     pub shape: (usize, usize),
 }

@@ -146,7 +146,7 @@ pub struct Header {
 
 /// Where a recording came from: what a replay needs to build the same controller.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
-pub struct Origin {
+pub struct Provenance {
     /// The system configuration file, as the controller loaded it (absolute).
     pub config_path: String,
     /// Its text then (a replay refuses a file that changed since).
@@ -335,7 +335,7 @@ impl BlackBox {
         reason: u32,
         fault: u32,
         written_ns: u64,
-        origin: &Origin,
+        origin: &Provenance,
     ) -> Result<Window, RecordingError> {
         let window = self.window().ok_or(RecordingError::NoWindow)?;
         let slot = &self.slots[window.slot];
@@ -383,7 +383,7 @@ pub struct Recording {
     /// Its header.
     pub header: Header,
     /// Where it came from.
-    pub origin: Origin,
+    pub origin: Provenance,
     /// The controller's state before the first cycle.
     pub snapshot: Vec<u64>,
     /// The cycles, oldest first.
@@ -425,7 +425,7 @@ impl Recording {
             bytes.truncate(len);
             String::from_utf8(bytes).map_err(|_| RecordingError::Format("text not UTF-8"))
         };
-        let origin = Origin {
+        let origin = Provenance {
             config_path: text(header.config_path_len)?,
             config_text: text(header.config_text_len)?,
             instance: text(header.instance_len)?,
@@ -572,7 +572,8 @@ mod tests {
         run(&mut c, &mut bb, 1234);
         let w = bb.window().expect("window");
         assert_eq!(w.cycles, (900, 1234), "the oldest snapshot still whole: segments of 100");
-        let origin = Origin { config_path: "/x/fig2.toml".into(), config_text: "a = 1\n".into(), instance: "i".into() };
+        let origin =
+            Provenance { config_path: "/x/fig2.toml".into(), config_text: "a = 1\n".into(), instance: "i".into() };
         let mut bytes = Vec::new();
         bb.write(&mut bytes, (4, 2), reason::REQUEST, 0, 5, &origin).expect("write");
         let rec = Recording::read(&mut &bytes[..]).expect("read");
@@ -590,7 +591,7 @@ mod tests {
         let mut bb = BlackBox::new(400);
         run(&mut c, &mut bb, 500);
         let mut bytes = Vec::new();
-        bb.write(&mut bytes, (4, 2), reason::SHUTDOWN, 0, 5, &Origin::default()).expect("write");
+        bb.write(&mut bytes, (4, 2), reason::SHUTDOWN, 0, 5, &Provenance::default()).expect("write");
         let mut rec = Recording::read(&mut &bytes[..]).expect("read");
         rec.entries[10].reference.q_ref[2] = f64::from_bits(rec.entries[10].reference.q_ref[2].to_bits() ^ 1);
         let out = replay(&mut controller(), &rec).expect("replay");
@@ -609,7 +610,8 @@ mod tests {
         let mut c = controller();
         let mut bb = BlackBox::new(400);
         run(&mut c, &mut bb, 300);
-        let origin = Origin { config_path: "/x/fig2.toml".into(), config_text: "a = 1\n".into(), instance: "i".into() };
+        let origin =
+            Provenance { config_path: "/x/fig2.toml".into(), config_text: "a = 1\n".into(), instance: "i".into() };
         let mut bytes = Vec::new();
         bb.write(&mut bytes, (4, 2), reason::REQUEST, 0, 5, &origin).expect("write");
         let field = |name: &str| {
@@ -652,7 +654,7 @@ mod tests {
         assert_eq!(bb.window(), None);
         let mut out = Vec::new();
         assert!(matches!(
-            bb.write(&mut out, (4, 2), reason::FAULT, 1, 0, &Origin::default()),
+            bb.write(&mut out, (4, 2), reason::FAULT, 1, 0, &Provenance::default()),
             Err(RecordingError::NoWindow)
         ));
         bb.clear();

@@ -26,14 +26,14 @@ use rg_ipc::JointReference;
 use rg_rt::stats::{LatencyHistogram, Percentiles};
 use serde::Serialize;
 
-use crate::live::{self, Recording};
+use crate::live::{self, MessageLog};
 
 /// One answered setpoint: `(stamp_ns, sent_ns, reference, received_ns)`.
 pub type Trip = (u64, u64, JointReference, u64);
 
 /// A run's first answers to each setpoint ([`live::first_answers`]) as trips, each setpoint's
-/// send time looked up by its stamp in [`Recording::sent_ns`].
-pub fn trips_of_run(rec: &Recording) -> Vec<Trip> {
+/// send time looked up by its stamp in [`MessageLog::sent_ns`].
+pub fn trips_of_run(rec: &MessageLog) -> Vec<Trip> {
     let sent: BTreeMap<u64, u64> = rec.sent_ns.iter().copied().collect();
     live::first_answers(rec)
         .filter_map(|(r, received)| sent.get(&r.setpoint_stamp_ns).map(|&s| (r.setpoint_stamp_ns, s, *r, *received)))
@@ -161,11 +161,11 @@ mod tests {
             ..JointReference::default()
         };
         let p50s = |inputs_ns| {
-            let rec = Recording {
+            let rec = MessageLog {
                 sent_ns: vec![(1_000, 1_100)],
                 references: vec![(r(1, 1_000, inputs_ns), 2_400), (r(2, 1_000, inputs_ns), 9_999)],
                 first_setpoint_ns: 1_000,
-                ..Recording::default()
+                ..MessageLog::default()
             };
             let p = Hops::of_trips(&trips_of_run(&rec)).percentiles();
             assert_eq!(p.round_trip.count, 1);

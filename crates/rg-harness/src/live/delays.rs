@@ -2,9 +2,9 @@
 
 /// Uniform random send delays for `--stream-jitter-us` (splitmix64: reproducible per start
 /// time, and not worth a dependency).
-pub(crate) struct Jitter(u64);
+pub(crate) struct SendDelays(u64);
 
-impl Jitter {
+impl SendDelays {
     pub(crate) fn new(seed: u64) -> Self {
         Self(seed)
     }

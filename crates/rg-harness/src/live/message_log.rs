@@ -5,7 +5,7 @@ use super::PathClock;
 
 /// Everything received during a run.
 #[derive(Debug, Default)]
-pub struct Recording {
+pub struct MessageLog {
     /// References with their receive time, in arrival order.
     pub references: Vec<(JointReference, u64)>,
     /// Joint states.

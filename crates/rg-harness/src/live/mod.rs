@@ -45,8 +45,8 @@ mod path_clock;
 mod report;
 pub use children::Granted;
 use children::{bin_dir, Guard};
-use delays::Jitter;
-pub use message_log::Recording;
+use delays::SendDelays;
+pub use message_log::MessageLog;
 pub use options::{LiveOptions, StreamOptions};
 use own_ports::Ports;
 pub use path_clock::{sample_index, PathClock};
@@ -63,7 +63,7 @@ pub struct Finished {
     /// The report (also written to `opts.out`).
     pub report: LiveReport,
     /// Every message received.
-    pub recording: Recording,
+    pub recording: MessageLog,
     /// The configuration as run.
     pub config: SystemConfig,
     /// What the controller process was granted (`None` with `--attach`).
@@ -121,7 +121,7 @@ pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
 
     // Ready: the controller subscribed to setpoints and publishes references; the plant publishes states.
     let ready_by = Instant::now() + Duration::from_secs(20);
-    let mut rec = Recording::default();
+    let mut rec = MessageLog::default();
     loop {
         let sp = p.services.setpoint.dynamic_config();
         let rf = p.services.reference.dynamic_config();
@@ -204,7 +204,7 @@ fn stream(
     cfg: &SystemConfig,
     opts: &StreamOptions,
     p: &Ports,
-    rec: &mut Recording,
+    rec: &mut MessageLog,
     children: &mut [&mut Guard],
     schedule: &inject::Schedule,
 ) -> anyhow::Result<()> {
@@ -268,7 +268,7 @@ fn stream(
     let mid_leg = h.passes.is_none() && (end_s / leg_s - (end_s / leg_s).round()).abs() > 1e-9;
     let clock = PathClock { t0_ns: t0, leg_s, end_s, ramp_s: if mid_leg { (end_s / 4.0).min(0.5) } else { 0.0 } };
     rec.path_clock = Some(clock);
-    let mut jitter = Jitter::new(t0);
+    let mut jitter = SendDelays::new(t0);
     let mut deferred: Vec<Setpoint> = Vec::new();
     let mut second_seq = 0;
     let mut nominal = t0 + period_ns;

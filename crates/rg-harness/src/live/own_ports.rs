@@ -7,7 +7,7 @@ use rg_ipc::ports::{self, Services};
 use rg_ipc::{ControllerTelemetry, JointReference, JointState, Setpoint};
 use rg_rt::clock::monotonic_ns;
 
-use super::Recording;
+use super::MessageLog;
 
 pub(crate) struct Ports {
     pub(crate) services: Services,
@@ -23,7 +23,7 @@ pub(crate) struct Ports {
 
 impl Ports {
     /// Wait up to `timeout` for a reference event, then take everything that arrived.
-    pub(crate) fn drain(&self, rec: &mut Recording, timeout: Duration) {
+    pub(crate) fn drain(&self, rec: &mut MessageLog, timeout: Duration) {
         // Precise to µs (iceoryx2 0.9.3's `timed_wait_all` overslept by milliseconds here, which
         // delayed every setpoint of a triggered run, where no reference comes between two).
         ports::wait_for_event(&self.reference_ready, timeout);
@@ -38,7 +38,7 @@ impl Ports {
         }
     }
 
-    pub(crate) fn send_setpoint(&self, rec: &mut Recording, seq: u64, target: &[f64]) -> anyhow::Result<()> {
+    pub(crate) fn send_setpoint(&self, rec: &mut MessageLog, seq: u64, target: &[f64]) -> anyhow::Result<()> {
         self.send_raw(rec, Setpoint::new(seq, monotonic_ns(), target))
     }
 
@@ -50,7 +50,7 @@ impl Ports {
         Ok(())
     }
 
-    pub(crate) fn send_raw(&self, rec: &mut Recording, sp: Setpoint) -> anyhow::Result<()> {
+    pub(crate) fn send_raw(&self, rec: &mut MessageLog, sp: Setpoint) -> anyhow::Result<()> {
         if rec.first_setpoint_ns == 0 {
             rec.first_setpoint_ns = sp.stamp_ns;
         }

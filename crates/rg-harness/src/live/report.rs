@@ -21,7 +21,7 @@ use rg_ipc::JointReference;
 use rg_rt::stats::{LatencyHistogram, Percentiles};
 use serde::Serialize;
 
-use super::Recording;
+use super::MessageLog;
 use crate::paper::{Run, Sample};
 
 /// Latency percentiles as reported (ns).
@@ -260,7 +260,7 @@ pub struct Histograms {
 /// reference does when its setpoint's stamp is later than the last one answered and not before
 /// this run's first (stamps, unlike `seq`, keep increasing across harnesses: a second harness
 /// restarts its `seq` at 1); the final `SHUTDOWN` reference answers nothing.
-pub fn first_answers(rec: &Recording) -> impl Iterator<Item = &(JointReference, u64)> {
+pub fn first_answers(rec: &MessageLog) -> impl Iterator<Item = &(JointReference, u64)> {
     let mut last_answered = rec.first_setpoint_ns.saturating_sub(1);
     rec.references.iter().filter(move |(r, _)| {
         let new = r.status & status::SHUTDOWN == 0 && r.setpoint_seq > 0 && r.setpoint_stamp_ns > last_answered;
@@ -272,7 +272,7 @@ pub fn first_answers(rec: &Recording) -> impl Iterator<Item = &(JointReference, 
 }
 
 /// [`Histograms`] of `rec`.
-pub fn histograms(cfg: &SystemConfig, rec: &Recording) -> Histograms {
+pub fn histograms(cfg: &SystemConfig, rec: &MessageLog) -> Histograms {
     let mut h = Histograms {
         end_to_end: LatencyHistogram::new(),
         setpoint_age: LatencyHistogram::new(),
@@ -324,7 +324,7 @@ pub fn histograms(cfg: &SystemConfig, rec: &Recording) -> Histograms {
 /// Build the report from a recording.
 pub fn build(
     cfg: &SystemConfig,
-    rec: &Recording,
+    rec: &MessageLog,
     duration_s: f64,
     controller_exit: Option<i32>,
     plant_exit: Option<i32>,
@@ -548,7 +548,7 @@ pub fn build(
 fn path_tracking(
     cfg: &SystemConfig,
     model: &dyn rg_config::model::Evaluate,
-    rec: &Recording,
+    rec: &MessageLog,
     regular: &[(JointReference, u64)],
 ) -> Option<PathTracking> {
     let clock = rec.path_clock?;
@@ -582,7 +582,7 @@ fn path_tracking(
 /// regular reference (`k` = its `seq`; the braking holds after the stream's end, which are not
 /// steps of the scheme, left out). As offline, row k's basis is the one of the step *leaving*
 /// sample k, i.e. the basis reported with reference k + 1 (the last row repeats it).
-pub fn samples(cfg: &SystemConfig, rec: &Recording) -> anyhow::Result<Vec<Sample>> {
+pub fn samples(cfg: &SystemConfig, rec: &MessageLog) -> anyhow::Result<Vec<Sample>> {
     let sc = &cfg.scenario;
     let model = sc.evaluator()?;
     let n = sc.joints();
@@ -618,7 +618,7 @@ pub fn samples(cfg: &SystemConfig, rec: &Recording) -> anyhow::Result<Vec<Sample
 /// Write `report.json`, `trajectory.csv` (the offline runner's columns, [`samples`]) and the
 /// offline runner's figures of the recording (`joints.png`, `objective.png`, `task_error.png`,
 /// and `arm.png` for the planar arm) into `out`.
-pub fn write(report: &LiveReport, cfg: &SystemConfig, rec: &Recording, out: &Path) -> anyhow::Result<()> {
+pub fn write(report: &LiveReport, cfg: &SystemConfig, rec: &MessageLog, out: &Path) -> anyhow::Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let json = serde_json::to_string_pretty(report)?;
     std::fs::write(out.join("report.json"), json + "\n")
@@ -741,7 +741,7 @@ mod tests {
     }
 
     /// References `seq` 1..=len at the start posture moved by `offset(k)` (per joint).
-    fn stream(cfg: &SystemConfig, len: u64, offset: impl Fn(u64) -> [f64; 4]) -> Recording {
+    fn stream(cfg: &SystemConfig, len: u64, offset: impl Fn(u64) -> [f64; 4]) -> MessageLog {
         let start = cfg.scenario.start_rad();
         let references = (1..=len)
             .map(|k| {
@@ -753,10 +753,10 @@ mod tests {
                 (r, k * 1_000_000)
             })
             .collect();
-        Recording { references, ..Recording::default() }
+        MessageLog { references, ..MessageLog::default() }
     }
 
-    fn report(rec: &Recording) -> LiveReport {
+    fn report(rec: &MessageLog) -> LiveReport {
         build(&config(), rec, 1.0, Some(0), Some(0))
     }
 
