@@ -253,208 +253,285 @@ fn intervals_csv(series: &[(u64, i64)]) -> String {
     s
 }
 
-/// Run the whole suite and write its report into `opts.out`.
+/// Run the whole suite and write its report into `opts.out`: the phases of the module docs,
+/// one after the other, then the summary files.
 pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
+    check_options(opts)?;
+    let base = rg_config::SystemConfig::load(&opts.config)?;
+    std::fs::create_dir_all(&opts.out).with_context(|| format!("creating {}", opts.out.display()))?;
+    let machine = machine::Machine::probe();
+    let mut suite = Suite { opts, base: &base, files: Vec::new(), curves: Vec::new(), compute_by_job: Vec::new() };
+    let fixed = suite.fixed_rate()?;
+    suite.compare()?;
+    let triggered = suite.triggered()?;
+    suite.summarise(machine, fixed, triggered)
+}
+
+fn check_options(opts: &BenchOptions) -> anyhow::Result<()> {
     if !(opts.duration_s.is_finite() && opts.duration_s > 0.0) {
         bail!("--duration must be > 0 s, got {}", opts.duration_s);
     }
     if opts.rates_hz.iter().any(|r| !(r.is_finite() && *r > 0.0 && *r <= rg_config::system::MAX_RATE_HZ)) {
         bail!("--rate must be > 0 and ≤ {} Hz", rg_config::system::MAX_RATE_HZ);
     }
-    let base = rg_config::SystemConfig::load(&opts.config)?;
-    std::fs::create_dir_all(&opts.out).with_context(|| format!("creating {}", opts.out.display()))?;
-    let out = &opts.out;
-    let mut files = Vec::new();
-    let machine = machine::Machine::probe();
-    let c = &base.controller;
-    let d = toml::Value::Float(opts.duration_s);
-    let live_opts = |config: PathBuf, dir: &str, instance: String| live::LiveOptions {
-        config,
-        out: out.join(dir),
-        duration_s: Some(opts.duration_s),
-        instance: Some(instance),
-        bin_dir: opts.bin_dir.clone(),
-        attach: false,
-        remote: false,
-        inject: None,
-        stream: live::StreamOptions::default(),
-    };
+    Ok(())
+}
 
-    let mut fixed = Vec::new();
-    let mut granted = None;
-    let mut series_1st = Vec::new();
-    let mut probe_series_1st = Vec::new();
-    let mut curves: Vec<(String, LatencyHistogram)> = Vec::new();
-    let mut compute_by_job = Vec::new();
-    let shape =
-        |cfg: &rg_config::SystemConfig| format!("N = {}, M = {}", cfg.scenario.joints(), cfg.scenario.task_dim());
-    for (i, &rate) in opts.rates_hz.iter().enumerate() {
-        let name = format!("fixed_{rate:.0}hz");
-        eprintln!("rg-harness bench: phase {name} ({:.0} s) …", opts.duration_s);
-        let cfg = phase_config(&opts.config, out, &name, &fixed_rate(rate, &d))?;
-        let probe = probe::Probe::start(rate, c.cpu, c.fifo_priority, c.lock_memory, opts.duration_s);
-        let finished = live::run_recorded(&live_opts(cfg, &name, format!("{}_{name}", opts.instance)))?;
-        let floor = probe.finish();
-        let m = live::histograms(&finished.config, &finished.recording);
-        for (q, h) in [
-            ("wakeup", &m.wakeup),
-            ("os_floor_wakeup", &floor.wakeup),
-            ("period_error", &m.period_error),
-            ("compute", &m.compute),
-            ("setpoint_age", &m.setpoint_age),
-            ("hop_to_plant", &m.reference_to_plant),
-            ("end_to_end", &m.end_to_end),
-        ] {
-            write_hgrm(out, &name, &mut files, q, h)?;
-        }
-        let rep = &finished.report;
-        compute_by_job.push(ComputeRow {
-            scenario: rep.scenario.clone(),
-            shape: shape(&finished.config),
-            rate_hz: rate,
-            cycles: rep.cycles,
-            compute: m.compute.percentiles(),
-        });
-        let total = rep.cycles + rep.overruns;
-        let probe_total = floor.series.len() as u64 + floor.overruns;
-        fixed.push(FixedRate {
-            rate_hz: rate,
-            cycles: rep.cycles,
-            overruns: rep.overruns,
-            overrun_percent: if total == 0 { 0.0 } else { 100.0 * rep.overruns as f64 / total as f64 },
-            os_floor_overrun_percent: if probe_total == 0 {
-                0.0
-            } else {
-                100.0 * floor.overruns as f64 / probe_total as f64
-            },
-            wakeup: m.wakeup.percentiles(),
-            os_floor_wakeup: floor.wakeup.percentiles(),
-            wakeup_p99_vs_floor: ratio(m.wakeup.percentiles().p99, floor.wakeup.percentiles().p99),
-            period_error: m.period_error.percentiles(),
-            compute: m.compute.percentiles(),
-            setpoint_age: m.setpoint_age.percentiles(),
-            hop_to_plant: m.reference_to_plant.percentiles(),
-            end_to_end: m.end_to_end.percentiles(),
-        });
-        curves.push((format!("controller wake-up {rate:.0} Hz"), m.wakeup));
-        curves.push((format!("OS floor {rate:.0} Hz"), floor.wakeup));
-        if i == 0 {
-            granted = finished.granted;
-            let mut t: Vec<_> =
-                finished.recording.telemetry.iter().filter(|t| t.status & status::SHUTDOWN == 0).collect();
-            t.sort_by_key(|t| t.cycle);
-            series_1st = t.iter().map(|t| (t.cycle_start_ns, t.wakeup_lateness_ns)).collect();
-            probe_series_1st = floor.series;
+/// A bench run in progress: what every phase adds to.
+struct Suite<'a> {
+    opts: &'a BenchOptions,
+    /// The main job's configuration.
+    base: &'a rg_config::SystemConfig,
+    /// The files written, relative to `opts.out`.
+    files: Vec<String>,
+    /// The percentile curves to plot, in order.
+    curves: Vec<(String, LatencyHistogram)>,
+    /// Compute time per job and rate.
+    compute_by_job: Vec<ComputeRow>,
+}
+
+/// What the fixed-rate phases measured.
+struct FixedPhases {
+    /// One row per rate.
+    rows: Vec<FixedRate>,
+    /// What the first phase's controller was granted.
+    granted: Option<Granted>,
+    /// The first phase's wake-up lateness per cycle, and the OS-floor probe's beside it.
+    series: Vec<(u64, i64)>,
+    probe_series: Vec<(u64, i64)>,
+}
+
+/// What the triggered phase and the IPC floor interleaved with it measured.
+struct TriggeredPhase {
+    histograms: live::Histograms,
+    hops: hops::Hops,
+    floor_hops: hops::Hops,
+}
+
+impl Suite<'_> {
+    fn live_opts(&self, config: PathBuf, dir: &str, instance: String) -> live::LiveOptions {
+        live::LiveOptions {
+            config,
+            out: self.opts.out.join(dir),
+            duration_s: Some(self.opts.duration_s),
+            instance: Some(instance),
+            bin_dir: self.opts.bin_dir.clone(),
+            attach: false,
+            remote: false,
+            inject: None,
+            stream: live::StreamOptions::default(),
         }
     }
-    for (j, other) in opts.compare.iter().enumerate() {
-        for &rate in &opts.rates_hz {
-            let name = format!("compare{}_{rate:.0}hz", j + 1);
-            eprintln!("rg-harness bench: phase {name} ({}, {:.0} s) …", other.display(), opts.duration_s);
-            let cfg = phase_config(other, out, &name, &fixed_rate(rate, &d))?;
-            let finished = live::run_recorded(&live_opts(cfg, &name, format!("{}_{name}", opts.instance)))?;
+
+    /// Run phase `name`: the job `config` with `keys` set, live.
+    fn phase(&self, config: &Path, name: &str, keys: &[(&str, &str, toml::Value)]) -> anyhow::Result<live::Finished> {
+        let cfg = phase_config(config, &self.opts.out, name, keys)?;
+        live::run_recorded(&self.live_opts(cfg, name, format!("{}_{name}", self.opts.instance)))
+    }
+
+    fn write_hgrm(&mut self, rel: &str, name: &str, h: &LatencyHistogram) -> anyhow::Result<()> {
+        write_hgrm(&self.opts.out, rel, &mut self.files, name, h)
+    }
+
+    fn compute_row(&mut self, finished: &live::Finished, rate_hz: f64, compute: &LatencyHistogram) {
+        let cfg = &finished.config;
+        self.compute_by_job.push(ComputeRow {
+            scenario: finished.report.scenario.clone(),
+            shape: format!("N = {}, M = {}", cfg.scenario.joints(), cfg.scenario.task_dim()),
+            rate_hz,
+            cycles: finished.report.cycles,
+            compute: compute.percentiles(),
+        });
+    }
+
+    /// Phase 1: the main job clocked at each rate, the OS-floor probe alongside.
+    fn fixed_rate(&mut self) -> anyhow::Result<FixedPhases> {
+        let (opts, c) = (self.opts, &self.base.controller);
+        let d = toml::Value::Float(opts.duration_s);
+        let mut phases = FixedPhases { rows: Vec::new(), granted: None, series: Vec::new(), probe_series: Vec::new() };
+        for (i, &rate) in opts.rates_hz.iter().enumerate() {
+            let name = format!("fixed_{rate:.0}hz");
+            eprintln!("rg-harness bench: phase {name} ({:.0} s) …", opts.duration_s);
+            let probe = probe::Probe::start(rate, c.cpu, c.fifo_priority, c.lock_memory, opts.duration_s);
+            let finished = self.phase(&opts.config, &name, &fixed_rate(rate, &d))?;
+            let floor = probe.finish();
             let m = live::histograms(&finished.config, &finished.recording);
-            write_hgrm(out, &name, &mut files, "compute", &m.compute)?;
-            compute_by_job.push(ComputeRow {
-                scenario: finished.report.scenario.clone(),
-                shape: shape(&finished.config),
-                rate_hz: rate,
-                cycles: finished.report.cycles,
-                compute: m.compute.percentiles(),
-            });
+            for (q, h) in [
+                ("wakeup", &m.wakeup),
+                ("os_floor_wakeup", &floor.wakeup),
+                ("period_error", &m.period_error),
+                ("compute", &m.compute),
+                ("setpoint_age", &m.setpoint_age),
+                ("hop_to_plant", &m.reference_to_plant),
+                ("end_to_end", &m.end_to_end),
+            ] {
+                self.write_hgrm(&name, q, h)?;
+            }
+            self.compute_row(&finished, rate, &m.compute);
+            phases.rows.push(fixed_rate_row(rate, &finished.report, &m, &floor));
+            self.curves.push((format!("controller wake-up {rate:.0} Hz"), m.wakeup));
+            self.curves.push((format!("OS floor {rate:.0} Hz"), floor.wakeup));
+            if i == 0 {
+                phases.granted = finished.granted;
+                let mut t: Vec<_> =
+                    finished.recording.telemetry.iter().filter(|t| t.status & status::SHUTDOWN == 0).collect();
+                t.sort_by_key(|t| t.cycle);
+                phases.series = t.iter().map(|t| (t.cycle_start_ns, t.wakeup_lateness_ns)).collect();
+                phases.probe_series = floor.series;
+            }
         }
+        Ok(phases)
     }
-    eprintln!("rg-harness bench: phase triggered, with the IPC floor interleaved ({:.0} s) …", opts.duration_s);
-    let cfg = phase_config(
-        &opts.config,
-        out,
-        "triggered",
-        &[
+
+    /// Phase 3: each `--compare` job clocked at the same rates, for its compute time.
+    fn compare(&mut self) -> anyhow::Result<()> {
+        let opts = self.opts;
+        let d = toml::Value::Float(opts.duration_s);
+        for (j, other) in opts.compare.iter().enumerate() {
+            for &rate in &opts.rates_hz {
+                let name = format!("compare{}_{rate:.0}hz", j + 1);
+                eprintln!("rg-harness bench: phase {name} ({}, {:.0} s) …", other.display(), opts.duration_s);
+                let finished = self.phase(other, &name, &fixed_rate(rate, &d))?;
+                let m = live::histograms(&finished.config, &finished.recording);
+                self.write_hgrm(&name, "compute", &m.compute)?;
+                self.compute_row(&finished, rate, &m.compute);
+            }
+        }
+        Ok(())
+    }
+
+    /// Phase 2: the controller triggered by setpoints, and the IPC floor's echo pinged in the
+    /// same seconds.
+    fn triggered(&mut self) -> anyhow::Result<TriggeredPhase> {
+        let opts = self.opts;
+        eprintln!("rg-harness bench: phase triggered, with the IPC floor interleaved ({:.0} s) …", opts.duration_s);
+        let keys = [
             ("controller", "mode", toml::Value::String("triggered".into())),
             ("harness", "lock_step", toml::Value::Boolean(false)),
-            ("harness", "duration_s", d.clone()),
-        ],
-    )?;
-    // Setpoints at the configured rate (not back to back): the controller is asleep when each
-    // arrives, as it is next to a real setpoint source, and as the echo is for the floor.
-    // The floor's echo answers pings in the same seconds (interleaved, see `floor`).
-    let floor_instance = format!("{}_ipcfloor", opts.instance);
-    let exe = std::env::current_exe().context("locating rg-harness")?;
-    let mut echo_cmd = Command::new(exe);
-    echo_cmd.args(["echo", "--instance", &floor_instance]);
-    if let Some(cpu) = c.cpu {
-        // The controller's pinning rule, so the floor's wake-ups cross the same cores.
-        echo_cmd.args(["--cpu", &cpu.to_string()]);
+            ("harness", "duration_s", toml::Value::Float(opts.duration_s)),
+        ];
+        // Setpoints at the configured rate (not back to back): the controller is asleep when each
+        // arrives, as it is next to a real setpoint source, and as the echo is for the floor.
+        // The floor's echo answers pings in the same seconds (interleaved, see `floor`).
+        let floor_instance = format!("{}_ipcfloor", opts.instance);
+        let echo = self.start_echo(&floor_instance)?;
+        let ping_period = Duration::from_secs_f64(PING_PERIOD_STRETCH / self.base.harness.setpoint_rate_hz);
+        let stop = AtomicBool::new(false);
+        let (triggered, pings) = std::thread::scope(|s| {
+            let pinger = s.spawn(|| floor::ping_until(&floor_instance, ping_period, &stop));
+            let triggered = self.phase(&opts.config, "triggered", &keys);
+            stop.store(true, Ordering::Relaxed);
+            let pings = pinger.join().unwrap_or_else(|_| Err(anyhow::anyhow!("the pinger thread panicked")));
+            (triggered, pings)
+        });
+        echo.terminate();
+        let _ = echo.wait(Duration::from_secs(5));
+        let triggered = triggered?;
+        let pings = pings.context("the IPC floor's pings")?;
+        let histograms = live::histograms(&triggered.config, &triggered.recording);
+        self.write_hgrm("triggered", "end_to_end", &histograms.end_to_end)?;
+        self.write_hgrm("triggered", "compute", &histograms.compute)?;
+        let trips = hops::trips_of_run(&triggered.recording);
+        let hops = hops::Hops::of_trips(hops::apart(&trips, &pings, INTERLEAVE_GUARD_NS));
+        let floor_hops = hops::Hops::of_trips(hops::apart(&pings, &trips, INTERLEAVE_GUARD_NS));
+        self.write_hgrm("", "ipc_floor", &floor_hops.round_trip)?;
+        self.write_hgrm("triggered", "round_trip", &hops.round_trip)?;
+        Ok(TriggeredPhase { histograms, hops, floor_hops })
     }
-    let mut echo = echo_cmd.spawn().context("starting the echo process")?;
-    let ping_period = Duration::from_secs_f64(PING_PERIOD_STRETCH / base.harness.setpoint_rate_hz);
-    let stop = AtomicBool::new(false);
-    let (triggered, pings) = std::thread::scope(|s| {
-        let pinger = s.spawn(|| floor::ping_until(&floor_instance, ping_period, &stop));
-        let triggered = live::run_recorded(&live_opts(cfg, "triggered", format!("{}_triggered", opts.instance)));
-        stop.store(true, Ordering::Relaxed);
-        let pings = pinger.join().unwrap_or_else(|_| Err(anyhow::anyhow!("the pinger thread panicked")));
-        (triggered, pings)
-    });
-    // SAFETY: kill(2) on our own child.
-    unsafe { libc::kill(echo.id() as libc::pid_t, libc::SIGTERM) };
-    let _ = echo.wait();
-    let triggered = triggered?;
-    let pings = pings.context("the IPC floor's pings")?;
-    let tm = live::histograms(&triggered.config, &triggered.recording);
-    write_hgrm(out, "triggered", &mut files, "end_to_end", &tm.end_to_end)?;
-    write_hgrm(out, "triggered", &mut files, "compute", &tm.compute)?;
-    let trips = hops::trips_of_run(&triggered.recording);
-    let trig_hops = hops::Hops::of_trips(hops::apart(&trips, &pings, INTERLEAVE_GUARD_NS));
-    let floor_hops = hops::Hops::of_trips(hops::apart(&pings, &trips, INTERLEAVE_GUARD_NS));
-    let rtt = floor_hops.round_trip.clone();
-    write_hgrm(out, "", &mut files, "ipc_floor", &rtt)?;
-    write_hgrm(out, "triggered", &mut files, "round_trip", &trig_hops.round_trip)?;
 
-    let e2e = tm.end_to_end.percentiles();
-    let round_trip = trig_hops.round_trip.percentiles();
-    let ipc = rtt.percentiles();
-    let first = fixed.first().context("no fixed-rate phase")?;
-    let ratio = Ratio {
-        wakeup_p99_vs_floor: first.wakeup_p99_vs_floor,
-        e2e_p50_vs_ipc_floor: ratio(round_trip.p50, ipc.p50),
-        e2e_p50_minus_ipc_floor_ns: round_trip.p50 as i64 - ipc.p50 as i64,
-    };
-    let baseline = Baseline {
-        os_floor_wakeup_ns: first.os_floor_wakeup,
-        ipc_floor_ns: ipc,
-        ipc_floor_hops: floor_hops.percentiles(),
-    };
-    curves.push(("triggered round trip".into(), trig_hops.round_trip.clone()));
-    curves.push(("IPC floor (ping-pong)".into(), rtt));
+    /// The IPC floor's echo process (`rg-harness echo`), under the same guard as a run's
+    /// children: stopped if the bench leaves early.
+    fn start_echo(&self, instance: &str) -> anyhow::Result<live::Guard> {
+        let exe = std::env::current_exe().context("locating rg-harness")?;
+        let mut cmd = Command::new(exe);
+        cmd.args(["echo", "--instance", instance]);
+        if let Some(cpu) = self.base.controller.cpu {
+            // The controller's pinning rule, so the floor's wake-ups cross the same cores.
+            cmd.args(["--cpu", &cpu.to_string()]);
+        }
+        live::Guard::start("rg-harness echo", cmd).context("starting the echo process")
+    }
 
-    std::fs::write(out.join("wakeup_intervals.csv"), intervals_csv(&series_1st))?;
-    files.push("wakeup_intervals.csv".into());
-    plot::percentiles(&curves, &out.join("percentiles.png"))?;
-    files.push("percentiles.png".into());
-    plot::timeseries(&series_1st, &probe_series_1st, &out.join("wakeup_timeseries.png"))?;
-    files.push("wakeup_timeseries.png".into());
-    files.push("report.json".into());
+    /// The ratios, the plots and `report.json`.
+    fn summarise(
+        mut self,
+        machine: machine::Machine,
+        fixed: FixedPhases,
+        triggered: TriggeredPhase,
+    ) -> anyhow::Result<BenchReport> {
+        let out = &self.opts.out;
+        let TriggeredPhase { histograms: tm, hops: trig_hops, floor_hops } = triggered;
+        let e2e = tm.end_to_end.percentiles();
+        let round_trip = trig_hops.round_trip.percentiles();
+        let rtt = floor_hops.round_trip.clone();
+        let ipc = rtt.percentiles();
+        let first = fixed.rows.first().context("no fixed-rate phase")?;
+        let ratio = Ratio {
+            wakeup_p99_vs_floor: first.wakeup_p99_vs_floor,
+            e2e_p50_vs_ipc_floor: ratio(round_trip.p50, ipc.p50),
+            e2e_p50_minus_ipc_floor_ns: round_trip.p50 as i64 - ipc.p50 as i64,
+        };
+        let baseline = Baseline {
+            os_floor_wakeup_ns: first.os_floor_wakeup,
+            ipc_floor_ns: ipc,
+            ipc_floor_hops: floor_hops.percentiles(),
+        };
+        self.curves.push(("triggered round trip".into(), trig_hops.round_trip.clone()));
+        self.curves.push(("IPC floor (ping-pong)".into(), rtt));
 
-    let report = BenchReport {
-        duration_s: opts.duration_s,
-        conditions: machine.conditions(granted),
-        machine,
-        granted,
-        fixed_rate: fixed,
-        compute_by_job,
-        triggered: Triggered {
-            setpoints: e2e.count,
-            end_to_end: e2e,
-            compute: tm.compute.percentiles(),
-            hops: trig_hops.percentiles(),
+        std::fs::write(out.join("wakeup_intervals.csv"), intervals_csv(&fixed.series))?;
+        self.files.push("wakeup_intervals.csv".into());
+        plot::percentiles(&self.curves, &out.join("percentiles.png"))?;
+        self.files.push("percentiles.png".into());
+        plot::timeseries(&fixed.series, &fixed.probe_series, &out.join("wakeup_timeseries.png"))?;
+        self.files.push("wakeup_timeseries.png".into());
+        self.files.push("report.json".into());
+
+        let report = BenchReport {
+            duration_s: self.opts.duration_s,
+            conditions: machine.conditions(fixed.granted),
+            machine,
+            granted: fixed.granted,
+            fixed_rate: fixed.rows,
+            compute_by_job: self.compute_by_job,
+            triggered: Triggered {
+                setpoints: e2e.count,
+                end_to_end: e2e,
+                compute: tm.compute.percentiles(),
+                hops: trig_hops.percentiles(),
+            },
+            baseline,
+            ratio,
+            files: self.files,
+        };
+        std::fs::write(out.join("report.json"), serde_json::to_string_pretty(&report)? + "\n")?;
+        Ok(report)
+    }
+}
+
+/// One fixed-rate phase's row: the run's figures beside the OS floor's.
+fn fixed_rate_row(rate_hz: f64, rep: &live::LiveReport, m: &live::Histograms, floor: &probe::ProbeResult) -> FixedRate {
+    let total = rep.cycles + rep.overruns;
+    let probe_total = floor.series.len() as u64 + floor.overruns;
+    FixedRate {
+        rate_hz,
+        cycles: rep.cycles,
+        overruns: rep.overruns,
+        overrun_percent: if total == 0 { 0.0 } else { 100.0 * rep.overruns as f64 / total as f64 },
+        os_floor_overrun_percent: if probe_total == 0 {
+            0.0
+        } else {
+            100.0 * floor.overruns as f64 / probe_total as f64
         },
-        baseline,
-        ratio,
-        files,
-    };
-    std::fs::write(out.join("report.json"), serde_json::to_string_pretty(&report)? + "\n")?;
-    Ok(report)
+        wakeup: m.wakeup.percentiles(),
+        os_floor_wakeup: floor.wakeup.percentiles(),
+        wakeup_p99_vs_floor: ratio(m.wakeup.percentiles().p99, floor.wakeup.percentiles().p99),
+        period_error: m.period_error.percentiles(),
+        compute: m.compute.percentiles(),
+        setpoint_age: m.setpoint_age.percentiles(),
+        hop_to_plant: m.reference_to_plant.percentiles(),
+        end_to_end: m.end_to_end.percentiles(),
+    }
 }
 
 /// The console table.

@@ -56,6 +56,8 @@ pub(crate) struct Guard {
 }
 
 impl Guard {
+    /// Start one of the run's processes, `rg-controller` or `rg-plant`, from `dir` on
+    /// `config` and `instance`.
     pub(crate) fn spawn(
         name: &'static str,
         dir: &Path,
@@ -63,10 +65,16 @@ impl Guard {
         instance: &str,
         extra: &[&OsStr],
     ) -> anyhow::Result<Self> {
-        use std::os::unix::process::CommandExt as _;
         let exe = dir.join(name);
         let mut cmd = Command::new(&exe);
         cmd.arg("--config").arg(config).arg("--instance").arg(instance).args(extra);
+        Self::start(name, cmd)
+            .with_context(|| format!("starting {} (build it with `cargo build --release --workspace`)", exe.display()))
+    }
+
+    /// Start `cmd` as the child `name`, to receive SIGTERM when the harness dies.
+    pub(crate) fn start(name: &'static str, mut cmd: Command) -> anyhow::Result<Self> {
+        use std::os::unix::process::CommandExt as _;
         // SAFETY: prctl(2) is async-signal-safe; nothing else runs between fork and exec.
         unsafe {
             cmd.pre_exec(|| {
@@ -76,10 +84,7 @@ impl Guard {
                 Ok(())
             });
         }
-        let child = cmd.spawn().with_context(|| {
-            format!("starting {} (build it with `cargo build --release --workspace`)", exe.display())
-        })?;
-        Ok(Self { name, child: Some(child) })
+        Ok(Self { name, child: Some(cmd.spawn()?) })
     }
 
     pub(crate) fn exited(&mut self) -> Option<std::process::ExitStatus> {
