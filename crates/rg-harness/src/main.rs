@@ -279,52 +279,15 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             let report = rg_harness::live::run(&opts)?;
             println!("{}", rg_harness::live::table(&report));
             println!("wrote {}", out.display());
-            let mut problems = Vec::new();
-            if let Some(code) = report.controller_exit.filter(|c| *c != 0) {
-                problems.push(format!("rg-controller exited with {code}"));
+            if remote && report.references_missing > 0 {
+                let sent = report.references_received + report.references_missing;
+                println!(
+                    "through the tunnel: {} of {sent} references lost ({:.2} %)",
+                    report.references_missing,
+                    100.0 * report.references_missing as f64 / sent.max(1) as f64
+                );
             }
-            if let Some(code) = report.plant_exit.filter(|c| *c != 0) {
-                problems.push(format!("rg-plant exited with {code}"));
-            }
-            let s = &report.safety;
-            if s.non_finite_references > 0
-                || s.step_violations > 0
-                || s.acceleration_violations > 0
-                || s.jerk_violations > 0
-                || report.guard_trips > 0
-            {
-                problems.push(format!(
-                    "unsafe references: {} non-finite, {} steps over the velocity bound, {} over the acceleration bound, {} over the jerk bound, {} guard trips",
-                    s.non_finite_references, s.step_violations, s.acceleration_violations, s.jerk_violations, report.guard_trips
-                ));
-            }
-            if report.joint_limit_violations > 0 {
-                problems.push(format!("{} references outside the joint limits", report.joint_limit_violations));
-            }
-            if report.references_missing > 0 {
-                if remote {
-                    let sent = report.references_received + report.references_missing;
-                    println!(
-                        "through the tunnel: {} of {sent} references lost ({:.2} %)",
-                        report.references_missing,
-                        100.0 * report.references_missing as f64 / sent.max(1) as f64
-                    );
-                } else {
-                    problems.push(format!("{} references never arrived", report.references_missing));
-                }
-            }
-            if report.allocations_in_cycle > 0 {
-                problems.push(format!("{} allocations in steady-state cycles", report.allocations_in_cycle));
-            }
-            // No data is not a clean run: the allocation, guard and overrun counts come from the
-            // controller's telemetry, and the tracking from the plant's states (a tunnelled run
-            // carries neither).
-            if !remote && report.telemetry_received == 0 {
-                problems.push("no telemetry arrived: allocations, guard trips and overruns are unknown".into());
-            }
-            if !remote && report.states_received == 0 {
-                problems.push("no joint state arrived from the plant or servo driver".into());
-            }
+            let problems = report.problems(remote);
             if !problems.is_empty() {
                 anyhow::bail!("{}", problems.join("; "));
             }

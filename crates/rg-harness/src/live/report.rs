@@ -15,6 +15,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::Context as _;
+use rg_config::model::Evaluate;
 use rg_config::SystemConfig;
 use rg_ipc::messages::{fault, setpoint_check, status};
 use rg_ipc::JointReference;
@@ -321,7 +322,55 @@ pub fn histograms(cfg: &SystemConfig, rec: &MessageLog) -> Histograms {
     h
 }
 
-/// Build the report from a recording.
+impl LiveReport {
+    /// The run's verdict: why it is not a clean run, one line each (none: it is). A clean run
+    /// has both children exit 0, only finite references within their velocity, acceleration
+    /// and jerk bounds and the joint limits, no guard trip, no reference missing (`remote`:
+    /// through a tunnel losses are reported, not a failure), no allocation in a steady-state
+    /// cycle, and the controller's telemetry and the plant's states received (`remote`: a
+    /// tunnel carries neither).
+    pub fn problems(&self, remote: bool) -> Vec<String> {
+        let mut problems = Vec::new();
+        if let Some(code) = self.controller_exit.filter(|c| *c != 0) {
+            problems.push(format!("rg-controller exited with {code}"));
+        }
+        if let Some(code) = self.plant_exit.filter(|c| *c != 0) {
+            problems.push(format!("rg-plant exited with {code}"));
+        }
+        let s = &self.safety;
+        if s.non_finite_references > 0
+            || s.step_violations > 0
+            || s.acceleration_violations > 0
+            || s.jerk_violations > 0
+            || self.guard_trips > 0
+        {
+            problems.push(format!(
+                "unsafe references: {} non-finite, {} steps over the velocity bound, {} over the acceleration bound, {} over the jerk bound, {} guard trips",
+                s.non_finite_references, s.step_violations, s.acceleration_violations, s.jerk_violations, self.guard_trips
+            ));
+        }
+        if self.joint_limit_violations > 0 {
+            problems.push(format!("{} references outside the joint limits", self.joint_limit_violations));
+        }
+        if self.references_missing > 0 && !remote {
+            problems.push(format!("{} references never arrived", self.references_missing));
+        }
+        if self.allocations_in_cycle > 0 {
+            problems.push(format!("{} allocations in steady-state cycles", self.allocations_in_cycle));
+        }
+        // No data is not a clean run: the allocation, guard and overrun counts come from the
+        // controller's telemetry, and the tracking from the plant's states.
+        if !remote && self.telemetry_received == 0 {
+            problems.push("no telemetry arrived: allocations, guard trips and overruns are unknown".into());
+        }
+        if !remote && self.states_received == 0 {
+            problems.push("no joint state arrived from the plant or servo driver".into());
+        }
+        problems
+    }
+}
+
+/// Build the report from a recording: each section from its own function over the log.
 pub fn build(
     cfg: &SystemConfig,
     rec: &MessageLog,
@@ -333,22 +382,103 @@ pub fn build(
     let model = cfg.scenario.evaluator().ok();
     let regular: Vec<_> =
         rec.references.iter().filter(|(r, _)| r.status & status::SHUTDOWN == 0).map(|(r, t)| (*r, *t)).collect();
-    // A controller run is a stretch of increasing `seq` (a restart begins again at 1); within
-    // each, every `seq` between the first and the last received must have arrived.
-    let mut missing = 0;
-    let mut controller_runs = 0;
+    let (missing, controller_runs) = continuity(rec);
+    let latency = histograms(cfg, rec);
+    let (tracking, joint_limit_violations) = tracking(cfg, model.as_deref(), rec, &regular);
+    let last_t = rec.telemetry.iter().max_by_key(|t| t.cycle).copied().unwrap_or_default();
+    LiveReport {
+        instance: cfg.instance.clone(),
+        scenario: cfg.scenario.name.clone(),
+        robot: match &cfg.scenario.arm {
+            rg_config::scenario::Arm::Planar(_) => "planar".into(),
+            rg_config::scenario::Arm::Chain(c) => c.model.name.clone(),
+        },
+        joints: n,
+        task_dim: cfg.scenario.task_dim(),
+        orientation: cfg.scenario.task_dim() == 6,
+        method: cfg.controller.method.as_str().into(),
+        mode: cfg.controller.mode.as_str().into(),
+        rate_hz: cfg.controller.rate_hz,
+        setpoint_rate_hz: cfg.harness.setpoint_rate_hz,
+        duration_s,
+        cycles: regular.iter().map(|(r, _)| r.seq).max().unwrap_or(0),
+        references_received: rec.references.len() as u64,
+        references_missing: missing,
+        telemetry_received: rec.telemetry.len() as u64,
+        overruns: last_t.overruns,
+        longest_skip: last_t.longest_skip,
+        allocations_in_cycle: last_t.allocations,
+        connection_allocations: last_t.connection_allocations,
+        guard_trips: last_t.guard_trips,
+        refused_setpoints: last_t.refused_setpoints,
+        other_source_setpoints: last_t.other_source_setpoints,
+        setpoints_sent: rec.setpoints_sent,
+        setpoints_answered: latency.answered,
+        setpoint_periods_skipped: rec.setpoint_periods_skipped,
+        states_received: rec.states.len() as u64,
+        latency_ns: Latencies {
+            setpoint_to_reference: latency.end_to_end.percentiles(),
+            compute: latency.compute.percentiles(),
+            reference_to_plant: latency.reference_to_plant.percentiles(),
+        },
+        jitter_ns: Jitter { wakeup: latency.wakeup.percentiles() },
+        tracking,
+        joint_limit_violations,
+        status_counts: status_counts(rec),
+        faults: faults(rec),
+        safety: safety(cfg, model.as_deref(), rec),
+        controller_runs,
+        last_status: regular
+            .last()
+            .map(|(r, _)| status::names(r.status).map(String::from).collect())
+            .unwrap_or_default(),
+        last_fault: fault::name(regular.last().map_or(0, |(r, _)| r.fault)).into(),
+        controller_exit,
+        plant_exit,
+    }
+}
+
+/// How many cycles apart reference `r` is from the one received before it: 1 after a restart
+/// (a new run of `seq`) and for the `SHUTDOWN` reference, which repeats its cycle's `seq`.
+fn cycles_apart(previous: Option<&JointReference>, r: &JointReference) -> u64 {
+    match previous {
+        Some(p) if r.seq > p.seq => r.seq - p.seq,
+        _ => 1,
+    }
+}
+
+/// `(references_missing, controller_runs)`: a controller run is a stretch of increasing
+/// `seq` (a restart begins again at 1); within each, every `seq` between the first and the
+/// last received must have arrived.
+fn continuity(rec: &MessageLog) -> (u64, u64) {
+    let (mut missing, mut runs) = (0, 0);
+    let mut previous: Option<&JointReference> = None;
+    for (r, _) in &rec.references {
+        match previous {
+            Some(p) if r.seq > p.seq => missing += r.seq - p.seq - 1,
+            Some(p) if r.seq == p.seq => {} // the SHUTDOWN reference repeats none; be lenient
+            _ => runs += 1,
+        }
+        previous = Some(r);
+    }
+    (missing, runs)
+}
+
+/// `safety`: every reference against the bounds the cycle keeps (finite; each step within
+/// the velocity bound over the cycles it spans; between consecutive cycles each change within
+/// the acceleration bound and each change of a change within the jerk bound).
+fn safety(cfg: &SystemConfig, model: Option<&dyn Evaluate>, rec: &MessageLog) -> Safety {
+    let n = cfg.scenario.joints();
     let cap = cfg.controller.max_joint_velocity;
-    let velocity = model.as_ref().map_or_else(|| vec![cap; n], |m| m.bounds().2);
+    let velocity = model.map_or_else(|| vec![cap; n], |m| m.bounds().2);
     let rate = cfg.controller.rate_hz;
     let bounds: Vec<f64> = velocity.iter().map(|v| v.min(cap) / rate).collect();
-    let acceleration = model.as_ref().map_or_else(
+    let acceleration = model.map_or_else(
         || vec![cfg.controller.max_joint_acceleration; n],
         |m| m.accelerations(cfg.controller.max_joint_acceleration),
     );
     let change_bounds: Vec<f64> = acceleration.iter().map(|a| a / (rate * rate)).collect();
-    let jerk = model
-        .as_ref()
-        .map_or_else(|| vec![cfg.controller.max_joint_jerk; n], |m| m.jerks(cfg.controller.max_joint_jerk));
+    let jerk = model.map_or_else(|| vec![cfg.controller.max_joint_jerk; n], |m| m.jerks(cfg.controller.max_joint_jerk));
     let jerk_bounds: Vec<f64> = jerk.iter().map(|j| j / (rate * rate * rate)).collect();
     let mut safety = Safety {
         allowed_joint_step: bounds.iter().copied().fold(0.0, f64::max),
@@ -367,24 +497,13 @@ pub fn build(
     // change, when the previous three were.
     let mut previous_step: Option<Vec<f64>> = None;
     let mut previous_change: Option<Vec<f64>> = None;
-    let mut faults = Faults::default();
     let mut previous: Option<&JointReference> = None;
     for (r, _) in &rec.references {
         let q = &r.q_ref[..n];
         if q.iter().any(|v| !v.is_finite()) {
             safety.non_finite_references += 1;
         }
-        let cycles_apart = match previous {
-            Some(p) if r.seq > p.seq => {
-                missing += r.seq - p.seq - 1;
-                r.seq - p.seq
-            }
-            Some(p) if r.seq == p.seq => 1, // the SHUTDOWN reference repeats none; be lenient
-            _ => {
-                controller_runs += 1;
-                1
-            }
-        };
+        let cycles_apart = cycles_apart(previous, r);
         if let Some(p) = previous {
             let steps = q.iter().zip(&p.q_ref[..n]).map(|(a, b)| (a - b).abs());
             let over = steps.clone().zip(&bounds).map(|(d, b)| d / (b * cycles_apart as f64)).fold(0.0, f64::max);
@@ -431,47 +550,87 @@ pub fn build(
                 previous_change = None;
             }
         }
+        previous = Some(r);
+    }
+    safety
+}
+
+/// `faults`: the references that carried each setpoint check and each fault, by name.
+fn faults(rec: &MessageLog) -> Faults {
+    let mut faults = Faults::default();
+    for (r, _) in &rec.references {
         if r.setpoint_check != 0 {
             *faults.setpoint_check.entry(setpoint_check::name(r.setpoint_check).into()).or_insert(0) += 1;
         }
         if r.fault != 0 {
             *faults.fault.entry(fault::name(r.fault).into()).or_insert(0) += 1;
         }
-        previous = Some(r);
     }
+    faults
+}
 
-    let latency = histograms(cfg, rec);
-    let mut status_counts = BTreeMap::new();
-    let mut max_err: f64 = 0.0;
-    let mut final_err = 0.0;
-    let (mut max_rot, mut final_rot) = (0f64, 0.0);
-    let mut violations = 0;
-    let mut min_margin = f64::INFINITY;
-    let mut objective = ObjectiveTrace { min: f64::INFINITY, max: f64::NEG_INFINITY, ..ObjectiveTrace::default() };
+/// `status_counts`: the references that carried each status bit, by name (`ok`: none).
+fn status_counts(rec: &MessageLog) -> BTreeMap<String, u64> {
+    let mut counts = BTreeMap::new();
     for (r, _) in &rec.references {
         let names: Vec<_> = status::names(r.status).collect();
         if names.is_empty() {
-            *status_counts.entry("ok".to_string()).or_insert(0) += 1;
+            *counts.entry("ok".to_string()).or_insert(0) += 1;
         }
         for name in names {
-            *status_counts.entry(name.to_string()).or_insert(0) += 1;
+            *counts.entry(name.to_string()).or_insert(0) += 1;
         }
     }
-    let every = (regular.len() / 100).max(1);
-    for (i, (r, _)) in regular.iter().enumerate() {
+    counts
+}
+
+/// `tracking`, and the references outside the joint limits: over the regular references (the
+/// errors over those that answer a setpoint).
+fn tracking(
+    cfg: &SystemConfig,
+    model: Option<&dyn Evaluate>,
+    rec: &MessageLog,
+    regular: &[(JointReference, u64)],
+) -> (Tracking, u64) {
+    let n = cfg.scenario.joints();
+    let (mut max_err, mut final_err): (f64, f64) = (0.0, 0.0);
+    let (mut max_rot, mut final_rot): (f64, f64) = (0.0, 0.0);
+    let mut violations = 0;
+    let mut min_margin = f64::INFINITY;
+    for (r, _) in regular {
         if r.setpoint_seq > 0 {
             max_err = max_err.max(r.task_error);
             final_err = r.task_error;
             max_rot = max_rot.max(r.orientation_error);
             final_rot = r.orientation_error;
         }
-        if let Some(m) = &model {
+        if let Some(m) = model {
             let margin = m.limit_margin(&r.q_ref[..n]);
             min_margin = min_margin.min(margin);
             if margin < -1e-9 {
                 violations += 1;
             }
         }
+    }
+    let tracking = Tracking {
+        max_task_error: max_err,
+        final_task_error: final_err,
+        max_position_error_mm: max_err * 1e3,
+        max_orientation_error_deg: max_rot.to_degrees(),
+        final_orientation_error_deg: final_rot.to_degrees(),
+        min_limit_margin: min_margin,
+        objective: objective_trace(regular),
+        path: model.and_then(|m| path_tracking(cfg, m, rec, regular)),
+    };
+    (tracking, violations)
+}
+
+/// `tracking.objective`: `H` at the regular references, first, last, extremes and about a
+/// hundred samples.
+fn objective_trace(regular: &[(JointReference, u64)]) -> ObjectiveTrace {
+    let mut objective = ObjectiveTrace { min: f64::INFINITY, max: f64::NEG_INFINITY, ..ObjectiveTrace::default() };
+    let every = (regular.len() / 100).max(1);
+    for (i, (r, _)) in regular.iter().enumerate() {
         if i == 0 {
             objective.first = r.objective;
         }
@@ -482,66 +641,7 @@ pub fn build(
             objective.series.push((r.seq, r.objective));
         }
     }
-    let last_t = rec.telemetry.iter().max_by_key(|t| t.cycle).copied().unwrap_or_default();
-    LiveReport {
-        instance: cfg.instance.clone(),
-        scenario: cfg.scenario.name.clone(),
-        robot: match &cfg.scenario.arm {
-            rg_config::scenario::Arm::Planar(_) => "planar".into(),
-            rg_config::scenario::Arm::Chain(c) => c.model.name.clone(),
-        },
-        joints: n,
-        task_dim: cfg.scenario.task_dim(),
-        orientation: cfg.scenario.task_dim() == 6,
-        method: cfg.controller.method.as_str().into(),
-        mode: cfg.controller.mode.as_str().into(),
-        rate_hz: cfg.controller.rate_hz,
-        setpoint_rate_hz: cfg.harness.setpoint_rate_hz,
-        duration_s,
-        cycles: regular.iter().map(|(r, _)| r.seq).max().unwrap_or(0),
-        references_received: rec.references.len() as u64,
-        references_missing: missing,
-        telemetry_received: rec.telemetry.len() as u64,
-        overruns: last_t.overruns,
-        longest_skip: last_t.longest_skip,
-        allocations_in_cycle: last_t.allocations,
-        connection_allocations: last_t.connection_allocations,
-        guard_trips: last_t.guard_trips,
-        refused_setpoints: last_t.refused_setpoints,
-        other_source_setpoints: last_t.other_source_setpoints,
-        setpoints_sent: rec.setpoints_sent,
-        setpoints_answered: latency.answered,
-        setpoint_periods_skipped: rec.setpoint_periods_skipped,
-        states_received: rec.states.len() as u64,
-        latency_ns: Latencies {
-            setpoint_to_reference: latency.end_to_end.percentiles(),
-            compute: latency.compute.percentiles(),
-            reference_to_plant: latency.reference_to_plant.percentiles(),
-        },
-        jitter_ns: Jitter { wakeup: latency.wakeup.percentiles() },
-        tracking: Tracking {
-            max_task_error: max_err,
-            final_task_error: final_err,
-            max_position_error_mm: max_err * 1e3,
-            max_orientation_error_deg: max_rot.to_degrees(),
-            final_orientation_error_deg: final_rot.to_degrees(),
-            min_limit_margin: min_margin,
-            objective,
-            path: model.as_deref().and_then(|m| path_tracking(cfg, m, rec, &regular)),
-        },
-        joint_limit_violations: violations,
-        status_counts,
-        faults,
-        safety,
-        controller_runs,
-        last_status: regular
-            .last()
-            .map(|(r, _)| status::names(r.status).map(String::from).collect())
-            .unwrap_or_default(),
-        last_fault: fault::name(regular.last().map_or(0, |(r, _)| r.fault)).into(),
-        controller_exit,
-        plant_exit,
-    }
+    objective
 }
 
 /// `tracking.path` of a streaming run.
@@ -763,6 +863,44 @@ mod tests {
     /// Joint 1 (absolute angles: θ1 up, θ2 down by the same) moved by `x`.
     fn joint1(x: f64) -> [f64; 4] {
         [x, 0.0, 0.0, 0.0]
+    }
+
+    /// A gap within a controller run is missing references; a restart (`seq` from 1 again)
+    /// begins a new run and is no gap.
+    #[test]
+    fn continuity_counts_gaps_within_a_run_and_restarts_between_runs() {
+        let cfg = config();
+        let mut rec = stream(&cfg, 10, |_| joint1(0.0));
+        rec.references.retain(|(r, _)| r.seq != 4 && r.seq != 5);
+        let restart = stream(&cfg, 3, |_| joint1(0.0)).references;
+        rec.references.extend(restart);
+        assert_eq!(continuity(&rec), (2, 2));
+        let r = report(&rec);
+        assert_eq!((r.references_missing, r.controller_runs), (2, 2));
+    }
+
+    /// The verdict of a stream that is safe but came with no telemetry and no joint state: not a
+    /// clean run locally; through a tunnel (which carries neither) it is, its losses reported
+    /// apart.
+    #[test]
+    fn the_verdict_names_each_problem() {
+        let cfg = config();
+        let mut rec = stream(&cfg, 10, |_| joint1(0.0));
+        rec.references.retain(|(r, _)| r.seq != 4);
+        let r = report(&rec);
+        assert_eq!(
+            r.problems(false),
+            [
+                "1 references never arrived",
+                "no telemetry arrived: allocations, guard trips and overruns are unknown",
+                "no joint state arrived from the plant or servo driver",
+            ]
+        );
+        assert!(r.problems(true).is_empty());
+        let jump = report(&stream(&cfg, 100, |k| joint1(if k >= 50 { -2e-3 } else { 0.0 })));
+        assert!(jump.problems(true)[0].starts_with("unsafe references: 0 non-finite, 1 steps over the velocity bound"));
+        let failed = LiveReport { controller_exit: Some(3), ..report(&stream(&cfg, 10, |_| joint1(0.0))) };
+        assert_eq!(failed.problems(true), ["rg-controller exited with 3"]);
     }
 
     #[test]
