@@ -201,6 +201,8 @@ pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
     Ok(Finished { report, recording: rec, config: cfg, granted })
 }
 
+/// The run's setpoints: the stream's shape (rate, count) from the configuration and the
+/// options, then lock step or a timed stream.
 fn stream(
     cfg: &SystemConfig,
     opts: &StreamOptions,
@@ -211,9 +213,6 @@ fn stream(
 ) -> anyhow::Result<()> {
     let sc = &cfg.scenario;
     let model = sc.evaluator()?;
-    let reach = model.reach();
-    // The offline runner's path samples, bit for bit.
-    let target = |n: u64| -> Vec<f64> { model.target(sample_index(n, sc.samples)) };
     let h = &cfg.harness;
     let rate = opts.setpoint_rate_hz.unwrap_or(h.setpoint_rate_hz);
     if !(rate.is_finite() && rate > 0.0 && rate <= cfg.controller.rate_hz.max(h.setpoint_rate_hz)) {
@@ -233,35 +232,84 @@ fn stream(
     };
     let expected = total as usize + 16;
     rec.references.reserve(expected * (cfg.controller.rate_hz / h.setpoint_rate_hz).ceil().max(1.0) as usize);
-    let check_children = |children: &mut [&mut Guard]| -> anyhow::Result<()> {
-        for g in children.iter_mut() {
-            if let Some(status) = g.exited() {
-                bail!("{} exited during the run with {status}", g.name);
-            }
-        }
-        Ok(())
-    };
     let progress_every = (rate * 5.0).max(1.0) as u64;
+    let shape = Shape { model: model.as_ref(), rate, leg_s, total, progress_every };
     if h.lock_step {
-        if cfg.controller.mode != Mode::Triggered {
-            eprintln!("rg-harness: note: lock_step with a clocked controller; use mode = \"triggered\" for one step per sample");
-        }
-        for n in 1..=total {
-            p.send_setpoint(rec, n, &target(n))?;
-            let by = Instant::now() + Duration::from_secs(5);
-            while rec.references.last().is_none_or(|(r, _)| r.setpoint_seq < n) {
-                if Instant::now() > by {
-                    check_children(children)?;
-                    bail!("no reference answered setpoint {n} within 5 s");
-                }
-                p.drain(rec, Duration::from_millis(1));
-            }
-            if n % progress_every == 0 {
-                eprintln!("rg-harness: {n}/{total} setpoints");
-            }
-        }
-        return Ok(());
+        return lock_step(cfg, &shape, p, rec, children);
     }
+    streamed(cfg, opts, &shape, p, rec, children, schedule)?;
+    check_children(children)
+}
+
+/// What both ways of streaming take from [`stream`].
+struct Shape<'a> {
+    model: &'a dyn rg_config::model::Evaluate,
+    /// Setpoints per second.
+    rate: f64,
+    /// Seconds per leg of the path at the configured rate.
+    leg_s: f64,
+    /// Setpoints to send.
+    total: u64,
+    /// Setpoints between progress lines.
+    progress_every: u64,
+}
+
+fn check_children(children: &mut [&mut Guard]) -> anyhow::Result<()> {
+    for g in children.iter_mut() {
+        if let Some(status) = g.exited() {
+            bail!("{} exited during the run with {status}", g.name);
+        }
+    }
+    Ok(())
+}
+
+/// One path sample per setpoint, each sent once the reference answering the one before came:
+/// the offline runner's samples, bit for bit.
+fn lock_step(
+    cfg: &SystemConfig,
+    shape: &Shape<'_>,
+    p: &Ports,
+    rec: &mut MessageLog,
+    children: &mut [&mut Guard],
+) -> anyhow::Result<()> {
+    if cfg.controller.mode != Mode::Triggered {
+        eprintln!(
+            "rg-harness: note: lock_step with a clocked controller; use mode = \"triggered\" for one step per sample"
+        );
+    }
+    let samples = cfg.scenario.samples;
+    let total = shape.total;
+    for n in 1..=total {
+        p.send_setpoint(rec, n, &shape.model.target(sample_index(n, samples)))?;
+        let by = Instant::now() + Duration::from_secs(5);
+        while rec.references.last().is_none_or(|(r, _)| r.setpoint_seq < n) {
+            if Instant::now() > by {
+                check_children(children)?;
+                bail!("no reference answered setpoint {n} within 5 s");
+            }
+            p.drain(rec, Duration::from_millis(1));
+        }
+        if n % shape.progress_every == 0 {
+            eprintln!("rg-harness: {n}/{total} setpoints");
+        }
+    }
+    Ok(())
+}
+
+/// The path on its clock ([`PathClock`]), a setpoint per period stamped with its nominal time
+/// and sent then (plus its random delay), through the fault-injection schedule.
+fn streamed(
+    cfg: &SystemConfig,
+    opts: &StreamOptions,
+    shape: &Shape<'_>,
+    p: &Ports,
+    rec: &mut MessageLog,
+    children: &mut [&mut Guard],
+    schedule: &inject::Schedule,
+) -> anyhow::Result<()> {
+    let h = &cfg.harness;
+    let Shape { model, rate, leg_s, total, progress_every } = *shape;
+    let reach = model.reach();
     let period_ns = (1e9 / rate) as u64;
     let t0 = monotonic_ns();
     let end_s = total as f64 / rate;
@@ -280,7 +328,7 @@ fn stream(
         if now >= send_at {
             n += 1;
             let tau = (nominal - t0) as f64 * 1e-9;
-            let (point, velocity) = clock.point(model.as_ref(), tau);
+            let (point, velocity) = clock.point(model, tau);
             let mut regular = Setpoint::new(n, nominal, &point);
             if opts.feed_forward {
                 regular.flags |= Setpoint::FLAG_FEED_FORWARD;
@@ -317,5 +365,5 @@ fn stream(
             p.drain(rec, Duration::from_nanos(send_at - now));
         }
     }
-    check_children(children)
+    Ok(())
 }
