@@ -31,7 +31,7 @@ use std::time::{Duration, Instant};
 use anyhow::{bail, Context as _};
 use iceoryx2::service::port_factory::PortFactory as _;
 use rg_config::{Mode, SystemConfig};
-use rg_ipc::ports::{self, Services};
+use rg_ipc::ports;
 use rg_ipc::Setpoint;
 use rg_rt::clock::monotonic_ns;
 
@@ -94,21 +94,7 @@ pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
     let _ = rg_rt::sched::set_timer_slack_ns(1);
 
     let node = ports::open_node(&format!("rg-harness.{}", names.instance())).context("creating the node")?;
-    let services = Services::open(&node, &names).context("opening the services")?;
-    let p = Ports {
-        setpoint_pub: ports::publisher(&services.setpoint)?,
-        second_pub: if schedule.has(inject::Kind::SecondSource) {
-            Some(ports::publisher(&services.setpoint)?)
-        } else {
-            None
-        },
-        setpoint_ready: ports::notifier(&services.setpoint_ready)?,
-        reference_sub: ports::subscriber(&services.reference, Services::RECORD_BUFFER)?,
-        state_sub: ports::subscriber(&services.state, Services::RECORD_BUFFER)?,
-        telemetry_sub: ports::subscriber(&services.telemetry, Services::RECORD_BUFFER)?,
-        reference_ready: ports::listener(&services.reference_ready)?,
-        services,
-    };
+    let p = Ports::open(&node, &names, schedule.has(inject::Kind::SecondSource))?;
 
     let config_path = std::fs::canonicalize(&cfg.path).unwrap_or_else(|_| cfg.path.clone());
     let mut children = Vec::new();
@@ -120,38 +106,8 @@ pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
         children.push(Guard::spawn("rg-plant", &dir, &config_path, names.instance(), &[])?);
     }
 
-    // Ready: the controller subscribed to setpoints and publishes references; the plant publishes states.
-    let ready_by = Instant::now() + Duration::from_secs(20);
     let mut rec = MessageLog::default();
-    loop {
-        let sp = p.services.setpoint.dynamic_config();
-        let rf = p.services.reference.dynamic_config();
-        let st = p.services.state.dynamic_config();
-        // A clocked controller is up once it publishes: with `start = "measured"` it waits for
-        // the plant's first state, and a stream begun before would meet it mid-path, a jump.
-        // A triggered one cycles on setpoints only.
-        let cycling = cfg.controller.mode == Mode::Triggered || !rec.references.is_empty();
-        let reachable = if opts.remote {
-            !rec.references.is_empty()
-        } else {
-            rf.number_of_publishers() >= 1 && st.number_of_publishers() >= 1 && cycling
-        };
-        if sp.number_of_subscribers() >= 1 && reachable {
-            break;
-        }
-        for g in children.iter_mut() {
-            if let Some(status) = g.exited() {
-                bail!("{} exited during start-up with {status}", g.name);
-            }
-        }
-        if Instant::now() > ready_by {
-            if opts.remote {
-                bail!("no reference came through the tunnel within 20 s (is rg-tunnel running on both hosts?)");
-            }
-            bail!("rg-controller and rg-plant did not connect within 20 s");
-        }
-        p.drain(&mut rec, Duration::from_millis(2));
-    }
+    wait_until_ready(&cfg, opts, &p, &mut rec, &mut children)?;
     eprintln!(
         "rg-harness: instance {} ready{}; streaming {}",
         names.instance(),
@@ -177,28 +133,72 @@ pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
     while Instant::now() < settle {
         p.drain(&mut rec, Duration::from_millis(5));
     }
-    let (mut controller_exit, mut plant_exit) = (None, None);
-    if !attach {
-        for g in &children {
-            g.terminate();
-        }
-        let deadline = Instant::now() + Duration::from_secs(5);
-        while Instant::now() < deadline
-            && rec.references.last().is_none_or(|(r, _)| r.status & rg_ipc::messages::status::SHUTDOWN == 0)
-        {
-            p.drain(&mut rec, Duration::from_millis(5));
-        }
-        let mut it = children.into_iter();
-        if let (Some(c), Some(pl)) = (it.next(), it.next()) {
-            controller_exit = Some(c.wait(Duration::from_secs(5))?);
-            plant_exit = Some(pl.wait(Duration::from_secs(5))?);
-        }
-    }
+    let (controller_exit, plant_exit) = if attach { (None, None) } else { stop_children(&p, &mut rec, children)? };
     p.drain(&mut rec, Duration::ZERO);
 
     let report = report::build(&cfg, &rec, streamed_s, controller_exit, plant_exit);
     report::write(&report, &cfg, &rec, &opts.out)?;
     Ok(Finished { report, recording: rec, config: cfg, granted })
+}
+
+/// Ready: the controller subscribed to setpoints and publishes references; the plant publishes
+/// states (remote: the first reference came through the tunnel). What arrives meanwhile is kept.
+fn wait_until_ready(
+    cfg: &SystemConfig,
+    opts: &LiveOptions,
+    p: &Ports,
+    rec: &mut MessageLog,
+    children: &mut [Guard],
+) -> anyhow::Result<()> {
+    let ready_by = Instant::now() + Duration::from_secs(20);
+    loop {
+        let sp = p.services.setpoint.dynamic_config();
+        let rf = p.services.reference.dynamic_config();
+        let st = p.services.state.dynamic_config();
+        // A clocked controller is up once it publishes: with `start = "measured"` it waits for
+        // the plant's first state, and a stream begun before would meet it mid-path, a jump.
+        // A triggered one cycles on setpoints only.
+        let cycling = cfg.controller.mode == Mode::Triggered || !rec.references.is_empty();
+        let reachable = if opts.remote {
+            !rec.references.is_empty()
+        } else {
+            rf.number_of_publishers() >= 1 && st.number_of_publishers() >= 1 && cycling
+        };
+        if sp.number_of_subscribers() >= 1 && reachable {
+            return Ok(());
+        }
+        for g in children.iter_mut() {
+            if let Some(status) = g.exited() {
+                bail!("{} exited during start-up with {status}", g.name);
+            }
+        }
+        if Instant::now() > ready_by {
+            if opts.remote {
+                bail!("no reference came through the tunnel within 20 s (is rg-tunnel running on both hosts?)");
+            }
+            bail!("rg-controller and rg-plant did not connect within 20 s");
+        }
+        p.drain(rec, Duration::from_millis(2));
+    }
+}
+
+/// SIGTERM to both children, the controller's last (`SHUTDOWN`) reference collected, then
+/// their exit codes: `(controller, plant)`.
+fn stop_children(p: &Ports, rec: &mut MessageLog, children: Vec<Guard>) -> anyhow::Result<(Option<i32>, Option<i32>)> {
+    for g in &children {
+        g.terminate();
+    }
+    let deadline = Instant::now() + Duration::from_secs(5);
+    while Instant::now() < deadline
+        && rec.references.last().is_none_or(|(r, _)| r.status & rg_ipc::messages::status::SHUTDOWN == 0)
+    {
+        p.drain(rec, Duration::from_millis(5));
+    }
+    let mut it = children.into_iter();
+    match (it.next(), it.next()) {
+        (Some(c), Some(pl)) => Ok((Some(c.wait(Duration::from_secs(5))?), Some(pl.wait(Duration::from_secs(5))?))),
+        _ => Ok((None, None)),
+    }
 }
 
 /// The run's setpoints: the stream's shape (rate, count) from the configuration and the

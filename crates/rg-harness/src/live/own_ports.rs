@@ -22,6 +22,26 @@ pub(crate) struct Ports {
 }
 
 impl Ports {
+    /// The run's services on `node`, and the harness's ports on them (`second_source`: a
+    /// second setpoint publisher, for `--inject second_source`).
+    pub(crate) fn open(
+        node: &iceoryx2::node::Node<ports::Ipc>,
+        names: &rg_ipc::ServiceNames,
+        second_source: bool,
+    ) -> anyhow::Result<Self> {
+        let services = Services::open(node, names).context("opening the services")?;
+        Ok(Self {
+            setpoint_pub: ports::publisher(&services.setpoint)?,
+            second_pub: if second_source { Some(ports::publisher(&services.setpoint)?) } else { None },
+            setpoint_ready: ports::notifier(&services.setpoint_ready)?,
+            reference_sub: ports::subscriber(&services.reference, Services::RECORD_BUFFER)?,
+            state_sub: ports::subscriber(&services.state, Services::RECORD_BUFFER)?,
+            telemetry_sub: ports::subscriber(&services.telemetry, Services::RECORD_BUFFER)?,
+            reference_ready: ports::listener(&services.reference_ready)?,
+            services,
+        })
+    }
+
     /// Wait up to `timeout` for a reference event, then take everything that arrived.
     pub(crate) fn drain(&self, rec: &mut MessageLog, timeout: Duration) {
         // Precise to µs (iceoryx2 0.9.3's `timed_wait_all` overslept by milliseconds here, which
