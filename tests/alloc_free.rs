@@ -244,7 +244,7 @@ where
             Pass::Idle => {}
             Pass::Cycle(bits) => {
                 if counting {
-                    seen |= bits;
+                    seen |= bits.bits();
                     cycles += 1;
                 }
             }
@@ -312,7 +312,7 @@ fn replay_recordings<K, O, const N: usize, const M: usize, const R: usize>(
     O: rg_core::objective::Objective<N, K::Data> + Clone,
 {
     use rg_cycle::recording::{replay, Recording};
-    let (written, failed) = runner.take_recorder().expect("recorder").finish(runner.controller.fault());
+    let (written, failed) = runner.take_recorder().expect("recorder").finish(runner.controller.fault().code());
     assert_eq!(failed, 0, "{tag}");
     let files: Vec<_> = std::fs::read_dir(dir).expect("recordings").map(|e| e.expect("entry").path()).collect();
     assert_eq!(files.len() as u64, written, "{tag}: {files:?}");

@@ -69,8 +69,8 @@ proptest! {
                 } else {
                     setpoint_check::UNREACHABLE
                 };
-                prop_assert_eq!(code, expected);
-                if code == setpoint_check::UNREACHABLE {
+                prop_assert_eq!(code.code(), expected);
+                if code.code() == setpoint_check::UNREACHABLE {
                     // Refused as unreachable only when it really is out of the annulus.
                     let r = sp.target[0].hypot(sp.target[1]);
                     prop_assert!(!(0.5..=4.0).contains(&r), "refused a reachable target at r = {}", r);

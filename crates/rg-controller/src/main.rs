@@ -179,7 +179,7 @@ where
     while runner.pass(&ports) != Pass::Stop {}
     // ---- end of the cycle ----
     runner.shut_down(&ports);
-    let recordings = runner.take_recorder().map(|r| r.finish(runner.controller.fault()));
+    let recordings = runner.take_recorder().map(|r| r.finish(runner.controller.fault().code()));
     summary(&runner, recordings);
     Ok(())
 }

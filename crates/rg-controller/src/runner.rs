@@ -130,7 +130,7 @@ pub enum Pass {
     /// Triggered mode, no setpoint and the timeout not passed: nothing published.
     Idle,
     /// A cycle ran; the reference's status bits.
-    Cycle(u32),
+    Cycle(rg_ipc::messages::Status),
 }
 
 /// Preallocated latency histograms of the loop.
@@ -379,8 +379,8 @@ where
         t.allocations = self.allocations.steady();
         t.connection_allocations = self.allocations.connection();
         t.guard_trips = c.guard_trips();
-        t.setpoint_check = c.setpoint_check();
-        t.fault = c.fault();
+        t.setpoint_check = c.setpoint_check().code();
+        t.fault = c.fault().code();
         (t.refused_setpoints, t.other_source_setpoints) = c.refused_setpoints();
     }
 

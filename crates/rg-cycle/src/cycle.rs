@@ -7,19 +7,19 @@
 //!
 //! Per cycle, with `p^k` the target the current reference answers (the checks themselves are
 //! in [`crate::safety`]):
-//! 1. Overruns before this cycle are counted; a long burst latches [`fault::OVERRUNS`] if
+//! 1. Overruns before this cycle are counted; a long burst latches [`Fault::Overruns`] if
 //!    configured.
 //! 2. Each new setpoint is checked ([`crate::safety::check_setpoint`], then the stream's source
 //!    and order rules, [`crate::stream`]); a refused one sets `SETPOINT_REJECTED` and its
-//!    [`setpoint_check`] code and changes nothing. `FLAG_RESET` on an accepted one clears a
+//!    [`SetpointCheck`] code and changes nothing. `FLAG_RESET` on an accepted one clears a
 //!    latched fault whose cause is gone (with `fault_reset = "command"`).
 //! 3. `q^k` is the controller's own reference (open loop, triggered), or the newest measured
 //!    state if it is fresh (closed loop). Without a fresh state: the own reference and
 //!    `PLANT_LOST`; after `plant_lost_cycles` such cycles in a row (counted once a first state
-//!    arrived) [`fault::PLANT_LOST`] latches. A joint state is fresh by its *arrival*, not its
+//!    arrived) [`Fault::PlantLost`] latches. A joint state is fresh by its *arrival*, not its
 //!    `stamp_ns`. A state whose `status` is non-zero (the driver's
 //!    [`rg_ipc::messages::drive_status`]: drive fault, emergency stop, not enabled, reference
-//!    refused) latches [`fault::DRIVE`] in every mode; a reset clears it once the driver
+//!    refused) latches [`Fault::Drive`] in every mode; a reset clears it once the driver
 //!    reports 0 again.
 //! 4. The arm holds (no resolver step) while a fault is latched (`FAULT`), before the first
 //!    accepted setpoint (`NO_SETPOINT`), when the newest valid setpoint is older than
@@ -53,7 +53,7 @@ use rg_core::resolver::{Resolver, ResolverConfig, StepInput, StepStatus, Targets
 use rg_core::smooth_target::{SmoothTarget, TaskBounds};
 use rg_core::snapshot::{Reader, Snapshot, SnapshotError, Words};
 use rg_core::Vector;
-use rg_ipc::messages::{fault, setpoint_check, status};
+use rg_ipc::messages::{Fault, SetpointCheck, Status};
 use rg_ipc::{JointReference, JointState, Setpoint, LAYOUT_VERSION, MAX_JOINTS, MAX_TASK};
 
 use crate::safety::{check_setpoint, OverrunMonitor};
@@ -185,7 +185,7 @@ where
     setpoint_seq: u64,
     setpoint_stamp_ns: u64,
     setpoint_ns: Option<u64>,
-    check: u32,
+    check: SetpointCheck,
     q_measured: Vector<N>,
     measured_ns: Option<u64>,
     /// The newest joint state's `status` (the driver's word).
@@ -193,7 +193,7 @@ where
     lost_cycles: u32,
     /// Consecutive cycles with a fresh state farther from the reference than the bound.
     following_cycles: u32,
-    fault: u32,
+    fault: Fault,
     seq: u64,
     guard_trips: u64,
 }
@@ -202,7 +202,7 @@ where
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CycleReport {
     /// Status bits of the reference.
-    pub status: u32,
+    pub status: Status,
     /// Whether a new setpoint was accepted this cycle.
     pub new_setpoint: bool,
 }
@@ -261,13 +261,13 @@ where
             setpoint_seq: 0,
             setpoint_stamp_ns: 0,
             setpoint_ns: None,
-            check: setpoint_check::OK,
+            check: SetpointCheck::Ok,
             q_measured: q,
             measured_ns: None,
             drive_status: 0,
             lost_cycles: 0,
             following_cycles: 0,
-            fault: fault::NONE,
+            fault: Fault::None,
             seq: 0,
             guard_trips: 0,
         }
@@ -305,13 +305,13 @@ where
         self.guard_trips
     }
 
-    /// The latched [`fault`] code (0: none).
-    pub fn fault(&self) -> u32 {
+    /// The latched fault ([`Fault::None`]: none).
+    pub fn fault(&self) -> Fault {
         self.fault
     }
 
-    /// The [`setpoint_check`] code of the newest setpoint received.
-    pub fn setpoint_check(&self) -> u32 {
+    /// The [`SetpointCheck`] of the newest setpoint received.
+    pub fn setpoint_check(&self) -> SetpointCheck {
         self.check
     }
 
@@ -338,12 +338,12 @@ where
 
     /// Offer the setpoint `sp` from publisher `origin` (iceoryx2's publisher id; any fixed
     /// value for a single source) that arrived at `now_ns`: checked, then taken into the stream
-    /// or refused. Returns its [`setpoint_check`] code; the next cycle reports it.
-    pub fn offer(&mut self, sp: &Setpoint, origin: u128, now_ns: u64) -> u32 {
+    /// or refused. Returns its [`SetpointCheck`]; the next cycle reports it.
+    pub fn offer(&mut self, sp: &Setpoint, origin: u128, now_ns: u64) -> SetpointCheck {
         let p = check_setpoint::<M>(sp, &self.reach, self.rotation_rows);
         match self.stream.offer(sp, p, origin, now_ns) {
             Ok(()) => {
-                self.check = setpoint_check::OK;
+                self.check = SetpointCheck::Ok;
                 self.offered_new = true;
                 self.offered_reset |= sp.flags & Setpoint::FLAG_RESET != 0;
                 self.setpoint_ns = Some(now_ns);
@@ -363,27 +363,27 @@ where
     pub fn shutdown_reference(&mut self, now_ns: u64) -> JointReference {
         self.seq += 1;
         let mut r = JointReference::default();
-        let mut bits = status::SHUTDOWN;
+        let mut bits = Status::SHUTDOWN;
         if self.setpoint_ns.is_none() {
-            bits |= status::NO_SETPOINT;
+            bits |= Status::NO_SETPOINT;
         }
-        if self.fault != fault::NONE {
-            bits |= status::FAULT;
+        if self.fault != Fault::None {
+            bits |= Status::FAULT;
         }
         self.fill(&mut r, now_ns, bits, 0);
         r
     }
 
-    fn fill(&self, r: &mut JointReference, now_ns: u64, status_bits: u32, basis_mask: u32) {
+    fn fill(&self, r: &mut JointReference, now_ns: u64, status_bits: Status, basis_mask: u32) {
         r.joint_count = N as u32;
         r.seq = self.seq;
         r.setpoint_seq = self.setpoint_seq;
         r.setpoint_stamp_ns = self.setpoint_stamp_ns;
         r.cycle_start_ns = now_ns;
-        r.status = status_bits;
+        r.status = status_bits.bits();
         r.basis_mask = basis_mask;
-        r.setpoint_check = self.check;
-        r.fault = self.fault;
+        r.setpoint_check = self.check.code();
+        r.fault = self.fault.code();
         r.objective = self.h;
         (r.task_error, r.orientation_error) = self.errors;
         r.q_ref[..N].copy_from_slice(self.motion.q.as_slice());
@@ -422,13 +422,13 @@ where
         if let Some(sp) = setpoint {
             self.offer(sp, 0, now_ns);
         }
-        let mut bits = if core::mem::take(&mut self.offered_refused) { status::SETPOINT_REJECTED } else { 0 };
+        let mut bits = if core::mem::take(&mut self.offered_refused) { Status::SETPOINT_REJECTED } else { Status::OK };
         let new_setpoint = core::mem::take(&mut self.offered_new);
         let reset = core::mem::take(&mut self.offered_reset);
         if skipped > 0 {
-            bits |= status::OVERRUN;
-            if self.overruns.record(now_ns, skipped) && self.fault == fault::NONE {
-                self.fault = fault::OVERRUNS;
+            bits |= Status::OVERRUN;
+            if self.overruns.record(now_ns, skipped) && self.fault == Fault::None {
+                self.fault = Fault::Overruns;
             }
         }
         if let Some(st) = state {
@@ -445,31 +445,31 @@ where
         } else if closed || self.measured_ns.is_some() {
             // Closed loop needs the state from the start; the other modes watch the robot once
             // it has reported.
-            bits |= status::PLANT_LOST;
+            bits |= Status::PLANT_LOST;
             if self.measured_ns.is_some() {
                 self.lost_cycles = self.lost_cycles.saturating_add(1);
-                if self.lost_cycles >= s.plant_lost_cycles && self.fault == fault::NONE {
-                    self.fault = fault::PLANT_LOST;
+                if self.lost_cycles >= s.plant_lost_cycles && self.fault == Fault::None {
+                    self.fault = Fault::PlantLost;
                 }
             }
         }
         let following = fresh && self.following_error_over(s.following_error);
         self.following_cycles = if following { self.following_cycles.saturating_add(1) } else { 0 };
-        if self.following_cycles >= s.following_error_cycles && self.fault == fault::NONE {
-            self.fault = fault::FOLLOWING_ERROR;
+        if self.following_cycles >= s.following_error_cycles && self.fault == Fault::None {
+            self.fault = Fault::FollowingError;
         }
-        if self.drive_status != 0 && self.fault == fault::NONE {
-            self.fault = fault::DRIVE;
+        if self.drive_status != 0 && self.fault == Fault::None {
+            self.fault = Fault::Drive;
         }
-        if reset && self.fault != fault::NONE && s.fault_reset == FaultReset::Command {
+        if reset && self.fault != Fault::None && s.fault_reset == FaultReset::Command {
             let cause_gone = match self.fault {
-                fault::PLANT_LOST => fresh,
-                fault::DRIVE => self.drive_status == 0,
-                fault::FOLLOWING_ERROR => fresh && !following,
+                Fault::PlantLost => fresh,
+                Fault::Drive => self.drive_status == 0,
+                Fault::FollowingError => fresh && !following,
                 _ => true,
             };
             if cause_gone {
-                self.fault = fault::NONE;
+                self.fault = Fault::None;
                 self.overruns.reset();
                 self.lost_cycles = 0;
                 self.following_cycles = 0;
@@ -480,14 +480,14 @@ where
         let mut basis_mask = 0;
         let hold = if self.stopping {
             true
-        } else if self.fault != fault::NONE {
-            bits |= status::FAULT;
+        } else if self.fault != Fault::None {
+            bits |= Status::FAULT;
             true
         } else if self.setpoint_ns.is_none() {
-            bits |= status::NO_SETPOINT;
+            bits |= Status::NO_SETPOINT;
             true
         } else if stale {
-            bits |= status::STALE;
+            bits |= Status::STALE;
             true
         } else {
             false
@@ -508,18 +508,18 @@ where
 
     /// Step 4's hold: the reference brakes to rest ([`JointLimiter::brake`]), checked by the
     /// guard (the previous reference repeated, were it refused). Returns the status bits it set.
-    fn brake(&mut self) -> u32 {
+    fn brake(&mut self) -> Status {
         self.candidate = None;
         self.target.restart();
         if self.at_rest() {
-            return 0;
+            return Status::OK;
         }
         let q_next = self.motion.q + self.limiter.brake(&self.motion);
-        let mut bits = status::BRAKING;
+        let mut bits = Status::BRAKING;
         let q_next = if self.guard.guard(&self.motion, &q_next) {
             q_next
         } else {
-            bits |= status::GUARD_TRIPPED;
+            bits |= Status::GUARD_TRIPPED;
             self.guard_trips += 1;
             self.motion.q
         };
@@ -542,13 +542,13 @@ where
     /// (speed-limited) target at `t_ns`, the joint limiter, the guard. Returns the status bits
     /// it set.
     #[inline]
-    fn step(&mut self, q_k: Vector<N>, t_ns: u64, basis_mask: &mut u32) -> u32 {
+    fn step(&mut self, q_k: Vector<N>, t_ns: u64, basis_mask: &mut u32) -> Status {
         let s = self.settings;
-        let mut bits = 0;
+        let mut bits = Status::OK;
         let goal = match self.stream.target_at(&self.kin, t_ns) {
             Some((goal, phase)) => {
                 if phase != Phase::Interpolated {
-                    bits |= status::EXTRAPOLATING;
+                    bits |= Status::EXTRAPOLATING;
                 }
                 goal
             }
@@ -570,9 +570,9 @@ where
         let next = self.target.next(&self.kin, &self.p, &self.p_prepared, &goal, goal_step.as_ref());
         let (p_next, p_next_prepared) = (next.p, next.prepared);
         if next.limited {
-            bits |= status::TARGET_LIMITED;
-            if self.check == setpoint_check::OK {
-                self.check = setpoint_check::JUMP;
+            bits |= Status::TARGET_LIMITED;
+            if self.check == SetpointCheck::Ok {
+                self.check = SetpointCheck::Jump;
             }
         }
         // The steps the limiter passes from `q_k`: RG holds a joint that would leave them at their
@@ -591,16 +591,16 @@ where
         let out = self.resolver.step_from(&self.kin, data, &self.objective, &input, &targets);
         match out.status {
             StepStatus::Ok => {}
-            StepStatus::Degenerate => bits |= status::DEGENERATE,
-            StepStatus::Infeasible => bits |= status::TASK_INFEASIBLE,
+            StepStatus::Degenerate => bits |= Status::DEGENERATE,
+            StepStatus::Infeasible => bits |= Status::TASK_INFEASIBLE,
             // Inputs are checked above; were one not finite, dq = 0 and the guard decides.
             StepStatus::InvalidInput => {}
         }
         if out.scale < 1.0 {
-            bits |= status::STEP_BOUNDED;
+            bits |= Status::STEP_BOUNDED;
         }
         if out.held != 0 {
-            bits |= status::BOUND_HELD;
+            bits |= Status::BOUND_HELD;
         }
         if let Some(b) = out.basis {
             for &i in b.basic() {
@@ -615,22 +615,22 @@ where
         if limited.self_motion_scale < 1.0 {
             // The self-motion gave way: the same step again with that share of α, so its
             // correction (eq 14) is the one for the motion taken, then the limiter once more.
-            bits |= status::SELF_MOTION_LIMITED;
+            bits |= Status::SELF_MOTION_LIMITED;
             let input = StepInput { alpha: s.alpha * limited.self_motion_scale, ..input };
             let again = self.resolver.step_from(&self.kin, data, &self.objective, &input, &targets);
             limited = self.limiter.limit(&self.motion, &again.q_next, &goal_step);
         }
         if limited.clamped != 0 {
-            bits |= status::POSITION_CLAMPED;
+            bits |= Status::POSITION_CLAMPED;
         }
         if limited.scale < 1.0 {
-            bits |= status::VELOCITY_LIMITED;
+            bits |= Status::VELOCITY_LIMITED;
         }
         if limited.accelerating {
-            bits |= status::ACCELERATION_LIMITED;
+            bits |= Status::ACCELERATION_LIMITED;
         }
         if limited.jerk_limited {
-            bits |= status::JERK_LIMITED;
+            bits |= Status::JERK_LIMITED;
         }
         if self.guard.guard(&self.motion, &limited.q_next) {
             self.motion = self.motion.then(limited.q_next);
@@ -640,7 +640,7 @@ where
             bits
         } else {
             self.guard_trips += 1;
-            bits | status::GUARD_TRIPPED | self.brake()
+            bits | Status::GUARD_TRIPPED | self.brake()
         }
     }
 }
@@ -682,13 +682,13 @@ where
         w.put(self.setpoint_seq);
         w.put(self.setpoint_stamp_ns);
         w.put_option(self.setpoint_ns.as_ref(), |w, t| w.put(*t));
-        w.put(self.check.into());
+        w.put(self.check.code().into());
         self.q_measured.save(w);
         w.put_option(self.measured_ns.as_ref(), |w, t| w.put(*t));
         w.put(self.drive_status.into());
         w.put(self.lost_cycles.into());
         w.put(self.following_cycles.into());
-        w.put(self.fault.into());
+        w.put(self.fault.code().into());
         w.put(self.seq);
         w.put(self.guard_trips);
     }
@@ -721,13 +721,13 @@ where
         self.setpoint_seq = r.take()?;
         self.setpoint_stamp_ns = r.take()?;
         self.setpoint_ns = r.take_option(|r| r.take())?;
-        self.check = r.take_u32()?;
+        self.check = SetpointCheck::from_code(r.take_u32()?).ok_or(SnapshotError::Invalid)?;
         self.q_measured.restore(r)?;
         self.measured_ns = r.take_option(|r| r.take())?;
         self.drive_status = r.take_u32()?;
         self.lost_cycles = r.take_u32()?;
         self.following_cycles = r.take_u32()?;
-        self.fault = r.take_u32()?;
+        self.fault = Fault::from_code(r.take_u32()?).ok_or(SnapshotError::Invalid)?;
         self.seq = r.take()?;
         self.guard_trips = r.take()?;
         self.data = self.kin.data_at(&self.motion.q);
@@ -742,6 +742,7 @@ mod tests {
     use rg_config::Scenario;
     use rg_core::planar::Planar;
     use rg_core::resolver::{ReducedGradient, Resolver};
+    use rg_ipc::messages::{fault, setpoint_check, status};
     use std::path::Path;
 
     type Fig2 = Controller<Planar<4>, ScenarioObjective<4>, 4, 2, 2>;
@@ -787,12 +788,12 @@ mod tests {
         let q0 = *c.q();
         let mut r = JointReference::default();
         let rep = c.cycle(1, 0, None, None, &mut r);
-        assert_eq!(rep.status, status::NO_SETPOINT);
+        assert_eq!(rep.status.bits(), status::NO_SETPOINT);
         assert_eq!(*c.q(), q0);
         assert_eq!(r.seq, 1);
         let bad = Setpoint::new(1, 1, &[f64::NAN, 0.0]);
         let rep = c.cycle(2, 0, Some(&bad), None, &mut r);
-        assert_eq!(rep.status, status::NO_SETPOINT | status::SETPOINT_REJECTED);
+        assert_eq!(rep.status.bits(), status::NO_SETPOINT | status::SETPOINT_REJECTED);
         assert_eq!(r.setpoint_check, setpoint_check::NON_FINITE);
         assert_eq!(*c.q(), q0);
         let wrong = Setpoint::new(2, 1, &[1.0, 1.0, 0.0]);
@@ -931,7 +932,7 @@ mod tests {
             assert!(((c.p() - p0) - u * along).norm() < 1e-12, "cycle {k}: off the line");
             assert!(along <= 0.5 + 1e-12, "cycle {k}: past the goal by {}", along - 0.5);
             (p, d, dd) = (*c.p(), step, change);
-            if rep.status & status::TARGET_LIMITED == 0 && k > 0 {
+            if rep.status.bits() & status::TARGET_LIMITED == 0 && k > 0 {
                 assert_eq!(*c.p(), far, "reached exactly");
                 // 0.5 at 1/s, 10/s², 5000/s³: 0.6 s
                 assert!((590..620).contains(&k), "reached after {k} cycles");
@@ -953,19 +954,19 @@ mod tests {
         // Stale: the self-motion brakes (the step to 0 in one period at these limits, its change
         // to 0 in the next), then the arm rests.
         let rep = c.cycle(101 * MS, 0, None, None, &mut r);
-        assert_eq!(rep.status, status::STALE | status::BRAKING);
+        assert_eq!(rep.status.bits(), status::STALE | status::BRAKING);
         let held = *c.q();
         let rep = c.cycle(102 * MS, 0, None, None, &mut r);
-        assert_eq!(rep.status, status::STALE | status::BRAKING);
+        assert_eq!(rep.status.bits(), status::STALE | status::BRAKING);
         assert_eq!(*c.q(), held, "the step is 0 already: only its change is released");
         let rep = c.cycle(103 * MS, 0, None, None, &mut r);
-        assert_eq!(rep.status, status::STALE);
+        assert_eq!(rep.status.bits(), status::STALE);
         assert_eq!(*c.q(), held, "held, no self-motion");
         // The stream resumes 0.3 away: approached at the task speed, continuously.
         let next = p0 + Vector::<2>::new(-0.3, 0.0);
         let rep = c.cycle(200 * MS, 0, Some(&Setpoint::new(2, 0, &[next[0], next[1]])), None, &mut r);
-        assert_eq!(rep.status & status::STALE, 0);
-        assert_ne!(rep.status & status::TARGET_LIMITED, 0);
+        assert_eq!(rep.status.bits() & status::STALE, 0);
+        assert_ne!(rep.status.bits() & status::TARGET_LIMITED, 0);
     }
 
     #[test]
@@ -974,18 +975,18 @@ mod tests {
         let mut r = JointReference::default();
         // Before any state: PLANT_LOST, own reference, never a fault.
         for k in 0..50 {
-            assert_eq!(c.cycle(k * MS, 0, None, None, &mut r).status & status::FAULT, 0);
+            assert_eq!(c.cycle(k * MS, 0, None, None, &mut r).status.bits() & status::FAULT, 0);
         }
         let q = *c.q();
         let p0 = c.kinematics().task(&q);
         let sp = Setpoint::new(1, 0, &[p0[0], p0[1]]);
         let rep = c.cycle(100 * MS, 0, Some(&sp), Some(&state_at(&q)), &mut r);
-        assert_eq!(rep.status & status::PLANT_LOST, 0);
+        assert_eq!(rep.status.bits() & status::PLANT_LOST, 0);
         // 20 ms state timeout, then 20 PLANT_LOST cycles latch.
         let mut latched_at = None;
         for k in 101..160 {
             let rep = c.cycle(k * MS, 0, None, None, &mut r);
-            if rep.status & status::FAULT != 0 {
+            if rep.status.bits() & status::FAULT != 0 {
                 latched_at.get_or_insert(k);
             }
         }
@@ -994,13 +995,13 @@ mod tests {
         let held = *c.q();
         // A reset without the plant back does nothing.
         let reset = Setpoint { flags: Setpoint::FLAG_RESET, ..Setpoint::new(2, 0, &[p0[0], p0[1]]) };
-        assert_ne!(c.cycle(160 * MS, 0, Some(&reset), None, &mut r).status & status::FAULT, 0);
+        assert_ne!(c.cycle(160 * MS, 0, Some(&reset), None, &mut r).status.bits() & status::FAULT, 0);
         // The plant returns: still latched until the reset.
-        assert_ne!(c.cycle(161 * MS, 0, None, Some(&state_at(&held)), &mut r).status & status::FAULT, 0);
+        assert_ne!(c.cycle(161 * MS, 0, None, Some(&state_at(&held)), &mut r).status.bits() & status::FAULT, 0);
         assert_eq!(*c.q(), held);
         let reset = Setpoint { seq: 3, ..reset };
         let rep = c.cycle(162 * MS, 0, Some(&reset), Some(&state_at(&held)), &mut r);
-        assert_eq!(rep.status & (status::FAULT | status::PLANT_LOST), 0);
+        assert_eq!(rep.status.bits() & (status::FAULT | status::PLANT_LOST), 0);
         assert_eq!(r.fault, fault::NONE);
     }
 
@@ -1016,7 +1017,7 @@ mod tests {
         assert_eq!(r.fault, fault::NONE);
         let estop = JointState { status: rg_ipc::messages::drive_status::EMERGENCY_STOP, ..state_at(&q) };
         let rep = c.cycle(MS, 0, None, Some(&estop), &mut r);
-        assert_ne!(rep.status & status::FAULT, 0);
+        assert_ne!(rep.status.bits() & status::FAULT, 0);
         assert_eq!(r.fault, fault::DRIVE);
         let reset = |seq| Setpoint { flags: Setpoint::FLAG_RESET, ..Setpoint::new(seq, 0, &[p0[0], p0[1]]) };
         c.cycle(2 * MS, 0, Some(&reset(2)), Some(&estop), &mut r);
@@ -1032,11 +1033,11 @@ mod tests {
         let c = ControllerConfig { fault_reset: FaultReset::Restart, overrun_fault_periods: 5, ..Default::default() };
         let mut c = new(&fig2(), Settings::new(&c, 0.1), None);
         let mut r = JointReference::default();
-        assert_ne!(c.cycle(MS, 6, None, None, &mut r).status & status::FAULT, 0);
+        assert_ne!(c.cycle(MS, 6, None, None, &mut r).status.bits() & status::FAULT, 0);
         assert_eq!(r.fault, fault::OVERRUNS);
         let p = *c.p();
         let reset = Setpoint { flags: Setpoint::FLAG_RESET, ..Setpoint::new(1, 0, &[p[0], p[1]]) };
-        assert_ne!(c.cycle(2 * MS, 0, Some(&reset), None, &mut r).status & status::FAULT, 0);
+        assert_ne!(c.cycle(2 * MS, 0, Some(&reset), None, &mut r).status.bits() & status::FAULT, 0);
     }
 
     #[test]
@@ -1049,7 +1050,7 @@ mod tests {
         let far = q0 + Vector::<4>::new(0.3, 0.0, 0.0, -0.5);
         let sp = Setpoint::new(1, 0, &[p0[0], p0[1]]);
         let rep = c.cycle(0, 0, Some(&sp), Some(&state_at(&far)), &mut r);
-        assert_ne!(rep.status & status::VELOCITY_LIMITED, 0);
+        assert_ne!(rep.status.bits() & status::VELOCITY_LIMITED, 0);
         assert!((c.q() - q0).amax() <= 3e-3 * (1.0 + 1e-9), "3 rad/s at 1 kHz");
         assert_eq!(c.guard_trips(), 0);
     }
@@ -1076,14 +1077,14 @@ mod tests {
         // The paper's step moves a joint ~0.03 rad per cycle: over the 3e-3 rad bound.
         let target = p0 + Vector::<2>::new(-0.01, -0.005);
         let rep = c.cycle(0, 0, Some(&Setpoint::new(1, 0, &[target[0], target[1]])), None, &mut r);
-        assert_ne!(rep.status & status::GUARD_TRIPPED, 0, "{:#x}", rep.status);
+        assert_ne!(rep.status.bits() & status::GUARD_TRIPPED, 0, "{:#x}", rep.status.bits());
         assert_eq!(c.guard_trips(), 1);
         assert_eq!(*c.q(), q0, "the previous reference repeated");
         assert_eq!(&r.q_ref[..4], q0.as_slice());
         // With the model's limiter the same cycle is scaled instead, and the guard is quiet.
         let mut good = controller(Mode::OpenLoop);
         let rep = good.cycle(0, 0, Some(&Setpoint::new(1, 0, &[target[0], target[1]])), None, &mut r);
-        assert_eq!(rep.status & status::GUARD_TRIPPED, 0);
+        assert_eq!(rep.status.bits() & status::GUARD_TRIPPED, 0);
     }
 
     /// A controller restored from a snapshot into a fresh one built from the same scenario

@@ -2,7 +2,7 @@
 //! tested, property-tested and fuzzed on its own (`crates/rg-fuzz/`). The cycle
 //! ([`crate::cycle`]) runs them in this order:
 //!
-//! 1. [`check_setpoint`]: a received setpoint is refused (code in [`setpoint_check`]) when its
+//! 1. [`check_setpoint`]: a received setpoint is refused (a [`SetpointCheck`]) when its
 //!    layout version or task dimension is wrong, a target entry is not finite, or its position
 //!    lies outside the arm's reach ([`Reach`]: the planar arm's annulus, a chain's sphere about
 //!    its shoulder). A pose's rotation vector of any norm is accepted and normalised to
@@ -28,30 +28,34 @@
 use rg_core::kinematics::Reach;
 use rg_core::snapshot::{Reader, Snapshot, SnapshotError, Words};
 use rg_core::Vector;
-use rg_ipc::messages::setpoint_check;
+use rg_ipc::messages::SetpointCheck;
 use rg_ipc::{Setpoint, LAYOUT_VERSION};
 
 /// Check a received setpoint of an `M`-dimensional task whose last `rotation_rows` rows are a
-/// rotation vector: the target, or the [`setpoint_check`] code that refuses it.
-pub fn check_setpoint<const M: usize>(sp: &Setpoint, reach: &Reach, rotation_rows: usize) -> Result<Vector<M>, u32> {
+/// rotation vector: the target, or the [`SetpointCheck`] that refuses it.
+pub fn check_setpoint<const M: usize>(
+    sp: &Setpoint,
+    reach: &Reach,
+    rotation_rows: usize,
+) -> Result<Vector<M>, SetpointCheck> {
     if sp.layout_version != LAYOUT_VERSION {
-        return Err(setpoint_check::WRONG_VERSION);
+        return Err(SetpointCheck::WrongVersion);
     }
     if sp.task_dim as usize != M || M > sp.target.len() {
-        return Err(setpoint_check::WRONG_DIMENSION);
+        return Err(SetpointCheck::WrongDimension);
     }
     let mut p = Vector::<M>::from_fn(|i, _| sp.target[i]);
     if !p.iter().all(|v| v.is_finite()) {
-        return Err(setpoint_check::NON_FINITE);
+        return Err(SetpointCheck::NonFinite);
     }
     let position = M - rotation_rows.min(M);
     if !reach.contains(&p.as_slice()[..position.min(3)]) {
-        return Err(setpoint_check::UNREACHABLE);
+        return Err(SetpointCheck::Unreachable);
     }
     if rotation_rows == 3 {
         normalise_rotation(&mut p.as_mut_slice()[position..]);
         if !p.iter().all(|v| v.is_finite()) {
-            return Err(setpoint_check::NON_FINITE);
+            return Err(SetpointCheck::NonFinite);
         }
     }
     Ok(p)
@@ -140,26 +144,26 @@ mod tests {
         assert_eq!(check_setpoint::<2>(&ok, &REACH, 0), Ok(Vector::<2>::new(2.0, 1.0)));
         let mut v = ok;
         v.layout_version = 1;
-        assert_eq!(check_setpoint::<2>(&v, &REACH, 0), Err(setpoint_check::WRONG_VERSION));
+        assert_eq!(check_setpoint::<2>(&v, &REACH, 0), Err(SetpointCheck::WrongVersion));
         assert_eq!(
             check_setpoint::<2>(&Setpoint::new(1, 1, &[1.0, 1.0, 1.0]), &REACH, 0),
-            Err(setpoint_check::WRONG_DIMENSION)
+            Err(SetpointCheck::WrongDimension)
         );
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
             assert_eq!(
                 check_setpoint::<2>(&Setpoint::new(1, 1, &[bad, 0.0]), &REACH, 0),
-                Err(setpoint_check::NON_FINITE)
+                Err(SetpointCheck::NonFinite)
             );
         }
         assert_eq!(
             check_setpoint::<2>(&Setpoint::new(1, 1, &[1e300, 0.0]), &REACH, 0),
-            Err(setpoint_check::UNREACHABLE)
+            Err(SetpointCheck::Unreachable)
         );
-        assert_eq!(check_setpoint::<2>(&Setpoint::new(1, 1, &[3.0, 3.0]), &REACH, 0), Err(setpoint_check::UNREACHABLE));
+        assert_eq!(check_setpoint::<2>(&Setpoint::new(1, 1, &[3.0, 3.0]), &REACH, 0), Err(SetpointCheck::Unreachable));
         let annulus = Reach { centre: [0.0; 3], r_min: 1.5, r_max: 4.5 };
         assert_eq!(
             check_setpoint::<2>(&Setpoint::new(1, 1, &[0.5, 0.5]), &annulus, 0),
-            Err(setpoint_check::UNREACHABLE)
+            Err(SetpointCheck::Unreachable)
         );
     }
 
@@ -178,12 +182,12 @@ mod tests {
         let p = check_setpoint::<6>(&pose([0.0, 7.0, 0.0]), &reach, 3).expect("accepted");
         assert!((p[4] - (7.0 - 2.0 * core::f64::consts::PI)).abs() < 1e-14, "{p}");
         let far = Setpoint::new(1, 1, &[0.0, 0.0, 1.3, 0.0, 0.0, 0.0]);
-        assert_eq!(check_setpoint::<6>(&far, &reach, 3), Err(setpoint_check::UNREACHABLE));
+        assert_eq!(check_setpoint::<6>(&far, &reach, 3), Err(SetpointCheck::Unreachable));
         assert_eq!(
             check_setpoint::<6>(&Setpoint::new(1, 1, &[0.5, 0.0, 0.4]), &reach, 3),
-            Err(setpoint_check::WRONG_DIMENSION)
+            Err(SetpointCheck::WrongDimension)
         );
-        assert_eq!(check_setpoint::<6>(&pose([f64::NAN, 0.0, 0.0]), &reach, 3), Err(setpoint_check::NON_FINITE));
+        assert_eq!(check_setpoint::<6>(&pose([f64::NAN, 0.0, 0.0]), &reach, 3), Err(SetpointCheck::NonFinite));
     }
 
     #[test]

@@ -8,15 +8,15 @@
 //! still used; the next publisher heard then takes over, the releasing one too); with
 //! `setpoint_source = S > 0` only setpoints whose `source_id` is `S` (several publishers may
 //! share it, e.g. a restarted planner, but the one-at-a-time rule still holds among them).
-//! Setpoints from any other publisher are refused with [`setpoint_check::OTHER_SOURCE`] and
+//! Setpoints from any other publisher are refused with [`SetpointCheck::OtherSource`] and
 //! counted. A takeover starts a new stream: the buffer is cleared and the new source's first
 //! target is approached by the smooth target (`rg_core::smooth_target`) within the task bounds.
 //!
 //! **Order.** Within a source, `seq` must increase and the setpoint's time must increase:
-//! a replayed, duplicated or reordered message is refused with [`setpoint_check::OUT_OF_ORDER`]
+//! a replayed, duplicated or reordered message is refused with [`SetpointCheck::OutOfOrder`]
 //! and cannot move the arm. A setpoint's time is its `stamp_ns` (CLOCK_MONOTONIC of this
 //! machine), or, when `stamp_ns = 0`, its arrival; a stamp further in the future than the
-//! setpoint timeout is refused with [`setpoint_check::BAD_STAMP`].
+//! setpoint timeout is refused with [`SetpointCheck::BadStamp`].
 //!
 //! **The target at time `t = now − interpolation_delay`** ([`SetpointStream::target_at`]):
 //! * between two buffered setpoints `a` and `b`, at `s = (t − t_a)/(t_b − t_a)`: along the
@@ -47,7 +47,7 @@ use heapless::Deque;
 use rg_core::kinematics::Kinematics;
 use rg_core::snapshot::{Reader, Snapshot, SnapshotError, Words};
 use rg_core::Vector;
-use rg_ipc::messages::setpoint_check;
+use rg_ipc::messages::SetpointCheck;
 use rg_ipc::Setpoint;
 
 /// Setpoints kept.
@@ -104,20 +104,20 @@ impl<const M: usize> SetpointStream<M> {
         Self { samples: Deque::new(), settings, source: None, last_seq: 0, other_source: 0 }
     }
 
-    /// Setpoints refused with [`setpoint_check::OTHER_SOURCE`] so far.
+    /// Setpoints refused with [`SetpointCheck::OtherSource`] so far.
     pub fn other_source_count(&self) -> u64 {
         self.other_source
     }
 
     /// Whether a setpoint from publisher `origin` comes from the commanding source at `now_ns`
     /// (taking over if no source commands).
-    fn admit(&mut self, sp: &Setpoint, origin: u128, now_ns: u64) -> Result<(), u32> {
+    fn admit(&mut self, sp: &Setpoint, origin: u128, now_ns: u64) -> Result<(), SetpointCheck> {
         if self.settings.source_id != 0 && sp.source_id != self.settings.source_id {
-            return Err(setpoint_check::OTHER_SOURCE);
+            return Err(SetpointCheck::OtherSource);
         }
         match self.source {
             Some((o, heard)) if o != origin && now_ns.saturating_sub(heard) <= self.settings.handover_ns => {
-                Err(setpoint_check::OTHER_SOURCE)
+                Err(SetpointCheck::OtherSource)
             }
             Some((o, _)) if o == origin => Ok(()),
             _ => {
@@ -131,10 +131,16 @@ impl<const M: usize> SetpointStream<M> {
     }
 
     /// Take in the setpoint `sp` from publisher `origin`, its target already checked (`p`), at
-    /// `now_ns`; the [`setpoint_check`] code that refuses it otherwise.
-    pub fn offer(&mut self, sp: &Setpoint, p: Result<Vector<M>, u32>, origin: u128, now_ns: u64) -> Result<(), u32> {
+    /// `now_ns`; the [`SetpointCheck`] that refuses it otherwise.
+    pub fn offer(
+        &mut self,
+        sp: &Setpoint,
+        p: Result<Vector<M>, SetpointCheck>,
+        origin: u128,
+        now_ns: u64,
+    ) -> Result<(), SetpointCheck> {
         if let Err(code) = self.admit(sp, origin, now_ns) {
-            if code == setpoint_check::OTHER_SOURCE {
+            if code == SetpointCheck::OtherSource {
                 self.other_source += 1;
             }
             return Err(code);
@@ -142,14 +148,14 @@ impl<const M: usize> SetpointStream<M> {
         let p = p?;
         let t_ns = if sp.stamp_ns == 0 { now_ns } else { sp.stamp_ns };
         if t_ns > now_ns.saturating_add(self.settings.handover_ns) {
-            return Err(setpoint_check::BAD_STAMP);
+            return Err(SetpointCheck::BadStamp);
         }
         if sp.seq <= self.last_seq || self.samples.back().is_some_and(|b| t_ns <= b.t_ns) {
-            return Err(setpoint_check::OUT_OF_ORDER);
+            return Err(SetpointCheck::OutOfOrder);
         }
         let v = (sp.flags & Setpoint::FLAG_FEED_FORWARD != 0).then(|| Vector::<M>::from_fn(|i, _| sp.feed_forward[i]));
         if v.is_some_and(|v| !v.iter().all(|x| x.is_finite())) {
-            return Err(setpoint_check::NON_FINITE);
+            return Err(SetpointCheck::NonFinite);
         }
         self.last_seq = sp.seq;
         let sample = Sample { t_ns, p, v };
@@ -352,7 +358,7 @@ mod tests {
         Setpoint::new(seq, t_ms * MS, &p)
     }
 
-    fn offer(s: &mut SetpointStream<2>, sp: &Setpoint, origin: u128, now_ms: u64) -> Result<(), u32> {
+    fn offer(s: &mut SetpointStream<2>, sp: &Setpoint, origin: u128, now_ms: u64) -> Result<(), SetpointCheck> {
         let p = Vector::<2>::new(sp.target[0], sp.target[1]);
         s.offer(sp, Ok(p), origin, now_ms * MS)
     }
@@ -446,14 +452,10 @@ mod tests {
     fn old_repeated_and_future_setpoints_are_refused() {
         let mut s = stream(0, 0);
         offer(&mut s, &sp(5, 100, [1.0, 0.0]), 7, 100).expect("accepted");
-        assert_eq!(offer(&mut s, &sp(5, 101, [1.0, 0.0]), 7, 101), Err(setpoint_check::OUT_OF_ORDER), "a repeat");
-        assert_eq!(offer(&mut s, &sp(4, 102, [1.0, 0.0]), 7, 102), Err(setpoint_check::OUT_OF_ORDER), "a replay");
-        assert_eq!(
-            offer(&mut s, &sp(6, 100, [1.0, 0.0]), 7, 102),
-            Err(setpoint_check::OUT_OF_ORDER),
-            "time going back"
-        );
-        assert_eq!(offer(&mut s, &sp(6, 10_000, [1.0, 0.0]), 7, 102), Err(setpoint_check::BAD_STAMP));
+        assert_eq!(offer(&mut s, &sp(5, 101, [1.0, 0.0]), 7, 101), Err(SetpointCheck::OutOfOrder), "a repeat");
+        assert_eq!(offer(&mut s, &sp(4, 102, [1.0, 0.0]), 7, 102), Err(SetpointCheck::OutOfOrder), "a replay");
+        assert_eq!(offer(&mut s, &sp(6, 100, [1.0, 0.0]), 7, 102), Err(SetpointCheck::OutOfOrder), "time going back");
+        assert_eq!(offer(&mut s, &sp(6, 10_000, [1.0, 0.0]), 7, 102), Err(SetpointCheck::BadStamp));
         offer(&mut s, &sp(6, 0, [1.0, 0.0]), 7, 103).expect("stamp 0: the arrival time");
     }
 
@@ -461,19 +463,19 @@ mod tests {
     fn one_source_commands_until_silent_or_released() {
         let mut s = stream(0, 0);
         offer(&mut s, &sp(1, 100, [1.0, 0.0]), 7, 100).expect("the first source heard");
-        assert_eq!(offer(&mut s, &sp(1, 101, [1.0, 0.0]), 8, 101), Err(setpoint_check::OTHER_SOURCE));
+        assert_eq!(offer(&mut s, &sp(1, 101, [1.0, 0.0]), 8, 101), Err(SetpointCheck::OtherSource));
         assert_eq!(s.other_source_count(), 1);
         offer(&mut s, &sp(2, 150, [1.0, 0.0]), 7, 150).expect("the commanding source");
         // Silent for more than 100 ms: the other takes over, with a new stream.
         offer(&mut s, &sp(1, 251, [1.1, 0.0]), 8, 251).expect("handed over");
-        assert_eq!(offer(&mut s, &sp(3, 252, [1.0, 0.0]), 7, 252), Err(setpoint_check::OTHER_SOURCE));
+        assert_eq!(offer(&mut s, &sp(3, 252, [1.0, 0.0]), 7, 252), Err(SetpointCheck::OtherSource));
         let mut release = sp(2, 253, [1.1, 0.0]);
         release.flags = Setpoint::FLAG_RELEASE;
         offer(&mut s, &release, 8, 253).expect("used, then released");
         offer(&mut s, &sp(3, 254, [1.0, 0.0]), 7, 254).expect("taken over at once");
         // A configured source id.
         let mut s = SetpointStream::<2>::new(StreamSettings { source_id: 3, ..stream(0, 0).settings });
-        assert_eq!(offer(&mut s, &sp(1, 1, [1.0, 0.0]), 7, 1), Err(setpoint_check::OTHER_SOURCE));
+        assert_eq!(offer(&mut s, &sp(1, 1, [1.0, 0.0]), 7, 1), Err(SetpointCheck::OtherSource));
         let mut own = sp(1, 1, [1.0, 0.0]);
         own.source_id = 3;
         offer(&mut s, &own, 7, 1).expect("the configured source");

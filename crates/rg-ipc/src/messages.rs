@@ -91,166 +91,259 @@ pub const MAX_JOINTS: usize = 8;
 /// Capacity of the task arrays.
 pub const MAX_TASK: usize = 6;
 
-/// Status bits of [`JointReference::status`] and [`ControllerTelemetry::status`].
-pub mod status {
-    /// The step was regular.
-    pub const OK: u32 = 0;
-    /// No setpoint received yet: holding the start posture.
-    pub const NO_SETPOINT: u32 = 1 << 0;
-    /// The newest setpoint is older than the configured timeout: holding.
-    pub const STALE: u32 = 1 << 1;
-    /// The setpoint was refused (non-finite, wrong layout or counts, unreachable, a jump).
-    pub const SETPOINT_REJECTED: u32 = 1 << 2;
-    /// The arm is singular for the task: damped least-squares step.
-    pub const DEGENERATE: u32 = 1 << 3;
-    /// The change of the reference was scaled down to respect a joint velocity limit.
-    pub const VELOCITY_LIMITED: u32 = 1 << 4;
-    /// A joint reference was clamped to its hard limit.
-    pub const POSITION_CLAMPED: u32 = 1 << 5;
-    /// No joint state within the timeout (closed loop): integrating the own reference.
-    pub const PLANT_LOST: u32 = 1 << 6;
-    /// The output guard refused the computed reference; the previous one was repeated.
-    pub const GUARD_TRIPPED: u32 = 1 << 7;
-    /// Periods were skipped before this cycle.
-    pub const OVERRUN: u32 = 1 << 8;
-    /// Latched fault: holding until reset.
-    pub const FAULT: u32 = 1 << 9;
-    /// The controller is shutting down; this is its last reference.
-    pub const SHUTDOWN: u32 = 1 << 10;
-    /// The goal is not where the task bounds let the target be this cycle (a jump, a stall's
-    /// catch-up, a path faster than `max_task_*` / `max_rotation_*` allow): the target
-    /// approaches it within those bounds.
-    pub const TARGET_LIMITED: u32 = 1 << 11;
-    /// The resolver's own per-step bound (`[resolver] max_joint_step`) scaled its step down.
-    pub const STEP_BOUNDED: u32 = 1 << 12;
-    /// The joint acceleration bound (or the room to stop before a position limit) changed the
-    /// step.
-    pub const ACCELERATION_LIMITED: u32 = 1 << 13;
-    /// Holding (no setpoint, stale, fault, shutting down): the reference decelerates to rest
-    /// within the velocity, acceleration and jerk bounds, each joint on its own (a jerk-limited
-    /// brake); clear once it is at rest.
-    pub const BRAKING: u32 = 1 << 14;
-    /// The target is extrapolated past the newest setpoint (or stands at the end of the
-    /// extrapolation): the stream is late.
-    pub const EXTRAPOLATING: u32 = 1 << 15;
-    /// The joint jerk bound (`[joint_limits] jerk`, `max_joint_jerk`) changed the step: the
-    /// reference's third difference was scaled down. A new bit in the status word, so the layout
-    /// is unchanged; a peer that does not know it may ignore it.
-    pub const JERK_LIMITED: u32 = 1 << 16;
-    /// The step needed limiting, and the resolver's self-motion (the spare joints' climb of
-    /// `H`) gave way first: it was scaled down, the task's motion kept. With
-    /// `VELOCITY_LIMITED`, `ACCELERATION_LIMITED` or `JERK_LIMITED` as well, the task's motion
-    /// alone exceeded the bounds and was limited with no self-motion.
-    pub const SELF_MOTION_LIMITED: u32 = 1 << 17;
-    /// A joint's step would have left the steps its limits allow this period (position, room to
-    /// stop, velocity, acceleration, jerk): the Reduced Gradient step held it at that bound, out
-    /// of the basis, and kept the task with the other joints. Informational: the task is kept.
-    pub const BOUND_HELD: u32 = 1 << 18;
-    /// The joints' bounds leave fewer joints able to move than the task has coordinates: the step
-    /// is the one within the bounds that comes closest to the target, and the task error grows
-    /// (reported in telemetry).
-    pub const TASK_INFEASIBLE: u32 = 1 << 19;
+/// One list defines a status word: the wire constants (module `$module`, with `OK = 0` and the
+/// name table `NAMES`, for peers that read the `u32`) and the typed value `$Type` (for the
+/// controller's own code), both from the same lines.
+macro_rules! flags {
+    (
+        $(#[$mdoc:meta])* mod $module:ident;
+        $(#[$tdoc:meta])* struct $Type:ident {
+            $( $(#[$doc:meta])* $NAME:ident = $bit:literal, $text:literal; )*
+        }
+    ) => {
+        $(#[$mdoc])*
+        pub mod $module {
+            /// No bit set.
+            pub const OK: u32 = 0;
+            $( $(#[$doc])* pub const $NAME: u32 = 1 << $bit; )*
 
-    /// Every bit with its name, in bit order.
-    pub const NAMES: [(u32, &str); 20] = [
-        (NO_SETPOINT, "no_setpoint"),
-        (STALE, "stale"),
-        (SETPOINT_REJECTED, "setpoint_rejected"),
-        (DEGENERATE, "degenerate"),
-        (VELOCITY_LIMITED, "velocity_limited"),
-        (POSITION_CLAMPED, "position_clamped"),
-        (PLANT_LOST, "plant_lost"),
-        (GUARD_TRIPPED, "guard_tripped"),
-        (OVERRUN, "overrun"),
-        (FAULT, "fault"),
-        (SHUTDOWN, "shutdown"),
-        (TARGET_LIMITED, "target_limited"),
-        (STEP_BOUNDED, "step_bounded"),
-        (ACCELERATION_LIMITED, "acceleration_limited"),
-        (BRAKING, "braking"),
-        (EXTRAPOLATING, "extrapolating"),
-        (JERK_LIMITED, "jerk_limited"),
-        (SELF_MOTION_LIMITED, "self_motion_limited"),
-        (BOUND_HELD, "bound_held"),
-        (TASK_INFEASIBLE, "task_infeasible"),
-    ];
+            /// Every bit with its name, in bit order.
+            pub const NAMES: [(u32, &str); [$($bit),*].len()] = [$(($NAME, $text)),*];
 
-    /// The names of the bits set in `bits`, in bit order.
-    pub fn names(bits: u32) -> impl Iterator<Item = &'static str> {
-        NAMES.into_iter().filter(move |(b, _)| bits & b != 0).map(|(_, n)| n)
+            /// The names of the bits set in `bits`, in bit order.
+            pub fn names(bits: u32) -> impl Iterator<Item = &'static str> {
+                NAMES.into_iter().filter(move |(b, _)| bits & b != 0).map(|(_, n)| n)
+            }
+        }
+
+        $(#[$tdoc])*
+        #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+        pub struct $Type(u32);
+
+        impl $Type {
+            /// No bit set.
+            pub const OK: Self = Self(0);
+            $( $(#[$doc])* pub const $NAME: Self = Self($module::$NAME); )*
+
+            /// The word as the wire carries it.
+            pub const fn bits(self) -> u32 {
+                self.0
+            }
+
+            /// A word read from the wire, every bit kept (defined or not).
+            pub const fn from_bits(bits: u32) -> Self {
+                Self(bits)
+            }
+
+            /// Whether every bit of `other` is set.
+            pub const fn contains(self, other: Self) -> bool {
+                self.0 & other.0 == other.0
+            }
+
+            /// Whether no bit is set.
+            pub const fn is_empty(self) -> bool {
+                self.0 == 0
+            }
+
+            /// The names of the bits set, in bit order.
+            pub fn names(self) -> impl Iterator<Item = &'static str> {
+                $module::names(self.0)
+            }
+        }
+
+        impl core::ops::BitOr for $Type {
+            type Output = Self;
+            fn bitor(self, other: Self) -> Self {
+                Self(self.0 | other.0)
+            }
+        }
+
+        impl core::ops::BitOrAssign for $Type {
+            fn bitor_assign(&mut self, other: Self) {
+                self.0 |= other.0;
+            }
+        }
+    };
+}
+
+/// One list defines a code: the wire constants (module `$module`, with `name(code)` for peers
+/// that read the `u32`) and the typed enum `$Enum`, both from the same lines.
+macro_rules! codes {
+    (
+        $(#[$mdoc:meta])* mod $module:ident;
+        $(#[$edoc:meta])* enum $Enum:ident {
+            $( $(#[$doc:meta])* $Variant:ident = $NAME:ident = $value:literal, $text:literal; )*
+        }
+    ) => {
+        $(#[$mdoc])*
+        pub mod $module {
+            $( $(#[$doc])* pub const $NAME: u32 = $value; )*
+
+            /// The code's name (`unknown` for a code not defined here).
+            pub fn name(code: u32) -> &'static str {
+                match super::$Enum::from_code(code) {
+                    Some(c) => c.name(),
+                    None => "unknown",
+                }
+            }
+        }
+
+        $(#[$edoc])*
+        #[repr(u32)]
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+        pub enum $Enum {
+            $( $(#[$doc])* $Variant = $value, )*
+        }
+
+        /// The first code, 0: all well.
+        impl Default for $Enum {
+            fn default() -> Self {
+                Self::ALL[0]
+            }
+        }
+
+        impl $Enum {
+            /// Every code, in order.
+            pub const ALL: [Self; [$($value),*].len()] = [$(Self::$Variant),*];
+
+            /// The code as the wire carries it.
+            pub const fn code(self) -> u32 {
+                self as u32
+            }
+
+            /// The code read from the wire (`None`: not one defined here).
+            pub const fn from_code(code: u32) -> Option<Self> {
+                match code {
+                    $( $value => Some(Self::$Variant), )*
+                    _ => None,
+                }
+            }
+
+            /// Its name, as reports and file names spell it.
+            pub const fn name(self) -> &'static str {
+                match self {
+                    $( Self::$Variant => $text, )*
+                }
+            }
+        }
+    };
+}
+
+flags! {
+    /// Status bits of [`JointReference::status`] and [`ControllerTelemetry::status`].
+    mod status;
+    /// The status word, typed: the bits of [`status`] as one value (the wire field is its
+    /// [`Status::bits`]).
+    struct Status {
+        /// No setpoint received yet: holding the start posture.
+        NO_SETPOINT = 0, "no_setpoint";
+        /// The newest setpoint is older than the configured timeout: holding.
+        STALE = 1, "stale";
+        /// The setpoint was refused (non-finite, wrong layout or counts, unreachable, a jump).
+        SETPOINT_REJECTED = 2, "setpoint_rejected";
+        /// The arm is singular for the task: damped least-squares step.
+        DEGENERATE = 3, "degenerate";
+        /// The change of the reference was scaled down to respect a joint velocity limit.
+        VELOCITY_LIMITED = 4, "velocity_limited";
+        /// A joint reference was clamped to its hard limit.
+        POSITION_CLAMPED = 5, "position_clamped";
+        /// No joint state within the timeout (closed loop): integrating the own reference.
+        PLANT_LOST = 6, "plant_lost";
+        /// The output guard refused the computed reference; the previous one was repeated.
+        GUARD_TRIPPED = 7, "guard_tripped";
+        /// Periods were skipped before this cycle.
+        OVERRUN = 8, "overrun";
+        /// Latched fault: holding until reset.
+        FAULT = 9, "fault";
+        /// The controller is shutting down; this is its last reference.
+        SHUTDOWN = 10, "shutdown";
+        /// The goal is not where the task bounds let the target be this cycle (a jump, a stall's
+        /// catch-up, a path faster than `max_task_*` / `max_rotation_*` allow): the target
+        /// approaches it within those bounds.
+        TARGET_LIMITED = 11, "target_limited";
+        /// The resolver's own per-step bound (`[resolver] max_joint_step`) scaled its step down.
+        STEP_BOUNDED = 12, "step_bounded";
+        /// The joint acceleration bound (or the room to stop before a position limit) changed the
+        /// step.
+        ACCELERATION_LIMITED = 13, "acceleration_limited";
+        /// Holding (no setpoint, stale, fault, shutting down): the reference decelerates to rest
+        /// within the velocity, acceleration and jerk bounds, each joint on its own (a jerk-limited
+        /// brake); clear once it is at rest.
+        BRAKING = 14, "braking";
+        /// The target is extrapolated past the newest setpoint (or stands at the end of the
+        /// extrapolation): the stream is late.
+        EXTRAPOLATING = 15, "extrapolating";
+        /// The joint jerk bound (`[joint_limits] jerk`, `max_joint_jerk`) changed the step: the
+        /// reference's third difference was scaled down. A new bit in the status word, so the layout
+        /// is unchanged; a peer that does not know it may ignore it.
+        JERK_LIMITED = 16, "jerk_limited";
+        /// The step needed limiting, and the resolver's self-motion (the spare joints' climb of
+        /// `H`) gave way first: it was scaled down, the task's motion kept. With
+        /// `VELOCITY_LIMITED`, `ACCELERATION_LIMITED` or `JERK_LIMITED` as well, the task's motion
+        /// alone exceeded the bounds and was limited with no self-motion.
+        SELF_MOTION_LIMITED = 17, "self_motion_limited";
+        /// A joint's step would have left the steps its limits allow this period (position, room to
+        /// stop, velocity, acceleration, jerk): the Reduced Gradient step held it at that bound, out
+        /// of the basis, and kept the task with the other joints. Informational: the task is kept.
+        BOUND_HELD = 18, "bound_held";
+        /// The joints' bounds leave fewer joints able to move than the task has coordinates: the step
+        /// is the one within the bounds that comes closest to the target, and the task error grows
+        /// (reported in telemetry).
+        TASK_INFEASIBLE = 19, "task_infeasible";
     }
 }
 
-/// Codes of `setpoint_check`: what the controller found wrong with the newest setpoint it
-/// received (0 while the newest one was fine). With a refusal the previous target is held.
-pub mod setpoint_check {
-    /// Accepted as it is.
-    pub const OK: u32 = 0;
-    /// `layout_version` is not [`super::LAYOUT_VERSION`]: refused.
-    pub const WRONG_VERSION: u32 = 1;
-    /// `task_dim` is not the task's M: refused.
-    pub const WRONG_DIMENSION: u32 = 2;
-    /// A target entry is NaN or infinite: refused.
-    pub const NON_FINITE: u32 = 3;
-    /// The target lies outside the arm's reachable workspace: refused.
-    pub const UNREACHABLE: u32 = 4;
-    /// The target cannot be reached this period within the task bounds (farther than the task
-    /// speed allows, or needing more acceleration or jerk): accepted, approached within them
-    /// (`TARGET_LIMITED`).
-    pub const JUMP: u32 = 5;
-    /// `seq` did not increase, or the setpoint's time did not, within its source: refused (a
-    /// replayed or duplicated message never moves the arm).
-    pub const OUT_OF_ORDER: u32 = 6;
-    /// Another publisher commands (or `source_id` is not the configured one): refused.
-    pub const OTHER_SOURCE: u32 = 7;
-    /// `stamp_ns` lies further in the future than the setpoint timeout: refused.
-    pub const BAD_STAMP: u32 = 8;
-
-    /// The code's name (`unknown` for a code not defined here).
-    pub fn name(code: u32) -> &'static str {
-        match code {
-            OK => "ok",
-            WRONG_VERSION => "wrong_version",
-            WRONG_DIMENSION => "wrong_dimension",
-            NON_FINITE => "non_finite",
-            UNREACHABLE => "unreachable",
-            JUMP => "jump",
-            OUT_OF_ORDER => "out_of_order",
-            OTHER_SOURCE => "other_source",
-            BAD_STAMP => "bad_stamp",
-            _ => "unknown",
-        }
+codes! {
+    /// Codes of `setpoint_check`: what the controller found wrong with the newest setpoint it
+    /// received (0 while the newest one was fine). With a refusal the previous target is held.
+    mod setpoint_check;
+    /// The setpoint check, typed: one of [`setpoint_check`]'s codes (the wire field is its
+    /// [`SetpointCheck::code`]).
+    enum SetpointCheck {
+        /// Accepted as it is.
+        Ok = OK = 0, "ok";
+        /// `layout_version` is not [`crate::messages::LAYOUT_VERSION`]: refused.
+        WrongVersion = WRONG_VERSION = 1, "wrong_version";
+        /// `task_dim` is not the task's M: refused.
+        WrongDimension = WRONG_DIMENSION = 2, "wrong_dimension";
+        /// A target entry is NaN or infinite: refused.
+        NonFinite = NON_FINITE = 3, "non_finite";
+        /// The target lies outside the arm's reachable workspace: refused.
+        Unreachable = UNREACHABLE = 4, "unreachable";
+        /// The target cannot be reached this period within the task bounds (farther than the task
+        /// speed allows, or needing more acceleration or jerk): accepted, approached within them
+        /// (`TARGET_LIMITED`).
+        Jump = JUMP = 5, "jump";
+        /// `seq` did not increase, or the setpoint's time did not, within its source: refused (a
+        /// replayed or duplicated message never moves the arm).
+        OutOfOrder = OUT_OF_ORDER = 6, "out_of_order";
+        /// Another publisher commands (or `source_id` is not the configured one): refused.
+        OtherSource = OTHER_SOURCE = 7, "other_source";
+        /// `stamp_ns` lies further in the future than the setpoint timeout: refused.
+        BadStamp = BAD_STAMP = 8, "bad_stamp";
     }
 }
 
-/// Codes of `fault`: why the controller latched [`status::FAULT`]. While latched it holds
-/// its posture; a setpoint with [`Setpoint::FLAG_RESET`] clears the latch once the cause is
-/// gone (or only a restart does, as configured).
-pub mod fault {
-    /// No fault.
-    pub const NONE: u32 = 0;
-    /// The joint state stayed away for the configured number of cycles: in closed loop from the
-    /// start, in the other modes once a first state had arrived.
-    pub const PLANT_LOST: u32 = 1;
-    /// Overruns skipped more periods in a burst than the configured limit.
-    pub const OVERRUNS: u32 = 2;
-    /// The servo driver reported a non-zero `JointState::status` ([`super::drive_status`]).
-    pub const DRIVE: u32 = 3;
-    /// A joint's measured position stayed farther from the reference than `[controller]
-    /// following_error` for `following_error_cycles` cycles in a row: the robot is not where it
-    /// was told to be (blocked, not tracking, or another posture than the controller's).
-    pub const FOLLOWING_ERROR: u32 = 4;
-
-    /// The code's name (`unknown` for a code not defined here).
-    pub fn name(code: u32) -> &'static str {
-        match code {
-            NONE => "none",
-            PLANT_LOST => "plant_lost",
-            OVERRUNS => "overruns",
-            DRIVE => "drive",
-            FOLLOWING_ERROR => "following_error",
-            _ => "unknown",
-        }
+codes! {
+    /// Codes of `fault`: why the controller latched [`status::FAULT`]. While latched it holds
+    /// its posture; a setpoint with [`Setpoint::FLAG_RESET`] clears the latch once the cause is
+    /// gone (or only a restart does, as configured).
+    mod fault;
+    /// The latched fault, typed: one of [`fault`]'s codes (the wire field is its [`Fault::code`]).
+    enum Fault {
+        /// No fault.
+        None = NONE = 0, "none";
+        /// The joint state stayed away for the configured number of cycles: in closed loop from the
+        /// start, in the other modes once a first state had arrived.
+        PlantLost = PLANT_LOST = 1, "plant_lost";
+        /// Overruns skipped more periods in a burst than the configured limit.
+        Overruns = OVERRUNS = 2, "overruns";
+        /// The servo driver reported a non-zero `JointState::status` ([`crate::messages::drive_status`]).
+        Drive = DRIVE = 3, "drive";
+        /// A joint's measured position stayed farther from the reference than `[controller]
+        /// following_error` for `following_error_cycles` cycles in a row: the robot is not where it
+        /// was told to be (blocked, not tracking, or another posture than the controller's).
+        FollowingError = FOLLOWING_ERROR = 4, "following_error";
     }
 }
 
@@ -539,6 +632,27 @@ mod tests {
             assert_ne!(fault::name(code), "unknown");
         }
         assert_eq!(fault::name(99), "unknown");
+    }
+
+    /// The typed values are the wire's codes: each enum round-trips through its code, names
+    /// agree with the wire modules' tables, and the status word's constants are its bits.
+    #[test]
+    fn the_typed_values_are_the_wire_codes() {
+        for (i, c) in SetpointCheck::ALL.into_iter().enumerate() {
+            assert_eq!((c.code(), SetpointCheck::from_code(c.code())), (i as u32, Some(c)));
+            assert_eq!(setpoint_check::name(c.code()), c.name());
+        }
+        for (i, f) in Fault::ALL.into_iter().enumerate() {
+            assert_eq!((f.code(), Fault::from_code(f.code())), (i as u32, Some(f)));
+            assert_eq!(fault::name(f.code()), f.name());
+        }
+        assert_eq!((SetpointCheck::default(), Fault::default()), (SetpointCheck::Ok, Fault::None));
+        assert_eq!((Fault::from_code(99), fault::NONE, setpoint_check::JUMP), (None, 0, 5));
+        let s = Status::STALE | Status::FAULT;
+        assert_eq!(s.bits(), status::STALE | status::FAULT);
+        assert!(s.contains(Status::FAULT) && !s.contains(Status::BRAKING) && Status::OK.is_empty());
+        assert_eq!(s.names().collect::<Vec<_>>(), ["stale", "fault"]);
+        assert_eq!(Status::from_bits(1 << 31).bits(), 1 << 31, "undefined bits are kept");
     }
 
     #[test]
