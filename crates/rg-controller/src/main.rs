@@ -248,7 +248,7 @@ fn summary<K, O, const N: usize, const M: usize, const R: usize>(
 {
     let (clock, allocations, stats) = (runner.clock(), &runner.allocations, &runner.stats);
     eprintln!(
-        "rg-controller: stopped after {} cycles · overruns {} (longest skip {}) · allocations in steady-state cycles {}, at (re)connections {} · guard trips {} · send failures {}",
+        "rg-controller: stopped after {} cycles · overruns {} (longest skip {}) · allocations in steady-state cycles {}, at (re)connections {} · guard trips {} · send failures {} · receive failures {}",
         runner.cycles(),
         clock.overruns(),
         clock.longest_skip(),
@@ -256,6 +256,7 @@ fn summary<K, O, const N: usize, const M: usize, const R: usize>(
         allocations.connection(),
         runner.controller.guard_trips(),
         runner.send_failures(),
+        runner.receive_failures(),
     );
     if let Some((written, failed)) = recordings {
         eprintln!("rg-controller: recordings written {written}, failed {failed}");

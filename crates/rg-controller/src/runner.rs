@@ -161,6 +161,8 @@ where
     /// Timing.
     pub stats: LoopStats,
     send_failures: u64,
+    /// Receives that returned an error (the drain stops there; the next cycle drains again).
+    receive_failures: u64,
     fingerprint: usize,
     setpoint_origins: [u128; KNOWN_ORIGINS],
     state_origin: u128,
@@ -201,6 +203,7 @@ where
                 setpoint_age: LatencyHistogram::new(),
             },
             send_failures: 0,
+            receive_failures: 0,
             fingerprint: ports.services.connection_fingerprint(),
             setpoint_origins: [0; KNOWN_ORIGINS],
             state_origin: 0,
@@ -244,9 +247,14 @@ where
         self.cycles
     }
 
-    /// Publishes that failed.
+    /// Publishes and notifications that failed.
     pub fn send_failures(&self) -> u64 {
         self.send_failures
+    }
+
+    /// Receives that failed.
+    pub fn receive_failures(&self) -> u64 {
+        self.receive_failures
     }
 
     /// The clock (overruns, longest skip).
@@ -280,7 +288,15 @@ where
         }
         let mut new_peer = false;
         let mut any_setpoint = false;
-        while let Ok(Some(sample)) = ports.setpoint_sub.receive() {
+        loop {
+            let sample = match ports.setpoint_sub.receive() {
+                Ok(Some(sample)) => sample,
+                Ok(None) => break,
+                Err(_) => {
+                    self.receive_failures += 1;
+                    break;
+                }
+            };
             let id = sample.header().publisher_id().value();
             if !self.setpoint_origins.contains(&id) {
                 new_peer = true;
@@ -293,7 +309,9 @@ where
             }
             any_setpoint = true;
         }
-        let state_in = ports::newest_with_origin(&ports.state_sub);
+        let drained = ports::newest_with_origin(&ports.state_sub);
+        self.receive_failures += u64::from(drained.failed);
+        let state_in = drained.newest;
         if let Some((_, id)) = state_in {
             new_peer |= id != self.state_origin;
             self.state_origin = id;
@@ -348,7 +366,9 @@ where
             self.send_failures += 1;
         }
         let compute_ns = self.reference.publish_ns.saturating_sub(now);
-        let _ = ports.reference_ready.notify();
+        if ports.reference_ready.notify().is_err() {
+            self.send_failures += 1;
+        }
         self.cycles += 1;
         self.stats.compute.record(compute_ns);
         if self.mode != Mode::Triggered {
@@ -391,10 +411,11 @@ where
         let now = monotonic_ns();
         self.reference = self.controller.shutdown_reference(now);
         self.reference.publish_ns = monotonic_ns();
-        let _ = ports::send(&ports.reference_pub, self.reference);
-        let _ = ports.reference_ready.notify();
+        let mut failed = u64::from(ports::send(&ports.reference_pub, self.reference).is_err());
+        failed += u64::from(ports.reference_ready.notify().is_err());
         self.fill_health(now);
-        let _ = ports::send(&ports.telemetry_pub, self.telemetry);
+        failed += u64::from(ports::send(&ports.telemetry_pub, self.telemetry).is_err());
+        self.send_failures += failed;
         self.reference
     }
 }

@@ -479,19 +479,33 @@ pub fn first_sample<T: core::fmt::Debug + ZeroCopySend + Copy + 'static>(
 /// receive error counts as "nothing new".
 #[inline]
 pub fn newest<T: core::fmt::Debug + ZeroCopySend + Copy + 'static>(subscriber: &Subscriber<Ipc, T, ()>) -> Option<T> {
-    newest_with_origin(subscriber).map(|(v, _)| v)
+    newest_with_origin(subscriber).newest.map(|(v, _)| v)
 }
 
-/// [`newest`], with the unique id of the publisher that sent it (a new id means a new peer:
-/// iceoryx2 mapped its data segment while receiving). Allocates nothing in steady state.
+/// What draining a subscriber took: the newest sample with the unique id of the publisher that
+/// sent it (a new id means a new peer: iceoryx2 mapped its data segment while receiving), and
+/// whether a receive failed (the drain stops at the failure; the samples before it count).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Drained<T> {
+    /// The newest sample and its publisher's id, if any arrived.
+    pub newest: Option<(T, u128)>,
+    /// A receive returned an error.
+    pub failed: bool,
+}
+
+/// Drain `subscriber`: [`newest`] with its publisher, and the receive error it met, if any, for
+/// the caller to count. Allocates nothing in steady state.
 pub fn newest_with_origin<T: core::fmt::Debug + ZeroCopySend + Copy + 'static>(
     subscriber: &Subscriber<Ipc, T, ()>,
-) -> Option<(T, u128)> {
-    let mut last = None;
-    while let Ok(Some(sample)) = subscriber.receive() {
-        last = Some((*sample.payload(), sample.header().publisher_id().value()));
+) -> Drained<T> {
+    let mut newest = None;
+    loop {
+        match subscriber.receive() {
+            Ok(Some(sample)) => newest = Some((*sample.payload(), sample.header().publisher_id().value())),
+            Ok(None) => return Drained { newest, failed: false },
+            Err(_) => return Drained { newest, failed: true },
+        }
     }
-    last
 }
 
 /// Why a message was not published.
