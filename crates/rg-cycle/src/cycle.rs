@@ -135,22 +135,42 @@ impl Settings {
     }
 }
 
-/// The controller state for kinematics `K` (N joints, M task coordinates, R = N − M free
-/// joints) and objective `O`.
+/// The controller for kinematics `K` (N joints, M task coordinates, R = N − M free joints) and
+/// objective `O`: its immutable part, built at start-up ([`ControllerModel`]), and everything
+/// that changes from cycle to cycle, one plain value ([`ControllerState`]). The cycle is
+/// `f(model, state, input)`; a snapshot saves the state alone.
 #[derive(Debug, Clone)]
 pub struct Controller<K, O, const N: usize, const M: usize, const R: usize>
 where
     K: Kinematics<N, M>,
 {
+    model: ControllerModel<K, O, N, M>,
+    state: ControllerState<K, N, M, R>,
+}
+
+/// What the controller is built with and never changes: the kinematics and objective, the
+/// settings, the workspace, the limiter and the guard's own bounds.
+#[derive(Debug, Clone)]
+pub struct ControllerModel<K, O, const N: usize, const M: usize> {
     kin: K,
     objective: O,
-    resolver: AnyResolver<N, M, R>,
     settings: Settings,
     reach: Reach,
     rotation_rows: usize,
     limiter: JointLimiter<N>,
     /// The guard's bounds: the model's, kept apart from `limiter` so a wrong limiter is caught.
     guard: JointLimiter<N>,
+}
+
+/// Everything of the controller that changes from cycle to cycle, one plain value: the
+/// resolver's basis, the reference and its motion, the target, the stream, the measurement,
+/// the faults and the counters. What [`crate::recording`] snapshots.
+#[derive(Debug, Clone)]
+pub struct ControllerState<K, const N: usize, const M: usize, const R: usize>
+where
+    K: Kinematics<N, M>,
+{
+    resolver: AnyResolver<N, M, R>,
     overruns: OverrunMonitor,
     /// Own reference `q^k` (the last one published), the step that reached it and that step's
     /// change.
@@ -161,15 +181,15 @@ where
     p: Vector<M>,
     /// `p`, prepared ([`Kinematics::target`]: a pose's rotation matrix), kept with it so that a
     /// cycle prepares only its new target.
-    p_prepared: <K as Kinematics<N, M>>::Target,
+    p_prepared: K::Target,
     /// How `p` moves toward the stream's goal: its step, that step's change, the last goal.
-    target: SmoothTarget<<K as Kinematics<N, M>>::Target, M>,
+    target: SmoothTarget<K::Target, M>,
     /// The kinematics' per-step data at the reference `motion.q` (Pinocchio's `Data`), filled
-    /// by every measurement there ([`Controller::measure`]): the error and `H` at the reference
+    /// by every measurement there ([`Controller`]'s measurement): the error and `H` at the reference
     /// read it, and so does the next step when it starts from the reference (open loop,
     /// triggered; closed loop when the measured state is the reference itself, as from the
     /// ideal emulated plant), instead of running the forward kinematics again.
-    data: <K as Kinematics<N, M>>::Data,
+    data: K::Data,
     /// The accepted setpoints.
     stream: SetpointStream<M>,
     /// What the setpoints offered since the last cycle brought: a refusal, an accepted one, a
@@ -234,14 +254,24 @@ where
         let data = model.kinematics.data_at(&q);
         let h = model.objective.value(&q, &data);
         let limiter = model.bounds.limiter(settings.period_s, &settings.caps());
-        Self {
+        let model = ControllerModel {
+            kin: model.kinematics,
+            objective: model.objective,
+            settings,
+            reach: model.reach,
+            rotation_rows: model.rotation_rows,
             limiter,
             guard: limiter,
+        };
+        let state = ControllerState {
+            resolver,
+            overruns: OverrunMonitor::new(settings.overrun_fault_periods),
+            motion: Motion::at_rest(q),
+            candidate: None,
             p,
             p_prepared,
             target: SmoothTarget::new(settings.task, model.rotation_rows),
             data,
-            candidate: None,
             stream: SetpointStream::new(settings.stream),
             offered_refused: false,
             offered_new: false,
@@ -250,14 +280,6 @@ where
             stopping: false,
             h,
             errors: (0.0, 0.0),
-            kin: model.kinematics,
-            objective: model.objective,
-            resolver,
-            settings,
-            reach: model.reach,
-            rotation_rows: model.rotation_rows,
-            overruns: OverrunMonitor::new(settings.overrun_fault_periods),
-            motion: Motion::at_rest(q),
             setpoint_seq: 0,
             setpoint_stamp_ns: 0,
             setpoint_ns: None,
@@ -270,104 +292,116 @@ where
             fault: Fault::None,
             seq: 0,
             guard_trips: 0,
-        }
+        };
+        Self { model, state }
     }
 
     /// The current reference `q^k`.
     pub fn q(&self) -> &Vector<N> {
-        &self.motion.q
+        &self.state.motion.q
     }
 
     /// The target the current reference answers, `p^k`.
     pub fn p(&self) -> &Vector<M> {
-        &self.p
+        &self.state.p
     }
 
     /// The kinematics.
     pub fn kinematics(&self) -> &K {
-        &self.kin
+        &self.model.kin
+    }
+
+    /// Everything that changes from cycle to cycle, one value: a copy of it taken here and put
+    /// back with [`Controller::set_state`] makes the controller run on from there exactly.
+    pub fn state(&self) -> &ControllerState<K, N, M, R> {
+        &self.state
+    }
+
+    /// Run on from `state` (one this controller, or one built on the same model, had).
+    pub fn set_state(&mut self, state: ControllerState<K, N, M, R>) {
+        self.state = state;
     }
 
     /// The joint limiter (bounds per period).
     pub fn limiter(&self) -> &JointLimiter<N> {
-        &self.limiter
+        &self.model.limiter
     }
 
     /// Replace the limiter (step 6's clamp and scaling) and keep the guard's bounds: for tests
     /// that show the guard catches a limiter that lets a bad reference through.
     pub fn with_limiter(mut self, limiter: JointLimiter<N>) -> Self {
-        self.limiter = limiter;
+        self.model.limiter = limiter;
         self
     }
 
     /// Output-guard trips so far.
     pub fn guard_trips(&self) -> u64 {
-        self.guard_trips
+        self.state.guard_trips
     }
 
     /// The latched fault ([`Fault::None`]: none).
     pub fn fault(&self) -> Fault {
-        self.fault
+        self.state.fault
     }
 
     /// The [`SetpointCheck`] of the newest setpoint received.
     pub fn setpoint_check(&self) -> SetpointCheck {
-        self.check
+        self.state.check
     }
 
     /// Stamp of the setpoint the reference answers (0: none).
     pub fn setpoint_stamp_ns(&self) -> u64 {
-        self.setpoint_stamp_ns
+        self.state.setpoint_stamp_ns
     }
 
     /// Setpoints refused so far, and of those the ones from another source.
     pub fn refused_setpoints(&self) -> (u64, u64) {
-        (self.refused, self.stream.other_source_count())
+        (self.state.refused, self.state.stream.other_source_count())
     }
 
     /// Stop following setpoints: from the next cycle on the arm holds, braking to rest (call
     /// cycles until [`Controller::at_rest`], then [`Controller::shutdown_reference`]).
     pub fn request_stop(&mut self) {
-        self.stopping = true;
+        self.state.stopping = true;
     }
 
     /// Whether the reference is at rest (its last step and that step's change zero).
     pub fn at_rest(&self) -> bool {
-        self.motion.is_at_rest()
+        self.state.motion.is_at_rest()
     }
 
     /// Offer the setpoint `sp` from publisher `origin` (iceoryx2's publisher id; any fixed
     /// value for a single source) that arrived at `now_ns`: checked, then taken into the stream
     /// or refused. Returns its [`SetpointCheck`]; the next cycle reports it.
     pub fn offer(&mut self, sp: &Setpoint, origin: u128, now_ns: u64) -> SetpointCheck {
-        let p = check_setpoint::<M>(sp, &self.reach, self.rotation_rows);
-        match self.stream.offer(sp, p, origin, now_ns) {
+        let p = check_setpoint::<M>(sp, &self.model.reach, self.model.rotation_rows);
+        match self.state.stream.offer(sp, p, origin, now_ns) {
             Ok(()) => {
-                self.check = SetpointCheck::Ok;
-                self.offered_new = true;
-                self.offered_reset |= sp.flags & Setpoint::FLAG_RESET != 0;
-                self.setpoint_ns = Some(now_ns);
-                self.setpoint_seq = sp.seq;
-                self.setpoint_stamp_ns = sp.stamp_ns;
+                self.state.check = SetpointCheck::Ok;
+                self.state.offered_new = true;
+                self.state.offered_reset |= sp.flags & Setpoint::FLAG_RESET != 0;
+                self.state.setpoint_ns = Some(now_ns);
+                self.state.setpoint_seq = sp.seq;
+                self.state.setpoint_stamp_ns = sp.stamp_ns;
             }
             Err(code) => {
-                self.check = code;
-                self.refused += 1;
-                self.offered_refused = true;
+                self.state.check = code;
+                self.state.refused += 1;
+                self.state.offered_refused = true;
             }
         }
-        self.check
+        self.state.check
     }
 
     /// The last reference before exit: the current posture held, a new `seq`, `SHUTDOWN` set.
     pub fn shutdown_reference(&mut self, now_ns: u64) -> JointReference {
-        self.seq += 1;
+        self.state.seq += 1;
         let mut r = JointReference::default();
         let mut bits = Status::SHUTDOWN;
-        if self.setpoint_ns.is_none() {
+        if self.state.setpoint_ns.is_none() {
             bits |= Status::NO_SETPOINT;
         }
-        if self.fault != Fault::None {
+        if self.state.fault != Fault::None {
             bits |= Status::FAULT;
         }
         self.fill(&mut r, now_ns, bits, 0);
@@ -376,34 +410,34 @@ where
 
     fn fill(&self, r: &mut JointReference, now_ns: u64, status_bits: Status, basis_mask: u32) {
         r.joint_count = N as u32;
-        r.seq = self.seq;
-        r.setpoint_seq = self.setpoint_seq;
-        r.setpoint_stamp_ns = self.setpoint_stamp_ns;
+        r.seq = self.state.seq;
+        r.setpoint_seq = self.state.setpoint_seq;
+        r.setpoint_stamp_ns = self.state.setpoint_stamp_ns;
         r.cycle_start_ns = now_ns;
         r.status = status_bits.bits();
         r.basis_mask = basis_mask;
-        r.setpoint_check = self.check.code();
-        r.fault = self.fault.code();
-        r.objective = self.h;
-        (r.task_error, r.orientation_error) = self.errors;
-        r.q_ref[..N].copy_from_slice(self.motion.q.as_slice());
+        r.setpoint_check = self.state.check.code();
+        r.fault = self.state.fault.code();
+        r.objective = self.state.h;
+        (r.task_error, r.orientation_error) = self.state.errors;
+        r.q_ref[..N].copy_from_slice(self.state.motion.q.as_slice());
     }
 
     /// Whether a joint of the newest measured state lies farther than `bound` from the
     /// reference (a non-finite state never reaches here: it is not taken).
     fn following_error_over(&self, bound: f64) -> bool {
-        (0..N).any(|i| (self.motion.q[i] - self.q_measured[i]).abs() > bound)
+        (0..N).any(|i| (self.state.motion.q[i] - self.state.q_measured[i]).abs() > bound)
     }
 
     fn take_state(&mut self, state: &JointState, now_ns: u64) {
         if state.layout_version != LAYOUT_VERSION || state.joint_count as usize != N {
             return;
         }
-        self.drive_status = state.status;
+        self.state.drive_status = state.status;
         let q = Vector::<N>::from_fn(|i, _| state.q[i]);
         if q.iter().all(|v| v.is_finite()) {
-            self.q_measured = q;
-            self.measured_ns = Some(now_ns);
+            self.state.q_measured = q;
+            self.state.measured_ns = Some(now_ns);
         }
     }
 
@@ -418,72 +452,73 @@ where
         state: Option<&JointState>,
         out: &mut JointReference,
     ) -> CycleReport {
-        let s = self.settings;
+        let s = self.model.settings;
         if let Some(sp) = setpoint {
             self.offer(sp, 0, now_ns);
         }
-        let mut bits = if core::mem::take(&mut self.offered_refused) { Status::SETPOINT_REJECTED } else { Status::OK };
-        let new_setpoint = core::mem::take(&mut self.offered_new);
-        let reset = core::mem::take(&mut self.offered_reset);
+        let mut bits =
+            if core::mem::take(&mut self.state.offered_refused) { Status::SETPOINT_REJECTED } else { Status::OK };
+        let new_setpoint = core::mem::take(&mut self.state.offered_new);
+        let reset = core::mem::take(&mut self.state.offered_reset);
         if skipped > 0 {
             bits |= Status::OVERRUN;
-            if self.overruns.record(now_ns, skipped) && self.fault == Fault::None {
-                self.fault = Fault::Overruns;
+            if self.state.overruns.record(now_ns, skipped) && self.state.fault == Fault::None {
+                self.state.fault = Fault::Overruns;
             }
         }
         if let Some(st) = state {
             self.take_state(st, now_ns);
         }
-        let fresh = self.measured_ns.is_some_and(|t| now_ns.saturating_sub(t) <= s.state_timeout_ns);
+        let fresh = self.state.measured_ns.is_some_and(|t| now_ns.saturating_sub(t) <= s.state_timeout_ns);
         let closed = s.mode == Mode::ClosedLoop;
-        let mut q_k = self.motion.q;
+        let mut q_k = self.state.motion.q;
         if fresh {
-            self.lost_cycles = 0;
+            self.state.lost_cycles = 0;
             if closed {
-                q_k = self.q_measured;
+                q_k = self.state.q_measured;
             }
-        } else if closed || self.measured_ns.is_some() {
+        } else if closed || self.state.measured_ns.is_some() {
             // Closed loop needs the state from the start; the other modes watch the robot once
             // it has reported.
             bits |= Status::PLANT_LOST;
-            if self.measured_ns.is_some() {
-                self.lost_cycles = self.lost_cycles.saturating_add(1);
-                if self.lost_cycles >= s.plant_lost_cycles && self.fault == Fault::None {
-                    self.fault = Fault::PlantLost;
+            if self.state.measured_ns.is_some() {
+                self.state.lost_cycles = self.state.lost_cycles.saturating_add(1);
+                if self.state.lost_cycles >= s.plant_lost_cycles && self.state.fault == Fault::None {
+                    self.state.fault = Fault::PlantLost;
                 }
             }
         }
         let following = fresh && self.following_error_over(s.following_error);
-        self.following_cycles = if following { self.following_cycles.saturating_add(1) } else { 0 };
-        if self.following_cycles >= s.following_error_cycles && self.fault == Fault::None {
-            self.fault = Fault::FollowingError;
+        self.state.following_cycles = if following { self.state.following_cycles.saturating_add(1) } else { 0 };
+        if self.state.following_cycles >= s.following_error_cycles && self.state.fault == Fault::None {
+            self.state.fault = Fault::FollowingError;
         }
-        if self.drive_status != 0 && self.fault == Fault::None {
-            self.fault = Fault::Drive;
+        if self.state.drive_status != 0 && self.state.fault == Fault::None {
+            self.state.fault = Fault::Drive;
         }
-        if reset && self.fault != Fault::None && s.fault_reset == FaultReset::Command {
-            let cause_gone = match self.fault {
+        if reset && self.state.fault != Fault::None && s.fault_reset == FaultReset::Command {
+            let cause_gone = match self.state.fault {
                 Fault::PlantLost => fresh,
-                Fault::Drive => self.drive_status == 0,
+                Fault::Drive => self.state.drive_status == 0,
                 Fault::FollowingError => fresh && !following,
                 _ => true,
             };
             if cause_gone {
-                self.fault = Fault::None;
-                self.overruns.reset();
-                self.lost_cycles = 0;
-                self.following_cycles = 0;
+                self.state.fault = Fault::None;
+                self.state.overruns.reset();
+                self.state.lost_cycles = 0;
+                self.state.following_cycles = 0;
             }
         }
-        self.seq += 1;
-        let stale = self.setpoint_ns.is_some_and(|t| now_ns.saturating_sub(t) > s.setpoint_timeout_ns);
+        self.state.seq += 1;
+        let stale = self.state.setpoint_ns.is_some_and(|t| now_ns.saturating_sub(t) > s.setpoint_timeout_ns);
         let mut basis_mask = 0;
-        let hold = if self.stopping {
+        let hold = if self.state.stopping {
             true
-        } else if self.fault != Fault::None {
+        } else if self.state.fault != Fault::None {
             bits |= Status::FAULT;
             true
-        } else if self.setpoint_ns.is_none() {
+        } else if self.state.setpoint_ns.is_none() {
             bits |= Status::NO_SETPOINT;
             true
         } else if stale {
@@ -496,11 +531,11 @@ where
             bits |= self.brake();
         } else {
             // Triggered: the cycle is the newest setpoint's, at its time.
-            let clock = match self.stream.newest_ns() {
+            let clock = match self.state.stream.newest_ns() {
                 Some(t) if s.mode == Mode::Triggered && new_setpoint => t,
                 _ => now_ns,
             };
-            bits |= self.step(q_k, clock.saturating_sub(self.stream.delay_ns()), &mut basis_mask);
+            bits |= self.step(q_k, clock.saturating_sub(self.state.stream.delay_ns()), &mut basis_mask);
         }
         self.fill(out, now_ns, bits, basis_mask);
         CycleReport { status: bits, new_setpoint }
@@ -509,21 +544,21 @@ where
     /// Step 4's hold: the reference brakes to rest ([`JointLimiter::brake`]), checked by the
     /// guard (the previous reference repeated, were it refused). Returns the status bits it set.
     fn brake(&mut self) -> Status {
-        self.candidate = None;
-        self.target.restart();
+        self.state.candidate = None;
+        self.state.target.restart();
         if self.at_rest() {
             return Status::OK;
         }
-        let q_next = self.motion.q + self.limiter.brake(&self.motion);
+        let q_next = self.state.motion.q + self.model.limiter.brake(&self.state.motion);
         let mut bits = Status::BRAKING;
-        let q_next = if self.guard.guard(&self.motion, &q_next) {
+        let q_next = if self.model.guard.guard(&self.state.motion, &q_next) {
             q_next
         } else {
             bits |= Status::GUARD_TRIPPED;
-            self.guard_trips += 1;
-            self.motion.q
+            self.state.guard_trips += 1;
+            self.state.motion.q
         };
-        self.motion = self.motion.then(q_next);
+        self.state.motion = self.state.motion.then(q_next);
         self.measure();
         bits
     }
@@ -531,11 +566,11 @@ where
     /// The task error and `H` at the reference `q` against the target `p` (both just set),
     /// from one forward kinematics into [`Self::data`], kept for the next step.
     fn measure(&mut self) {
-        let q = self.motion.q;
-        self.kin.forward(&q, &mut self.data);
-        let error = self.kin.error_of(&q, &self.data, &self.p_prepared);
-        self.errors = rg_config::model::split(&error, self.rotation_rows);
-        self.h = self.objective.value(&q, &self.data);
+        let q = self.state.motion.q;
+        self.model.kin.forward(&q, &mut self.state.data);
+        let error = self.model.kin.error_of(&q, &self.state.data, &self.state.p_prepared);
+        self.state.errors = rg_config::model::split(&error, self.model.rotation_rows);
+        self.state.h = self.model.objective.value(&q, &self.state.data);
     }
 
     /// Steps 5 and 6 of the module docs: the resolver step from `q_k` toward the stream's
@@ -543,52 +578,53 @@ where
     /// it set.
     #[inline]
     fn step(&mut self, q_k: Vector<N>, t_ns: u64, basis_mask: &mut u32) -> Status {
-        let s = self.settings;
+        let s = self.model.settings;
         let mut bits = Status::OK;
-        let goal = match self.stream.target_at(&self.kin, t_ns) {
+        let goal = match self.state.stream.target_at(&self.model.kin, t_ns) {
             Some((goal, phase)) => {
                 if phase != Phase::Interpolated {
                     bits |= Status::EXTRAPOLATING;
                 }
                 goal
             }
-            None => self.p,
+            None => self.state.p,
         };
-        if self.target.restarted() {
+        if self.state.target.restarted() {
             // The first step after a hold (or the first of all): the target starts at rest where
             // the step starts, so neither it nor the resolver's feed-forward `p^{k+1} ⊖ p^k`
             // jumps from a target the reference has left.
-            self.p = self.kin.task(&q_k);
-            self.p_prepared = self.kin.target(&self.p);
+            self.state.p = self.model.kin.task(&q_k);
+            self.state.p_prepared = self.model.kin.target(&self.state.p);
         }
         // The goal's velocity as the stream tells it; triggered, a cycle is a setpoint, so its step
         // is the goal's change since the last cycle.
         let goal_step = match s.mode {
             Mode::Triggered => None,
-            _ => self.stream.velocity_at(&self.kin, t_ns).map(|v| v * s.period_s),
+            _ => self.state.stream.velocity_at(&self.model.kin, t_ns).map(|v| v * s.period_s),
         };
-        let next = self.target.next(&self.kin, &self.p, &self.p_prepared, &goal, goal_step.as_ref());
+        let next =
+            self.state.target.next(&self.model.kin, &self.state.p, &self.state.p_prepared, &goal, goal_step.as_ref());
         let (p_next, p_next_prepared) = (next.p, next.prepared);
         if next.limited {
             bits |= Status::TARGET_LIMITED;
-            if self.check == SetpointCheck::Ok {
-                self.check = SetpointCheck::Jump;
+            if self.state.check == SetpointCheck::Ok {
+                self.state.check = SetpointCheck::Jump;
             }
         }
         // The steps the limiter passes from `q_k`: RG holds a joint that would leave them at their
         // face and keeps the task with the others (PG and PS ignore them: not computed).
-        let bounds = self.resolver.uses_bounds().then(|| self.limiter.step_box(&self.motion, &q_k));
-        let input = StepInput { q: q_k, p_current: self.p, p_next, alpha: s.alpha, bounds };
-        let targets = Targets { current: self.p_prepared, next: p_next_prepared };
+        let bounds = self.state.resolver.uses_bounds().then(|| self.model.limiter.step_box(&self.state.motion, &q_k));
+        let input = StepInput { q: q_k, p_current: self.state.p, p_next, alpha: s.alpha, bounds };
+        let targets = Targets { current: self.state.p_prepared, next: p_next_prepared };
         // The data at `q_k`: the reference's, or a forward kinematics of the measured state.
         let measured;
-        let data = if same_posture(&q_k, &self.motion.q) {
-            &self.data
+        let data = if same_posture(&q_k, &self.state.motion.q) {
+            &self.state.data
         } else {
-            measured = self.kin.data_at(&q_k);
+            measured = self.model.kin.data_at(&q_k);
             &measured
         };
-        let out = self.resolver.step_from(&self.kin, data, &self.objective, &input, &targets);
+        let out = self.state.resolver.step_from(&self.model.kin, data, &self.model.objective, &input, &targets);
         match out.status {
             StepStatus::Ok => {}
             StepStatus::Degenerate => bits |= Status::DEGENERATE,
@@ -609,16 +645,17 @@ where
         }
         // The goal's own motion: the step's candidate against the previous cycle's (none after a
         // hold: a goal at rest).
-        let goal_step = self.candidate.map_or_else(Vector::zeros, |c| out.q_next - c);
-        self.candidate = Some(out.q_next);
-        let mut limited = self.limiter.limit_task_first(&self.motion, &out.q_next, &out.self_motion, &goal_step);
+        let goal_step = self.state.candidate.map_or_else(Vector::zeros, |c| out.q_next - c);
+        self.state.candidate = Some(out.q_next);
+        let mut limited =
+            self.model.limiter.limit_task_first(&self.state.motion, &out.q_next, &out.self_motion, &goal_step);
         if limited.self_motion_scale < 1.0 {
             // The self-motion gave way: the same step again with that share of α, so its
             // correction (eq 14) is the one for the motion taken, then the limiter once more.
             bits |= Status::SELF_MOTION_LIMITED;
             let input = StepInput { alpha: s.alpha * limited.self_motion_scale, ..input };
-            let again = self.resolver.step_from(&self.kin, data, &self.objective, &input, &targets);
-            limited = self.limiter.limit(&self.motion, &again.q_next, &goal_step);
+            let again = self.state.resolver.step_from(&self.model.kin, data, &self.model.objective, &input, &targets);
+            limited = self.model.limiter.limit(&self.state.motion, &again.q_next, &goal_step);
         }
         if limited.clamped != 0 {
             bits |= Status::POSITION_CLAMPED;
@@ -632,14 +669,14 @@ where
         if limited.jerk_limited {
             bits |= Status::JERK_LIMITED;
         }
-        if self.guard.guard(&self.motion, &limited.q_next) {
-            self.motion = self.motion.then(limited.q_next);
-            self.p = p_next;
-            self.p_prepared = p_next_prepared;
+        if self.model.guard.guard(&self.state.motion, &limited.q_next) {
+            self.state.motion = self.state.motion.then(limited.q_next);
+            self.state.p = p_next;
+            self.state.p_prepared = p_next_prepared;
             self.measure();
             bits
         } else {
-            self.guard_trips += 1;
+            self.state.guard_trips += 1;
             bits | Status::GUARD_TRIPPED | self.brake()
         }
     }
@@ -651,14 +688,27 @@ fn same_posture<const N: usize>(a: &Vector<N>, b: &Vector<N>) -> bool {
     a.iter().zip(b.iter()).all(|(a, b)| a.to_bits() == b.to_bits())
 }
 
-/// Everything of the controller that changes from cycle to cycle (its model, settings and
-/// limiter come from the configuration): the resolver's basis, the stream, the reference, its
-/// step and that step's change, the previous candidate, the target, the fault, overrun, plant and drive state, the counters. Starts with
-/// `N` and `M` as a check. What [`crate::recording`] keeps at the start of every segment.
+/// The snapshot is the state's: what [`crate::recording`] keeps at the start of every segment.
 impl<K, O, const N: usize, const M: usize, const R: usize> Snapshot for Controller<K, O, N, M, R>
 where
     K: Kinematics<N, M>,
     O: Objective<N, K::Data>,
+{
+    fn save(&self, w: &mut Words<'_>) {
+        self.state.save(w);
+    }
+
+    fn restore(&mut self, r: &mut Reader<'_>) -> Result<(), SnapshotError> {
+        self.state.restore(&self.model.kin, r)
+    }
+}
+
+/// The state in words: the resolver's basis, the stream, the reference, its step and that
+/// step's change, the previous candidate, the target, the fault, overrun, plant and drive
+/// state, the counters. Starts with `N` and `M` as a check.
+impl<K, const N: usize, const M: usize, const R: usize> ControllerState<K, N, M, R>
+where
+    K: Kinematics<N, M>,
 {
     fn save(&self, w: &mut Words<'_>) {
         w.put(N as u64);
@@ -693,7 +743,9 @@ where
         w.put(self.guard_trips);
     }
 
-    fn restore(&mut self, r: &mut Reader<'_>) -> Result<(), SnapshotError> {
+    /// [`ControllerState::save`]'s words back; `kin` prepares the targets and fills the data at
+    /// the reference again (neither is saved: both follow from what is).
+    fn restore(&mut self, kin: &K, r: &mut Reader<'_>) -> Result<(), SnapshotError> {
         if r.take()? != N as u64 || r.take()? != M as u64 {
             return Err(SnapshotError::Invalid);
         }
@@ -707,8 +759,7 @@ where
             c.restore(r).map(|()| c)
         })?;
         self.p.restore(r)?;
-        self.p_prepared = self.kin.target(&self.p);
-        let kin = &self.kin;
+        self.p_prepared = kin.target(&self.p);
         self.target.restore(r, |g| kin.target(g))?;
         self.stream.restore(r)?;
         self.offered_refused = r.take_bool()?;
@@ -730,7 +781,7 @@ where
         self.fault = Fault::from_code(r.take_u32()?).ok_or(SnapshotError::Invalid)?;
         self.seq = r.take()?;
         self.guard_trips = r.take()?;
-        self.data = self.kin.data_at(&self.motion.q);
+        self.data = kin.data_at(&self.motion.q);
         Ok(())
     }
 }
@@ -886,6 +937,31 @@ mod tests {
             );
             q = out.q_next;
         }
+    }
+
+    /// The state is one value: a copy taken mid-run and put back replays the cycles after it
+    /// bit for bit.
+    #[test]
+    fn a_copied_state_runs_on_exactly() {
+        let sc = fig2();
+        let mut c = new(&sc, settings(Mode::OpenLoop), None);
+        let model = sc.planar_model::<4>().expect("4 joints");
+        let p0 = model.p0();
+        let mut r = JointReference::default();
+        let mut run = |c: &mut Fig2, from: u64, to: u64| -> Vec<JointReference> {
+            (from..to)
+                .map(|k| {
+                    let target = model.target(&p0, k as usize % sc.samples);
+                    c.cycle(k * MS, 0, Some(&Setpoint::new(k, k * MS, target.as_slice())), None, &mut r);
+                    r
+                })
+                .collect()
+        };
+        run(&mut c, 1, 40);
+        let saved = c.state().clone();
+        let first = run(&mut c, 40, 80);
+        c.set_state(saved);
+        assert_eq!(run(&mut c, 40, 80), first);
     }
 
     #[test]
