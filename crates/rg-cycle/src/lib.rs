@@ -2,7 +2,10 @@
 //! once per period and `rg-harness replay` re-runs on a recording.
 //!
 //! * [`cycle`]: the control cycle's mathematics, allocation-free, for any arm `rg_config::model`
-//!   builds (planar, Panda, iiwa 14, URDF; position or pose task).
+//!   builds (planar, Panda, iiwa 14, URDF; position or pose task). A
+//!   [`cycle::Controller`] is its immutable [`cycle::ControllerModel`] and one state value,
+//!   [`cycle::ControllerState`]; it works in the typed status, fault and setpoint-check values
+//!   of `rg_ipc::messages` and writes their codes only into the wire structs.
 //! * [`safety`]: setpoint checks, the target's speed limit, overrun faults.
 //! * [`stream`]: the accepted setpoints and the per-cycle target made of them.
 //! * [`recording`]: the black box: a preallocated ring of every cycle's inputs and outputs with
