@@ -65,7 +65,7 @@ fn bench_cycle<K, O, const N: usize, const M: usize, const R: usize>(
             let leg = path.len().max(2) as u64 - 1;
             let i = k % (2 * leg);
             let sample = &path[(if i <= leg { i } else { 2 * leg - i }) as usize];
-            controller.offer(&Setpoint::new(k, now - PERIOD_NS, sample), 1, now);
+            controller.offer(&Setpoint::new(k, now - PERIOD_NS, sample), 1, rg_ipc::time::Instant::from_ns(now));
             let measured = if plant == Plant::Lagging { &previous } else { &reference };
             state.seq = k;
             state.stamp_ns = now;
@@ -73,7 +73,7 @@ fn bench_cycle<K, O, const N: usize, const M: usize, const R: usize>(
             state.q[..N].copy_from_slice(&measured.q_ref[..N]);
             let st = (plant != Plant::None).then_some(&state);
             previous = reference;
-            black_box(controller.cycle(now, 0, None, st, &mut reference));
+            black_box(controller.cycle(rg_ipc::time::Instant::from_ns(now), 0, None, st, &mut reference));
         })
     });
     // A bench of a stale, faulted or braking controller would time the wrong branch (a bench

@@ -204,7 +204,7 @@ where
                 seq = (seq + t.seq_step).max(0);
                 let mut s = Setpoint { seq: seq as u64, ..*s };
                 s.stamp_ns = if t.stamp_ms == 0 { 0 } else { (now as i64 + t.stamp_ms * 1_000_000).max(1) as u64 };
-                ctl.offer(&s, t.origin, now);
+                ctl.offer(&s, t.origin, rg_ipc::time::Instant::from_ns(now));
                 sp = None;
             }
             Event::State(q) => {
@@ -219,7 +219,7 @@ where
             }
             Event::Pause(ms) => now += ms * 1_000_000,
         }
-        ctl.cycle(now, skipped, sp.as_ref(), st.as_ref(), &mut r);
+        ctl.cycle(rg_ipc::time::Instant::from_ns(now), skipped, sp.as_ref(), st.as_ref(), &mut r);
         check(&r, &mut prev, &mut prev_step, &mut prev_change)?;
     }
     // Shut down: the arm brakes to rest within the same bounds.
@@ -227,7 +227,7 @@ where
     let mut cycles = 0;
     while !ctl.at_rest() {
         now += 1_000_000;
-        ctl.cycle(now, 0, None, None, &mut r);
+        ctl.cycle(rg_ipc::time::Instant::from_ns(now), 0, None, None, &mut r);
         check(&r, &mut prev, &mut prev_step, &mut prev_change)?;
         cycles += 1;
         prop_assert!(cycles < 2000, "still moving after 2 s of braking");

@@ -33,6 +33,7 @@ use rg_config::Mode;
 use rg_core::kinematics::Kinematics;
 use rg_core::objective::Objective;
 use rg_ipc::ports::{self, Ipc, PortError, Services};
+use rg_ipc::time::Instant;
 use rg_ipc::{ControllerTelemetry, JointReference, JointState, Setpoint};
 use rg_rt::alloc_counter::thread_allocations;
 use rg_rt::alloc_judge::AllocationJudge;
@@ -152,7 +153,7 @@ where
     /// The cycle.
     pub controller: Controller<K, O, N, M, R>,
     mode: Mode,
-    setpoint_timeout_ns: u64,
+    setpoint_timeout: rg_ipc::time::Duration,
     clock: PeriodicClock,
     reference: JointReference,
     telemetry: ControllerTelemetry,
@@ -192,7 +193,7 @@ where
         Self {
             controller,
             mode: settings.mode,
-            setpoint_timeout_ns: settings.setpoint_timeout_ns,
+            setpoint_timeout: settings.setpoint_timeout,
             clock: PeriodicClock::new(period).with_spin(spin),
             reference: JointReference::default(),
             telemetry: ControllerTelemetry::default(),
@@ -303,7 +304,7 @@ where
                 self.setpoint_origins.rotate_right(1);
                 self.setpoint_origins[0] = id;
             }
-            self.controller.offer(sample.payload(), id, now);
+            self.controller.offer(sample.payload(), id, Instant::from_ns(now));
             if let Some(rec) = &mut self.recorder {
                 rec.offer(sample.payload(), id, now);
             }
@@ -322,13 +323,13 @@ where
         if self.mode == Mode::Triggered
             && self.braking_since.is_none()
             && !any_setpoint
-            && now.saturating_sub(self.last_cycle_ns) <= self.setpoint_timeout_ns
+            && now.saturating_sub(self.last_cycle_ns) <= self.setpoint_timeout.as_ns()
         {
             return Pass::Idle;
         }
         self.last_cycle_ns = now;
         let inputs_ns = monotonic_ns();
-        let report = self.controller.cycle(now, skipped, None, state.as_ref(), &mut self.reference);
+        let report = self.controller.cycle(Instant::from_ns(now), skipped, None, state.as_ref(), &mut self.reference);
         self.reference.inputs_ns = inputs_ns;
         self.reference.step_done_ns = monotonic_ns();
         self.publish(ports, now, lateness, report.new_setpoint);
@@ -409,7 +410,7 @@ where
     pub fn shut_down(&mut self, ports: &ControllerPorts) -> JointReference {
         self.allocations.finish();
         let now = monotonic_ns();
-        self.reference = self.controller.shutdown_reference(now);
+        self.reference = self.controller.shutdown_reference(Instant::from_ns(now));
         self.reference.publish_ns = monotonic_ns();
         let mut failed = u64::from(ports::send(&ports.reference_pub, self.reference).is_err());
         failed += u64::from(ports.reference_ready.notify().is_err());

@@ -54,6 +54,7 @@ use rg_core::smooth_target::{SmoothTarget, TaskBounds};
 use rg_core::snapshot::{Reader, Snapshot, SnapshotError, Words};
 use rg_core::Vector;
 use rg_ipc::messages::{Fault, SetpointCheck, Status};
+use rg_ipc::time::{Duration, Instant};
 use rg_ipc::{JointReference, JointState, Setpoint, LAYOUT_VERSION, MAX_JOINTS, MAX_TASK};
 
 use crate::safety::{check_setpoint, OverrunMonitor};
@@ -69,7 +70,7 @@ pub struct Settings {
     /// Period, s.
     pub period_s: f64,
     /// Closed loop: a joint state older than this is not used, ns.
-    pub state_timeout_ns: u64,
+    pub state_timeout: Duration,
     /// Consecutive `PLANT_LOST` cycles that latch a fault.
     pub plant_lost_cycles: u32,
     /// Largest `|q_ref_i − q_measured_i|` before the following-error count starts, rad
@@ -78,7 +79,7 @@ pub struct Settings {
     /// Consecutive cycles over [`Settings::following_error`] that latch a fault.
     pub following_error_cycles: u32,
     /// No valid setpoint for this long: hold, ns.
-    pub setpoint_timeout_ns: u64,
+    pub setpoint_timeout: Duration,
     /// The target's bounds per cycle, translation and rotation apart
     /// ([`rg_core::smooth_target`]).
     pub task: TaskBounds,
@@ -109,11 +110,11 @@ impl Settings {
             mode: c.mode,
             alpha,
             period_s,
-            state_timeout_ns: (c.state_timeout_ms * 1e6) as u64,
+            state_timeout: Duration::from_ms(c.state_timeout_ms),
             plant_lost_cycles: c.plant_lost_cycles,
             following_error: if c.following_error > 0.0 { c.following_error } else { f64::INFINITY },
             following_error_cycles: c.following_error_cycles,
-            setpoint_timeout_ns: (c.setpoint_timeout_ms * 1e6) as u64,
+            setpoint_timeout: Duration::from_ms(c.setpoint_timeout_ms),
             task: TaskBounds::per_period(
                 period_s,
                 [c.max_task_speed, c.max_rotation_speed],
@@ -124,9 +125,9 @@ impl Settings {
             max_joint_acceleration: c.max_joint_acceleration,
             max_joint_jerk: c.max_joint_jerk,
             stream: StreamSettings {
-                delay_ns: (c.interpolation_delay_ms * 1e6) as u64,
-                max_extrapolation_ns: (c.max_extrapolation_ms * 1e6) as u64,
-                handover_ns: (c.setpoint_timeout_ms * 1e6) as u64,
+                delay: Duration::from_ms(c.interpolation_delay_ms),
+                max_extrapolation: Duration::from_ms(c.max_extrapolation_ms),
+                handover: Duration::from_ms(c.setpoint_timeout_ms),
                 source_id: c.setpoint_source,
             },
             overrun_fault_periods: c.overrun_fault_periods,
@@ -204,10 +205,10 @@ where
     errors: (f64, f64),
     setpoint_seq: u64,
     setpoint_stamp_ns: u64,
-    setpoint_ns: Option<u64>,
+    setpoint_at: Option<Instant>,
     check: SetpointCheck,
     q_measured: Vector<N>,
-    measured_ns: Option<u64>,
+    measured_at: Option<Instant>,
     /// The newest joint state's `status` (the driver's word).
     drive_status: u32,
     lost_cycles: u32,
@@ -282,10 +283,10 @@ where
             errors: (0.0, 0.0),
             setpoint_seq: 0,
             setpoint_stamp_ns: 0,
-            setpoint_ns: None,
+            setpoint_at: None,
             check: SetpointCheck::Ok,
             q_measured: q,
-            measured_ns: None,
+            measured_at: None,
             drive_status: 0,
             lost_cycles: 0,
             following_cycles: 0,
@@ -371,16 +372,16 @@ where
     }
 
     /// Offer the setpoint `sp` from publisher `origin` (iceoryx2's publisher id; any fixed
-    /// value for a single source) that arrived at `now_ns`: checked, then taken into the stream
+    /// value for a single source) that arrived at `now`: checked, then taken into the stream
     /// or refused. Returns its [`SetpointCheck`]; the next cycle reports it.
-    pub fn offer(&mut self, sp: &Setpoint, origin: u128, now_ns: u64) -> SetpointCheck {
+    pub fn offer(&mut self, sp: &Setpoint, origin: u128, now: Instant) -> SetpointCheck {
         let p = check_setpoint::<M>(sp, &self.model.reach, self.model.rotation_rows);
-        match self.state.stream.offer(sp, p, origin, now_ns) {
+        match self.state.stream.offer(sp, p, origin, now) {
             Ok(()) => {
                 self.state.check = SetpointCheck::Ok;
                 self.state.offered_new = true;
                 self.state.offered_reset |= sp.flags & Setpoint::FLAG_RESET != 0;
-                self.state.setpoint_ns = Some(now_ns);
+                self.state.setpoint_at = Some(now);
                 self.state.setpoint_seq = sp.seq;
                 self.state.setpoint_stamp_ns = sp.stamp_ns;
             }
@@ -394,26 +395,26 @@ where
     }
 
     /// The last reference before exit: the current posture held, a new `seq`, `SHUTDOWN` set.
-    pub fn shutdown_reference(&mut self, now_ns: u64) -> JointReference {
+    pub fn shutdown_reference(&mut self, now: Instant) -> JointReference {
         self.state.seq += 1;
         let mut r = JointReference::default();
         let mut bits = Status::SHUTDOWN;
-        if self.state.setpoint_ns.is_none() {
+        if self.state.setpoint_at.is_none() {
             bits |= Status::NO_SETPOINT;
         }
         if self.state.fault != Fault::None {
             bits |= Status::FAULT;
         }
-        self.fill(&mut r, now_ns, bits, 0);
+        self.fill(&mut r, now, bits, 0);
         r
     }
 
-    fn fill(&self, r: &mut JointReference, now_ns: u64, status_bits: Status, basis_mask: u32) {
+    fn fill(&self, r: &mut JointReference, now: Instant, status_bits: Status, basis_mask: u32) {
         r.joint_count = N as u32;
         r.seq = self.state.seq;
         r.setpoint_seq = self.state.setpoint_seq;
         r.setpoint_stamp_ns = self.state.setpoint_stamp_ns;
-        r.cycle_start_ns = now_ns;
+        r.cycle_start_ns = now.as_ns();
         r.status = status_bits.bits();
         r.basis_mask = basis_mask;
         r.setpoint_check = self.state.check.code();
@@ -429,7 +430,7 @@ where
         (0..N).any(|i| (self.state.motion.q[i] - self.state.q_measured[i]).abs() > bound)
     }
 
-    fn take_state(&mut self, state: &JointState, now_ns: u64) {
+    fn take_state(&mut self, state: &JointState, now: Instant) {
         if state.layout_version != LAYOUT_VERSION || state.joint_count as usize != N {
             return;
         }
@@ -437,16 +438,16 @@ where
         let q = Vector::<N>::from_fn(|i, _| state.q[i]);
         if q.iter().all(|v| v.is_finite()) {
             self.state.q_measured = q;
-            self.state.measured_ns = Some(now_ns);
+            self.state.measured_at = Some(now);
         }
     }
 
-    /// Run one cycle at `now_ns`, `skipped` periods after the previous one should have run,
+    /// Run one cycle at `now`, `skipped` periods after the previous one should have run,
     /// and write the reference into `out` (its `inputs_ns`, `step_done_ns` and `publish_ns` are
     /// left for the caller to stamp).
     pub fn cycle(
         &mut self,
-        now_ns: u64,
+        now: Instant,
         skipped: u64,
         setpoint: Option<&Setpoint>,
         state: Option<&JointState>,
@@ -454,7 +455,7 @@ where
     ) -> CycleReport {
         let s = self.model.settings;
         if let Some(sp) = setpoint {
-            self.offer(sp, 0, now_ns);
+            self.offer(sp, 0, now);
         }
         let mut bits =
             if core::mem::take(&mut self.state.offered_refused) { Status::SETPOINT_REJECTED } else { Status::OK };
@@ -462,14 +463,14 @@ where
         let reset = core::mem::take(&mut self.state.offered_reset);
         if skipped > 0 {
             bits |= Status::OVERRUN;
-            if self.state.overruns.record(now_ns, skipped) && self.state.fault == Fault::None {
+            if self.state.overruns.record(now, skipped) && self.state.fault == Fault::None {
                 self.state.fault = Fault::Overruns;
             }
         }
         if let Some(st) = state {
-            self.take_state(st, now_ns);
+            self.take_state(st, now);
         }
-        let fresh = self.state.measured_ns.is_some_and(|t| now_ns.saturating_sub(t) <= s.state_timeout_ns);
+        let fresh = self.state.measured_at.is_some_and(|t| now.saturating_since(t) <= s.state_timeout);
         let closed = s.mode == Mode::ClosedLoop;
         let mut q_k = self.state.motion.q;
         if fresh {
@@ -477,11 +478,11 @@ where
             if closed {
                 q_k = self.state.q_measured;
             }
-        } else if closed || self.state.measured_ns.is_some() {
+        } else if closed || self.state.measured_at.is_some() {
             // Closed loop needs the state from the start; the other modes watch the robot once
             // it has reported.
             bits |= Status::PLANT_LOST;
-            if self.state.measured_ns.is_some() {
+            if self.state.measured_at.is_some() {
                 self.state.lost_cycles = self.state.lost_cycles.saturating_add(1);
                 if self.state.lost_cycles >= s.plant_lost_cycles && self.state.fault == Fault::None {
                     self.state.fault = Fault::PlantLost;
@@ -511,14 +512,14 @@ where
             }
         }
         self.state.seq += 1;
-        let stale = self.state.setpoint_ns.is_some_and(|t| now_ns.saturating_sub(t) > s.setpoint_timeout_ns);
+        let stale = self.state.setpoint_at.is_some_and(|t| now.saturating_since(t) > s.setpoint_timeout);
         let mut basis_mask = 0;
         let hold = if self.state.stopping {
             true
         } else if self.state.fault != Fault::None {
             bits |= Status::FAULT;
             true
-        } else if self.state.setpoint_ns.is_none() {
+        } else if self.state.setpoint_at.is_none() {
             bits |= Status::NO_SETPOINT;
             true
         } else if stale {
@@ -531,13 +532,13 @@ where
             bits |= self.brake();
         } else {
             // Triggered: the cycle is the newest setpoint's, at its time.
-            let clock = match self.state.stream.newest_ns() {
+            let clock = match self.state.stream.newest() {
                 Some(t) if s.mode == Mode::Triggered && new_setpoint => t,
-                _ => now_ns,
+                _ => now,
             };
-            bits |= self.step(q_k, clock.saturating_sub(self.state.stream.delay_ns()), &mut basis_mask);
+            bits |= self.step(q_k, clock.saturating_sub(self.state.stream.delay()), &mut basis_mask);
         }
-        self.fill(out, now_ns, bits, basis_mask);
+        self.fill(out, now, bits, basis_mask);
         CycleReport { status: bits, new_setpoint }
     }
 
@@ -574,13 +575,13 @@ where
     }
 
     /// Steps 5 and 6 of the module docs: the resolver step from `q_k` toward the stream's
-    /// (speed-limited) target at `t_ns`, the joint limiter, the guard. Returns the status bits
+    /// (speed-limited) target at `t`, the joint limiter, the guard. Returns the status bits
     /// it set.
     #[inline]
-    fn step(&mut self, q_k: Vector<N>, t_ns: u64, basis_mask: &mut u32) -> Status {
+    fn step(&mut self, q_k: Vector<N>, t: Instant, basis_mask: &mut u32) -> Status {
         let s = self.model.settings;
         let mut bits = Status::OK;
-        let goal = match self.state.stream.target_at(&self.model.kin, t_ns) {
+        let goal = match self.state.stream.target_at(&self.model.kin, t) {
             Some((goal, phase)) => {
                 if phase != Phase::Interpolated {
                     bits |= Status::EXTRAPOLATING;
@@ -600,7 +601,7 @@ where
         // is the goal's change since the last cycle.
         let goal_step = match s.mode {
             Mode::Triggered => None,
-            _ => self.state.stream.velocity_at(&self.model.kin, t_ns).map(|v| v * s.period_s),
+            _ => self.state.stream.velocity_at(&self.model.kin, t).map(|v| v * s.period_s),
         };
         let next =
             self.state.target.next(&self.model.kin, &self.state.p, &self.state.p_prepared, &goal, goal_step.as_ref());
@@ -731,10 +732,10 @@ where
         w.put_f64(self.errors.1);
         w.put(self.setpoint_seq);
         w.put(self.setpoint_stamp_ns);
-        w.put_option(self.setpoint_ns.as_ref(), |w, t| w.put(*t));
+        w.put_option(self.setpoint_at.as_ref(), |w, t| w.put(t.as_ns()));
         w.put(self.check.code().into());
         self.q_measured.save(w);
-        w.put_option(self.measured_ns.as_ref(), |w, t| w.put(*t));
+        w.put_option(self.measured_at.as_ref(), |w, t| w.put(t.as_ns()));
         w.put(self.drive_status.into());
         w.put(self.lost_cycles.into());
         w.put(self.following_cycles.into());
@@ -771,10 +772,10 @@ where
         self.errors = (r.take_f64()?, r.take_f64()?);
         self.setpoint_seq = r.take()?;
         self.setpoint_stamp_ns = r.take()?;
-        self.setpoint_ns = r.take_option(|r| r.take())?;
+        self.setpoint_at = r.take_option(|r| r.take().map(Instant::from_ns))?;
         self.check = SetpointCheck::from_code(r.take_u32()?).ok_or(SnapshotError::Invalid)?;
         self.q_measured.restore(r)?;
-        self.measured_ns = r.take_option(|r| r.take())?;
+        self.measured_at = r.take_option(|r| r.take().map(Instant::from_ns))?;
         self.drive_status = r.take_u32()?;
         self.lost_cycles = r.take_u32()?;
         self.following_cycles = r.take_u32()?;
@@ -838,19 +839,19 @@ mod tests {
         let mut c = controller(Mode::OpenLoop);
         let q0 = *c.q();
         let mut r = JointReference::default();
-        let rep = c.cycle(1, 0, None, None, &mut r);
+        let rep = c.cycle(Instant::from_ns(1), 0, None, None, &mut r);
         assert_eq!(rep.status.bits(), status::NO_SETPOINT);
         assert_eq!(*c.q(), q0);
         assert_eq!(r.seq, 1);
         let bad = Setpoint::new(1, 1, &[f64::NAN, 0.0]);
-        let rep = c.cycle(2, 0, Some(&bad), None, &mut r);
+        let rep = c.cycle(Instant::from_ns(2), 0, Some(&bad), None, &mut r);
         assert_eq!(rep.status.bits(), status::NO_SETPOINT | status::SETPOINT_REJECTED);
         assert_eq!(r.setpoint_check, setpoint_check::NON_FINITE);
         assert_eq!(*c.q(), q0);
         let wrong = Setpoint::new(2, 1, &[1.0, 1.0, 0.0]);
-        c.cycle(3, 0, Some(&wrong), None, &mut r);
+        c.cycle(Instant::from_ns(3), 0, Some(&wrong), None, &mut r);
         assert_eq!(r.setpoint_check, setpoint_check::WRONG_DIMENSION);
-        c.cycle(4, 0, Some(&Setpoint::new(3, 1, &[10.0, 0.0])), None, &mut r);
+        c.cycle(Instant::from_ns(4), 0, Some(&Setpoint::new(3, 1, &[10.0, 0.0])), None, &mut r);
         assert_eq!(r.setpoint_check, setpoint_check::UNREACHABLE);
         assert_eq!(*c.q(), q0);
     }
@@ -863,7 +864,7 @@ mod tests {
         let p0 = model.p0();
         let target = model.target(&p0, 1);
         let mut r = JointReference::default();
-        let rep = c.cycle(10, 0, Some(&Setpoint::new(1, 5, &[target[0], target[1]])), None, &mut r);
+        let rep = c.cycle(Instant::from_ns(10), 0, Some(&Setpoint::new(1, 5, &[target[0], target[1]])), None, &mut r);
         assert!(rep.new_setpoint);
         assert_eq!((r.setpoint_seq, r.setpoint_stamp_ns, r.status), (1, 5, 0));
         // The same step taken by the bare resolver, as the offline runner takes it: equal bits.
@@ -920,7 +921,7 @@ mod tests {
             // Small moves, inside the arms' own joint velocity and acceleration limits at 1 kHz
             // from rest.
             let (p_current, target) = (*c.p(), model.kinematics.task_step(&p0, &(step * (k * k) as f64)));
-            c.cycle(10 * k, 0, Some(&Setpoint::new(k, 5 * k, target.as_slice())), None, &mut r);
+            c.cycle(Instant::from_ns(10 * k), 0, Some(&Setpoint::new(k, 5 * k, target.as_slice())), None, &mut r);
             assert_eq!(r.status, 0, "cycle {k}");
             let out = rg.step(
                 &model.kinematics,
@@ -952,7 +953,13 @@ mod tests {
             (from..to)
                 .map(|k| {
                     let target = model.target(&p0, k as usize % sc.samples);
-                    c.cycle(k * MS, 0, Some(&Setpoint::new(k, k * MS, target.as_slice())), None, &mut r);
+                    c.cycle(
+                        Instant::from_ns(k * MS),
+                        0,
+                        Some(&Setpoint::new(k, k * MS, target.as_slice())),
+                        None,
+                        &mut r,
+                    );
                     r
                 })
                 .collect()
@@ -998,7 +1005,7 @@ mod tests {
         for k in 0..2000u64 {
             // The goal held by a stream of setpoints (one alone goes stale after 100 ms).
             let sp = Setpoint::new(k + 1, k * MS, &[far[0], far[1]]);
-            let rep = c.cycle(k * MS, 0, Some(&sp), None, &mut r);
+            let rep = c.cycle(Instant::from_ns(k * MS), 0, Some(&sp), None, &mut r);
             let step = c.p() - p;
             let change = step - d;
             assert!(step.norm() <= v * t * (1.0 + 1e-9), "cycle {k}: velocity");
@@ -1024,23 +1031,23 @@ mod tests {
         let mut c = controller(Mode::OpenLoop);
         let p0 = c.kinematics().task(c.q());
         let mut r = JointReference::default();
-        c.cycle(0, 0, Some(&Setpoint::new(1, 0, &[p0[0], p0[1]])), None, &mut r);
-        c.cycle(50 * MS, 0, None, None, &mut r);
+        c.cycle(Instant::from_ns(0), 0, Some(&Setpoint::new(1, 0, &[p0[0], p0[1]])), None, &mut r);
+        c.cycle(Instant::from_ns(50 * MS), 0, None, None, &mut r);
         assert_eq!(r.status & status::STALE, 0, "50 ms < 100 ms timeout");
         // Stale: the self-motion brakes (the step to 0 in one period at these limits, its change
         // to 0 in the next), then the arm rests.
-        let rep = c.cycle(101 * MS, 0, None, None, &mut r);
+        let rep = c.cycle(Instant::from_ns(101 * MS), 0, None, None, &mut r);
         assert_eq!(rep.status.bits(), status::STALE | status::BRAKING);
         let held = *c.q();
-        let rep = c.cycle(102 * MS, 0, None, None, &mut r);
+        let rep = c.cycle(Instant::from_ns(102 * MS), 0, None, None, &mut r);
         assert_eq!(rep.status.bits(), status::STALE | status::BRAKING);
         assert_eq!(*c.q(), held, "the step is 0 already: only its change is released");
-        let rep = c.cycle(103 * MS, 0, None, None, &mut r);
+        let rep = c.cycle(Instant::from_ns(103 * MS), 0, None, None, &mut r);
         assert_eq!(rep.status.bits(), status::STALE);
         assert_eq!(*c.q(), held, "held, no self-motion");
         // The stream resumes 0.3 away: approached at the task speed, continuously.
         let next = p0 + Vector::<2>::new(-0.3, 0.0);
-        let rep = c.cycle(200 * MS, 0, Some(&Setpoint::new(2, 0, &[next[0], next[1]])), None, &mut r);
+        let rep = c.cycle(Instant::from_ns(200 * MS), 0, Some(&Setpoint::new(2, 0, &[next[0], next[1]])), None, &mut r);
         assert_eq!(rep.status.bits() & status::STALE, 0);
         assert_ne!(rep.status.bits() & status::TARGET_LIMITED, 0);
     }
@@ -1051,17 +1058,17 @@ mod tests {
         let mut r = JointReference::default();
         // Before any state: PLANT_LOST, own reference, never a fault.
         for k in 0..50 {
-            assert_eq!(c.cycle(k * MS, 0, None, None, &mut r).status.bits() & status::FAULT, 0);
+            assert_eq!(c.cycle(Instant::from_ns(k * MS), 0, None, None, &mut r).status.bits() & status::FAULT, 0);
         }
         let q = *c.q();
         let p0 = c.kinematics().task(&q);
         let sp = Setpoint::new(1, 0, &[p0[0], p0[1]]);
-        let rep = c.cycle(100 * MS, 0, Some(&sp), Some(&state_at(&q)), &mut r);
+        let rep = c.cycle(Instant::from_ns(100 * MS), 0, Some(&sp), Some(&state_at(&q)), &mut r);
         assert_eq!(rep.status.bits() & status::PLANT_LOST, 0);
         // 20 ms state timeout, then 20 PLANT_LOST cycles latch.
         let mut latched_at = None;
         for k in 101..160 {
-            let rep = c.cycle(k * MS, 0, None, None, &mut r);
+            let rep = c.cycle(Instant::from_ns(k * MS), 0, None, None, &mut r);
             if rep.status.bits() & status::FAULT != 0 {
                 latched_at.get_or_insert(k);
             }
@@ -1071,12 +1078,15 @@ mod tests {
         let held = *c.q();
         // A reset without the plant back does nothing.
         let reset = Setpoint { flags: Setpoint::FLAG_RESET, ..Setpoint::new(2, 0, &[p0[0], p0[1]]) };
-        assert_ne!(c.cycle(160 * MS, 0, Some(&reset), None, &mut r).status.bits() & status::FAULT, 0);
+        assert_ne!(c.cycle(Instant::from_ns(160 * MS), 0, Some(&reset), None, &mut r).status.bits() & status::FAULT, 0);
         // The plant returns: still latched until the reset.
-        assert_ne!(c.cycle(161 * MS, 0, None, Some(&state_at(&held)), &mut r).status.bits() & status::FAULT, 0);
+        assert_ne!(
+            c.cycle(Instant::from_ns(161 * MS), 0, None, Some(&state_at(&held)), &mut r).status.bits() & status::FAULT,
+            0
+        );
         assert_eq!(*c.q(), held);
         let reset = Setpoint { seq: 3, ..reset };
-        let rep = c.cycle(162 * MS, 0, Some(&reset), Some(&state_at(&held)), &mut r);
+        let rep = c.cycle(Instant::from_ns(162 * MS), 0, Some(&reset), Some(&state_at(&held)), &mut r);
         assert_eq!(rep.status.bits() & (status::FAULT | status::PLANT_LOST), 0);
         assert_eq!(r.fault, fault::NONE);
     }
@@ -1089,18 +1099,18 @@ mod tests {
         let mut r = JointReference::default();
         let q = *c.q();
         let p0 = c.kinematics().task(&q);
-        c.cycle(0, 0, Some(&Setpoint::new(1, 0, &[p0[0], p0[1]])), Some(&state_at(&q)), &mut r);
+        c.cycle(Instant::from_ns(0), 0, Some(&Setpoint::new(1, 0, &[p0[0], p0[1]])), Some(&state_at(&q)), &mut r);
         assert_eq!(r.fault, fault::NONE);
         let estop = JointState { status: rg_ipc::messages::drive_status::EMERGENCY_STOP, ..state_at(&q) };
-        let rep = c.cycle(MS, 0, None, Some(&estop), &mut r);
+        let rep = c.cycle(Instant::from_ns(MS), 0, None, Some(&estop), &mut r);
         assert_ne!(rep.status.bits() & status::FAULT, 0);
         assert_eq!(r.fault, fault::DRIVE);
         let reset = |seq| Setpoint { flags: Setpoint::FLAG_RESET, ..Setpoint::new(seq, 0, &[p0[0], p0[1]]) };
-        c.cycle(2 * MS, 0, Some(&reset(2)), Some(&estop), &mut r);
+        c.cycle(Instant::from_ns(2 * MS), 0, Some(&reset(2)), Some(&estop), &mut r);
         assert_eq!(r.fault, fault::DRIVE, "still pressed: the reset does nothing");
-        c.cycle(3 * MS, 0, None, Some(&state_at(&q)), &mut r);
+        c.cycle(Instant::from_ns(3 * MS), 0, None, Some(&state_at(&q)), &mut r);
         assert_eq!(r.fault, fault::DRIVE, "released, but latched until a reset");
-        c.cycle(4 * MS, 0, Some(&reset(3)), Some(&state_at(&q)), &mut r);
+        c.cycle(Instant::from_ns(4 * MS), 0, Some(&reset(3)), Some(&state_at(&q)), &mut r);
         assert_eq!(r.fault, fault::NONE);
     }
 
@@ -1109,11 +1119,11 @@ mod tests {
         let c = ControllerConfig { fault_reset: FaultReset::Restart, overrun_fault_periods: 5, ..Default::default() };
         let mut c = new(&fig2(), Settings::new(&c, 0.1), None);
         let mut r = JointReference::default();
-        assert_ne!(c.cycle(MS, 6, None, None, &mut r).status.bits() & status::FAULT, 0);
+        assert_ne!(c.cycle(Instant::from_ns(MS), 6, None, None, &mut r).status.bits() & status::FAULT, 0);
         assert_eq!(r.fault, fault::OVERRUNS);
         let p = *c.p();
         let reset = Setpoint { flags: Setpoint::FLAG_RESET, ..Setpoint::new(1, 0, &[p[0], p[1]]) };
-        assert_ne!(c.cycle(2 * MS, 0, Some(&reset), None, &mut r).status.bits() & status::FAULT, 0);
+        assert_ne!(c.cycle(Instant::from_ns(2 * MS), 0, Some(&reset), None, &mut r).status.bits() & status::FAULT, 0);
     }
 
     #[test]
@@ -1125,7 +1135,7 @@ mod tests {
         let p0 = c.kinematics().task(&q0);
         let far = q0 + Vector::<4>::new(0.3, 0.0, 0.0, -0.5);
         let sp = Setpoint::new(1, 0, &[p0[0], p0[1]]);
-        let rep = c.cycle(0, 0, Some(&sp), Some(&state_at(&far)), &mut r);
+        let rep = c.cycle(Instant::from_ns(0), 0, Some(&sp), Some(&state_at(&far)), &mut r);
         assert_ne!(rep.status.bits() & status::VELOCITY_LIMITED, 0);
         assert!((c.q() - q0).amax() <= 3e-3 * (1.0 + 1e-9), "3 rad/s at 1 kHz");
         assert_eq!(c.guard_trips(), 0);
@@ -1152,14 +1162,14 @@ mod tests {
         let mut r = JointReference::default();
         // The paper's step moves a joint ~0.03 rad per cycle: over the 3e-3 rad bound.
         let target = p0 + Vector::<2>::new(-0.01, -0.005);
-        let rep = c.cycle(0, 0, Some(&Setpoint::new(1, 0, &[target[0], target[1]])), None, &mut r);
+        let rep = c.cycle(Instant::from_ns(0), 0, Some(&Setpoint::new(1, 0, &[target[0], target[1]])), None, &mut r);
         assert_ne!(rep.status.bits() & status::GUARD_TRIPPED, 0, "{:#x}", rep.status.bits());
         assert_eq!(c.guard_trips(), 1);
         assert_eq!(*c.q(), q0, "the previous reference repeated");
         assert_eq!(&r.q_ref[..4], q0.as_slice());
         // With the model's limiter the same cycle is scaled instead, and the guard is quiet.
         let mut good = controller(Mode::OpenLoop);
-        let rep = good.cycle(0, 0, Some(&Setpoint::new(1, 0, &[target[0], target[1]])), None, &mut r);
+        let rep = good.cycle(Instant::from_ns(0), 0, Some(&Setpoint::new(1, 0, &[target[0], target[1]])), None, &mut r);
         assert_eq!(rep.status.bits() & status::GUARD_TRIPPED, 0);
     }
 
@@ -1173,7 +1183,7 @@ mod tests {
         let target = |k: u64| Setpoint::new(k, k * MS, &[p0[0] - 1e-4 * k as f64, p0[1] + 5e-5 * k as f64]);
         for k in 1..40u64 {
             let st = state_at(&(a.q() * 0.999));
-            a.cycle(k * MS, u64::from(k == 7), Some(&target(k)), Some(&st), &mut r);
+            a.cycle(Instant::from_ns(k * MS), u64::from(k == 7), Some(&target(k)), Some(&st), &mut r);
         }
         let mut words = [0u64; 4096];
         let mut w = Words::new(&mut words);
@@ -1186,8 +1196,8 @@ mod tests {
         for k in 40..120u64 {
             let st = state_at(&(a.q() * 0.999));
             let sp = (k % 3 == 0).then(|| target(k));
-            a.cycle(k * MS, 0, sp.as_ref(), Some(&st), &mut ra);
-            b.cycle(k * MS, 0, sp.as_ref(), Some(&st), &mut rb);
+            a.cycle(Instant::from_ns(k * MS), 0, sp.as_ref(), Some(&st), &mut ra);
+            b.cycle(Instant::from_ns(k * MS), 0, sp.as_ref(), Some(&st), &mut rb);
             assert_eq!(bytemuck::bytes_of(&ra), bytemuck::bytes_of(&rb), "cycle {k}");
         }
         // Another shape or a truncated snapshot is refused.
@@ -1225,7 +1235,7 @@ mod tests {
                 seq += 1;
                 Setpoint::new(seq, k * MS, p.as_slice())
             });
-            c.cycle(k * MS, 0, sp.as_ref(), None, &mut r);
+            c.cycle(Instant::from_ns(k * MS), 0, sp.as_ref(), None, &mut r);
             assert!(limiter.guard(&motion, c.q()), "cycle {k}");
             motion = motion.then(*c.q());
             if k >= 800 {
@@ -1257,7 +1267,13 @@ mod tests {
             let period = (1e9 / rate_hz) as u64;
             let cycles = (0.5 * rate_hz) as u64;
             for k in 0..cycles {
-                c.cycle(k * period, 0, Some(&Setpoint::new(k + 1, k * period, p0.as_slice())), None, &mut r);
+                c.cycle(
+                    Instant::from_ns(k * period),
+                    0,
+                    Some(&Setpoint::new(k + 1, k * period, p0.as_slice())),
+                    None,
+                    &mut r,
+                );
             }
             (*c.q(), r.objective)
         };

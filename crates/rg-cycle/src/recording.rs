@@ -30,6 +30,7 @@ use bytemuck::{Pod, Zeroable};
 use rg_core::kinematics::Kinematics;
 use rg_core::objective::Objective;
 use rg_core::snapshot::{Reader, Snapshot, SnapshotError, Words};
+use rg_ipc::time::Instant;
 use rg_ipc::{JointReference, JointState, Setpoint, LAYOUT_VERSION};
 
 use crate::cycle::Controller;
@@ -495,11 +496,11 @@ where
             controller.request_stop();
         }
         for o in offers.by_ref().take(e.offers as usize) {
-            controller.offer(&o.setpoint, o.origin(), o.now_ns);
+            controller.offer(&o.setpoint, o.origin(), Instant::from_ns(o.now_ns));
         }
         let state = (e.flags & Entry::HAS_STATE != 0).then_some(&e.state);
         let mut r = JointReference { publish_ns: e.reference.publish_ns, ..JointReference::default() };
-        controller.cycle(e.now_ns, e.skipped, None, state, &mut r);
+        controller.cycle(Instant::from_ns(e.now_ns), e.skipped, None, state, &mut r);
         if !same_output(&r, &e.reference) {
             out.mismatches.push(i);
         }
@@ -548,13 +549,13 @@ mod tests {
             }
             for (sp, origin) in &offered {
                 bb.offer(sp, *origin, now);
-                c.offer(sp, *origin, now);
+                c.offer(sp, *origin, Instant::from_ns(now));
             }
             let mut st = JointState { joint_count: 4, ..JointState::default() };
             st.q[..4].copy_from_slice((c.q() * 0.9999).as_slice());
             let state = (k % 5 != 0).then_some(&st);
             let skipped = u64::from(k % 97 == 0);
-            c.cycle(now, skipped, None, state, &mut r);
+            c.cycle(Instant::from_ns(now), skipped, None, state, &mut r);
             r.publish_ns = now + 1000;
             bb.cycle(now, skipped, state, &r);
         }

@@ -29,6 +29,7 @@ use rg_core::kinematics::Reach;
 use rg_core::snapshot::{Reader, Snapshot, SnapshotError, Words};
 use rg_core::Vector;
 use rg_ipc::messages::SetpointCheck;
+use rg_ipc::time::{Duration, Instant};
 use rg_ipc::{Setpoint, LAYOUT_VERSION};
 
 /// Check a received setpoint of an `M`-dimensional task whose last `rotation_rows` rows are a
@@ -85,36 +86,36 @@ fn normalise_rotation(r: &mut [f64]) {
 pub struct OverrunMonitor {
     limit: u64,
     burst: u64,
-    last_ns: Option<u64>,
+    last: Option<Instant>,
 }
 
 impl OverrunMonitor {
-    /// Gap that ends a burst, ns.
-    pub const BURST_GAP_NS: u64 = 1_000_000_000;
+    /// Gap that ends a burst.
+    pub const BURST_GAP: Duration = Duration::from_ns(1_000_000_000);
 
     /// A monitor with the given limit (0: off).
     pub const fn new(limit: u64) -> Self {
-        Self { limit, burst: 0, last_ns: None }
+        Self { limit, burst: 0, last: None }
     }
 
-    /// Record `skipped` periods skipped before the cycle at `now_ns`; `true` when the burst
+    /// Record `skipped` periods skipped before the cycle at `now`; `true` when the burst
     /// exceeds the limit.
-    pub fn record(&mut self, now_ns: u64, skipped: u64) -> bool {
+    pub fn record(&mut self, now: Instant, skipped: u64) -> bool {
         if skipped == 0 {
             return false;
         }
-        match self.last_ns {
-            Some(t) if now_ns.saturating_sub(t) < Self::BURST_GAP_NS => self.burst += skipped,
+        match self.last {
+            Some(t) if now.saturating_since(t) < Self::BURST_GAP => self.burst += skipped,
             _ => self.burst = skipped,
         }
-        self.last_ns = Some(now_ns);
+        self.last = Some(now);
         self.limit > 0 && self.burst > self.limit
     }
 
     /// Forget the current burst (after a fault reset).
     pub fn reset(&mut self) {
         self.burst = 0;
-        self.last_ns = None;
+        self.last = None;
     }
 }
 
@@ -122,12 +123,12 @@ impl OverrunMonitor {
 impl Snapshot for OverrunMonitor {
     fn save(&self, w: &mut Words<'_>) {
         w.put(self.burst);
-        w.put_option(self.last_ns.as_ref(), |w, t| w.put(*t));
+        w.put_option(self.last.as_ref(), |w, t| w.put(t.as_ns()));
     }
 
     fn restore(&mut self, r: &mut Reader<'_>) -> Result<(), SnapshotError> {
         self.burst = r.take()?;
-        self.last_ns = r.take_option(|r| r.take())?;
+        self.last = r.take_option(|r| r.take().map(Instant::from_ns))?;
         Ok(())
     }
 }
@@ -193,12 +194,12 @@ mod tests {
     #[test]
     fn overruns_fault_only_in_a_long_burst() {
         let mut m = OverrunMonitor::new(10);
-        assert!(!m.record(0, 4));
-        assert!(!m.record(500_000_000, 6)); // 10 in the burst: not above
-        assert!(m.record(900_000_000, 1));
+        assert!(!m.record(Instant::from_ns(0), 4));
+        assert!(!m.record(Instant::from_ns(500_000_000), 6)); // 10 in the burst: not above
+        assert!(m.record(Instant::from_ns(900_000_000), 1));
         m.reset();
-        assert!(!m.record(1_000_000_000, 5));
-        assert!(!m.record(3_000_000_000, 8), "more than 1 s later: a new burst");
-        assert!(!OverrunMonitor::new(0).record(0, 1_000_000));
+        assert!(!m.record(Instant::from_ns(1_000_000_000), 5));
+        assert!(!m.record(Instant::from_ns(3_000_000_000), 8), "more than 1 s later: a new burst");
+        assert!(!OverrunMonitor::new(0).record(Instant::from_ns(0), 1_000_000));
     }
 }

@@ -48,6 +48,7 @@ use rg_core::kinematics::Kinematics;
 use rg_core::snapshot::{Reader, Snapshot, SnapshotError, Words};
 use rg_core::Vector;
 use rg_ipc::messages::SetpointCheck;
+use rg_ipc::time::{Duration, Instant};
 use rg_ipc::Setpoint;
 
 /// Setpoints kept.
@@ -56,21 +57,21 @@ pub const CAPACITY: usize = 64;
 /// One accepted setpoint.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Sample<const M: usize> {
-    t_ns: u64,
+    t: Instant,
     p: Vector<M>,
     /// The task velocity, with `FLAG_FEED_FORWARD`.
     v: Option<Vector<M>>,
 }
 
-/// The stream's settings, ns.
+/// The stream's settings.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct StreamSettings {
     /// `interpolation_delay_ms`.
-    pub delay_ns: u64,
+    pub delay: Duration,
     /// `max_extrapolation_ms`.
-    pub max_extrapolation_ns: u64,
+    pub max_extrapolation: Duration,
     /// Silence after which another source may take over (the setpoint timeout).
-    pub handover_ns: u64,
+    pub handover: Duration,
     /// `setpoint_source` (0: any).
     pub source_id: u32,
 }
@@ -92,7 +93,7 @@ pub struct SetpointStream<const M: usize> {
     samples: Deque<Sample<M>, CAPACITY>,
     settings: StreamSettings,
     /// The commanding publisher and when it was last heard.
-    source: Option<(u128, u64)>,
+    source: Option<(u128, Instant)>,
     last_seq: u64,
     /// Setpoints refused because another source commands.
     other_source: u64,
@@ -109,20 +110,20 @@ impl<const M: usize> SetpointStream<M> {
         self.other_source
     }
 
-    /// Whether a setpoint from publisher `origin` comes from the commanding source at `now_ns`
+    /// Whether a setpoint from publisher `origin` comes from the commanding source at `now`
     /// (taking over if no source commands).
-    fn admit(&mut self, sp: &Setpoint, origin: u128, now_ns: u64) -> Result<(), SetpointCheck> {
+    fn admit(&mut self, sp: &Setpoint, origin: u128, now: Instant) -> Result<(), SetpointCheck> {
         if self.settings.source_id != 0 && sp.source_id != self.settings.source_id {
             return Err(SetpointCheck::OtherSource);
         }
         match self.source {
-            Some((o, heard)) if o != origin && now_ns.saturating_sub(heard) <= self.settings.handover_ns => {
+            Some((o, heard)) if o != origin && now.saturating_since(heard) <= self.settings.handover => {
                 Err(SetpointCheck::OtherSource)
             }
             Some((o, _)) if o == origin => Ok(()),
             _ => {
                 // A new source: a new stream.
-                self.source = Some((origin, now_ns));
+                self.source = Some((origin, now));
                 self.samples.clear();
                 self.last_seq = 0;
                 Ok(())
@@ -131,26 +132,26 @@ impl<const M: usize> SetpointStream<M> {
     }
 
     /// Take in the setpoint `sp` from publisher `origin`, its target already checked (`p`), at
-    /// `now_ns`; the [`SetpointCheck`] that refuses it otherwise.
+    /// `now`; the [`SetpointCheck`] that refuses it otherwise.
     pub fn offer(
         &mut self,
         sp: &Setpoint,
         p: Result<Vector<M>, SetpointCheck>,
         origin: u128,
-        now_ns: u64,
+        now: Instant,
     ) -> Result<(), SetpointCheck> {
-        if let Err(code) = self.admit(sp, origin, now_ns) {
+        if let Err(code) = self.admit(sp, origin, now) {
             if code == SetpointCheck::OtherSource {
                 self.other_source += 1;
             }
             return Err(code);
         }
         let p = p?;
-        let t_ns = if sp.stamp_ns == 0 { now_ns } else { sp.stamp_ns };
-        if t_ns > now_ns.saturating_add(self.settings.handover_ns) {
+        let t = if sp.stamp_ns == 0 { now } else { Instant::from_ns(sp.stamp_ns) };
+        if t > now.saturating_add(self.settings.handover) {
             return Err(SetpointCheck::BadStamp);
         }
-        if sp.seq <= self.last_seq || self.samples.back().is_some_and(|b| t_ns <= b.t_ns) {
+        if sp.seq <= self.last_seq || self.samples.back().is_some_and(|b| t <= b.t) {
             return Err(SetpointCheck::OutOfOrder);
         }
         let v = (sp.flags & Setpoint::FLAG_FEED_FORWARD != 0).then(|| Vector::<M>::from_fn(|i, _| sp.feed_forward[i]));
@@ -158,52 +159,52 @@ impl<const M: usize> SetpointStream<M> {
             return Err(SetpointCheck::NonFinite);
         }
         self.last_seq = sp.seq;
-        let sample = Sample { t_ns, p, v };
+        let sample = Sample { t, p, v };
         if self.samples.is_full() {
             // Coalesce the newest: the target still reaches the newest setpoint.
             self.samples.pop_back();
         }
         // Cannot fail: there is room now.
         let _ = self.samples.push_back(sample);
-        self.source = if sp.flags & Setpoint::FLAG_RELEASE != 0 { None } else { self.source.map(|(o, _)| (o, now_ns)) };
+        self.source = if sp.flags & Setpoint::FLAG_RELEASE != 0 { None } else { self.source.map(|(o, _)| (o, now)) };
         Ok(())
     }
 
-    /// The time of the newest accepted setpoint, ns (`None` before any).
-    pub fn newest_ns(&self) -> Option<u64> {
-        self.samples.back().map(|s| s.t_ns)
+    /// The time of the newest accepted setpoint (`None` before any).
+    pub fn newest(&self) -> Option<Instant> {
+        self.samples.back().map(|s| s.t)
     }
 
-    /// The interpolation delay, ns.
-    pub fn delay_ns(&self) -> u64 {
-        self.settings.delay_ns
+    /// The interpolation delay.
+    pub fn delay(&self) -> Duration {
+        self.settings.delay
     }
 
-    /// The target at time `t_ns` (see the module docs), `None` before any setpoint. Forgets the
-    /// setpoints no later call needs (`t_ns` never goes back).
-    pub fn target_at<K, const N: usize>(&mut self, kin: &K, t_ns: u64) -> Option<(Vector<M>, Phase)>
+    /// The target at time `t` (see the module docs), `None` before any setpoint. Forgets the
+    /// setpoints no later call needs (`t` never goes back).
+    pub fn target_at<K, const N: usize>(&mut self, kin: &K, t: Instant) -> Option<(Vector<M>, Phase)>
     where
         K: Kinematics<N, M> + ?Sized,
     {
         // Keep the last setpoint at or before `t` and the one after it (past the newest: the
         // last two, for the extrapolation's velocity).
-        while self.samples.len() > 2 && self.samples.iter().nth(1).is_some_and(|s| s.t_ns <= t_ns) {
+        while self.samples.len() > 2 && self.samples.iter().nth(1).is_some_and(|s| s.t <= t) {
             self.samples.pop_front();
         }
         let newest = *self.samples.back()?;
-        if t_ns >= newest.t_ns {
-            return Some(self.extrapolate(kin, &newest, t_ns - newest.t_ns));
+        if t >= newest.t {
+            return Some(self.extrapolate(kin, &newest, t - newest.t));
         }
         let a = *self.samples.front()?;
-        if t_ns <= a.t_ns {
+        if t <= a.t {
             return Some((a.p, Phase::Interpolated));
         }
         // `a` is the only sample at or before `t`, the next one after it.
         let b = *self.samples.iter().nth(1)?;
-        Some((segment(kin, &a, &b, t_ns), Phase::Interpolated))
+        Some((segment(kin, &a, &b, t), Phase::Interpolated))
     }
 
-    /// The goal's velocity at `t_ns`, per second in the task's `target_delta` coordinates, for
+    /// The goal's velocity at `t`, per second in the task's `target_delta` coordinates, for
     /// the smooth target (`rg_core::smooth_target`) to match: after [`SetpointStream::target_at`]
     /// at the same time. Between two setpoints: the segment's (the Hermite curve's derivative, or
     /// its mean velocity). Past the newest: its feed-forward velocity, else the last segment's
@@ -211,36 +212,35 @@ impl<const M: usize> SetpointStream<M> {
     /// of the last two: a stream of samples is a staircase between them, not a stop), then zero.
     /// `None` when the stream cannot tell: a lone setpoint without feed-forward while it is
     /// still current (after that, held, zero).
-    pub fn velocity_at<K, const N: usize>(&self, kin: &K, t_ns: u64) -> Option<Vector<M>>
+    pub fn velocity_at<K, const N: usize>(&self, kin: &K, t: Instant) -> Option<Vector<M>>
     where
         K: Kinematics<N, M> + ?Sized,
     {
         let newest = self.samples.back()?;
         let n = self.samples.len();
         let prev = n.checked_sub(2).and_then(|i| self.samples.iter().nth(i));
-        if t_ns >= newest.t_ns {
-            let late = t_ns - newest.t_ns;
-            let moving =
-                late <= self.settings.max_extrapolation_ns || prev.is_some_and(|prev| late < newest.t_ns - prev.t_ns);
+        if t >= newest.t {
+            let late = t - newest.t;
+            let moving = late <= self.settings.max_extrapolation || prev.is_some_and(|prev| late < newest.t - prev.t);
             if !moving {
                 return Some(Vector::zeros());
             }
             return newest.v.or_else(|| {
                 let prev = prev?;
-                let dt = (newest.t_ns - prev.t_ns) as f64 * 1e-9;
+                let dt = (newest.t - prev.t).as_secs_f64();
                 Some(kin.target_delta(&kin.target(&prev.p), &kin.target(&newest.p)) / dt)
             });
         }
         let a = self.samples.front()?;
-        if t_ns <= a.t_ns {
+        if t <= a.t {
             return Some(Vector::zeros());
         }
         let b = self.samples.iter().nth(1)?;
-        let dt = (b.t_ns - a.t_ns) as f64 * 1e-9;
+        let dt = (b.t - a.t).as_secs_f64();
         let d = kin.target_delta(&kin.target(&a.p), &kin.target(&b.p));
         Some(match (a.v, b.v) {
             (Some(va), Some(vb)) => {
-                let s = (t_ns - a.t_ns) as f64 * 1e-9 / dt;
+                let s = (t - a.t).as_secs_f64() / dt;
                 let s2 = s * s;
                 let (h01, h10, h11) = (-6.0 * s2 + 6.0 * s, 3.0 * s2 - 4.0 * s + 1.0, 3.0 * s2 - 2.0 * s);
                 d * (h01 / dt) + va * h10 + vb * h11
@@ -249,25 +249,25 @@ impl<const M: usize> SetpointStream<M> {
         })
     }
 
-    fn extrapolate<K, const N: usize>(&self, kin: &K, newest: &Sample<M>, late_ns: u64) -> (Vector<M>, Phase)
+    fn extrapolate<K, const N: usize>(&self, kin: &K, newest: &Sample<M>, late: Duration) -> (Vector<M>, Phase)
     where
         K: Kinematics<N, M> + ?Sized,
     {
-        let e_ns = late_ns.min(self.settings.max_extrapolation_ns);
-        if e_ns == 0 {
+        let e = late.min(self.settings.max_extrapolation);
+        if e == Duration::ZERO {
             // The newest setpoint itself (no extrapolation configured, or right at its time).
             return (newest.p, Phase::Interpolated);
         }
-        let phase = if late_ns > self.settings.max_extrapolation_ns { Phase::Ended } else { Phase::Extrapolated };
+        let phase = if late > self.settings.max_extrapolation { Phase::Ended } else { Phase::Extrapolated };
         let prepared = kin.target(&newest.p);
         let v = newest.v.or_else(|| {
             let n = self.samples.len();
             let prev = self.samples.iter().nth(n.checked_sub(2)?)?;
-            let dt = (newest.t_ns - prev.t_ns) as f64 * 1e-9;
+            let dt = (newest.t - prev.t).as_secs_f64();
             Some(kin.target_delta(&kin.target(&prev.p), &prepared) / dt)
         });
         match v {
-            Some(v) => (kin.target_step(&prepared, &(v * (e_ns as f64 * 1e-9))), phase),
+            Some(v) => (kin.target_step(&prepared, &(v * e.as_secs_f64())), phase),
             None => (newest.p, phase),
         }
     }
@@ -279,14 +279,14 @@ impl<const M: usize> Snapshot for SetpointStream<M> {
     fn save(&self, w: &mut Words<'_>) {
         w.put(self.samples.len() as u64);
         for s in &self.samples {
-            w.put(s.t_ns);
+            w.put(s.t.as_ns());
             s.p.save(w);
             w.put_option(s.v.as_ref(), |w, v| v.save(w));
         }
         w.put_option(self.source.as_ref(), |w, (origin, heard)| {
             w.put(*origin as u64);
             w.put((*origin >> 64) as u64);
-            w.put(*heard);
+            w.put(heard.as_ns());
         });
         w.put(self.last_seq);
         w.put(self.other_source);
@@ -296,18 +296,18 @@ impl<const M: usize> Snapshot for SetpointStream<M> {
         let n = r.take_below(CAPACITY + 1)?;
         self.samples.clear();
         for _ in 0..n {
-            let t_ns = r.take()?;
+            let t = Instant::from_ns(r.take()?);
             let mut p = Vector::<M>::zeros();
             p.restore(r)?;
             let v = r.take_option(|r| {
                 let mut v = Vector::<M>::zeros();
                 v.restore(r).map(|()| v)
             })?;
-            self.samples.push_back(Sample { t_ns, p, v }).map_err(|_| SnapshotError::Invalid)?;
+            self.samples.push_back(Sample { t, p, v }).map_err(|_| SnapshotError::Invalid)?;
         }
         self.source = r.take_option(|r| {
             let (lo, hi, heard) = (r.take()?, r.take()?, r.take()?);
-            Ok((u128::from(lo) | u128::from(hi) << 64, heard))
+            Ok((u128::from(lo) | u128::from(hi) << 64, Instant::from_ns(heard)))
         })?;
         self.last_seq = r.take()?;
         self.other_source = r.take()?;
@@ -315,13 +315,13 @@ impl<const M: usize> Snapshot for SetpointStream<M> {
     }
 }
 
-/// The target between `a` and `b` at `t_ns` (`t_a < t < t_b`).
-fn segment<K, const N: usize, const M: usize>(kin: &K, a: &Sample<M>, b: &Sample<M>, t_ns: u64) -> Vector<M>
+/// The target between `a` and `b` at `t` (`t_a < t < t_b`).
+fn segment<K, const N: usize, const M: usize>(kin: &K, a: &Sample<M>, b: &Sample<M>, t: Instant) -> Vector<M>
 where
     K: Kinematics<N, M> + ?Sized,
 {
-    let dt = (b.t_ns - a.t_ns) as f64 * 1e-9;
-    let s = (t_ns - a.t_ns) as f64 * 1e-9 / dt;
+    let dt = (b.t - a.t).as_secs_f64();
+    let s = (t - a.t).as_secs_f64() / dt;
     let from = kin.target(&a.p);
     let d = kin.target_delta(&from, &kin.target(&b.p));
     let x = match (a.v, b.v) {
@@ -347,9 +347,9 @@ mod tests {
 
     fn stream(delay_ms: u64, extrapolation_ms: u64) -> SetpointStream<2> {
         SetpointStream::new(StreamSettings {
-            delay_ns: delay_ms * MS,
-            max_extrapolation_ns: extrapolation_ms * MS,
-            handover_ns: 100 * MS,
+            delay: Duration::from_ns(delay_ms * MS),
+            max_extrapolation: Duration::from_ns(extrapolation_ms * MS),
+            handover: Duration::from_ns(100 * MS),
             source_id: 0,
         })
     }
@@ -360,22 +360,26 @@ mod tests {
 
     fn offer(s: &mut SetpointStream<2>, sp: &Setpoint, origin: u128, now_ms: u64) -> Result<(), SetpointCheck> {
         let p = Vector::<2>::new(sp.target[0], sp.target[1]);
-        s.offer(sp, Ok(p), origin, now_ms * MS)
+        s.offer(sp, Ok(p), origin, Instant::from_ns(now_ms * MS))
     }
 
     #[test]
     fn interpolates_linearly_between_setpoints_and_holds_the_newest() {
         let arm = Planar::<2>::unit();
         let mut s = stream(10, 0);
-        assert_eq!(s.target_at(&arm, 0), None);
+        assert_eq!(s.target_at(&arm, Instant::from_ns(0)), None);
         offer(&mut s, &sp(1, 100, [1.0, 0.0]), 7, 100).expect("accepted");
         offer(&mut s, &sp(2, 110, [1.2, 0.4]), 7, 110).expect("accepted");
-        let (p, phase) = s.target_at(&arm, 104 * MS).expect("target");
+        let (p, phase) = s.target_at(&arm, Instant::from_ns(104 * MS)).expect("target");
         assert!((p - Vector::<2>::new(1.08, 0.16)).norm() < 1e-15, "{p}");
         assert_eq!(phase, Phase::Interpolated);
-        assert_eq!(s.target_at(&arm, 110 * MS), Some((Vector::<2>::new(1.2, 0.4), Phase::Interpolated)), "bit for bit");
         assert_eq!(
-            s.target_at(&arm, 130 * MS),
+            s.target_at(&arm, Instant::from_ns(110 * MS)),
+            Some((Vector::<2>::new(1.2, 0.4), Phase::Interpolated)),
+            "bit for bit"
+        );
+        assert_eq!(
+            s.target_at(&arm, Instant::from_ns(130 * MS)),
             Some((Vector::<2>::new(1.2, 0.4), Phase::Interpolated)),
             "no extrapolation"
         );
@@ -395,23 +399,23 @@ mod tests {
         };
         let mut s = stream(0, 0);
         offer(&mut s, &sp(1, 0, [1.0, 0.0]), 7, 0).expect("accepted");
-        s.target_at(&arm, 0);
-        assert_eq!(s.velocity_at(&arm, 0), None, "one setpoint, at its time, tells no velocity");
-        s.target_at(&arm, 5 * MS);
-        close(s.velocity_at(&arm, 5 * MS), [0.0, 0.0]); // past it, held: the goal stands
+        s.target_at(&arm, Instant::from_ns(0));
+        assert_eq!(s.velocity_at(&arm, Instant::from_ns(0)), None, "one setpoint, at its time, tells no velocity");
+        s.target_at(&arm, Instant::from_ns(5 * MS));
+        close(s.velocity_at(&arm, Instant::from_ns(5 * MS)), [0.0, 0.0]); // past it, held: the goal stands
         offer(&mut s, &sp(2, 10, [1.1, 0.2]), 7, 10).expect("accepted");
         for t in [10, 15, 19] {
-            s.target_at(&arm, t * MS);
-            close(s.velocity_at(&arm, t * MS), [10.0, 20.0]);
+            s.target_at(&arm, Instant::from_ns(t * MS));
+            close(s.velocity_at(&arm, Instant::from_ns(t * MS)), [10.0, 20.0]);
         }
-        s.target_at(&arm, 21 * MS);
-        close(s.velocity_at(&arm, 21 * MS), [0.0, 0.0]);
+        s.target_at(&arm, Instant::from_ns(21 * MS));
+        close(s.velocity_at(&arm, Instant::from_ns(21 * MS)), [0.0, 0.0]);
         // Interpolated (a delay of 10 ms): the segment's own velocity.
         let mut s = stream(10, 0);
         offer(&mut s, &sp(1, 100, [1.0, 0.0]), 7, 100).expect("accepted");
         offer(&mut s, &sp(2, 110, [1.2, 0.4]), 7, 110).expect("accepted");
-        s.target_at(&arm, 105 * MS);
-        close(s.velocity_at(&arm, 105 * MS), [20.0, 40.0]);
+        s.target_at(&arm, Instant::from_ns(105 * MS));
+        close(s.velocity_at(&arm, Instant::from_ns(105 * MS)), [20.0, 40.0]);
     }
 
     #[test]
@@ -420,9 +424,9 @@ mod tests {
         let mut s = stream(0, 20);
         offer(&mut s, &sp(1, 0, [1.0, 0.0]), 7, 0).expect("accepted");
         offer(&mut s, &sp(2, 10, [1.1, 0.0]), 7, 10).expect("accepted");
-        let (p, phase) = s.target_at(&arm, 15 * MS).expect("target");
+        let (p, phase) = s.target_at(&arm, Instant::from_ns(15 * MS)).expect("target");
         assert!((p[0] - 1.15).abs() < 1e-12 && phase == Phase::Extrapolated, "{p}");
-        let (p, phase) = s.target_at(&arm, 80 * MS).expect("target");
+        let (p, phase) = s.target_at(&arm, Instant::from_ns(80 * MS)).expect("target");
         assert!((p[0] - 1.3).abs() < 1e-12 && phase == Phase::Ended, "stops 20 ms on: {p}");
     }
 
@@ -441,10 +445,10 @@ mod tests {
         offer(&mut s, &ff(1, 0, [1.0, 0.0], [0.0, 0.0]), 7, 0).expect("accepted");
         offer(&mut s, &ff(2, 10, [1.1, 0.0], [0.0, 0.0]), 7, 10).expect("accepted");
         let h = 1e-6;
-        let near_start = s.clone().target_at(&arm, (h * 1e9) as u64 + 1).expect("target").0;
+        let near_start = s.clone().target_at(&arm, Instant::from_ns((h * 1e9) as u64 + 1)).expect("target").0;
         // Linear would have moved 1e-5 by then; the Hermite segment starts at rest (3 s² d).
         assert!((near_start[0] - 1.0).abs() < 1e-8, "zero velocity at the start: {near_start}");
-        let mid = s.target_at(&arm, 5 * MS).expect("target").0;
+        let mid = s.target_at(&arm, Instant::from_ns(5 * MS)).expect("target").0;
         assert!((mid[0] - 1.05).abs() < 1e-12, "symmetric: {mid}");
     }
 
@@ -489,9 +493,9 @@ mod tests {
         let mut s = SetpointStream::<6>::new(stream(10, 0).settings);
         let a = Vector::<6>::new(0.5, 0.0, 0.4, 0.0, 0.0, 3.0);
         let b = Vector::<6>::new(0.5, 0.0, 0.4, 0.0, 0.0, -3.0); // 0.28 rad across ±π
-        s.offer(&Setpoint::new(1, MS, a.as_slice()), Ok(a), 7, MS).expect("a");
-        s.offer(&Setpoint::new(2, 11 * MS, b.as_slice()), Ok(b), 7, 11 * MS).expect("b");
-        let (mid, _) = s.target_at(&task, 6 * MS).expect("target");
+        s.offer(&Setpoint::new(1, MS, a.as_slice()), Ok(a), 7, Instant::from_ns(MS)).expect("a");
+        s.offer(&Setpoint::new(2, 11 * MS, b.as_slice()), Ok(b), 7, Instant::from_ns(11 * MS)).expect("b");
+        let (mid, _) = s.target_at(&task, Instant::from_ns(6 * MS)).expect("target");
         let angle = (mid[5].abs() - core::f64::consts::PI).abs();
         assert!(angle < 1e-12 && mid[3].abs() < 1e-12 && mid[4].abs() < 1e-12, "halfway through π: {mid}");
     }

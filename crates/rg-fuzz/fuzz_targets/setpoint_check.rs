@@ -32,7 +32,7 @@ fuzz_target!(|data: &[u8]| {
     let sc = scenario("paper/fig2.toml");
     let mut c = Controller::<_, _, 4, 2, 2>::new(sc.planar_model::<4>().expect("fig2"), Method::Rg, settings, None);
     let (before, limiter) = (*c.q(), *c.limiter());
-    c.cycle(1_000_000, 0, Some(&sp), None, &mut r);
+    c.cycle(rg_ipc::time::Instant::from_ns(1_000_000), 0, Some(&sp), None, &mut r);
     for i in 0..4 {
         assert!(r.q_ref[i].is_finite() && (r.q_ref[i] - before[i]).abs() <= limiter.max_step[i] * (1.0 + 1e-9));
     }
@@ -41,7 +41,7 @@ fuzz_target!(|data: &[u8]| {
     let sc = scenario("robots/panda_circle.toml");
     let mut c = Controller::<_, _, 7, 6, 1>::new(sc.pose_model().expect("panda"), Method::Rg, settings, None);
     let (before, limiter) = (*c.q(), *c.limiter());
-    c.cycle(1_000_000, 0, Some(&sp), None, &mut r);
+    c.cycle(rg_ipc::time::Instant::from_ns(1_000_000), 0, Some(&sp), None, &mut r);
     for i in 0..7 {
         assert!(r.q_ref[i].is_finite() && (r.q_ref[i] - before[i]).abs() <= limiter.max_step[i] * (1.0 + 1e-9));
     }

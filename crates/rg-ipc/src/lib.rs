@@ -8,12 +8,14 @@
 //! * [`names`]: service names `rg/<instance>/<topic>`.
 //! * [`ports`]: node and port set-up with each service's settings fixed in one place, dead-node
 //!   clean-up, and the allocation-free `newest` / `send` helpers the cycle uses.
+//! * [`time`]: the contract's CLOCK_MONOTONIC instants and spans, typed.
 #![deny(missing_docs)]
 
 pub mod layout;
 pub mod messages;
 pub mod names;
 pub mod ports;
+pub mod time;
 
 pub use messages::{ControllerTelemetry, JointReference, JointState, Setpoint, LAYOUT_VERSION, MAX_JOINTS, MAX_TASK};
 pub use names::{EventTopic, InstanceError, ServiceNames, Topic};
