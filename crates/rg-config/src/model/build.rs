@@ -1,0 +1,212 @@
+//! The models built from a scenario, and the one place that turns its joint count and task
+//! size into the compile-time shape ([`ModelVisitor`]).
+use core::fmt::Debug;
+
+use rg_core::basis::Basis;
+use rg_core::chain::Chain;
+use rg_core::kinematics::Kinematics;
+use rg_core::limits::JointCoordinates;
+use rg_core::objective::{
+    CapsuleClearance, JointRange, Manipulability, Objective, PlanarLinkLineDistance, PlanarManipulability, Sphere,
+};
+use rg_core::planar::Planar;
+use rg_core::task::{PoseTask, PositionTask};
+use rg_core::Vector;
+
+use crate::robot::CHAIN_JOINTS;
+use crate::scenario::{Arm, ChainArm, Method, ObjectiveSpec, PlanarArm, Scenario, TaskKind};
+
+use super::{ChainObjective, Evaluate, JointBounds, Model, ScenarioObjective};
+
+/// Receives the model of a scenario, with its shape as compile-time constants.
+pub trait ModelVisitor {
+    /// What the visit returns.
+    type Output;
+
+    /// Called once with the scenario's model; `R = N − M`.
+    fn visit<K, O, const N: usize, const M: usize, const R: usize>(self, model: Model<K, O, N, M>) -> Self::Output
+    where
+        K: Kinematics<N, M> + Copy + Debug + Send + 'static,
+        O: Objective<N, K::Data> + Copy + Debug + Send + 'static;
+}
+
+/// A scenario whose shape this build has no instance for (cannot happen for a scenario that
+/// passed [`Scenario::load`]).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{joints} joints with {task_dim} task coordinates: no instance in this build (planar 3 to 6 joints; chains {CHAIN_JOINTS})")]
+pub struct Unsupported {
+    /// N.
+    pub joints: usize,
+    /// M.
+    pub task_dim: usize,
+}
+
+fn array<const N: usize>(v: &[f64], f: impl Fn(f64) -> f64) -> [f64; N] {
+    core::array::from_fn(|i| f(v.get(i).copied().unwrap_or(f64::NAN)))
+}
+
+fn basis<const N: usize, const M: usize>(sc: &Scenario) -> Option<Basis<N, M>> {
+    let b = sc.resolver.initial_basis.as_ref()?;
+    let basic: Vec<usize> = b.iter().map(|i| i - 1).collect();
+    Basis::try_from_basic(&basic)
+}
+
+fn planar_model<const N: usize>(sc: &Scenario, p: &PlanarArm) -> Model<Planar<N>, ScenarioObjective<N>, N, 2> {
+    let lengths: [f64; N] = array(&p.link_lengths, |x| x);
+    let arm = Planar::new(lengths);
+    let (lower, upper) = match &p.limits {
+        Some(l) => (array(&l.theta_min_deg, f64::to_radians), array(&l.theta_max_deg, f64::to_radians)),
+        None => ([f64::NEG_INFINITY; N], [f64::INFINITY; N]),
+    };
+    let objective = match (&p.objective, &p.obstacle) {
+        (ObjectiveSpec::JointRange, _) => {
+            ScenarioObjective::Range(JointRange { lower, upper, coordinates: JointCoordinates::PlanarRelative })
+        }
+        (ObjectiveSpec::Obstacle { link }, Some(d)) => {
+            ScenarioObjective::Line(PlanarLinkLineDistance { lengths, link: link - 1, centre: d.centre })
+        }
+        _ => ScenarioObjective::Manip(PlanarManipulability),
+    };
+    Model {
+        kinematics: arm,
+        objective,
+        start: Vector::<N>::from_fn(|i, _| p.start_deg[i].to_radians()),
+        bounds: JointBounds {
+            lower,
+            upper,
+            velocity: [f64::INFINITY; N],
+            acceleration: [f64::INFINITY; N],
+            jerk: [f64::INFINITY; N],
+            coordinates: JointCoordinates::PlanarRelative,
+        },
+        reach: arm.workspace(),
+        rotation_rows: 0,
+        initial_basis: basis(sc),
+        resolver_configs: Method::ALL.map(|m| sc.resolver_config(m)),
+        path: sc.path.clone(),
+        samples: sc.samples,
+    }
+}
+
+fn chain_model<K, const N: usize, const M: usize>(
+    sc: &Scenario,
+    c: &ChainArm,
+    chain: Chain<N>,
+    kinematics: K,
+) -> Model<K, ChainObjective<N, M>, N, M> {
+    let spheres: Vec<Sphere> = c.obstacles.iter().map(|s| Sphere { centre: s.centre, radius: s.radius }).collect();
+    // Unused slots repeat the last sphere (the minimum is unchanged); without obstacles the term
+    // has weight 0 and a far sphere fills them.
+    let far = Sphere { centre: [1e6; 3], radius: 1.0 };
+    let obstacles = core::array::from_fn(|i| spheres.get(i).or(spheres.last()).copied().unwrap_or(far));
+    let w = &c.objectives;
+    let objective = ChainObjective {
+        range: JointRange::of_chain(&chain),
+        manipulability: Manipulability::new(),
+        clearance: CapsuleClearance { link_radii: [w.link_radius; N], obstacles },
+        weights: [w.joint_range, w.manipulability, if spheres.is_empty() { 0.0 } else { w.clearance }],
+    };
+    Model {
+        kinematics,
+        objective,
+        start: Vector::<N>::from_fn(|i, _| c.start.get(i).copied().unwrap_or(f64::NAN)),
+        bounds: JointBounds {
+            lower: core::array::from_fn(|i| chain.limits[i].lower),
+            upper: core::array::from_fn(|i| chain.limits[i].upper),
+            velocity: core::array::from_fn(|i| chain.limits[i].velocity),
+            acceleration: core::array::from_fn(|i| {
+                c.model.acceleration.as_ref().and_then(|a| a.get(i)).copied().unwrap_or(f64::INFINITY)
+            }),
+            jerk: core::array::from_fn(|i| {
+                c.model.jerk.as_ref().and_then(|a| a.get(i)).copied().unwrap_or(f64::INFINITY)
+            }),
+            coordinates: JointCoordinates::Direct,
+        },
+        reach: chain.reach(),
+        rotation_rows: if M == 6 { 3 } else { 0 },
+        initial_basis: basis(sc),
+        resolver_configs: Method::ALL.map(|m| sc.resolver_config(m)),
+        path: sc.path.clone(),
+        samples: sc.samples,
+    }
+}
+
+impl Scenario {
+    /// Build the scenario's model and hand it to `visitor` (see the module docs for the shapes).
+    pub fn visit<V: ModelVisitor>(&self, visitor: V) -> Result<V::Output, Unsupported> {
+        let unsupported = Unsupported { joints: self.joints(), task_dim: self.task_dim() };
+        match &self.arm {
+            Arm::Planar(p) => match p.link_lengths.len() {
+                3 => Ok(visitor.visit::<_, _, 3, 2, 1>(planar_model::<3>(self, p))),
+                4 => Ok(visitor.visit::<_, _, 4, 2, 2>(planar_model::<4>(self, p))),
+                5 => Ok(visitor.visit::<_, _, 5, 2, 3>(planar_model::<5>(self, p))),
+                6 => Ok(visitor.visit::<_, _, 6, 2, 4>(planar_model::<6>(self, p))),
+                _ => Err(unsupported),
+            },
+            Arm::Chain(c) => {
+                let chain = c.model.chain::<CHAIN_JOINTS>().ok_or(unsupported.clone())?;
+                Ok(match c.task {
+                    TaskKind::Pose => {
+                        visitor.visit::<_, _, CHAIN_JOINTS, 6, 1>(chain_model(self, c, chain, PoseTask { chain }))
+                    }
+                    TaskKind::Position => {
+                        visitor.visit::<_, _, CHAIN_JOINTS, 3, 4>(chain_model(self, c, chain, PositionTask { chain }))
+                    }
+                })
+            }
+        }
+    }
+
+    /// The model of a planar scenario with `N` joints (`None` for another arm or joint count).
+    pub fn planar_model<const N: usize>(&self) -> Option<Model<Planar<N>, ScenarioObjective<N>, N, 2>> {
+        match &self.arm {
+            Arm::Planar(p) if p.link_lengths.len() == N => Some(planar_model::<N>(self, p)),
+            _ => None,
+        }
+    }
+
+    /// The model of a 7-joint chain scenario with a pose task (`None` otherwise).
+    pub fn pose_model(
+        &self,
+    ) -> Option<Model<PoseTask<CHAIN_JOINTS>, ChainObjective<CHAIN_JOINTS, 6>, CHAIN_JOINTS, 6>> {
+        match &self.arm {
+            Arm::Chain(c) if c.task == TaskKind::Pose => {
+                let chain = c.model.chain::<CHAIN_JOINTS>()?;
+                Some(chain_model(self, c, chain, PoseTask { chain }))
+            }
+            _ => None,
+        }
+    }
+
+    /// The model of a 7-joint chain scenario with a position task (`None` otherwise).
+    pub fn position_model(
+        &self,
+    ) -> Option<Model<PositionTask<CHAIN_JOINTS>, ChainObjective<CHAIN_JOINTS, 3>, CHAIN_JOINTS, 3>> {
+        match &self.arm {
+            Arm::Chain(c) if c.task == TaskKind::Position => {
+                let chain = c.model.chain::<CHAIN_JOINTS>()?;
+                Some(chain_model(self, c, chain, PositionTask { chain }))
+            }
+            _ => None,
+        }
+    }
+
+    /// The scenario's model behind a `dyn` view, for code off the hot path.
+    pub fn evaluator(&self) -> Result<Box<dyn Evaluate>, Unsupported> {
+        struct Boxing;
+        impl ModelVisitor for Boxing {
+            type Output = Box<dyn Evaluate>;
+            fn visit<K, O, const N: usize, const M: usize, const R: usize>(
+                self,
+                model: Model<K, O, N, M>,
+            ) -> Self::Output
+            where
+                K: Kinematics<N, M> + Copy + Debug + Send + 'static,
+                O: Objective<N, K::Data> + Copy + Debug + Send + 'static,
+            {
+                Box::new(model)
+            }
+        }
+        self.visit(Boxing)
+    }
+}
