@@ -614,7 +614,7 @@ where
         }
         // The steps the limiter passes from `q_k`: RG holds a joint that would leave them at their
         // face and keeps the task with the others (PG and PS ignore them: not computed).
-        let bounds = self.state.resolver.uses_bounds().then(|| self.model.limiter.step_box(&self.state.motion, &q_k));
+        let bounds = self.state.resolver.reads_bounds().then(|| self.model.limiter.step_box(&self.state.motion, &q_k));
         let input = StepInput { q: q_k, p_current: self.state.p, p_next, alpha: s.alpha, bounds };
         let targets = Targets { current: self.state.p_prepared, next: p_next_prepared };
         // The data at `q_k`: the reference's, or a forward kinematics of the measured state.

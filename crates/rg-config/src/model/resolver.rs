@@ -23,12 +23,6 @@ pub enum AnyResolver<const N: usize, const M: usize, const R: usize> {
 }
 
 impl<const N: usize, const M: usize, const R: usize> AnyResolver<N, M, R> {
-    /// Whether its step reads [`StepInput::bounds`] (RG's; PG and PS ignore them, so a caller
-    /// need not compute them).
-    pub fn uses_bounds(&self) -> bool {
-        matches!(self, AnyResolver::Rg(_))
-    }
-
     /// `method` with `config`, RG starting from `initial_basis` when given.
     pub fn new(method: Method, config: ResolverConfig, initial_basis: Option<Basis<N, M>>) -> Self {
         match method {
@@ -66,6 +60,15 @@ impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for AnyResol
     }
 
     #[inline]
+    fn reads_bounds(&self) -> bool {
+        match self {
+            AnyResolver::Rg(r) => r.reads_bounds(),
+            AnyResolver::Pg(r) => r.reads_bounds(),
+            AnyResolver::Ps(r) => r.reads_bounds(),
+        }
+    }
+
+    #[inline]
     fn resolve<K>(
         &mut self,
         kin: &K,
@@ -96,28 +99,24 @@ impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for AnyResol
 /// method is [`SnapshotError::Invalid`]).
 impl<const N: usize, const M: usize, const R: usize> Snapshot for AnyResolver<N, M, R> {
     fn save(&self, w: &mut Words<'_>) {
-        match self {
-            AnyResolver::Rg(r) => {
-                w.put(0);
-                r.save(w)
-            }
-            AnyResolver::Pg(r) => {
-                w.put(1);
-                r.save(w)
-            }
-            AnyResolver::Ps(r) => {
-                w.put(2);
-                r.save(w)
-            }
-        }
+        let (word, state): (u64, &dyn Snapshot) = match self {
+            AnyResolver::Rg(r) => (0, r),
+            AnyResolver::Pg(r) => (1, r),
+            AnyResolver::Ps(r) => (2, r),
+        };
+        w.put(word);
+        state.save(w);
     }
 
     fn restore(&mut self, r: &mut Reader<'_>) -> Result<(), SnapshotError> {
-        match (r.take()?, self) {
-            (0, AnyResolver::Rg(s)) => s.restore(r),
-            (1, AnyResolver::Pg(s)) => s.restore(r),
-            (2, AnyResolver::Ps(s)) => s.restore(r),
-            _ => Err(SnapshotError::Invalid),
+        let (word, state): (u64, &mut dyn Snapshot) = match self {
+            AnyResolver::Rg(s) => (0, s),
+            AnyResolver::Pg(s) => (1, s),
+            AnyResolver::Ps(s) => (2, s),
+        };
+        if r.take()? != word {
+            return Err(SnapshotError::Invalid);
         }
+        state.restore(r)
     }
 }

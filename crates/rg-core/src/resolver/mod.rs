@@ -175,6 +175,13 @@ pub trait Resolver<const N: usize, const M: usize> {
         true
     }
 
+    /// Whether the step reads [`StepInput::bounds`]: RG's does; PG and PS ignore them (the
+    /// limiter alone bounds their steps), so a caller need not compute them.
+    #[inline]
+    fn reads_bounds(&self) -> bool {
+        false
+    }
+
     /// The scheme's own part of the step from `q^k` = `input.q`: `start` is what the prologue
     /// computed there, `next` is `p^{k+1}` prepared. The inputs are finite.
     fn resolve<K>(

@@ -367,6 +367,11 @@ impl<const N: usize, const M: usize, const R: usize> Resolver<N, M> for ReducedG
         "rg"
     }
 
+    /// RG holds a joint at the bounds' face ([`StepInput::bounds`]).
+    fn reads_bounds(&self) -> bool {
+        true
+    }
+
     /// One RG iteration: basis, `J_R`, eqs 10–12, then the correction of eqs 14–15; with
     /// [`StepInput::bounds`], a step that leaves them is taken again with joints held at the
     /// bounds (see the module docs).
