@@ -882,7 +882,9 @@ mod tests {
     /// and builds the next step's Jacobian from its frames: the same bits as the bare
     /// resolver's own measurement, its own kinematics at every step and the objective's own
     /// kinematics. Here with an objective that reads the chain's frames (the iiwa's H1 +
-    /// manipulability, position task), and with one that does not (the Panda's H1, pose task).
+    /// manipulability, position task), and with one that does not (the Panda's H1, pose task);
+    /// open loop (every step from the reference, on its data), and closed loop with a measured
+    /// state off the reference (every step from there, on data of its own).
     #[test]
     fn matches_the_offline_step_on_a_chain() {
         let robot = |file: &str| {
@@ -890,20 +892,28 @@ mod tests {
                 .expect("a robot scenario")
         };
         let iiwa = robot("iiwa14_position.toml").position_model().expect("7 joints, position");
-        matches_the_bare_resolver::<_, _, 3, 4>(iiwa, Vector::<3>::new(2e-8, -1e-8, 1e-8));
         let panda = robot("panda_circle.toml").pose_model().expect("7 joints, pose");
-        matches_the_bare_resolver::<_, _, 6, 1>(panda, Vector::<6>::new(2e-8, -1e-8, 1e-8, 1e-8, 0.0, -2e-8));
+        for lag in [0.0, 1e-8] {
+            matches_the_bare_resolver::<_, _, 3, 4>(iiwa.clone(), Vector::<3>::new(2e-8, -1e-8, 1e-8), lag);
+            let step = Vector::<6>::new(2e-8, -1e-8, 1e-8, 1e-8, 0.0, -2e-8);
+            matches_the_bare_resolver::<_, _, 6, 1>(panda.clone(), step, lag);
+        }
     }
 
-    /// Five open-loop cycles toward `p0 + k² · step` against the bare RG resolver, bit for bit.
-    fn matches_the_bare_resolver<K, O, const M: usize, const R: usize>(model: Model<K, O, 7, M>, step: Vector<M>)
-    where
+    /// Five cycles toward `p0 + k² · step` against the bare RG resolver, bit for bit: open loop
+    /// with `lag = 0`, else closed loop with the state measured `±lag` (alternating by joint)
+    /// off the reference from the second cycle on (the first state is the reference itself).
+    fn matches_the_bare_resolver<K, O, const M: usize, const R: usize>(
+        model: Model<K, O, 7, M>,
+        step: Vector<M>,
+        lag: f64,
+    ) where
         K: Kinematics<7, M> + Clone,
         O: Objective<7, K::Data> + Clone,
     {
         // Limits out of the way: the comparison is with the bare step.
         let free = ControllerConfig {
-            mode: Mode::OpenLoop,
+            mode: if lag == 0.0 { Mode::OpenLoop } else { Mode::ClosedLoop },
             max_joint_velocity: 1e6,
             max_joint_acceleration: 1e12,
             max_joint_jerk: 1e18,
@@ -921,7 +931,14 @@ mod tests {
             // Small moves, inside the arms' own joint velocity and acceleration limits at 1 kHz
             // from rest.
             let (p_current, target) = (*c.p(), model.kinematics.task_step(&p0, &(step * (k * k) as f64)));
-            c.cycle(Instant::from_ns(10 * k), 0, Some(&Setpoint::new(k, 5 * k, target.as_slice())), None, &mut r);
+            let mut state = JointState { joint_count: 7, ..JointState::default() };
+            if lag != 0.0 {
+                let off = if k == 1 { 0.0 } else { lag };
+                q = Vector::<7>::from_fn(|i, _| q[i] + if i % 2 == 0 { off } else { -off });
+                state.q[..7].copy_from_slice(q.as_slice());
+            }
+            let measured = (lag != 0.0).then_some(&state);
+            c.cycle(Instant::from_ns(10 * k), 0, Some(&Setpoint::new(k, 5 * k, target.as_slice())), measured, &mut r);
             assert_eq!(r.status, 0, "cycle {k}");
             let out = rg.step(
                 &model.kinematics,
