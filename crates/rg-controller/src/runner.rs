@@ -272,6 +272,7 @@ where
     /// panic.
     pub fn pass(&mut self, ports: &ControllerPorts) -> Pass {
         let (now, lateness, skipped) = self.wait(ports);
+        let at = Instant::from_ns(now);
         if let Some(rec) = &mut self.recorder {
             rec.before_offers(&self.controller);
         }
@@ -304,7 +305,7 @@ where
                 self.setpoint_origins.rotate_right(1);
                 self.setpoint_origins[0] = id;
             }
-            self.controller.offer(sample.payload(), id, Instant::from_ns(now));
+            self.controller.offer(sample.payload(), id, at);
             if let Some(rec) = &mut self.recorder {
                 rec.offer(sample.payload(), id, now);
             }
@@ -329,7 +330,7 @@ where
         }
         self.last_cycle_ns = now;
         let inputs_ns = monotonic_ns();
-        let report = self.controller.cycle(Instant::from_ns(now), skipped, None, state.as_ref(), &mut self.reference);
+        let report = self.controller.cycle(at, skipped, None, state.as_ref(), &mut self.reference);
         self.reference.inputs_ns = inputs_ns;
         self.reference.step_done_ns = monotonic_ns();
         self.publish(ports, now, lateness, report.new_setpoint);

@@ -186,10 +186,10 @@ where
     /// How `p` moves toward the stream's goal: its step, that step's change, the last goal.
     target: SmoothTarget<K::Target, M>,
     /// The kinematics' per-step data at the reference `motion.q` (Pinocchio's `Data`), filled
-    /// by every measurement there ([`Controller`]'s measurement): the error and `H` at the reference
-    /// read it, and so does the next step when it starts from the reference (open loop,
-    /// triggered; closed loop when the measured state is the reference itself, as from the
-    /// ideal emulated plant), instead of running the forward kinematics again.
+    /// by every measurement of the reference: the error and `H` there read it, and so does the
+    /// next step when it starts from the reference (open loop, triggered; closed loop when the
+    /// measured state is the reference itself, as from the ideal emulated plant), instead of
+    /// running the forward kinematics again.
     data: K::Data,
     /// The accepted setpoints.
     stream: SetpointStream<M>,
@@ -565,7 +565,7 @@ where
     }
 
     /// The task error and `H` at the reference `q` against the target `p` (both just set),
-    /// from one forward kinematics into [`Self::data`], kept for the next step.
+    /// from one forward kinematics into the state's data, kept for the next step.
     fn measure(&mut self) {
         let q = self.state.motion.q;
         self.model.kin.forward(&q, &mut self.state.data);

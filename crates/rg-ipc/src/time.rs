@@ -2,7 +2,7 @@
 //! contract is CLOCK_MONOTONIC nanoseconds of this machine (one machine: shared memory), and
 //! these types say which numbers are instants and which are spans. A wire field carries
 //! [`Instant::as_ns`]; the controller's cycle works in the types.
-use core::ops::{Add, Sub};
+use core::ops::Sub;
 
 /// A CLOCK_MONOTONIC instant, in nanoseconds.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -73,20 +73,6 @@ impl Sub for Instant {
     }
 }
 
-impl Add<Duration> for Instant {
-    type Output = Instant;
-    fn add(self, d: Duration) -> Instant {
-        Instant(self.0 + d.0)
-    }
-}
-
-impl Sub for Duration {
-    type Output = Duration;
-    fn sub(self, other: Duration) -> Duration {
-        Duration(self.0 - other.0)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -96,7 +82,7 @@ mod tests {
         let (a, b) = (Instant::from_ns(1_000), Instant::from_ns(4_500));
         assert_eq!((b - a).as_ns(), 3_500);
         assert_eq!(a.saturating_since(b), Duration::ZERO);
-        assert_eq!(a + Duration::from_ns(3_500), b);
+        assert_eq!(a.saturating_add(Duration::from_ns(3_500)), b);
         assert_eq!(a.saturating_sub(Duration::from_ns(5_000)), Instant::from_ns(0));
         assert_eq!(Duration::from_ms(2.5).as_ns(), 2_500_000);
         assert_eq!(Duration::from_ns(1_500_000).as_secs_f64(), 1_500_000.0 * 1e-9);
