@@ -13,12 +13,13 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use rg_config::system::{ControllerConfig, Mode};
-use rg_config::{Method, Model, Scenario};
+use rg_config::{Method, Scenario};
 use rg_core::kinematics::Kinematics;
 use rg_core::objective::Objective;
-use rg_cycle::cycle::{Controller, Settings};
+use rg_cycle::cycle::Controller;
 use rg_ipc::messages::status;
 use rg_ipc::{JointReference, JointState, Setpoint};
+use rg_model::Model;
 
 const PERIOD_NS: u64 = 1_000_000;
 
@@ -50,7 +51,7 @@ fn bench_cycle<K, O, const N: usize, const M: usize, const R: usize>(
 {
     let mode = if plant == Plant::None { Mode::OpenLoop } else { Mode::ClosedLoop };
     let cfg = ControllerConfig { rate_hz: 1000.0, mode, ..ControllerConfig::default() };
-    let settings = Settings::new(&cfg, sc.alpha);
+    let settings = cfg.settings(sc.alpha);
     let p0 = model.p0();
     let path: Vec<Vec<f64>> = (0..sc.samples).map(|k| model.target(&p0, k).as_slice().to_vec()).collect();
     let mut controller = Controller::<K, O, N, M, R>::new(model, Method::Rg, settings, None);

@@ -107,7 +107,7 @@ fn hundred_thousand_bounded_steps_allocate_nothing() {
 /// reference.
 fn loop_passes<K, O, const N: usize, const M: usize, const R: usize>(
     sc: &rg_config::Scenario,
-    model: rg_config::Model<K, O, N, M>,
+    model: rg_model::Model<K, O, N, M>,
     mode: rg_config::Mode,
     method: rg_config::Method,
     tag: &str,
@@ -121,7 +121,7 @@ where
     use rg_config::system::ControllerConfig;
     use rg_controller::recorder::{Recorder, Target};
     use rg_controller::runner::{ControllerPorts, Pass, Runner};
-    use rg_cycle::cycle::{Controller, Settings};
+    use rg_cycle::cycle::Controller;
     use rg_ipc::ports::{self, Services};
     use rg_ipc::{JointState, ServiceNames, Setpoint};
 
@@ -154,7 +154,7 @@ where
         plant_lost_cycles: 20,
         ..ControllerConfig::default()
     };
-    let settings = Settings::new(&c, sc.alpha);
+    let settings = c.settings(sc.alpha);
     let p0 = model.p0();
     let path: Vec<rg_core::Vector<M>> = (0..sc.samples).map(|k| model.target(&p0, k)).collect();
     let reach = model.reach;
@@ -302,9 +302,9 @@ impl Event {
 /// for bit on the same model and settings.
 fn replay_recordings<K, O, const N: usize, const M: usize, const R: usize>(
     mut runner: rg_controller::runner::Runner<K, O, N, M, R>,
-    model: rg_config::Model<K, O, N, M>,
+    model: rg_model::Model<K, O, N, M>,
     method: rg_config::Method,
-    settings: &rg_cycle::cycle::Settings,
+    settings: &rg_model::Settings,
     dir: &std::path::Path,
     tag: &str,
 ) where

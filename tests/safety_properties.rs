@@ -5,13 +5,14 @@ use std::path::Path;
 
 use proptest::prelude::*;
 use rg_config::system::{ControllerConfig, Mode};
-use rg_config::{Method, Model, Scenario, SystemConfig};
+use rg_config::{Method, Scenario, SystemConfig};
 use rg_core::kinematics::{Kinematics, Reach};
 use rg_core::objective::Objective;
-use rg_cycle::cycle::{Controller, Settings};
+use rg_cycle::cycle::Controller;
 use rg_cycle::safety::check_setpoint;
 use rg_ipc::messages::setpoint_check;
 use rg_ipc::{JointReference, JointState, Setpoint};
+use rg_model::Model;
 
 mod common;
 
@@ -153,7 +154,7 @@ where
         max_extrapolation_ms: stream.extrapolation_ms,
         ..ControllerConfig::default()
     };
-    let settings = Settings::new(&c, sc.alpha);
+    let settings = c.settings(sc.alpha);
     let mut ctl = Controller::<K, O, N, M, R>::new(model, method, settings, None);
     let limiter = *ctl.limiter();
     let mut prev = *ctl.q();

@@ -46,6 +46,8 @@ use rg_core::basis::BasisPolicy;
 use rg_core::resolver::ResolverConfig;
 use serde::{Deserialize, Serialize};
 
+pub use rg_model::{Method, PathSpec, MAX_OBSTACLES};
+
 use crate::robot::{self, ChainModel, JointLimitOverrides, ToolSpec};
 use crate::ConfigError;
 
@@ -125,31 +127,6 @@ impl TaskKind {
             TaskKind::Position => 3,
         }
     }
-}
-
-/// The end-effector path.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum PathSpec {
-    /// Straight segment from `f(q^0)` to `to`, uniformly sampled (SO(3) for the rotation part).
-    Line {
-        /// End point, M task coordinates.
-        to: Vec<f64>,
-    },
-    /// One lap of a circle through `f(q^0)`, orientation held.
-    Circle {
-        /// Radius (> 0).
-        radius: f64,
-        /// Normal of the circle's plane (chains; the planar arm's plane is its own).
-        #[serde(default = "default_normal")]
-        normal: [f64; 3],
-    },
-    /// Keep the end effector at `f(q^0)`: a self-motion.
-    Hold,
-}
-
-fn default_normal() -> [f64; 3] {
-    [1.0, 0.0, 0.0]
 }
 
 /// Joint limits on the relative angles `θ_i`, degrees.
@@ -275,32 +252,6 @@ impl Default for ResolverSpec {
     }
 }
 
-/// Which resolver to run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Method {
-    /// Plain pseudo-inverse.
-    Ps,
-    /// Projected Gradient (eq 6).
-    Pg,
-    /// Reduced Gradient (eqs 10–15).
-    Rg,
-}
-
-impl Method {
-    /// All three, in the paper's order of presentation.
-    pub const ALL: [Method; 3] = [Method::Ps, Method::Pg, Method::Rg];
-
-    /// `ps`, `pg` or `rg`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Method::Ps => "ps",
-            Method::Pg => "pg",
-            Method::Rg => "rg",
-        }
-    }
-}
-
 /// The file as written: the keys of both kinds, each optional; [`Scenario::parse`] sorts them.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -330,9 +281,6 @@ struct File {
     #[serde(default)]
     obstacles: Vec<SphereSpec>,
 }
-
-/// Most obstacle spheres a chain scenario may list.
-pub const MAX_OBSTACLES: usize = 8;
 
 impl Scenario {
     /// Read and check a scenario file.

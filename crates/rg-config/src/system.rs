@@ -64,30 +64,10 @@ use serde::Deserialize;
 
 use crate::scenario::{Method, Scenario};
 use crate::ConfigError;
-
-/// How the controller closes its loop and when it cycles.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Mode {
-    /// The paper's kinematic scheme: `q^{k+1} = q^k + dq^k` on the controller's own reference.
-    OpenLoop,
-    /// `q^k` is the plant's newest measured state (own reference while none is fresh).
-    ClosedLoop,
-    /// Open loop, but one cycle per arriving setpoint instead of on the clock (for latency
-    /// benchmarking and lock-step runs).
-    Triggered,
-}
-
-impl Mode {
-    /// `open_loop`, `closed_loop` or `triggered`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Mode::OpenLoop => "open_loop",
-            Mode::ClosedLoop => "closed_loop",
-            Mode::Triggered => "triggered",
-        }
-    }
-}
+use rg_core::smooth_target::TaskBounds;
+use rg_ipc::time::Duration;
+pub use rg_model::{FaultReset, Mode};
+use rg_model::{Settings, StreamSettings};
 
 /// Where the controller's first reference stands.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
@@ -99,16 +79,6 @@ pub enum StartPosture {
     /// At the scenario's `start`, without waiting: for a run with no plant. A robot standing
     /// elsewhere would be commanded to jump, which its driver refuses.
     Scenario,
-}
-
-/// How a latched fault is cleared.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum FaultReset {
-    /// A setpoint carrying `Setpoint::FLAG_RESET`, once the cause is gone.
-    Command,
-    /// Only a restart of the controller.
-    Restart,
 }
 
 /// The servo model of the plant.
@@ -246,6 +216,42 @@ impl Default for ControllerConfig {
             setpoint_source: 0,
             overrun_fault_periods: 0,
             fault_reset: FaultReset::Command,
+        }
+    }
+}
+
+impl ControllerConfig {
+    /// The cycle's settings: these keys in cycle units, with gradient step `alpha` per cycle
+    /// ([`SystemConfig::alpha`]).
+    pub fn settings(&self, alpha: f64) -> Settings {
+        let period_s = 1.0 / self.rate_hz;
+        let ms = Duration::from_ms;
+        Settings {
+            mode: self.mode,
+            alpha,
+            period_s,
+            state_timeout: ms(self.state_timeout_ms),
+            plant_lost_cycles: self.plant_lost_cycles,
+            following_error: if self.following_error > 0.0 { self.following_error } else { f64::INFINITY },
+            following_error_cycles: self.following_error_cycles,
+            setpoint_timeout: ms(self.setpoint_timeout_ms),
+            task: TaskBounds::per_period(
+                period_s,
+                [self.max_task_speed, self.max_rotation_speed],
+                [self.max_task_acceleration, self.max_rotation_acceleration],
+                [self.max_task_jerk, self.max_rotation_jerk],
+            ),
+            max_joint_velocity: self.max_joint_velocity,
+            max_joint_acceleration: self.max_joint_acceleration,
+            max_joint_jerk: self.max_joint_jerk,
+            stream: StreamSettings {
+                delay: ms(self.interpolation_delay_ms),
+                max_extrapolation: ms(self.max_extrapolation_ms),
+                handover: ms(self.setpoint_timeout_ms),
+                source_id: self.setpoint_source,
+            },
+            overrun_fault_periods: self.overrun_fault_periods,
+            fault_reset: self.fault_reset,
         }
     }
 }

@@ -22,17 +22,18 @@ use std::time::Duration;
 
 use anyhow::Context as _;
 use clap::Parser;
-use rg_config::model::{Model, ModelVisitor};
+use rg_config::model::ModelVisitor;
 use rg_config::system::StartPosture;
 use rg_config::{ConfigError, SystemConfig};
 use rg_controller::recorder::{Recorder, Target};
 use rg_controller::runner::{ControllerPorts, FirstState, Pass, Runner};
 use rg_core::kinematics::Kinematics;
 use rg_core::objective::Objective;
-use rg_cycle::cycle::{Controller, Settings};
+use rg_cycle::cycle::Controller;
 use rg_cycle::recording::Provenance;
 use rg_ipc::ports::{self, Services};
 use rg_ipc::ServiceNames;
+use rg_model::Model;
 use rg_rt::alloc_counter::CountingAllocator;
 
 #[global_allocator]
@@ -137,7 +138,7 @@ where
     let services = Services::open(&node, names).context("opening the services")?;
     let ports = ControllerPorts::new(services, c.mode)
         .context("another rg-controller seems to run on this instance (one controller per instance)")?;
-    let settings = Settings::new(c, cfg.alpha());
+    let settings = c.settings(cfg.alpha());
     // The plant or servo driver tells where the robot is: start exactly there.
     let start = match c.start {
         StartPosture::Scenario => None,

@@ -40,7 +40,8 @@ use rg_rt::alloc_judge::AllocationJudge;
 use rg_rt::clock::{monotonic_ns, PeriodicClock};
 use rg_rt::stats::LatencyHistogram;
 
-use rg_cycle::cycle::{Controller, Settings};
+use rg_cycle::cycle::Controller;
+use rg_model::Settings;
 
 use crate::recorder::Recorder;
 

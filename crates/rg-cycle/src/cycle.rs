@@ -43,98 +43,20 @@
 //! orientation apart); only when the limiter changed the step does the cycle run one more
 //! forward kinematics for it. A holding cycle at rest keeps the last error and objective; a
 //! braking one evaluates them at its new posture.
-use rg_config::model::{AnyResolver, Caps, Model};
-use rg_config::system::{ControllerConfig, FaultReset, Mode};
-use rg_config::Method;
 use rg_core::kinematics::{Kinematics, Reach};
 use rg_core::limits::{JointLimiter, Motion};
 use rg_core::objective::Objective;
 use rg_core::resolver::{Resolver, ResolverConfig, StepInput, StepStatus, Targets};
-use rg_core::smooth_target::{SmoothTarget, TaskBounds};
+use rg_core::smooth_target::SmoothTarget;
 use rg_core::snapshot::{Reader, Snapshot, SnapshotError, Words};
 use rg_core::Vector;
 use rg_ipc::messages::{Fault, SetpointCheck, Status};
-use rg_ipc::time::{Duration, Instant};
+use rg_ipc::time::Instant;
 use rg_ipc::{JointReference, JointState, Setpoint, LAYOUT_VERSION, MAX_JOINTS, MAX_TASK};
+use rg_model::{AnyResolver, FaultReset, Method, Mode, Model, Settings};
 
 use crate::safety::{check_setpoint, OverrunMonitor};
-use crate::stream::{Phase, SetpointStream, StreamSettings};
-
-/// The controller's settings, in cycle units (from `[controller]` and the rate).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Settings {
-    /// Loop mode.
-    pub mode: Mode,
-    /// Gradient step per cycle.
-    pub alpha: f64,
-    /// Period, s.
-    pub period_s: f64,
-    /// Closed loop: a joint state older than this is not used, ns.
-    pub state_timeout: Duration,
-    /// Consecutive `PLANT_LOST` cycles that latch a fault.
-    pub plant_lost_cycles: u32,
-    /// Largest `|q_ref_i − q_measured_i|` before the following-error count starts, rad
-    /// (`+∞`: off).
-    pub following_error: f64,
-    /// Consecutive cycles over [`Settings::following_error`] that latch a fault.
-    pub following_error_cycles: u32,
-    /// No valid setpoint for this long: hold, ns.
-    pub setpoint_timeout: Duration,
-    /// The target's bounds per cycle, translation and rotation apart
-    /// ([`rg_core::smooth_target`]).
-    pub task: TaskBounds,
-    /// Cap on every joint's velocity, rad/s.
-    pub max_joint_velocity: f64,
-    /// Cap on every joint's acceleration, rad/s².
-    pub max_joint_acceleration: f64,
-    /// Cap on every joint's jerk, rad/s³.
-    pub max_joint_jerk: f64,
-    /// The setpoint stream's interpolation, extrapolation and source.
-    pub stream: StreamSettings,
-    /// Overrun-burst limit in periods (0: off).
-    pub overrun_fault_periods: u64,
-    /// How a fault is cleared.
-    pub fault_reset: FaultReset,
-}
-
-impl Settings {
-    /// The caps on every joint's velocity, acceleration and jerk.
-    pub fn caps(&self) -> Caps {
-        Caps { velocity: self.max_joint_velocity, acceleration: self.max_joint_acceleration, jerk: self.max_joint_jerk }
-    }
-
-    /// Settings of `[controller]` with gradient step `alpha`.
-    pub fn new(c: &ControllerConfig, alpha: f64) -> Self {
-        let period_s = 1.0 / c.rate_hz;
-        Self {
-            mode: c.mode,
-            alpha,
-            period_s,
-            state_timeout: Duration::from_ms(c.state_timeout_ms),
-            plant_lost_cycles: c.plant_lost_cycles,
-            following_error: if c.following_error > 0.0 { c.following_error } else { f64::INFINITY },
-            following_error_cycles: c.following_error_cycles,
-            setpoint_timeout: Duration::from_ms(c.setpoint_timeout_ms),
-            task: TaskBounds::per_period(
-                period_s,
-                [c.max_task_speed, c.max_rotation_speed],
-                [c.max_task_acceleration, c.max_rotation_acceleration],
-                [c.max_task_jerk, c.max_rotation_jerk],
-            ),
-            max_joint_velocity: c.max_joint_velocity,
-            max_joint_acceleration: c.max_joint_acceleration,
-            max_joint_jerk: c.max_joint_jerk,
-            stream: StreamSettings {
-                delay: Duration::from_ms(c.interpolation_delay_ms),
-                max_extrapolation: Duration::from_ms(c.max_extrapolation_ms),
-                handover: Duration::from_ms(c.setpoint_timeout_ms),
-                source_id: c.setpoint_source,
-            },
-            overrun_fault_periods: c.overrun_fault_periods,
-            fault_reset: c.fault_reset,
-        }
-    }
-}
+use crate::stream::{Phase, SetpointStream};
 
 /// The controller for kinematics `K` (N joints, M task coordinates, R = N − M free joints) and
 /// objective `O`: its immutable part, built at start-up ([`ControllerModel`]), and everything
@@ -570,7 +492,7 @@ where
         let q = self.state.motion.q;
         self.model.kin.forward(&q, &mut self.state.data);
         let error = self.model.kin.error_of(&q, &self.state.data, &self.state.p_prepared);
-        self.state.errors = rg_config::model::split(&error, self.model.rotation_rows);
+        self.state.errors = rg_model::split(&error, self.model.rotation_rows);
         self.state.h = self.model.objective.value(&q, &self.state.data);
     }
 
@@ -790,11 +712,12 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rg_config::model::ScenarioObjective;
+    use rg_config::system::ControllerConfig;
     use rg_config::Scenario;
     use rg_core::planar::Planar;
     use rg_core::resolver::{ReducedGradient, Resolver};
     use rg_ipc::messages::{fault, setpoint_check, status};
+    use rg_model::ScenarioObjective;
     use std::path::Path;
 
     type Fig2 = Controller<Planar<4>, ScenarioObjective<4>, 4, 2, 2>;
@@ -819,7 +742,7 @@ mod tests {
             max_task_jerk: 1e18,
             ..Default::default()
         };
-        Settings::new(&c, 0.1)
+        c.settings(0.1)
     }
 
     fn controller(mode: Mode) -> Fig2 {
@@ -923,7 +846,7 @@ mod tests {
         };
         // A small gradient step too.
         let alpha = 1e-5;
-        let mut c = Controller::<_, _, 7, M, R>::new(model.clone(), Method::Rg, Settings::new(&free, alpha), None);
+        let mut c = Controller::<_, _, 7, M, R>::new(model.clone(), Method::Rg, free.settings(alpha), None);
         let mut rg = ReducedGradient::<7, M, R>::new(model.resolver_config(Method::Rg));
         let (p0, mut q) = (model.p0(), model.start);
         let mut r = JointReference::default();
@@ -1012,7 +935,7 @@ mod tests {
             max_task_jerk: j,
             ..Default::default()
         };
-        let mut c = new(&fig2(), Settings::new(&cfg, 0.1), None);
+        let mut c = new(&fig2(), cfg.settings(0.1), None);
         let p0 = c.kinematics().task(c.q());
         let far = p0 + Vector::<2>::new(-0.3, 0.4); // 0.5 away
         let u = (far - p0) / 0.5;
@@ -1134,7 +1057,7 @@ mod tests {
     #[test]
     fn restart_only_faults_ignore_the_reset_flag() {
         let c = ControllerConfig { fault_reset: FaultReset::Restart, overrun_fault_periods: 5, ..Default::default() };
-        let mut c = new(&fig2(), Settings::new(&c, 0.1), None);
+        let mut c = new(&fig2(), c.settings(0.1), None);
         let mut r = JointReference::default();
         assert_ne!(c.cycle(Instant::from_ns(MS), 6, None, None, &mut r).status.bits() & status::FAULT, 0);
         assert_eq!(r.fault, fault::OVERRUNS);
@@ -1145,8 +1068,7 @@ mod tests {
 
     #[test]
     fn a_closed_loop_state_far_away_moves_the_reference_at_the_velocity_limit() {
-        let mut c =
-            new(&fig2(), Settings::new(&ControllerConfig { mode: Mode::ClosedLoop, ..Default::default() }, 0.1), None);
+        let mut c = new(&fig2(), ControllerConfig { mode: Mode::ClosedLoop, ..Default::default() }.settings(0.1), None);
         let mut r = JointReference::default();
         let q0 = *c.q();
         let p0 = c.kinematics().task(&q0);
@@ -1173,7 +1095,7 @@ mod tests {
             max_step_jerk: [1e9; 4],
             coordinates: rg_core::limits::JointCoordinates::PlanarRelative,
         };
-        let mut c = new(&sc, Settings::new(&c, 0.1), None).with_limiter(open);
+        let mut c = new(&sc, c.settings(0.1), None).with_limiter(open);
         let q0 = *c.q();
         let p0 = c.kinematics().task(&q0);
         let mut r = JointReference::default();
@@ -1235,7 +1157,7 @@ mod tests {
         let cfg = ControllerConfig { max_task_speed: 0.5, max_rotation_speed: 1.0, ..Default::default() };
         let p0 = model.p0();
         let path: Vec<_> = (0..500).map(|k| model.target(&p0, k)).collect();
-        let mut c = Controller::<_, _, 7, 6, 1>::new(model, Method::Rg, Settings::new(&cfg, sc.alpha), None);
+        let mut c = Controller::<_, _, 7, 6, 1>::new(model, Method::Rg, cfg.settings(sc.alpha), None);
         let limiter = *c.limiter();
         let mut r = JointReference::default();
         let mut motion = Motion::at_rest(*c.q());
@@ -1279,7 +1201,7 @@ mod tests {
             let model = sc.pose_model().expect("pose");
             let p0 = model.p0();
             let cfg = ControllerConfig { rate_hz, ..Default::default() };
-            let mut c = Controller::<_, _, 7, 6, 1>::new(model, Method::Rg, Settings::new(&cfg, 100.0 / rate_hz), None);
+            let mut c = Controller::<_, _, 7, 6, 1>::new(model, Method::Rg, cfg.settings(100.0 / rate_hz), None);
             let mut r = JointReference::default();
             let period = (1e9 / rate_hz) as u64;
             let cycles = (0.5 * rate_hz) as u64;

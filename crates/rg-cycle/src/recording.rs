@@ -512,11 +512,10 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cycle::Settings;
-    use rg_config::model::ScenarioObjective;
     use rg_config::system::ControllerConfig;
-    use rg_config::{Method, Mode, Scenario};
+    use rg_config::Scenario;
     use rg_core::planar::Planar;
+    use rg_model::{Method, Mode, ScenarioObjective};
 
     type Fig2 = Controller<Planar<4>, ScenarioObjective<4>, 4, 2, 2>;
     const MS: u64 = 1_000_000;
@@ -525,7 +524,7 @@ mod tests {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/paper/fig2.toml");
         let sc = Scenario::load(&path).expect("fig2");
         let c = ControllerConfig { mode: Mode::ClosedLoop, max_task_speed: 50.0, ..Default::default() };
-        Controller::new(sc.planar_model::<4>().expect("4 joints"), Method::Rg, Settings::new(&c, 0.1), None)
+        Controller::new(sc.planar_model::<4>().expect("4 joints"), Method::Rg, c.settings(0.1), None)
     }
 
     /// Run `cycles` cycles as the runner does (snapshot when due, offers, cycle, record): a

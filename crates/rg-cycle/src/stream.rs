@@ -50,6 +50,7 @@ use rg_core::Vector;
 use rg_ipc::messages::SetpointCheck;
 use rg_ipc::time::{Duration, Instant};
 use rg_ipc::Setpoint;
+use rg_model::StreamSettings;
 
 /// Setpoints kept.
 pub const CAPACITY: usize = 64;
@@ -61,19 +62,6 @@ struct Sample<const M: usize> {
     p: Vector<M>,
     /// The task velocity, with `FLAG_FEED_FORWARD`.
     v: Option<Vector<M>>,
-}
-
-/// The stream's settings.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct StreamSettings {
-    /// `interpolation_delay_ms`.
-    pub delay: Duration,
-    /// `max_extrapolation_ms`.
-    pub max_extrapolation: Duration,
-    /// Silence after which another source may take over (the setpoint timeout).
-    pub handover: Duration,
-    /// `setpoint_source` (0: any).
-    pub source_id: u32,
 }
 
 /// Where the target came from.

@@ -5,7 +5,7 @@
 use libfuzzer_sys::fuzz_target;
 use rg_config::system::ControllerConfig;
 use rg_config::{Method, Scenario};
-use rg_cycle::cycle::{Controller, Settings};
+use rg_cycle::cycle::Controller;
 use rg_cycle::safety::check_setpoint;
 use rg_core::kinematics::Reach;
 use rg_ipc::{JointReference, Setpoint};
@@ -26,7 +26,7 @@ fuzz_target!(|data: &[u8]| {
     if let Ok(p) = check_setpoint::<2>(&sp, &reach, 0) {
         assert!(p.iter().all(|v| v.is_finite()) && p.norm() <= 4.0);
     }
-    let settings = Settings::new(&ControllerConfig::default(), 0.1);
+    let settings = ControllerConfig::default().settings(0.1);
     let mut r = JointReference::default();
 
     let sc = scenario("paper/fig2.toml");

@@ -14,13 +14,14 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context as _};
 use plotters::prelude::*;
-use rg_config::model::{Model, ModelVisitor};
+use rg_config::model::ModelVisitor;
 use rg_config::SystemConfig;
 use rg_core::kinematics::Kinematics;
 use rg_core::objective::Objective;
-use rg_cycle::cycle::{Controller, Settings};
+use rg_cycle::cycle::Controller;
 use rg_cycle::recording::{self, reason, Recording};
 use rg_ipc::messages::{fault, status};
+use rg_model::Model;
 use serde::Serialize;
 
 use crate::plot::have_font;
@@ -98,8 +99,7 @@ impl ModelVisitor for Replay<'_> {
         let (rec, c) = (self.rec, &self.cfg.controller);
         let h = &rec.header;
         let bounds = model.bounds;
-        let mut controller =
-            Controller::<K, O, N, M, R>::new(model, c.method, Settings::new(c, self.cfg.alpha()), None);
+        let mut controller = Controller::<K, O, N, M, R>::new(model, c.method, c.settings(self.cfg.alpha()), None);
         let replayed = recording::replay(&mut controller, rec)?;
         let limited = |q: &[f64]| bounds.coordinates.limited(&rg_core::Vector::<N>::from_fn(|i, _| q[i]));
         let joints: Vec<Vec<f64>> =

@@ -11,9 +11,11 @@
 //! * [`time`]: the contract's CLOCK_MONOTONIC instants and spans, typed.
 #![deny(missing_docs)]
 
+#[cfg(feature = "transport")]
 pub mod layout;
 pub mod messages;
 pub mod names;
+#[cfg(feature = "transport")]
 pub mod ports;
 pub mod time;
 

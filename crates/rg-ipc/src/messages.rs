@@ -78,6 +78,7 @@
 //! | | refused_setpoints | 96 | u64 (setpoints refused so far, every code) |
 //! | | other_source_setpoints | 104 | u64 (of those, refused as [`setpoint_check::OTHER_SOURCE`]) |
 use bytemuck::{Pod, Zeroable};
+#[cfg(feature = "transport")]
 use iceoryx2::prelude::ZeroCopySend;
 
 /// Version of this layout; bumped on any change to it (2: `setpoint_check` and `fault` took
@@ -374,8 +375,8 @@ pub mod drive_status {
 
 /// A task-space target for the controller.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend, Pod, Zeroable)]
-#[type_name("rg::Setpoint")]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+#[cfg_attr(feature = "transport", derive(ZeroCopySend), type_name("rg::Setpoint"))]
 pub struct Setpoint {
     /// [`LAYOUT_VERSION`].
     pub layout_version: u32,
@@ -422,8 +423,8 @@ impl Setpoint {
 
 /// The controller's joint reference for the servos.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend, Pod, Zeroable)]
-#[type_name("rg::JointReference")]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+#[cfg_attr(feature = "transport", derive(ZeroCopySend), type_name("rg::JointReference"))]
 pub struct JointReference {
     /// [`LAYOUT_VERSION`].
     pub layout_version: u32,
@@ -468,8 +469,8 @@ pub struct JointReference {
 
 /// Measured joint state from the plant or servo driver.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend, Pod, Zeroable)]
-#[type_name("rg::JointState")]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+#[cfg_attr(feature = "transport", derive(ZeroCopySend), type_name("rg::JointState"))]
 pub struct JointState {
     /// [`LAYOUT_VERSION`].
     pub layout_version: u32,
@@ -495,8 +496,8 @@ pub struct JointState {
 
 /// Per-cycle timing and health of the controller.
 #[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend, Pod, Zeroable)]
-#[type_name("rg::ControllerTelemetry")]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+#[cfg_attr(feature = "transport", derive(ZeroCopySend), type_name("rg::ControllerTelemetry"))]
 pub struct ControllerTelemetry {
     /// [`LAYOUT_VERSION`].
     pub layout_version: u32,

@@ -16,7 +16,9 @@ use rg_core::Vector;
 use crate::robot::CHAIN_JOINTS;
 use crate::scenario::{Arm, ChainArm, Method, ObjectiveSpec, PlanarArm, Scenario, TaskKind};
 
-use super::{ChainObjective, Evaluate, JointBounds, Model, ScenarioObjective};
+use rg_model::{ChainObjective, JointBounds, Model, ScenarioObjective};
+
+use super::Evaluate;
 
 /// Receives the model of a scenario, with its shape as compile-time constants.
 pub trait ModelVisitor {
@@ -100,12 +102,12 @@ fn chain_model<K, const N: usize, const M: usize>(
     let far = Sphere { centre: [1e6; 3], radius: 1.0 };
     let obstacles = core::array::from_fn(|i| spheres.get(i).or(spheres.last()).copied().unwrap_or(far));
     let w = &c.objectives;
-    let objective = ChainObjective {
-        range: JointRange::of_chain(&chain),
-        manipulability: Manipulability::new(),
-        clearance: CapsuleClearance { link_radii: [w.link_radius; N], obstacles },
-        weights: [w.joint_range, w.manipulability, if spheres.is_empty() { 0.0 } else { w.clearance }],
-    };
+    let objective = ChainObjective::new(
+        JointRange::of_chain(&chain),
+        Manipulability::new(),
+        CapsuleClearance { link_radii: [w.link_radius; N], obstacles },
+        [w.joint_range, w.manipulability, if spheres.is_empty() { 0.0 } else { w.clearance }],
+    );
     Model {
         kinematics,
         objective,

@@ -4,7 +4,7 @@ use rg_core::kinematics::{Kinematics, Reach};
 use rg_core::objective::Objective;
 use rg_core::Vector;
 
-use super::{Caps, Model};
+use rg_model::{Caps, Model};
 
 /// A model seen through slices: joint vectors of [`Evaluate::joints`] entries, task vectors of
 /// [`Evaluate::task_dim`] (missing entries read as NaN).

@@ -7,12 +7,13 @@
 //! scheme as printed: no joint limiter, no speed limit) and returns every sample and a
 //! [`Summary`]. Samples are `k = 0 … samples−1`, both path end points included; the path starts
 //! at `f(q^0)` (the paper's points are rounded).
-use rg_config::model::{Model, ModelVisitor};
+use rg_config::model::ModelVisitor;
 use rg_core::kinematics::Kinematics;
 use rg_core::objective::Objective;
 use rg_core::planar::Planar;
 use rg_core::resolver::{Resolver, StepInput, StepStatus};
 use rg_core::Vector;
+use rg_model::Model;
 use serde::Serialize;
 
 pub use rg_config::scenario::{Arm, Disc, Limits, ObjectiveSpec, PathSpec, ResolverSpec};

@@ -7,7 +7,8 @@ use rg_core::objective::{
 };
 use rg_core::Vector;
 
-use crate::scenario::MAX_OBSTACLES;
+/// The most obstacle spheres a chain scenario may list (the clearance term's fixed size).
+pub const MAX_OBSTACLES: usize = 8;
 
 /// The planar scenario's objective for an `N`-joint arm.
 #[derive(Debug, Clone, Copy)]
@@ -44,13 +45,24 @@ impl<const N: usize, D> Objective<N, D> for ScenarioObjective<N> {
 /// capsule clearance, the terms with weight 0 left out.
 #[derive(Debug, Clone, Copy)]
 pub struct ChainObjective<const N: usize, const M: usize> {
-    pub(super) range: JointRange<N>,
-    pub(super) manipulability: Manipulability<N, M>,
-    pub(super) clearance: CapsuleClearance<N, MAX_OBSTACLES>,
-    pub(super) weights: [f64; 3],
+    range: JointRange<N>,
+    manipulability: Manipulability<N, M>,
+    clearance: CapsuleClearance<N, MAX_OBSTACLES>,
+    weights: [f64; 3],
 }
 
 impl<const N: usize, const M: usize> ChainObjective<N, M> {
+    /// `weights[0]·H1 + weights[1]·manipulability + weights[2]·clearance`; a term of weight
+    /// ≤ 0 is not evaluated.
+    pub fn new(
+        range: JointRange<N>,
+        manipulability: Manipulability<N, M>,
+        clearance: CapsuleClearance<N, MAX_OBSTACLES>,
+        weights: [f64; 3],
+    ) -> Self {
+        Self { range, manipulability, clearance, weights }
+    }
+
     fn sum<T>(&self, f: impl FnOnce(&WeightedSum<'_, N, Frames<N>>) -> T) -> T {
         let all: [&dyn Objective<N, Frames<N>>; 3] = [&self.range, &self.manipulability, &self.clearance];
         let mut terms: [(f64, &dyn Objective<N, Frames<N>>); 3] = [(0.0, &self.range); 3];

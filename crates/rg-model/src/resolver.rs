@@ -8,7 +8,7 @@ use rg_core::resolver::{
     ProjectedGradient, PseudoInverse, ReducedGradient, Resolver, ResolverConfig, Start, StepInput, StepOutput,
 };
 
-use crate::scenario::Method;
+use crate::settings::Method;
 
 /// One of the three resolvers, chosen at start-up: the one dispatch over [`Method`] that the
 /// controller's cycle and the offline runner share.
