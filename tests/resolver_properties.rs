@@ -4,13 +4,16 @@ use rg_core::basis::{Basis, BasisPolicy};
 use rg_core::kinematics::Kinematics;
 use rg_core::objective::{JointCoordinates, JointRange, Objective};
 use rg_core::planar::Planar;
-use rg_core::resolver::{ProjectedGradient, PseudoInverse, ReducedGradient, Resolver, ResolverConfig, StepInput};
+use rg_core::resolver::{
+    ProjectedGradient, PseudoInverse, ReducedGradient, Resolver, ResolverConfig, StepInput, StepStatus,
+};
+use rg_core::task::{PoseTask, PositionTask};
 use rg_core::{Matrix, Vector};
 
 /// `H = cᵀ q`: a constant, arbitrary gradient.
 struct Linear<const N: usize>(Vector<N>);
-impl<const N: usize> Objective<N> for Linear<N> {
-    fn value_gradient(&self, q: &Vector<N>, _data: &()) -> (f64, Vector<N>) {
+impl<const N: usize, D> Objective<N, D> for Linear<N> {
+    fn value_gradient(&self, q: &Vector<N>, _data: &D) -> (f64, Vector<N>) {
         (self.0.dot(q), self.0)
     }
 }
@@ -25,6 +28,49 @@ fn angles<const N: usize>() -> impl Strategy<Value = Vector<N>> {
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(512))]
+
+    /// No redundancy (N = M: the UR5e's pose, three of its joints for a position): RG's basis is
+    /// every joint, so eq 13 is `dq = J⁻¹ dp` and the objective moves nothing. RG, PG and PS take
+    /// the same step, the exact inverse (`J dq = dp`), whatever the gradient.
+    #[test]
+    fn without_redundancy_every_method_is_the_exact_inverse(
+        q in angles::<6>(), c in angles::<6>(), dp in proptest::array::uniform6(-0.01f64..0.01)
+    ) {
+        let ur5e = rg_core::chain::ur5e();
+        let pose = PoseTask { chain: ur5e };
+        let dp = Vector::<6>::from_fn(|i, _| dp[i]);
+        let (p, j) = pose.task_jacobian(&q);
+        prop_assume!(j.determinant().abs() > 1e-3);
+        let input = StepInput { q, p_current: p, p_next: pose.task_step(&p, &dp), alpha: 0.1, bounds: None };
+        let h = Linear(c);
+        let rg = ReducedGradient::<6, 6, 0>::new(raw()).step(&pose, &mut Default::default(), &h, &input);
+        let pg = ProjectedGradient::<6, 6>::new(raw()).step(&pose, &mut Default::default(), &h, &input);
+        let ps = PseudoInverse::<6, 6>::new(raw()).step(&pose, &mut Default::default(), &h, &input);
+        prop_assume!(rg.status == StepStatus::Ok && pg.status == StepStatus::Ok && ps.status == StepStatus::Ok);
+        let exact = j.try_inverse().expect("|det J| > 0") * pose.task_delta(&p, &input.p_next);
+        let scale = exact.norm().max(1e-9);
+        for (name, out) in [("rg", rg), ("pg", pg), ("ps", ps)] {
+            prop_assert!((out.dq - exact).norm() <= 1e-8 * scale, "{name}: {:?} against {:?}", out.dq, exact);
+        }
+
+        // The arm up to the wrist: its first three joints, the tool at the fourth's origin.
+        let shoulder = rg_core::chain::Chain::<3>::new(
+            core::array::from_fn(|i| *ur5e.origin(i).expect("joint")),
+            *ur5e.origin(3).expect("joint 4"),
+            core::array::from_fn(|i| ur5e.limits[i]),
+        );
+        let position = PositionTask { chain: shoulder };
+        let q3 = Vector::<3>::from_fn(|i, _| q[i]);
+        let (p3, j3) = position.task_jacobian(&q3);
+        prop_assume!(j3.determinant().abs() > 1e-3);
+        let dp3 = Vector::<3>::from_fn(|i, _| dp[i]);
+        let input = StepInput { q: q3, p_current: p3, p_next: p3 + dp3, alpha: 0.1, bounds: None };
+        let h = Linear(Vector::<3>::from_fn(|i, _| c[i]));
+        let rg = ReducedGradient::<3, 3, 0>::new(raw()).step(&position, &mut Default::default(), &h, &input);
+        prop_assume!(rg.status == StepStatus::Ok);
+        let exact = j3.try_inverse().expect("|det J| > 0") * dp3;
+        prop_assert!((rg.dq - exact).norm() <= 1e-8 * exact.norm().max(1e-9), "{:?} against {:?}", rg.dq, exact);
+    }
 
     /// Eq 22: for one degree of redundancy (the 3R arm of Example 1, self-motion), PG and RG
     /// move along the same direction, `dq_PG = β dq_RG` with `β = det²J_a / det(J Jᵀ)` (eq 23).

@@ -495,6 +495,22 @@ pub fn iiwa14() -> Chain<7> {
     )
 }
 
+/// Universal Robots UR5e, Universal Robots' published standard DH parameters (a = 0, −0.425,
+/// −0.3922, 0, 0, 0 m; d = 0.1625, 0, 0, 0.1333, 0.0997, 0.0996 m; α = π/2, 0, 0, π/2, −π/2, 0),
+/// end frame = the tool flange (frame 6), no tool. Every joint ±2π rad and π rad/s (180 °/s), as
+/// Universal Robots' data sheet gives them.
+pub fn ur5e() -> Chain<6> {
+    use core::f64::consts::{FRAC_PI_2 as H, PI, TAU};
+    let j = JointLimits { lower: -TAU, upper: TAU, velocity: PI };
+    Chain::from_standard_dh(
+        [0.0, -0.425, -0.3922, 0.0, 0.0, 0.0],
+        [0.1625, 0.0, 0.0, 0.1333, 0.0997, 0.0996],
+        [H, 0.0, 0.0, H, -H, 0.0],
+        Transform::identity(),
+        [j; 6],
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -514,6 +530,11 @@ mod tests {
         assert!((p.p - Vector::<3>::new(0.088, 0.0, 0.333 + 0.316 + 0.384 - 0.107)).norm() < 1e-12, "{:?}", p.p);
         let i = iiwa14().pose(&Vector::<7>::zeros());
         assert!((i.p - Vector::<3>::new(0.0, 0.0, 0.36 + 0.42 + 0.4 + 0.126)).norm() < 1e-12, "{:?}", i.p);
+        // The UR5e's flange at zero: x = a2 + a3, y = −(d4 + d6), z = d1 − d5, pointing down −y.
+        let u = ur5e().pose(&Vector::<6>::zeros());
+        let expected = Vector::<3>::new(-0.425 - 0.3922, -0.1333 - 0.0996, 0.1625 - 0.0997);
+        assert!((u.p - expected).norm() < 1e-12, "{:?}", u.p);
+        assert!((u.r.column(2) - Vector::<3>::new(0.0, -1.0, 0.0)).norm() < 1e-12, "{:?}", u.r);
     }
 
     /// The Panda's flange at the benches' posture (`benches/cases::ARM_Q`), to the 12 digits the

@@ -153,6 +153,40 @@ fn is_moving(kind: &str) -> bool {
 /// The serial chain of a URDF document, from its root link to `tip` (or, without a tip, to the
 /// end of the one branch with moving joints; see the module docs).
 pub fn chain_from_urdf<const N: usize>(text: &str, tip: Option<&str>) -> Result<Chain<N>, UrdfError> {
+    serial_chain_from_urdf(text, tip)?.chain()
+}
+
+/// A URDF's serial chain with its joint count known at run time (what [`Chain::new`] takes, as
+/// lists).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SerialChain {
+    /// Each moving joint's origin (see [`Chain::new`]).
+    pub origins: Vec<Transform>,
+    /// The end frame after the last moving joint.
+    pub tool: Transform,
+    /// Each moving joint's limits.
+    pub limits: Vec<JointLimits>,
+    /// The moving joints' names, base to tip.
+    pub names: Vec<String>,
+}
+
+impl SerialChain {
+    /// The number of moving joints.
+    pub fn joints(&self) -> usize {
+        self.origins.len()
+    }
+
+    /// The chain as an `N`-joint model ([`UrdfError::JointCount`] for another count).
+    pub fn chain<const N: usize>(&self) -> Result<Chain<N>, UrdfError> {
+        let count = || UrdfError::JointCount { found: self.joints(), expected: N, names: self.names.clone() };
+        let origins: [Transform; N] = self.origins.clone().try_into().map_err(|_| count())?;
+        let limits: [JointLimits; N] = self.limits.clone().try_into().map_err(|_| count())?;
+        Ok(Chain::new(origins, self.tool, limits))
+    }
+}
+
+/// [`chain_from_urdf`] for any joint count.
+pub fn serial_chain_from_urdf(text: &str, tip: Option<&str>) -> Result<SerialChain, UrdfError> {
     let doc = roxmltree::Document::parse(text).map_err(|e| UrdfError::Xml(e.to_string()))?;
     let robot = doc.root_element();
     if !robot.has_tag_name("robot") {
@@ -229,8 +263,8 @@ pub fn chain_from_urdf<const N: usize>(text: &str, tip: Option<&str>) -> Result<
         }
     };
 
-    let mut origins = Vec::with_capacity(N);
-    let mut limits = Vec::with_capacity(N);
+    let mut origins = Vec::new();
+    let mut limits = Vec::new();
     let mut names = Vec::new();
     let mut pending = Transform::identity();
     for &i in &path {
@@ -265,8 +299,5 @@ pub fn chain_from_urdf<const N: usize>(text: &str, tip: Option<&str>) -> Result<
             other => return Err(UrdfError::Unsupported { joint: j.name.clone(), kind: other.into() }),
         }
     }
-    if origins.len() != N {
-        return Err(UrdfError::JointCount { found: origins.len(), expected: N, names });
-    }
-    Ok(Chain::new(core::array::from_fn(|i| origins[i]), pending, core::array::from_fn(|i| limits[i])))
+    Ok(SerialChain { origins, tool: pending, limits, names })
 }

@@ -69,7 +69,7 @@ pub struct ReducedGradient<const N: usize, const M: usize, const R: usize> {
 }
 
 impl<const N: usize, const M: usize, const R: usize> ReducedGradient<N, M, R> {
-    const SIZES: () = assert!(M > 0 && R > 0 && N == M + R, "ReducedGradient<N, M, R> needs R = N − M ≥ 1");
+    const SIZES: () = assert!(M > 0 && N == M + R, "ReducedGradient<N, M, R> needs R = N − M");
 
     /// A resolver with no basis chosen yet (the first step picks the best).
     pub fn new(config: ResolverConfig) -> Self {
