@@ -1,5 +1,6 @@
-//! The 7-DOF arms through the three real processes over real iceoryx2 shared memory: the
-//! Panda's pose task, the iiwa 14's position task and an arm loaded from a URDF, each on its own
+//! The spatial arms through the three real processes over real iceoryx2 shared memory: the
+//! Panda's pose task, the iiwa 14's position task, an arm loaded from a URDF, the 6-joint UR5e
+//! (pose, not redundant; position) and chains of 5 and 3 joints from URDFs, each on its own
 //! instance; live equals offline for a spatial lock-step run; pose setpoints refused with the
 //! right code; bad robot configurations refused naming file, key and allowed values.
 use std::process::Command;
@@ -90,6 +91,129 @@ fn a_robot_from_a_urdf_runs_live() {
     assert!(f(&report, "/tracking/objective/last") > f(&report, "/tracking/objective/first"), "{report:#}");
 }
 
+/// The UR5e's pose task: six joints, six coordinates, no redundancy (R = 0). RG is the exact
+/// inverse, so the reference tracks the circle and nothing is left for the objective.
+#[test]
+fn the_ur5e_pose_task_runs_live_without_redundancy() {
+    let out = common::temp_dir("spatial-ur5e");
+    let report = harness_run(
+        &common::config_dir().join("ur5e.toml"),
+        &common::unique_instance("ur5e"),
+        &out,
+        &["--duration", "3"],
+    );
+    check_spatial(&report, 6);
+    assert_eq!((u(&report, "/task_dim"), report["robot"].as_str()), (6, Some("ur5e")));
+    // Universal Robots' π rad/s on every joint under the controller's cap of 3 rad/s, at 1 kHz.
+    let b0 = report["safety"]["allowed_joint_steps"][0].as_f64().expect("bound");
+    assert!((b0 - 3e-3).abs() < 1e-12, "{b0}");
+    // Measured: 1.1 mm and 0.033° on a loaded machine (the circle starts at full speed from
+    // rest, the target approaching within the jerk bounds); the bound leaves room for jitter.
+    assert!(f(&report, "/tracking/max_position_error_mm") < 5.0, "{report:#}");
+    assert!(f(&report, "/tracking/final_task_error") < 1e-4, "{report:#}");
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).expect("trajectory.csv");
+    assert!(csv.starts_with("k,q1,q2,q3,q4,q5,q6,px,py,pz,rx,ry,rz,H,basis,"), "{}", &csv[..80]);
+}
+
+/// The UR5e's position task: three redundant joints, which RG spends on H1 and manipulability.
+#[test]
+fn the_ur5e_position_task_runs_live_and_raises_the_objective() {
+    let out = common::temp_dir("spatial-ur5e-position");
+    let report = harness_run(
+        &common::config_dir().join("ur5e_position.toml"),
+        &common::unique_instance("ur5epos"),
+        &out,
+        &["--duration", "3"],
+    );
+    check_spatial(&report, 6);
+    assert_eq!(u(&report, "/task_dim"), 3);
+    assert!(f(&report, "/tracking/objective/last") > f(&report, "/tracking/objective/first"), "{report:#}");
+    assert!(f(&report, "/tracking/final_task_error") < 1e-3, "{report:#}");
+}
+
+/// A system config and a position-task scenario in `dir` for a URDF chain (a horizontal
+/// circle of 5 cm at 1 kHz, H1), returning the config's path.
+fn urdf_run(dir: &std::path::Path, name: &str, robot: &str, extra: &str, start: &[f64]) -> std::path::PathBuf {
+    let scenario = format!(
+        "name = \"{name}\"\nrobot = \"{robot}\"\ntask = \"position\"\nstart = {start:?}\nsamples = 4001\nalpha = 0.1\n{extra}\
+         [path]\nkind = \"circle\"\nradius = 0.05\nnormal = [0.0, 0.0, 1.0]\n[objectives]\njoint_range = 1.0\n"
+    );
+    std::fs::write(dir.join(format!("{name}.toml")), scenario).expect("scenario");
+    let config = dir.join(format!("system_{name}.toml"));
+    let system = format!(
+        "instance = \"{name}\"\nscenario = \"{name}.toml\"\n[controller]\nalpha_per_s = 100.0\nmax_task_speed = 0.5\n\
+         [plant]\nmodel = \"servo\"\nbandwidth_hz = 20.0\n[harness]\nduration_s = 3.0\n"
+    );
+    std::fs::write(&config, system).expect("system config");
+    config
+}
+
+/// Chains of other lengths from URDFs: the Panda's first five joints (its URDF cut at
+/// `panda_link5` by `tip`, a tool off the fifth axis; position, R = 2) and a 3-joint arm
+/// written here (position, R = 0).
+#[test]
+fn chains_of_five_and_three_joints_from_urdfs_run_live() {
+    let dir = common::temp_dir("spatial-short-chains");
+    let panda = common::config_dir().join("robots/panda.urdf");
+    let five = urdf_run(
+        &dir,
+        "panda5",
+        panda.to_str().expect("utf-8 path"),
+        "tip = \"panda_link5\"\n[tool]\nxyz = [0.088, 0.0, 0.0]\n",
+        &[0.0, -0.8, 0.0, -2.6, 0.3],
+    );
+    let rrr = "<robot name=\"rrr\">\n<link name=\"base\"/><link name=\"l1\"/><link name=\"l2\"/><link name=\"l3\"/><link name=\"flange\"/>\n\
+        <joint name=\"j1\" type=\"revolute\"><parent link=\"base\"/><child link=\"l1\"/><origin xyz=\"0 0 0.2\"/><axis xyz=\"0 0 1\"/><limit lower=\"-3\" upper=\"3\" velocity=\"2\" effort=\"10\"/></joint>\n\
+        <joint name=\"j2\" type=\"revolute\"><parent link=\"l1\"/><child link=\"l2\"/><origin xyz=\"0 0 0.1\"/><axis xyz=\"0 1 0\"/><limit lower=\"-2\" upper=\"2\" velocity=\"2\" effort=\"10\"/></joint>\n\
+        <joint name=\"j3\" type=\"revolute\"><parent link=\"l2\"/><child link=\"l3\"/><origin xyz=\"0.4 0 0\"/><axis xyz=\"0 1 0\"/><limit lower=\"-2.5\" upper=\"2.5\" velocity=\"2\" effort=\"10\"/></joint>\n\
+        <joint name=\"tool\" type=\"fixed\"><parent link=\"l3\"/><child link=\"flange\"/><origin xyz=\"0.3 0 0\"/></joint>\n</robot>\n";
+    std::fs::write(dir.join("rrr.urdf"), rrr).expect("urdf");
+    let three = urdf_run(&dir, "rrr", "rrr.urdf", "", &[0.3, -0.4, 0.9]);
+    for (config, joints, instance) in [(five, 5, "panda5"), (three, 3, "rrr")] {
+        let out = dir.join(format!("out_{instance}"));
+        let report = harness_run(&config, &common::unique_instance(instance), &out, &[]);
+        check_spatial(&report, joints);
+        assert_eq!(u(&report, "/task_dim"), 3, "{instance}");
+        assert!(f(&report, "/tracking/max_position_error_mm") < 5.0, "{instance}: {report:#}");
+        assert!(f(&report, "/tracking/final_task_error") < 1e-3, "{instance}: {report:#}");
+    }
+}
+
+/// `rg-harness kinematics --tip` cuts a URDF's chain at a link: the Panda's URDF at
+/// `panda_link5` is its first five joints, where rg-core's Panda of the same five joints puts
+/// the link's origin. A built-in robot takes no tip.
+#[test]
+fn the_kinematics_command_picks_the_chain_by_its_tip() {
+    let urdf = common::config_dir().join("robots/panda.urdf");
+    let q = [0.1, -0.8, 0.2, -2.6, 0.3];
+    let out = Command::new(common::bin_dir().join("rg-harness"))
+        .args(["kinematics", "--robot"])
+        .arg(&urdf)
+        .args(["--tip", "panda_link5", "--q", "0.1,-0.8,0.2,-2.6,0.3"])
+        .output()
+        .expect("rg-harness kinematics");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let k: Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(k["jacobian"][0].as_array().expect("row").len(), 5);
+    let panda = rg_core::chain::panda();
+    let five = rg_core::chain::Chain::<5>::new(
+        core::array::from_fn(|i| *panda.origin(i).expect("joint")),
+        rg_core::chain::Transform::identity(),
+        core::array::from_fn(|i| panda.limits[i]),
+    );
+    let p = five.pose(&rg_core::Vector::<5>::from_column_slice(&q)).p;
+    for i in 0..3 {
+        let got = k["position"][i].as_f64().expect("number");
+        assert!((got - p[i]).abs() < 1e-12, "axis {i}: {got} against {}", p[i]);
+    }
+    let refused = Command::new(common::bin_dir().join("rg-harness"))
+        .args(["kinematics", "--robot", "panda", "--tip", "panda_link5", "--q", "0,0,0,0,0,0,0"])
+        .output()
+        .expect("rg-harness kinematics");
+    assert!(!refused.status.success());
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("--tip is for a URDF robot"));
+}
+
 /// The Panda's pose line through the triggered controller, one step per sample, equals the
 /// offline runner's bare scheme in every column (1e-12; the basis exactly).
 #[test]
@@ -155,14 +279,19 @@ fn urdf(joints: usize, kind: &str, branch: bool) -> String {
 fn bad_robot_configs_are_refused_naming_file_key_and_allowed_values() {
     let dir = common::temp_dir("spatial-badconfig");
     std::fs::write(dir.join("seven.urdf"), urdf(7, "revolute", false)).expect("urdf");
-    std::fs::write(dir.join("six.urdf"), urdf(6, "revolute", false)).expect("urdf");
+    std::fs::write(dir.join("two.urdf"), urdf(2, "revolute", false)).expect("urdf");
+    std::fs::write(dir.join("five.urdf"), urdf(5, "revolute", false)).expect("urdf");
     std::fs::write(dir.join("prismatic.urdf"), urdf(7, "prismatic", false)).expect("urdf");
     std::fs::write(dir.join("floating.urdf"), urdf(7, "floating", false)).expect("urdf");
     std::fs::write(dir.join("tree.urdf"), urdf(7, "revolute", true)).expect("urdf");
     let good = "task = \"pose\"\nstart = [0.0, -0.8, 0.0, -2.6, 0.0, 0.4, 0.8]\nsamples = 10\nalpha = 0.1\n[path]\nkind = \"hold\"\n";
     let start7 = "task = \"pose\"\nstart = [0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1]\nsamples = 10\nalpha = 0.1\n[path]\nkind = \"hold\"\n";
-    let cases: [(&str, String, &[&str]); 11] = [
-        ("robot", format!("robot = \"ur5\"\n{good}"), &["`robot`", "\"panda\", \"iiwa14\", or a path to a .urdf"]),
+    let cases: [(&str, String, &[&str]); 12] = [
+        (
+            "robot",
+            format!("robot = \"ur5\"\n{good}"),
+            &["`robot`", "\"panda\", \"iiwa14\", \"ur5e\", or a path to a .urdf"],
+        ),
         ("missing", format!("robot = \"nope.urdf\"\n{good}"), &["`robot`", "nope.urdf", "cannot be read"]),
         ("tip", format!("robot = \"seven.urdf\"\ntip = \"hand\"\n{start7}"), &["`tip`", "\"hand\"", "seven.urdf"]),
         ("tree", format!("robot = \"tree.urdf\"\n{start7}"), &["`robot`", "l2", "finger", "tip"]),
@@ -172,7 +301,8 @@ fn bad_robot_configs_are_refused_naming_file_key_and_allowed_values() {
             &["`robot`", "`j3`", "prismatic", "revolute, continuous and fixed"],
         ),
         ("floating", format!("robot = \"floating.urdf\"\n{start7}"), &["`robot`", "`j3`", "floating"]),
-        ("count", format!("robot = \"six.urdf\"\n{start7}"), &["`robot`", "6 moving joints", "chains of 7"]),
+        ("count", format!("robot = \"two.urdf\"\n{start7}"), &["`robot`", "2 moving joints", "chains of 3 to 8"]),
+        ("few", format!("robot = \"five.urdf\"\n{start7}"), &["`task`", "has 5 joints", "pose: 6 to 8"]),
         (
             "start",
             format!("robot = \"panda\"\n{}", good.replace("-2.6", "0.5")),

@@ -1,5 +1,6 @@
-//! The spatial robots a scenario can name: the built-in Franka Panda and KUKA iiwa 14 (datasheet
-//! kinematics and limits, `rg_core::chain`), or any serial URDF (`rg_core::urdf`), with an
+//! The spatial robots a scenario can name: the built-in Franka Panda, KUKA iiwa 14 and Universal
+//! Robots UR5e (makers' kinematics and limits, `rg_core::chain`), or any serial URDF of
+//! [`CHAIN_JOINTS`] moving joints (`rg_core::urdf`), with an
 //! optional tool and per-joint limit overrides. Loaded once, at start-up, into a [`ChainModel`]
 //! whose joint count is known at run time; [`ChainModel::chain`] gives the const-sized
 //! `rg_core::chain::Chain<N>` the cycle runs.
@@ -8,9 +9,10 @@ use std::path::{Path, PathBuf};
 use rg_core::chain::{Chain, JointLimits, Transform};
 use serde::Deserialize;
 
-/// The joint count this build runs chains with (the planar arm: 3 to 6). Each supported count
-/// is one instance of the cycle per task and resolver, so the list is kept to what is used.
-pub const CHAIN_JOINTS: usize = 7;
+/// The joint counts this build runs chains with (the planar arm: 3 to 6): a pose task needs
+/// at least 6 of them, a position task at least 3. Each count is one instance of the cycle per
+/// task (`rg_config::model`'s dispatch).
+pub const CHAIN_JOINTS: core::ops::RangeInclusive<usize> = 3..=8;
 
 /// Franka Panda joint accelerations, rad/s² (Franka's datasheet: 15, 7.5, 10, 12.5, 15, 20, 20).
 pub const PANDA_ACCELERATION: [f64; 7] = [15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0];
@@ -28,6 +30,15 @@ pub const IIWA14_JERK: [f64; 7] = [5000.0; 7];
 /// joint accelerations; these are our conservative choice, of the Panda's order (override with
 /// `[joint_limits] acceleration`).
 pub const IIWA14_ACCELERATION: [f64; 7] = [10.0; 7];
+
+/// UR5e joint accelerations, rad/s². Universal Robots publish none for a streamed joint
+/// reference; ours is the iiwa's conservative 10 rad/s² (override with `[joint_limits]
+/// acceleration`).
+pub const UR5E_ACCELERATION: [f64; 6] = [10.0; 6];
+
+/// UR5e joint jerks, rad/s³: the Panda's ratio of jerk to acceleration (500 /s) on
+/// [`UR5E_ACCELERATION`], as for the iiwa.
+pub const UR5E_JERK: [f64; 6] = [5000.0; 6];
 
 /// A tool frame after the end link: translation (m) and roll-pitch-yaw (rad, URDF convention).
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
@@ -167,7 +178,7 @@ pub enum RobotError {
         robot: String,
     },
     /// `robot` is neither built in nor a `.urdf` path.
-    #[error("is {robot:?}; allowed: \"panda\", \"iiwa14\", or a path to a .urdf file")]
+    #[error("is {robot:?}; allowed: \"panda\", \"iiwa14\", \"ur5e\", or a path to a .urdf file")]
     Unknown {
         /// The robot named.
         robot: String,
@@ -190,8 +201,8 @@ pub enum RobotError {
     },
     /// The URDF's chain has a joint count this build does not run.
     #[error(
-        "{}: the chain has {found} moving joints ({names:?}); this build runs chains of {CHAIN_JOINTS} joints (planar arms of 3 to 6)",
-        file.display()
+        "{}: the chain has {found} moving joints ({names:?}); this build runs chains of {} to {} joints (planar arms of 3 to 6)",
+        file.display(), CHAIN_JOINTS.start(), CHAIN_JOINTS.end()
     )]
     JointCount {
         /// The file.
@@ -276,6 +287,10 @@ pub fn load(robot: &str, tip: Option<&str>, dir: &Path) -> Result<ChainModel, Ro
             let (a, j) = (IIWA14_ACCELERATION.to_vec(), IIWA14_JERK.to_vec());
             return Ok(ChainModel::of("iiwa14", &rg_core::chain::iiwa14(), Some(a), Some(j)));
         }
+        "ur5e" => {
+            let (a, j) = (UR5E_ACCELERATION.to_vec(), UR5E_JERK.to_vec());
+            return Ok(ChainModel::of("ur5e", &rg_core::chain::ur5e(), Some(a), Some(j)));
+        }
         _ => {}
     }
     if !robot.ends_with(".urdf") {
@@ -285,13 +300,22 @@ pub fn load(robot: &str, tip: Option<&str>, dir: &Path) -> Result<ChainModel, Ro
     let text = std::fs::read_to_string(&file)
         .map_err(|e| RobotError::Unreadable { file: file.clone(), reason: e.to_string() })?;
     use rg_core::urdf::UrdfError;
-    match rg_core::urdf::chain_from_urdf::<CHAIN_JOINTS>(&text, tip) {
+    match rg_core::urdf::serial_chain_from_urdf(&text, tip) {
+        Ok(chain) if !CHAIN_JOINTS.contains(&chain.joints()) => {
+            Err(RobotError::JointCount { file, found: chain.joints(), names: chain.names })
+        }
         Ok(chain) => {
             let name = file.file_name().map_or(robot.into(), |n| n.to_string_lossy().into_owned());
-            Ok(ChainModel::of(&name, &chain, None, None))
+            Ok(ChainModel {
+                name,
+                origins: chain.origins,
+                tool: chain.tool,
+                limits: chain.limits,
+                acceleration: None,
+                jerk: None,
+            })
         }
         Err(UrdfError::NoSuchTip(tip)) => Err(RobotError::NoSuchTip { file, tip }),
-        Err(UrdfError::JointCount { found, names, .. }) => Err(RobotError::JointCount { file, found, names }),
         Err(e) => Err(RobotError::Urdf { file, reason: e.to_string() }),
     }
 }
@@ -308,7 +332,7 @@ mod tests {
         let e = err(load("kuka", None, dir));
         assert_eq!(
             (e.key(), e.to_string()),
-            ("robot", r#"is "kuka"; allowed: "panda", "iiwa14", or a path to a .urdf file"#.into())
+            ("robot", r#"is "kuka"; allowed: "panda", "iiwa14", "ur5e", or a path to a .urdf file"#.into())
         );
         let e = err(load("panda", Some("hand"), dir));
         assert_eq!((e.key(), e.to_string()), ("tip", r#"is for URDF robots; "panda" is built in"#.into()));

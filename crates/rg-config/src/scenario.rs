@@ -553,6 +553,16 @@ fn chain(f: &File, path: &Path) -> Result<ChainArm, ConfigError> {
     }
     let n = model.joints();
     let task = f.task.ok_or_else(|| bad("task", "missing: pose or position".into()))?;
+    if n < task.dim() {
+        return Err(bad(
+            "task",
+            format!(
+                "{task:?} has {} coordinates; {} has {n} joints, fewer than that (position: 3 to 8 joints; pose: 6 to 8)",
+                task.dim(),
+                model.name
+            ),
+        ));
+    }
     let start = f.start.clone().ok_or_else(|| bad("start", format!("missing: {n} joint angles, rad")))?;
     if start.len() != n {
         return Err(bad("start", format!("has {} angles; {} has {n} joints", start.len(), model.name)));

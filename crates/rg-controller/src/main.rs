@@ -158,11 +158,12 @@ where
     let recorder = start_recorder(cfg, names, record_dir, (N, M))?;
     let granted = prepare_thread(c);
     eprintln!(
-        "rg-controller: instance {} · {} · {} joints, task {} · {} · {} · {} Hz · start {}{}",
+        "rg-controller: instance {} · {} · {} joints, task {}{} · {} · {} · {} Hz · start {}{}",
         names.instance(),
         cfg.scenario.name,
         N,
         M,
+        if R == 0 { " (no redundancy: the objective is unused)" } else { "" },
         c.method.as_str(),
         c.mode.as_str(),
         c.rate_hz,

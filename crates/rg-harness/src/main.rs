@@ -152,11 +152,16 @@ enum Command {
     /// Print a model's forward kinematics and geometric Jacobian at `q` as JSON, for checking
     /// a model: `{"position":[x,y,z],"rotation":[[..],[..],[..]],"jacobian":[[6 rows of N]]}`.
     Kinematics {
-        /// `panda`, `iiwa`, or a URDF file (`PATH.urdf`; its serial chain, see `rg_core::urdf`).
+        /// `panda`, `iiwa`, `ur5e`, or a URDF file (`PATH.urdf`; its serial chain, see
+        /// `rg_core::urdf`).
         #[arg(long)]
         robot: String,
-        /// Joint angles in rad, comma-separated (7 for the built-in arms, the URDF chain's
-        /// joint count for a file, 1 to 8).
+        /// A URDF's end link: the chain from the root to it (a tree, e.g. a gripper's fingers,
+        /// needs one; default: the end of the one moving branch).
+        #[arg(long)]
+        tip: Option<String>,
+        /// Joint angles in rad, comma-separated (7 for the Panda and the iiwa, 6 for the UR5e,
+        /// the URDF chain's joint count for a file, 1 to 8).
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         q: Vec<f64>,
     },
@@ -201,7 +206,7 @@ fn main() {
 
 fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        Command::Kinematics { robot, q } => kinematics_cmd(&robot, &q),
+        Command::Kinematics { robot, tip, q } => kinematics_cmd(&robot, tip.as_deref(), &q),
         Command::Replay { file, config, out } => replay_cmd(rg_harness::replay::ReplayOptions { file, config, out }),
         Command::Echo { instance, cpu } => rg_harness::bench::floor::echo(&instance, cpu),
         Command::Monitor { config, instance, interval_ms, duration, plain } => {
@@ -296,18 +301,19 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
     }
 }
 
-fn kinematics_cmd(robot: &str, q: &[f64]) -> anyhow::Result<()> {
+fn kinematics_cmd(robot: &str, tip: Option<&str>, q: &[f64]) -> anyhow::Result<()> {
     if q.iter().any(|v| !v.is_finite()) {
         anyhow::bail!("--q needs finite joint angles (rad), got {q:?}");
     }
     if robot.ends_with(".urdf") {
         let text = std::fs::read_to_string(robot).with_context(|| format!("reading {robot}"))?;
+        let chain = rg_core::urdf::serial_chain_from_urdf(&text, tip).with_context(|| robot.to_string())?;
         // The chain length is a compile-time constant: one instance per supported length.
         macro_rules! by_len {
             ($($n:literal)*) => {
                 match q.len() {
                     $($n => {
-                        let chain = rg_core::urdf::chain_from_urdf::<$n>(&text, None)
+                        let chain = chain.chain::<$n>()
                             .with_context(|| format!("{robot} as a {}-joint chain", $n))?;
                         print_kinematics(&chain, q)
                     })*
@@ -317,15 +323,22 @@ fn kinematics_cmd(robot: &str, q: &[f64]) -> anyhow::Result<()> {
         }
         return by_len!(1 2 3 4 5 6 7 8);
     }
-    let chain = match robot {
-        "panda" => rg_core::chain::panda(),
-        "iiwa" | "iiwa14" => rg_core::chain::iiwa14(),
-        other => anyhow::bail!("--robot {other:?}: known robots are panda and iiwa, or give a PATH.urdf"),
-    };
-    if q.len() != 7 {
-        anyhow::bail!("--q needs 7 joint angles (rad) for {robot}, got {}", q.len());
+    if tip.is_some() {
+        anyhow::bail!("--tip is for a URDF robot; {robot:?} is built in");
     }
-    print_kinematics(&chain, q)
+    let joints = match robot {
+        "panda" | "iiwa" | "iiwa14" => 7,
+        "ur5e" => 6,
+        other => anyhow::bail!("--robot {other:?}: known robots are panda, iiwa and ur5e, or give a PATH.urdf"),
+    };
+    if q.len() != joints {
+        anyhow::bail!("--q needs {joints} joint angles (rad) for {robot}, got {}", q.len());
+    }
+    match robot {
+        "panda" => print_kinematics(&rg_core::chain::panda(), q),
+        "ur5e" => print_kinematics(&rg_core::chain::ur5e(), q),
+        _ => print_kinematics(&rg_core::chain::iiwa14(), q),
+    }
 }
 
 fn print_kinematics<const N: usize>(chain: &rg_core::chain::Chain<N>, q: &[f64]) -> anyhow::Result<()> {

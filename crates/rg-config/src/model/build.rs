@@ -13,7 +13,6 @@ use rg_core::planar::Planar;
 use rg_core::task::{PoseTask, PositionTask};
 use rg_core::Vector;
 
-use crate::robot::CHAIN_JOINTS;
 use crate::scenario::{Arm, ChainArm, Method, ObjectiveSpec, PlanarArm, Scenario, TaskKind};
 
 use rg_model::{ChainObjective, JointBounds, Model, ScenarioObjective};
@@ -35,7 +34,7 @@ pub trait ModelVisitor {
 /// A scenario whose shape this build has no instance for (cannot happen for a scenario that
 /// passed [`Scenario::load`]).
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("{joints} joints with {task_dim} task coordinates: no instance in this build (planar 3 to 6 joints; chains {CHAIN_JOINTS})")]
+#[error("{joints} joints with {task_dim} task coordinates: no instance in this build (planar: 3 to 6 joints, 2 coordinates; chains: 3 to 8 joints with a position, 3 coordinates, or 6 to 8 with a pose, 6)")]
 pub struct Unsupported {
     /// N.
     pub joints: usize,
@@ -146,15 +145,38 @@ impl Scenario {
                 _ => Err(unsupported),
             },
             Arm::Chain(c) => {
-                let chain = c.model.chain::<CHAIN_JOINTS>().ok_or(unsupported.clone())?;
-                Ok(match c.task {
-                    TaskKind::Pose => {
-                        visitor.visit::<_, _, CHAIN_JOINTS, 6, 1>(chain_model(self, c, chain, PoseTask { chain }))
-                    }
-                    TaskKind::Position => {
-                        visitor.visit::<_, _, CHAIN_JOINTS, 3, 4>(chain_model(self, c, chain, PositionTask { chain }))
-                    }
-                })
+                // Each (N, task) one instance: a position task on 3 to 8 joints, a pose on 6 to 8.
+                macro_rules! shapes {
+                    ($(($n:literal, $task:ident, $m:literal, $r:literal)),* $(,)?) => {
+                        match (c.model.joints(), c.task) {
+                            $(($n, TaskKind::$task) => {
+                                let chain = c.model.chain::<$n>().ok_or(unsupported)?;
+                                let kinematics = chain_task!($task, chain);
+                                Ok(visitor.visit::<_, _, $n, $m, $r>(chain_model(self, c, chain, kinematics)))
+                            })*
+                            _ => Err(unsupported),
+                        }
+                    };
+                }
+                macro_rules! chain_task {
+                    (Pose, $chain:ident) => {
+                        PoseTask { chain: $chain }
+                    };
+                    (Position, $chain:ident) => {
+                        PositionTask { chain: $chain }
+                    };
+                }
+                shapes!(
+                    (3, Position, 3, 0),
+                    (4, Position, 3, 1),
+                    (5, Position, 3, 2),
+                    (6, Position, 3, 3),
+                    (7, Position, 3, 4),
+                    (8, Position, 3, 5),
+                    (6, Pose, 6, 0),
+                    (7, Pose, 6, 1),
+                    (8, Pose, 6, 2),
+                )
             }
         }
     }
@@ -167,26 +189,22 @@ impl Scenario {
         }
     }
 
-    /// The model of a 7-joint chain scenario with a pose task (`None` otherwise).
-    pub fn pose_model(
-        &self,
-    ) -> Option<Model<PoseTask<CHAIN_JOINTS>, ChainObjective<CHAIN_JOINTS, 6>, CHAIN_JOINTS, 6>> {
+    /// The model of an `N`-joint chain scenario with a pose task (`None` otherwise).
+    pub fn pose_model<const N: usize>(&self) -> Option<Model<PoseTask<N>, ChainObjective<N, 6>, N, 6>> {
         match &self.arm {
             Arm::Chain(c) if c.task == TaskKind::Pose => {
-                let chain = c.model.chain::<CHAIN_JOINTS>()?;
+                let chain = c.model.chain::<N>()?;
                 Some(chain_model(self, c, chain, PoseTask { chain }))
             }
             _ => None,
         }
     }
 
-    /// The model of a 7-joint chain scenario with a position task (`None` otherwise).
-    pub fn position_model(
-        &self,
-    ) -> Option<Model<PositionTask<CHAIN_JOINTS>, ChainObjective<CHAIN_JOINTS, 3>, CHAIN_JOINTS, 3>> {
+    /// The model of an `N`-joint chain scenario with a position task (`None` otherwise).
+    pub fn position_model<const N: usize>(&self) -> Option<Model<PositionTask<N>, ChainObjective<N, 3>, N, 3>> {
         match &self.arm {
             Arm::Chain(c) if c.task == TaskKind::Position => {
-                let chain = c.model.chain::<CHAIN_JOINTS>()?;
+                let chain = c.model.chain::<N>()?;
                 Some(chain_model(self, c, chain, PositionTask { chain }))
             }
             _ => None,

@@ -8,8 +8,11 @@
 //! | arm | N | task | M | R |
 //! |---|---|---|---|---|
 //! | planar (paper) | 3–6 | position in the plane | 2 | N − 2 |
-//! | chain (Panda, iiwa 14, URDF) | 7 | pose | 6 | 1 |
-//! | chain | 7 | position | 3 | 4 |
+//! | chain (Panda, iiwa 14, UR5e, URDF) | 6–8 | pose | 6 | N − 6 |
+//! | chain | 3–8 | position | 3 | N − 3 |
+//!
+//! R = 0 (N = M) is a non-redundant arm: RG's basis is every joint, the step is `J⁻¹ dp` and the
+//! objective moves nothing.
 //!
 //! Code off the hot path (reports, the plant, the harness's streams) uses the same models through
 //! [`Scenario::evaluator`](crate::Scenario::evaluator), a `dyn` view with slices in and out.
