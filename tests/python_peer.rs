@@ -74,14 +74,15 @@ print(json.dumps(out))
     assert_eq!(c["RELEASE"].as_u64(), Some(Setpoint::FLAG_RELEASE.into()));
 }
 
-/// A closed-loop controller for the main job's arm, interpolating a 100 Hz stream.
-fn write_config(dir: &Path, instance: &str) -> PathBuf {
+/// A closed-loop controller for the main job's arm, interpolating a 100 Hz stream, with more
+/// `[controller]` keys in `extra`.
+fn write_config(dir: &Path, instance: &str, extra: &str) -> PathBuf {
     let scenario = common::config_dir().join("paper/fig2.toml");
-    let path = dir.join("python.toml");
+    let path = dir.join(format!("{instance}.toml"));
     std::fs::write(
         &path,
         format!(
-            "instance = {instance:?}\nscenario = {:?}\n[controller]\nmode = \"closed_loop\"\ninterpolation_delay_ms = 20.0\nmax_extrapolation_ms = 20.0\n",
+            "instance = {instance:?}\nscenario = {:?}\n[controller]\nmode = \"closed_loop\"\ninterpolation_delay_ms = 20.0\nmax_extrapolation_ms = 20.0\n{extra}",
             scenario.to_string_lossy()
         ),
     )
@@ -89,10 +90,22 @@ fn write_config(dir: &Path, instance: &str) -> PathBuf {
     path
 }
 
+/// `rg-controller --config CONFIG`, its log in `dir`.
+fn controller(dir: &Path, config: &Path, tag: &str) -> Kid {
+    Kid(Command::new(common::bin_dir().join("rg-controller"))
+        .arg("--config")
+        .arg(config)
+        .stderr(std::fs::File::create(dir.join(format!("controller_{tag}.log"))).expect("log"))
+        .spawn()
+        .expect("rg-controller"))
+}
+
 /// The Rust controller, the Python servo driver in its loop, the Python planner streaming: every
 /// reference the driver received is finite, none is missing, each within the velocity and
-/// acceleration bounds of the previous one; the planner's stream was followed. Then the driver
-/// reports a drive fault: the controller latches `drive` and brakes to rest.
+/// acceleration bounds of the previous one; the planner's stream was followed. The driver
+/// publishes its posture before any reference, so either may start first: the controller
+/// first (it waits for the state), or the driver a second before it. Then the driver reports a
+/// drive fault: the controller latches `drive` and brakes to rest.
 #[test]
 fn the_controller_runs_with_a_python_planner_and_a_python_servo_driver() {
     let py = python();
@@ -102,15 +115,12 @@ fn the_controller_runs_with_a_python_planner_and_a_python_servo_driver() {
     // and the controller (start = "measured") starts there.
     let sc = rg_config::Scenario::load(&common::config_dir().join("paper/fig2.toml")).expect("fig2");
     let start: Vec<String> = sc.start_rad().iter().map(|v| format!("{v:?}")).collect();
-    for (tag, fault_at) in [("clean", None), ("fault", Some("2.0"))] {
+    for (tag, fault_at, driver_first) in
+        [("clean", None, false), ("driver_first", None, true), ("fault", Some("2.0"), false)]
+    {
         let instance = common::unique_instance(&format!("python_{tag}"));
-        let config = write_config(&dir, &instance);
-        let controller = Kid(Command::new(common::bin_dir().join("rg-controller"))
-            .arg("--config")
-            .arg(&config)
-            .stderr(std::fs::File::create(dir.join(format!("controller_{tag}.log"))).expect("log"))
-            .spawn()
-            .expect("rg-controller"));
+        let config = write_config(&dir, &instance, "");
+        let early = (!driver_first).then(|| controller(&dir, &config, tag));
         let driver_out = dir.join(format!("driver_{tag}.json"));
         let mut driver_cmd = Command::new(&py);
         driver_cmd
@@ -122,6 +132,10 @@ fn the_controller_runs_with_a_python_planner_and_a_python_servo_driver() {
             driver_cmd.args(["--fault-at", t]);
         }
         let mut driver = Kid(driver_cmd.spawn().expect("servo_driver.py"));
+        let late = driver_first.then(|| {
+            std::thread::sleep(std::time::Duration::from_secs(1));
+            controller(&dir, &config, tag)
+        });
         let planner = Command::new(&py)
             .arg(examples.join("planner.py"))
             .args(["--instance", &instance, "--duration", "4", "--rate", "100"])
@@ -131,13 +145,14 @@ fn the_controller_runs_with_a_python_planner_and_a_python_servo_driver() {
         assert!(planner.status.success(), "planner: {}", String::from_utf8_lossy(&planner.stderr));
         let status = driver.0.wait().expect("driver");
         assert!(status.success(), "servo driver failed");
-        drop(controller);
+        drop((early, late));
         let d: Value =
             serde_json::from_str(&std::fs::read_to_string(&driver_out).expect("driver summary")).expect("JSON");
         let n = d["references"].as_u64().expect("count");
         assert!(n > 3000, "{tag}: {d}");
         assert_eq!(d["missing"], 0, "{tag}: every reference arrived: {d}");
         assert_eq!(d["non_finite"], 0, "{tag}: {d}");
+        assert_eq!(d["refused"], false, "{tag}: the first reference was the measured posture: {d}");
         // The defaults: 3 rad/s and 30 rad/s² at 1 kHz.
         assert!(d["max_step"].as_f64().expect("step") <= 3e-3 * (1.0 + 1e-9), "{tag}: {d}");
         assert!(d["max_step_change"].as_f64().expect("change") <= 3e-5 * (1.0 + 1e-6) + 1e-12, "{tag}: {d}");
@@ -155,4 +170,35 @@ fn the_controller_runs_with_a_python_planner_and_a_python_servo_driver() {
             }
         }
     }
+}
+
+/// A first reference away from where the robot stands is refused, as libfranka refuses it: a
+/// controller told to start at the scenario's posture (`start = "scenario"`) next to a robot
+/// standing 0.1 rad from it. The driver never moves, reports `REFERENCE_REFUSED`, and the
+/// controller latches `drive`.
+#[test]
+fn the_python_driver_refuses_a_first_reference_away_from_its_posture() {
+    let py = python();
+    let dir = common::temp_dir("python-refuse");
+    let sc = rg_config::Scenario::load(&common::config_dir().join("paper/fig2.toml")).expect("fig2");
+    let mut posture = sc.start_rad();
+    posture[0] += 0.1;
+    let start: Vec<String> = posture.iter().map(|v| format!("{v:?}")).collect();
+    let instance = common::unique_instance("python_refuse");
+    let config = write_config(&dir, &instance, "start = \"scenario\"\n");
+    let _controller = controller(&dir, &config, "refuse");
+    let driver_out = dir.join("driver_refuse.json");
+    let driver = Command::new(&py)
+        .arg(python_dir().join("examples/servo_driver.py"))
+        .args(["--instance", &instance, "--duration", "2", "--start", &start.join(","), "--out"])
+        .arg(&driver_out)
+        .env("PYTHONPATH", python_dir())
+        .output()
+        .expect("servo_driver.py");
+    assert!(driver.status.success(), "{}", String::from_utf8_lossy(&driver.stderr));
+    let d: Value = serde_json::from_str(&std::fs::read_to_string(&driver_out).expect("summary")).expect("JSON");
+    assert_eq!(d["refused"], true, "{d}");
+    assert_eq!(d["moved"].as_f64(), Some(0.0), "{d}");
+    assert!(d["references"].as_u64().expect("count") > 500, "{d}");
+    assert_eq!(d["last_fault"].as_u64(), Some(rg_ipc::messages::fault::DRIVE.into()), "{d}");
 }

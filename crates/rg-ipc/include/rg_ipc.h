@@ -119,7 +119,12 @@ typedef struct RgJointReference {
     uint64_t inputs_ns;         /* when the cycle had taken in its setpoints and state (0: not stamped) */
 } RgJointReference;
 
-/* Measured joint state from the plant or servo driver (service rg/<instance>/state). */
+/* Measured joint state from the plant or servo driver (service rg/<instance>/state).
+ * A driver's lifecycle (crates/rg-ipc/README.md, "The driver's lifecycle"): enable the drives,
+ * then publish the measured posture at its own rate before any reference exists; refuse a first
+ * reference of a run that is not that posture (RG_DRIVE_STATUS_REFERENCE_REFUSED, do not move);
+ * brake and hold when references stop; hold after the reference with the SHUTDOWN status bit
+ * and keep publishing; a reference seq lower than the last one begins a new run. */
 typedef struct RgJointState {
 #ifdef __cplusplus
     static constexpr const char* IOX2_TYPE_NAME = "rg::JointState";

@@ -27,7 +27,9 @@ struct Cli {
 }
 
 /// `JointState::status` bit: the newest reference was refused (layout, count or non-finite).
-const REFERENCE_REFUSED: u32 = 1;
+/// The contract's bit 3 (it was bit 0, the contract's drive fault, until the lifecycle was
+/// written down).
+const REFERENCE_REFUSED: u32 = rg_ipc::messages::drive_status::REFERENCE_REFUSED;
 
 fn main() {
     let cli = Cli::parse();

@@ -1,17 +1,27 @@
 """An example servo driver in Python: takes the controller's joint references and publishes
 joint states, as a real driver next to a robot would (here the robot is a first-order lag).
 
-    PYTHONPATH=crates/rg-ipc/python python3 crates/rg-ipc/python/examples/servo_driver.py --instance default
+    PYTHONPATH=crates/rg-ipc/python python3 crates/rg-ipc/python/examples/servo_driver.py \
+        --instance default --start q1,q2,...
 
-A real robot stands somewhere when its driver starts, and the controller starts exactly there
-(`[controller] start = "measured"`): so with --start q1,q2,... (rad) the driver publishes that
-posture from its first tick, before any reference, as a real driver publishes the measured one.
-Without --start it waits for the controller's first reference and starts there (for a
-controller configured with `start = "scenario"`). It ticks at --rate Hz on the clock, and on
-exit prints (and with --out writes) a JSON summary of every reference it received: count, seq
-gaps, non-finite values, the largest joint step, change of step and change of that change per
-cycle, the status bits seen. --fault-at S sets DriveStatus.DRIVE_FAULT in the states from S
-seconds on.
+It follows the driver's lifecycle (crates/rg-ipc/README.md "The driver's lifecycle"):
+* **State first.** The robot stands at --start (rad) when the driver starts, and the driver
+  publishes that measured posture from its first tick, before any reference exists; the
+  controller (`[controller] start = "measured"`) starts exactly there. Either may start first.
+* **The first reference of a run** must be the measured posture (within --max-first-offset
+  rad), as libfranka requires: one farther away is refused (`REFERENCE_REFUSED` in every state
+  from then on, and the robot does not move), which latches the controller's `drive` fault.
+* **Silence.** With no new reference for --reference-timeout-ms the robot holds where it
+  stands (here: it stops following) until references come again.
+* **Endings and restarts.** After a reference with `SHUTDOWN` the robot holds. A reference
+  `seq` lower than the last one is a restarted controller: a new run, whose first reference is
+  judged again. The driver keeps publishing its state throughout.
+
+It ticks at --rate Hz on the clock, and on exit prints (and with --out writes) a JSON summary
+of every reference it received: count, seq gaps, non-finite values, the largest joint step,
+change of step and change of that change per cycle, the status bits seen, whether a first
+reference was refused and how far the robot moved. --fault-at S sets DriveStatus.DRIVE_FAULT in
+the states from S seconds on.
 """
 import argparse
 import json
@@ -26,40 +36,53 @@ import rg_ipc  # noqa: E402
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--instance", default="default")
+    ap.add_argument("--start", required=True, help="the robot's measured posture, rad, comma-separated")
     ap.add_argument("--rate", type=float, default=1000.0)
     ap.add_argument("--bandwidth", type=float, default=20.0, help="Hz of the first-order lag")
     ap.add_argument("--duration", type=float, default=10.0)
     ap.add_argument("--fault-at", type=float, default=None)
+    ap.add_argument("--max-first-offset", type=float, default=1e-6, help="rad")
+    ap.add_argument("--reference-timeout-ms", type=float, default=20.0)
     ap.add_argument("--out", default=None)
-    ap.add_argument("--start", default=None, help="the robot's posture, rad, comma-separated")
     a = ap.parse_args()
 
-    driver = None
     period = 1.0 / a.rate
     alpha = 1.0 - math.exp(-2.0 * math.pi * a.bandwidth * period)
-    q = [float(v) for v in a.start.split(",")] if a.start else None
+    start_q = [float(v) for v in a.start.split(",")]
+    q = list(start_q)
+    driver = rg_ipc.ServoDriver(a.instance, joints=len(q), keep=True)
+    run = {"accepted": False, "refused": False, "last_seq": 0}
+    refused_ever = False
     start = time.monotonic()
     deadline = start
     while time.monotonic() - start < a.duration:
-        if driver is None:
-            driver = rg_ipc.ServoDriver(a.instance, joints=len(q) if q else rg_ipc.MAX_JOINTS, keep=True)
         ref = driver.newest_reference()
+        fresh = ref is not None and rg_ipc.monotonic_ns() - driver.last_received_ns <= a.reference_timeout_ms * 1e6
+        if ref is not None and ref.seq < run["last_seq"]:
+            run = {"accepted": False, "refused": False, "last_seq": 0}  # a restarted controller
         if ref is not None:
-            n = ref.joint_count
-            driver.joints = n
-            if q is None:
-                q = list(ref.q_ref[:n])
-            q = [qi + alpha * (r - qi) for qi, r in zip(q, ref.q_ref[:n])]
-        if q is not None:
-            fault = a.fault_at is not None and time.monotonic() - start >= a.fault_at
-            driver.step(q, status=rg_ipc.DriveStatus.DRIVE_FAULT if fault else 0)
+            run["last_seq"] = ref.seq
+        if fresh and not run["accepted"] and not run["refused"]:
+            target = list(ref.q_ref[: ref.joint_count])
+            far = len(target) != len(q) or max(abs(r - qi) for r, qi in zip(target, q)) > a.max_first_offset
+            run["refused" if far else "accepted"] = True
+            refused_ever |= far
+        ended = ref is not None and ref.status & rg_ipc.Status.SHUTDOWN
+        if fresh and run["accepted"] and not ended:
+            q = [qi + alpha * (r - qi) for qi, r in zip(q, ref.q_ref[: len(q)])]
+        status = rg_ipc.DriveStatus.REFERENCE_REFUSED if run["refused"] else 0
+        if a.fault_at is not None and time.monotonic() - start >= a.fault_at:
+            status |= rg_ipc.DriveStatus.DRIVE_FAULT
+        driver.step(q, status=status)
         deadline += period
         pause = deadline - time.monotonic()
         if pause > 0:
             time.sleep(pause)
         else:
             deadline = time.monotonic()
-    summary = summarise(driver.received if driver else [])
+    summary = summarise(driver.received)
+    summary["refused"] = refused_ever
+    summary["moved"] = max(abs(qi - si) for qi, si in zip(q, start_q))
     text = json.dumps(summary)
     print(text)
     if a.out:
