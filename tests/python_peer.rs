@@ -202,3 +202,65 @@ fn the_python_driver_refuses_a_first_reference_away_from_its_posture() {
     assert!(d["references"].as_u64().expect("count") > 500, "{d}");
     assert_eq!(d["last_fault"].as_u64(), Some(rg_ipc::messages::fault::DRIVE.into()), "{d}");
 }
+
+/// The deployment config (`config/deploy_panda.toml`: a `[robot]`, no scenario) driven by a
+/// Python planner: the loopback plant stands in for the Panda's driver, the planner moves the
+/// flange 5 cm along x from where the arm stands, and the controller follows it to within a
+/// millimetre, with no fault.
+#[test]
+fn the_deployment_config_follows_a_python_planner() {
+    use rg_core::kinematics::Kinematics;
+    let py = python();
+    let dir = common::temp_dir("python-deploy");
+    let config = common::config_dir().join("deploy_panda.toml");
+    let cfg = rg_config::SystemConfig::load(&config).expect("the deployment config");
+    assert!(cfg.deployment);
+    let instance = common::unique_instance("deploy");
+    let spawn = |bin: &str| {
+        Kid(Command::new(common::bin_dir().join(bin))
+            .arg("--config")
+            .arg(&config)
+            .args(["--instance", &instance])
+            .stderr(std::fs::File::create(dir.join(format!("{bin}.log"))).expect("log"))
+            .spawn()
+            .expect(bin))
+    };
+    let (_plant, _controller) = (spawn("rg-plant"), spawn("rg-controller"));
+    // The loopback plant stands at the middle of every joint's range: where the flange is.
+    let q: Vec<f64> = cfg.scenario.start_rad();
+    let panda = rg_core::task::PoseTask { chain: rg_core::chain::panda() };
+    let start = panda.task(&rg_core::Vector::<7>::from_column_slice(&q));
+    let p0: Vec<String> = start.iter().map(|v| format!("{v:?}")).collect();
+    let script = r#"
+import json, sys, time, rg_ipc
+instance, p0 = sys.argv[1], [float(v) for v in sys.argv[2].split(",")]
+planner = rg_ipc.SetpointStream(instance)
+t0 = time.monotonic()
+while time.monotonic() - t0 < 2.5:
+    s = min(1.0, max(0.0, time.monotonic() - t0 - 0.5) / 1.5)
+    planner.send([p0[0] + 0.05 * s] + p0[1:])
+    time.sleep(0.01)
+time.sleep(0.3)
+refs = planner.read_references()
+print(json.dumps({"references": len(refs), "task_error": refs[-1].task_error,
+                  "orientation_error": refs[-1].orientation_error, "fault": refs[-1].fault,
+                  "setpoint_seq": refs[-1].setpoint_seq, "q": list(refs[-1].q_ref[:7])}))
+"#;
+    let out = Command::new(&py)
+        .args(["-c", script, &instance, &p0.join(",")])
+        .env("PYTHONPATH", python_dir())
+        .output()
+        .expect("planner");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let d: Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert!(d["references"].as_u64().expect("count") > 1000, "{d}");
+    assert_eq!(d["fault"], 0, "{d}");
+    assert!(d["setpoint_seq"].as_u64().expect("seq") > 200, "the stream was followed: {d}");
+    assert!(d["task_error"].as_f64().expect("error") < 1e-3, "{d}");
+    assert!(d["orientation_error"].as_f64().expect("error") < 1e-3, "{d}");
+    // Where the flange ended: the planner's goal.
+    let q_end: Vec<f64> = d["q"].as_array().expect("q").iter().map(|v| v.as_f64().expect("rad")).collect();
+    let end = panda.task(&rg_core::Vector::<7>::from_column_slice(&q_end));
+    let moved = end - start;
+    assert!((moved[0] - 0.05).abs() < 1e-3 && moved.rows(1, 5).norm() < 1e-3, "moved {moved:?}: {d}");
+}

@@ -280,7 +280,14 @@ struct File {
     objectives: Option<Weights>,
     #[serde(default)]
     obstacles: Vec<SphereSpec>,
+    /// A deployment's arm ([`Scenario::deployment`]): no `start` of its own.
+    #[serde(skip)]
+    deployment: bool,
 }
+
+/// A deployment's `[robot]` may not hold these: they describe a demo.
+const DEMO_KEYS: [&str; 10] =
+    ["name", "description", "samples", "path", "start", "link_lengths", "start_deg", "limits", "obstacle", "objective"];
 
 impl Scenario {
     /// Read and check a scenario file.
@@ -290,7 +297,52 @@ impl Scenario {
 
     /// Parse and check scenario text; `path` names the file in messages and locates a URDF.
     pub fn parse(text: &str, path: &Path) -> Result<Self, ConfigError> {
-        let f: File = ConfigError::parse_toml(text, path)?;
+        Self::from_file(ConfigError::parse_toml(text, path)?, path)
+    }
+
+    /// The arm of a deployment config: the `[robot]` table of the system config at `path` holds
+    /// a chain scenario's keys without its demo (no path, samples or start). The controller then
+    /// follows the setpoints it is sent and starts where the robot stands; the model's `start`
+    /// is the middle of each joint's range (0 where a range is unbounded), for a loopback plant.
+    /// Errors name their key under `robot.`.
+    pub fn deployment(robot: &toml::Table, path: &Path) -> Result<Self, ConfigError> {
+        let under = |e: ConfigError| match e {
+            ConfigError::Invalid { path, key, message } => {
+                ConfigError::Invalid { path, key: format!("robot.{key}"), message }
+            }
+            other => other,
+        };
+        if let Some(key) = DEMO_KEYS.iter().find(|k| robot.contains_key(**k)) {
+            return Err(ConfigError::Invalid {
+                path: path.into(),
+                key: format!("robot.{key}"),
+                message: "is a demo scenario's key; a deployment's [robot] names the arm only: robot, tip, task, \
+                          tool, joint_limits, objectives, obstacles, resolver, alpha"
+                    .into(),
+            });
+        }
+        let mut table = robot.clone();
+        table.insert("name".into(), "deployment".into());
+        table.insert("samples".into(), 2.into());
+        table.entry("alpha").or_insert(0.1.into());
+        let mut hold = toml::Table::new();
+        hold.insert("kind".into(), "hold".into());
+        table.insert("path".into(), hold.into());
+        let mut f: File = toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| ConfigError::Parse { path: path.into(), message: format!("[robot]: {e}") })?;
+        f.deployment = true;
+        if f.robot.is_none() {
+            return Err(ConfigError::Invalid {
+                path: path.into(),
+                key: "robot.robot".into(),
+                message: "missing: panda, iiwa14, ur5e or a URDF file".into(),
+            });
+        }
+        Self::from_file(f, path).map_err(under)
+    }
+
+    fn from_file(f: File, path: &Path) -> Result<Self, ConfigError> {
         let bad = |key: &str, message: String| ConfigError::Invalid { path: path.into(), key: key.into(), message };
         if f.samples < 2 || f.samples > 10_000_000 {
             return Err(bad("samples", format!("is {}; allowed 2 to 10000000", f.samples)));
@@ -563,7 +615,18 @@ fn chain(f: &File, path: &Path) -> Result<ChainArm, ConfigError> {
             ),
         ));
     }
-    let start = f.start.clone().ok_or_else(|| bad("start", format!("missing: {n} joint angles, rad")))?;
+    let middle = |l: &rg_core::chain::JointLimits| {
+        if l.lower.is_finite() && l.upper.is_finite() {
+            0.5 * (l.lower + l.upper)
+        } else {
+            0.0f64.clamp(l.lower, l.upper)
+        }
+    };
+    let start = match (&f.start, f.deployment) {
+        (Some(start), _) => start.clone(),
+        (None, true) => model.limits.iter().map(middle).collect(),
+        (None, false) => return Err(bad("start", format!("missing: {n} joint angles, rad"))),
+    };
     if start.len() != n {
         return Err(bad("start", format!("has {} angles; {} has {n} joints", start.len(), model.name)));
     }

@@ -56,7 +56,13 @@
 //! # passes = 1                   # stop after this many legs of the path instead of duration_s
 //! ```
 //!
-//! Every table and key is optional but `scenario`; unknown keys are refused. Errors name the
+//! A **deployment** config names no scenario: a `[robot]` table holds the arm (a chain
+//! scenario's keys without its demo: `robot`, `tip`, `task`, `tool`, `[robot.joint_limits]`,
+//! `[robot.objectives]`, `[[robot.obstacles]]`, `[robot.resolver]`, `alpha`), the controller
+//! follows whichever planner streams setpoints and starts where the robot stands
+//! (`config/deploy_panda.toml`).
+//!
+//! Every table and key is optional but `scenario` (or `[robot]`); unknown keys are refused. Errors name the
 //! file and the dotted key, with the allowed range.
 use std::path::{Path, PathBuf};
 
@@ -312,7 +318,8 @@ struct File {
     instance: String,
     #[serde(default)]
     domain: String,
-    scenario: PathBuf,
+    scenario: Option<PathBuf>,
+    robot: Option<toml::Table>,
     #[serde(default)]
     controller: ControllerConfig,
     #[serde(default)]
@@ -336,10 +343,16 @@ pub struct SystemConfig {
     pub instance: String,
     /// The iceoryx2 domain (`rg_ipc::ports::set_domain`; empty: iceoryx2's default).
     pub domain: String,
-    /// The scenario file (resolved against the config file's directory).
+    /// The scenario file (resolved against the config file's directory); a deployment's is
+    /// the config file itself.
     pub scenario_path: PathBuf,
-    /// The scenario.
+    /// The scenario: a demo's, or a deployment's arm with no path of its own
+    /// ([`Scenario::deployment`]).
     pub scenario: Scenario,
+    /// A deployment config: a `[robot]` table and no scenario file. The controller follows
+    /// whatever planner streams setpoints and starts where the robot stands; `rg-harness run`,
+    /// which streams a scenario's path, refuses it.
+    pub deployment: bool,
     /// `[controller]`.
     pub controller: ControllerConfig,
     /// `[plant]`.
@@ -501,8 +514,30 @@ impl SystemConfig {
             return bad("harness.passes", "is 0; allowed ≥ 1 (or leave it out)".into());
         }
         let dir = path.parent().unwrap_or(Path::new("."));
-        let scenario_path = dir.join(&file.scenario);
-        let scenario = Scenario::load(&scenario_path)?;
+        let (scenario_path, scenario) = match (&file.scenario, &file.robot) {
+            (Some(s), None) => (dir.join(s), Scenario::load(&dir.join(s))?),
+            (None, Some(robot)) => (path.to_path_buf(), Scenario::deployment(robot, path)?),
+            (Some(_), Some(_)) => {
+                return bad(
+                    "robot",
+                    "and `scenario` are both given: a deployment names its arm in [robot], a demo in its scenario file"
+                        .into(),
+                )
+            }
+            (None, None) => {
+                return bad(
+                    "scenario",
+                    "missing: a scenario file (a demo run), or a [robot] table (a deployment: the arm alone, the setpoints from your planner)".into(),
+                )
+            }
+        };
+        let deployment = file.robot.is_some();
+        if deployment && c.start != StartPosture::Measured {
+            return bad(
+                "controller.start",
+                "is \"scenario\"; a deployment has no posture of its own: the controller starts where the robot stands (\"measured\")".into(),
+            );
+        }
 
         Ok(Self {
             path: path.into(),
@@ -511,6 +546,7 @@ impl SystemConfig {
             domain: file.domain,
             scenario_path,
             scenario,
+            deployment,
             controller: file.controller,
             plant: file.plant,
             harness: file.harness,
@@ -560,6 +596,32 @@ mod tests {
     fn parse(text: &str) -> Result<SystemConfig, ConfigError> {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/test.toml");
         SystemConfig::parse(text, &dir)
+    }
+
+    /// A deployment: `[robot]` instead of a scenario, the arm's keys only, the controller
+    /// starting where the robot stands; each misuse refused naming its key.
+    #[test]
+    fn a_deployment_names_its_arm_and_nothing_of_a_demo() {
+        let arm = "[robot]\nrobot = \"ur5e\"\ntask = \"position\"\n[robot.objectives]\njoint_range = 1.0\n";
+        let c = parse(arm).expect("a deployment");
+        assert!(c.deployment);
+        assert_eq!((c.scenario.joints(), c.scenario.task_dim()), (6, 3));
+        assert_eq!(c.scenario.start_rad(), vec![0.0; 6], "the middle of UR5e's ±2π ranges");
+        let key = |text: &str| match parse(text) {
+            Err(ConfigError::Invalid { key, message, .. }) => (key, message),
+            other => panic!("refused, not {other:?}"),
+        };
+        assert_eq!(key(&arm.replace("task = ", "start = [0.0]\ntask = ")).0, "robot.start");
+        assert_eq!(
+            key(&arm.replace("[robot.objectives]", "[robot.path]\nkind = \"hold\"\n[robot.objectives]")).0,
+            "robot.path"
+        );
+        assert_eq!(key(&arm.replace("task = \"position\"\n", "")).0, "robot.task");
+        assert_eq!(key(&format!("scenario = \"paper/fig2.toml\"\n{arm}")).0, "robot");
+        assert_eq!(key("[controller]\nrate_hz = 1000.0\n").0, "scenario");
+        let (k, m) = key(&format!("{arm}[controller]\nstart = \"scenario\"\n"));
+        assert_eq!(k, "controller.start");
+        assert!(m.contains("\"measured\""), "{m}");
     }
 
     #[test]

@@ -74,6 +74,16 @@ pub struct Finished {
 /// [`run`], keeping the recording.
 pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
     let (mut cfg, names) = SystemConfig::load_for(&opts.config, opts.instance.as_deref())?;
+    if cfg.deployment {
+        return Err(rg_config::ConfigError::Invalid {
+            path: cfg.path.clone(),
+            key: "robot".into(),
+            message: "makes this a deployment config, with no scenario path to stream: run rg-controller (and your \
+                      driver) with it and stream from your planner; `rg-harness run` takes a config naming a scenario"
+                .into(),
+        }
+        .into());
+    }
     cfg.enter_domain()?;
     if let Some(d) = opts.duration_s {
         if !(d.is_finite() && d > 0.0) {
