@@ -242,7 +242,10 @@ while time.monotonic() - t0 < 2.5:
     time.sleep(0.01)
 time.sleep(0.3)
 refs = planner.read_references()
-print(json.dumps({"references": len(refs), "task_error": refs[-1].task_error,
+tel = [t for t in planner.read_telemetry() if t.cycle == refs[-1].seq][-1]
+print(json.dumps({"pose_reference": list(tel.pose_reference), "pose_measured": list(tel.pose_measured),
+                  "task_dim": tel.task_dim, "telemetry_cycle": tel.cycle, "cycle": refs[-1].seq,
+                  "references": len(refs), "task_error": refs[-1].task_error,
                   "orientation_error": refs[-1].orientation_error, "fault": refs[-1].fault,
                   "setpoint_seq": refs[-1].setpoint_seq, "q": list(refs[-1].q_ref[:7])}))
 "#;
@@ -263,4 +266,12 @@ print(json.dumps({"references": len(refs), "task_error": refs[-1].task_error,
     let end = panda.task(&rg_core::Vector::<7>::from_column_slice(&q_end));
     let moved = end - start;
     assert!((moved[0] - 0.05).abs() < 1e-3 && moved.rows(1, 5).norm() < 1e-3, "moved {moved:?}: {d}");
+    // The telemetry says where the flange is, at the reference and as measured (the loopback
+    // plant is ideal: where the last reference put it).
+    assert_eq!((d["task_dim"].as_u64(), d["telemetry_cycle"].as_u64()), (Some(6), d["cycle"].as_u64()), "{d}");
+    for key in ["pose_reference", "pose_measured"] {
+        let pose: Vec<f64> = d[key].as_array().expect("pose").iter().map(|v| v.as_f64().expect("number")).collect();
+        let off = (0..6).map(|i| (pose[i] - end[i]).abs()).fold(0.0, f64::max);
+        assert!(off < 1e-6, "{key} {pose:?} against f(q_ref) {end:?}");
+    }
 }

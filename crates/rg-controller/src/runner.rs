@@ -405,6 +405,19 @@ where
         t.setpoint_check = c.setpoint_check().code();
         t.fault = c.fault().code();
         (t.refused_setpoints, t.other_source_setpoints) = c.refused_setpoints();
+        // Where the reference and the newest measurement put the end effector, for a planner
+        // that needs the pose (no FK of its own): a forward kinematics a cycle, and one more
+        // when a new state came.
+        t.task_dim = M as u32;
+        let q_ref = rg_core::Vector::<N>::from_fn(|i, _| r.q_ref[i]);
+        t.pose_reference[..M].copy_from_slice(c.task_at(&q_ref).as_slice());
+        match c.measured() {
+            Some((q, at)) if at.as_ns() != t.pose_measured_ns => {
+                t.pose_measured[..M].copy_from_slice(c.task_at(q).as_slice());
+                t.pose_measured_ns = at.as_ns();
+            }
+            _ => {}
+        }
     }
 
     /// After the loop: close the allocation count, publish the final reference (the posture

@@ -224,6 +224,18 @@ where
         &self.state.motion.q
     }
 
+    /// The newest valid joint state the controller took in and when it arrived (`None` before
+    /// the first).
+    pub fn measured(&self) -> Option<(&Vector<N>, Instant)> {
+        self.state.measured_at.map(|t| (&self.state.q_measured, t))
+    }
+
+    /// `f(q)`: where joints `q` put the end effector, in the setpoints' coordinates (one forward
+    /// kinematics, allocation-free; for telemetry, off the step).
+    pub fn task_at(&self, q: &Vector<N>) -> Vector<M> {
+        self.model.kin.task(q)
+    }
+
     /// The target the current reference answers, `p^k`.
     pub fn p(&self) -> &Vector<M> {
         &self.state.p

@@ -1,6 +1,6 @@
 /*
  * rg_ipc.h: the reduced-gradient controller's shared-memory contract for C and C++ peers
- * (servo drivers, planners), layout version 4. It mirrors crates/rg-ipc/src/messages.rs, whose
+ * (servo drivers, planners), layout version 5. It mirrors crates/rg-ipc/src/messages.rs, whose
  * documentation is the reference: units (SI, base frame; a pose is [x, y, z, rx, ry, rz], a
  * rotation vector in rad), counts, sequence numbers, CLOCK_MONOTONIC stamps.
  *
@@ -22,7 +22,7 @@
 extern "C" {
 #endif
 
-#define RG_LAYOUT_VERSION 4u
+#define RG_LAYOUT_VERSION 5u
 #define RG_MAX_JOINTS 8
 #define RG_MAX_TASK 6
 
@@ -161,6 +161,11 @@ typedef struct RgControllerTelemetry {
     uint32_t fault;
     uint64_t refused_setpoints;      /* setpoints refused so far, every code */
     uint64_t other_source_setpoints; /* of those, RG_CHECK_OTHER_SOURCE */
+    double pose_reference[RG_MAX_TASK]; /* f(q_ref): [x, y, z, rx, ry, rz] (pose), [x, y, z], [x, y]; rest 0 */
+    double pose_measured[RG_MAX_TASK];  /* f(q) of the newest joint state, the same way (0: none yet) */
+    uint64_t pose_measured_ns;       /* when that state arrived (0: none yet) */
+    uint32_t task_dim;               /* M */
+    uint32_t _reserved;
 } RgControllerTelemetry;
 
 #ifdef __cplusplus
@@ -207,7 +212,7 @@ RG_STATIC_ASSERT(offsetof(RgJointState, status) == 96, "RgJointState.status");
 RG_STATIC_ASSERT(offsetof(RgJointState, _reserved) == 100, "RgJointState._reserved");
 RG_STATIC_ASSERT(offsetof(RgJointState, reference_received_ns) == 104, "RgJointState.reference_received_ns");
 
-RG_STATIC_ASSERT(sizeof(RgControllerTelemetry) == 112, "RgControllerTelemetry size");
+RG_STATIC_ASSERT(sizeof(RgControllerTelemetry) == 224, "RgControllerTelemetry size");
 RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, status) == 4, "RgControllerTelemetry.status");
 RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, cycle) == 8, "RgControllerTelemetry.cycle");
 RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, cycle_start_ns) == 16, "RgControllerTelemetry.cycle_start_ns");
@@ -223,6 +228,11 @@ RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, setpoint_check) == 88, "RgContr
 RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, fault) == 92, "RgControllerTelemetry.fault");
 RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, refused_setpoints) == 96, "RgControllerTelemetry.refused_setpoints");
 RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, other_source_setpoints) == 104, "RgControllerTelemetry.other_source_setpoints");
+RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, pose_reference) == 112, "RgControllerTelemetry.pose_reference");
+RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, pose_measured) == 160, "RgControllerTelemetry.pose_measured");
+RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, pose_measured_ns) == 208, "RgControllerTelemetry.pose_measured_ns");
+RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, task_dim) == 216, "RgControllerTelemetry.task_dim");
+RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, _reserved) == 220, "RgControllerTelemetry._reserved");
 
 #ifdef __cplusplus
 }

@@ -105,6 +105,11 @@ pub fn messages() -> [Message; 4] {
                 fault,
                 refused_setpoints,
                 other_source_setpoints,
+                pose_reference,
+                pose_measured,
+                pose_measured_ns,
+                task_dim,
+                _reserved,
             ]
         ),
     ]

@@ -61,7 +61,7 @@
 //! | | status | 96 | u32 ([`drive_status`]; non-zero latches [`fault::DRIVE`]) |
 //! | | _reserved | 100 | u32 |
 //! | | reference_received_ns | 104 | u64 (when that reference was taken in; 0: none) |
-//! | `ControllerTelemetry` (112 B) | layout_version | 0 | u32 |
+//! | `ControllerTelemetry` (224 B) | layout_version | 0 | u32 |
 //! | | status | 4 | u32 |
 //! | | cycle | 8 | u64 |
 //! | | cycle_start_ns | 16 | u64 |
@@ -77,6 +77,11 @@
 //! | | fault | 92 | u32 (as in `JointReference`) |
 //! | | refused_setpoints | 96 | u64 (setpoints refused so far, every code) |
 //! | | other_source_setpoints | 104 | u64 (of those, refused as [`setpoint_check::OTHER_SOURCE`]) |
+//! | | pose_reference | 112 | [f64; 6] (`f(q_ref)`, the task coordinates of this reference: `task_dim` of them, the rest 0) |
+//! | | pose_measured | 160 | [f64; 6] (`f(q)` of the newest joint state, the same way; 0 before the first) |
+//! | | pose_measured_ns | 208 | u64 (when that state arrived; 0: none yet) |
+//! | | task_dim | 216 | u32 (M: 2, 3 or 6) |
+//! | | _reserved | 220 | u32 |
 use bytemuck::{Pod, Zeroable};
 #[cfg(feature = "transport")]
 use iceoryx2::prelude::ZeroCopySend;
@@ -85,8 +90,9 @@ use iceoryx2::prelude::ZeroCopySend;
 /// reserved space in `JointReference` and `ControllerTelemetry`; 3: `orientation_error` took
 /// reserved space in `JointReference`, `task_error` became the position error; 4: the setpoint
 /// stream — `Setpoint::source_id` took reserved space, `FLAG_RELEASE`, telemetry 112 B with the
-/// refusal counts).
-pub const LAYOUT_VERSION: u32 = 4;
+/// refusal counts; 5: telemetry 224 B with the end effector's pose at the reference and at the
+/// measured state).
+pub const LAYOUT_VERSION: u32 = 5;
 /// Capacity of the joint arrays.
 pub const MAX_JOINTS: usize = 8;
 /// Capacity of the task arrays.
@@ -533,6 +539,18 @@ pub struct ControllerTelemetry {
     pub refused_setpoints: u64,
     /// Of those, refused because another source commands.
     pub other_source_setpoints: u64,
+    /// Where the reference puts the end effector, `f(q_ref)`, in the setpoints' coordinates:
+    /// `[x, y, z, rx, ry, rz]` for a pose task (base frame, m and a rotation vector), `[x, y, z]`
+    /// for a position task, `[x, y]` for the planar arm; entries past `task_dim` are 0.
+    pub pose_reference: [f64; MAX_TASK],
+    /// Where the newest joint state puts it, the same way (all 0 before the first state).
+    pub pose_measured: [f64; MAX_TASK],
+    /// When the state of `pose_measured` arrived (0: none yet).
+    pub pose_measured_ns: u64,
+    /// The task's coordinates, M.
+    pub task_dim: u32,
+    /// Zero.
+    pub _reserved: u32,
 }
 
 macro_rules! zeroed {
@@ -602,7 +620,7 @@ mod tests {
 
     #[test]
     fn telemetry_layout() {
-        assert_eq!(size_of::<ControllerTelemetry>(), 112);
+        assert_eq!(size_of::<ControllerTelemetry>(), 224);
         assert_eq!(offset_of!(ControllerTelemetry, status), 4);
         assert_eq!(offset_of!(ControllerTelemetry, cycle), 8);
         assert_eq!(offset_of!(ControllerTelemetry, cycle_start_ns), 16);
@@ -618,6 +636,11 @@ mod tests {
         assert_eq!(offset_of!(ControllerTelemetry, fault), 92);
         assert_eq!(offset_of!(ControllerTelemetry, refused_setpoints), 96);
         assert_eq!(offset_of!(ControllerTelemetry, other_source_setpoints), 104);
+        assert_eq!(offset_of!(ControllerTelemetry, pose_reference), 112);
+        assert_eq!(offset_of!(ControllerTelemetry, pose_measured), 160);
+        assert_eq!(offset_of!(ControllerTelemetry, pose_measured_ns), 208);
+        assert_eq!(offset_of!(ControllerTelemetry, task_dim), 216);
+        assert_eq!(offset_of!(ControllerTelemetry, _reserved), 220);
     }
 
     #[test]

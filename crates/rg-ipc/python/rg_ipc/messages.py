@@ -7,7 +7,7 @@ Each structure's `type_name()` is the Rust `#[type_name]`, which iceoryx2 matche
 """
 import ctypes
 
-LAYOUT_VERSION = 4
+LAYOUT_VERSION = 5
 MAX_JOINTS = 8
 MAX_TASK = 6
 
@@ -154,7 +154,8 @@ class JointState(ctypes.Structure):
 
 
 class ControllerTelemetry(ctypes.Structure):
-    """Per-cycle timing and health (service rg/<instance>/telemetry), 112 bytes."""
+    """Per-cycle timing and health (service rg/<instance>/telemetry), and where the end effector
+    is at the reference and at the measured state (the task's coordinates), 224 bytes."""
 
     _fields_ = [
         ("layout_version", _u32),
@@ -173,6 +174,11 @@ class ControllerTelemetry(ctypes.Structure):
         ("fault", _u32),
         ("refused_setpoints", _u64),
         ("other_source_setpoints", _u64),
+        ("pose_reference", _f64 * MAX_TASK),
+        ("pose_measured", _f64 * MAX_TASK),
+        ("pose_measured_ns", _u64),
+        ("task_dim", _u32),
+        ("_reserved", _u32),
     ]
 
     @staticmethod
