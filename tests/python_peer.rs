@@ -204,9 +204,9 @@ fn the_python_driver_refuses_a_first_reference_away_from_its_posture() {
 }
 
 /// The deployment config (`config/deploy_panda.toml`: a `[robot]`, no scenario) driven by a
-/// Python planner: the loopback plant stands in for the Panda's driver, the planner moves the
-/// flange 5 cm along x from where the arm stands, and the controller follows it to within a
-/// millimetre, with no fault.
+/// Python planner through the package's goal API: the loopback plant stands in for the Panda's
+/// driver; `current_pose()` reads where the flange is, `move_to` streams a 5 cm line along x,
+/// `wait_reached` sees it arrive within a millimetre, with no fault.
 #[test]
 fn the_deployment_config_follows_a_python_planner() {
     use rg_core::kinematics::Kinematics;
@@ -230,35 +230,33 @@ fn the_deployment_config_follows_a_python_planner() {
     let q: Vec<f64> = cfg.scenario.start_rad();
     let panda = rg_core::task::PoseTask { chain: rg_core::chain::panda() };
     let start = panda.task(&rg_core::Vector::<7>::from_column_slice(&q));
-    let p0: Vec<String> = start.iter().map(|v| format!("{v:?}")).collect();
     let script = r#"
 import json, sys, time, rg_ipc
-instance, p0 = sys.argv[1], [float(v) for v in sys.argv[2].split(",")]
+instance = sys.argv[1]
 planner = rg_ipc.SetpointStream(instance)
-t0 = time.monotonic()
-while time.monotonic() - t0 < 2.5:
-    s = min(1.0, max(0.0, time.monotonic() - t0 - 0.5) / 1.5)
-    planner.send([p0[0] + 0.05 * s] + p0[1:])
-    time.sleep(0.01)
-time.sleep(0.3)
+p0 = planner.current_pose()
+planner.move_to([p0[0] + 0.05] + p0[1:], speed=0.05)
+reached = planner.wait_reached(1e-3, timeout=5.0)
+time.sleep(0.3)  # the arm comes to rest on the goal
 refs = planner.read_references()
 tel = [t for t in planner.read_telemetry() if t.cycle == refs[-1].seq][-1]
-print(json.dumps({"pose_reference": list(tel.pose_reference), "pose_measured": list(tel.pose_measured),
-                  "task_dim": tel.task_dim, "telemetry_cycle": tel.cycle, "cycle": refs[-1].seq,
-                  "references": len(refs), "task_error": refs[-1].task_error,
-                  "orientation_error": refs[-1].orientation_error, "fault": refs[-1].fault,
-                  "setpoint_seq": refs[-1].setpoint_seq, "q": list(refs[-1].q_ref[:7])}))
+print(json.dumps({"start": p0, "reached": reached, "pose_reference": list(tel.pose_reference),
+                  "pose_measured": list(tel.pose_measured), "task_dim": tel.task_dim,
+                  "telemetry_cycle": tel.cycle, "cycle": refs[-1].seq, "references": len(refs),
+                  "task_error": refs[-1].task_error, "orientation_error": refs[-1].orientation_error,
+                  "fault": refs[-1].fault, "setpoint_seq": refs[-1].setpoint_seq, "q": list(refs[-1].q_ref[:7])}))
 "#;
-    let out = Command::new(&py)
-        .args(["-c", script, &instance, &p0.join(",")])
-        .env("PYTHONPATH", python_dir())
-        .output()
-        .expect("planner");
+    let out =
+        Command::new(&py).args(["-c", script, &instance]).env("PYTHONPATH", python_dir()).output().expect("planner");
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let d: Value = serde_json::from_slice(&out.stdout).expect("JSON");
     assert!(d["references"].as_u64().expect("count") > 1000, "{d}");
+    assert_eq!(d["reached"], true, "{d}");
+    // current_pose() is f(q) of where the arm stood, from the telemetry.
+    let p0_read: Vec<f64> = d["start"].as_array().expect("start").iter().map(|v| v.as_f64().expect("number")).collect();
+    assert!((0..6).all(|i| (p0_read[i] - start[i]).abs() < 1e-9), "{p0_read:?} against {start:?}");
     assert_eq!(d["fault"], 0, "{d}");
-    assert!(d["setpoint_seq"].as_u64().expect("seq") > 200, "the stream was followed: {d}");
+    assert!(d["setpoint_seq"].as_u64().expect("seq") >= 100, "the stream was followed: {d}");
     assert!(d["task_error"].as_f64().expect("error") < 1e-3, "{d}");
     assert!(d["orientation_error"].as_f64().expect("error") < 1e-3, "{d}");
     // Where the flange ended: the planner's goal.

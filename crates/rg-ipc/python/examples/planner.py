@@ -4,8 +4,8 @@ to the controller of the main job (the paper's planar 4R arm with unit links: th
 
     PYTHONPATH=crates/rg-ipc/python python3 crates/rg-ipc/python/examples/planner.py --instance default
 
-It waits for the controller's first reference, computes where the end effector is (the planar
-arm's forward kinematics, absolute angles), and streams a circle of --radius through that point
+It asks the controller where the end effector is (`SetpointStream.current_pose()`, from the
+telemetry: no forward kinematics of its own), and streams a circle of --radius through that point
 at --rate Hz for --duration seconds, each setpoint stamped with the time it is for and carrying
 the circle's velocity (FLAG_FEED_FORWARD). It ends at rest and releases command (FLAG_RELEASE).
 """
@@ -19,10 +19,6 @@ sys.path.insert(0, __file__.rsplit("/examples/", 1)[0])
 import rg_ipc  # noqa: E402
 
 
-def planar_fk(q):
-    return [sum(math.cos(a) for a in q), sum(math.sin(a) for a in q)]
-
-
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--instance", default="default")
@@ -34,21 +30,16 @@ def main():
     a = ap.parse_args()
 
     stream = rg_ipc.SetpointStream(a.instance)
-    first = None
-    until = time.monotonic() + 10.0
-    while first is None and time.monotonic() < until:
-        refs = stream.read_references()
-        first = refs[-1] if refs else None
-        time.sleep(0.005)
-    if first is None:
-        sys.exit("planner: no reference from the controller within 10 s")
-    centre = planar_fk(first.q_ref[: first.joint_count])
+    start = stream.current_pose(timeout=10.0)
+    if start is None:
+        sys.exit("planner: no telemetry from the controller within 10 s")
+    centre = list(start)
     centre[0] -= a.radius  # the circle passes through the start point
     omega = 2.0 * math.pi / a.period
     t0 = rg_ipc.monotonic_ns()
     n = int(a.duration * a.rate)
     phase = 0.0
-    target = planar_fk(first.q_ref[: first.joint_count])
+    target = list(start)
     for k in range(1, n + 1):
         t = k / a.rate
         # The angular rate eases in over the first second and out over the last (cosine), so
