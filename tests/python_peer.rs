@@ -273,3 +273,30 @@ print(json.dumps({"start": p0, "reached": reached, "pose_reference": list(tel.po
         assert!(off < 1e-6, "{key} {pose:?} against f(q_ref) {end:?}");
     }
 }
+
+/// The goal API's rotation vectors: matrix and back, and a turn from one orientation to another
+/// then applied, round-trip to 1e-8 over random rotations, half turns (where the rotation
+/// vector's axis comes from the diagonal) included.
+#[test]
+fn the_goal_apis_rotation_vectors_round_trip() {
+    let script = r#"
+import math, random
+from rg_ipc.peers import _matrix, _vector, _rotation_delta, _rotate
+random.seed(7)
+worst = 0.0
+for k in range(3000):
+    axis = [random.gauss(0.0, 1.0) for _ in range(3)]
+    n = math.sqrt(sum(v * v for v in axis))
+    angle = random.uniform(0.0, math.pi) if k % 2 else math.pi - random.uniform(0.0, 2e-3)
+    r = [angle * v / n for v in axis]
+    worst = max(worst, max(abs(a - b) for a, b in zip(r, _vector(_matrix(r)))))
+    r0 = [random.uniform(-1.5, 1.5) for _ in range(3)]
+    m1, m = _matrix(r), _matrix(_rotate(r0, _rotation_delta(r0, r)))
+    worst = max(worst, max(abs(m1[i][j] - m[i][j]) for i in range(3) for j in range(3)))
+print(worst)
+"#;
+    let out = run_python(&["-c", script]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let worst: f64 = String::from_utf8_lossy(&out.stdout).trim().parse().expect("a number");
+    assert!(worst < 1e-8, "worst round-trip error {worst}");
+}
