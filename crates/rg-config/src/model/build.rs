@@ -147,35 +147,25 @@ impl Scenario {
             Arm::Chain(c) => {
                 // Each (N, task) one instance: a position task on 3 to 8 joints, a pose on 6 to 8.
                 macro_rules! shapes {
-                    ($(($n:literal, $task:ident, $m:literal, $r:literal)),* $(,)?) => {
+                    ($(($n:literal, $task:ident, $model:ident, $m:literal, $r:literal)),* $(,)?) => {
                         match (c.model.joints(), c.task) {
                             $(($n, TaskKind::$task) => {
-                                let chain = c.model.chain::<$n>().ok_or(unsupported)?;
-                                let kinematics = chain_task!($task, chain);
-                                Ok(visitor.visit::<_, _, $n, $m, $r>(chain_model(self, c, chain, kinematics)))
+                                Ok(visitor.visit::<_, _, $n, $m, $r>(self.$model::<$n>().ok_or(unsupported)?))
                             })*
                             _ => Err(unsupported),
                         }
                     };
                 }
-                macro_rules! chain_task {
-                    (Pose, $chain:ident) => {
-                        PoseTask { chain: $chain }
-                    };
-                    (Position, $chain:ident) => {
-                        PositionTask { chain: $chain }
-                    };
-                }
                 shapes!(
-                    (3, Position, 3, 0),
-                    (4, Position, 3, 1),
-                    (5, Position, 3, 2),
-                    (6, Position, 3, 3),
-                    (7, Position, 3, 4),
-                    (8, Position, 3, 5),
-                    (6, Pose, 6, 0),
-                    (7, Pose, 6, 1),
-                    (8, Pose, 6, 2),
+                    (3, Position, position_model, 3, 0),
+                    (4, Position, position_model, 3, 1),
+                    (5, Position, position_model, 3, 2),
+                    (6, Position, position_model, 3, 3),
+                    (7, Position, position_model, 3, 4),
+                    (8, Position, position_model, 3, 5),
+                    (6, Pose, pose_model, 6, 0),
+                    (7, Pose, pose_model, 6, 1),
+                    (8, Pose, pose_model, 6, 2),
                 )
             }
         }
@@ -191,21 +181,25 @@ impl Scenario {
 
     /// The model of an `N`-joint chain scenario with a pose task (`None` otherwise).
     pub fn pose_model<const N: usize>(&self) -> Option<Model<PoseTask<N>, ChainObjective<N, 6>, N, 6>> {
-        match &self.arm {
-            Arm::Chain(c) if c.task == TaskKind::Pose => {
-                let chain = c.model.chain::<N>()?;
-                Some(chain_model(self, c, chain, PoseTask { chain }))
-            }
-            _ => None,
-        }
+        self.chain_task_model(TaskKind::Pose, |chain| PoseTask { chain })
     }
 
     /// The model of an `N`-joint chain scenario with a position task (`None` otherwise).
     pub fn position_model<const N: usize>(&self) -> Option<Model<PositionTask<N>, ChainObjective<N, 3>, N, 3>> {
+        self.chain_task_model(TaskKind::Position, |chain| PositionTask { chain })
+    }
+
+    /// The model of an `N`-joint chain scenario with a `task` task, its kinematics made of the
+    /// chain by `kinematics` (`None` for another arm, task or joint count).
+    fn chain_task_model<K, const N: usize, const M: usize>(
+        &self,
+        task: TaskKind,
+        kinematics: impl FnOnce(Chain<N>) -> K,
+    ) -> Option<Model<K, ChainObjective<N, M>, N, M>> {
         match &self.arm {
-            Arm::Chain(c) if c.task == TaskKind::Position => {
+            Arm::Chain(c) if c.task == task => {
                 let chain = c.model.chain::<N>()?;
-                Some(chain_model(self, c, chain, PositionTask { chain }))
+                Some(chain_model(self, c, chain, kinematics(chain)))
             }
             _ => None,
         }
