@@ -6,7 +6,8 @@
 //! `rg_core::chain::Chain<N>` the cycle runs.
 use std::path::{Path, PathBuf};
 
-use rg_core::chain::{Chain, JointLimits, Transform};
+use rg_core::chain::{Chain, Transform};
+use rg_core::urdf::SerialChain;
 use serde::Deserialize;
 
 /// The joint counts this build runs chains with (the planar arm: 3 to 6): a pose task needs
@@ -71,14 +72,11 @@ pub struct JointLimitOverrides {
 /// A loaded serial chain, its joint count known at run time.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ChainModel {
-    /// `panda`, `iiwa14`, or the URDF file's name.
+    /// `panda`, `iiwa14`, `ur5e`, or the URDF file's name.
     pub name: String,
-    /// Joint origins (see `rg_core::chain::Chain::new`).
-    pub origins: Vec<Transform>,
-    /// End frame after the last joint, the configured tool included.
-    pub tool: Transform,
-    /// Position and velocity limits per joint.
-    pub limits: Vec<JointLimits>,
+    /// Joint origins, limits and the end frame after the last joint, the configured tool
+    /// included (a built-in model's joints are named `joint1` to `jointN`).
+    pub chain: SerialChain,
     /// Acceleration limits per joint, rad/s², where the model has them.
     pub acceleration: Option<Vec<f64>>,
     /// Jerk limits per joint, rad/s³, where the model has them (a URDF has none).
@@ -92,26 +90,23 @@ impl ChainModel {
         acceleration: Option<Vec<f64>>,
         jerk: Option<Vec<f64>>,
     ) -> Self {
-        Self {
-            name: name.into(),
+        let chain = SerialChain {
             origins: (0..N).filter_map(|i| chain.origin(i).copied()).collect(),
             tool: *chain.tool(),
             limits: chain.limits.to_vec(),
-            acceleration,
-            jerk,
-        }
+            names: (1..=N).map(|i| format!("joint{i}")).collect(),
+        };
+        Self { name: name.into(), chain, acceleration, jerk }
     }
 
     /// Number of joints.
     pub fn joints(&self) -> usize {
-        self.origins.len()
+        self.chain.joints()
     }
 
     /// The chain as an `N`-joint model (`None` if it has another joint count).
     pub fn chain<const N: usize>(&self) -> Option<Chain<N>> {
-        let origins: [Transform; N] = self.origins.clone().try_into().ok()?;
-        let limits: [JointLimits; N] = self.limits.clone().try_into().ok()?;
-        Some(Chain::new(origins, self.tool, limits))
+        self.chain.chain().ok()
     }
 
     /// Put `tool` after the model's end frame.
@@ -119,7 +114,7 @@ impl ChainModel {
         if tool.xyz.iter().chain(&tool.rpy).any(|v| !v.is_finite()) {
             return Err(RobotError::ToolNotFinite);
         }
-        self.tool = self.tool.then(&Transform::from_xyz_rpy(tool.xyz, tool.rpy));
+        self.chain.tool = self.chain.tool.then(&Transform::from_xyz_rpy(tool.xyz, tool.rpy));
         Ok(())
     }
 
@@ -143,7 +138,7 @@ impl ChainModel {
         check("joint_limits.acceleration", &o.acceleration, true)?;
         check("joint_limits.jerk", &o.jerk, true)?;
         for i in 0..n {
-            let l = &mut self.limits[i];
+            let l = &mut self.chain.limits[i];
             if let Some(v) = &o.lower {
                 l.lower = v[i];
             }
@@ -306,14 +301,7 @@ pub fn load(robot: &str, tip: Option<&str>, dir: &Path) -> Result<ChainModel, Ro
         }
         Ok(chain) => {
             let name = file.file_name().map_or(robot.into(), |n| n.to_string_lossy().into_owned());
-            Ok(ChainModel {
-                name,
-                origins: chain.origins,
-                tool: chain.tool,
-                limits: chain.limits,
-                acceleration: None,
-                jerk: None,
-            })
+            Ok(ChainModel { name, chain, acceleration: None, jerk: None })
         }
         Err(UrdfError::NoSuchTip(tip)) => Err(RobotError::NoSuchTip { file, tip }),
         Err(e) => Err(RobotError::Urdf { file, reason: e.to_string() }),

@@ -624,13 +624,13 @@ fn chain(f: &File, path: &Path) -> Result<ChainArm, ConfigError> {
     };
     let start = match (&f.start, f.deployment) {
         (Some(start), _) => start.clone(),
-        (None, true) => model.limits.iter().map(middle).collect(),
+        (None, true) => model.chain.limits.iter().map(middle).collect(),
         (None, false) => return Err(bad("start", format!("missing: {n} joint angles, rad"))),
     };
     if start.len() != n {
         return Err(bad("start", format!("has {} angles; {} has {n} joints", start.len(), model.name)));
     }
-    for (i, (q, l)) in start.iter().zip(&model.limits).enumerate() {
+    for (i, (q, l)) in start.iter().zip(&model.chain.limits).enumerate() {
         if !q.is_finite() || *q < l.lower || *q > l.upper {
             return Err(bad(
                 "start",
