@@ -332,13 +332,6 @@ impl Scenario {
             .try_into()
             .map_err(|e: toml::de::Error| ConfigError::Parse { path: path.into(), message: format!("[robot]: {e}") })?;
         f.deployment = true;
-        if f.robot.is_none() {
-            return Err(ConfigError::Invalid {
-                path: path.into(),
-                key: "robot.robot".into(),
-                message: "missing: panda, iiwa14, ur5e or a URDF file".into(),
-            });
-        }
         Self::from_file(f, path).map_err(under)
     }
 
@@ -359,7 +352,8 @@ impl Scenario {
             (None, None) => {
                 return Err(bad(
                     "robot",
-                    "missing: give `robot` (panda, iiwa14 or a URDF file) or the planar arm's `link_lengths`".into(),
+                    "missing: give `robot` (panda, iiwa14, ur5e or a URDF file) or the planar arm's `link_lengths`"
+                        .into(),
                 ))
             }
         };

@@ -618,6 +618,7 @@ mod tests {
         );
         assert_eq!(key(&arm.replace("task = \"position\"\n", "")).0, "robot.task");
         assert_eq!(key(&format!("scenario = \"paper/fig2.toml\"\n{arm}")).0, "robot");
+        assert_eq!(key("[robot]\ntask = \"pose\"\n").0, "robot.robot");
         assert_eq!(key("[controller]\nrate_hz = 1000.0\n").0, "scenario");
         let (k, m) = key(&format!("{arm}[controller]\nstart = \"scenario\"\n"));
         assert_eq!(k, "controller.start");
