@@ -315,7 +315,7 @@ fn kinematics_cmd(robot: &str, tip: Option<&str>, q: &[f64]) -> anyhow::Result<(
                     $($n => {
                         let chain = chain.chain::<$n>()
                             .with_context(|| format!("{robot} as a {}-joint chain", $n))?;
-                        print_kinematics(&chain, q)
+                        print_kinematics(robot, &chain, q)
                     })*
                     n => anyhow::bail!("--q has {n} angles; URDF chains of 1 to 8 joints are supported"),
                 }
@@ -326,22 +326,19 @@ fn kinematics_cmd(robot: &str, tip: Option<&str>, q: &[f64]) -> anyhow::Result<(
     if tip.is_some() {
         anyhow::bail!("--tip is for a URDF robot; {robot:?} is built in");
     }
-    let joints = match robot {
-        "panda" | "iiwa" | "iiwa14" => 7,
-        "ur5e" => 6,
-        other => anyhow::bail!("--robot {other:?}: known robots are panda, iiwa and ur5e, or give a PATH.urdf"),
-    };
-    if q.len() != joints {
-        anyhow::bail!("--q needs {joints} joint angles (rad) for {robot}, got {}", q.len());
-    }
     match robot {
-        "panda" => print_kinematics(&rg_core::chain::panda(), q),
-        "ur5e" => print_kinematics(&rg_core::chain::ur5e(), q),
-        _ => print_kinematics(&rg_core::chain::iiwa14(), q),
+        "panda" => print_kinematics(robot, &rg_core::chain::panda(), q),
+        "iiwa" | "iiwa14" => print_kinematics(robot, &rg_core::chain::iiwa14(), q),
+        "ur5e" => print_kinematics(robot, &rg_core::chain::ur5e(), q),
+        other => anyhow::bail!("--robot {other:?}: known robots are panda, iiwa and ur5e, or give a PATH.urdf"),
     }
 }
 
-fn print_kinematics<const N: usize>(chain: &rg_core::chain::Chain<N>, q: &[f64]) -> anyhow::Result<()> {
+/// `robot`'s pose and Jacobian at `q` as JSON (`q` must have its `N` angles).
+fn print_kinematics<const N: usize>(robot: &str, chain: &rg_core::chain::Chain<N>, q: &[f64]) -> anyhow::Result<()> {
+    if q.len() != N {
+        anyhow::bail!("--q needs {N} joint angles (rad) for {robot}, got {}", q.len());
+    }
     let k = chain.kinematics(&rg_core::Vector::<N>::from_column_slice(q));
     let rows = |r: usize, c: usize, f: &dyn Fn(usize, usize) -> f64| -> Vec<Vec<f64>> {
         (0..r).map(|i| (0..c).map(|j| f(i, j)).collect()).collect()
