@@ -10,6 +10,7 @@ use std::time::Duration;
 use anyhow::Context as _;
 use clap::Parser;
 use rg_config::{ConfigError, SystemConfig};
+use rg_ipc::messages::drive_status;
 use rg_ipc::ports::{self, Services};
 use rg_ipc::{JointState, LAYOUT_VERSION};
 use rg_plant::Servo;
@@ -25,11 +26,6 @@ struct Cli {
     #[arg(long)]
     instance: Option<String>,
 }
-
-/// `JointState::status` bit: the newest reference was refused (layout, count or non-finite).
-/// The contract's bit 3 (it was bit 0, the contract's drive fault, until the lifecycle was
-/// written down).
-const REFERENCE_REFUSED: u32 = rg_ipc::messages::drive_status::REFERENCE_REFUSED;
 
 fn main() {
     let cli = Cli::parse();
@@ -93,7 +89,8 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
             }
             Some(_) => {
                 refused += 1;
-                state.status = REFERENCE_REFUSED;
+                // The newest reference was refused (layout, count or non-finite).
+                state.status = drive_status::REFERENCE_REFUSED;
             }
             None => {}
         }

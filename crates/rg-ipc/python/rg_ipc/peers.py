@@ -24,6 +24,8 @@ class SetpointStream:
         self.telemetry = self.io.subscriber("telemetry")
         self.seq = 0
         self.source_id = source_id
+        self.newest_telemetry = None  # the newest telemetry sample read (current_pose)
+        self.goal = None  # the last move_to's goal (wait_reached, reset)
 
     def send(self, target, feed_forward=None, stamp_ns=None, flags=0):
         self.seq += 1
@@ -47,9 +49,6 @@ class SetpointStream:
         return samples
 
     # The goal API: where the arm is, a straight move to a goal, waiting for it, a reset.
-
-    newest_telemetry = None
-    goal = None
 
     def current_pose(self, measured=False, timeout=5.0):
         """Where the end effector is, from the newest telemetry: the reference's pose (or, with
