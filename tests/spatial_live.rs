@@ -273,6 +273,22 @@ fn urdf(joints: usize, kind: &str, branch: bool) -> String {
     s + "</robot>\n"
 }
 
+/// `rg-harness run` streams a demo's path, so it refuses a deployment config (a `[robot]`,
+/// no scenario) before starting anything: exit 2, naming the key and what to run instead.
+#[test]
+fn the_harness_refuses_a_deployment_config() {
+    let out = Command::new(common::bin_dir().join("rg-harness"))
+        .args(["run", "--config"])
+        .arg(common::config_dir().join("deploy_panda.toml"))
+        .args(["--instance", &common::unique_instance("deploy_refused")])
+        .output()
+        .expect("rg-harness run");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("`robot`") && stderr.contains("deployment config"), "{stderr}");
+    assert!(stderr.contains("run rg-controller"), "{stderr}");
+}
+
 /// Each bad robot configuration: exit 2 from the controller and the plant, before any shared
 /// memory, with a message naming the scenario file, the key and what is allowed.
 #[test]
