@@ -187,10 +187,14 @@ where
     let mut reset = Event::new(300, 3);
     let mut replayed = Event::new(500, 3);
     let mut second = Event::new(520, 3);
+    // Where an allocation happened, should one happen: the first few (cycle, ms, phase, count).
+    let mut blame = Blame::default();
     loop {
         let t = t0.elapsed().as_millis() as u64;
+        blame.phase(k, t, "between passes");
         if k == WARM_UP {
             counted = Some(thread_allocations());
+            blame = Blame { last: thread_allocations(), ..Blame::default() };
             t0 = Instant::now();
         }
         let counting = counted.is_some();
@@ -231,6 +235,7 @@ where
             }
             let _ = setpoint_ready.notify();
         }
+        blame.phase(k, t, "the peer's setpoints");
         if counting && requests.first().is_some_and(|&at| t >= at) {
             requests.remove(0);
             runner.request_record(); // as SIGUSR1 does (the signal's flag is the process's)
@@ -239,6 +244,7 @@ where
             state.seq += 1;
             ports::send(&state_pub, state).expect("state");
         }
+        blame.phase(k, t, "the peer's state and the record request");
         match runner.pass(&ports_) {
             Pass::Stop => panic!("no signal was sent"),
             Pass::Idle => {}
@@ -249,6 +255,7 @@ where
                 }
             }
         }
+        blame.phase(k, t, "the runner's pass");
         k += 1;
         if let Some(r) = ports::newest(&reference_sub) {
             state.q = r.q_ref;
@@ -256,17 +263,42 @@ where
             last = r;
         }
         let _ = ports::newest(&telemetry_sub);
+        blame.phase(k, t, "the peer's receives");
         if counting && cycles >= COUNTED && t > 600 {
             break;
         }
     }
     let allocated = thread_allocations() - counted.expect("counted");
-    assert_eq!(allocated, 0, "{tag}: the controller's loop allocated");
+    assert_eq!(allocated, 0, "{tag}: the controller's loop allocated; where: {:?}", blame.changes());
     assert_eq!(runner.allocations.steady(), 0, "{tag}: the runner's own judgement");
     assert_eq!(runner.controller.guard_trips(), 0, "{tag}");
     assert!(last.q_ref.iter().all(|v| v.is_finite()));
     replay_recordings::<K, O, N, M, R>(runner, replay_model, method, &settings, &record_dir, tag);
     (seen, last, cycles)
+}
+
+/// Which phase of [`loop_passes`] allocated: the thread's count is read after each phase, and
+/// the first few changes are kept (cycle, ms from the start of counting, phase, allocations).
+#[derive(Default)]
+struct Blame {
+    last: u64,
+    seen: [(u64, u64, &'static str, u64); 8],
+    len: usize,
+}
+
+impl Blame {
+    fn phase(&mut self, k: u64, t: u64, phase: &'static str) {
+        let now = thread_allocations();
+        if now != self.last && self.len < self.seen.len() {
+            self.seen[self.len] = (k, t, phase, now - self.last);
+            self.len += 1;
+        }
+        self.last = now;
+    }
+
+    fn changes(&self) -> &[(u64, u64, &'static str, u64)] {
+        &self.seen[..self.len]
+    }
 }
 
 /// A one-off event of [`loop_passes`]' schedule: on every pass from `at` ms for `ms` ms, and on
