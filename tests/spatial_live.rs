@@ -1,6 +1,7 @@
 //! The spatial arms through the three real processes over real iceoryx2 shared memory: the
 //! Panda's pose task, the iiwa 14's position task, an arm loaded from a URDF, the 6-joint UR5e
-//! (pose, not redundant; position) and chains of 5 and 3 joints from URDFs, each on its own
+//! (pose, not redundant; position), chains of 5 and 3 joints from URDFs and the 8-joint Panda on
+//! a rail (one prismatic joint), each on its own
 //! instance; live equals offline for a spatial lock-step run; pose setpoints refused with the
 //! right code; bad robot configurations refused naming file, key and allowed values.
 use std::process::Command;
@@ -131,6 +132,39 @@ fn the_ur5e_position_task_runs_live_and_raises_the_objective() {
     assert!(f(&report, "/tracking/final_task_error") < 1e-3, "{report:#}");
 }
 
+/// The Panda on a rail from its URDF: 8 joints, the first prismatic (m), pose task, R = 2. The
+/// rail's bounds are the prismatic caps in m/s (the URDF's 0.5 m/s), the arm's the revolute
+/// caps under the URDF's; H1 moves the carriage from 0.4 m toward the middle of its range while
+/// the flange runs the circle.
+#[test]
+fn the_panda_on_a_rail_runs_live_with_a_prismatic_joint() {
+    let out = common::temp_dir("spatial-rail");
+    let report = harness_run(
+        &common::config_dir().join("panda_rail.toml"),
+        &common::unique_instance("rail"),
+        &out,
+        &["--duration", "3"],
+    );
+    check_spatial(&report, 8);
+    assert_eq!(u(&report, "/task_dim"), 6);
+    let units: Vec<&str> = report["joint_units"].as_array().expect("units").iter().filter_map(Value::as_str).collect();
+    assert_eq!(units, ["m", "rad", "rad", "rad", "rad", "rad", "rad", "rad"]);
+    let steps = &report["safety"]["allowed_joint_steps"];
+    let (rail, shoulder) = (steps[0].as_f64().expect("bound"), steps[1].as_f64().expect("bound"));
+    assert!((rail - 0.5e-3).abs() < 1e-12 && (shoulder - 2e-3).abs() < 1e-12, "{rail} {shoulder}");
+    let acceleration = f(&report, "/safety/joint_acceleration_bounds/0");
+    assert!((acceleration - 2.0).abs() < 1e-9, "{acceleration}");
+    assert_eq!(u(&report, "/safety/acceleration_violations"), 0, "{report:#}");
+    assert_eq!(u(&report, "/safety/jerk_violations"), 0, "{report:#}");
+    assert!(f(&report, "/tracking/max_position_error_mm") < 5.0, "{report:#}");
+    assert!(f(&report, "/tracking/objective/last") > f(&report, "/tracking/objective/first"), "{report:#}");
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).expect("trajectory.csv");
+    let rail_at = |line: &str| line.split(',').nth(1).and_then(|v| v.parse::<f64>().ok()).expect("q1");
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    let (first, last) = (rail_at(rows[0]), rail_at(rows[rows.len() - 1]));
+    assert!(first == 0.4 && last < 0.3, "the rail went from {first} to {last} m");
+}
+
 /// A system config and a position-task scenario in `dir` for a URDF chain (a horizontal
 /// circle of 5 cm at 1 kHz, H1), returning the config's path.
 fn urdf_run(dir: &std::path::Path, name: &str, robot: &str, extra: &str, start: &[f64]) -> std::path::PathBuf {
@@ -181,9 +215,10 @@ fn chains_of_five_and_three_joints_from_urdfs_run_live() {
 
 /// `rg-harness kinematics --tip` cuts a URDF's chain at a link: the Panda's URDF at
 /// `panda_link5` is its first five joints, where rg-core's Panda of the same five joints puts
-/// the link's origin. A built-in robot takes no tip.
+/// the link's origin; `--base` cuts it at the start (the rail's URDF from `panda_link0`). A
+/// built-in robot takes neither.
 #[test]
-fn the_kinematics_command_picks_the_chain_by_its_tip() {
+fn the_kinematics_command_picks_the_chain_by_its_base_and_tip() {
     let urdf = common::config_dir().join("robots/panda.urdf");
     let q = [0.1, -0.8, 0.2, -2.6, 0.3];
     let out = Command::new(common::bin_dir().join("rg-harness"))
@@ -206,6 +241,18 @@ fn the_kinematics_command_picks_the_chain_by_its_tip() {
         let got = k["position"][i].as_f64().expect("number");
         assert!((got - p[i]).abs() < 1e-12, "axis {i}: {got} against {}", p[i]);
     }
+    // The same five joints cut out of the rail's URDF by `--base` and `--tip`: the same pose in
+    // panda_link0's frame.
+    let rail = Command::new(common::bin_dir().join("rg-harness"))
+        .args(["kinematics", "--robot"])
+        .arg(common::config_dir().join("robots/panda_rail.urdf"))
+        .args(["--base", "panda_link0", "--tip", "panda_link5", "--q", "0.1,-0.8,0.2,-2.6,0.3"])
+        .output()
+        .expect("rg-harness kinematics");
+    assert!(rail.status.success(), "{}", String::from_utf8_lossy(&rail.stderr));
+    let r: Value = serde_json::from_slice(&rail.stdout).expect("JSON");
+    assert_eq!(r["position"], k["position"]);
+    assert_eq!(r["units"], serde_json::json!(["rad", "rad", "rad", "rad", "rad"]));
     let refused = Command::new(common::bin_dir().join("rg-harness"))
         .args(["kinematics", "--robot", "panda", "--tip", "panda_link5", "--q", "0,0,0,0,0,0,0"])
         .output()
@@ -297,12 +344,12 @@ fn bad_robot_configs_are_refused_naming_file_key_and_allowed_values() {
     std::fs::write(dir.join("seven.urdf"), urdf(7, "revolute", false)).expect("urdf");
     std::fs::write(dir.join("two.urdf"), urdf(2, "revolute", false)).expect("urdf");
     std::fs::write(dir.join("five.urdf"), urdf(5, "revolute", false)).expect("urdf");
-    std::fs::write(dir.join("prismatic.urdf"), urdf(7, "prismatic", false)).expect("urdf");
+    std::fs::write(dir.join("planar.urdf"), urdf(7, "planar", false)).expect("urdf");
     std::fs::write(dir.join("floating.urdf"), urdf(7, "floating", false)).expect("urdf");
     std::fs::write(dir.join("tree.urdf"), urdf(7, "revolute", true)).expect("urdf");
     let good = "task = \"pose\"\nstart = [0.0, -0.8, 0.0, -2.6, 0.0, 0.4, 0.8]\nsamples = 10\nalpha = 0.1\n[path]\nkind = \"hold\"\n";
     let start7 = "task = \"pose\"\nstart = [0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1]\nsamples = 10\nalpha = 0.1\n[path]\nkind = \"hold\"\n";
-    let cases: [(&str, String, &[&str]); 12] = [
+    let cases: [(&str, String, &[&str]); 13] = [
         (
             "robot",
             format!("robot = \"ur5\"\n{good}"),
@@ -310,11 +357,12 @@ fn bad_robot_configs_are_refused_naming_file_key_and_allowed_values() {
         ),
         ("missing", format!("robot = \"nope.urdf\"\n{good}"), &["`robot`", "nope.urdf", "cannot be read"]),
         ("tip", format!("robot = \"seven.urdf\"\ntip = \"hand\"\n{start7}"), &["`tip`", "\"hand\"", "seven.urdf"]),
+        ("base", format!("robot = \"seven.urdf\"\nbase = \"table\"\n{start7}"), &["`base`", "\"table\"", "seven.urdf"]),
         ("tree", format!("robot = \"tree.urdf\"\n{start7}"), &["`robot`", "l2", "finger", "tip"]),
         (
-            "prismatic",
-            format!("robot = \"prismatic.urdf\"\n{start7}"),
-            &["`robot`", "`j3`", "prismatic", "revolute, continuous and fixed"],
+            "planar",
+            format!("robot = \"planar.urdf\"\n{start7}"),
+            &["`robot`", "`j3`", "planar", "revolute, continuous, prismatic and fixed"],
         ),
         ("floating", format!("robot = \"floating.urdf\"\n{start7}"), &["`robot`", "`j3`", "floating"]),
         ("count", format!("robot = \"two.urdf\"\n{start7}"), &["`robot`", "2 moving joints", "chains of 3 to 8"]),

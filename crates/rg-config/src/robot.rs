@@ -57,7 +57,7 @@ pub struct ToolSpec {
 #[derive(Debug, Clone, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct JointLimitOverrides {
-    /// Lower position limits, rad.
+    /// Lower position limits, rad (m for a prismatic joint; so are the rates below).
     pub lower: Option<Vec<f64>>,
     /// Upper position limits, rad.
     pub upper: Option<Vec<f64>>,
@@ -94,6 +94,7 @@ impl ChainModel {
             origins: (0..N).filter_map(|i| chain.origin(i).copied()).collect(),
             tool: *chain.tool(),
             limits: chain.limits.to_vec(),
+            kinds: chain.kinds().to_vec(),
             names: (1..=N).map(|i| format!("joint{i}")).collect(),
         };
         Self { name: name.into(), chain, acceleration, jerk }
@@ -166,9 +167,11 @@ impl ChainModel {
 /// ([`RobotError::key`]); its text says what is allowed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum RobotError {
-    /// `tip` was given for a built-in robot.
+    /// `base` or `tip` was given for a built-in robot.
     #[error("is for URDF robots; {robot:?} is built in")]
-    TipOfBuiltIn {
+    EndOfBuiltIn {
+        /// `base` or `tip`.
+        key: &'static str,
         /// The robot named.
         robot: String,
     },
@@ -186,12 +189,30 @@ pub enum RobotError {
         /// The system's reason.
         reason: String,
     },
-    /// The URDF has no link `tip` below its root.
+    /// The URDF has no link `tip` below its root (or below `base`).
     #[error("link {tip:?} is not in {} (below its root)", file.display())]
     NoSuchTip {
         /// The file.
         file: PathBuf,
         /// The link named.
+        tip: String,
+    },
+    /// The URDF has no link `base`.
+    #[error("link {base:?} is not in {}", file.display())]
+    NoSuchBase {
+        /// The file.
+        file: PathBuf,
+        /// The link named.
+        base: String,
+    },
+    /// `tip` is not below `base`.
+    #[error("link {tip:?} is not below the base link {base:?} in {}", file.display())]
+    TipNotBelowBase {
+        /// The file.
+        file: PathBuf,
+        /// The base link.
+        base: String,
+        /// The tip link.
         tip: String,
     },
     /// The URDF's chain has a joint count this build does not run.
@@ -256,7 +277,9 @@ impl RobotError {
     /// The scenario key the error is about.
     pub fn key(&self) -> &'static str {
         match self {
-            RobotError::TipOfBuiltIn { .. } | RobotError::NoSuchTip { .. } => "tip",
+            RobotError::EndOfBuiltIn { key, .. } => key,
+            RobotError::NoSuchTip { .. } | RobotError::TipNotBelowBase { .. } => "tip",
+            RobotError::NoSuchBase { .. } => "base",
             RobotError::Unknown { .. }
             | RobotError::Unreadable { .. }
             | RobotError::JointCount { .. }
@@ -268,10 +291,16 @@ impl RobotError {
     }
 }
 
-/// Load `robot` (`panda`, `iiwa14`, or a `.urdf` path relative to `dir`) with the URDF's `tip`.
-pub fn load(robot: &str, tip: Option<&str>, dir: &Path) -> Result<ChainModel, RobotError> {
-    if tip.is_some() && !robot.ends_with(".urdf") {
-        return Err(RobotError::TipOfBuiltIn { robot: robot.into() });
+/// Load `robot` (`panda`, `iiwa14`, `ur5e`, or a `.urdf` path relative to `dir`), a URDF's
+/// chain from link `base` (default: its root) to link `tip` (default: the end of the one moving
+/// branch).
+pub fn load(robot: &str, base: Option<&str>, tip: Option<&str>, dir: &Path) -> Result<ChainModel, RobotError> {
+    if !robot.ends_with(".urdf") {
+        for (key, given) in [("base", base.is_some()), ("tip", tip.is_some())] {
+            if given {
+                return Err(RobotError::EndOfBuiltIn { key, robot: robot.into() });
+            }
+        }
     }
     match robot {
         "panda" => {
@@ -295,7 +324,7 @@ pub fn load(robot: &str, tip: Option<&str>, dir: &Path) -> Result<ChainModel, Ro
     let text = std::fs::read_to_string(&file)
         .map_err(|e| RobotError::Unreadable { file: file.clone(), reason: e.to_string() })?;
     use rg_core::urdf::UrdfError;
-    match rg_core::urdf::serial_chain_from_urdf(&text, tip) {
+    match rg_core::urdf::serial_chain_between(&text, base, tip) {
         Ok(chain) if !CHAIN_JOINTS.contains(&chain.joints()) => {
             Err(RobotError::JointCount { file, found: chain.joints(), names: chain.names })
         }
@@ -304,6 +333,8 @@ pub fn load(robot: &str, tip: Option<&str>, dir: &Path) -> Result<ChainModel, Ro
             Ok(ChainModel { name, chain, acceleration: None, jerk: None })
         }
         Err(UrdfError::NoSuchTip(tip)) => Err(RobotError::NoSuchTip { file, tip }),
+        Err(UrdfError::NoSuchBase(base)) => Err(RobotError::NoSuchBase { file, base }),
+        Err(UrdfError::TipNotBelowBase { base, tip }) => Err(RobotError::TipNotBelowBase { file, base, tip }),
         Err(e) => Err(RobotError::Urdf { file, reason: e.to_string() }),
     }
 }
@@ -317,17 +348,30 @@ mod tests {
     fn refusals_name_their_key() {
         let dir = Path::new(".");
         let err = |r: Result<ChainModel, RobotError>| r.expect_err("refused");
-        let e = err(load("kuka", None, dir));
+        let e = err(load("kuka", None, None, dir));
         assert_eq!(
             (e.key(), e.to_string()),
             ("robot", r#"is "kuka"; allowed: "panda", "iiwa14", "ur5e", or a path to a .urdf file"#.into())
         );
-        let e = err(load("panda", Some("hand"), dir));
+        let e = err(load("panda", None, Some("hand"), dir));
         assert_eq!((e.key(), e.to_string()), ("tip", r#"is for URDF robots; "panda" is built in"#.into()));
-        let e = err(load("missing.urdf", None, dir));
+        let e = err(load("ur5e", Some("base_link"), None, dir));
+        assert_eq!((e.key(), e.to_string()), ("base", r#"is for URDF robots; "ur5e" is built in"#.into()));
+        let robots = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/robots");
+        let e = err(load("panda_rail.urdf", Some("carriage"), None, &robots));
+        assert_eq!(e.key(), "base");
+        assert!(e.to_string().starts_with(r#"link "carriage" is not in "#), "{e}");
+        let e = err(load("panda_rail.urdf", Some("panda_link4"), Some("panda_link2"), &robots));
+        assert_eq!(e.key(), "tip");
+        assert!(e.to_string().starts_with(r#"link "panda_link2" is not below the base link "panda_link4" in "#), "{e}");
+        let rail = load("panda_rail.urdf", None, None, &robots).expect("the rail");
+        assert_eq!((rail.joints(), rail.chain.kinds[0]), (8, rg_core::chain::JointKind::Prismatic));
+        let cut = load("panda_rail.urdf", Some("panda_link0"), None, &robots).expect("the arm alone");
+        assert_eq!(cut.joints(), 7);
+        let e = err(load("missing.urdf", None, None, dir));
         assert_eq!(e.key(), "robot");
         assert!(e.to_string().starts_with("URDF ./missing.urdf cannot be read: "), "{e}");
-        let mut panda = load("panda", None, dir).expect("built in");
+        let mut panda = load("panda", None, None, dir).expect("built in");
         let tool = ToolSpec { xyz: [0.0, 0.0, f64::NAN], rpy: [0.0; 3] };
         assert_eq!(panda.set_tool(&tool).map_err(|e| e.key()), Err("tool"));
         let short = JointLimitOverrides { lower: Some(vec![-1.0]), ..Default::default() };

@@ -10,13 +10,14 @@
 //!
 //! **A spatial chain** (`config/robots/*.toml`):
 //! ```toml
-//! robot = "panda"                 # panda | iiwa14 | a URDF file, relative to this file
+//! robot = "panda"                 # panda | iiwa14 | ur5e | a URDF file, relative to this file
+//! # base = "panda_link0"          # URDF: the chain's first link, its frame the base frame (default: the root)
 //! # tip = "iiwa_link_ee"          # URDF: the end link (default: the end of the one moving branch)
 //! task = "pose"                   # pose (M = 6) | position (M = 3)
 //! start = [0.0, -0.8, 0.0, -2.6, 0.0, 0.4, 0.8]   # rad
 //! # tool = { xyz = [0.0, 0.0, 0.1034], rpy = [0.0, 0.0, -0.785] }   # m, rad; after the end link
 //! [joint_limits]                  # optional per-joint overrides of the model's limits
-//! # lower = [...]; upper = [...]  # rad
+//! # lower = [...]; upper = [...]  # rad (m for a prismatic joint, and m/s, m/s², m/s³ below)
 //! # velocity = [...]              # rad/s
 //! # acceleration = [...]          # rad/s² (the reference and the plant's servo model)
 //! # jerk = [...]                  # rad/s³ (the reference; a URDF has none: max_joint_jerk alone)
@@ -71,6 +72,8 @@ pub struct Scenario {
 }
 
 /// The arm of a scenario.
+// Built once at start-up and read in place: the size of the chain variant costs nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum Arm {
     /// The paper's planar arm.
@@ -272,6 +275,7 @@ struct File {
     objective: Option<ObjectiveSpec>,
     // A chain.
     robot: Option<String>,
+    base: Option<String>,
     tip: Option<String>,
     task: Option<TaskKind>,
     tool: Option<ToolSpec>,
@@ -316,9 +320,10 @@ impl Scenario {
             return Err(ConfigError::Invalid {
                 path: path.into(),
                 key: format!("robot.{key}"),
-                message: "is a demo scenario's key; a deployment's [robot] names the arm only: robot, tip, task, \
+                message:
+                    "is a demo scenario's key; a deployment's [robot] names the arm only: robot, base, tip, task, \
                           tool, joint_limits, objectives, obstacles, resolver, alpha"
-                    .into(),
+                        .into(),
             });
         }
         let mut table = robot.clone();
@@ -392,6 +397,14 @@ impl Scenario {
         match &self.arm {
             Arm::Planar(p) => p.link_lengths.len(),
             Arm::Chain(c) => c.model.joints(),
+        }
+    }
+
+    /// Each joint's kind (the planar arm's are revolute): its unit, rad or m.
+    pub fn joint_kinds(&self) -> Vec<rg_core::chain::JointKind> {
+        match &self.arm {
+            Arm::Planar(p) => vec![rg_core::chain::JointKind::Revolute; p.link_lengths.len()],
+            Arm::Chain(c) => c.model.chain.kinds.clone(),
         }
     }
 
@@ -490,6 +503,7 @@ fn planar(f: &File, path: &Path) -> Result<PlanarArm, ConfigError> {
         path,
         &[
             ("start", f.start.is_some()),
+            ("base", f.base.is_some()),
             ("tip", f.tip.is_some()),
             ("task", f.task.is_some()),
             ("tool", f.tool.is_some()),
@@ -590,7 +604,8 @@ fn chain(f: &File, path: &Path) -> Result<ChainArm, ConfigError> {
     )?;
     let name = f.robot.as_deref().unwrap_or_default();
     let dir = path.parent().unwrap_or(Path::new("."));
-    let mut model = robot::load(name, f.tip.as_deref(), dir).map_err(|e| bad(e.key(), e.to_string()))?;
+    let mut model =
+        robot::load(name, f.base.as_deref(), f.tip.as_deref(), dir).map_err(|e| bad(e.key(), e.to_string()))?;
     if let Some(tool) = &f.tool {
         model.set_tool(tool).map_err(|e| bad(e.key(), e.to_string()))?;
     }

@@ -34,6 +34,9 @@
 //! max_joint_velocity = 3.0       # rad/s: cap on every joint's velocity limit (chains: min with the model's)
 //! max_joint_acceleration = 30.0  # rad/s²: cap on every joint's acceleration limit (chains: min with the model's)
 //! max_joint_jerk = 10000.0       # rad/s³: cap on every joint's jerk limit (chains: min with the model's)
+//! max_prismatic_velocity = 0.5   # m/s: the same three caps on prismatic joints (rails, lifts), in metres
+//! max_prismatic_acceleration = 2.0  # m/s²
+//! max_prismatic_jerk = 1000.0    # m/s³
 //! interpolation_delay_ms = 0.0   # the target is the setpoint stream interpolated this long ago (UR's lookahead)
 //! max_extrapolation_ms = 0.0     # past the newest setpoint, extrapolate its velocity this long at most, then stop
 //! setpoint_source = 0            # 0: follow the first publisher heard; > 0: only setpoints with this source_id
@@ -72,8 +75,8 @@ use crate::scenario::{Method, Scenario};
 use crate::ConfigError;
 use rg_core::smooth_target::TaskBounds;
 use rg_ipc::time::Duration;
+use rg_model::{Caps, JointCaps, Settings, StreamSettings};
 pub use rg_model::{FaultReset, Mode};
-use rg_model::{Settings, StreamSettings};
 
 /// Where the controller's first reference stands.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
@@ -156,14 +159,22 @@ pub struct ControllerConfig {
     pub max_rotation_acceleration: f64,
     /// Largest angular jerk of a pose task's target, rad/s³.
     pub max_rotation_jerk: f64,
-    /// Cap on every joint's velocity limit, rad/s: the planar arm's joints all get it; a chain's
-    /// joint `i` gets `min(model velocity_i, max_joint_velocity)`.
+    /// Cap on every revolute joint's velocity limit, rad/s: the planar arm's joints all get it; a
+    /// chain's revolute joint `i` gets `min(model velocity_i, max_joint_velocity)`.
     pub max_joint_velocity: f64,
     /// Cap on every joint's acceleration limit, rad/s², as `max_joint_velocity` is on velocity.
     pub max_joint_acceleration: f64,
     /// Cap on every joint's jerk limit, rad/s³, as `max_joint_velocity` is on velocity (a URDF
     /// has no jerk limits: its joints get this cap alone).
     pub max_joint_jerk: f64,
+    /// Cap on every prismatic joint's velocity limit, m/s, as `max_joint_velocity` is on a
+    /// revolute joint's. Our default, 0.5 m/s, is a typical linear axis beside an arm.
+    pub max_prismatic_velocity: f64,
+    /// Cap on every prismatic joint's acceleration limit, m/s² (default 2.0).
+    pub max_prismatic_acceleration: f64,
+    /// Cap on every prismatic joint's jerk limit, m/s³ (default 1000: the Panda's ratio of jerk
+    /// to acceleration, 500 /s).
+    pub max_prismatic_jerk: f64,
     /// The per-cycle target is the setpoint stream at `now − interpolation_delay_ms`, ms
     /// (latency traded for smoothness, as UR's `lookahead_time`).
     pub interpolation_delay_ms: f64,
@@ -217,6 +228,9 @@ impl Default for ControllerConfig {
             max_joint_velocity: 3.0,
             max_joint_acceleration: 30.0,
             max_joint_jerk: 10_000.0,
+            max_prismatic_velocity: 0.5,
+            max_prismatic_acceleration: 2.0,
+            max_prismatic_jerk: 1000.0,
             interpolation_delay_ms: 0.0,
             max_extrapolation_ms: 0.0,
             setpoint_source: 0,
@@ -227,6 +241,12 @@ impl Default for ControllerConfig {
 }
 
 impl ControllerConfig {
+    /// The caps on every joint's velocity, acceleration and jerk, per joint kind (what
+    /// [`Settings::caps`] gives the cycle).
+    pub fn caps(&self) -> JointCaps {
+        self.settings(0.0).caps()
+    }
+
     /// The cycle's settings: these keys in cycle units, with gradient step `alpha` per cycle
     /// ([`SystemConfig::alpha`]).
     pub fn settings(&self, alpha: f64) -> Settings {
@@ -250,6 +270,11 @@ impl ControllerConfig {
             max_joint_velocity: self.max_joint_velocity,
             max_joint_acceleration: self.max_joint_acceleration,
             max_joint_jerk: self.max_joint_jerk,
+            prismatic: Caps {
+                velocity: self.max_prismatic_velocity,
+                acceleration: self.max_prismatic_acceleration,
+                jerk: self.max_prismatic_jerk,
+            },
             stream: StreamSettings {
                 delay: ms(self.interpolation_delay_ms),
                 max_extrapolation: ms(self.max_extrapolation_ms),
@@ -446,6 +471,9 @@ impl SystemConfig {
             ("controller.max_joint_velocity", c.max_joint_velocity),
             ("controller.max_joint_acceleration", c.max_joint_acceleration),
             ("controller.max_joint_jerk", c.max_joint_jerk),
+            ("controller.max_prismatic_velocity", c.max_prismatic_velocity),
+            ("controller.max_prismatic_acceleration", c.max_prismatic_acceleration),
+            ("controller.max_prismatic_jerk", c.max_prismatic_jerk),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return bad(key, format!("is {v}; must be finite and > 0"));

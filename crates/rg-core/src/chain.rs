@@ -1,9 +1,13 @@
-//! Spatial serial chains: `N` revolute joints, each a fixed origin transform followed by a
-//! rotation about the joint frame's z axis, then a tool transform. Forward kinematics (full pose)
-//! and the geometric Jacobian (6×N, base frame, linear rows first) in one O(N) pass, no
-//! allocation.
+//! Spatial serial chains: `N` joints, each a fixed origin transform followed by a motion along
+//! the joint frame's z axis (a rotation about it for a revolute joint, a translation along it for
+//! a prismatic one, [`JointKind`]), then a tool transform. Forward kinematics (full pose) and the
+//! geometric Jacobian (6×N, base frame, linear rows first) in one O(N) pass, no allocation.
 //!
-//! Conventions (the joint angle `q_i` enters as `RotZ(q_i)` after the origin):
+//! Units: a revolute joint's `q_i` is an angle in rad, a prismatic joint's a length in m; its
+//! limits and rates follow (rad or m, rad/s or m/s, ...).
+//!
+//! Conventions (a revolute joint's angle `q_i` enters as `RotZ(q_i)` after the origin, a
+//! prismatic joint's length as `TransZ(q_i)`):
 //! * modified DH (Craig): `T_i = RotX(α_{i−1})·TransX(a_{i−1})·RotZ(q_i)·TransZ(d_i)`, so the
 //!   origin is `RotX(α)·TransX(a)` and `TransZ(d)` follows the joint rotation — both commute with
 //!   `RotZ`, so the origin is `RotX(α)·TransX(a)·TransZ(d)`.
@@ -11,7 +15,8 @@
 //!   rotation becomes the *next* joint's origin (and the last one's goes into the tool).
 //!
 //! Joint `i`'s axis in the base frame is the z axis of the frame right after its origin; the
-//! Jacobian column is `[z_i × (p_e − p_i); z_i]`.
+//! Jacobian column is `[z_i × (p_e − o_i); z_i]` for a revolute joint and `[z_i; 0]` for a
+//! prismatic one.
 use crate::math::sin_cos;
 use crate::sincos::sin_cos_lanes;
 use crate::{Matrix, Vector};
@@ -75,18 +80,48 @@ impl Transform {
     }
 }
 
-/// Position and velocity limits of one joint.
+/// Position and velocity limits of one joint, in its own unit ([`JointKind::unit`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointLimits {
-    /// Lower position limit, rad.
+    /// Lower position limit, rad (revolute) or m (prismatic).
     pub lower: f64,
-    /// Upper position limit, rad.
+    /// Upper position limit, rad or m.
     pub upper: f64,
-    /// Velocity limit, rad/s.
+    /// Velocity limit, rad/s or m/s.
     pub velocity: f64,
 }
 
-/// A serial chain of `N` revolute joints.
+/// How a joint moves along its frame's z axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum JointKind {
+    /// A rotation about z by `q` rad.
+    #[default]
+    Revolute,
+    /// A translation along z by `q` m (a rail, a lift).
+    Prismatic,
+}
+
+impl JointKind {
+    /// The unit of the joint's position: `"rad"` or `"m"` (rates append `/s`, `/s²`, `/s³`).
+    pub const fn unit(self) -> &'static str {
+        match self {
+            JointKind::Revolute => "rad",
+            JointKind::Prismatic => "m",
+        }
+    }
+}
+
+/// The unit the joints of `kinds` share: `"rad"`, `"m"`, or `"rad or m"` for a mixed chain
+/// (what a summary over all joints says).
+pub fn common_unit(kinds: &[JointKind]) -> &'static str {
+    match (kinds.contains(&JointKind::Revolute), kinds.contains(&JointKind::Prismatic)) {
+        (true, true) => "rad or m",
+        (false, true) => "m",
+        _ => "rad",
+    }
+}
+
+/// A serial chain of `N` joints, revolute or prismatic.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Chain<const N: usize> {
     origins: [Origin; N],
@@ -95,6 +130,8 @@ pub struct Chain<const N: usize> {
     tool: Origin,
     /// Joint limits.
     pub limits: [JointLimits; N],
+    /// Each joint's kind (all revolute unless [`Chain::with_kinds`] says otherwise).
+    kinds: [JointKind; N],
 }
 
 /// A joint origin, with the structure of its rotation read once at construction.
@@ -270,6 +307,21 @@ impl Frame {
         Frame { x: self.x.scaled(c).plus(self.y.scaled(s)), y: self.y.scaled(c).minus(self.x.scaled(s)), ..*self }
     }
 
+    /// `self · TransZ(d)`: only the origin moves, along the z column.
+    #[inline(always)]
+    fn then_trans_z(&self, d: f64) -> Frame {
+        Frame { p: self.p.plus(self.z.scaled([d; 2])), ..*self }
+    }
+
+    /// `self` after joint `kind`'s motion by `q` (`(s, c)` its sine and cosine, used if revolute).
+    #[inline(always)]
+    fn then_joint(&self, kind: JointKind, q: f64, s: f64, c: f64) -> Frame {
+        match kind {
+            JointKind::Revolute => self.then_rot_z(s, c),
+            JointKind::Prismatic => self.then_trans_z(q),
+        }
+    }
+
     #[inline(always)]
     fn transform(&self) -> Transform {
         Transform {
@@ -294,10 +346,12 @@ pub struct Kinematics6<const N: usize> {
 pub struct Frames<const N: usize> {
     /// Joint `i`'s axis (unit).
     pub z: [Vector<3>; N],
-    /// A point on joint `i`'s axis: the origin of its frame.
+    /// A point on joint `i`'s axis: the origin of its frame (before the joint's own motion).
     pub o: [Vector<3>; N],
     /// The end frame.
     pub pose: Transform,
+    /// Each joint's kind, as the chain gave them.
+    pub kinds: [JointKind; N],
 }
 
 /// Every axis and origin zero, the end frame the identity: the value a [`Kinematics::Data`]
@@ -306,20 +360,37 @@ pub struct Frames<const N: usize> {
 /// [`Kinematics::Data`]: crate::kinematics::Kinematics::Data
 impl<const N: usize> Default for Frames<N> {
     fn default() -> Self {
-        Self { z: [Vector::<3>::zeros(); N], o: [Vector::<3>::zeros(); N], pose: Transform::identity() }
+        Self {
+            z: [Vector::<3>::zeros(); N],
+            o: [Vector::<3>::zeros(); N],
+            pose: Transform::identity(),
+            kinds: [JointKind::Revolute; N],
+        }
     }
 }
 
 impl<const N: usize> Frames<N> {
-    /// The geometric Jacobian of these frames: column `i` is `[z_i × (p_e − o_i); z_i]`.
+    /// The velocity of a point `x` carried by the links after joint `i`, per unit of `q̇_i`:
+    /// `z_i × (x − o_i)` for a revolute joint, `z_i` for a prismatic one.
+    #[inline(always)]
+    pub fn point_velocity(&self, i: usize, x: &Vector<3>) -> Vector<3> {
+        match self.kinds[i] {
+            JointKind::Revolute => self.z[i].cross(&(x - self.o[i])),
+            JointKind::Prismatic => self.z[i],
+        }
+    }
+
+    /// The geometric Jacobian of these frames: column `i` is `[z_i × (p_e − o_i); z_i]` for a
+    /// revolute joint, `[z_i; 0]` for a prismatic one.
     #[inline]
     pub fn jacobian(&self) -> Matrix<6, N> {
         let mut jacobian = Matrix::<6, N>::zeros();
         for i in 0..N {
-            let lin = self.z[i].cross(&(self.pose.p - self.o[i]));
+            let lin = self.point_velocity(i, &self.pose.p);
+            let turns = f64::from(u8::from(self.kinds[i] == JointKind::Revolute));
             for k in 0..3 {
                 jacobian[(k, i)] = lin[k];
-                jacobian[(k + 3, i)] = self.z[i][k];
+                jacobian[(k + 3, i)] = self.z[i][k] * turns;
             }
         }
         jacobian
@@ -330,8 +401,19 @@ impl<const N: usize> Chain<N> {
     /// A chain from its joint origins (joint `i`'s frame relative to the previous joint's frame
     /// after that joint's rotation; the first relative to the base), the tool (end frame
     /// relative to the last joint's frame after its rotation) and the limits.
+    /// Every joint is revolute; [`Chain::with_kinds`] makes some prismatic.
     pub fn new(origins: [Transform; N], tool: Transform, limits: [JointLimits; N]) -> Self {
-        Self { origins: origins.map(Origin::new), tool: Origin::new(tool), limits }
+        Self { origins: origins.map(Origin::new), tool: Origin::new(tool), limits, kinds: [JointKind::Revolute; N] }
+    }
+
+    /// The same chain with each joint's kind from `kinds` (the limits are read in its unit).
+    pub fn with_kinds(self, kinds: [JointKind; N]) -> Self {
+        Self { kinds, ..self }
+    }
+
+    /// Each joint's kind.
+    pub fn kinds(&self) -> &[JointKind; N] {
+        &self.kinds
     }
 
     /// Joint `i`'s origin, as [`Chain::new`] took it (rounding noise snapped, see `Origin`).
@@ -396,9 +478,10 @@ impl<const N: usize> Chain<N> {
             t = t.then_origin(&self.origins[i]);
             frames.z[i] = t.z.vector();
             frames.o[i] = t.p.vector();
-            t = t.then_rot_z(s[i], c[i]);
+            t = t.then_joint(self.kinds[i], q[i], s[i], c[i]);
         }
         frames.pose = t.then_origin(&self.tool).transform();
+        frames.kinds = self.kinds;
     }
 
     /// Pose of the end frame and the geometric Jacobian at `q`, in one pass.
@@ -411,7 +494,8 @@ impl<const N: usize> Chain<N> {
     /// The reach of the end frame's origin, ignoring joint limits (a sphere; an outer bound).
     ///
     /// The distance between consecutive joint origins is fixed (a rigid offset in the previous
-    /// joint's frame), so `|p − o_1| ≤ Σ_{i>1} |t_i| + |t_tool|` by the triangle inequality. The
+    /// joint's frame) but for a prismatic joint's travel, so `|p − o_1| ≤ Σ_{i>1} |t_i| +
+    /// |t_tool| + Σ_prismatic max(|lower|, |upper|)` by the triangle inequality. The
     /// centre is the *shoulder*: the second joint's origin when it lies on the first joint's axis
     /// (then no joint moves it: the Panda's and the iiwa's at 0.333 m and 0.36 m), else the
     /// first joint's origin.
@@ -426,10 +510,15 @@ impl<const N: usize> Chain<N> {
             }
         }
         let links: f64 = self.origins.iter().skip(first).map(|o| o.t.p.norm()).sum();
+        // A prismatic joint lengthens the offset after it by at most its travel.
+        let travel: f64 = (0..N)
+            .filter(|&i| self.kinds[i] == JointKind::Prismatic)
+            .map(|i| self.limits[i].lower.abs().max(self.limits[i].upper.abs()))
+            .sum();
         crate::kinematics::Reach {
             centre: [centre[0], centre[1], centre[2]],
             r_min: 0.0,
-            r_max: links + self.tool.t.p.norm(),
+            r_max: links + travel + self.tool.t.p.norm(),
         }
     }
 
@@ -439,7 +528,7 @@ impl<const N: usize> Chain<N> {
         let mut t = Frame::IDENTITY;
         let (s, c) = sin_cos_lanes(&q.data.0[0]);
         for i in 0..N {
-            t = t.then_origin(&self.origins[i]).then_rot_z(s[i], c[i]);
+            t = t.then_origin(&self.origins[i]).then_joint(self.kinds[i], q[i], s[i], c[i]);
         }
         t.then_origin(&self.tool).transform()
     }
@@ -512,7 +601,7 @@ pub fn ur5e() -> Chain<6> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     fn q_samples() -> [Vector<7>; 4] {
@@ -546,29 +635,32 @@ mod tests {
         assert!((p - kdl).amax() <= 5e-13, "{p:?}");
     }
 
-    /// Central differences of the pose: linear rows from the position, angular rows from
-    /// `vee(dR · Rᵀ)`.
+    /// The Jacobian at `q` against central differences of the pose: linear rows from the
+    /// position, angular rows from `vee(dR · Rᵀ)`.
+    fn assert_jacobian_matches_finite_differences<const N: usize>(chain: &Chain<N>, q: &Vector<N>) {
+        let k = chain.kinematics(q);
+        assert!((k.pose.p - chain.pose(q).p).norm() < 1e-14);
+        let h = 1e-6;
+        for j in 0..N {
+            let (mut qp, mut qm) = (*q, *q);
+            qp[j] += h;
+            qm[j] -= h;
+            let (tp, tm) = (chain.pose(&qp), chain.pose(&qm));
+            let dp = (tp.p - tm.p) / (2.0 * h);
+            let dr = (tp.r - tm.r) / (2.0 * h) * k.pose.r.transpose();
+            let w = Vector::<3>::new(dr[(2, 1)], dr[(0, 2)], dr[(1, 0)]);
+            for r in 0..3 {
+                assert!((k.jacobian[(r, j)] - dp[r]).abs() < 1e-7, "linear ({r}, {j}) at {q:?}");
+                assert!((k.jacobian[(r + 3, j)] - w[r]).abs() < 1e-7, "angular ({r}, {j}) at {q:?}");
+            }
+        }
+    }
+
     #[test]
     fn the_jacobian_matches_finite_differences() {
         for chain in [panda(), iiwa14()] {
             for q in q_samples() {
-                let k = chain.kinematics(&q);
-                assert!((k.pose.p - chain.pose(&q).p).norm() < 1e-14);
-                let h = 1e-6;
-                for j in 0..7 {
-                    let mut qp = q;
-                    let mut qm = q;
-                    qp[j] += h;
-                    qm[j] -= h;
-                    let (tp, tm) = (chain.pose(&qp), chain.pose(&qm));
-                    let dp = (tp.p - tm.p) / (2.0 * h);
-                    let dr = (tp.r - tm.r) / (2.0 * h) * k.pose.r.transpose();
-                    let w = Vector::<3>::new(dr[(2, 1)], dr[(0, 2)], dr[(1, 0)]);
-                    for r in 0..3 {
-                        assert!((k.jacobian[(r, j)] - dp[r]).abs() < 1e-7, "linear ({r}, {j}) at {q:?}");
-                        assert!((k.jacobian[(r + 3, j)] - w[r]).abs() < 1e-7, "angular ({r}, {j}) at {q:?}");
-                    }
-                }
+                assert_jacobian_matches_finite_differences(&chain, &q);
             }
         }
     }
@@ -600,7 +692,7 @@ mod tests {
                 t.r.set_column(0, &(x * c[0] + y * s[0]));
                 t.r.set_column(1, &(y * c[0] - x * s[0]));
             }
-            Frames { z, o, pose: then_origin(&t, &chain.tool) }
+            Frames { z, o, pose: then_origin(&t, &chain.tool), kinds: chain.kinds }
         }
         let general = Chain::new(
             core::array::from_fn(|i| {
@@ -630,6 +722,62 @@ mod tests {
                     (want.r.map(f64::to_bits), want.p.map(f64::to_bits))
                 );
             }
+        }
+    }
+
+    /// The Panda on a rail along the base's x axis (±0.6 m, 1 m/s), for the tests of prismatic
+    /// joints.
+    pub(crate) fn panda_on_rail() -> Chain<8> {
+        use core::f64::consts::FRAC_PI_2 as H;
+        let panda = panda();
+        let to_x = Transform::from_xyz_rpy([0.0; 3], [0.0, H, 0.0]);
+        let back = Transform::from_xyz_rpy([0.0; 3], [0.0, -H, 0.0]);
+        let mut origins = [Transform::identity(); 8];
+        origins[0] = to_x;
+        for (i, o) in origins.iter_mut().enumerate().skip(1) {
+            *o = *panda.origin(i - 1).expect("7 origins");
+        }
+        origins[1] = back.then(&origins[1]);
+        let mut limits = [JointLimits { lower: -0.6, upper: 0.6, velocity: 1.0 }; 8];
+        limits[1..].copy_from_slice(&panda.limits);
+        let mut kinds = [JointKind::Revolute; 8];
+        kinds[0] = JointKind::Prismatic;
+        Chain::new(origins, *panda.tool(), limits).with_kinds(kinds)
+    }
+
+    /// The rail's joint carries the whole Panda along x by `q_0`; the Jacobian's rail column is
+    /// `[x; 0]` and every column matches finite differences; the reach grows by the travel.
+    #[test]
+    fn a_prismatic_joint_translates_along_its_axis() {
+        let (rail, panda) = (panda_on_rail(), panda());
+        for (k, q7) in q_samples().iter().enumerate() {
+            let d = [-0.6, -0.1, 0.25, 0.6][k];
+            let q = Vector::<8>::from_fn(|i, _| if i == 0 { d } else { q7[i - 1] });
+            let (got, want) = (rail.pose(&q), panda.pose(q7));
+            assert!((got.p - want.p - Vector::<3>::new(d, 0.0, 0.0)).amax() < 1e-15, "{:?}", got.p);
+            assert!((got.r - want.r).amax() < 1e-15);
+            let k8 = rail.kinematics(&q);
+            assert!((k8.pose.p - got.p).amax() < 1e-15);
+            let column = k8.jacobian.column(0).into_owned();
+            assert!((column - crate::Vector::<6>::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0)).amax() < 1e-15, "{column:?}");
+            // The arm's columns are the Panda's own at the same posture.
+            let j7 = panda.kinematics(q7).jacobian;
+            assert!((k8.jacobian.fixed_columns::<7>(1) - j7).amax() < 1e-14);
+            assert_jacobian_matches_finite_differences(&rail, &q);
+        }
+        assert_eq!(rail.kinds()[0], JointKind::Prismatic);
+        assert_eq!(JointKind::Prismatic.unit(), "m");
+        // The travel is counted, and the sphere holds every pose of the rail's range.
+        let turning = rail.with_kinds([JointKind::Revolute; 8]);
+        assert!((rail.reach().r_max - turning.reach().r_max - 0.6).abs() < 1e-12);
+        let reach = rail.reach();
+        let centre = Vector::<3>::from(reach.centre);
+        for k in 0..200 {
+            let q = Vector::<8>::from_fn(|i, _| {
+                let l = rail.limits[i];
+                l.lower + (l.upper - l.lower) * (0.5 + 0.5 * ((k * 8 + i * 5) as f64 * 0.77).sin())
+            });
+            assert!((rail.pose(&q).p - centre).norm() <= reach.r_max, "{q:?}");
         }
     }
 

@@ -4,13 +4,19 @@
 //! * `revolute` joints (a `<limit>` with `lower`, `upper`, `velocity` is required, as the URDF
 //!   spec says) and `continuous` joints (no position limits: `±∞`, which
 //!   [`crate::objective::JointRange`] ignores); any `<axis>` (default `1 0 0`, normalised);
+//! * `prismatic` joints (rails, lifts: [`JointKind::Prismatic`]), with a required `<limit>` in
+//!   m and m/s;
 //! * `fixed` joints, folded into the next joint's origin or into the tool;
 //! * side branches made of fixed joints only (sensor or `base` frames), which are skipped.
 //!
-//! What is refused, naming the joint: `prismatic`, `floating`, `planar` (or unknown) joints on
-//! the chain; a link whose child joints lead to moving joints along two branches (a tree, e.g. a
-//! gripper's two fingers) unless a `tip` link picks the branch; bad numbers; a count of moving
-//! joints other than `N`.
+//! The chain runs from the root link, or from a `base` link ([`serial_chain_between`]), to a
+//! `tip` link or to the end of the one branch with moving joints. Its poses are in the base
+//! link's frame.
+//!
+//! What is refused, naming the joint or link: `floating`, `planar` (or unknown) joints on the
+//! chain; a link whose child joints lead to moving joints along two branches (a tree, e.g. a
+//! gripper's two fingers) unless a `tip` link picks the branch; a `base` or `tip` that is not a
+//! link, or a `tip` not below the `base`; bad numbers; a count of moving joints other than `N`.
 //!
 //! The axis is handled at load time: joint `i`'s origin is followed by a rotation `A` taking z
 //! to the axis, and `Aᵀ` starts the next origin, so the chain still turns about its frames' z
@@ -20,7 +26,7 @@ use std::string::{String, ToString};
 use std::vec::Vec;
 use std::{format, vec};
 
-use crate::chain::{Chain, JointLimits, Transform};
+use crate::chain::{Chain, JointKind, JointLimits, Transform};
 use crate::{Matrix, Vector};
 
 /// Why a URDF document gives no chain.
@@ -41,7 +47,7 @@ pub enum UrdfError {
         what: String,
     },
     /// A joint of a type the chain cannot represent lies on the chain.
-    #[error("joint `{joint}` is `{kind}`: only revolute, continuous and fixed joints are supported")]
+    #[error("joint `{joint}` is `{kind}`: only revolute, continuous, prismatic and fixed joints are supported")]
     Unsupported {
         /// The joint's name.
         joint: String,
@@ -59,9 +65,20 @@ pub enum UrdfError {
     /// No link is the root (a cycle), or several are.
     #[error("expected one root link (a link no joint has as child), found {0:?}")]
     Roots(Vec<String>),
-    /// The requested tip link is not below the root.
+    /// The requested tip link is not below the root (or the base).
     #[error("tip link `{0}` is not reached from the root link")]
     NoSuchTip(String),
+    /// The requested base link is not a link of the document.
+    #[error("base link `{0}` is not a link of the URDF")]
+    NoSuchBase(String),
+    /// The requested tip link is not below the requested base link.
+    #[error("tip link `{tip}` is not below base link `{base}`")]
+    TipNotBelowBase {
+        /// The tip.
+        tip: String,
+        /// The base.
+        base: String,
+    },
     /// The chain's number of moving joints is not the model's `N`.
     #[error("the chain has {found} moving joints ({names:?}), the model needs {expected}")]
     JointCount {
@@ -164,8 +181,10 @@ pub struct SerialChain {
     pub origins: Vec<Transform>,
     /// The end frame after the last moving joint.
     pub tool: Transform,
-    /// Each moving joint's limits.
+    /// Each moving joint's limits (rad or m, per [`SerialChain::kinds`]).
     pub limits: Vec<JointLimits>,
+    /// Each moving joint's kind.
+    pub kinds: Vec<JointKind>,
     /// The moving joints' names, base to tip.
     pub names: Vec<String>,
 }
@@ -181,12 +200,19 @@ impl SerialChain {
         let count = || UrdfError::JointCount { found: self.joints(), expected: N, names: self.names.clone() };
         let origins: [Transform; N] = self.origins.clone().try_into().map_err(|_| count())?;
         let limits: [JointLimits; N] = self.limits.clone().try_into().map_err(|_| count())?;
-        Ok(Chain::new(origins, self.tool, limits))
+        let kinds: [JointKind; N] = self.kinds.clone().try_into().map_err(|_| count())?;
+        Ok(Chain::new(origins, self.tool, limits).with_kinds(kinds))
     }
 }
 
 /// [`chain_from_urdf`] for any joint count.
 pub fn serial_chain_from_urdf(text: &str, tip: Option<&str>) -> Result<SerialChain, UrdfError> {
+    serial_chain_between(text, None, tip)
+}
+
+/// The serial chain from link `base` (default: the root) to link `tip` (default: the end of the
+/// one moving branch below the base), any joint count.
+pub fn serial_chain_between(text: &str, base: Option<&str>, tip: Option<&str>) -> Result<SerialChain, UrdfError> {
     let doc = roxmltree::Document::parse(text).map_err(|e| UrdfError::Xml(e.to_string()))?;
     let robot = doc.root_element();
     if !robot.has_tag_name("robot") {
@@ -208,6 +234,11 @@ pub fn serial_chain_from_urdf(text: &str, tip: Option<&str>) -> Result<SerialCha
     roots.sort_unstable();
     roots.dedup();
     let [root] = roots[..] else { return Err(UrdfError::Roots(roots.iter().map(|s| s.to_string()).collect())) };
+    let start = match base {
+        Some(b) if links.contains(&b) => b,
+        Some(b) => return Err(UrdfError::NoSuchBase(b.into())),
+        None => root,
+    };
 
     // Does the subtree below joint `i` hold a moving joint? (URDF trees are finite and acyclic
     // once the root is unique; a depth bound guards against a malformed cycle anyway.)
@@ -225,8 +256,11 @@ pub fn serial_chain_from_urdf(text: &str, tip: Option<&str>) -> Result<SerialCha
                 joints.iter().enumerate().map(|(i, j)| (j.child.as_str(), i)).collect();
             let mut path = vec![];
             let mut link = tip;
-            while link != root {
-                let &i = by_child.get(link).ok_or_else(|| UrdfError::NoSuchTip(tip.into()))?;
+            while link != start {
+                let &i = by_child.get(link).ok_or_else(|| match base {
+                    Some(base) if link == root => UrdfError::TipNotBelowBase { tip: tip.into(), base: base.into() },
+                    _ => UrdfError::NoSuchTip(tip.into()),
+                })?;
                 if path.len() > joints.len() {
                     return Err(UrdfError::NoSuchTip(tip.into()));
                 }
@@ -238,7 +272,7 @@ pub fn serial_chain_from_urdf(text: &str, tip: Option<&str>) -> Result<SerialCha
         }
         None => {
             let mut path = vec![];
-            let mut link = root;
+            let mut link = start;
             while let Some(kids) = children.get(link) {
                 let moving: Vec<usize> =
                     kids.iter().copied().filter(|&k| moves_below(k, &joints, &children, 0)).collect();
@@ -265,13 +299,14 @@ pub fn serial_chain_from_urdf(text: &str, tip: Option<&str>) -> Result<SerialCha
 
     let mut origins = Vec::new();
     let mut limits = Vec::new();
+    let mut kinds = Vec::new();
     let mut names = Vec::new();
     let mut pending = Transform::identity();
     for &i in &path {
         let j = &joints[i];
         match j.kind.as_str() {
             "fixed" => pending = pending.then(&j.origin),
-            "revolute" | "continuous" => {
+            "revolute" | "continuous" | "prismatic" => {
                 let bad = |what: &str| UrdfError::BadJoint { joint: j.name.clone(), what: what.into() };
                 let a = Vector::<3>::new(j.axis[0], j.axis[1], j.axis[2]);
                 let norm = a.norm();
@@ -283,7 +318,8 @@ pub fn serial_chain_from_urdf(text: &str, tip: Option<&str>) -> Result<SerialCha
                     let v = j.limit.map_or(f64::INFINITY, |l| l.2);
                     JointLimits { lower: f64::NEG_INFINITY, upper: f64::INFINITY, velocity: v }
                 } else {
-                    let (lower, upper, velocity) = j.limit.ok_or_else(|| bad("a revolute joint needs <limit>"))?;
+                    let (lower, upper, velocity) =
+                        j.limit.ok_or_else(|| bad(&format!("a {} joint needs <limit>", j.kind)))?;
                     if lower >= upper || velocity <= 0.0 {
                         return Err(bad(&format!(
                             "limit needs lower < upper and velocity > 0, got {lower}, {upper}, {velocity}"
@@ -293,11 +329,12 @@ pub fn serial_chain_from_urdf(text: &str, tip: Option<&str>) -> Result<SerialCha
                 };
                 origins.push(pending.then(&j.origin).then(&Transform { r: align, p: Vector::<3>::zeros() }));
                 limits.push(lim);
+                kinds.push(if j.kind == "prismatic" { JointKind::Prismatic } else { JointKind::Revolute });
                 names.push(j.name.clone());
                 pending = Transform { r: align.transpose(), p: Vector::<3>::zeros() };
             }
             other => return Err(UrdfError::Unsupported { joint: j.name.clone(), kind: other.into() }),
         }
     }
-    Ok(SerialChain { origins, tool: pending, limits, names })
+    Ok(SerialChain { origins, tool: pending, limits, kinds, names })
 }

@@ -3,12 +3,13 @@
 //! model, and every refusal naming its joint.
 mod fixture;
 
-use rg_core::chain::panda;
-use rg_core::urdf::{chain_from_urdf, UrdfError};
+use rg_core::chain::{panda, JointKind};
+use rg_core::urdf::{chain_from_urdf, serial_chain_between, UrdfError};
 use rg_core::Vector;
 
 const PANDA: &str = include_str!("../../../config/robots/panda.urdf");
 const IIWA: &str = include_str!("../../../config/robots/iiwa14.urdf");
+const RAIL: &str = include_str!("../../../config/robots/panda_rail.urdf");
 
 #[test]
 fn shipped_urdfs_match_the_robotics_toolbox() {
@@ -67,16 +68,12 @@ fn refusals_name_the_joint_or_link() {
     assert!(matches!(err, UrdfError::JointCount { found: 8, expected: 7, .. }), "{err}");
     assert!(chain_from_urdf::<8>(&fingers, Some("left")).is_ok());
 
-    let prismatic = robot(&(joint("j1", "revolute", "a", "b") + &joint("slide", "prismatic", "b", "c")));
-    let err = chain_from_urdf::<2>(&prismatic, None).unwrap_err();
-    assert_eq!(err, UrdfError::Unsupported { joint: "slide".into(), kind: "prismatic".into() });
     for kind in ["floating", "planar"] {
         let text = robot(&(joint("j1", "revolute", "a", "b") + &joint("free", kind, "b", "c")));
         let err = chain_from_urdf::<2>(&text, None).unwrap_err();
         assert_eq!(err, UrdfError::Unsupported { joint: "free".into(), kind: kind.into() });
         assert!(err.to_string().contains("`free`") && err.to_string().contains(kind), "{err}");
     }
-    assert!(err.to_string().contains("`slide`"), "{err}");
 
     let no_limit = robot("<joint name=\"j\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/></joint>");
     assert!(matches!(chain_from_urdf::<1>(&no_limit, None), Err(UrdfError::BadJoint { joint, .. }) if joint == "j"));
@@ -92,6 +89,48 @@ fn refusals_name_the_joint_or_link() {
     let cycle = robot(&(joint("j1", "revolute", "a", "b") + &joint("j2", "revolute", "b", "a")));
     assert!(matches!(chain_from_urdf::<2>(&cycle, None), Err(UrdfError::Roots(_))));
     assert!(matches!(chain_from_urdf::<7>(PANDA, Some("nowhere")), Err(UrdfError::NoSuchTip(_))));
+    let slide =
+        robot(&joint("slide", "prismatic", "a", "b").replace("<limit lower=\"-1\" upper=\"1\" velocity=\"1\"/>", ""));
+    let err = chain_from_urdf::<1>(&slide, None).unwrap_err();
+    assert!(matches!(&err, UrdfError::BadJoint { joint, .. } if joint == "slide"), "{err}");
+    assert!(err.to_string().contains("a prismatic joint needs <limit>"), "{err}");
+    // A base that is no link; a tip above the base.
+    let err = serial_chain_between(RAIL, Some("nowhere"), None).unwrap_err();
+    assert_eq!(err.to_string(), "base link `nowhere` is not a link of the URDF");
+    let err = serial_chain_between(RAIL, Some("panda_link3"), Some("panda_link1")).unwrap_err();
+    assert_eq!(err.to_string(), "tip link `panda_link1` is not below base link `panda_link3`");
+}
+
+/// The Panda on a rail: the prismatic joint carries the Panda along the rail's x axis, in
+/// metres with its own limits; `base = "panda_link0"` cuts the rail off and gives the Panda,
+/// `tip` picks its end.
+#[test]
+fn prismatic_joints_and_a_base_link() {
+    let rail = serial_chain_between(RAIL, None, None).expect("loads");
+    assert_eq!(rail.kinds[0], JointKind::Prismatic);
+    assert!(rail.kinds[1..].iter().all(|k| *k == JointKind::Revolute));
+    assert_eq!(rail.names[0], "rail");
+    assert_eq!((rail.limits[0].lower, rail.limits[0].upper, rail.limits[0].velocity), (-0.6, 0.6, 0.5));
+    let rail = rail.chain::<8>().expect("8 joints");
+    let dh = panda();
+    for (d, q) in [
+        (0.0, [0.0; 7]),
+        (0.45, [0.3, -0.8, 1.1, -2.0, 0.4, 1.9, -1.2]),
+        (-0.6, [-2.5, 1.5, -2.2, -0.3, 2.7, 3.5, 2.8]),
+    ] {
+        let q7 = Vector::<7>::from_column_slice(&q);
+        let q8 = Vector::<8>::from_fn(|i, _| if i == 0 { d } else { q[i - 1] });
+        let (a, b) = (rail.kinematics(&q8), dh.kinematics(&q7));
+        assert!((a.pose.p - b.pose.p - Vector::<3>::new(d, 0.0, 0.1)).norm() < 1e-14, "{:?}", a.pose.p);
+        assert!((a.pose.r - b.pose.r).norm() < 1e-14);
+        assert!((a.jacobian.fixed_columns::<7>(1) - b.jacobian).norm() < 1e-14);
+        assert!((a.jacobian.column(0) - nalgebra::Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0)).norm() < 1e-15);
+    }
+    let cut = serial_chain_between(RAIL, Some("panda_link0"), None).expect("loads").chain::<7>().expect("7");
+    let q = Vector::<7>::from_column_slice(&[0.3, -0.8, 1.1, -2.0, 0.4, 1.9, -1.2]);
+    assert!((cut.pose(&q).p - dh.pose(&q).p).norm() < 1e-14);
+    let wrist = serial_chain_between(RAIL, Some("panda_link0"), Some("panda_link5")).expect("loads");
+    assert_eq!(wrist.joints(), 5);
 }
 
 /// Axes other than +z (the iiwa URDF has ±y) and continuous joints.

@@ -150,18 +150,23 @@ enum Command {
         cpu: Option<usize>,
     },
     /// Print a model's forward kinematics and geometric Jacobian at `q` as JSON, for checking
-    /// a model: `{"position":[x,y,z],"rotation":[[..],[..],[..]],"jacobian":[[6 rows of N]]}`.
+    /// a model: `{"position":[x,y,z],"rotation":[[..],[..],[..]],"jacobian":[[6 rows of N]],
+    /// "units":["rad" or "m" per joint]}`.
     Kinematics {
         /// `panda`, `iiwa`, `ur5e`, or a URDF file (`PATH.urdf`; its serial chain, see
         /// `rg_core::urdf`).
         #[arg(long)]
         robot: String,
-        /// A URDF's end link: the chain from the root to it (a tree, e.g. a gripper's fingers,
+        /// A URDF's first link: the chain starts there, and its frame is the base frame
+        /// (default: the root link).
+        #[arg(long)]
+        base: Option<String>,
+        /// A URDF's end link: the chain from the base to it (a tree, e.g. a gripper's fingers,
         /// needs one; default: the end of the one moving branch).
         #[arg(long)]
         tip: Option<String>,
-        /// Joint angles in rad, comma-separated (7 for the Panda and the iiwa, 6 for the UR5e,
-        /// the URDF chain's joint count for a file, 1 to 8).
+        /// Joint positions, comma-separated: rad, m for a prismatic joint (7 for the Panda and
+        /// the iiwa, 6 for the UR5e, the URDF chain's joint count for a file, 1 to 8).
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         q: Vec<f64>,
     },
@@ -206,7 +211,7 @@ fn main() {
 
 fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        Command::Kinematics { robot, tip, q } => kinematics_cmd(&robot, tip.as_deref(), &q),
+        Command::Kinematics { robot, base, tip, q } => kinematics_cmd(&robot, base.as_deref(), tip.as_deref(), &q),
         Command::Replay { file, config, out } => replay_cmd(rg_harness::replay::ReplayOptions { file, config, out }),
         Command::Echo { instance, cpu } => rg_harness::bench::floor::echo(&instance, cpu),
         Command::Monitor { config, instance, interval_ms, duration, plain } => {
@@ -301,13 +306,13 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
     }
 }
 
-fn kinematics_cmd(robot: &str, tip: Option<&str>, q: &[f64]) -> anyhow::Result<()> {
+fn kinematics_cmd(robot: &str, base: Option<&str>, tip: Option<&str>, q: &[f64]) -> anyhow::Result<()> {
     if q.iter().any(|v| !v.is_finite()) {
-        anyhow::bail!("--q needs finite joint angles (rad), got {q:?}");
+        anyhow::bail!("--q needs finite joint positions (rad, m), got {q:?}");
     }
     if robot.ends_with(".urdf") {
         let text = std::fs::read_to_string(robot).with_context(|| format!("reading {robot}"))?;
-        let chain = rg_core::urdf::serial_chain_from_urdf(&text, tip).with_context(|| robot.to_string())?;
+        let chain = rg_core::urdf::serial_chain_between(&text, base, tip).with_context(|| robot.to_string())?;
         // The chain length is a compile-time constant: one instance per supported length.
         macro_rules! by_len {
             ($($n:literal)*) => {
@@ -323,8 +328,10 @@ fn kinematics_cmd(robot: &str, tip: Option<&str>, q: &[f64]) -> anyhow::Result<(
         }
         return by_len!(1 2 3 4 5 6 7 8);
     }
-    if tip.is_some() {
-        anyhow::bail!("--tip is for a URDF robot; {robot:?} is built in");
+    for (flag, given) in [("--base", base.is_some()), ("--tip", tip.is_some())] {
+        if given {
+            anyhow::bail!("{flag} is for a URDF robot; {robot:?} is built in");
+        }
     }
     match robot {
         "panda" => print_kinematics(robot, &rg_core::chain::panda(), q),
@@ -337,7 +344,7 @@ fn kinematics_cmd(robot: &str, tip: Option<&str>, q: &[f64]) -> anyhow::Result<(
 /// `robot`'s pose and Jacobian at `q` as JSON (`q` must have its `N` angles).
 fn print_kinematics<const N: usize>(robot: &str, chain: &rg_core::chain::Chain<N>, q: &[f64]) -> anyhow::Result<()> {
     if q.len() != N {
-        anyhow::bail!("--q needs {N} joint angles (rad) for {robot}, got {}", q.len());
+        anyhow::bail!("--q needs {N} joint positions (rad, m) for {robot}, got {}", q.len());
     }
     let k = chain.kinematics(&rg_core::Vector::<N>::from_column_slice(q));
     let rows = |r: usize, c: usize, f: &dyn Fn(usize, usize) -> f64| -> Vec<Vec<f64>> {
@@ -347,6 +354,7 @@ fn print_kinematics<const N: usize>(robot: &str, chain: &rg_core::chain::Chain<N
         "position": [k.pose.p[0], k.pose.p[1], k.pose.p[2]],
         "rotation": rows(3, 3, &|i, j| k.pose.r[(i, j)]),
         "jacobian": rows(6, N, &|i, j| k.jacobian[(i, j)]),
+        "units": chain.kinds().iter().map(|kind| kind.unit()).collect::<Vec<_>>(),
     });
     println!("{json}");
     Ok(())
@@ -387,7 +395,7 @@ fn paper_cmd(scenario: &str, method: MethodArg, out: &Path, config_dir: &Path) -
         paper::write_run(&run, &sc, &dir)?;
         let s = &run.summary;
         println!(
-            "{:<5} {:<3} samples {:>5}  max task error {:.2e}{}  limit violated {:<5} (margin {:.3} rad)  basis changes {:>3}  H {:.4} -> {:.4}{}{}",
+            "{:<5} {:<3} samples {:>5}  max task error {:.2e}{}  limit violated {:<5} (margin {:.3} {})  basis changes {:>3}  H {:.4} -> {:.4}{}{}",
             s.scenario,
             s.method.as_str(),
             s.samples,
@@ -395,6 +403,7 @@ fn paper_cmd(scenario: &str, method: MethodArg, out: &Path, config_dir: &Path) -
             if sc.task_dim() == 6 { format!(" / {:.2e} rad", s.max_orientation_error) } else { String::new() },
             s.joint_limit_violated,
             s.min_limit_margin,
+            rg_core::chain::common_unit(&sc.joint_kinds()),
             s.basis_changes,
             s.h_initial,
             s.h_final,

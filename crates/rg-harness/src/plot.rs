@@ -76,20 +76,26 @@ fn joints(runs: &[Run], sc: &Scenario, path: &Path) -> anyhow::Result<()> {
     root.fill(&WHITE).map_err(err)?;
     let panels = root.split_evenly((rows, 2));
     let samples = sc.samples as f64;
+    let kinds = sc.joint_kinds();
     for (i, panel) in panels.iter().enumerate().take(n) {
-        let (lim_lo, lim_hi) = (lower[i].to_degrees(), upper[i].to_degrees());
+        // Degrees, or mm for a prismatic joint.
+        let (scale, unit) = match kinds[i] {
+            rg_core::chain::JointKind::Revolute => (180.0 / std::f64::consts::PI, "deg"),
+            rg_core::chain::JointKind::Prismatic => (1000.0, "mm"),
+        };
+        let (lim_lo, lim_hi) = (lower[i] * scale, upper[i] * scale);
         let mut lo = if lim_lo.is_finite() { lim_lo - 10.0 } else { -100.0f64 };
         let mut hi = if lim_hi.is_finite() { lim_hi + 10.0 } else { 100.0f64 };
         for r in runs {
             for s in &r.samples {
-                lo = lo.min(s.theta[i].to_degrees() - 5.0);
-                hi = hi.max(s.theta[i].to_degrees() + 5.0);
+                lo = lo.min(s.theta[i] * scale - 5.0);
+                hi = hi.max(s.theta[i] * scale + 5.0);
             }
         }
         let mut b = ChartBuilder::on(panel);
         b.margin(10).x_label_area_size(30).y_label_area_size(45);
         if have_font() {
-            b.caption(format!("joint {} ({what}, deg) and its limits", i + 1), ("sans-serif", 18));
+            b.caption(format!("joint {} ({what}, {unit}) and its limits", i + 1), ("sans-serif", 18));
         }
         let mut chart = b.build_cartesian_2d(0.0..samples, lo..hi).map_err(err)?;
         let mut mesh = chart.configure_mesh();
@@ -100,7 +106,7 @@ fn joints(runs: &[Run], sc: &Scenario, path: &Path) -> anyhow::Result<()> {
         for lim in [lim_lo, lim_hi].into_iter().filter(|l| l.is_finite()) {
             chart.draw_series(LineSeries::new([(0.0, lim), (samples, lim)], BLACK.mix(0.5))).map_err(err)?;
         }
-        draw_runs(&mut chart, runs, |s| s.theta[i].to_degrees())?;
+        draw_runs(&mut chart, runs, |s| s.theta[i] * scale)?;
     }
     root.present().map_err(err)
 }

@@ -104,7 +104,9 @@ impl ModelVisitor for Replay<'_> {
         let limited = |q: &[f64]| bounds.coordinates.limited(&rg_core::Vector::<N>::from_fn(|i, _| q[i]));
         let joints: Vec<Vec<f64>> =
             rec.entries.iter().map(|e| limited(&e.reference.q_ref[..N]).as_slice().to_vec()).collect();
-        plot(rec, &joints, (&bounds.lower, &bounds.upper), &self.out.join("replay.png")).context("replay.png")?;
+        let units = bounds.kinds.map(|k| k.unit());
+        plot(rec, &joints, (&bounds.lower, &bounds.upper), &units, &self.out.join("replay.png"))
+            .context("replay.png")?;
         let first = rec.entries.first().map_or(0, |e| e.now_ns);
         let last = rec.entries.last().map_or(0, |e| e.now_ns);
         Ok(ReplaySummary {
@@ -128,8 +130,15 @@ fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
     anyhow::anyhow!("plotting: {e:?}")
 }
 
-/// The window: a strip per joint (reference and limits), the task error, the status bits.
-fn plot(rec: &Recording, joints: &[Vec<f64>], limits: (&[f64], &[f64]), path: &Path) -> anyhow::Result<()> {
+/// The window: a strip per joint (reference and limits, in the joint's unit), the task error,
+/// the status bits.
+fn plot(
+    rec: &Recording,
+    joints: &[Vec<f64>],
+    limits: (&[f64], &[f64]),
+    units: &[&str],
+    path: &Path,
+) -> anyhow::Result<()> {
     let n = limits.0.len();
     let t0 = rec.entries.first().map_or(0, |e| e.now_ns);
     let t: Vec<f64> = rec.entries.iter().map(|e| (e.now_ns - t0) as f64 * 1e-9).collect();
@@ -161,7 +170,7 @@ fn plot(rec: &Recording, joints: &[Vec<f64>], limits: (&[f64], &[f64]), path: &P
         let mut b = ChartBuilder::on(area);
         b.margin(4).x_label_area_size(if i + 1 == n { 25 } else { 0 }).y_label_area_size(55);
         if font {
-            b.caption(format!("joint {} (rad) and its limits", i + 1), ("sans-serif", 14));
+            b.caption(format!("joint {} ({}) and its limits", i + 1, units[i]), ("sans-serif", 14));
         }
         let mut chart = b.build_cartesian_2d(0.0..t_end, lo - pad..hi + pad).map_err(err)?;
         let mut mesh = chart.configure_mesh();

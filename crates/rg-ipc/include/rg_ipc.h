@@ -111,7 +111,7 @@ typedef struct RgJointReference {
     uint32_t basis_mask;        /* bit i: joint i is basic (RG) */
     double objective;           /* H(q_ref) */
     double task_error;          /* position error, m (planar arm: its unit) */
-    double q_ref[RG_MAX_JOINTS]; /* joint reference, rad */
+    double q_ref[RG_MAX_JOINTS]; /* joint reference, rad (m for a prismatic joint) */
     uint32_t setpoint_check;    /* RG_CHECK_* of the newest setpoint received */
     uint32_t fault;             /* RG_FAULT_* latched (0: none) */
     double orientation_error;   /* rad (0 without orientation) */
@@ -134,7 +134,7 @@ typedef struct RgJointState {
     uint64_t seq;                  /* from 1 */
     uint64_t stamp_ns;             /* measurement time (freshness is judged by arrival) */
     uint64_t reference_seq;        /* the newest reference seq applied (0: none) */
-    double q[RG_MAX_JOINTS];       /* measured joints, rad */
+    double q[RG_MAX_JOINTS];       /* measured joints, rad (m for a prismatic joint) */
     uint32_t status;               /* RG_DRIVE_STATUS_* (0 = ok; bits 16-31 driver-specific) */
     uint32_t _reserved;            /* zero */
     uint64_t reference_received_ns; /* when reference_seq was taken in (0: none yet) */

@@ -10,8 +10,9 @@
 //!   are zero.
 //! * `seq` starts at 1 and increases by one per message of that publisher.
 //! * Times are CLOCK_MONOTONIC nanoseconds of the machine (shared memory means one machine).
-//! * Joint angles are the robot model's joint coordinates in radians (for a planar arm in the
-//!   paper's absolute angles; see `rg_core::planar`).
+//! * Joint positions are the robot model's joint coordinates: radians for a revolute joint,
+//!   metres for a prismatic one (a rail, a lift; `rg_core::chain::JointKind`), and their rates
+//!   per second (for a planar arm the paper's absolute angles; see `rg_core::planar`).
 //! * **Task coordinates** (`Setpoint::target`), SI units in the robot's base frame:
 //!   * pose task (`task_dim = 6`): `[x, y, z, rx, ry, rz]` of the tool frame, metres and a
 //!     rotation **vector** (axis × angle, radians), the convention of Universal Robots' RTDE.
@@ -455,7 +456,7 @@ pub struct JointReference {
     /// Position error of `q_ref` against the target it answers: metres (the planar arm: its
     /// length unit).
     pub task_error: f64,
-    /// Joint reference, rad.
+    /// Joint reference, rad (m for a prismatic joint).
     pub q_ref: [f64; MAX_JOINTS],
     /// [`setpoint_check`] code of the newest setpoint received.
     pub setpoint_check: u32,
@@ -490,7 +491,7 @@ pub struct JointState {
     pub stamp_ns: u64,
     /// The newest reference `seq` applied when this was measured (0: none).
     pub reference_seq: u64,
-    /// Measured joints, rad.
+    /// Measured joints, rad (m for a prismatic joint).
     pub q: [f64; MAX_JOINTS],
     /// [`drive_status`] bits (0 = ok); any non-zero value latches [`fault::DRIVE`].
     pub status: u32,

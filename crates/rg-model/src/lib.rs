@@ -20,7 +20,7 @@ pub mod path;
 pub mod resolver;
 pub mod settings;
 
-pub use model::{split, Caps, JointBounds, Model};
+pub use model::{split, Caps, JointBounds, JointCaps, Model};
 pub use objectives::{ChainObjective, ScenarioObjective, MAX_OBSTACLES};
 pub use path::PathSpec;
 pub use resolver::AnyResolver;

@@ -3,6 +3,7 @@
 //! ([`Caps`]). rg-config builds it from a scenario (`Scenario::visit`, the one dispatch from
 //! run-time shapes to the compile-time `N`, `M`, `R`).
 use rg_core::basis::Basis;
+use rg_core::chain::JointKind;
 use rg_core::kinematics::{Kinematics, Reach};
 use rg_core::limits::{JointCoordinates, JointLimiter};
 use rg_core::resolver::ResolverConfig;
@@ -12,63 +13,91 @@ use crate::path::PathSpec;
 use crate::resolver::AnyResolver;
 use crate::settings::Method;
 
-/// Per-joint position and velocity bounds of a model.
+/// Per-joint position and rate bounds of a model, each joint in its own unit (rad for a
+/// revolute joint, m for a prismatic one: `kinds`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct JointBounds<const N: usize> {
     /// Lower position limits (in `coordinates`; `−∞`: none).
     pub lower: [f64; N],
     /// Upper position limits (`+∞`: none).
     pub upper: [f64; N],
-    /// Velocity limits, rad/s (`+∞`: only the controller's cap applies).
+    /// Velocity limits, rad/s or m/s (`+∞`: only the controller's cap applies).
     pub velocity: [f64; N],
-    /// Acceleration limits, rad/s² (`+∞`: only the controller's cap applies).
+    /// Acceleration limits, rad/s² or m/s² (`+∞`: only the controller's cap applies).
     pub acceleration: [f64; N],
-    /// Jerk limits, rad/s³ (`+∞`: only the controller's cap applies).
+    /// Jerk limits, rad/s³ or m/s³ (`+∞`: only the controller's cap applies).
     pub jerk: [f64; N],
     /// What the position limits bound.
     pub coordinates: JointCoordinates,
+    /// Each joint's kind: which of the controller's caps applies ([`JointCaps`]).
+    pub kinds: [JointKind; N],
 }
 
 impl<const N: usize> JointBounds<N> {
-    /// The limiter for one period of `period_s`, each joint's velocity, acceleration and jerk
-    /// capped at `caps`.
-    pub fn limiter(&self, period_s: f64, caps: &Caps) -> JointLimiter<N> {
-        JointLimiter {
-            lower: self.lower,
-            upper: self.upper,
-            max_step: core::array::from_fn(|i| self.velocity[i].min(caps.velocity) * period_s),
-            max_step_change: self.accelerations(caps.acceleration).map(|a| a * period_s * period_s),
-            max_step_jerk: self.jerks(caps.jerk).map(|j| j * period_s * period_s * period_s),
-            coordinates: self.coordinates,
+    /// The bounds under the controller's caps: each joint's velocity, acceleration and jerk
+    /// bound is the smaller of its own and its kind's cap. The one place caps are applied.
+    pub fn capped(&self, caps: &JointCaps) -> Self {
+        let cap = |i: usize| caps.of(self.kinds[i]);
+        Self {
+            velocity: core::array::from_fn(|i| self.velocity[i].min(cap(i).velocity)),
+            acceleration: core::array::from_fn(|i| self.acceleration[i].min(cap(i).acceleration)),
+            jerk: core::array::from_fn(|i| self.jerk[i].min(cap(i).jerk)),
+            ..*self
         }
     }
 
-    /// Each joint's acceleration bound under `acceleration_cap`, rad/s².
-    pub fn accelerations(&self, acceleration_cap: f64) -> [f64; N] {
-        core::array::from_fn(|i| self.acceleration[i].min(acceleration_cap))
-    }
-
-    /// Each joint's jerk bound under `jerk_cap`, rad/s³.
-    pub fn jerks(&self, jerk_cap: f64) -> [f64; N] {
-        core::array::from_fn(|i| self.jerk[i].min(jerk_cap))
+    /// The limiter for one period of `period_s`, under `caps` ([`JointBounds::capped`]).
+    pub fn limiter(&self, period_s: f64, caps: &JointCaps) -> JointLimiter<N> {
+        let b = self.capped(caps);
+        JointLimiter {
+            lower: b.lower,
+            upper: b.upper,
+            max_step: b.velocity.map(|v| v * period_s),
+            max_step_change: b.acceleration.map(|a| a * period_s * period_s),
+            max_step_jerk: b.jerk.map(|j| j * period_s * period_s * period_s),
+            coordinates: b.coordinates,
+        }
     }
 }
 
-/// The controller's caps on every joint's bounds (`[controller] max_joint_velocity`,
-/// `max_joint_acceleration`, `max_joint_jerk`).
+/// The controller's caps on one kind of joint's bounds, in its unit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Caps {
-    /// rad/s.
+    /// rad/s or m/s.
     pub velocity: f64,
-    /// rad/s².
+    /// rad/s² or m/s².
     pub acceleration: f64,
-    /// rad/s³.
+    /// rad/s³ or m/s³.
     pub jerk: f64,
 }
 
 impl Caps {
     /// No caps.
     pub const NONE: Caps = Caps { velocity: f64::INFINITY, acceleration: f64::INFINITY, jerk: f64::INFINITY };
+}
+
+/// The controller's caps per joint kind: `[controller] max_joint_velocity`,
+/// `max_joint_acceleration`, `max_joint_jerk` on revolute joints (rad), `max_prismatic_*` on
+/// prismatic ones (m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointCaps {
+    /// On revolute joints.
+    pub revolute: Caps,
+    /// On prismatic joints.
+    pub prismatic: Caps,
+}
+
+impl JointCaps {
+    /// No caps.
+    pub const NONE: JointCaps = JointCaps { revolute: Caps::NONE, prismatic: Caps::NONE };
+
+    /// The caps of `kind`.
+    pub fn of(&self, kind: JointKind) -> Caps {
+        match kind {
+            JointKind::Revolute => self.revolute,
+            JointKind::Prismatic => self.prismatic,
+        }
+    }
 }
 
 /// Everything the cycle and the offline runner build from a scenario, const-sized.

@@ -4,7 +4,7 @@
 use rg_core::smooth_target::TaskBounds;
 use rg_ipc::time::Duration;
 
-use crate::model::Caps;
+use crate::model::{Caps, JointCaps};
 
 /// Which resolver to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -106,12 +106,14 @@ pub struct Settings {
     /// The target's bounds per cycle, translation and rotation apart
     /// ([`rg_core::smooth_target`]).
     pub task: TaskBounds,
-    /// Cap on every joint's velocity, rad/s.
+    /// Cap on every revolute joint's velocity, rad/s.
     pub max_joint_velocity: f64,
-    /// Cap on every joint's acceleration, rad/s².
+    /// Cap on every revolute joint's acceleration, rad/s².
     pub max_joint_acceleration: f64,
-    /// Cap on every joint's jerk, rad/s³.
+    /// Cap on every revolute joint's jerk, rad/s³.
     pub max_joint_jerk: f64,
+    /// The caps on every prismatic joint's velocity (m/s), acceleration (m/s²) and jerk (m/s³).
+    pub prismatic: Caps,
     /// The setpoint stream's interpolation, extrapolation and source.
     pub stream: StreamSettings,
     /// Overrun-burst limit in periods (0: off).
@@ -121,8 +123,15 @@ pub struct Settings {
 }
 
 impl Settings {
-    /// The caps on every joint's velocity, acceleration and jerk.
-    pub fn caps(&self) -> Caps {
-        Caps { velocity: self.max_joint_velocity, acceleration: self.max_joint_acceleration, jerk: self.max_joint_jerk }
+    /// The caps on every joint's velocity, acceleration and jerk, per joint kind.
+    pub fn caps(&self) -> JointCaps {
+        JointCaps {
+            revolute: Caps {
+                velocity: self.max_joint_velocity,
+                acceleration: self.max_joint_acceleration,
+                jerk: self.max_joint_jerk,
+            },
+            prismatic: self.prismatic,
+        }
     }
 }

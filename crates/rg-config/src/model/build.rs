@@ -3,7 +3,7 @@
 use core::fmt::Debug;
 
 use rg_core::basis::Basis;
-use rg_core::chain::Chain;
+use rg_core::chain::{Chain, JointKind};
 use rg_core::kinematics::Kinematics;
 use rg_core::limits::JointCoordinates;
 use rg_core::objective::{
@@ -79,6 +79,7 @@ fn planar_model<const N: usize>(sc: &Scenario, p: &PlanarArm) -> Model<Planar<N>
             acceleration: [f64::INFINITY; N],
             jerk: [f64::INFINITY; N],
             coordinates: JointCoordinates::PlanarRelative,
+            kinds: [JointKind::Revolute; N],
         },
         reach: arm.workspace(),
         rotation_rows: 0,
@@ -122,6 +123,7 @@ fn chain_model<K, const N: usize, const M: usize>(
                 c.model.jerk.as_ref().and_then(|a| a.get(i)).copied().unwrap_or(f64::INFINITY)
             }),
             coordinates: JointCoordinates::Direct,
+            kinds: *chain.kinds(),
         },
         reach: chain.reach(),
         rotation_rows: if M == 6 { 3 } else { 0 },

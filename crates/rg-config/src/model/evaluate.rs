@@ -4,7 +4,7 @@ use rg_core::kinematics::{Kinematics, Reach};
 use rg_core::objective::Objective;
 use rg_core::Vector;
 
-use rg_model::{Caps, Model};
+use rg_model::{JointCaps, Model};
 
 /// A model seen through slices: joint vectors of [`Evaluate::joints`] entries, task vectors of
 /// [`Evaluate::task_dim`] (missing entries read as NaN).
@@ -31,10 +31,10 @@ pub trait Evaluate: Send {
     fn samples(&self) -> usize;
     /// `task_delta(from, to)`.
     fn task_delta(&self, from: &[f64], to: &[f64]) -> Vec<f64>;
-    /// Acceleration limits per joint under `cap`, rad/s².
-    fn accelerations(&self, cap: f64) -> Vec<f64>;
-    /// Jerk limits per joint under `cap`, rad/s³.
-    fn jerks(&self, cap: f64) -> Vec<f64>;
+    /// Velocity, acceleration and jerk bounds per joint under `caps` (`JointBounds::capped`),
+    /// each in its joint's unit.
+    fn capped_rates(&self, caps: &JointCaps) -> [Vec<f64>; 3];
+
     /// `task_step(from, delta)`.
     fn task_step(&self, from: &[f64], delta: &[f64]) -> Vec<f64>;
     /// The smallest distance of `q` to a joint limit (negative: outside; `+∞` without limits).
@@ -91,17 +91,16 @@ where
     fn task_delta(&self, from: &[f64], to: &[f64]) -> Vec<f64> {
         self.kinematics.task_delta(&vector(from), &vector(to)).as_slice().to_vec()
     }
-    fn accelerations(&self, cap: f64) -> Vec<f64> {
-        self.bounds.accelerations(cap).to_vec()
+    fn capped_rates(&self, caps: &JointCaps) -> [Vec<f64>; 3] {
+        let b = self.bounds.capped(caps);
+        [b.velocity.to_vec(), b.acceleration.to_vec(), b.jerk.to_vec()]
     }
-    fn jerks(&self, cap: f64) -> Vec<f64> {
-        self.bounds.jerks(cap).to_vec()
-    }
+
     fn task_step(&self, from: &[f64], delta: &[f64]) -> Vec<f64> {
         self.kinematics.task_step(&vector(from), &vector(delta)).as_slice().to_vec()
     }
     fn limit_margin(&self, q: &[f64]) -> f64 {
-        self.bounds.limiter(1.0, &Caps::NONE).margin(&vector(q))
+        self.bounds.limiter(1.0, &JointCaps::NONE).margin(&vector(q))
     }
     fn limited(&self, q: &[f64]) -> Vec<f64> {
         self.bounds.coordinates.limited(&vector::<N>(q)).as_slice().to_vec()

@@ -8,11 +8,13 @@
 //!
 //! Its gradient goes through the point Jacobian of `x*`: holding `x*` fixed on its link (the
 //! distance is minimal over the segment, so sliding along it changes `d` only to second order),
-//! `∂d/∂q_j = −n̂ · (z_j × (x* − o_j))` for the joints `j ≤ i` that move the link, 0 beyond,
-//! with `n̂ = (c − x*)/|c − x*|`. Where the closest pair changes, `H` has a kink (the gradient
+//! `∂d/∂q_j = −n̂ · (z_j × (x* − o_j))` for the revolute joints `j ≤ i` that move the link, 0
+//! beyond, with `n̂ = (c − x*)/|c − x*|`. A prismatic joint `j < i` carries `x*` along `z_j`
+//! (`−n̂ · z_j`); a prismatic joint `i` stretches its own link, so it moves `x* = o_i + t (o_{i+1}
+//! − o_i)` by `t z_i`. Where the closest pair changes, `H` has a kink (the gradient
 //! of the new closest pair applies), as any min-distance criterion does.
 use super::Objective;
-use crate::chain::Frames;
+use crate::chain::{Frames, JointKind};
 use crate::Vector;
 
 /// A sphere obstacle.
@@ -33,11 +35,13 @@ pub struct CapsuleClearance<const N: usize, const K: usize> {
     pub obstacles: [Sphere; K],
 }
 
-/// The closest pair: link, clearance, closest point on the link, unit normal towards the centre.
+/// The closest pair: link, clearance, closest point on the link (at `t` of the way from its
+/// start to its end), unit normal towards the centre.
 struct Closest {
     link: usize,
     clearance: f64,
     point: Vector<3>,
+    t: f64,
     normal: Vector<3>,
 }
 
@@ -59,7 +63,7 @@ impl<const N: usize, const K: usize> CapsuleClearance<N, K> {
                 if best.as_ref().is_none_or(|b| clearance < b.clearance) {
                     // At the centre itself the normal is undefined: no preferred direction.
                     let normal = if dist > 0.0 { (c - x) / dist } else { Vector::<3>::zeros() };
-                    best = Some(Closest { link: i, clearance, point: x, normal });
+                    best = Some(Closest { link: i, clearance, point: x, t, normal });
                 }
             }
         }
@@ -78,8 +82,13 @@ impl<const N: usize, const K: usize> Objective<N, Frames<N>> for CapsuleClearanc
         let Some(c) = self.closest(frames) else { return (f64::INFINITY, Vector::zeros()) };
         let mut g = Vector::<N>::zeros();
         for j in 0..=c.link {
-            // Joint `link` turns its own link about o_link, so the segment's start stays put.
-            g[j] = -c.normal.dot(&frames.z[j].cross(&(c.point - frames.o[j])));
+            // A revolute joint `link` turns its own link about o_link, so the segment's start
+            // stays put; a prismatic one moves only the segment's end.
+            let velocity = match frames.kinds[j] {
+                JointKind::Prismatic if j == c.link => frames.z[j] * c.t,
+                _ => frames.point_velocity(j, &c.point),
+            };
+            g[j] = -c.normal.dot(&velocity);
         }
         (c.clearance, g)
     }
@@ -116,6 +125,27 @@ mod tests {
             checked += 1;
         }
         assert_eq!(checked, 4);
+    }
+
+    /// The same on the Panda on a rail, with an obstacle closest to the rail's own stretched
+    /// link and one closest to the arm.
+    #[test]
+    fn gradient_matches_finite_differences_with_a_prismatic_joint() {
+        let chain = crate::chain::tests::panda_on_rail();
+        let frames = |q: &Vector<8>| chain.frames(q);
+        let rail_link =
+            CapsuleClearance { link_radii: [0.06; 8], obstacles: [Sphere { centre: [0.1, 0.3, 0.0], radius: 0.1 }] };
+        let arm =
+            CapsuleClearance { link_radii: [0.06; 8], obstacles: [Sphere { centre: [0.45, 0.2, 0.5], radius: 0.1 }] };
+        for q in [[0.3, 0.1, -0.4, 0.3, -1.8, 0.2, 1.5, 0.7], [-0.4, -0.6, 0.3, 0.5, -2.2, -0.4, 2.0, 0.0]] {
+            let q = Vector::<8>::from_column_slice(&q);
+            assert_eq!(rail_link.closest(&frames(&q)).map(|c| c.link), Some(0));
+            assert!(arm.closest(&frames(&q)).is_some_and(|c| c.link > 0));
+            for h in [&rail_link, &arm] {
+                let e = gradient_error(h, &q, frames);
+                assert!(e < 1e-6, "at {q:?}: {e}");
+            }
+        }
     }
 
     #[test]

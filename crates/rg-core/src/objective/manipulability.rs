@@ -14,6 +14,10 @@
 //! * linear: `z_k × J_v,i` when `k ≤ i` (joint `k` turns the whole column), `z_i × J_v,k` when
 //!   `k > i` (only the end point moves);
 //! * angular: `z_k × z_i` when `k < i`, else 0.
+//!
+//! The same formulas hold with prismatic joints when `z_k`, `z_i` are read from the angular
+//! rows (0 for a prismatic column): a translation turns no axis, and a prismatic column's
+//! linear part is its axis, which a revolute joint `k < i` turns (`z_k × z_i`).
 use super::Objective;
 use crate::chain::Frames;
 use crate::linalg::SmallCholesky;
@@ -132,19 +136,38 @@ mod tests {
     }
 
     /// `∂J/∂q_k` against central differences of the Jacobian, both arms.
+    /// `∂J/∂q_k` at `q` against central differences of the Jacobian, every `k`.
+    fn assert_derivative_matches_finite_differences<const N: usize>(chain: &crate::chain::Chain<N>, q: &Vector<N>) {
+        let j = chain.kinematics(q).jacobian;
+        for k in 0..N {
+            let (mut qp, mut qm) = (*q, *q);
+            qp[k] += 1e-6;
+            qm[k] -= 1e-6;
+            let fd = (chain.kinematics(&qp).jacobian - chain.kinematics(&qm).jacobian) / 2e-6;
+            assert!((jacobian_derivative(&j, k) - fd).amax() < 1e-8, "k = {k} at {q:?}");
+        }
+    }
+
     #[test]
     fn jacobian_derivative_matches_finite_differences() {
         for chain in [crate::chain::panda(), crate::chain::iiwa14()] {
             for q in panda_q() {
-                let j = chain.kinematics(&q).jacobian;
-                for k in 0..7 {
-                    let (mut qp, mut qm) = (q, q);
-                    qp[k] += 1e-6;
-                    qm[k] -= 1e-6;
-                    let fd = (chain.kinematics(&qp).jacobian - chain.kinematics(&qm).jacobian) / 2e-6;
-                    assert!((jacobian_derivative(&j, k) - fd).amax() < 1e-8, "k = {k}");
-                }
+                assert_derivative_matches_finite_differences(&chain, &q);
             }
+        }
+    }
+
+    /// With a prismatic joint (the Panda on a rail) the derivative and the gradient hold too.
+    #[test]
+    fn prismatic_joints_keep_the_derivative_and_the_gradient() {
+        let chain = crate::chain::tests::panda_on_rail();
+        let frames = |q: &Vector<8>| chain.frames(q);
+        for q7 in panda_q() {
+            let q = Vector::<8>::from_fn(|i, _| if i == 0 { 0.35 } else { q7[i - 1] });
+            assert_derivative_matches_finite_differences(&chain, &q);
+            let w = Manipulability::<8, 6>::new().value(&q, &frames(&q));
+            assert!(gradient_error(&Manipulability::<8, 6>::new(), &q, frames) < 1e-7 * w.max(1.0));
+            assert!(gradient_error(&Manipulability::<8, 3>::new(), &q, frames) < 1e-7);
         }
     }
 

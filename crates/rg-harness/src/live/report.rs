@@ -60,7 +60,8 @@ pub struct Tracking {
     pub max_orientation_error_deg: f64,
     /// The same at the last such reference.
     pub final_orientation_error_deg: f64,
-    /// Smallest distance of any joint reference to its limit, rad (negative: outside).
+    /// Smallest distance of any joint reference to its limit, in that joint's unit (negative:
+    /// outside).
     pub min_limit_margin: f64,
     /// The objective `H(q_ref)`: first and last regular reference, smallest and largest.
     pub objective: ObjectiveTrace,
@@ -113,6 +114,12 @@ pub struct LiveReport {
     pub robot: String,
     /// Joints N and task coordinates M.
     pub joints: usize,
+    /// Each joint's unit, `rad` or `m` (a prismatic joint): the unit of its entries in every
+    /// per-joint figure below (margins, steps, rates and their bounds).
+    pub joint_units: Vec<&'static str>,
+    /// Each joint's kind (what `joint_units` says).
+    #[serde(skip)]
+    pub joint_kinds: Vec<rg_core::chain::JointKind>,
     /// M.
     pub task_dim: usize,
     /// Whether the task has an orientation (a pose task).
@@ -394,6 +401,8 @@ pub fn build(
             rg_config::scenario::Arm::Chain(c) => c.model.name.clone(),
         },
         joints: n,
+        joint_units: cfg.scenario.joint_kinds().iter().map(|k| k.unit()).collect(),
+        joint_kinds: cfg.scenario.joint_kinds(),
         task_dim: cfg.scenario.task_dim(),
         orientation: cfg.scenario.task_dim() == 6,
         method: cfg.controller.method.as_str().into(),
@@ -469,16 +478,14 @@ fn continuity(rec: &MessageLog) -> (u64, u64) {
 /// the acceleration bound and each change of a change within the jerk bound).
 fn safety(cfg: &SystemConfig, model: Option<&dyn Evaluate>, rec: &MessageLog) -> Safety {
     let n = cfg.scenario.joints();
-    let cap = cfg.controller.max_joint_velocity;
-    let velocity = model.map_or_else(|| vec![cap; n], |m| m.bounds().2);
-    let rate = cfg.controller.rate_hz;
-    let bounds: Vec<f64> = velocity.iter().map(|v| v.min(cap) / rate).collect();
-    let acceleration = model.map_or_else(
-        || vec![cfg.controller.max_joint_acceleration; n],
-        |m| m.accelerations(cfg.controller.max_joint_acceleration),
+    let caps = cfg.controller.caps();
+    let [velocity, acceleration, jerk] = model.map_or_else(
+        || [caps.revolute.velocity, caps.revolute.acceleration, caps.revolute.jerk].map(|c| vec![c; n]),
+        |m| m.capped_rates(&caps),
     );
+    let rate = cfg.controller.rate_hz;
+    let bounds: Vec<f64> = velocity.iter().map(|v| v / rate).collect();
     let change_bounds: Vec<f64> = acceleration.iter().map(|a| a / (rate * rate)).collect();
-    let jerk = model.map_or_else(|| vec![cfg.controller.max_joint_jerk; n], |m| m.jerks(cfg.controller.max_joint_jerk));
     let jerk_bounds: Vec<f64> = jerk.iter().map(|j| j / (rate * rate * rate)).collect();
     let mut safety = Safety {
         allowed_joint_step: bounds.iter().copied().fold(0.0, f64::max),
@@ -775,6 +782,7 @@ pub fn table(report: &LiveReport) -> String {
         );
     }
     let t = &report.tracking;
+    let unit = rg_core::chain::common_unit(&report.joint_kinds);
     let position = if report.robot == "planar" {
         format!("max task error {:.2e} (arm units)", t.max_task_error)
     } else {
@@ -782,7 +790,7 @@ pub fn table(report: &LiveReport) -> String {
     };
     let _ = writeln!(
         s,
-        "tracking: {position}{} · smallest joint-limit margin {:.3} rad · joint-limit violations {} · H {:.4} → {:.4} · status {:?}",
+        "tracking: {position}{} · smallest joint-limit margin {:.3} {unit} · joint-limit violations {} · H {:.4} → {:.4} · status {:?}",
         if report.orientation { format!(" · max orientation error {:.4}°", t.max_orientation_error_deg) } else { String::new() },
         t.min_limit_margin,
         report.joint_limit_violations,
@@ -792,7 +800,7 @@ pub fn table(report: &LiveReport) -> String {
     );
     let _ = write!(
         s,
-        "safety: guard trips {} · non-finite references {} · largest joint step {:.2e} rad, {:.0} % of its joint's bound (exceeded {}) · setpoint checks {:?} · faults {:?}",
+        "safety: guard trips {} · non-finite references {} · largest joint step {:.2e} {unit}, {:.0} % of its joint's bound (exceeded {}) · setpoint checks {:?} · faults {:?}",
         report.guard_trips,
         report.safety.non_finite_references,
         report.safety.max_joint_step,

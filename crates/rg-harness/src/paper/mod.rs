@@ -66,9 +66,11 @@ pub struct Summary {
     pub max_orientation_error: f64,
     /// Whether any joint left its limits (false without limits).
     pub joint_limit_violated: bool,
-    /// Smallest distance of any joint to its limits over the run, rad (negative: outside).
+    /// Smallest distance of any joint to its limits over the run, in that joint's unit (rad or
+    /// m; negative: outside).
     pub min_limit_margin: f64,
-    /// Largest `|θ_i|` per joint, degrees (the limited coordinates, see [`Sample::theta`]).
+    /// Largest `|θ_i|` per joint, degrees (m for a prismatic joint; the limited coordinates,
+    /// see [`Sample::theta`]).
     pub max_abs_theta_deg: Vec<f64>,
     /// Per joint that starts within 1° of a limit: the first sample at which it is more than 1°
     /// inside its range; `null` for the others (and for one that never leaves).
@@ -203,8 +205,11 @@ pub fn summarise(sc: &Scenario, method: Method, lo: &[f64], hi: &[f64], samples:
     let basis_changes = samples.windows(2).filter(|w| w[0].basis != w[1].basis && !w[0].basis.is_empty()).count();
     let degenerate_steps = 0;
     let n = lo.len();
+    let kinds = sc.joint_kinds();
+    let prismatic = |i: usize| kinds.get(i) == Some(&rg_core::chain::JointKind::Prismatic);
+    let in_unit = |i: usize, v: f64| if prismatic(i) { v } else { v.to_degrees() };
     let max_abs_theta_deg: Vec<f64> =
-        (0..n).map(|i| samples.iter().map(|s| s.theta[i].abs().to_degrees()).fold(0.0, f64::max)).collect();
+        (0..n).map(|i| samples.iter().map(|s| in_unit(i, s.theta[i].abs())).fold(0.0, f64::max)).collect();
     let margin_of =
         |s: &Sample| (0..n).map(|i| (s.theta[i] - lo[i]).min(hi[i] - s.theta[i])).fold(f64::INFINITY, f64::min);
     let min_limit_margin = samples.iter().map(margin_of).fold(f64::INFINITY, f64::min);
