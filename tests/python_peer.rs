@@ -300,3 +300,105 @@ print(worst)
     let worst: f64 = String::from_utf8_lossy(&out.stdout).trim().parse().expect("a number");
     assert!(worst < 1e-8, "worst round-trip error {worst}");
 }
+
+/// Every service has room for the fixed roles and the default 4 foreign peers, all at once
+/// (`rg_ipc::ports::Capacity`): the real controller, plant and monitor; a harness, a tunnel and
+/// a recorder (each its own node here, as the tunnel and a logger would be); and four foreign
+/// peers, three in Rust and one the Python package, each subscribed to every record service,
+/// listening to `reference_ready` and holding a setpoint publisher. Every subscriber receives
+/// references; one more subscriber on `reference` is refused.
+#[test]
+fn every_service_has_room_for_the_fixed_roles_and_four_foreign_peers() {
+    use iceoryx2::prelude::PortFactory;
+    use rg_ipc::ports::{self, Capacity, Services};
+    let py = python();
+    let dir = common::temp_dir("capacity");
+    let instance = common::unique_instance("capacity");
+    let config = write_config(&dir, &instance, "");
+    let _controller = controller(&dir, &config, "capacity");
+    let plant = Kid(Command::new(common::bin_dir().join("rg-plant"))
+        .arg("--config")
+        .arg(&config)
+        .stderr(std::fs::File::create(dir.join("plant_capacity.log")).expect("log"))
+        .spawn()
+        .expect("rg-plant"));
+    let monitor = Kid(Command::new(common::bin_dir().join("rg-harness"))
+        .args(["monitor", "--plain", "--duration", "8", "--config"])
+        .arg(&config)
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .expect("rg-harness monitor"));
+    // The Python peer: every record service, the reference event, a setpoint publisher.
+    let script = r#"
+import json, sys, time
+from rg_ipc.ports import Instance, receive_all
+io = Instance(sys.argv[1])
+subs = {t: io.subscriber(t) for t in ("reference", "state", "telemetry")}
+listener = io.services["reference_ready"].listener_builder().create()
+publisher = io.publisher("setpoint")
+counts = dict.fromkeys(subs, 0)
+end = time.time() + 4.0
+while time.time() < end:
+    for t, s in subs.items():
+        counts[t] += len(receive_all(s))
+    time.sleep(0.02)
+print(json.dumps(counts))
+"#;
+    let python_peer = Command::new(&py)
+        .args(["-c", script, &instance])
+        .env("PYTHONPATH", python_dir())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("python peer");
+    let names = rg_ipc::ServiceNames::new(&instance).expect("names");
+    // Harness, tunnel, recorder and three foreign peers: six nodes, each with every port.
+    let roles = ["harness", "tunnel", "recorder", "peer1", "peer2", "peer3"];
+    let peers: Vec<_> = roles
+        .iter()
+        .map(|role| {
+            let node = ports::open_node(&format!("capacity-{role}")).expect("node");
+            let s = Services::open(&node, &names).expect("services");
+            let reference = ports::subscriber(&s.reference, 64).expect("reference subscriber");
+            let state = ports::subscriber(&s.state, 64).expect("state subscriber");
+            let telemetry = ports::subscriber(&s.telemetry, 64).expect("telemetry subscriber");
+            let setpoint = ports::subscriber(&s.setpoint, 4).expect("setpoint subscriber");
+            let listener = ports::listener(&s.reference_ready).expect("listener");
+            // A recorder publishes nothing; the others may command.
+            let publisher = (*role != "recorder").then(|| ports::publisher(&s.setpoint).expect("setpoint publisher"));
+            (node, s, reference, state, telemetry, setpoint, listener, publisher)
+        })
+        .collect();
+    // Wait for the Python peer, the monitor and the plant to connect: then every place is taken.
+    let s = &peers[0].1;
+    assert_eq!(s.capacity, Capacity::DEFAULT);
+    let r = s.reference.dynamic_config();
+    let waited = std::time::Instant::now();
+    while r.number_of_subscribers() < Capacity::DEFAULT.subscribers() && waited.elapsed().as_secs() < 20 {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    assert_eq!(r.number_of_subscribers(), Capacity::DEFAULT.subscribers(), "plant, monitor, 6 here, Python");
+    assert_eq!(s.setpoint.dynamic_config().number_of_publishers(), 6, "harness, tunnel, 3 peers here, Python");
+    let refused = ports::subscriber(&s.reference, 64).expect_err("a tenth subscriber");
+    assert!(format!("{refused:#}").contains("reference"), "the error names the service: {refused:#}");
+    let mut received = vec![[0usize; 3]; peers.len()];
+    let end = std::time::Instant::now() + std::time::Duration::from_millis(800);
+    while std::time::Instant::now() < end {
+        for (k, p) in peers.iter().enumerate() {
+            received[k][0] += std::iter::from_fn(|| p.2.receive().ok().flatten()).count();
+            received[k][1] += std::iter::from_fn(|| p.3.receive().ok().flatten()).count();
+            received[k][2] += std::iter::from_fn(|| p.4.receive().ok().flatten()).count();
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    for (role, counts) in roles.iter().zip(&received) {
+        assert!(counts.iter().all(|&c| c > 100), "{role} received {counts:?} (reference, state, telemetry)");
+    }
+    let out = python_peer.wait_with_output().expect("python peer");
+    assert!(out.status.success(), "python peer: {}", String::from_utf8_lossy(&out.stderr));
+    let counts: Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    for t in ["reference", "state", "telemetry"] {
+        assert!(counts[t].as_u64().expect("count") > 100, "the Python peer's {t}: {counts}");
+    }
+    drop((monitor, plant));
+}

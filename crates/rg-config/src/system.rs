@@ -57,6 +57,10 @@
 //! setpoint_rate_hz = 1000.0      # one path sample per setpoint; the path runs forth and back
 //! lock_step = false              # wait for each setpoint's reference before the next one
 //! # passes = 1                   # stop after this many legs of the path instead of duration_s
+//!
+//! [services]                     # the instance's iceoryx2 services (rg_ipc::ports::Capacity)
+//! peers = 4                      # room for this many foreign peers (0 to 16) beside plant or driver, harness,
+//!                                #   monitor, tunnel, recorder; every process of the instance must agree
 //! ```
 //!
 //! A **deployment** config names no scenario: a `[robot]` table holds the arm (a chain
@@ -315,6 +319,20 @@ impl Default for PlantConfig {
     }
 }
 
+/// `[services]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ServicesConfig {
+    /// Foreign peers every service has room for (`rg_ipc::ports::Capacity::peers`).
+    pub peers: usize,
+}
+
+impl Default for ServicesConfig {
+    fn default() -> Self {
+        Self { peers: rg_ipc::ports::Capacity::DEFAULT.peers }
+    }
+}
+
 /// `[harness]`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -351,6 +369,8 @@ struct File {
     plant: PlantConfig,
     #[serde(default)]
     harness: HarnessConfig,
+    #[serde(default)]
+    services: ServicesConfig,
 }
 
 fn default_instance() -> String {
@@ -384,6 +404,8 @@ pub struct SystemConfig {
     pub plant: PlantConfig,
     /// `[harness]`.
     pub harness: HarnessConfig,
+    /// `[services]`.
+    pub services: ServicesConfig,
 }
 
 /// Highest rate any process accepts, Hz.
@@ -541,6 +563,10 @@ impl SystemConfig {
         if h.passes == Some(0) {
             return bad("harness.passes", "is 0; allowed ≥ 1 (or leave it out)".into());
         }
+        let max_peers = rg_ipc::ports::Capacity::MAX_PEERS;
+        if file.services.peers > max_peers {
+            return bad("services.peers", format!("is {}; allowed 0 to {max_peers}", file.services.peers));
+        }
         let dir = path.parent().unwrap_or(Path::new("."));
         let (scenario_path, scenario) = match (&file.scenario, &file.robot) {
             (Some(s), None) => (dir.join(s), Scenario::load(&dir.join(s))?),
@@ -578,7 +604,13 @@ impl SystemConfig {
             controller: file.controller,
             plant: file.plant,
             harness: file.harness,
+            services: file.services,
         })
+    }
+
+    /// The room every service of the instance has (`[services]`).
+    pub fn capacity(&self) -> rg_ipc::ports::Capacity {
+        rg_ipc::ports::Capacity { peers: self.services.peers }
     }
 
     /// [`SystemConfig::load`], then `instance` (a command-line override) in place of the
@@ -691,6 +723,8 @@ mod tests {
             ("[controller]\nsetpoint_timeout_ms = -5.0", "controller.setpoint_timeout_ms"),
             ("[controller]\nmax_task_speed = 0.0", "controller.max_task_speed"),
             ("[controller]\nmax_joint_velocity = inf", "controller.max_joint_velocity"),
+            ("[controller]\nmax_prismatic_jerk = 0.0", "controller.max_prismatic_jerk"),
+            ("[services]\npeers = 17", "services.peers"),
             ("[controller]\nplant_lost_cycles = 0", "controller.plant_lost_cycles"),
             ("[controller]\nalpha = 0.0", "controller.alpha"),
             ("[plant]\nrate_hz = 0.0", "plant.rate_hz"),

@@ -135,7 +135,7 @@ where
 {
     let c = &cfg.controller;
     let node = ports::open_node(&format!("rg-controller.{}", names.instance())).context("creating the node")?;
-    let services = Services::open(&node, names).context("opening the services")?;
+    let services = Services::open_with(&node, names, cfg.capacity()).context("opening the services")?;
     let ports = ControllerPorts::new(services, c.mode)
         .context("another rg-controller seems to run on this instance (one controller per instance)")?;
     let settings = c.settings(cfg.alpha());

@@ -49,7 +49,7 @@ pub fn run(opts: &MonitorOptions) -> anyhow::Result<()> {
     rg_rt::signal::install_termination_handler().context("installing the SIGINT handler")?;
     ports::quiet_logs();
     let node = ports::open_node(&format!("rg-monitor.{}", names.instance())).context("creating the node")?;
-    let services = Services::open(&node, &names).context("opening the services")?;
+    let services = Services::open_with(&node, &names, cfg.capacity()).context("opening the services")?;
     let references = ports::subscriber(&services.reference, Services::RECORD_BUFFER)?;
     let telemetry = ports::subscriber(&services.telemetry, Services::RECORD_BUFFER)?;
     let started = Instant::now();

@@ -7,12 +7,24 @@
 //!
 //! | service | payload | publishers | subscribers | buffer per subscriber | history |
 //! |---|---|---|---|---|---|
-//! | `rg/<i>/setpoint` | [`Setpoint`] | 2 | 4 | [`Services::SETPOINT_BUFFER`] | 1 |
-//! | `rg/<i>/reference` | [`JointReference`] | **1** (one controller per instance) | 4 | [`Services::RECORD_BUFFER`] | 1 |
-//! | `rg/<i>/state` | [`JointState`] | **1** (one plant or driver) | 4 | [`Services::RECORD_BUFFER`] | 1 |
-//! | `rg/<i>/telemetry` | [`ControllerTelemetry`] | 1 | 4 | [`Services::RECORD_BUFFER`] | 0 |
-//! | `rg/<i>/setpoint_ready` | event | 2 | 2 | – | – |
-//! | `rg/<i>/reference_ready` | event | 1 | 4 | – | – |
+//! | `rg/<i>/setpoint` | [`Setpoint`] | 3 + P | 5 + P | [`Services::SETPOINT_BUFFER`] | 1 |
+//! | `rg/<i>/reference` | [`JointReference`] | **1** (one controller per instance) | 5 + P | [`Services::RECORD_BUFFER`] | 1 |
+//! | `rg/<i>/state` | [`JointState`] | **1** (one plant or driver) | 5 + P | [`Services::RECORD_BUFFER`] | 1 |
+//! | `rg/<i>/telemetry` | [`ControllerTelemetry`] | 1 | 5 + P | [`Services::RECORD_BUFFER`] | 0 |
+//! | `rg/<i>/setpoint_ready` | event | 3 + P | 5 + P listeners | – | – |
+//! | `rg/<i>/reference_ready` | event | 1 | 5 + P listeners | – | – |
+//!
+//! Every service holds at most 8 + P nodes. `P` is the number of foreign peers
+//! ([`Capacity::peers`], `[services] peers` in a system config, 4 by default): the 5 fixed
+//! subscribers are the plant or servo driver (or the controller, on `state` and `setpoint`),
+//! the harness, the monitor, the tunnel and a recorder; the 3 fixed setpoint publishers the
+//! planner, a second source and the tunnel. With `P = 4` the three record services' data segments take
+//! 9 × 4098 samples each, about 25 MB of shared memory in all (README, "Room for every peer").
+//!
+//! iceoryx2 opens an existing service only if it has at least the room asked for, so the
+//! process that creates the services (whichever starts first) must ask for the largest `P`:
+//! give every process of an instance the same `[services] peers`, and a foreign peer the same
+//! number (the Python package's `Instance(..., peers=)`).
 //!
 //! All publish-subscribe services overwrite the oldest sample when a subscriber's buffer is
 //! full (`safe_overflow`): a slow reader never blocks the controller. A reader that wants only
@@ -244,6 +256,8 @@ pub struct Services {
     pub setpoint_ready: Event,
     /// "A reference was published."
     pub reference_ready: Event,
+    /// The room they were opened with.
+    pub capacity: Capacity,
 }
 
 /// Which services [`Services::open`] works on (for messages).
@@ -253,34 +267,79 @@ enum Kind {
     Record { history: usize, max_publishers: usize },
 }
 
+/// The room every service of an instance has: the fixed roles and `peers` foreign peers (see
+/// the module docs' table).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Capacity {
+    /// Foreign peers beyond the fixed roles: each may subscribe to every service, publish
+    /// setpoints and listen to both events.
+    pub peers: usize,
+}
+
+impl Default for Capacity {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+impl Capacity {
+    /// Subscribers every service has room for besides the peers: plant or driver (or the
+    /// controller), harness, monitor, tunnel, recorder.
+    pub const FIXED_SUBSCRIBERS: usize = 5;
+    /// Setpoint publishers besides the peers: the planner, a second source and the tunnel.
+    pub const FIXED_SETPOINT_PUBLISHERS: usize = 3;
+    /// Nodes every service has room for besides the peers.
+    pub const FIXED_NODES: usize = 8;
+    /// The default: 4 foreign peers.
+    pub const DEFAULT: Capacity = Capacity { peers: 4 };
+    /// The largest `peers` a config may ask for.
+    pub const MAX_PEERS: usize = 16;
+
+    /// Subscribers per publish-subscribe service, listeners per event.
+    pub const fn subscribers(&self) -> usize {
+        Self::FIXED_SUBSCRIBERS + self.peers
+    }
+
+    /// Publishers of `setpoint`, notifiers of `setpoint_ready`.
+    pub const fn setpoint_publishers(&self) -> usize {
+        Self::FIXED_SETPOINT_PUBLISHERS + self.peers
+    }
+
+    /// Nodes per service.
+    pub const fn nodes(&self) -> usize {
+        Self::FIXED_NODES + self.peers
+    }
+}
+
 impl Services {
     /// Buffer of each subscriber of `setpoint`.
     pub const SETPOINT_BUFFER: usize = 16;
     /// Buffer of each subscriber of `reference`, `state` and `telemetry` (4 s at 1 kHz).
     pub const RECORD_BUFFER: usize = 4096;
-    /// Subscribers per publish-subscribe service.
-    pub const MAX_SUBSCRIBERS: usize = 4;
-    /// Nodes per service.
-    pub const MAX_NODES: usize = 16;
 
-    /// Open (or create) every service of `names`.
+    /// Open (or create) every service of `names` with the default [`Capacity`].
     pub fn open(node: &Node<Ipc>, names: &ServiceNames) -> Result<Self, ServiceError> {
+        Self::open_with(node, names, Capacity::DEFAULT)
+    }
+
+    /// Open (or create) every service of `names` with room for `capacity` (an existing service
+    /// must have at least that room).
+    pub fn open_with(node: &Node<Ipc>, names: &ServiceNames, capacity: Capacity) -> Result<Self, ServiceError> {
+        let record = |history| Kind::Record { history, max_publishers: 1 };
         Ok(Self {
-            setpoint: pubsub(node, names.service(crate::Topic::Setpoint), Kind::Setpoint)?,
-            reference: pubsub(
+            setpoint: pubsub(node, names.service(crate::Topic::Setpoint), Kind::Setpoint, capacity)?,
+            reference: pubsub(node, names.service(crate::Topic::Reference), record(1), capacity)?,
+            state: pubsub(node, names.service(crate::Topic::State), record(1), capacity)?,
+            telemetry: pubsub(node, names.service(crate::Topic::Telemetry), record(0), capacity)?,
+            setpoint_ready: event(
                 node,
-                names.service(crate::Topic::Reference),
-                Kind::Record { history: 1, max_publishers: 1 },
+                names.event(crate::names::EventTopic::SetpointReady),
+                capacity.setpoint_publishers(),
+                capacity,
             )?,
-            state: pubsub(node, names.service(crate::Topic::State), Kind::Record { history: 1, max_publishers: 1 })?,
-            telemetry: pubsub(
-                node,
-                names.service(crate::Topic::Telemetry),
-                Kind::Record { history: 0, max_publishers: 1 },
-            )?,
-            setpoint_ready: event(node, names.event(crate::names::EventTopic::SetpointReady), 2)?,
-            reference_ready: event(node, names.event(crate::names::EventTopic::ReferenceReady), 1)?,
+            reference_ready: event(node, names.event(crate::names::EventTopic::ReferenceReady), 1, capacity)?,
             names: names.clone(),
+            capacity,
         })
     }
 
@@ -321,10 +380,11 @@ impl Crossing {
     /// Open (or create) the carried services of `names` on `node` (a node of the tunnel's world).
     pub fn open(node: &Node<Ipc>, names: &ServiceNames) -> Result<Self, ServiceError> {
         let record = |history| Kind::Record { history, max_publishers: 2 };
+        let c = Capacity::DEFAULT;
         Ok(Self {
-            setpoint: pubsub(node, names.service(crate::Topic::Setpoint), Kind::Setpoint)?,
-            reference: pubsub(node, names.service(crate::Topic::Reference), record(1))?,
-            telemetry: pubsub(node, names.service(crate::Topic::Telemetry), record(0))?,
+            setpoint: pubsub(node, names.service(crate::Topic::Setpoint), Kind::Setpoint, c)?,
+            reference: pubsub(node, names.service(crate::Topic::Reference), record(1), c)?,
+            telemetry: pubsub(node, names.service(crate::Topic::Telemetry), record(0), c)?,
         })
     }
 }
@@ -333,17 +393,18 @@ fn pubsub<T: core::fmt::Debug + ZeroCopySend + 'static>(
     node: &Node<Ipc>,
     name: String,
     kind: Kind,
+    capacity: Capacity,
 ) -> Result<PubSub<T>, ServiceError> {
     let service_name: ServiceName = name.as_str().try_into().map_err(|_| ServiceError::Name(name.clone()))?;
     let (buffer, history, max_publishers) = match kind {
-        Kind::Setpoint => (Services::SETPOINT_BUFFER, 1, 2),
+        Kind::Setpoint => (Services::SETPOINT_BUFFER, 1, capacity.setpoint_publishers()),
         Kind::Record { history, max_publishers } => (Services::RECORD_BUFFER, history, max_publishers),
     };
     node.service_builder(&service_name)
         .publish_subscribe::<T>()
         .max_publishers(max_publishers)
-        .max_subscribers(Services::MAX_SUBSCRIBERS)
-        .max_nodes(Services::MAX_NODES)
+        .max_subscribers(capacity.subscribers())
+        .max_nodes(capacity.nodes())
         .history_size(history)
         .subscriber_max_buffer_size(buffer)
         .subscriber_max_borrowed_samples(2)
@@ -352,13 +413,13 @@ fn pubsub<T: core::fmt::Debug + ZeroCopySend + 'static>(
         .map_err(|source| ServiceError::PubSub { service: name, source })
 }
 
-fn event(node: &Node<Ipc>, name: String, max_notifiers: usize) -> Result<Event, ServiceError> {
+fn event(node: &Node<Ipc>, name: String, max_notifiers: usize, capacity: Capacity) -> Result<Event, ServiceError> {
     let service_name: ServiceName = name.as_str().try_into().map_err(|_| ServiceError::Name(name.clone()))?;
     node.service_builder(&service_name)
         .event()
         .max_notifiers(max_notifiers)
-        .max_listeners(4)
-        .max_nodes(Services::MAX_NODES)
+        .max_listeners(capacity.subscribers())
+        .max_nodes(capacity.nodes())
         .open_or_create()
         .map_err(|source| ServiceError::Event { service: name, source })
 }

@@ -42,7 +42,7 @@ fn run(cli: &Cli) -> anyhow::Result<()> {
     ports::quiet_logs();
     let _ = rg_rt::sched::set_timer_slack_ns(1);
     let node = ports::open_node(&format!("rg-plant.{}", names.instance())).context("creating the node")?;
-    let services = Services::open(&node, &names).context("opening the services")?;
+    let services = Services::open_with(&node, &names, cfg.capacity()).context("opening the services")?;
     let reference_sub = ports::subscriber(&services.reference, 4)?;
     let state_pub =
         ports::publisher(&services.state).context("another plant or servo driver seems to publish on this instance")?;

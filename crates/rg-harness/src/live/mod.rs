@@ -104,7 +104,7 @@ pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
     let _ = rg_rt::sched::set_timer_slack_ns(1);
 
     let node = ports::open_node(&format!("rg-harness.{}", names.instance())).context("creating the node")?;
-    let p = Ports::open(&node, &names, schedule.has(inject::Kind::SecondSource))?;
+    let p = Ports::open(&node, &names, cfg.capacity(), schedule.has(inject::Kind::SecondSource))?;
 
     let config_path = std::fs::canonicalize(&cfg.path).unwrap_or_else(|_| cfg.path.clone());
     let mut children = Vec::new();

@@ -22,14 +22,15 @@ pub(crate) struct Ports {
 }
 
 impl Ports {
-    /// The run's services on `node`, and the harness's ports on them (`second_source`: a
+    /// The run's services on `node` with room for `capacity`, and the harness's ports on them (`second_source`: a
     /// second setpoint publisher, for `--inject second_source`).
     pub(crate) fn open(
         node: &iceoryx2::node::Node<ports::Ipc>,
         names: &rg_ipc::ServiceNames,
+        capacity: ports::Capacity,
         second_source: bool,
     ) -> anyhow::Result<Self> {
-        let services = Services::open(node, names).context("opening the services")?;
+        let services = Services::open_with(node, names, capacity).context("opening the services")?;
         Ok(Self {
             setpoint_pub: ports::publisher(&services.setpoint)?,
             second_pub: if second_source { Some(ports::publisher(&services.setpoint)?) } else { None },

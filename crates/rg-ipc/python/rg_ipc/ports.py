@@ -4,15 +4,18 @@ planner or servo driver needs.
 
 | service | payload | publishers | subscribers | buffer | history |
 |---|---|---|---|---|---|
-| rg/<i>/setpoint | Setpoint | 2 | 4 | 16 | 1 |
-| rg/<i>/reference | JointReference | 1 (the controller) | 4 | 4096 | 1 |
-| rg/<i>/state | JointState | 1 (one plant or driver) | 4 | 4096 | 1 |
-| rg/<i>/telemetry | ControllerTelemetry | 1 | 4 | 4096 | 0 |
-| rg/<i>/setpoint_ready | event | 2 notifiers | 4 listeners | - | - |
-| rg/<i>/reference_ready | event | 1 notifier | 4 listeners | - | - |
+| rg/<i>/setpoint | Setpoint | 3 + P | 5 + P | 16 | 1 |
+| rg/<i>/reference | JointReference | 1 (the controller) | 5 + P | 4096 | 1 |
+| rg/<i>/state | JointState | 1 (one plant or driver) | 5 + P | 4096 | 1 |
+| rg/<i>/telemetry | ControllerTelemetry | 1 | 5 + P | 4096 | 0 |
+| rg/<i>/setpoint_ready | event | 3 + P notifiers | 5 + P listeners | - | - |
+| rg/<i>/reference_ready | event | 1 notifier | 5 + P listeners | - | - |
 
-Every publish-subscribe service: at most 16 nodes, 2 borrowed samples per subscriber, safe
-overflow on. Events: at most 16 nodes. See the README section "Peers in other languages".
+P is the number of foreign peers (`peers`, the system config's `[services] peers`, 4 by
+default). Every service: at most 8 + P nodes; publish-subscribe: 2 borrowed samples per
+subscriber, safe overflow on. iceoryx2 opens an existing service only if it has at least the
+room asked for, so pass the instance's `peers` (the first process creates the services). See
+crates/rg-ipc/README.md.
 """
 import ctypes
 
@@ -22,23 +25,27 @@ from .messages import ControllerTelemetry, JointReference, JointState, Setpoint
 
 SETPOINT_BUFFER = 16
 RECORD_BUFFER = 4096
-MAX_SUBSCRIBERS = 4
-MAX_NODES = 16
-MAX_LISTENERS = 4
+# rg_ipc::ports::Capacity: the fixed roles, and the default number of foreign peers.
+FIXED_SUBSCRIBERS = 5
+FIXED_SETPOINT_PUBLISHERS = 3
+FIXED_NODES = 8
+DEFAULT_PEERS = 4
 
+# topic: (payload, publishers given P, subscriber buffer, history)
 _PUBSUB = {
-    "setpoint": (Setpoint, 2, SETPOINT_BUFFER, 1),
-    "reference": (JointReference, 1, RECORD_BUFFER, 1),
-    "state": (JointState, 1, RECORD_BUFFER, 1),
-    "telemetry": (ControllerTelemetry, 1, RECORD_BUFFER, 0),
+    "setpoint": (Setpoint, lambda peers: FIXED_SETPOINT_PUBLISHERS + peers, SETPOINT_BUFFER, 1),
+    "reference": (JointReference, lambda peers: 1, RECORD_BUFFER, 1),
+    "state": (JointState, lambda peers: 1, RECORD_BUFFER, 1),
+    "telemetry": (ControllerTelemetry, lambda peers: 1, RECORD_BUFFER, 0),
 }
-_EVENTS = {"setpoint_ready": 2, "reference_ready": 1}
+# topic: notifiers given P
+_EVENTS = {"setpoint_ready": lambda peers: FIXED_SETPOINT_PUBLISHERS + peers, "reference_ready": lambda peers: 1}
 
 
 class Instance:
     """The services rg/<instance>/… opened (or created) with the contract's settings."""
 
-    def __init__(self, instance, node_name=None):
+    def __init__(self, instance, node_name=None, peers=DEFAULT_PEERS):
         iox2.set_log_level_from_env_or(iox2.LogLevel.Error)
         self.instance = instance
         builder = iox2.NodeBuilder.new()
@@ -46,13 +53,14 @@ class Instance:
             builder = builder.name(iox2.NodeName.new(node_name))
         self.node = builder.create(iox2.ServiceType.Ipc)
         self.services = {}
+        subscribers, nodes = FIXED_SUBSCRIBERS + peers, FIXED_NODES + peers
         for topic, (payload, publishers, buffer, history) in _PUBSUB.items():
             self.services[topic] = (
                 self.node.service_builder(iox2.ServiceName.new(f"rg/{instance}/{topic}"))
                 .publish_subscribe(payload)
-                .max_publishers(publishers)
-                .max_subscribers(MAX_SUBSCRIBERS)
-                .max_nodes(MAX_NODES)
+                .max_publishers(publishers(peers))
+                .max_subscribers(subscribers)
+                .max_nodes(nodes)
                 .history_size(history)
                 .subscriber_max_buffer_size(buffer)
                 .subscriber_max_borrowed_samples(2)
@@ -63,9 +71,9 @@ class Instance:
             self.services[topic] = (
                 self.node.service_builder(iox2.ServiceName.new(f"rg/{instance}/{topic}"))
                 .event()
-                .max_notifiers(notifiers)
-                .max_listeners(MAX_LISTENERS)
-                .max_nodes(MAX_NODES)
+                .max_notifiers(notifiers(peers))
+                .max_listeners(subscribers)
+                .max_nodes(nodes)
                 .open_or_create()
             )
 
