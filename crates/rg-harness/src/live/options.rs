@@ -20,7 +20,7 @@ pub struct LiveOptions {
     /// ready when its first reference arrives (no joint state crosses); references lost on the
     /// way are reported, not a failure.
     pub remote: bool,
-    /// Fault-injection schedule ([`inject`]).
+    /// Fault-injection schedule ([`crate::live::inject`]).
     pub inject: Option<String>,
     /// How the setpoints are streamed.
     pub stream: StreamOptions,

@@ -29,7 +29,7 @@ impl PathClock {
     }
 
     /// The path parameter `s ∈ [0, 1]` at `tau_s` seconds and `ds/dτ`: forth and back, each leg
-    /// on the cosine law `s = (1 − cos πφ)/2`, in the path's own time ([`PathClock::warp`]).
+    /// on the cosine law `s = (1 − cos πφ)/2`, in the path's own time (see `PathClock::warp`).
     pub fn parameter(&self, tau_s: f64) -> (f64, f64) {
         let (tau_s, rate) = self.warp(tau_s);
         let (s, ds) = self.leg_parameter(tau_s);
