@@ -203,6 +203,94 @@ fn the_python_driver_refuses_a_first_reference_away_from_its_posture() {
     assert_eq!(d["last_fault"].as_u64(), Some(rg_ipc::messages::fault::DRIVE.into()), "{d}");
 }
 
+/// The lifecycle's holds and the enable step, with the example driver (crates/rg-ipc/README.md
+/// "The driver's lifecycle", steps 1, 4 and 6):
+/// * silence: the controller stopped (SIGSTOP) for 300 ms mid-run, the driver holds where the
+///   robot stands from 20 ms after the last reference until references come again;
+/// * ending: after the controller's `SHUTDOWN` reference (SIGINT) it holds until it stops;
+/// * enable: a driver that reports `NOT_ENABLED` for its first second latches the controller's
+///   `drive` fault; the robot never moves.
+///
+/// Holding means not moving at all: the largest motion in any held tick is 0.
+#[test]
+fn the_example_driver_holds_on_silence_and_after_shutdown_and_not_enabled_latches_drive() {
+    let py = python();
+    let dir = common::temp_dir("python-holds");
+    let examples = python_dir().join("examples");
+    let sc = rg_config::Scenario::load(&common::config_dir().join("paper/fig2.toml")).expect("fig2");
+    let start: Vec<String> = sc.start_rad().iter().map(|v| format!("{v:?}")).collect();
+    let summary = |path: &Path| -> Value {
+        serde_json::from_str(&std::fs::read_to_string(path).expect("driver summary")).expect("JSON")
+    };
+    let driver = |instance: &str, out: &Path, extra: &[&str]| {
+        Kid(Command::new(&py)
+            .arg(examples.join("servo_driver.py"))
+            .args(["--instance", instance, "--duration", "5", "--start", &start.join(","), "--out"])
+            .arg(out)
+            .args(extra)
+            .env("PYTHONPATH", python_dir())
+            .spawn()
+            .expect("servo_driver.py"))
+    };
+    let planner = |instance: &str| {
+        Kid(Command::new(&py)
+            .arg(examples.join("planner.py"))
+            .args(["--instance", instance, "--duration", "4", "--rate", "100"])
+            .env("PYTHONPATH", python_dir())
+            .stdout(std::process::Stdio::null())
+            .spawn()
+            .expect("planner.py"))
+    };
+    let sleep = |s: f64| std::thread::sleep(std::time::Duration::from_secs_f64(s));
+
+    // Silence, then the ending.
+    let instance = common::unique_instance("python_holds");
+    let config = write_config(&dir, &instance, "");
+    let out = dir.join("driver_holds.json");
+    let mut d = driver(&instance, &out, &[]);
+    let ctl = controller(&dir, &config, "holds");
+    // The timeline starts at the first reference (Python's start-up takes seconds on a loaded
+    // machine).
+    let node = rg_ipc::ports::open_node("python-holds-watch").expect("node");
+    let services =
+        rg_ipc::ports::Services::open(&node, &rg_ipc::ServiceNames::new(&instance).expect("names")).expect("services");
+    let watch = rg_ipc::ports::subscriber(&services.reference, 16).expect("subscriber");
+    let waited = std::time::Instant::now();
+    while rg_ipc::ports::newest(&watch).is_none() {
+        assert!(waited.elapsed().as_secs() < 30, "no reference within 30 s");
+        sleep(0.01);
+    }
+    let _planner = planner(&instance);
+    sleep(1.5);
+    common::signal(&ctl, libc::SIGSTOP);
+    sleep(0.3);
+    common::signal(&ctl, libc::SIGCONT);
+    sleep(1.0);
+    common::signal(&ctl, libc::SIGINT);
+    assert!(d.0.wait().expect("driver").success(), "servo driver failed");
+    let s = summary(&out);
+    let held = &s["held"];
+    assert_eq!(held["moved_while_held"].as_f64(), Some(0.0), "a hold moved the robot: {s}");
+    assert!(held["silent"].as_u64().expect("ticks") >= 200, "300 ms stopped, 20 ms timeout: {s}");
+    assert!(held["after_shutdown"].as_u64().expect("ticks") >= 500, "about 1.5 s after the shutdown: {s}");
+    assert!(s["status"].as_array().expect("bits").iter().any(|b| b == "shutdown"), "{s}");
+    assert!(s["moved"].as_f64().expect("moved") > 1e-3, "it followed the planner before: {s}");
+    assert_eq!(s["last_fault"], 0, "{s}");
+
+    // A drive that is not enabled yet.
+    let instance = common::unique_instance("python_enable");
+    let config = write_config(&dir, &instance, "");
+    let out = dir.join("driver_enable.json");
+    let mut d = driver(&instance, &out, &["--enable-at", "1.0"]);
+    let _ctl = controller(&dir, &config, "enable");
+    let _planner = planner(&instance);
+    assert!(d.0.wait().expect("driver").success(), "servo driver failed");
+    let s = summary(&out);
+    assert_eq!(s["last_fault"].as_u64(), Some(rg_ipc::messages::fault::DRIVE.into()), "{s}");
+    assert_eq!(s["moved"].as_f64(), Some(0.0), "the latched fault holds the measured posture: {s}");
+    assert!(s["references"].as_u64().expect("count") > 2000, "{s}");
+}
+
 /// The deployment config (`config/deploy_panda.toml`: a `[robot]`, no scenario) driven by a
 /// Python planner through the package's goal API: the loopback plant stands in for the Panda's
 /// driver; `current_pose()` reads where the flange is, `move_to` streams a 5 cm line along x,

@@ -20,8 +20,10 @@ It follows the driver's lifecycle (crates/rg-ipc/README.md "The driver's lifecyc
 It ticks at --rate Hz on the clock, and on exit prints (and with --out writes) a JSON summary
 of every reference it received: count, seq gaps, non-finite values, the largest joint step,
 change of step and change of that change per cycle, the status bits seen, whether a first
-reference was refused and how far the robot moved. --fault-at S sets DriveStatus.DRIVE_FAULT in
-the states from S seconds on.
+reference was refused, how far the robot moved, and the ticks it held on silence and after
+`SHUTDOWN` with the most it moved in any of them (0: it held). --fault-at S sets
+DriveStatus.DRIVE_FAULT in the states from S seconds on; --enable-at S reports NOT_ENABLED until
+S seconds (drives that take time to enable).
 """
 import argparse
 import json
@@ -41,6 +43,7 @@ def main():
     ap.add_argument("--bandwidth", type=float, default=20.0, help="Hz of the first-order lag")
     ap.add_argument("--duration", type=float, default=10.0)
     ap.add_argument("--fault-at", type=float, default=None)
+    ap.add_argument("--enable-at", type=float, default=0.0, help="s: NOT_ENABLED until then")
     ap.add_argument("--max-first-offset", type=float, default=1e-6, help="rad")
     ap.add_argument("--reference-timeout-ms", type=float, default=20.0)
     ap.add_argument("--out", default=None)
@@ -53,6 +56,7 @@ def main():
     driver = rg_ipc.ServoDriver(a.instance, joints=len(q), keep=True)
     run = {"accepted": False, "refused": False, "last_seq": 0}
     refused_ever = False
+    held = {"silent": 0, "after_shutdown": 0, "moved_while_held": 0.0}
     start = time.monotonic()
     deadline = start
     while time.monotonic() - start < a.duration:
@@ -68,9 +72,15 @@ def main():
             run["refused" if far else "accepted"] = True
             refused_ever |= far
         ended = ref is not None and ref.status & rg_ipc.Status.SHUTDOWN
+        before = list(q)
         if fresh and run["accepted"] and not ended:
             q = [qi + alpha * (r - qi) for qi, r in zip(q, ref.q_ref[: len(q)])]
+        elif run["accepted"]:
+            held["after_shutdown" if ended else "silent"] += 1
+            held["moved_while_held"] = max(held["moved_while_held"], max(abs(a - b) for a, b in zip(q, before)))
         status = rg_ipc.DriveStatus.REFERENCE_REFUSED if run["refused"] else 0
+        if time.monotonic() - start < a.enable_at:
+            status |= rg_ipc.DriveStatus.NOT_ENABLED
         if a.fault_at is not None and time.monotonic() - start >= a.fault_at:
             status |= rg_ipc.DriveStatus.DRIVE_FAULT
         driver.step(q, status=status)
@@ -83,6 +93,7 @@ def main():
     summary = summarise(driver.received)
     summary["refused"] = refused_ever
     summary["moved"] = max(abs(qi - si) for qi, si in zip(q, start_q))
+    summary["held"] = held
     text = json.dumps(summary)
     print(text)
     if a.out:
