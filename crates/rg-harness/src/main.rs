@@ -28,6 +28,12 @@ enum MethodArg {
 enum Command {
     /// The main job: start rg-controller and rg-plant, stream the configured scenario as
     /// setpoints over iceoryx2, measure, stop them, and report.
+    ///
+    /// Exit codes: 0 a clean run; 1 the run could not be made; 2 a bad config; and for a run
+    /// that was not clean, the most serious of: 3 an unsafe reference (non-finite, over a
+    /// velocity, acceleration or jerk bound, outside a joint limit, or a guard trip), 4 an
+    /// allocation in a steady-state cycle, 5 a reference that never arrived, 6 no telemetry or
+    /// no joint state, 7 rg-controller or rg-plant exited non-zero.
     Run {
         /// System configuration.
         #[arg(long, default_value = "config/default.toml")]
@@ -205,7 +211,11 @@ fn main() {
     let cli = Cli::parse();
     if let Err(e) = dispatch(cli) {
         eprintln!("rg-harness: {e:#}");
-        std::process::exit(rg_harness::ConfigError::exit_code(&e));
+        let code = match e.downcast_ref::<rg_harness::live::NotClean>() {
+            Some(verdict) => verdict.exit_code(),
+            None => rg_harness::ConfigError::exit_code(&e),
+        };
+        std::process::exit(code);
     }
 }
 
@@ -299,7 +309,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             }
             let problems = report.problems(remote);
             if !problems.is_empty() {
-                anyhow::bail!("{}", problems.join("; "));
+                return Err(rg_harness::live::NotClean(problems).into());
             }
             Ok(())
         }

@@ -51,7 +51,7 @@ pub use message_log::MessageLog;
 pub use options::{LiveOptions, StreamOptions};
 use own_ports::Ports;
 pub use path_clock::{sample_index, PathClock};
-pub use report::{first_answers, histograms, samples, table, Histograms, LiveReport};
+pub use report::{first_answers, histograms, samples, table, Histograms, LiveReport, NotClean, Problem, Verdict};
 
 /// Run the configured scenario live and write the report into `opts.out`.
 pub fn run(opts: &LiveOptions) -> anyhow::Result<LiveReport> {

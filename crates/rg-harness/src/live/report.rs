@@ -329,6 +329,64 @@ pub fn histograms(cfg: &SystemConfig, rec: &MessageLog) -> Histograms {
     h
 }
 
+/// What kind of problem makes a run not clean, each with its exit code of `rg-harness run`.
+/// A run with several problems exits with the lowest code among them (the most serious).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    /// A reference a driver must reject: non-finite, over a velocity, acceleration or jerk
+    /// bound, outside a joint limit, or a guard trip (exit 3).
+    Unsafe,
+    /// An allocation in a steady-state cycle (exit 4).
+    Allocation,
+    /// A reference never arrived (exit 5).
+    Missing,
+    /// No telemetry or no joint state arrived, so the other checks cannot be judged (exit 6).
+    NoData,
+    /// rg-controller or rg-plant exited non-zero (exit 7).
+    ChildFailed,
+}
+
+impl Verdict {
+    /// Every kind, in order of its code.
+    pub const ALL: [Verdict; 5] =
+        [Verdict::Unsafe, Verdict::Allocation, Verdict::Missing, Verdict::NoData, Verdict::ChildFailed];
+
+    /// The exit code of `rg-harness run` for this kind (0 is a clean run, 1 a run that could not
+    /// be made, 2 a bad config).
+    pub const fn exit_code(self) -> i32 {
+        match self {
+            Verdict::Unsafe => 3,
+            Verdict::Allocation => 4,
+            Verdict::Missing => 5,
+            Verdict::NoData => 6,
+            Verdict::ChildFailed => 7,
+        }
+    }
+}
+
+/// One reason a run is not clean.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Problem {
+    /// Its kind (and exit code).
+    pub kind: Verdict,
+    /// What happened, one line.
+    pub message: String,
+}
+
+/// The error `rg-harness run` ends with when the run was not clean: every problem, and the
+/// exit code of the most serious ([`Verdict`]).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{}", .0.iter().map(|p| p.message.as_str()).collect::<Vec<_>>().join("; "))]
+pub struct NotClean(pub Vec<Problem>);
+
+impl NotClean {
+    /// The lowest exit code among the problems (1 if there are none, which `run` never makes).
+    pub fn exit_code(&self) -> i32 {
+        self.0.iter().map(|p| p.kind.exit_code()).min().unwrap_or(1)
+    }
+}
+
 impl LiveReport {
     /// The run's verdict: why it is not a clean run, one line each (none: it is). A clean run
     /// has both children exit 0, only finite references within their velocity, acceleration
@@ -336,13 +394,14 @@ impl LiveReport {
     /// through a tunnel losses are reported, not a failure), no allocation in a steady-state
     /// cycle, and the controller's telemetry and the plant's states received (`remote`: a
     /// tunnel carries neither).
-    pub fn problems(&self, remote: bool) -> Vec<String> {
+    pub fn problems(&self, remote: bool) -> Vec<Problem> {
         let mut problems = Vec::new();
+        let mut add = |kind, message: String| problems.push(Problem { kind, message });
         if let Some(code) = self.controller_exit.filter(|c| *c != 0) {
-            problems.push(format!("rg-controller exited with {code}"));
+            add(Verdict::ChildFailed, format!("rg-controller exited with {code}"));
         }
         if let Some(code) = self.plant_exit.filter(|c| *c != 0) {
-            problems.push(format!("rg-plant exited with {code}"));
+            add(Verdict::ChildFailed, format!("rg-plant exited with {code}"));
         }
         let s = &self.safety;
         if s.non_finite_references > 0
@@ -351,27 +410,30 @@ impl LiveReport {
             || s.jerk_violations > 0
             || self.guard_trips > 0
         {
-            problems.push(format!(
-                "unsafe references: {} non-finite, {} steps over the velocity bound, {} over the acceleration bound, {} over the jerk bound, {} guard trips",
-                s.non_finite_references, s.step_violations, s.acceleration_violations, s.jerk_violations, self.guard_trips
-            ));
+            add(
+                Verdict::Unsafe,
+                format!(
+                    "unsafe references: {} non-finite, {} steps over the velocity bound, {} over the acceleration bound, {} over the jerk bound, {} guard trips",
+                    s.non_finite_references, s.step_violations, s.acceleration_violations, s.jerk_violations, self.guard_trips
+                ),
+            );
         }
         if self.joint_limit_violations > 0 {
-            problems.push(format!("{} references outside the joint limits", self.joint_limit_violations));
+            add(Verdict::Unsafe, format!("{} references outside the joint limits", self.joint_limit_violations));
         }
         if self.references_missing > 0 && !remote {
-            problems.push(format!("{} references never arrived", self.references_missing));
+            add(Verdict::Missing, format!("{} references never arrived", self.references_missing));
         }
         if self.allocations_in_cycle > 0 {
-            problems.push(format!("{} allocations in steady-state cycles", self.allocations_in_cycle));
+            add(Verdict::Allocation, format!("{} allocations in steady-state cycles", self.allocations_in_cycle));
         }
         // No data is not a clean run: the allocation, guard and overrun counts come from the
         // controller's telemetry, and the tracking from the plant's states.
         if !remote && self.telemetry_received == 0 {
-            problems.push("no telemetry arrived: allocations, guard trips and overruns are unknown".into());
+            add(Verdict::NoData, "no telemetry arrived: allocations, guard trips and overruns are unknown".into());
         }
         if !remote && self.states_received == 0 {
-            problems.push("no joint state arrived from the plant or servo driver".into());
+            add(Verdict::NoData, "no joint state arrived from the plant or servo driver".into());
         }
         problems
     }
@@ -896,19 +958,29 @@ mod tests {
         let mut rec = stream(&cfg, 10, |_| joint1(0.0));
         rec.references.retain(|(r, _)| r.seq != 4);
         let r = report(&rec);
+        let messages = |p: Vec<Problem>| p.into_iter().map(|p| p.message).collect::<Vec<_>>();
         assert_eq!(
-            r.problems(false),
+            messages(r.problems(false)),
             [
                 "1 references never arrived",
                 "no telemetry arrived: allocations, guard trips and overruns are unknown",
                 "no joint state arrived from the plant or servo driver",
             ]
         );
+        assert_eq!(NotClean(r.problems(false)).exit_code(), 5, "missing before no data");
         assert!(r.problems(true).is_empty());
         let jump = report(&stream(&cfg, 100, |k| joint1(if k >= 50 { -2e-3 } else { 0.0 })));
-        assert!(jump.problems(true)[0].starts_with("unsafe references: 0 non-finite, 1 steps over the velocity bound"));
+        let unsafe_ = jump.problems(true);
+        assert!(unsafe_[0].message.starts_with("unsafe references: 0 non-finite, 1 steps over the velocity bound"));
+        assert_eq!(NotClean(unsafe_).exit_code(), 3);
         let failed = LiveReport { controller_exit: Some(3), ..report(&stream(&cfg, 10, |_| joint1(0.0))) };
-        assert_eq!(failed.problems(true), ["rg-controller exited with 3"]);
+        assert_eq!(messages(failed.problems(true)), ["rg-controller exited with 3"]);
+        assert_eq!(NotClean(failed.problems(true)).exit_code(), 7);
+        let allocated = LiveReport { allocations_in_cycle: 2, ..failed };
+        assert_eq!(NotClean(allocated.problems(true)).exit_code(), 4, "an allocation before a child's exit");
+        // The codes are distinct and in the documented order.
+        let codes: Vec<i32> = Verdict::ALL.iter().map(|v| v.exit_code()).collect();
+        assert_eq!(codes, [3, 4, 5, 6, 7]);
     }
 
     #[test]
