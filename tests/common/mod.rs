@@ -107,21 +107,28 @@ pub fn f(v: &Value, key: &str) -> f64 {
 }
 
 /// What every clean live run shows: both children exit 0, no reference missing, no
-/// steady-state allocation, no joint-limit violation, no guard trip, the plant published.
+/// steady-state allocation, no joint-limit violation, no guard trip, the plant published; and
+/// that the figures judged were there to judge: every cycle's telemetry arrived, the controller
+/// cycled through at least half the streaming time (the rest would be skipped periods: a
+/// measured run skips 1–2 %), setpoints were answered.
 pub fn check_clean_run(report: &Value) {
     assert_eq!(u(report, "/controller_exit"), 0);
     assert_eq!(u(report, "/plant_exit"), 0);
     assert_eq!(u(report, "/references_missing"), 0, "every cycle's reference reached the harness");
     let cycles = u(report, "/cycles");
-    assert!(cycles > 100, "{cycles} cycles");
+    let nominal = f(report, "/duration_s") * f(report, "/rate_hz");
+    assert!(cycles as f64 >= 0.5 * nominal, "{cycles} cycles in {nominal:.0} periods of streaming");
     assert_eq!(u(report, "/references_received"), cycles + 1, "every cycle plus the SHUTDOWN reference");
+    assert_eq!(u(report, "/telemetry_received"), cycles + 1, "every cycle's telemetry, and the SHUTDOWN one's");
+    // Setpoints superseded within a cycle (after an overrun) and refused ones go unanswered:
+    // 1.6 % of them in a quiet run, 10 % under load; so only this.
+    assert!(u(report, "/setpoints_answered") > 0);
     assert_eq!(u(report, "/allocations_in_cycle"), 0, "steady-state cycles allocated");
     assert_eq!(u(report, "/joint_limit_violations"), 0);
     assert_eq!(u(report, "/guard_trips"), 0);
     assert_eq!(u(report, "/safety/step_violations"), 0, "a joint faster than its bound");
     assert_eq!(u(report, "/safety/acceleration_violations"), 0, "a joint accelerating more than its bound");
     assert_eq!(u(report, "/safety/jerk_violations"), 0, "a joint's jerk over its bound");
-    assert!(u(report, "/setpoints_answered") > 0);
     assert!(u(report, "/states_received") > 0, "the plant published");
     assert_eq!(u(report, "/status_counts/shutdown"), 1);
     for key in ["setpoint_to_reference", "compute", "reference_to_plant"] {
