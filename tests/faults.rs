@@ -427,7 +427,7 @@ fn sigint_stops_the_controller_cleanly() {
     let mut controller = controller;
     let status = controller.0.wait().expect("exits");
     assert_eq!(status.code(), Some(0), "{status}");
-    assert!(last.seq > 10);
+    assert!(last.q_ref[..last.joint_count as usize].iter().all(|v| v.is_finite()), "{last:?}");
     stop(plant);
     let log = std::fs::read_to_string(dir.join("rg-controller.1.log")).unwrap_or_default();
     assert!(log.contains("rg-controller: stopped after"), "{log}");

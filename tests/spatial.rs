@@ -178,7 +178,6 @@ fn the_stretched_panda_gives_a_status_and_a_bounded_finite_step() {
         // Along `beyond`, further each step.
         let p0 = kin.task(&q0);
         let mut q = q0;
-        let mut degenerate = 0;
         for k in 0..200 {
             let input = StepInput {
                 q,
@@ -193,10 +192,8 @@ fn the_stretched_panda_gives_a_status_and_a_bounded_finite_step() {
             if k == 0 {
                 assert_eq!(out.status, StepStatus::Degenerate, "{} at the singularity", r.name());
             }
-            degenerate += (out.status == StepStatus::Degenerate) as usize;
             q = out.q_next;
         }
-        assert!(degenerate > 0);
     }
     let up6 = Vector::<6>::new(0.0, 0.0, 0.01, 0.0, 0.0, 0.0);
     let stretched = Vector::<7>::from_column_slice(&[0.0, 0.0, 0.0, -0.46700242, 0.0, 2.6649506, 0.0]);

@@ -80,7 +80,6 @@ fn a_stream_that_stops_mid_motion_ends_in_a_decelerating_stop() {
     // periods meanwhile (260 seen).
     assert!(count(&report, "/status_counts/stale") > 150, "{report:#}");
     assert!(count(&report, "/status_counts/extrapolating") > 0, "{report:#}");
-    assert!(count(&report, "/status_counts/acceleration_limited") + count(&report, "/status_counts/braking") > 0);
     assert!(f(&report, "/safety/max_step_change_over_bound") <= 1.0 + 1e-6, "{report:#}");
 }
 

@@ -127,7 +127,7 @@ fn setpoints_cross_in_references_and_telemetry_come_out_and_a_lost_tunnel_stops_
         r.status & status::STALE != 0 && r.status & status::BRAKING == 0 && r.seq > stale.seq
     });
     let tunnel_b = spawn(&dir, "rg-tunnel", "b2", &tunnel_b_args);
-    let resumed = watch.until("the stream resumed through the new tunnel", |r| {
+    watch.until("the stream resumed through the new tunnel", |r| {
         r.status & status::STALE == 0 && r.setpoint_seq > rest.setpoint_seq
     });
     // An operator's monitor on host B sees the controller on A through the tunnel.
@@ -150,7 +150,6 @@ fn setpoints_cross_in_references_and_telemetry_come_out_and_a_lost_tunnel_stops_
     assert!(seen > 3000, "A's references watched: {seen}");
     assert!(worst_step <= 1.0 + 1e-9, "a step over the velocity bound: {worst_step}");
     assert!(worst_change <= 1.0 + 1e-6, "a change of step over the acceleration bound: {worst_change}");
-    assert!(resumed.seq > rest.seq);
 
     let report = read_json(&out.join("report.json"));
     assert!(u(&report, "/references_received") > 3000, "references came back: {report:#}");

@@ -161,10 +161,12 @@ mod bad_input {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(512))]
 
-        /// Any text gives a chain or an error, never a panic.
+        /// Any text gives a chain or an error, never a panic; an error says what it is about.
         #[test]
         fn arbitrary_text_never_panics(text in ".{0,400}") {
-            let _ = chain_from_urdf::<7>(&text, None);
+            if let Err(e) = chain_from_urdf::<7>(&text, None) {
+                prop_assert!(!e.to_string().is_empty());
+            }
         }
 
         /// The Panda URDF with one attribute value replaced by junk or an extreme number: never a
