@@ -539,4 +539,40 @@ fn the_black_box_records_a_fault_a_request_and_the_stop_and_each_replays_bit_for
         assert!(u(&summary, "/cycles") > 100, "{summary:#}");
         assert!(out.join("replay.png").exists());
     }
+
+    // And what a replay refuses, each with its exit code and message.
+    let replay = |file: &std::path::Path, extra: &[&std::ffi::OsStr]| {
+        let run = Command::new(common::bin_dir().join("rg-harness"))
+            .arg("replay")
+            .arg(file)
+            .arg("--out")
+            .arg(dir.join("replay-refused"))
+            .args(extra)
+            .output()
+            .expect("rg-harness replay");
+        (run.status.code(), String::from_utf8_lossy(&run.stderr).into_owned())
+    };
+    // A recording cut in half: an error, no abort.
+    let bytes = std::fs::read(&on_stop).expect("recording");
+    let cut = dir.join("cut.rgbb");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).expect("cut");
+    let (code, err) = replay(&cut, &[]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains(&format!("reading {}", cut.display())), "{err}");
+    assert!(err.contains("truncated: the file ends before the records its header counts"), "{err}");
+    // Another configuration than the recording's: with --config it replays, and a lower
+    // velocity cap changes the references of the motion before the fault (exit 3).
+    let text = std::fs::read_to_string(&config).expect("config");
+    let slower = dir.join("slower.toml");
+    std::fs::write(&slower, text.replace("max_joint_velocity = 3.0", "max_joint_velocity = 0.01")).expect("config");
+    assert_ne!(std::fs::read_to_string(&slower).expect("config"), text, "the cap was replaced");
+    let (code, err) = replay(&on_fault, &["--config".as_ref(), slower.as_os_str()]);
+    assert_eq!(code, Some(3), "{err}");
+    assert!(err.contains("is not the recorded configuration's text"), "{err}");
+    assert!(err.contains("references differ from the recording"), "{err}");
+    // The recording's own configuration file changed since: refused without --config.
+    std::fs::write(&config, format!("{text}\n# edited after the run\n")).expect("config");
+    let (code, err) = replay(&on_stop, &[]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(err.contains("changed since the recording was made"), "{err}");
 }

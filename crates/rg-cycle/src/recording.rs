@@ -452,7 +452,12 @@ fn read_pods<T: Pod, R: Read>(input: &mut R, count: u64) -> Result<Vec<T>, Recor
     let count = usize::try_from(count).map_err(|_| RecordingError::Format("count"))?;
     let mut out = Vec::with_capacity(count.min(1 << 10));
     for _ in 0..count {
-        out.push(read_pod(input)?);
+        out.push(read_pod(input).map_err(|e| match e {
+            RecordingError::Io(e) if e.kind() == io::ErrorKind::UnexpectedEof => {
+                RecordingError::Format("truncated: the file ends before the records its header counts")
+            }
+            other => other,
+        })?);
     }
     Ok(out)
 }

@@ -195,6 +195,10 @@ enum Command {
     /// Re-run the controller's cycle on a black-box recording (`rg-controller` writes them on a
     /// fault, on SIGUSR1 and when it stops): every recorded reference must come out bit for
     /// bit; plot the window (joints and limits, task error, status bits).
+    ///
+    /// Exit codes: 0 every reference reproduced; 1 the replay could not be made (an unreadable,
+    /// truncated or corrupt recording; its configuration changed since, without --config); 2 a
+    /// bad config; 3 references differ from the recording.
     Replay {
         /// The recording (`.rgbb`).
         file: PathBuf,
@@ -211,9 +215,12 @@ fn main() {
     let cli = Cli::parse();
     if let Err(e) = dispatch(cli) {
         eprintln!("rg-harness: {e:#}");
-        let code = match e.downcast_ref::<rg_harness::live::NotClean>() {
-            Some(verdict) => verdict.exit_code(),
-            None => rg_harness::ConfigError::exit_code(&e),
+        let code = if let Some(verdict) = e.downcast_ref::<rg_harness::live::NotClean>() {
+            verdict.exit_code()
+        } else if e.downcast_ref::<rg_harness::replay::Mismatch>().is_some() {
+            rg_harness::replay::Mismatch::EXIT_CODE
+        } else {
+            rg_harness::ConfigError::exit_code(&e)
         };
         std::process::exit(code);
     }
@@ -377,13 +384,8 @@ fn replay_cmd(opts: rg_harness::replay::ReplayOptions) -> anyhow::Result<()> {
         s.cycles, s.seq.0, s.seq.1, s.span_s, s.setpoints, s.reason, s.fault, s.config
     );
     println!("wrote {}", opts.out.display());
-    if !s.mismatched_seqs.is_empty() {
-        anyhow::bail!(
-            "{} of {} references differ from the recording (first: seq {})",
-            s.mismatched_seqs.len(),
-            s.cycles,
-            s.mismatched_seqs[0]
-        );
+    if let Some(&first) = s.mismatched_seqs.first() {
+        return Err(rg_harness::replay::Mismatch { differ: s.mismatched_seqs.len(), cycles: s.cycles, first }.into());
     }
     println!("every reference reproduced bit for bit");
     Ok(())

@@ -37,6 +37,23 @@ pub struct ReplayOptions {
     pub out: PathBuf,
 }
 
+/// The error `rg-harness replay` ends with when references differ from the recording (exit 3).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{differ} of {cycles} references differ from the recording (first: seq {first})")]
+pub struct Mismatch {
+    /// References that differ.
+    pub differ: usize,
+    /// Cycles replayed.
+    pub cycles: usize,
+    /// The first differing reference's `seq`.
+    pub first: u64,
+}
+
+impl Mismatch {
+    /// The exit code of `rg-harness replay` for a mismatch.
+    pub const EXIT_CODE: i32 = 3;
+}
+
 /// What the replay found (also written as `replay.json`).
 #[derive(Debug, Clone, Serialize)]
 pub struct ReplaySummary {
