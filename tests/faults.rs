@@ -3,7 +3,8 @@
 //! every reference finite, inside the joint limits, no joint moving more than
 //! `max_joint_velocity / rate_hz` between consecutive references (across restarts too), no
 //! guard trip, no reference lost, and the controller still cycling. Times in these tests are
-//! schedules, never assertions: the VM stalls.
+//! schedules, never assertions: the VM stalls. (The handover test compares the controller's
+//! own stamps with the setpoint timeout, which is what it is about.)
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -575,4 +576,87 @@ fn the_black_box_records_a_fault_a_request_and_the_stop_and_each_replays_bit_for
     let (code, err) = replay(&on_stop, &[]);
     assert_eq!(code, Some(1), "{err}");
     assert!(err.contains("changed since the recording was made"), "{err}");
+}
+
+/// The handover between two live sources, through the real controller and plant: while source
+/// A commands, B's setpoints (another target) are refused and every reference answers A; A's
+/// `FLAG_RELEASE` hands over to B at once (within a few cycles, where the timeout is 100);
+/// B falling silent hands back to A only after the setpoint timeout (100 ms) on the
+/// controller's clock. Every reference stays within the velocity bound of the one before.
+#[test]
+fn a_release_hands_over_at_once_and_silence_after_the_timeout() {
+    use rg_ipc::ports::{self, Services};
+    use rg_ipc::Setpoint;
+    let (_dir, instance, _config, _controller, _plant) = system_with("handover", REALISTIC);
+    let names = rg_ipc::ServiceNames::new(&instance).expect("name");
+    let node = ports::open_node(&format!("faults-handover-{}", std::process::id())).expect("node");
+    let services = Services::open(&node, &names).expect("services");
+    let (a, b) = (ports::publisher(&services.setpoint).expect("A"), ports::publisher(&services.setpoint).expect("B"));
+    let refs = ports::subscriber(&services.reference, Services::RECORD_BUFFER).expect("sub");
+    let sc = rg_config::Scenario::load(&common::config_dir().join("paper/fig2.toml")).expect("fig2");
+    let p0 = sc.evaluator().expect("model").task_at(&sc.start_rad());
+    let (target_a, target_b) = (p0.clone(), vec![p0[0] + 0.02, p0[1]]);
+    // B's setpoints are numbered from 1 000 000: a reference's `setpoint_seq` says whose it is.
+    const B: u64 = 1_000_000;
+    let (mut seq_a, mut seq_b) = (0u64, B);
+    let mut seen: Vec<rg_ipc::JointReference> = Vec::new();
+    let mut phase = 0;
+    let (mut released_at, mut b_last_stamp, mut b_took, mut a_took) = (None, 0u64, None, None);
+    let mut release_stamp = 0u64;
+    let start = Instant::now();
+    while a_took.is_none() {
+        assert!(start.elapsed() < Duration::from_secs(30), "phase {phase} never ended");
+        let now = rg_rt::clock::monotonic_ns();
+        let a_sends = phase == 0 || phase == 2;
+        if a_sends {
+            seq_a += 1;
+            let mut sp = Setpoint::new(seq_a, now, &target_a);
+            if phase == 0 && seq_a == 600 {
+                sp.flags |= Setpoint::FLAG_RELEASE;
+                released_at = Some(seq_a);
+                release_stamp = now;
+                phase = 1;
+            }
+            ports::send(&a, sp).expect("A");
+        }
+        if phase <= 1 {
+            seq_b += 1;
+            ports::send(&b, Setpoint::new(seq_b, now, &target_b)).expect("B");
+            b_last_stamp = now;
+        }
+        while let Ok(Some(r)) = refs.receive() {
+            seen.push(*r);
+        }
+        if phase == 1 && b_took.is_none() {
+            b_took = seen.iter().find(|r| r.setpoint_seq > B).map(|r| r.seq);
+            // B commands for 300 setpoints, then falls silent; A streams again at once.
+            if b_took.is_some() {
+                phase = 2;
+            }
+        }
+        if phase == 2 {
+            a_took =
+                seen.iter().rev().take_while(|r| r.setpoint_seq <= B).last().filter(|r| r.setpoint_seq > 600).copied();
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let a_took = a_took.expect("A took over again");
+    // While A commanded, no reference answered B.
+    let before_release: Vec<_> =
+        seen.iter().filter(|r| r.setpoint_seq != 0 && r.setpoint_seq <= released_at.expect("released")).collect();
+    assert!(before_release.len() > 300, "A was followed: {} references", before_release.len());
+    assert!(seen.iter().take_while(|r| r.setpoint_seq <= 600).all(|r| r.setpoint_seq <= B));
+    // The release handed over before A's silence could have: within the 100 ms timeout of
+    // the release, on the controller's clock.
+    let b_took = seen.iter().find(|r| r.seq == b_took.expect("B took over")).copied().expect("B's first");
+    let after_release = b_took.publish_ns.saturating_sub(release_stamp);
+    assert!(after_release < 100_000_000, "B took over {after_release} ns after A's release");
+    // Silence handed back only after the 100 ms timeout, on the controller's clock.
+    let after_silence = a_took.publish_ns.saturating_sub(b_last_stamp);
+    assert!(after_silence >= 100_000_000, "A took over {after_silence} ns after B's last setpoint");
+    // Every step within the 3 rad/s bound at 1 kHz, across both handovers.
+    for w in seen.windows(2).filter(|w| w[1].seq == w[0].seq + 1) {
+        let step = (0..4).map(|i| (w[1].q_ref[i] - w[0].q_ref[i]).abs()).fold(0.0, f64::max);
+        assert!(step <= 3e-3 * (1.0 + 1e-9), "a step of {step} at seq {}", w[1].seq);
+    }
 }
