@@ -1,6 +1,7 @@
 //! Property tests of the safety layer (the CI-sized versions of the `crates/rg-fuzz/` targets):
 //! the setpoint check, the controller fed arbitrary setpoints, states and overruns (the planar
-//! arm and the Panda's pose task), and the configuration parser fed arbitrary text.
+//! arm and the Panda's pose task), liveness (a valid stream to a reachable goal is followed
+//! there), and the configuration parser fed arbitrary text.
 use std::path::Path;
 
 use proptest::prelude::*;
@@ -235,6 +236,101 @@ where
     }
     prop_assert_eq!(ctl.guard_trips(), 0);
     Ok(())
+}
+
+/// Stream a line from the start's task point `p0` to `p0 + offset` (over `line_ms`, then the
+/// end held) at `rate_hz` setpoints a second, to a controller of `model` (open loop, 1 kHz) for
+/// `total_ms`: the largest distance (task units) of the last reference's task point from the
+/// goal, and the largest over every joint of how far the last reference moved from the start.
+fn follow<K, O, const N: usize, const M: usize, const R: usize>(
+    sc: &Scenario,
+    model: Model<K, O, N, M>,
+    method: Method,
+    stream: Stream,
+    offset: [f64; 3],
+    (rate_hz, line_ms, total_ms): (f64, u64, u64),
+) -> (f64, f64)
+where
+    K: Kinematics<N, M> + Clone,
+    O: Objective<N, K::Data>,
+{
+    let c = ControllerConfig {
+        interpolation_delay_ms: stream.delay_ms,
+        max_extrapolation_ms: stream.extrapolation_ms,
+        ..ControllerConfig::default()
+    };
+    let start = model.start;
+    let p0 = model.p0();
+    let mut goal = p0;
+    for i in 0..M.min(3) {
+        goal[i] += offset[i];
+    }
+    let kinematics = model.kinematics.clone();
+    let mut ctl = Controller::<K, O, N, M, R>::new(model, method, c.settings(sc.alpha), None);
+    let mut r = JointReference::default();
+    let period_ns = (1e9 / rate_hz) as u64;
+    let (mut seq, mut next_ns) = (0u64, 0u64);
+    for k in 1..=total_ms {
+        let now = k * 1_000_000;
+        if now >= next_ns {
+            let s = (now as f64 / (line_ms as f64 * 1e6)).min(1.0);
+            let target = p0 + (goal - p0) * s;
+            seq += 1;
+            ctl.offer(&Setpoint::new(seq, now, target.as_slice()), 1, rg_ipc::time::Instant::from_ns(now));
+            next_ns = now + period_ns;
+        }
+        ctl.cycle(rg_ipc::time::Instant::from_ns(now), 0, None, None, &mut r);
+    }
+    let q = rg_core::Vector::<N>::from_fn(|i, _| r.q_ref[i]);
+    let error = kinematics.task_delta(&kinematics.task(&q), &goal).amax();
+    let moved = (q - start).amax();
+    (error, moved)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    /// Liveness beside safety: a valid stream to a reachable goal is followed there (a
+    /// controller that never moves, or a limiter that holds a safe step back, passes the safety
+    /// properties but not this one). RG or PG, any interpolation and extrapolation, 50 Hz to
+    /// 1 kHz setpoints: the planar arm's hand 0.05 to 0.2 (arm units) in any direction. Not PS:
+    /// fig2 starts with θ4 at its limit, and the plain pseudo-inverse, blind to the limits, is
+    /// held there short of some goals (0.0097 short of one 0.05 away, found by this test).
+    #[test]
+    fn a_valid_stream_to_a_reachable_goal_is_followed(
+        angle in 0.0f64..std::f64::consts::TAU,
+        distance in 0.05f64..0.2,
+        method in prop_oneof![Just(Method::Rg), Just(Method::Pg)],
+        stream in any_stream(),
+        rate_hz in prop_oneof![Just(1000.0), 50.0f64..1000.0],
+    ) {
+        let sc = Scenario::load(&common::config_dir().join("paper/fig2.toml")).expect("fig2");
+        let offset = [distance * angle.cos(), distance * angle.sin(), 0.0];
+        let model = sc.planar_model::<4>().expect("4 joints");
+        let (error, moved) = follow::<_, _, 4, 2, 2>(&sc, model, method, stream, offset, (rate_hz, 500, 2000));
+        prop_assert!(moved > 1e-3, "the arm did not move: {moved}");
+        // A residual stays in some cases: 1.0e-4 the largest seen (RG, a goal 0.05 away at
+        // 2.49 rad, 277 Hz setpoints; fig2 starts with θ4 at its limit). Its cause is not run
+        // down yet; the bound is 1/50 of the smallest goal's distance.
+        prop_assert!(error < 1e-3, "{error} from the goal after 1.5 s of holding it");
+    }
+
+    /// The same for the Panda's pose task: the flange 2 to 8 cm away, the orientation held.
+    #[test]
+    fn a_valid_pose_stream_to_a_reachable_goal_is_followed(
+        direction in proptest::array::uniform3(-1.0f64..1.0),
+        distance in 0.02f64..0.08,
+        method in prop_oneof![Just(Method::Rg), Just(Method::Pg)],
+        stream in any_stream(),
+    ) {
+        let norm = direction.iter().map(|d| d * d).sum::<f64>().sqrt().max(1e-3);
+        let offset = direction.map(|d| d / norm * distance);
+        let sc = Scenario::load(&common::config_dir().join("robots/panda_circle.toml")).expect("panda");
+        let model = sc.pose_model().expect("pose");
+        let (error, moved) = follow::<_, _, 7, 6, 1>(&sc, model, method, stream, offset, (1000.0, 500, 2000));
+        prop_assert!(moved > 1e-3, "the arm did not move: {moved}");
+        prop_assert!(error < 1e-4, "{error} from the goal after 1.5 s of holding it");
+    }
 }
 
 proptest! {
