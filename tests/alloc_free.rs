@@ -187,6 +187,13 @@ where
     let mut reset = Event::new(300, 3);
     let mut replayed = Event::new(500, 3);
     let mut second = Event::new(520, 3);
+    // The two silences: the stream's from 100 ms (once the far jump is out) until STALE was
+    // seen and 60 ms passed; the plant's from 200 ms until, in closed loop, PLANT_LOST was seen
+    // and 60 ms passed (open loop and triggered do not watch the plant: 60 ms). Counted by
+    // what the loop answered, a descheduled thread cannot miss them.
+    let mut stream_pause = Silence::new(100, 60, Some(rg_ipc::messages::status::STALE));
+    let plant_lost = (mode == rg_config::Mode::ClosedLoop).then_some(rg_ipc::messages::status::PLANT_LOST);
+    let mut plant_pause = Silence::new(200, 60, plant_lost);
     // Where an allocation happened, should one happen: the first few (cycle, ms, phase, count).
     let mut blame = Blame::default();
     loop {
@@ -199,7 +206,7 @@ where
         }
         let counting = counted.is_some();
         // The pause begins once the farther jump has gone out, however late that was.
-        if k > 0 && !(counting && (100..160).contains(&t) && far_jump.done()) {
+        if k > 0 && !(counting && stream_pause.on(t, far_jump.done())) {
             let target = &path[rg_harness::live::sample_index(k, sc.samples)];
             let mut sp = Setpoint::new(k, rg_rt::clock::monotonic_ns(), target.as_slice());
             if k % 2 == 0 {
@@ -222,7 +229,8 @@ where
                     sp.target[i] = reach.centre[i] + (sp.target[i] - reach.centre[i]) * 0.4;
                 }
             }
-            if reset.now(counting, t) {
+            // The reset only once the plant is back (its cause gone), however late that was.
+            if plant_pause.over && reset.now(counting, t) {
                 sp.flags |= Setpoint::FLAG_RESET;
             }
             if replayed.now(counting, t) {
@@ -240,7 +248,7 @@ where
             requests.remove(0);
             runner.request_record(); // as SIGUSR1 does (the signal's flag is the process's)
         }
-        if !(counting && (200..260).contains(&t)) {
+        if !(counting && plant_pause.on(t, true)) {
             state.seq += 1;
             ports::send(&state_pub, state).expect("state");
         }
@@ -252,6 +260,8 @@ where
                 if counting {
                     seen |= bits.bits();
                     cycles += 1;
+                    stream_pause.saw(bits.bits());
+                    plant_pause.saw(bits.bits());
                 }
             }
         }
@@ -298,6 +308,41 @@ impl Blame {
 
     fn changes(&self) -> &[(u64, u64, &'static str, u64)] {
         &self.seen[..self.len]
+    }
+}
+
+/// A silence of [`loop_passes`]' schedule: from `at` ms (once `ready`) for `ms` ms, and on
+/// until a cycle has answered it with the status bit `until` (2 s at most); then over for good.
+struct Silence {
+    at: u64,
+    ms: u64,
+    until: Option<u32>,
+    answered: bool,
+    over: bool,
+    began: Option<u64>,
+}
+
+impl Silence {
+    fn new(at: u64, ms: u64, until: Option<u32>) -> Self {
+        Self { at, ms, until, answered: until.is_none(), over: false, began: None }
+    }
+
+    /// Whether the silence is on at `t` ms.
+    fn on(&mut self, t: u64, ready: bool) -> bool {
+        if self.over || t < self.at || !(ready || self.began.is_some()) {
+            return false;
+        }
+        let began = *self.began.get_or_insert(t);
+        let on = t < began + self.ms || (!self.answered && t < began + 2000);
+        self.over = !on;
+        on
+    }
+
+    /// A cycle during the silence answered with `bits`.
+    fn saw(&mut self, bits: u32) {
+        if self.began.is_some() && !self.over {
+            self.answered |= self.until.is_some_and(|b| bits & b != 0);
+        }
     }
 }
 
