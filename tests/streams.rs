@@ -51,6 +51,8 @@ fn a_100_hz_stream_is_interpolated_into_a_smooth_1_khz_reference() {
         // The jerk-bounded reference catches up more slowly than the acceleration-bounded one
         // did (seen: 0.16° after a stall).
         let stalled = u(&report, "/longest_skip") > 8;
+        // Measured without a stall (2026-12-21, three runs): rms 0.043–0.094 mm, max 0.51–0.59
+        // mm, 0.023–0.064°; the bounds are about 1×, 3.4× and 1.6× the largest of them.
         let (rms_bound, max_bound, deg_bound) = if stalled { (1.0, 5.0, 0.5) } else { (0.1, 2.0, 0.1) };
         assert!(
             rms < rms_bound && mm < max_bound && deg < deg_bound,
@@ -108,7 +110,8 @@ fn a_second_source_and_a_replay_are_refused() {
         report["faults"]["setpoint_check"]
     );
     // The late burst holds the target for 50 ms (the arm stops, 4 mm behind), then catches up.
-    assert!(f(&report, "/tracking/path/max_position_error_mm") < 10.0, "the first source was followed: {report:#}");
+    // Measured: 1.92 and 1.95 mm max (2026-12-21, two suite runs); the bound is 3× that.
+    assert!(f(&report, "/tracking/path/max_position_error_mm") < 6.0, "the first source was followed: {report:#}");
 }
 
 /// `rg-harness streams`, one rate and one delay: both feed-forward choices run, and the table,
