@@ -39,18 +39,16 @@ fn the_panda_pose_task_runs_live_with_a_servo_plant() {
     // The Panda's own velocity limits (2.175 rad/s for joints 1-4 at 1 kHz), not the cap of 3.
     let b0 = report["safety"]["allowed_joint_steps"][0].as_f64().expect("bound");
     assert!((b0 - 2.175e-3).abs() < 1e-12, "{b0}");
-    // The reference tracks the pose: position within 2 mm, orientation within 0.5°, unless a
-    // stall of the loaded machine made the harness's stream jump (then the controller approaches
-    // at the task speed, TARGET_LIMITED, and the error comes back down). The path starts from
-    // rest at full speed, and a stream late by a period is a velocity step of the target: a
-    // reference within the Panda's jerk bounds follows either only after a few milliseconds
-    // (measured: 0.10 mm and 0.0067° in a quiet 3 s run; 1.1-1.6 mm and 0.07-0.30° in 5 s runs
-    // with jitter). The spare joints' self-motion gives way first (SELF_MOTION_LIMITED), so its
-    // start from rest no longer costs the task.
-    if report.pointer("/status_counts/target_limited").is_none() {
-        assert!(f(&report, "/tracking/max_position_error_mm") < 2.0, "{report:#}");
-        assert!(f(&report, "/tracking/max_orientation_error_deg") < 0.5, "{report:#}");
-    }
+    // The reference tracks the pose: position within 2 mm, orientation within 0.5°, stalls of
+    // the loaded machine included. A stall makes the harness's stream jump (the controller then
+    // approaches at the task speed, TARGET_LIMITED, and the error comes back down); the path
+    // starts from rest at full speed, and a stream late by a period is a velocity step of the
+    // target, which a reference within the Panda's jerk bounds follows only after a few
+    // milliseconds. Measured over 70 suite runs on this VM (2026-12-20/21), TARGET_LIMITED in
+    // nearly all of them: at most 0.83 mm and 0.16°; the bounds are 2.4× and 3.2× those. (This
+    // check was skipped whenever the target was limited: it judged almost no run.)
+    assert!(f(&report, "/tracking/max_position_error_mm") < 2.0, "{report:#}");
+    assert!(f(&report, "/tracking/max_orientation_error_deg") < 0.5, "{report:#}");
     assert!(f(&report, "/tracking/final_task_error") < 1e-4, "{report:#}");
     let csv = std::fs::read_to_string(out.join("trajectory.csv")).expect("trajectory.csv");
     assert!(csv.starts_with("k,q1,q2,q3,q4,q5,q6,q7,px,py,pz,rx,ry,rz,H,basis,task_error,orientation_error\n"));
