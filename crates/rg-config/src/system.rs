@@ -245,10 +245,21 @@ impl Default for ControllerConfig {
 }
 
 impl ControllerConfig {
-    /// The caps on every joint's velocity, acceleration and jerk, per joint kind (what
-    /// [`Settings::caps`] gives the cycle).
+    /// The caps on every joint's velocity, acceleration and jerk, per joint kind (the cycle's
+    /// [`Settings::caps`]).
     pub fn caps(&self) -> JointCaps {
-        self.settings(0.0).caps()
+        JointCaps {
+            revolute: Caps {
+                velocity: self.max_joint_velocity,
+                acceleration: self.max_joint_acceleration,
+                jerk: self.max_joint_jerk,
+            },
+            prismatic: Caps {
+                velocity: self.max_prismatic_velocity,
+                acceleration: self.max_prismatic_acceleration,
+                jerk: self.max_prismatic_jerk,
+            },
+        }
     }
 
     /// The cycle's settings: these keys in cycle units, with gradient step `alpha` per cycle
@@ -271,14 +282,7 @@ impl ControllerConfig {
                 [self.max_task_acceleration, self.max_rotation_acceleration],
                 [self.max_task_jerk, self.max_rotation_jerk],
             ),
-            max_joint_velocity: self.max_joint_velocity,
-            max_joint_acceleration: self.max_joint_acceleration,
-            max_joint_jerk: self.max_joint_jerk,
-            prismatic: Caps {
-                velocity: self.max_prismatic_velocity,
-                acceleration: self.max_prismatic_acceleration,
-                jerk: self.max_prismatic_jerk,
-            },
+            caps: self.caps(),
             stream: StreamSettings {
                 delay: ms(self.interpolation_delay_ms),
                 max_extrapolation: ms(self.max_extrapolation_ms),

@@ -176,7 +176,7 @@ where
         let p_prepared = model.kinematics.target(&p);
         let data = model.kinematics.data_at(&q);
         let h = model.objective.value(&q, &data);
-        let limiter = model.bounds.limiter(settings.period_s, &settings.caps());
+        let limiter = model.bounds.limiter(settings.period_s, &settings.caps);
         let model = ControllerModel {
             kin: model.kinematics,
             objective: model.objective,

@@ -4,7 +4,7 @@
 use rg_core::smooth_target::TaskBounds;
 use rg_ipc::time::Duration;
 
-use crate::model::{Caps, JointCaps};
+use crate::model::JointCaps;
 
 /// Which resolver to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -106,32 +106,13 @@ pub struct Settings {
     /// The target's bounds per cycle, translation and rotation apart
     /// ([`rg_core::smooth_target`]).
     pub task: TaskBounds,
-    /// Cap on every revolute joint's velocity, rad/s.
-    pub max_joint_velocity: f64,
-    /// Cap on every revolute joint's acceleration, rad/s².
-    pub max_joint_acceleration: f64,
-    /// Cap on every revolute joint's jerk, rad/s³.
-    pub max_joint_jerk: f64,
-    /// The caps on every prismatic joint's velocity (m/s), acceleration (m/s²) and jerk (m/s³).
-    pub prismatic: Caps,
+    /// The caps on every joint's velocity, acceleration and jerk, per joint kind (rad/s, rad/s²,
+    /// rad/s³ on revolute joints; m/s, m/s², m/s³ on prismatic ones).
+    pub caps: JointCaps,
     /// The setpoint stream's interpolation, extrapolation and source.
     pub stream: StreamSettings,
     /// Overrun-burst limit in periods (0: off).
     pub overrun_fault_periods: u64,
     /// How a fault is cleared.
     pub fault_reset: FaultReset,
-}
-
-impl Settings {
-    /// The caps on every joint's velocity, acceleration and jerk, per joint kind.
-    pub fn caps(&self) -> JointCaps {
-        JointCaps {
-            revolute: Caps {
-                velocity: self.max_joint_velocity,
-                acceleration: self.max_joint_acceleration,
-                jerk: self.max_joint_jerk,
-            },
-            prismatic: self.prismatic,
-        }
-    }
 }

@@ -34,7 +34,6 @@ pub trait Evaluate: Send {
     /// Velocity, acceleration and jerk bounds per joint under `caps` (`JointBounds::capped`),
     /// each in its joint's unit.
     fn capped_rates(&self, caps: &JointCaps) -> [Vec<f64>; 3];
-
     /// `task_step(from, delta)`.
     fn task_step(&self, from: &[f64], delta: &[f64]) -> Vec<f64>;
     /// The smallest distance of `q` to a joint limit (negative: outside; `+∞` without limits).
@@ -95,7 +94,6 @@ where
         let b = self.bounds.capped(caps);
         [b.velocity.to_vec(), b.acceleration.to_vec(), b.jerk.to_vec()]
     }
-
     fn task_step(&self, from: &[f64], delta: &[f64]) -> Vec<f64> {
         self.kinematics.task_step(&vector(from), &vector(delta)).as_slice().to_vec()
     }

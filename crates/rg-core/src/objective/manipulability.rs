@@ -135,7 +135,6 @@ mod tests {
         ]
     }
 
-    /// `∂J/∂q_k` against central differences of the Jacobian, both arms.
     /// `∂J/∂q_k` at `q` against central differences of the Jacobian, every `k`.
     fn assert_derivative_matches_finite_differences<const N: usize>(chain: &crate::chain::Chain<N>, q: &Vector<N>) {
         let j = chain.kinematics(q).jacobian;
@@ -148,6 +147,7 @@ mod tests {
         }
     }
 
+    /// `∂J/∂q_k` against central differences of the Jacobian, both arms.
     #[test]
     fn jacobian_derivative_matches_finite_differences() {
         for chain in [crate::chain::panda(), crate::chain::iiwa14()] {
