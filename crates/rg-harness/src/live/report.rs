@@ -114,11 +114,10 @@ pub struct LiveReport {
     pub robot: String,
     /// Joints N and task coordinates M.
     pub joints: usize,
-    /// Each joint's unit, `rad` or `m` (a prismatic joint): the unit of its entries in every
-    /// per-joint figure below (margins, steps, rates and their bounds).
-    pub joint_units: Vec<&'static str>,
-    /// Each joint's kind (what `joint_units` says).
-    #[serde(skip)]
+    /// Each joint's kind, written as its unit (`joint_units`: `rad`, or `m` for a prismatic
+    /// joint): the unit of its entries in every per-joint figure below (margins, steps, rates
+    /// and their bounds).
+    #[serde(rename = "joint_units", serialize_with = "units")]
     pub joint_kinds: Vec<rg_core::chain::JointKind>,
     /// M.
     pub task_dim: usize,
@@ -329,6 +328,11 @@ pub fn histograms(cfg: &SystemConfig, rec: &MessageLog) -> Histograms {
     h
 }
 
+/// `joint_kinds` as their units.
+fn units<S: serde::Serializer>(kinds: &[rg_core::chain::JointKind], s: S) -> Result<S::Ok, S::Error> {
+    s.collect_seq(kinds.iter().map(|k| k.unit()))
+}
+
 /// What kind of problem makes a run not clean, each with its exit code of `rg-harness run`.
 /// A run with several problems exits with the lowest code among them (the most serious).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
@@ -463,7 +467,6 @@ pub fn build(
             rg_config::scenario::Arm::Chain(c) => c.model.name.clone(),
         },
         joints: n,
-        joint_units: cfg.scenario.joint_kinds().iter().map(|k| k.unit()).collect(),
         joint_kinds: cfg.scenario.joint_kinds(),
         task_dim: cfg.scenario.task_dim(),
         orientation: cfg.scenario.task_dim() == 6,
