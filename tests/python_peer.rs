@@ -43,6 +43,9 @@ out["constants"] = {"LAYOUT_VERSION": rg_ipc.LAYOUT_VERSION, "FAULT_DRIVE": rg_i
                     "SELF_MOTION": rg_ipc.Status.SELF_MOTION_LIMITED,
                     "OTHER_SOURCE": rg_ipc.SetpointCheck.OTHER_SOURCE, "BRAKING": rg_ipc.Status.BRAKING,
                     "ESTOP": rg_ipc.DriveStatus.EMERGENCY_STOP, "RELEASE": rg_ipc.FLAG_RELEASE}
+from rg_ipc import ports
+out["services"] = [ports.FIXED_SUBSCRIBERS, ports.FIXED_SETPOINT_PUBLISHERS, ports.FIXED_NODES,
+                   ports.DEFAULT_PEERS, ports.SETPOINT_BUFFER, ports.RECORD_BUFFER]
 print(json.dumps(out))
 "#;
     let out = run_python(&["-c", script]);
@@ -72,6 +75,17 @@ print(json.dumps(out))
     assert_eq!(c["BRAKING"].as_u64(), Some(status::BRAKING.into()));
     assert_eq!(c["ESTOP"].as_u64(), Some(drive_status::EMERGENCY_STOP.into()));
     assert_eq!(c["RELEASE"].as_u64(), Some(Setpoint::FLAG_RELEASE.into()));
+    // The services' room and buffers, as rg_ipc::ports fixes them.
+    use rg_ipc::ports::{Capacity, Services};
+    let services = [
+        Capacity::FIXED_SUBSCRIBERS,
+        Capacity::FIXED_SETPOINT_PUBLISHERS,
+        Capacity::FIXED_NODES,
+        Capacity::DEFAULT.peers,
+        Services::SETPOINT_BUFFER,
+        Services::RECORD_BUFFER,
+    ];
+    assert_eq!(py["services"], serde_json::json!(services), "the Python package's service settings");
 }
 
 /// A closed-loop controller for the main job's arm, interpolating a 100 Hz stream, with more
@@ -88,6 +102,18 @@ fn write_config(dir: &Path, instance: &str, extra: &str) -> PathBuf {
     )
     .expect("config");
     path
+}
+
+/// The example servo driver on `instance` for `duration` s, the robot standing at `posture`
+/// (rad), its JSON summary into `out` (spawn or run it; more flags may follow).
+fn servo_driver(instance: &str, posture: &[f64], duration: &str, out: &Path) -> Command {
+    let start: Vec<String> = posture.iter().map(|v| format!("{v:?}")).collect();
+    let mut cmd = Command::new(python());
+    cmd.arg(python_dir().join("examples/servo_driver.py"))
+        .args(["--instance", instance, "--duration", duration, "--start", &start.join(","), "--out"])
+        .arg(out)
+        .env("PYTHONPATH", python_dir());
+    cmd
 }
 
 /// `rg-controller --config CONFIG`, its log in `dir`.
@@ -114,7 +140,6 @@ fn the_controller_runs_with_a_python_planner_and_a_python_servo_driver() {
     // The robot stands at fig2's start posture: the driver publishes it before any reference,
     // and the controller (start = "measured") starts there.
     let sc = rg_config::Scenario::load(&common::config_dir().join("paper/fig2.toml")).expect("fig2");
-    let start: Vec<String> = sc.start_rad().iter().map(|v| format!("{v:?}")).collect();
     for (tag, fault_at, driver_first) in
         [("clean", None, false), ("driver_first", None, true), ("fault", Some("2.0"), false)]
     {
@@ -122,12 +147,7 @@ fn the_controller_runs_with_a_python_planner_and_a_python_servo_driver() {
         let config = write_config(&dir, &instance, "");
         let early = (!driver_first).then(|| controller(&dir, &config, tag));
         let driver_out = dir.join(format!("driver_{tag}.json"));
-        let mut driver_cmd = Command::new(&py);
-        driver_cmd
-            .arg(examples.join("servo_driver.py"))
-            .args(["--instance", &instance, "--duration", "6", "--start", &start.join(","), "--out"])
-            .arg(&driver_out)
-            .env("PYTHONPATH", python_dir());
+        let mut driver_cmd = servo_driver(&instance, &sc.start_rad(), "6", &driver_out);
         if let Some(t) = fault_at {
             driver_cmd.args(["--fault-at", t]);
         }
@@ -146,8 +166,7 @@ fn the_controller_runs_with_a_python_planner_and_a_python_servo_driver() {
         let status = driver.0.wait().expect("driver");
         assert!(status.success(), "servo driver failed");
         drop((early, late));
-        let d: Value =
-            serde_json::from_str(&std::fs::read_to_string(&driver_out).expect("driver summary")).expect("JSON");
+        let d = common::read_json(&driver_out);
         let n = d["references"].as_u64().expect("count");
         assert!(n > 3000, "{tag}: {d}");
         assert_eq!(d["missing"], 0, "{tag}: every reference arrived: {d}");
@@ -178,25 +197,17 @@ fn the_controller_runs_with_a_python_planner_and_a_python_servo_driver() {
 /// controller latches `drive`.
 #[test]
 fn the_python_driver_refuses_a_first_reference_away_from_its_posture() {
-    let py = python();
     let dir = common::temp_dir("python-refuse");
     let sc = rg_config::Scenario::load(&common::config_dir().join("paper/fig2.toml")).expect("fig2");
     let mut posture = sc.start_rad();
     posture[0] += 0.1;
-    let start: Vec<String> = posture.iter().map(|v| format!("{v:?}")).collect();
     let instance = common::unique_instance("python_refuse");
     let config = write_config(&dir, &instance, "start = \"scenario\"\n");
     let _controller = controller(&dir, &config, "refuse");
     let driver_out = dir.join("driver_refuse.json");
-    let driver = Command::new(&py)
-        .arg(python_dir().join("examples/servo_driver.py"))
-        .args(["--instance", &instance, "--duration", "2", "--start", &start.join(","), "--out"])
-        .arg(&driver_out)
-        .env("PYTHONPATH", python_dir())
-        .output()
-        .expect("servo_driver.py");
+    let driver = servo_driver(&instance, &posture, "2", &driver_out).output().expect("servo_driver.py");
     assert!(driver.status.success(), "{}", String::from_utf8_lossy(&driver.stderr));
-    let d: Value = serde_json::from_str(&std::fs::read_to_string(&driver_out).expect("summary")).expect("JSON");
+    let d = common::read_json(&driver_out);
     assert_eq!(d["refused"], true, "{d}");
     assert_eq!(d["moved"].as_f64(), Some(0.0), "{d}");
     assert!(d["references"].as_u64().expect("count") > 500, "{d}");
@@ -218,19 +229,8 @@ fn the_example_driver_holds_on_silence_and_after_shutdown_and_not_enabled_latche
     let dir = common::temp_dir("python-holds");
     let examples = python_dir().join("examples");
     let sc = rg_config::Scenario::load(&common::config_dir().join("paper/fig2.toml")).expect("fig2");
-    let start: Vec<String> = sc.start_rad().iter().map(|v| format!("{v:?}")).collect();
-    let summary = |path: &Path| -> Value {
-        serde_json::from_str(&std::fs::read_to_string(path).expect("driver summary")).expect("JSON")
-    };
     let driver = |instance: &str, out: &Path, extra: &[&str]| {
-        Kid(Command::new(&py)
-            .arg(examples.join("servo_driver.py"))
-            .args(["--instance", instance, "--duration", "5", "--start", &start.join(","), "--out"])
-            .arg(out)
-            .args(extra)
-            .env("PYTHONPATH", python_dir())
-            .spawn()
-            .expect("servo_driver.py"))
+        Kid(servo_driver(instance, &sc.start_rad(), "5", out).args(extra).spawn().expect("servo_driver.py"))
     };
     let planner = |instance: &str| {
         Kid(Command::new(&py)
@@ -268,7 +268,7 @@ fn the_example_driver_holds_on_silence_and_after_shutdown_and_not_enabled_latche
     sleep(1.0);
     common::signal(&ctl, libc::SIGINT);
     assert!(d.0.wait().expect("driver").success(), "servo driver failed");
-    let s = summary(&out);
+    let s = common::read_json(&out);
     let held = &s["held"];
     assert_eq!(held["moved_while_held"].as_f64(), Some(0.0), "a hold moved the robot: {s}");
     assert!(held["silent"].as_u64().expect("ticks") >= 200, "300 ms stopped, 20 ms timeout: {s}");
@@ -285,7 +285,7 @@ fn the_example_driver_holds_on_silence_and_after_shutdown_and_not_enabled_latche
     let _ctl = controller(&dir, &config, "enable");
     let _planner = planner(&instance);
     assert!(d.0.wait().expect("driver").success(), "servo driver failed");
-    let s = summary(&out);
+    let s = common::read_json(&out);
     assert_eq!(s["last_fault"].as_u64(), Some(rg_ipc::messages::fault::DRIVE.into()), "{s}");
     assert_eq!(s["moved"].as_f64(), Some(0.0), "the latched fault holds the measured posture: {s}");
     assert!(s["references"].as_u64().expect("count") > 2000, "{s}");
