@@ -4,6 +4,10 @@
 //! a reference over the velocity bound (3), an allocation in a steady-state cycle (4), a lost
 //! reference (5), no telemetry (6).
 //!
+//! And the real controller with a planted allocation: `rg-controller-planted`, built here with
+//! the test-only feature `planted-allocation`, is `rg-controller` allocating once, in its
+//! counted pass at cycle 1500; the harness, running it and the real plant, must exit 4.
+//!
 //! The stand-in is the input, not the thing tested: the controller's own streams are judged by
 //! every other live test; here the harness must catch what a broken controller would send.
 use std::process::Command;
@@ -115,4 +119,45 @@ fn the_harness_exits_with_each_flaws_code_and_names_it() {
         assert_eq!(got, Some(code), "{flaw:?}: {stderr}");
         assert!(stderr.contains(message), "{flaw:?}: expected {message:?} in: {stderr}");
     }
+}
+
+/// `rg-controller-planted` (built now, in this test's profile, with the test-only feature) in a
+/// directory of its own as `rg-controller`, beside the real `rg-plant`: a `--bin-dir` for the
+/// harness in which the controller allocates once in its loop.
+fn planted_bin_dir() -> std::path::PathBuf {
+    let bins = common::bin_dir();
+    let profile = bins.file_name().and_then(|n| n.to_str()).filter(|&n| n != "debug").unwrap_or("dev").to_owned();
+    let status = Command::new(env!("CARGO"))
+        .args(["build", "--quiet", "-p", "rg-controller", "--features", "planted-allocation"])
+        .args(["--bin", "rg-controller-planted", "--profile", &profile])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .status()
+        .expect("cargo build");
+    assert!(status.success(), "building rg-controller-planted failed");
+    let dir = common::temp_dir("planted-bins");
+    std::os::unix::fs::symlink(bins.join("rg-controller-planted"), dir.join("rg-controller")).expect("link");
+    std::os::unix::fs::symlink(bins.join("rg-plant"), dir.join("rg-plant")).expect("link");
+    dir
+}
+
+#[test]
+fn a_planted_allocation_in_the_real_controller_exits_4() {
+    let bins = planted_bin_dir();
+    let dir = common::temp_dir("planted-run");
+    let instance = common::unique_instance("planted");
+    let out = Command::new(common::bin_dir().join("rg-harness"))
+        .args(["run", "--duration", "2.5", "--instance", &instance, "--config"])
+        .arg(common::config_dir().join("default.toml"))
+        .arg("--out")
+        .arg(dir.join("out"))
+        .arg("--bin-dir")
+        .arg(&bins)
+        .output()
+        .expect("rg-harness run");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(4), "{stderr}");
+    assert!(stderr.contains("1 allocations in steady-state cycles"), "{stderr}");
+    let report = common::read_json(&dir.join("out/report.json"));
+    assert_eq!(common::u(&report, "/allocations_in_cycle"), 1, "the one planted allocation, counted once");
+    assert_eq!(common::u(&report, "/controller_exit"), 0, "the controller ran to its end");
 }

@@ -66,7 +66,8 @@ struct NoJointState {
     timeout_ms: f64,
 }
 
-fn main() {
+/// The process (also `rg-controller-planted`'s, `src/bin/planted.rs`).
+pub fn main() {
     let cli = Cli::parse();
     match run(&cli) {
         Ok(()) => {}

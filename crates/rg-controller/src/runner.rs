@@ -341,6 +341,8 @@ where
         let now_fingerprint = ports.services.connection_fingerprint();
         let event = new_peer || now_fingerprint != self.fingerprint;
         self.fingerprint = now_fingerprint;
+        #[cfg(feature = "planted-allocation")]
+        planted::allocation(self.reference.seq);
         let counted_to = thread_allocations();
         self.allocations.record(self.reference.seq, counted_to - self.counted_from, event);
         self.counted_from = counted_to;
@@ -433,5 +435,21 @@ where
         failed += u64::from(ports::send(&ports.telemetry_pub, self.telemetry).is_err());
         self.send_failures += failed;
         self.reference
+    }
+}
+
+/// Test-only fault injection (feature `planted-allocation`, binary `rg-controller-planted`):
+/// the allocation the proofs of rule 2 must catch, planted in the real pass.
+#[cfg(feature = "planted-allocation")]
+pub mod planted {
+    /// The cycle (reference `seq`) whose pass allocates: 1.5 s into a 1 kHz run, in the
+    /// steady state.
+    pub const AT_CYCLE: u64 = 1500;
+
+    /// One 64-byte heap allocation, kept from being optimised away, at cycle [`AT_CYCLE`].
+    pub fn allocation(seq: u64) {
+        if seq == AT_CYCLE {
+            drop(std::hint::black_box(vec![0u8; 64]));
+        }
     }
 }
