@@ -209,16 +209,20 @@ fn bad_setpoints_are_refused_and_the_reference_stays_safe() {
     assert!(count(&report, "/status_counts/setpoint_rejected") >= 6, "{report:#}");
     assert!(count(&report, "/status_counts/stale") > 0, "the 300 ms pause outlasts the 100 ms timeout");
     assert!(count(&report, "/status_counts/target_limited") > 0);
-    // It resumed after the pause. Harness and controller run at 1 kHz on clocks of their own, so
-    // how many setpoints are answered depends on the start-up phase between them (1629 of 2700
-    // in one CI run; see the killed-harness test): the count asked for is one per two setpoints.
-    // That the stream was followed again is what the statuses show: the stale span ends (the
-    // 0.9 s after the pause would add ~900 stale cycles), and there are more regular cycles
-    // than the 1.8 s before the pause could give.
-    let (sent, answered) = (u(&report, "/setpoints_sent"), u(&report, "/setpoints_answered"));
-    assert!(sent > 2000 && answered * 2 >= sent, "{answered} of {sent} answered: {report:#}");
-    assert!(count(&report, "/status_counts/stale") < 500, "it resumed after the pause: {report:#}");
-    assert!(count(&report, "/status_counts/ok") > 2000, "it resumed after the pause: {report:#}");
+    // It resumed after the pause: the last hold is the pause's stale span, and from its end
+    // every cycle answered the newest setpoint it could see, to the last one sent. Counts of
+    // the run's own events: however many periods the VM let pass, none may lag.
+    check_followed_after_last_hold(&report);
+}
+
+/// After the controller last held (`report::AfterHold`), the stream was followed: setpoints
+/// came and were answered, and no cycle woke with a setpoint in sight newer than the one it
+/// answered.
+fn check_followed_after_last_hold(report: &serde_json::Value) {
+    let after = &report["after_last_hold"];
+    assert!(u(after, "/cycles") > 0 && u(after, "/setpoints_sent") > 0, "streamed after the hold: {report:#}");
+    assert!(u(after, "/setpoints_answered") > 0, "answered after the hold: {report:#}");
+    assert_eq!(u(after, "/behind"), 0, "a cycle after the hold answered an older setpoint than it saw: {report:#}");
 }
 
 #[test]
@@ -315,18 +319,15 @@ fn a_killed_harness_leaves_the_controller_holding_and_the_next_one_resumes() {
     stop(plant);
     check_safe(&report);
     assert!(count(&report, "/status_counts/stale") >= 1, "held while no harness streamed: {report:#}");
-    // The second harness is followed (its seq restarted at 1; answers are counted by stamps).
-    // Harness and controller both run at 1 kHz on clocks of their own: when a setpoint lands
-    // within the wake-up jitter of the controller's deadline, two can share a period and only
-    // the newer is answered, as often as the start-up phase between the clocks makes it (72 % of
-    // setpoints were answered in one run under the whole suite's load). Every period with a
-    // setpoint answers one, and the cycles are regular ones, not holding.
-    let (sent, answered) = (u(&report, "/setpoints_sent"), u(&report, "/setpoints_answered"));
-    assert!(sent > 1000 && answered * 2 >= sent, "{answered} of {sent} answered: {report:#}");
-    // A cycle after an overrun (the VM late: 214 of 1500 in one CI run) is a regular step too.
-    let following = count(&report, "/status_counts/ok") + count(&report, "/status_counts/overrun");
-    assert!(following * 10 >= sent * 9, "followed, not holding: {report:#}");
-    assert!(count(&report, "/status_counts/stale") * 20 <= sent, "followed, not holding: {report:#}");
+    // The second harness is followed (its seq restarted at 1; answers are counted by stamps):
+    // the last hold came before its first setpoint, and from there every cycle answered the
+    // newest setpoint it could see. Counts of the run's own events, not of nominal rates.
+    check_followed_after_last_hold(&report);
+    assert_eq!(
+        u(&report, "/after_last_hold/setpoints_sent"),
+        u(&report, "/setpoints_sent"),
+        "a hold after the second harness began: {report:#}"
+    );
 }
 
 #[test]

@@ -110,7 +110,8 @@ pub fn f(v: &Value, key: &str) -> f64 {
 /// steady-state allocation, no joint-limit violation, no guard trip, the plant published; and
 /// that the figures judged were there to judge: every cycle's telemetry arrived, the controller
 /// cycled through at least half the streaming time (the rest would be skipped periods: a
-/// measured run skips 1–2 %), setpoints were answered.
+/// measured run skips 1–2 %), setpoints were answered, and no cycle answered an older one than
+/// it could see.
 pub fn check_clean_run(report: &Value) {
     assert_eq!(u(report, "/controller_exit"), 0);
     assert_eq!(u(report, "/plant_exit"), 0);
@@ -123,6 +124,9 @@ pub fn check_clean_run(report: &Value) {
     // Setpoints superseded within a cycle (after an overrun) and refused ones go unanswered:
     // 1.6 % of them in a quiet run, 10 % under load; so only this.
     assert!(u(report, "/setpoints_answered") > 0);
+    // And none was passed over: from the last hold (the start's NO_SETPOINT at least) on, every
+    // cycle answered the newest setpoint visible at its wake.
+    assert_eq!(u(report, "/after_last_hold/behind"), 0, "a cycle answered an older setpoint than it saw");
     assert_eq!(u(report, "/allocations_in_cycle"), 0, "steady-state cycles allocated");
     assert_eq!(u(report, "/joint_limit_violations"), 0);
     assert_eq!(u(report, "/guard_trips"), 0);

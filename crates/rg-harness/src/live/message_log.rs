@@ -17,6 +17,9 @@ pub struct MessageLog {
     /// Per setpoint sent, its `stamp_ns` and when it was really handed to iceoryx2 (a streamed
     /// setpoint is stamped with its nominal time and sent once the harness woke, later).
     pub sent_ns: Vec<(u64, u64)>,
+    /// Per setpoint sent, its `stamp_ns` and when its send returned: from then on it is
+    /// visible to the controller's next drain (`report::AfterHold::behind`).
+    pub visible_ns: Vec<(u64, u64)>,
     /// When the first of them was sent (CLOCK_MONOTONIC ns; 0: none): references answering an
     /// earlier setpoint (another harness's, before an attach) are not this run's.
     pub first_setpoint_ns: u64,

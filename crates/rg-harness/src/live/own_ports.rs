@@ -78,6 +78,7 @@ impl Ports {
         rec.setpoints_sent += 1;
         rec.sent_ns.push((sp.stamp_ns, monotonic_ns()));
         ports::send(&self.setpoint_pub, sp).context("publishing a setpoint")?;
+        rec.visible_ns.push((sp.stamp_ns, monotonic_ns()));
         let _ = self.setpoint_ready.notify();
         Ok(())
     }

@@ -180,6 +180,8 @@ pub struct LiveReport {
     pub safety: Safety,
     /// Controller runs seen (a restart on the instance starts a new `seq` count).
     pub controller_runs: u64,
+    /// The stream after the controller last held: was it followed again?
+    pub after_last_hold: AfterHold,
     /// Status bit names of the last regular (not `SHUTDOWN`) reference.
     pub last_status: Vec<String>,
     /// Its latched fault (`none`, `plant_lost`, `overruns`).
@@ -188,6 +190,28 @@ pub struct LiveReport {
     pub controller_exit: Option<i32>,
     /// Exit code of `rg-plant` (`null` with `--attach`).
     pub plant_exit: Option<i32>,
+}
+
+/// `after_last_hold`: the regular references after the last one that held (carried
+/// `NO_SETPOINT`, `STALE` or `FAULT`; the whole run if none did), and the setpoints sent
+/// since that reference's wake. A controller that resumed after a pause, a lost harness or a
+/// reset follows every setpoint from then on, however late the VM ran it: `behind` is 0 and
+/// `setpoints_answered > 0`. These are counts of the run's own events, so a verdict on them
+/// does not depend on how many periods a loaded machine let pass.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct AfterHold {
+    /// Regular references after the last holding one.
+    pub cycles: u64,
+    /// Setpoints whose send returned after its wake (`cycle_start_ns`): one visible before
+    /// it was in its drain.
+    pub setpoints_sent: u64,
+    /// Of the setpoints answered in the run, those answered after it.
+    pub setpoints_answered: u64,
+    /// Of those references, the ones that woke with a setpoint visible (its send had returned)
+    /// newer than the one they answer: the controller fell behind the stream. A reference that
+    /// reports a refusal (`SETPOINT_REJECTED`, or a `setpoint_check` other than ok) is not
+    /// judged: what it saw newer was refused, and the refusal is counted where refusals are.
+    pub behind: u64,
 }
 
 /// `faults`: references per code (only codes that occurred).
@@ -502,6 +526,7 @@ pub fn build(
         faults: faults(rec),
         safety: safety(cfg, model.as_deref(), rec),
         controller_runs,
+        after_last_hold: after_last_hold(rec, &regular),
         last_status: regular
             .last()
             .map(|(r, _)| status::names(r.status).map(String::from).collect())
@@ -639,6 +664,33 @@ fn faults(rec: &MessageLog) -> Faults {
         }
     }
     faults
+}
+
+/// [`AfterHold`] of `rec`'s `regular` references.
+fn after_last_hold(rec: &MessageLog, regular: &[(JointReference, u64)]) -> AfterHold {
+    const HOLD: u32 = status::NO_SETPOINT | status::STALE | status::FAULT;
+    let first = regular.iter().rposition(|(r, _)| r.status & HOLD != 0).map_or(0, |i| i + 1);
+    let since_ns = first.checked_sub(1).map_or(0, |i| regular[i].0.cycle_start_ns);
+    let after = &regular[first..];
+    let mut visible = rec.visible_ns.iter().peekable();
+    let (mut newest_visible, mut behind) = (0, 0);
+    for (r, _) in after {
+        while let Some(&&(stamp, at)) = visible.peek() {
+            if at >= r.cycle_start_ns {
+                break;
+            }
+            newest_visible = newest_visible.max(stamp);
+            visible.next();
+        }
+        let refused = r.status & status::SETPOINT_REJECTED != 0 || r.setpoint_check != 0;
+        behind += u64::from(!refused && newest_visible > r.setpoint_stamp_ns);
+    }
+    AfterHold {
+        cycles: after.len() as u64,
+        setpoints_sent: rec.visible_ns.iter().filter(|&&(_, at)| at > since_ns).count() as u64,
+        setpoints_answered: first_answers(rec).filter(|(r, _)| r.cycle_start_ns > since_ns).count() as u64,
+        behind,
+    }
 }
 
 /// `status_counts`: the references that carried each status bit, by name (`ok`: none).
@@ -1076,5 +1128,51 @@ mod tests {
         let r = report(&stream(&cfg, 100, |k| [0.0, 0.0, 0.0, if (40..50).contains(&k) { 1e-3 } else { 0.0 }]));
         assert_eq!(r.joint_limit_violations, 10);
         assert!(r.tracking.min_limit_margin < -9e-4, "{}", r.tracking.min_limit_margin);
+    }
+
+    /// A stream held twice (no setpoint yet, then a stale span), followed after, with one
+    /// cycle that answered an older setpoint than one visible at its wake.
+    #[test]
+    fn after_the_last_hold_the_stream_is_counted_and_a_lagging_cycle_is_seen() {
+        const MS: u64 = 1_000_000;
+        let cfg = config();
+        let mut rec = stream(&cfg, 100, |_| [0.0; 4]);
+        // Setpoint j (10..=99): stamped at j ms + 0.5, handed over at + 0.55, visible at + 0.6.
+        for j in 10..100 {
+            rec.sent_ns.push((j * MS + MS / 2, j * MS + 55 * MS / 100));
+            rec.visible_ns.push((j * MS + MS / 2, j * MS + 6 * MS / 10));
+        }
+        rec.first_setpoint_ns = 10 * MS + MS / 2;
+        for (r, _) in &mut rec.references {
+            let k = r.seq;
+            r.cycle_start_ns = k * MS;
+            let answered = match k {
+                50 => Some(48),
+                70 => Some(68),
+                _ => (k > 10).then(|| k - 1),
+            };
+            if let Some(j) = answered {
+                r.setpoint_seq = j;
+                r.setpoint_stamp_ns = j * MS + MS / 2;
+            }
+            if k <= 10 {
+                r.status = status::NO_SETPOINT;
+            }
+            if (30..=35).contains(&k) {
+                r.status = status::STALE;
+            }
+            // Setpoint 69 refused: the reference that saw it answers 68 again, and is not behind.
+            if k == 70 {
+                r.status = status::SETPOINT_REJECTED;
+            }
+        }
+        let a = report(&rec).after_last_hold;
+        assert_eq!((a.cycles, a.setpoints_sent, a.setpoints_answered, a.behind), (65, 65, 63, 1));
+        // Never held: the whole run; and no setpoint at all leaves nothing behind.
+        rec.references.iter_mut().for_each(|(r, _)| r.status &= status::SETPOINT_REJECTED);
+        let a = report(&rec).after_last_hold;
+        assert_eq!((a.cycles, a.setpoints_sent, a.behind), (100, 90, 1));
+        let a = report(&stream(&cfg, 10, |_| [0.0; 4])).after_last_hold;
+        assert_eq!((a.cycles, a.setpoints_sent, a.setpoints_answered, a.behind), (10, 0, 0, 0));
     }
 }
