@@ -7,33 +7,54 @@ mod common;
 
 use common::{check_clean_run, f, harness_run, u};
 
+/// Attempts of the default job before a stall-free one must have come.
+const ATTEMPTS: usize = 4;
+
 #[test]
 fn default_job_runs_cleanly_over_shared_memory() {
-    let out = common::temp_dir("live-default");
-    let config = common::config_dir().join("default.toml");
-    let report = harness_run(&config, &common::unique_instance("default"), &out, &["--duration", "3"]);
-    check_clean_run(&report);
-    // A clean setpoint stream is tracked to 1e-4. On a loaded 2-core machine the harness itself
-    // can stall (seen: for ~180 ms, while CI compiled beside it); its next setpoint then jumps as
-    // far along the path as the stall lasted, the controller approaches it at the maximum task
-    // speed (TARGET_LIMITED, setpoint check "jump") and may clamp at the hard limits on the way:
-    // the error is as large as the stall was long, transient, and must come back down by the end.
-    // A shorter stall's catch-up stays under the task speed but can reach joint 4's limit, which
-    // fig 2 starts at (POSITION_CLAMPED; seen once in CI: 127 overruns, a 9.5 ms wake-up, 6.5e-4).
-    let count = |key: &str| report.pointer(key).and_then(|v| v.as_u64()).unwrap_or(0);
-    let limited = count("/status_counts/target_limited") + count("/status_counts/position_clamped");
-    if limited == 0 {
-        assert!(f(&report, "/tracking/max_task_error") < 1e-4, "{report:#}");
+    // A clean setpoint stream is tracked to the scheme's own error: 2.646e-6 at most, the same
+    // in each of 8 runs (2026-12-21, `rg-harness run --config config/default.toml --duration
+    // 3`); the final error 0 to 4.6e-16. The bounds are 3× those. On a loaded 2-core machine
+    // the harness itself can stall (seen: for ~180 ms, while CI compiled beside it); its next
+    // setpoint then jumps as far along the path as the stall lasted, the controller approaches
+    // it at the maximum task speed (TARGET_LIMITED) and may clamp at joint 4's limit, which fig 2
+    // starts at, on the way (POSITION_CLAMPED): the error is then as large as the stall was long
+    // (up to 0.56 in 14 of 63 runs). Such a run is no measure of tracking: it is said, and the job
+    // runs again, up to ATTEMPTS times; every attempt must be a clean run.
+    for attempt in 1..=ATTEMPTS {
+        let out = common::temp_dir(&format!("live-default-{attempt}"));
+        let config = common::config_dir().join("default.toml");
+        let instance = common::unique_instance(&format!("default{attempt}"));
+        let report = harness_run(&config, &instance, &out, &["--duration", "3"]);
+        check_clean_run(&report);
+        check_trajectory_csv(&report, &out);
+        let count = |key: &str| report.pointer(key).and_then(|v| v.as_u64()).unwrap_or(0);
+        let limited = count("/status_counts/target_limited") + count("/status_counts/position_clamped");
+        if limited > 0 {
+            eprintln!(
+                "attempt {attempt}: {limited} cycles target-limited or clamped after a stall (harness skipped {} periods, controller {}): not judged for tracking, run again",
+                u(&report, "/setpoint_periods_skipped"),
+                u(&report, "/overruns")
+            );
+            continue;
+        }
+        assert!(f(&report, "/tracking/max_task_error") < 8e-6, "{report:#}");
+        assert!(f(&report, "/tracking/final_task_error") < 1.5e-15, "{report:#}");
+        for p in ["p50", "p99", "p999", "max"] {
+            u(&report, &format!("/jitter_ns/wakeup/{p}"));
+        }
+        return;
     }
-    assert!(f(&report, "/tracking/final_task_error") < 1e-4, "{report:#}");
-    for p in ["p50", "p99", "p999", "max"] {
-        u(&report, &format!("/jitter_ns/wakeup/{p}"));
-    }
+    panic!("each of {ATTEMPTS} attempts stalled: the tracking was never judged");
+}
+
+/// The default job's `trajectory.csv`: its header, and one row per step of the scheme.
+fn check_trajectory_csv(report: &serde_json::Value, out: &std::path::Path) {
     let csv = std::fs::read_to_string(out.join("trajectory.csv")).expect("trajectory.csv");
     assert!(csv.starts_with("k,q1,q2,q3,q4,theta1,theta2,theta3,theta4,px,py,H,basis,task_error\n"));
     // The shutdown's braking cycles are holds, not steps of the scheme: not rows.
     let braking = report.pointer("/status_counts/braking").and_then(|v| v.as_u64()).unwrap_or(0);
-    assert_eq!(csv.lines().count() as u64, u(&report, "/cycles") + 2 - braking, "header, k = 0, one row per step");
+    assert_eq!(csv.lines().count() as u64, u(report, "/cycles") + 2 - braking, "header, k = 0, one row per step");
 }
 
 #[test]
