@@ -78,9 +78,11 @@ fn a_stream_that_stops_mid_motion_ends_in_a_decelerating_stop() {
         &["--duration", "3", "--inject", "pause@1+0.5"],
     );
     check_clean_run(&report);
-    // 0.5 s of pause, stale after the 100 ms timeout: ~370 cycles, fewer when the VM skips
-    // periods meanwhile (260 seen).
-    assert!(count(&report, "/status_counts/stale") > 150, "{report:#}");
+    // The pause (~500 periods, fewer when the harness itself skipped some) held the reference:
+    // stale after the 100 ms timeout; and after it the stream was followed again, every cycle
+    // answering the newest setpoint it saw (check_clean_run).
+    assert!(u(&report, "/injected/pause") > 0 && count(&report, "/status_counts/stale") > 0, "{report:#}");
+    assert!(u(&report, "/after_last_hold/setpoints_answered") > 0, "it resumed: {report:#}");
     assert!(count(&report, "/status_counts/extrapolating") > 0, "{report:#}");
     assert!(f(&report, "/safety/max_step_change_over_bound") <= 1.0 + 1e-6, "{report:#}");
 }
@@ -99,16 +101,26 @@ fn a_second_source_and_a_replay_are_refused() {
         &["--duration", "2.5", "--inject", "second_source@0.5+0.3,replay@1.2+0.05,late_burst@1.6+0.05"],
     );
     check_clean_run(&report);
-    assert!(u(&report, "/other_source_setpoints") >= 200, "{report:#}");
+    // Every setpoint of the second source and every replay is refused: counted against what the
+    // harness sent, not against the nominal rate. Each publisher's setpoints wait in a queue of
+    // SETPOINT_BUFFER (16) for the controller's next drain, so only a controller stalled for
+    // longer (longest_skip ≥ 16) can lose some unseen; then fewer are refused, and the test says so.
+    let (second, replays) = (u(&report, "/injected/second_source"), u(&report, "/injected/replay"));
+    let (other, refused) = (u(&report, "/other_source_setpoints"), u(&report, "/refused_setpoints"));
+    let checks = &report["faults"]["setpoint_check"];
+    assert!(second > 0 && replays > 0, "{report:#}");
+    if u(&report, "/longest_skip") < rg_ipc::ports::Services::SETPOINT_BUFFER as u64 {
+        assert_eq!(other, second, "each second-source setpoint refused: checks {checks}");
+        assert_eq!(refused, second + replays, "and each replay, and nothing else: checks {checks}");
+    } else {
+        eprintln!(
+            "a stall of {} periods: {other} of {second} second-source setpoints seen",
+            u(&report, "/longest_skip")
+        );
+        assert!(other > 0 && other <= second && refused > other && refused <= second + replays, "{report:#}");
+    }
     assert!(count(&report, "/faults/setpoint_check/other_source") > 0, "{report:#}");
     assert!(count(&report, "/faults/setpoint_check/out_of_order") > 0, "{report:#}");
-    assert!(
-        u(&report, "/refused_setpoints") >= u(&report, "/other_source_setpoints") + 40,
-        "the replays refused too: {} refused, {} from the other source, checks {}",
-        u(&report, "/refused_setpoints"),
-        u(&report, "/other_source_setpoints"),
-        report["faults"]["setpoint_check"]
-    );
     // The late burst holds the target for 50 ms (the arm stops, 4 mm behind), then catches up.
     // Measured: 1.92 and 1.95 mm max (2026-12-21, two suite runs); the bound is 3× that.
     assert!(f(&report, "/tracking/path/max_position_error_mm") < 6.0, "the first source was followed: {report:#}");

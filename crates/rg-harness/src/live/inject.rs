@@ -53,22 +53,29 @@ pub enum Kind {
 }
 
 impl Kind {
+    /// Each kind with its name in `SPEC`.
+    const NAMES: [(Self, &'static str); 12] = [
+        (Self::Nan, "nan"),
+        (Self::Inf, "inf"),
+        (Self::Huge, "huge"),
+        (Self::Unreachable, "unreachable"),
+        (Self::WrongVersion, "wrong_version"),
+        (Self::WrongDim, "wrong_dim"),
+        (Self::Jump, "jump"),
+        (Self::Pause, "pause"),
+        (Self::Reset, "reset"),
+        (Self::Replay, "replay"),
+        (Self::SecondSource, "second_source"),
+        (Self::LateBurst, "late_burst"),
+    ];
+
     fn parse(s: &str) -> Option<Self> {
-        Some(match s {
-            "nan" => Self::Nan,
-            "inf" => Self::Inf,
-            "huge" => Self::Huge,
-            "unreachable" => Self::Unreachable,
-            "wrong_version" => Self::WrongVersion,
-            "wrong_dim" => Self::WrongDim,
-            "jump" => Self::Jump,
-            "pause" => Self::Pause,
-            "reset" => Self::Reset,
-            "replay" => Self::Replay,
-            "second_source" => Self::SecondSource,
-            "late_burst" => Self::LateBurst,
-            _ => return None,
-        })
+        Self::NAMES.iter().find(|&&(_, name)| name == s).map(|&(kind, _)| kind)
+    }
+
+    /// Its name in `SPEC` (and in the report's `injected`).
+    pub fn name(self) -> &'static str {
+        Self::NAMES.iter().find(|&&(kind, _)| kind == self).map_or("", |&(_, name)| name)
     }
 }
 
@@ -148,6 +155,12 @@ impl Schedule {
         self.items.iter().map(|i| i.start_s + i.length_s).fold(0.0, f64::max)
     }
 
+    /// The injection [`Schedule::apply`] makes at `t_s`, if any (the first scheduled one of
+    /// those whose window holds `t_s`).
+    pub fn active(&self, t_s: f64) -> Option<Kind> {
+        self.items.iter().find(|i| t_s >= i.start_s && t_s < i.start_s + i.length_s).map(|i| i.kind)
+    }
+
     /// What to send at `t_s` into the stream, given the regular setpoint and the arm's reach.
     pub fn apply(&self, t_s: f64, regular: Setpoint, reach: &Reach) -> Action {
         // The position rows: the first three of a pose, all of a position task.
@@ -211,6 +224,10 @@ mod tests {
     #[test]
     fn parses_and_applies_a_schedule() {
         let s = Schedule::parse("nan@0.5, pause@1+0.2,jump@2+0.01").expect("spec");
+        assert_eq!(s.active(0.51), Some(Kind::Nan));
+        assert_eq!(s.active(1.1).map(Kind::name), Some("pause"));
+        assert_eq!(s.active(1.5), None);
+        assert!(Kind::NAMES.iter().all(|&(kind, name)| Kind::parse(name) == Some(kind) && kind.name() == name));
         assert!((s.end_s() - 2.01).abs() < 1e-12);
         let regular = Setpoint::new(1, 0, &[2.0, 1.0]);
         assert_eq!(s.apply(0.1, regular, &REACH), Action::Send(regular));

@@ -23,6 +23,10 @@ pub struct MessageLog {
     /// When the first of them was sent (CLOCK_MONOTONIC ns; 0: none): references answering an
     /// earlier setpoint (another harness's, before an attach) are not this run's.
     pub first_setpoint_ns: u64,
+    /// Stream periods an injection (`--inject`) changed, per kind name: a setpoint altered, or
+    /// none sent (`pause`), held back (`late_burst`), or one more from the second publisher
+    /// (`second_source`).
+    pub injected: std::collections::BTreeMap<&'static str, u64>,
     /// Setpoint periods the harness itself skipped (it was late by more than a period).
     pub setpoint_periods_skipped: u64,
     /// The streamed path's clock (`None` in lock step).

@@ -344,6 +344,9 @@ fn streamed(
                 regular.flags |= Setpoint::FLAG_FEED_FORWARD;
                 regular.feed_forward[..velocity.len()].copy_from_slice(&velocity);
             }
+            if let Some(kind) = schedule.active(tau) {
+                *rec.injected.entry(kind.name()).or_insert(0) += 1;
+            }
             let action = schedule.apply(tau, regular, &reach);
             if !matches!(action, inject::Action::Defer(_)) {
                 for sp in deferred.drain(..) {

@@ -162,6 +162,10 @@ pub struct LiveReport {
     pub setpoints_answered: u64,
     /// Setpoint periods the harness skipped (it was late itself).
     pub setpoint_periods_skipped: u64,
+    /// Stream periods an injection (`--inject`) changed, per kind (`inject::Kind::name`): a
+    /// setpoint altered, or none sent (`pause`), held back (`late_burst`), or one more sent
+    /// from the second publisher (`second_source`). What the faults' counts are judged against.
+    pub injected: BTreeMap<String, u64>,
     /// Joint states received.
     pub states_received: u64,
     /// Latencies.
@@ -513,6 +517,7 @@ pub fn build(
         setpoints_sent: rec.setpoints_sent,
         setpoints_answered: latency.answered,
         setpoint_periods_skipped: rec.setpoint_periods_skipped,
+        injected: rec.injected.iter().map(|(&k, &v)| (k.to_owned(), v)).collect(),
         states_received: rec.states.len() as u64,
         latency_ns: Latencies {
             setpoint_to_reference: latency.end_to_end.percentiles(),
