@@ -573,6 +573,35 @@ mod tests {
         assert!((lim.margin(&out.q) + 0.2).abs() < 1e-15);
     }
 
+    /// The lower limits as the upper ones: a candidate below them is clamped onto them; moving
+    /// toward them on every joint at once (the room-to-stop check's quick path must not wave
+    /// such a step through), the reference brakes in time and comes to rest inside.
+    #[test]
+    fn the_lower_limits_clamp_and_brake_as_the_upper_ones() {
+        let l =
+            limiter().limit(&rest(Vector::<3>::new(-0.995, 0.0, -0.49)), &Vector::<3>::new(-1.005, 0.0, -0.51), &HELD);
+        assert_eq!(l.q_next, Vector::<3>::new(-1.0, 0.0, -0.5));
+        assert_eq!(l.clamped, 0b101);
+        for lim in [accelerating(), jerky()] {
+            let mut m = Motion {
+                q: Vector::<3>::new(-0.9, -0.9, -0.4),
+                step: Vector::<3>::repeat(-0.004),
+                change: Vector::zeros(),
+            };
+            for _ in 0..600 {
+                let target = m.q + Vector::<3>::repeat(-0.01);
+                let l = lim.limit(&m, &target, &m.step);
+                assert!(lim.guard(&m, &l.q_next), "{m:?} → {}", l.q_next);
+                m = m.then(l.q_next);
+                assert!((0..3).all(|i| m.q[i] >= lim.lower[i] - 1e-12), "{m:?}");
+            }
+            assert!(
+                (0..3).all(|i| m.q[i] < lim.lower[i] + 1e-3) && m.step.amax() < 1e-4,
+                "at rest at the limits: {m:?}"
+            );
+        }
+    }
+
     /// The planar arm's limits bound the relative angles; clamping there, then scaling, keeps
     /// both the step bound and the limits.
     #[test]
@@ -714,5 +743,114 @@ mod tests {
             top = top.max(m.step[0]);
         }
         assert!(top <= 0.02 * (1.0 + 1e-12) && top > 0.0199, "{top}");
+    }
+
+    /// The limiter judged against an independent simulation of the brake: whatever the
+    /// candidate, the step it passes can stop inside the limits within every bound (safety);
+    /// and a candidate that is within the bounds and can stop inside the limits is passed
+    /// exactly as it is (liveness: a limiter that holds back a safe step fails this, as the
+    /// mutants of the room-to-stop check did, which the unit tests above did not see).
+    mod properties {
+        use super::*;
+        use proptest::prelude::*;
+
+        /// `jerky()`'s bounds on direct joint limits, or on the relative angles of a planar arm
+        /// (slower joints there, so that every stop is one the exact relative range follows).
+        fn lim(relative: bool) -> JointLimiter<3> {
+            let l = jerky();
+            if relative {
+                JointLimiter { coordinates: JointCoordinates::PlanarRelative, max_step: [0.01, 0.005, 0.02], ..l }
+            } else {
+                l
+            }
+        }
+
+        /// Whether `m.q`, and every position of the brake from `m` to rest, lies inside the
+        /// limits shrunk by `margin`, or no further out than `from` (the reference before `m`'s
+        /// step: the limiter's widened box), and every period of the brake keeps the bounds.
+        fn stops_inside(lim: &JointLimiter<3>, from: &Vector<3>, mut m: Motion<3>, margin: f64) -> bool {
+            let from = lim.coordinates.limited(from);
+            let inside = |q: &Vector<3>| {
+                let theta = lim.coordinates.limited(q);
+                (0..3).all(|i| {
+                    theta[i] >= (lim.lower[i] + margin).min(from[i]) && theta[i] <= (lim.upper[i] - margin).max(from[i])
+                })
+            };
+            for _ in 0..2000 {
+                if !inside(&m.q) {
+                    return false;
+                }
+                if m.is_at_rest() {
+                    return true;
+                }
+                let next = m.q + lim.brake(&m);
+                if !lim.guard(&m, &next) {
+                    return false;
+                }
+                m = m.then(next);
+            }
+            false
+        }
+
+        /// A motion the limiter itself reached: from rest at `start` (a share of each limit's
+        /// range), toward each goal (some beyond the limits) for its number of periods, then
+        /// `last` periods toward the final one: fast, near a limit, braking, at rest.
+        fn reached(lim: &JointLimiter<3>, start: [f64; 3], goals: &[([f64; 3], usize)], last: usize) -> Motion<3> {
+            let q0 = Vector::<3>::from_fn(|i, _| lim.lower[i] + (lim.upper[i] - lim.lower[i]) * start[i]);
+            let mut m = Motion::at_rest(lim.coordinates.joints(&q0));
+            for (k, (g, periods)) in goals.iter().enumerate() {
+                let target = lim.coordinates.joints(&Vector::<3>::from_fn(|i, _| g[i] * 1.5 * lim.upper[i]));
+                let periods = if k + 1 == goals.len() { last } else { *periods };
+                for _ in 0..periods {
+                    m = m.then(lim.limit(&m, &target, &HELD).q_next);
+                }
+            }
+            m
+        }
+
+        fn any_state() -> impl Strategy<Value = (bool, [f64; 3], Vec<([f64; 3], usize)>, usize)> {
+            let goal = ([-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0], 1usize..150);
+            (
+                any::<bool>(),
+                [0.05f64..0.95, 0.05f64..0.95, 0.05f64..0.95],
+                proptest::collection::vec(goal, 0..4),
+                0usize..150,
+            )
+        }
+
+        proptest! {
+            #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+            #[test]
+            fn what_it_passes_can_stop_inside_the_limits(
+                (relative, start, goals, last) in any_state(),
+                candidate in [-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0],
+            ) {
+                let lim = lim(relative);
+                let m = reached(&lim, start, &goals, last);
+                let target = m.q + Vector::<3>::from_fn(|i, _| candidate[i] * 0.1);
+                let l = lim.limit(&m, &target, &HELD);
+                prop_assert!(lim.guard(&m, &l.q_next), "{m:?} -> {}", l.q_next);
+                prop_assert!(stops_inside(&lim, &m.q, m.then(l.q_next), -1e-12), "{m:?} -> {}", l.q_next);
+            }
+
+            #[test]
+            fn a_step_that_can_stop_is_passed_as_it_is(
+                (relative, start, goals, last) in any_state(),
+                jerk in [-0.95f64..0.95, -0.95f64..0.95, -0.95f64..0.95],
+            ) {
+                let lim = lim(relative);
+                let m = reached(&lim, start, &goals, last);
+                let candidate = m.q + m.step + m.change + Vector::<3>::from_fn(|i, _| jerk[i] * lim.max_step_jerk[i]);
+                let next = m.then(candidate);
+                let within = (0..3).all(|i| {
+                    next.step[i].abs() <= lim.max_step[i] && next.change[i].abs() <= lim.max_step_change[i]
+                });
+                prop_assume!(within && stops_inside(&lim, &m.q, next, 1e-9));
+                let l = lim.limit(&m, &candidate, &HELD);
+                prop_assert_eq!(l.q_next, candidate, "from {:?}", m);
+                prop_assert!(l.scale == 1.0 && !l.accelerating && !l.jerk_limited && l.clamped == 0);
+            }
+        }
     }
 }
