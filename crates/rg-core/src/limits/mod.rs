@@ -808,7 +808,11 @@ mod tests {
             m
         }
 
-        fn any_state() -> impl Strategy<Value = (bool, [f64; 3], Vec<([f64; 3], usize)>, usize)> {
+        /// Relative coordinates or not, the start, the goals with their periods, the last
+        /// goal's periods: what [`reached`] drives.
+        type State = (bool, [f64; 3], Vec<([f64; 3], usize)>, usize);
+
+        fn any_state() -> impl Strategy<Value = State> {
             let goal = ([-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0], 1usize..150);
             (
                 any::<bool>(),
