@@ -838,6 +838,45 @@ mod tests {
                 prop_assert!(stops_inside(&lim, &m.q, m.then(l.q_next), -1e-12), "{m:?} -> {}", l.q_next);
             }
 
+            /// The task first: a candidate `task + self_motion` is limited so that what passes
+            /// is safe; a safe candidate passes whole; and when the task's step alone is safe,
+            /// the task is kept and only the self-motion's share gives way.
+            #[test]
+            fn the_task_is_kept_when_it_fits_and_only_the_self_motion_gives_way(
+                (relative, start, goals, last) in any_state(),
+                jerk in [-0.95f64..0.95, -0.95f64..0.95, -0.95f64..0.95],
+                spare in [-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0],
+                size in prop_oneof![Just(1e-4), Just(1e-3), Just(1e-2)],
+            ) {
+                let lim = lim(relative);
+                let m = reached(&lim, start, &goals, last);
+                let task = m.q + m.step + m.change + Vector::<3>::from_fn(|i, _| jerk[i] * lim.max_step_jerk[i]);
+                let self_motion = Vector::<3>::from_fn(|i, _| spare[i] * size);
+                let candidate = task + self_motion;
+                let l = lim.limit_task_first(&m, &candidate, &self_motion, &HELD);
+                prop_assert!(lim.guard(&m, &l.q_next), "{m:?} -> {}", l.q_next);
+                prop_assert!(stops_inside(&lim, &m.q, m.then(l.q_next), -1e-12), "{m:?} -> {}", l.q_next);
+                let safe = |q: &Vector<3>| {
+                    let next = m.then(*q);
+                    (0..3).all(|i| {
+                        next.step[i].abs() <= lim.max_step[i]
+                            && next.change[i].abs() <= lim.max_step_change[i]
+                            && (next.change[i] - m.change[i]).abs() <= lim.max_step_jerk[i]
+                    }) && stops_inside(&lim, &m.q, next, 1e-9)
+                };
+                if safe(&candidate) {
+                    prop_assert_eq!(l.q_next, candidate, "a safe candidate passes whole, from {:?}", m);
+                    prop_assert_eq!(l.self_motion_scale, 1.0);
+                } else if safe(&task) {
+                    let share = l.self_motion_scale;
+                    prop_assert!(share < 1.0, "limited, so the self-motion gave way: {share}");
+                    prop_assert!(
+                        (l.q_next - (task + self_motion * share)).amax() <= 1e-15,
+                        "the task kept: {} against {} + {share}·{}", l.q_next, task, self_motion
+                    );
+                }
+            }
+
             #[test]
             fn a_step_that_can_stop_is_passed_as_it_is(
                 (relative, start, goals, last) in any_state(),
