@@ -30,35 +30,52 @@ fn count(report: &Value, key: &str) -> u64 {
 /// beyond the joints' velocity or acceleration bounds.
 #[test]
 fn a_100_hz_stream_is_interpolated_into_a_smooth_1_khz_reference() {
+    const ATTEMPTS: usize = 3;
     let dir = common::temp_dir("stream-100hz");
     let config = panda_with(&dir, "panda100", "interpolation_delay_ms = 20.0\nmax_extrapolation_ms = 20.0");
     let mut errors = Vec::new();
     for (tag, extra) in [("linear", vec![]), ("feed_forward", vec!["--feed-forward"])] {
         let mut args = vec!["--setpoint-rate", "100", "--duration", "3", "--stream-jitter-us", "2000"];
         args.extend(extra);
-        let report = harness_run(&config, &common::unique_instance(tag), &dir.join(tag), &args);
-        check_clean_run(&report);
-        assert!(f(&report, "/safety/max_step_change_over_bound") <= 1.0 + 1e-6, "{report:#}");
-        // rms, robust to a stall of this shared VM (the largest error comes from one): a
-        // stream without interpolation would be a 10 ms staircase, rms ≈ v T / √3 ≈ 0.45 mm.
+        // A stall of this shared VM (another test beside) is no measure of interpolation: the
+        // controller skipping many periods at once or often, or the harness late by a period or
+        // more, makes the target jump and the reference catch up (seen: 16 periods skipped, 2.6
+        // mm max, 0.54 mm rms, 0.16°; under 4 test threads, 0.14 mm rms, 0.11°). Such a run is
+        // said and run again, up to ATTEMPTS times; should none be quiet, the last is judged
+        // against the stall's bounds (about 2× those seen), said too. The safety bounds hold in
+        // every run.
+        let mut last = None;
+        for attempt in 1..=ATTEMPTS {
+            let out = dir.join(format!("{tag}-{attempt}"));
+            let report = harness_run(&config, &common::unique_instance(tag), &out, &args);
+            check_clean_run(&report);
+            assert!(f(&report, "/safety/max_step_change_over_bound") <= 1.0 + 1e-6, "{report:#}");
+            assert_eq!(count(&report, "/faults/setpoint_check/out_of_order"), 0, "{report:#}");
+            let (skip, overruns, cycles) =
+                (u(&report, "/longest_skip"), u(&report, "/overruns"), u(&report, "/cycles"));
+            let harness_late = u(&report, "/setpoint_periods_skipped");
+            let quiet = skip <= 8 && overruns * 20 <= cycles && harness_late == 0;
+            last = Some((report, quiet));
+            if quiet {
+                break;
+            }
+            eprintln!("{tag} attempt {attempt}: a stall (controller: {overruns} periods skipped, {skip} at once; harness: {harness_late}): run again");
+        }
+        let (report, quiet) = last.expect("one attempt");
         let rms = f(&report, "/tracking/path/rms_position_error_mm");
         let mm = f(&report, "/tracking/path/max_position_error_mm");
         let deg = f(&report, "/tracking/path/max_orientation_error_deg");
-        // A controller stall of many periods (this VM, another test beside) makes the target jump
-        // ahead; the acceleration-limited reference then catches up with an overshoot that
-        // decays over ~0.5 s (seen: 16 periods skipped, 2.6 mm max, 0.54 mm rms). Judged
-        // strictly only without such a stall; the bounds hold either way.
-        // The jerk-bounded reference catches up more slowly than the acceleration-bounded one
-        // did (seen: 0.16° after a stall).
-        let stalled = u(&report, "/longest_skip") > 8;
-        // Measured without a stall (2026-12-21, three runs): rms 0.043–0.094 mm, max 0.51–0.59
-        // mm, 0.023–0.064°; the bounds are about 1×, 3.4× and 1.6× the largest of them.
-        let (rms_bound, max_bound, deg_bound) = if stalled { (1.0, 5.0, 0.5) } else { (0.1, 2.0, 0.1) };
+        // rms: a stream without interpolation would be a 10 ms staircase, rms ≈ v T / √3 ≈ 0.45
+        // mm. Measured in quiet runs (2026-12-21, three runs): rms 0.043–0.094 mm, max
+        // 0.51–0.59 mm, 0.023–0.064°; the bounds are about 1×, 3.4× and 1.6× the largest.
+        let (rms_bound, max_bound, deg_bound) = if quiet { (0.1, 2.0, 0.1) } else { (1.0, 5.0, 0.5) };
+        if !quiet {
+            eprintln!("{tag}: no quiet run in {ATTEMPTS}: judged against the stall's bounds");
+        }
         assert!(
             rms < rms_bound && mm < max_bound && deg < deg_bound,
-            "{tag}: rms {rms} mm, max {mm} mm, {deg}° off the path (stalled: {stalled})"
+            "{tag}: rms {rms} mm, max {mm} mm, {deg}° off the path (quiet: {quiet})"
         );
-        assert_eq!(count(&report, "/faults/setpoint_check/out_of_order"), 0, "{report:#}");
         errors.push((tag, rms, mm, deg));
     }
     eprintln!("path tracking at 100 Hz, 20 ms delay: {errors:?}");
