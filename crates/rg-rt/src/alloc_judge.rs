@@ -6,8 +6,12 @@
 //! before or after it, and as *steady-state* allocations otherwise; the look-back is why steady
 //! ones are judged `CONNECTION_WINDOW` cycles late. Fixed-size state, no allocation.
 
-/// Cycles before and after a connection event whose allocations are connection allocations.
-pub const CONNECTION_WINDOW: usize = 16;
+/// Cycles before and after a connection event whose allocations are connection allocations:
+/// 256 ms at 1 kHz. A peer restarted after `kill -9` can swap its predecessor's ports for its
+/// own with no change in the counts; the event is then its first sample, which can come well
+/// after the ports that made iceoryx2 allocate: 16 cycles were too few under a loaded VM (one
+/// steady-state allocation in the harness-kill test, at 4 test threads beside cargo-mutants).
+pub const CONNECTION_WINDOW: usize = 256;
 
 /// The running judgement.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -99,12 +103,13 @@ mod tests {
                 j.record(cycle, u64::from(alloc_at == Some(k)), event_at == Some(k));
             }
         };
+        const W: usize = CONNECTION_WINDOW;
         run(&mut j, 5, Some(0), None); // start-up window
-        run(&mut j, 100, None, None);
+        run(&mut j, 2 * W, None, None);
         assert_eq!((j.connection(), j.steady()), (1, 0));
-        // An allocation 10 cycles before an event: looked back at, a connection's.
-        run(&mut j, 20, Some(0), Some(10));
-        run(&mut j, 40, None, None);
+        // An allocation W - 1 cycles before an event: looked back at, a connection's.
+        run(&mut j, W + 1, Some(0), Some(W - 1));
+        run(&mut j, 2 * W, None, None);
         assert_eq!((j.connection(), j.steady()), (2, 0));
         // Far from any event: steady, judged late.
         run(&mut j, 5, Some(0), None);
