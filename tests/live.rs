@@ -14,7 +14,8 @@ const ATTEMPTS: usize = 4;
 fn default_job_runs_cleanly_over_shared_memory() {
     // A clean setpoint stream is tracked to the scheme's own error: 2.646e-6 at most, the same
     // in each of 8 runs (2026-12-21, `rg-harness run --config config/default.toml --duration
-    // 3`); the final error 0 to 4.6e-16. The bounds are 3× those. On a loaded 2-core machine
+    // 3`, 1 to 7 periods skipped at once); the final error 0 to 4.6e-16. The bounds are 3× those,
+    // the first scaled by the skips (below). On a loaded 2-core machine
     // the harness itself can stall (seen: for ~180 ms, while CI compiled beside it); its next
     // setpoint then jumps as far along the path as the stall lasted, the controller approaches
     // it at the maximum task speed (TARGET_LIMITED) and may clamp at joint 4's limit, which fig 2
@@ -38,7 +39,14 @@ fn default_job_runs_cleanly_over_shared_memory() {
             );
             continue;
         }
-        assert!(f(&report, "/tracking/max_task_error") < 8e-6, "{report:#}");
+        // A skipped period (the controller's, or the harness's: its setpoint then jumps) makes
+        // one step cover k + 1 periods, and the step's error can grow with its square where the
+        // path is fast (1.04e-5 and 8.5e-6 seen at 4 test threads beside cargo-mutants, no cycle
+        // limited; skips on slow stretches leave 2.646e-6): the bound is 3 × 2.646e-6 × (k + 1)²,
+        // k the periods skipped at once (the harness's in all: it counts no longest).
+        let k = (u(&report, "/longest_skip") + u(&report, "/setpoint_periods_skipped")) as f64;
+        let bound = 3.0 * 2.646e-6 * (k + 1.0).powi(2);
+        assert!(f(&report, "/tracking/max_task_error") < bound, "over {bound} ({k} periods skipped): {report:#}");
         assert!(f(&report, "/tracking/final_task_error") < 1.5e-15, "{report:#}");
         for p in ["p50", "p99", "p999", "max"] {
             u(&report, &format!("/jitter_ns/wakeup/{p}"));

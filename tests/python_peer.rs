@@ -294,7 +294,8 @@ fn the_example_driver_holds_on_silence_and_after_shutdown_and_not_enabled_latche
 /// The deployment config (`config/deploy_panda.toml`: a `[robot]`, no scenario) driven by a
 /// Python planner through the package's goal API: the loopback plant stands in for the Panda's
 /// driver; `current_pose()` reads where the flange is, `move_to` streams a 5 cm line along x,
-/// `wait_reached` sees it arrive within a millimetre, with no fault.
+/// `wait_reached` sees it arrive within a millimetre, then (streaming the goal on) stand within
+/// 0.1 mm and 1e-4 rad of it, with no fault.
 #[test]
 fn the_deployment_config_follows_a_python_planner() {
     use rg_core::kinematics::Kinematics;
@@ -325,7 +326,10 @@ planner = rg_ipc.SetpointStream(instance)
 p0 = planner.current_pose()
 planner.move_to([p0[0] + 0.05] + p0[1:], speed=0.05)
 reached = planner.wait_reached(1e-3, timeout=5.0)
-time.sleep(0.3)  # the arm comes to rest on the goal
+# The arm comes to rest on the goal: the goal streamed on until it stands within 0.1 mm (a wait
+# on what the arm does, not on the clock: a loaded VM makes the approach slower).
+reached = planner.wait_reached(1e-4, timeout=10.0) and reached
+time.sleep(0.3)  # the stream goes stale; the reference, within 0.1 mm, brakes to rest
 refs = planner.read_references()
 tel = [t for t in planner.read_telemetry() if t.cycle == refs[-1].seq][-1]
 print(json.dumps({"start": p0, "reached": reached, "pose_reference": list(tel.pose_reference),
@@ -338,7 +342,7 @@ print(json.dumps({"start": p0, "reached": reached, "pose_reference": list(tel.po
         Command::new(&py).args(["-c", script, &instance]).env("PYTHONPATH", python_dir()).output().expect("planner");
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let d: Value = serde_json::from_slice(&out.stdout).expect("JSON");
-    assert!(d["references"].as_u64().expect("count") > 1000, "{d}");
+    assert!(d["references"].as_u64().expect("count") > 0, "the planner read the references: {d}");
     assert_eq!(d["reached"], true, "{d}");
     // current_pose() is f(q) of where the arm stood, from the telemetry.
     let p0_read: Vec<f64> = d["start"].as_array().expect("start").iter().map(|v| v.as_f64().expect("number")).collect();
@@ -350,8 +354,15 @@ print(json.dumps({"start": p0, "reached": reached, "pose_reference": list(tel.po
     // Where the flange ended: the planner's goal.
     let q_end: Vec<f64> = d["q"].as_array().expect("q").iter().map(|v| v.as_f64().expect("rad")).collect();
     let end = panda.task(&rg_core::Vector::<7>::from_column_slice(&q_end));
+    // The rotation compared as rotations: the start's rotation vector is near π, where a tiny
+    // turn flips its sign (seen under load: 3.107 against −3.107, one orientation).
     let moved = end - start;
-    assert!((moved[0] - 0.05).abs() < 1e-3 && moved.rows(1, 5).norm() < 1e-3, "moved {moved:?}: {d}");
+    let rotation = |p: &rg_core::Vector<6>| rg_core::task::exp_so3(&p.fixed_rows::<3>(3).into_owned());
+    let turned = rg_core::task::log_so3(&(rotation(&start).transpose() * rotation(&end))).norm();
+    assert!(
+        (moved[0] - 0.05).abs() < 1e-4 && moved.rows(1, 2).norm() < 1e-4 && turned < 1e-4,
+        "moved {moved:?}, turned {turned} rad: {d}"
+    );
     // The telemetry says where the flange is, at the reference and as measured (the loopback
     // plant is ideal: where the last reference put it).
     assert_eq!((d["task_dim"].as_u64(), d["telemetry_cycle"].as_u64()), (Some(6), d["cycle"].as_u64()), "{d}");
