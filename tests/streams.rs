@@ -42,8 +42,8 @@ fn a_100_hz_stream_is_interpolated_into_a_smooth_1_khz_reference() {
         // more, makes the target jump and the reference catch up (seen: 16 periods skipped, 2.6
         // mm max, 0.54 mm rms, 0.16°; under 4 test threads, 0.14 mm rms, 0.11°). Such a run is
         // said and run again, up to ATTEMPTS times; should none be quiet, the last is judged
-        // against the stall's bounds (about 2× those seen), said too. The safety bounds hold in
-        // every run.
+        // against bounds grown with its stall (below), said too. The safety bounds hold in every
+        // run.
         let mut last = None;
         for attempt in 1..=ATTEMPTS {
             let out = dir.join(format!("{tag}-{attempt}"));
@@ -68,9 +68,15 @@ fn a_100_hz_stream_is_interpolated_into_a_smooth_1_khz_reference() {
         // rms: a stream without interpolation would be a 10 ms staircase, rms ≈ v T / √3 ≈ 0.45
         // mm. Measured in quiet runs (2026-12-21, three runs): rms 0.043–0.094 mm, max
         // 0.51–0.59 mm, 0.023–0.064°; the bounds are about 1×, 3.4× and 1.6× the largest.
-        let (rms_bound, max_bound, deg_bound) = if quiet { (0.1, 2.0, 0.1) } else { (1.0, 5.0, 0.5) };
+        // A stall's catch-up error grows with the stall: seen 2.6 mm max, 0.54 mm rms, 0.16°
+        // after 16 ms (16 periods skipped at once). Twice that per ms of the run's own stall
+        // (the controller's longest skip, and 10 ms per setpoint period the harness skipped)
+        // is added to the quiet bounds.
+        let stall_ms = (u(&report, "/longest_skip") + 10 * u(&report, "/setpoint_periods_skipped")) as f64;
+        let (rms_bound, max_bound, deg_bound) =
+            if quiet { (0.1, 2.0, 0.1) } else { (0.1 + 0.07 * stall_ms, 2.0 + 0.33 * stall_ms, 0.1 + 0.02 * stall_ms) };
         if !quiet {
-            eprintln!("{tag}: no quiet run in {ATTEMPTS}: judged against the stall's bounds");
+            eprintln!("{tag}: no quiet run in {ATTEMPTS}: judged against a {stall_ms} ms stall's bounds");
         }
         assert!(
             rms < rms_bound && mm < max_bound && deg < deg_bound,
