@@ -49,7 +49,15 @@ fn the_panda_pose_task_runs_live_with_a_servo_plant() {
     // check was skipped whenever the target was limited: it judged almost no run.)
     assert!(f(&report, "/tracking/max_position_error_mm") < 2.0, "{report:#}");
     assert!(f(&report, "/tracking/max_orientation_error_deg") < 0.5, "{report:#}");
-    assert!(f(&report, "/tracking/final_task_error") < 1e-4, "{report:#}");
+    // At the end the reference has caught up with the goal, unless the run ended while it was
+    // still catching up after a stall (its last cycle TARGET_LIMITED: seen once, with the
+    // harness 148 periods behind at 4 test threads); then the error is within the bound above.
+    let catching_up = report["last_status"].as_array().is_some_and(|s| s.iter().any(|v| v == "target_limited"));
+    let final_bound = if catching_up { 2e-3 } else { 1e-4 };
+    if catching_up {
+        eprintln!("the run ended catching up after a stall: final error judged against {final_bound}");
+    }
+    assert!(f(&report, "/tracking/final_task_error") < final_bound, "{report:#}");
     let csv = std::fs::read_to_string(out.join("trajectory.csv")).expect("trajectory.csv");
     assert!(csv.starts_with("k,q1,q2,q3,q4,q5,q6,q7,px,py,pz,rx,ry,rz,H,basis,task_error,orientation_error\n"));
     for png in ["joints.png", "objective.png", "task_error.png"] {
