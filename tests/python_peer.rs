@@ -326,9 +326,10 @@ planner = rg_ipc.SetpointStream(instance)
 p0 = planner.current_pose()
 planner.move_to([p0[0] + 0.05] + p0[1:], speed=0.05)
 reached = planner.wait_reached(1e-3, timeout=5.0)
-# The arm comes to rest on the goal: the goal streamed on until it stands within 0.1 mm (a wait
-# on what the arm does, not on the clock: a loaded VM makes the approach slower).
-reached = planner.wait_reached(1e-4, timeout=10.0) and reached
+# The arm comes to rest on the goal: the goal streamed on until it stands within 0.1 mm for 20
+# looks in a row (a wait on what the arm does, not on the clock: under load the line's end can
+# come late, the target is extrapolated past the goal and comes back, and passes through it).
+reached = planner.wait_reached(1e-4, timeout=10.0, hold=20) and reached
 time.sleep(0.3)  # the stream goes stale; the reference, within 0.1 mm, brakes to rest
 refs = planner.read_references()
 tel = [t for t in planner.read_telemetry() if t.cycle == refs[-1].seq][-1]

@@ -95,16 +95,20 @@ class SetpointStream:
             if pause > 0:
                 time.sleep(pause)
 
-    def wait_reached(self, tolerance, timeout, rate=100.0):
+    def wait_reached(self, tolerance, timeout, rate=100.0, hold=1):
         """Until the measured pose is within `tolerance` of the last goal (m for the position;
-        the same number in rad for a pose task's rotation), sending the goal at `rate` meanwhile.
-        True when reached within `timeout` s."""
+        the same number in rad for a pose task's rotation) in `hold` looks in a row, sending the
+        goal at `rate` meanwhile. `hold` > 1 waits for the arm to settle there, not to pass
+        through (an arm catching up after a stall can overshoot and come back). True when
+        reached within `timeout` s."""
         if self.goal is None:
             raise RuntimeError("no goal: call move_to first")
         until = time.monotonic() + timeout
+        within = 0
         while time.monotonic() < until:
             now = self.current_pose(measured=True, timeout=0.0)
-            if now is not None and _pose_error(now, self.goal) <= tolerance:
+            within = within + 1 if now is not None and _pose_error(now, self.goal) <= tolerance else 0
+            if within >= hold:
                 return True
             self.send(self.goal)
             time.sleep(1.0 / rate)
