@@ -754,14 +754,18 @@ mod tests {
         use super::*;
         use proptest::prelude::*;
 
-        /// `jerky()`'s bounds on direct joint limits, or on the relative angles of a planar arm
-        /// (slower joints there, so that every stop is one the exact relative range follows).
-        fn lim(relative: bool) -> JointLimiter<3> {
-            let l = jerky();
-            if relative {
-                JointLimiter { coordinates: JointCoordinates::PlanarRelative, max_step: [0.01, 0.005, 0.02], ..l }
-            } else {
-                l
+        /// Kind 0: `jerky()`'s bounds on direct joint limits; 1: on the relative angles of a
+        /// planar arm (slower joints there, so that every stop is one the exact relative range
+        /// follows); 2: `accelerating()`'s, no jerk bound.
+        fn lim(kind: u8) -> JointLimiter<3> {
+            match kind {
+                0 => jerky(),
+                1 => JointLimiter {
+                    coordinates: JointCoordinates::PlanarRelative,
+                    max_step: [0.01, 0.005, 0.02],
+                    ..jerky()
+                },
+                _ => accelerating(),
             }
         }
 
@@ -808,18 +812,13 @@ mod tests {
             m
         }
 
-        /// Relative coordinates or not, the start, the goals with their periods, the last
+        /// The limiter's kind ([`lim`]), the start, the goals with their periods, the last
         /// goal's periods: what [`reached`] drives.
-        type State = (bool, [f64; 3], Vec<([f64; 3], usize)>, usize);
+        type State = (u8, [f64; 3], Vec<([f64; 3], usize)>, usize);
 
         fn any_state() -> impl Strategy<Value = State> {
             let goal = ([-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0], 1usize..150);
-            (
-                any::<bool>(),
-                [0.05f64..0.95, 0.05f64..0.95, 0.05f64..0.95],
-                proptest::collection::vec(goal, 0..4),
-                0usize..150,
-            )
+            (0u8..3, [0.05f64..0.95, 0.05f64..0.95, 0.05f64..0.95], proptest::collection::vec(goal, 0..4), 0usize..150)
         }
 
         proptest! {
@@ -827,10 +826,10 @@ mod tests {
 
             #[test]
             fn what_it_passes_can_stop_inside_the_limits(
-                (relative, start, goals, last) in any_state(),
+                (kind, start, goals, last) in any_state(),
                 candidate in [-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0],
             ) {
-                let lim = lim(relative);
+                let lim = lim(kind);
                 let m = reached(&lim, start, &goals, last);
                 let target = m.q + Vector::<3>::from_fn(|i, _| candidate[i] * 0.1);
                 let l = lim.limit(&m, &target, &HELD);
@@ -843,12 +842,12 @@ mod tests {
             /// the task is kept and only the self-motion's share gives way.
             #[test]
             fn the_task_is_kept_when_it_fits_and_only_the_self_motion_gives_way(
-                (relative, start, goals, last) in any_state(),
+                (kind, start, goals, last) in any_state(),
                 jerk in [-0.95f64..0.95, -0.95f64..0.95, -0.95f64..0.95],
                 spare in [-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0],
                 size in prop_oneof![Just(1e-4), Just(1e-3), Just(1e-2)],
             ) {
-                let lim = lim(relative);
+                let lim = lim(kind);
                 let m = reached(&lim, start, &goals, last);
                 let task = m.q + m.step + m.change + Vector::<3>::from_fn(|i, _| jerk[i] * lim.max_step_jerk[i]);
                 let self_motion = Vector::<3>::from_fn(|i, _| spare[i] * size);
@@ -879,10 +878,10 @@ mod tests {
 
             #[test]
             fn a_step_that_can_stop_is_passed_as_it_is(
-                (relative, start, goals, last) in any_state(),
+                (kind, start, goals, last) in any_state(),
                 jerk in [-0.95f64..0.95, -0.95f64..0.95, -0.95f64..0.95],
             ) {
-                let lim = lim(relative);
+                let lim = lim(kind);
                 let m = reached(&lim, start, &goals, last);
                 let candidate = m.q + m.step + m.change + Vector::<3>::from_fn(|i, _| jerk[i] * lim.max_step_jerk[i]);
                 let next = m.then(candidate);
