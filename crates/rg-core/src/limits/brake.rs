@@ -119,6 +119,16 @@ pub fn release_step(d: f64, c: f64, b: &StepBounds) -> f64 {
     d + release(c, b.jerk)
 }
 
+/// A quick bound on how far the brake goes from `(d, c)` either way (at least what
+/// [`stop_range`] gives, for a state within `b`): never faster than `w`, the larger of `|d|`
+/// and the release step's size, for at most `w/a` periods along the acceleration bound,
+/// `3 a/j + 2` on the jerk ramps, and the step onto the bound and the last one. The limiter's
+/// room-to-stop check takes the exact range only when a joint is within this of a limit.
+pub fn reach_bound(d: f64, c: f64, b: &StepBounds) -> f64 {
+    let w = d.abs().max(release_step(d, c, b).abs());
+    w * (w / b.change + 3.0 * b.change / b.jerk + 4.0)
+}
+
 /// `c` one jerk bound nearer 0 (0 once within it).
 fn toward_zero(c: f64, j: f64) -> f64 {
     if c > 0.0 {
@@ -326,6 +336,15 @@ mod tests {
             let tol = 1e-9 * b.step.max(hi - lo);
             prop_assert!((lo - plo).abs() <= tol && (hi - phi).abs() <= tol,
                 "simulated [{}, {}], closed form [{}, {}]", lo, hi, plo, phi);
+        }
+
+        /// The quick bound holds: the brake never goes further either way.
+        #[test]
+        fn the_quick_reach_bound_holds((d, c, b) in any_state()) {
+            prop_assume!(release_step(d, c, &b).abs() <= b.step);
+            let (lo, hi) = stop_range(d, c, &b);
+            let r = reach_bound(d, c, &b);
+            prop_assert!(-lo <= r && hi <= r, "[{}, {}] beyond ±{}", lo, hi, r);
         }
 
         /// The range of every later state lies within the first one's (the invariant the

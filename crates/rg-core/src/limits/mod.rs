@@ -52,7 +52,7 @@ pub mod step_box;
 use crate::chain::JointLimits;
 pub use crate::objective::JointCoordinates;
 use crate::Vector;
-use brake::{brake_change, release_step, stop_range, StepBounds};
+use brake::{brake_change, reach_bound, release_step, stop_range, StepBounds};
 pub use step_box::{Excess, StepBox};
 
 /// A reference and how it moves: the posture, the step that reached it and that step's change.
@@ -230,11 +230,7 @@ impl<const N: usize> JointLimiter<N> {
             if d.abs() > v || e.abs() > v {
                 return false;
             }
-            // A bound on how far the brake goes: never faster than `w`, for at most `w/a`
-            // periods along the acceleration bound, `3 a/j + 2` on the jerk ramps, and the step
-            // onto the bound and the last one.
-            let w = d.abs().max(e.abs());
-            reach[i] = w * (w / b.change + 3.0 * b.change / b.jerk + 4.0);
+            reach[i] = reach_bound(d, c, &b);
         }
         let theta = self.coordinates.limited(&(prev.q + dq));
         let relative = self.coordinates == JointCoordinates::PlanarRelative;
