@@ -10,6 +10,7 @@ use rg_core::Vector;
 const PANDA: &str = include_str!("../../../config/robots/panda.urdf");
 const IIWA: &str = include_str!("../../../config/robots/iiwa14.urdf");
 const RAIL: &str = include_str!("../../../config/robots/panda_rail.urdf");
+const PANDA_INERTIAL: &str = include_str!("../../../config/robots/panda_inertial.urdf");
 
 #[test]
 fn shipped_urdfs_match_the_robotics_toolbox() {
@@ -23,18 +24,22 @@ fn shipped_urdfs_match_the_robotics_toolbox() {
     assert_eq!(checked, 16);
 }
 
+/// `panda.urdf`, and the Panda with masses for a dynamic plant (`panda_inertial.urdf`, to its
+/// flange `panda_link8`), are the DH model: the same kinematics and limits.
 #[test]
 fn the_panda_urdf_is_the_dh_model() {
-    let urdf = chain_from_urdf::<7>(PANDA, None).expect("loads");
     let dh = panda();
-    for q in [[0.0; 7], [0.3, -0.8, 1.1, -2.0, 0.4, 1.9, -1.2], [-2.5, 1.5, -2.2, -0.3, 2.7, 3.5, 2.8]] {
-        let q = Vector::<7>::from_column_slice(&q);
-        let (a, b) = (urdf.kinematics(&q), dh.kinematics(&q));
-        assert!((a.pose.p - b.pose.p).norm() < 1e-14 && (a.pose.r - b.pose.r).norm() < 1e-14);
-        assert!((a.jacobian - b.jacobian).norm() < 1e-14);
-    }
-    for (u, d) in urdf.limits.iter().zip(dh.limits.iter()) {
-        assert_eq!((u.lower, u.upper, u.velocity), (d.lower, d.upper, d.velocity));
+    for (text, tip) in [(PANDA, None), (PANDA_INERTIAL, Some("panda_link8"))] {
+        let urdf = chain_from_urdf::<7>(text, tip).expect("loads");
+        for q in [[0.0; 7], [0.3, -0.8, 1.1, -2.0, 0.4, 1.9, -1.2], [-2.5, 1.5, -2.2, -0.3, 2.7, 3.5, 2.8]] {
+            let q = Vector::<7>::from_column_slice(&q);
+            let (a, b) = (urdf.kinematics(&q), dh.kinematics(&q));
+            assert!((a.pose.p - b.pose.p).norm() < 1e-14 && (a.pose.r - b.pose.r).norm() < 1e-14);
+            assert!((a.jacobian - b.jacobian).norm() < 1e-14);
+        }
+        for (u, d) in urdf.limits.iter().zip(dh.limits.iter()) {
+            assert_eq!((u.lower, u.upper, u.velocity), (d.lower, d.upper, d.velocity));
+        }
     }
 }
 
