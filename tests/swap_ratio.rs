@@ -121,7 +121,15 @@ fn exchange_matches_the_direct_search<const N: usize, const M: usize, const R: u
     let best = Basis::<N, M>::all().map(|b| det(&b.j_a(j)).abs()).fold(0.0, f64::max);
     let s = select(j, Some(current), BasisPolicy::Exhaustive { hysteresis: 1.0 }, 1e-9);
     let got = det(&s.basis.j_a(j)).abs();
-    prop_assert!((got - s.abs_det).abs() <= 1e-9 * got.max(1.0), "reported {} vs {got}", s.abs_det);
+    // Read off J_R = J_a⁻¹ J_b of the current basis, the reported determinant carries J_a's
+    // rounding, amplified by its condition number κ: 1.4e-7 relative seen (CI, 2026-12-21) from a
+    // current basis of |det| 2.5e-6, κ₁ 2.6e6. So 1e-12 κ₁ (the 1-norm condition number) beside 1e-9.
+    let j_a = current.j_a(j);
+    let inverse = Factor::try_new(&j_a, 0.0).expect("invertible").solve(&Matrix::<M, M>::identity());
+    let norm_1 = |m: &Matrix<M, M>| m.column_iter().map(|c| c.abs().sum()).fold(0.0, f64::max);
+    let kappa = norm_1(&j_a) * norm_1(&inverse);
+    let tolerance = 1e-9 * got.max(1.0) + 1e-12 * kappa * got;
+    prop_assert!((got - s.abs_det).abs() <= tolerance, "reported {} vs {got} (κ {kappa})", s.abs_det);
     if best > cur_d * (1.0 + 1e-6) {
         prop_assert!(s.changed && got >= best * (1.0 - 1e-9), "{got} vs best {best}");
     }
