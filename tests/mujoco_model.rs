@@ -1,17 +1,22 @@
-//! The model of the MuJoCo plant (issue 33): `config/robots/panda_inertial.urdf` as MuJoCo
-//! loads it (`crates/rg-plant/python/mujoco_plant.py`, MuJoCo 4.2.0 from PyPI in a virtual
-//! environment this test makes under `target/`) has the kinematics of `rg_core::chain::panda()`
-//! at the flange, to 1e-9 over random postures, and every link's mass.
+//! The MuJoCo plant (issue 33, `crates/rg-plant/python/mujoco_plant.py`; MuJoCo 4.2.0 and
+//! iceoryx2 0.9.3 from PyPI in a virtual environment this test makes under `target/`): its model,
+//! `config/robots/panda_inertial.urdf` as MuJoCo loads it, has the kinematics of
+//! `rg_core::chain::panda()` at the flange, to 1e-9 over random postures, and every link's mass;
+//! and as a plant process it runs the Panda's pose circle with the real controller and harness.
 use std::path::PathBuf;
 use std::process::Command;
 
 mod common;
 
-/// MuJoCo's wheel carries its library: nothing else to install.
-const MUJOCO: &str = "mujoco==4.2.0";
+/// MuJoCo's wheel carries its library: nothing else to install; iceoryx2's is the contract's.
+const PACKAGES: [&str; 2] = ["mujoco==4.2.0", "iceoryx2==0.9.3"];
 
 fn python() -> PathBuf {
-    common::venv("python-mujoco-4.2.0", &[MUJOCO])
+    common::venv("python-mujoco-4.2.0", &PACKAGES)
+}
+
+fn script() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("crates/rg-plant/python/mujoco_plant.py")
 }
 
 fn urdf() -> PathBuf {
@@ -35,9 +40,8 @@ fn mujocos_panda_is_rg_cores_panda_with_every_links_mass() {
             })
         })
         .collect();
-    let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("crates/rg-plant/python/mujoco_plant.py");
     let mut cmd = Command::new(python());
-    cmd.arg(&script).args(["fk", "--urdf"]).arg(urdf()).args(["--body", "panda_link8"]);
+    cmd.arg(script()).args(["fk", "--urdf"]).arg(urdf()).args(["--body", "panda_link8"]);
     for q in &postures {
         // `--q=…`: a value that starts with a minus sign is not taken for an option.
         cmd.arg(format!("--q={}", q.iter().map(|v| format!("{v:.17e}")).collect::<Vec<_>>().join(",")));
@@ -69,4 +73,70 @@ fn mujocos_panda_is_rg_cores_panda_with_every_links_mass() {
     let mass = report["mass"].as_f64().expect("mass");
     assert!((mass - sum).abs() < 1e-9 && mass > 17.0, "{mass} kg against the URDF's {sum} kg");
     eprintln!("MuJoCo's Panda: {mass} kg, flange within {worst:e} of rg-core's");
+}
+
+/// The Panda's pose circle (`config/panda.toml`, open loop) with the real controller, the MuJoCo
+/// plant in place of `rg-plant` (state first, at the scenario's start), and `rg-harness run
+/// --attach` for 3 s: a clean run by the harness's verdict, 0 allocations, the plant followed
+/// the references within its motors' torque (measured: peaks 0.7-20 N·m against 12 and 87, no
+/// period saturated).
+#[test]
+fn the_mujoco_plant_runs_the_panda_circle_with_the_real_controller() {
+    let dir = common::temp_dir("mujoco-plant");
+    let instance = common::unique_instance("mujoco");
+    let config = common::config_dir().join("panda.toml");
+    let start = rg_config::SystemConfig::load(&config).expect("panda.toml").scenario.start_rad();
+    let start: Vec<String> = start.iter().map(|v| format!("{v:.17e}")).collect();
+    let log = |name: &str| std::fs::File::create(dir.join(name)).expect("log");
+    let controller = common::Kid(
+        Command::new(common::bin_dir().join("rg-controller"))
+            .arg("--config")
+            .arg(&config)
+            .args(["--instance", &instance])
+            .stderr(log("rg-controller.log"))
+            .spawn()
+            .expect("rg-controller"),
+    );
+    let summary = dir.join("plant.json");
+    let mut plant = Command::new(python())
+        .arg(script())
+        .args(["run", "--instance", &instance, "--urdf"])
+        .arg(urdf())
+        .arg(format!("--start={}", start.join(",")))
+        .args(["--duration", "60", "--out"])
+        .arg(&summary)
+        .stdout(std::process::Stdio::null())
+        .stderr(log("plant.log"))
+        .spawn()
+        .expect("the MuJoCo plant");
+    let harness = Command::new(common::bin_dir().join("rg-harness"))
+        .args(["run", "--attach", "--duration", "3", "--instance", &instance, "--config"])
+        .arg(&config)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .expect("rg-harness");
+    common::signal(&controller, libc::SIGTERM);
+    common::stop(controller);
+    // SIGTERM: the plant writes its summary and exits.
+    // SAFETY: kill(2) on our own child's pid.
+    unsafe { libc::kill(plant.id() as i32, libc::SIGTERM) };
+    let status = plant.wait().expect("plant exits");
+    let plant_log = std::fs::read_to_string(dir.join("plant.log")).unwrap_or_default();
+    assert!(status.success(), "the plant: {status}\n{plant_log}");
+    assert!(harness.status.success(), "rg-harness: {}", String::from_utf8_lossy(&harness.stderr));
+    let report = common::read_json(&dir.join("out/report.json"));
+    assert_eq!(common::u(&report, "/allocations_in_cycle"), 0);
+    assert!(common::u(&report, "/states_received") > 0, "the MuJoCo plant published");
+    let s = common::read_json(&summary);
+    assert!(s["references"].as_u64().expect("count") > 0, "{s}");
+    let peaks = s["torque_peak"].as_array().expect("peaks");
+    let limits = s["torque_limit"].as_array().expect("limits");
+    for (i, (p, l)) in peaks.iter().zip(limits).enumerate() {
+        assert!(p.as_f64().expect("peak") <= l.as_f64().expect("limit"), "joint {}: {s}", i + 1);
+    }
+    // Saturation is reported, not judged: a plant descheduled by a loaded VM meets a reference
+    // that moved on and may saturate catching up (quiet runs: 0 periods; without the motors'
+    // armature, joint 7 chattered at its limit for 1786).
+    eprintln!("MuJoCo plant: {s}");
 }

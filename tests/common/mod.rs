@@ -223,7 +223,8 @@ pub fn venv(name: &str, packages: &[&str]) -> PathBuf {
     assert_eq!(unsafe { libc::flock(lock.as_raw_fd(), libc::LOCK_EX) }, 0, "flock");
     let python = dir.join("bin/python");
     let ready = dir.join("ready");
-    if !ready.exists() {
+    // The marker names the packages installed: a venv made for another list is made again.
+    if std::fs::read_to_string(&ready).ok().as_deref() != Some(packages.join(" ").as_str()) {
         let _ = std::fs::remove_dir_all(&dir);
         let ok = Command::new("python3").args(["-m", "venv"]).arg(&dir).status().expect("python3 -m venv");
         assert!(ok.success(), "python3 -m venv failed");

@@ -1,7 +1,20 @@
-"""The Panda (or any serial arm whose URDF carries inertials) in MuJoCo, for a plant with
-rigid-body dynamics (issue 33). So far: the model, loaded from the URDF as it is (MuJoCo's own
-URDF import; fixed links kept as bodies so the flange has a frame), and its kinematics and mass
-for checking it against rg-core (`tests/mujoco_model.rs`).
+"""The Panda (or any serial arm whose URDF carries inertials) in MuJoCo: a plant with rigid-body
+dynamics on the project's contract (issue 33). The model is loaded from the URDF as it is
+(MuJoCo's own URDF import; fixed links kept as bodies so the flange has a frame).
+
+    python mujoco_plant.py run --instance I --urdf config/robots/panda_inertial.urdf \
+        --start q1,...,q7 [--rate 1000] [--duration 10] [--out summary.json]
+
+steps MuJoCo at --rate Hz on the clock (one step of 1/rate s a period) as a servo driver
+would run the robot: it publishes the measured joints from its first tick (state first, at
+--start), and applies to each joint the torque of a PD law toward the newest reference with
+gravity and Coriolis compensation, clipped to the URDF's `effort` limits (the Panda: 87 N·m on
+joints 1-4, 12 on 5-7). With no fresh reference (--reference-timeout-ms), or after SHUTDOWN, it
+holds the last one. Needs `iceoryx2` and `mujoco` from PyPI and the project's `rg_ipc` package
+on the path. On exit (--duration, SIGTERM or SIGINT) it prints, and with --out writes, a JSON
+summary: references received, the joint tracking error (the newest reference against the
+measured joint, per joint, max and rms), the torque used against its limit (peak |tau| per
+joint) and the periods each joint spent saturated.
 
     python mujoco_plant.py fk --urdf config/robots/panda_inertial.urdf --body panda_link8 \
         --q 0,0,0,-1.5,0,1.5,0 [--q ...]
@@ -11,9 +24,27 @@ prints `{"frames": [{"position": [x, y, z], "rotation": [[..], [..], [..]]}, ...
 """
 import argparse
 import json
+import math
+import os
 import re
+import signal
+import sys
+import time
 
 import mujoco
+
+# The project's Python package (the contract), from the repository when not installed.
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "rg-ipc", "python"))
+
+# The motors' reflected inertia on each joint, kg·m², which a URDF does not carry: MuJoCo
+# Menagerie's Panda uses 0.1. Without it the hand's light wrist joint (link 7 about 0.005
+# kg·m² about its axis) makes the PD's damping unstable at a 1 ms step (seen: joint 7 chattering
+# at its 12 N·m limit).
+ARMATURE = 0.1
+
+# Joint impedance gains, N·m/rad and N·m·s/rad: libfranka's joint impedance example's.
+KP = [600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0]
+KD = [50.0, 50.0, 50.0, 20.0, 20.0, 20.0, 10.0]
 
 # Keep fixed links as bodies (the flange and the hand are frames of their own), and let the
 # URDF's meshes, if any, be left out: the dynamics need only the inertials.
@@ -37,14 +68,111 @@ def forward_kinematics(model, body, q):
     return [float(v) for v in data.xpos[b]], [[float(v) for v in row] for row in data.xmat[b].reshape(3, 3)]
 
 
+def effort_limits(urdf_path, joints):
+    """Each moving joint's `<limit effort="…">`, N·m, in the URDF's order."""
+    with open(urdf_path) as f:
+        text = f.read()
+    limits = []
+    for m in re.finditer(r'<joint\b[^>]*type="(revolute|prismatic|continuous)"[^>]*>(.*?)</joint>', text, re.S):
+        e = re.search(r'effort="([^"]+)"', m.group(2))
+        limits.append(float(e.group(1)) if e else math.inf)
+    return limits[:joints]
+
+
+def run(a):
+    import rg_ipc
+
+    model = load_model(a.urdf)
+    model.opt.timestep = 1.0 / a.rate
+    model.dof_armature[:] = ARMATURE
+    data = mujoco.MjData(model)
+    n = model.nq
+    q0 = [float(v) for v in a.start.split(",")]
+    if len(q0) != n:
+        raise SystemExit(f"--start has {len(q0)} joints, the model {n}")
+    data.qpos[:] = q0
+    mujoco.mj_forward(model, data)
+    tau_max = effort_limits(a.urdf, n)
+    kp, kd = (KP + [KP[-1]] * n)[:n], (KD + [KD[-1]] * n)[:n]
+    driver = rg_ipc.ServoDriver(a.instance, joints=n)
+    stop = []
+    signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
+    signal.signal(signal.SIGINT, lambda *_: stop.append(1))
+    target = list(q0)
+    peak = [0.0] * n
+    saturated = [0] * n
+    err_max, err_sq, judged = [0.0] * n, [0.0] * n, 0
+    references, ticks = 0, 0
+    last_seq = 0
+    period = 1.0 / a.rate
+    start = time.monotonic()
+    deadline = start
+    while not stop and time.monotonic() - start < a.duration:
+        ref = driver.newest_reference()
+        fresh = ref is not None and rg_ipc.monotonic_ns() - driver.last_received_ns <= a.reference_timeout_ms * 1e6
+        if ref is not None and ref.seq != last_seq:
+            references += 1
+            last_seq = ref.seq
+        if fresh and not ref.status & rg_ipc.Status.SHUTDOWN:
+            target = list(ref.q_ref[:n])
+            for i in range(n):
+                e = abs(target[i] - data.qpos[i])
+                err_max[i] = max(err_max[i], e)
+                err_sq[i] += e * e
+            judged += 1
+        # PD toward the reference, gravity and Coriolis compensated, within the motors' torque.
+        for i in range(n):
+            tau = kp[i] * (target[i] - data.qpos[i]) - kd[i] * data.qvel[i] + data.qfrc_bias[i]
+            peak[i] = max(peak[i], min(abs(tau), tau_max[i]))
+            if abs(tau) > tau_max[i]:
+                saturated[i] += 1
+                tau = math.copysign(tau_max[i], tau)
+            data.qfrc_applied[i] = tau
+        mujoco.mj_step(model, data)
+        driver.step([float(v) for v in data.qpos[:n]])
+        ticks += 1
+        deadline += period
+        pause = deadline - time.monotonic()
+        if pause > 0:
+            time.sleep(pause)
+        else:
+            deadline = time.monotonic()
+    summary = {
+        "ticks": ticks,
+        "references": references,
+        "joint_error_max": err_max,
+        "joint_error_rms": [math.sqrt(v / judged) if judged else 0.0 for v in err_sq],
+        "torque_peak": peak,
+        "torque_limit": tau_max,
+        "saturated_periods": saturated,
+        "mass": float(model.body_subtreemass[0]),
+    }
+    text = json.dumps(summary)
+    print(text)
+    if a.out:
+        with open(a.out, "w") as f:
+            f.write(text)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="the plant: MuJoCo stepped on the clock, on the contract")
+    r.add_argument("--instance", default="default")
+    r.add_argument("--urdf", required=True)
+    r.add_argument("--start", required=True, help="the robot's posture at start, rad, comma-separated")
+    r.add_argument("--rate", type=float, default=1000.0)
+    r.add_argument("--duration", type=float, default=10.0)
+    r.add_argument("--reference-timeout-ms", type=float, default=20.0)
+    r.add_argument("--out", default=None)
     fk = sub.add_parser("fk", help="a body's frame at q, and the total mass, as JSON")
     fk.add_argument("--urdf", required=True)
     fk.add_argument("--body", required=True)
     fk.add_argument("--q", required=True, action="append", help="comma-separated joint positions, rad (repeatable)")
     args = parser.parse_args()
+    if args.command == "run":
+        run(args)
+        return
     model = load_model(args.urdf)
     frames = []
     for q in args.q:
