@@ -82,6 +82,9 @@ fn mujocos_panda_is_rg_cores_panda_with_every_links_mass() {
 /// period saturated).
 #[test]
 fn the_mujoco_plant_runs_the_panda_circle_with_the_real_controller() {
+    // The venv first (its first making takes tens of seconds): the controller, started before
+    // it, would wait for a plant's first state in vain (start_timeout_ms; seen in CI).
+    let py = python();
     let dir = common::temp_dir("mujoco-plant");
     let instance = common::unique_instance("mujoco");
     let config = common::config_dir().join("panda.toml");
@@ -98,7 +101,7 @@ fn the_mujoco_plant_runs_the_panda_circle_with_the_real_controller() {
             .expect("rg-controller"),
     );
     let summary = dir.join("plant.json");
-    let mut plant = Command::new(python())
+    let mut plant = Command::new(&py)
         .arg(script())
         .args(["run", "--instance", &instance, "--urdf"])
         .arg(urdf())
