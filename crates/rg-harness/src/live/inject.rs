@@ -165,53 +165,50 @@ impl Schedule {
     pub fn apply(&self, t_s: f64, regular: Setpoint, reach: &Reach) -> Action {
         // The position rows: the first three of a pose, all of a position task.
         let position = (regular.task_dim as usize).min(3);
-        for item in &self.items {
-            if !(t_s >= item.start_s && t_s < item.start_s + item.length_s) {
-                continue;
+        let Some(kind) = self.active(t_s) else {
+            return Action::Send(regular);
+        };
+        let mut sp = regular;
+        match kind {
+            Kind::Nan => sp.target[0] = f64::NAN,
+            Kind::Inf => {
+                sp.target[0] = f64::INFINITY;
+                sp.target[1] = f64::NEG_INFINITY;
             }
-            let mut sp = regular;
-            match item.kind {
-                Kind::Nan => sp.target[0] = f64::NAN,
-                Kind::Inf => {
-                    sp.target[0] = f64::INFINITY;
-                    sp.target[1] = f64::NEG_INFINITY;
-                }
-                Kind::Huge => {
-                    sp.target[0] = 1e300;
-                    sp.target[1] = 1e300;
-                }
-                Kind::Unreachable => {
-                    for i in 0..position {
-                        sp.target[i] = reach.centre[i];
-                    }
-                    sp.target[0] += 2.0 * reach.r_max;
-                }
-                Kind::WrongVersion => sp.layout_version = 0,
-                Kind::WrongDim => sp.task_dim = if sp.task_dim == 3 { 2 } else { 3 },
-                Kind::Jump => {
-                    for i in 0..position {
-                        sp.target[i] = reach.centre[i] + (sp.target[i] - reach.centre[i]) * 0.85;
-                    }
-                }
-                Kind::Pause => return Action::Skip,
-                Kind::Reset => sp.flags |= Setpoint::FLAG_RESET,
-                Kind::Replay => {
-                    // An old message again: the stream's first `seq`, stamped long ago.
-                    sp.seq = 1;
-                    sp.stamp_ns = 1;
-                }
-                Kind::SecondSource => {
-                    let mut other = regular;
-                    for i in 0..position {
-                        other.target[i] = reach.centre[i] + (other.target[i] - reach.centre[i]) * 0.95;
-                    }
-                    return Action::SendAlso(regular, other);
-                }
-                Kind::LateBurst => return Action::Defer(regular),
+            Kind::Huge => {
+                sp.target[0] = 1e300;
+                sp.target[1] = 1e300;
             }
-            return Action::Send(sp);
+            Kind::Unreachable => {
+                for i in 0..position {
+                    sp.target[i] = reach.centre[i];
+                }
+                sp.target[0] += 2.0 * reach.r_max;
+            }
+            Kind::WrongVersion => sp.layout_version = 0,
+            Kind::WrongDim => sp.task_dim = if sp.task_dim == 3 { 2 } else { 3 },
+            Kind::Jump => {
+                for i in 0..position {
+                    sp.target[i] = reach.centre[i] + (sp.target[i] - reach.centre[i]) * 0.85;
+                }
+            }
+            Kind::Pause => return Action::Skip,
+            Kind::Reset => sp.flags |= Setpoint::FLAG_RESET,
+            Kind::Replay => {
+                // An old message again: the stream's first `seq`, stamped long ago.
+                sp.seq = 1;
+                sp.stamp_ns = 1;
+            }
+            Kind::SecondSource => {
+                let mut other = regular;
+                for i in 0..position {
+                    other.target[i] = reach.centre[i] + (other.target[i] - reach.centre[i]) * 0.95;
+                }
+                return Action::SendAlso(regular, other);
+            }
+            Kind::LateBurst => return Action::Defer(regular),
         }
-        Action::Send(regular)
+        Action::Send(sp)
     }
 }
 
