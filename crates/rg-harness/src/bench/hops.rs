@@ -32,9 +32,9 @@ use crate::live::{self, MessageLog};
 pub type Trip = (u64, u64, JointReference, u64);
 
 /// A run's first answers to each setpoint ([`live::first_answers`]) as trips, each setpoint's
-/// send time looked up by its stamp in [`MessageLog::sent_ns`].
+/// send time looked up by its stamp in [`MessageLog::sent`].
 pub fn trips_of_run(rec: &MessageLog) -> Vec<Trip> {
-    let sent: BTreeMap<u64, u64> = rec.sent_ns.iter().copied().collect();
+    let sent: BTreeMap<u64, u64> = rec.sent.iter().map(|s| (s.stamp_ns, s.sent_ns)).collect();
     live::first_answers(rec)
         .filter_map(|(r, received)| sent.get(&r.setpoint_stamp_ns).map(|&s| (r.setpoint_stamp_ns, s, *r, *received)))
         .collect()
@@ -162,7 +162,7 @@ mod tests {
         };
         let p50s = |inputs_ns| {
             let rec = MessageLog {
-                sent_ns: vec![(1_000, 1_100)],
+                sent: vec![live::Sent { stamp_ns: 1_000, sent_ns: 1_100, visible_ns: 1_150 }],
                 references: vec![(r(1, 1_000, inputs_ns), 2_400), (r(2, 1_000, inputs_ns), 9_999)],
                 first_setpoint_ns: 1_000,
                 ..MessageLog::default()

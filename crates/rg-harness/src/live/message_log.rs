@@ -3,6 +3,19 @@ use rg_ipc::{ControllerTelemetry, JointReference, JointState};
 
 use super::PathClock;
 
+/// One setpoint the harness sent.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Sent {
+    /// Its `stamp_ns` (a streamed setpoint is stamped with its nominal time and sent once the
+    /// harness woke, later).
+    pub stamp_ns: u64,
+    /// When it was handed to iceoryx2 (the round trip's start, `bench::hops`).
+    pub sent_ns: u64,
+    /// When its send returned: from then on it is visible to the controller's next drain
+    /// (`report::AfterHold::behind`).
+    pub visible_ns: u64,
+}
+
 /// Everything received during a run.
 #[derive(Debug, Default)]
 pub struct MessageLog {
@@ -14,12 +27,8 @@ pub struct MessageLog {
     pub telemetry: Vec<ControllerTelemetry>,
     /// Setpoints sent.
     pub setpoints_sent: u64,
-    /// Per setpoint sent, its `stamp_ns` and when it was really handed to iceoryx2 (a streamed
-    /// setpoint is stamped with its nominal time and sent once the harness woke, later).
-    pub sent_ns: Vec<(u64, u64)>,
-    /// Per setpoint sent, its `stamp_ns` and when its send returned: from then on it is
-    /// visible to the controller's next drain (`report::AfterHold::behind`).
-    pub visible_ns: Vec<(u64, u64)>,
+    /// Every setpoint sent, in order.
+    pub sent: Vec<Sent>,
     /// When the first of them was sent (CLOCK_MONOTONIC ns; 0: none): references answering an
     /// earlier setpoint (another harness's, before an attach) are not this run's.
     pub first_setpoint_ns: u64,

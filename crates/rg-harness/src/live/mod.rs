@@ -47,7 +47,7 @@ use children::bin_dir;
 pub use children::Granted;
 pub(crate) use children::Guard;
 use delays::SendDelays;
-pub use message_log::MessageLog;
+pub use message_log::{MessageLog, Sent};
 pub use options::{LiveOptions, StreamOptions};
 use own_ports::Ports;
 pub use path_clock::{sample_index, PathClock};

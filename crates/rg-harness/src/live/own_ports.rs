@@ -7,7 +7,7 @@ use rg_ipc::ports::{self, Services};
 use rg_ipc::{ControllerTelemetry, JointReference, JointState, Setpoint};
 use rg_rt::clock::monotonic_ns;
 
-use super::MessageLog;
+use super::{MessageLog, Sent};
 
 pub(crate) struct Ports {
     pub(crate) services: Services,
@@ -76,9 +76,9 @@ impl Ports {
             rec.first_setpoint_ns = sp.stamp_ns;
         }
         rec.setpoints_sent += 1;
-        rec.sent_ns.push((sp.stamp_ns, monotonic_ns()));
+        let sent_ns = monotonic_ns();
         ports::send(&self.setpoint_pub, sp).context("publishing a setpoint")?;
-        rec.visible_ns.push((sp.stamp_ns, monotonic_ns()));
+        rec.sent.push(Sent { stamp_ns: sp.stamp_ns, sent_ns, visible_ns: monotonic_ns() });
         let _ = self.setpoint_ready.notify();
         Ok(())
     }

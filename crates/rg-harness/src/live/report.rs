@@ -165,7 +165,7 @@ pub struct LiveReport {
     /// Stream periods an injection (`--inject`) changed, per kind (`inject::Kind::name`): a
     /// setpoint altered, or none sent (`pause`), held back (`late_burst`), or one more sent
     /// from the second publisher (`second_source`). What the faults' counts are judged against.
-    pub injected: BTreeMap<String, u64>,
+    pub injected: BTreeMap<&'static str, u64>,
     /// Joint states received.
     pub states_received: u64,
     /// Latencies.
@@ -517,7 +517,7 @@ pub fn build(
         setpoints_sent: rec.setpoints_sent,
         setpoints_answered: latency.answered,
         setpoint_periods_skipped: rec.setpoint_periods_skipped,
-        injected: rec.injected.iter().map(|(&k, &v)| (k.to_owned(), v)).collect(),
+        injected: rec.injected.clone(),
         states_received: rec.states.len() as u64,
         latency_ns: Latencies {
             setpoint_to_reference: latency.end_to_end.percentiles(),
@@ -677,22 +677,18 @@ fn after_last_hold(rec: &MessageLog, regular: &[(JointReference, u64)]) -> After
     let first = regular.iter().rposition(|(r, _)| r.status & HOLD != 0).map_or(0, |i| i + 1);
     let since_ns = first.checked_sub(1).map_or(0, |i| regular[i].0.cycle_start_ns);
     let after = &regular[first..];
-    let mut visible = rec.visible_ns.iter().peekable();
+    let mut visible = rec.sent.iter().peekable();
     let (mut newest_visible, mut behind) = (0, 0);
     for (r, _) in after {
-        while let Some(&&(stamp, at)) = visible.peek() {
-            if at >= r.cycle_start_ns {
-                break;
-            }
-            newest_visible = newest_visible.max(stamp);
-            visible.next();
+        while let Some(s) = visible.next_if(|s| s.visible_ns < r.cycle_start_ns) {
+            newest_visible = newest_visible.max(s.stamp_ns);
         }
         let refused = r.status & status::SETPOINT_REJECTED != 0 || r.setpoint_check != 0;
         behind += u64::from(!refused && newest_visible > r.setpoint_stamp_ns);
     }
     AfterHold {
         cycles: after.len() as u64,
-        setpoints_sent: rec.visible_ns.iter().filter(|&&(_, at)| at > since_ns).count() as u64,
+        setpoints_sent: rec.sent.iter().filter(|s| s.visible_ns > since_ns).count() as u64,
         setpoints_answered: first_answers(rec).filter(|(r, _)| r.cycle_start_ns > since_ns).count() as u64,
         behind,
     }
@@ -1144,8 +1140,11 @@ mod tests {
         let mut rec = stream(&cfg, 100, |_| [0.0; 4]);
         // Setpoint j (10..=99): stamped at j ms + 0.5, handed over at + 0.55, visible at + 0.6.
         for j in 10..100 {
-            rec.sent_ns.push((j * MS + MS / 2, j * MS + 55 * MS / 100));
-            rec.visible_ns.push((j * MS + MS / 2, j * MS + 6 * MS / 10));
+            rec.sent.push(crate::live::Sent {
+                stamp_ns: j * MS + MS / 2,
+                sent_ns: j * MS + 55 * MS / 100,
+                visible_ns: j * MS + 6 * MS / 10,
+            });
         }
         rec.first_setpoint_ns = 10 * MS + MS / 2;
         for (r, _) in &mut rec.references {
