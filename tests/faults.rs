@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 use serde_json::Value;
 
 mod common;
-use common::{f, read_json, signal, stop, u, Kid};
+use common::{count, f, read_json, signal, stop, u, Kid};
 
 /// `rg-harness run` of the main job (`config/default.toml`) on `instance` for `duration`
 /// seconds into `out`, starting the binaries of this build; more arguments may follow.
@@ -26,10 +26,6 @@ fn default_job(instance: &str, duration: &str, out: &Path) -> Command {
         .arg("--bin-dir")
         .arg(common::bin_dir());
     cmd
-}
-
-fn count(v: &Value, key: &str) -> u64 {
-    v.pointer(key).and_then(Value::as_u64).unwrap_or(0)
 }
 
 fn read_report(out: &Path) -> Value {

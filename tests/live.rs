@@ -5,7 +5,7 @@ use std::process::Command;
 
 mod common;
 
-use common::{check_clean_run, f, harness_run, u};
+use common::{check_clean_run, count, f, harness_run, u};
 
 /// Attempts of the default job before a stall-free one must have come.
 const ATTEMPTS: usize = 4;
@@ -29,8 +29,8 @@ fn default_job_runs_cleanly_over_shared_memory() {
         let report = harness_run(&config, &instance, &out, &["--duration", "3"]);
         check_clean_run(&report);
         check_trajectory_csv(&report, &out);
-        let count = |key: &str| report.pointer(key).and_then(|v| v.as_u64()).unwrap_or(0);
-        let limited = count("/status_counts/target_limited") + count("/status_counts/position_clamped");
+        let limited =
+            count(&report, "/status_counts/target_limited") + count(&report, "/status_counts/position_clamped");
         if limited > 0 {
             eprintln!(
                 "attempt {attempt}: {limited} cycles target-limited or clamped after a stall (harness skipped {} periods, controller {}): not judged for tracking, run again",
@@ -61,7 +61,7 @@ fn check_trajectory_csv(report: &serde_json::Value, out: &std::path::Path) {
     let csv = std::fs::read_to_string(out.join("trajectory.csv")).expect("trajectory.csv");
     assert!(csv.starts_with("k,q1,q2,q3,q4,theta1,theta2,theta3,theta4,px,py,H,basis,task_error\n"));
     // The shutdown's braking cycles are holds, not steps of the scheme: not rows.
-    let braking = report.pointer("/status_counts/braking").and_then(|v| v.as_u64()).unwrap_or(0);
+    let braking = count(report, "/status_counts/braking");
     assert_eq!(csv.lines().count() as u64, u(report, "/cycles") + 2 - braking, "header, k = 0, one row per step");
 }
 
@@ -105,7 +105,7 @@ fn live_equals_offline() {
     let report = harness_run(&config, &common::unique_instance("lockstep"), &out.join("live"), &[]);
     assert_eq!(u(&report, "/controller_exit"), 0);
     // One cycle per path sample, then the braking cycles of the shutdown.
-    let braking = report.pointer("/status_counts/braking").and_then(serde_json::Value::as_u64).unwrap_or(0);
+    let braking = count(&report, "/status_counts/braking");
     assert_eq!(u(&report, "/cycles") - braking, 199, "one cycle per path sample");
     assert_eq!(u(&report, "/allocations_in_cycle"), 0);
     // Every column: joints, relative angles, end effector, H, basis and task error.

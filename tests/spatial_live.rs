@@ -279,7 +279,7 @@ fn live_equals_offline_for_the_panda_pose_task() {
         &[],
     );
     // One cycle per path sample, then the braking cycles of the shutdown.
-    let braking = report.pointer("/status_counts/braking").and_then(serde_json::Value::as_u64).unwrap_or(0);
+    let braking = common::count(&report, "/status_counts/braking");
     assert_eq!(u(&report, "/cycles") - braking, 999, "one cycle per path sample");
     assert_eq!(u(&report, "/allocations_in_cycle"), 0);
     common::assert_live_equals_offline(&out.join("live"), "panda_line", &out.join("offline"));

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use serde_json::Value;
 
 mod common;
-use common::{check_clean_run, f, harness_run, u};
+use common::{check_clean_run, count, f, harness_run, u};
 
 /// `config/panda.toml` with these `[controller]` lines added, written into `dir`.
 fn panda_with(dir: &Path, name: &str, controller: &str) -> PathBuf {
@@ -19,10 +19,6 @@ fn panda_with(dir: &Path, name: &str, controller: &str) -> PathBuf {
     let path = dir.join(format!("{name}.toml"));
     std::fs::write(&path, text).expect("config");
     path
-}
-
-fn count(report: &Value, key: &str) -> u64 {
-    report.pointer(key).and_then(Value::as_u64).unwrap_or(0)
 }
 
 /// A 100 Hz pose stream into the 1 kHz Panda controller, interpolated over 20 ms: the path is

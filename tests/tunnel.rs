@@ -13,7 +13,6 @@ use std::time::{Duration, Instant};
 
 use rg_ipc::messages::status;
 use rg_ipc::JointReference;
-use serde_json::Value;
 
 mod common;
 use common::{read_json, signal, stop, u, Kid};
@@ -155,10 +154,7 @@ fn setpoints_cross_in_references_and_telemetry_come_out_and_a_lost_tunnel_stops_
     assert!(u(&report, "/references_received") > 3000, "references came back: {report:#}");
     assert!(u(&report, "/telemetry_received") > 1000, "telemetry came back: {report:#}");
     assert!(u(&report, "/setpoints_answered") > 300, "{report:#}");
-    assert!(
-        report.pointer("/status_counts/stale").and_then(Value::as_u64).unwrap_or(0) > 0,
-        "B saw the stop: {report:#}"
-    );
+    assert!(common::count(&report, "/status_counts/stale") > 0, "B saw the stop: {report:#}");
     assert_eq!(u(&report, "/safety/non_finite_references"), 0);
     assert_eq!(u(&report, "/safety/step_violations"), 0, "{report:#}");
     assert_eq!(u(&report, "/joint_limit_violations"), 0);

@@ -126,14 +126,7 @@ fn the_harness_exits_with_each_flaws_code_and_names_it() {
 /// harness in which the controller allocates once in its loop.
 fn planted_bin_dir() -> std::path::PathBuf {
     let bins = common::bin_dir();
-    let profile = bins.file_name().and_then(|n| n.to_str()).filter(|&n| n != "debug").unwrap_or("dev").to_owned();
-    let status = Command::new(env!("CARGO"))
-        .args(["build", "--quiet", "-p", "rg-controller", "--features", "planted-allocation"])
-        .args(["--bin", "rg-controller-planted", "--profile", &profile])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .status()
-        .expect("cargo build");
-    assert!(status.success(), "building rg-controller-planted failed");
+    common::cargo_build(&["-p", "rg-controller", "--features", "planted-allocation", "--bin", "rg-controller-planted"]);
     let dir = common::temp_dir("planted-bins");
     std::os::unix::fs::symlink(bins.join("rg-controller-planted"), dir.join("rg-controller")).expect("link");
     std::os::unix::fs::symlink(bins.join("rg-plant"), dir.join("rg-plant")).expect("link");

@@ -43,21 +43,29 @@ pub fn run(name: &str, method: Method) -> Run {
 /// builds a package's binaries for its own integration tests only, so `rg-controller` and
 /// `rg-plant` could otherwise be missing or stale. Up to date, the build is a no-op.
 pub fn bin_dir() -> PathBuf {
+    static BUILD: std::sync::Once = std::sync::Once::new();
+    BUILD.call_once(|| cargo_build(&["-p", "rg-controller", "-p", "rg-plant", "-p", "rg-harness"]));
+    profile_dir()
+}
+
+/// `target/<profile>/`: where this test's profile puts the binaries.
+fn profile_dir() -> PathBuf {
     let exe = std::env::current_exe().expect("test executable");
-    let dir = exe.parent().and_then(|d| d.parent()).expect("target/<profile>").to_path_buf();
-    {
-        static BUILD: std::sync::Once = std::sync::Once::new();
-        BUILD.call_once(|| {
-            // The profile this test was built with, from its directory: `debug` is `dev`'s.
-            let profile = dir.file_name().and_then(|n| n.to_str()).filter(|&n| n != "debug").unwrap_or("dev");
-            let mut cmd = std::process::Command::new(env!("CARGO"));
-            cmd.args(["build", "-p", "rg-controller", "-p", "rg-plant", "-p", "rg-harness", "--profile", profile]);
-            cmd.arg("--quiet");
-            let status = cmd.current_dir(env!("CARGO_MANIFEST_DIR")).status().expect("cargo build");
-            assert!(status.success(), "building the binaries failed");
-        });
-    }
-    dir
+    exe.parent().and_then(|d| d.parent()).expect("target/<profile>").to_path_buf()
+}
+
+/// `cargo build --quiet ARGS` in this test's profile (from its directory: `debug` is `dev`'s),
+/// in the workspace; panics unless it succeeds.
+pub fn cargo_build(args: &[&str]) {
+    let dir = profile_dir();
+    let profile = dir.file_name().and_then(|n| n.to_str()).filter(|&n| n != "debug").unwrap_or("dev");
+    let status = Command::new(env!("CARGO"))
+        .args(["build", "--quiet", "--profile", profile])
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .status()
+        .expect("cargo build");
+    assert!(status.success(), "cargo build {args:?} failed");
 }
 
 /// A fresh, empty temporary directory for test `name`.
@@ -101,6 +109,12 @@ pub fn u(v: &Value, key: &str) -> u64 {
     v.pointer(key).and_then(Value::as_u64).unwrap_or_else(|| panic!("{key} missing in {v:#}"))
 }
 
+/// A count at a JSON pointer, 0 where the report leaves it out (a status or code that never
+/// occurred).
+pub fn count(v: &Value, key: &str) -> u64 {
+    v.pointer(key).and_then(Value::as_u64).unwrap_or(0)
+}
+
 /// An `f64` at a JSON pointer.
 pub fn f(v: &Value, key: &str) -> f64 {
     v.pointer(key).and_then(Value::as_f64).unwrap_or_else(|| panic!("{key} missing in {v:#}"))
@@ -109,8 +123,8 @@ pub fn f(v: &Value, key: &str) -> f64 {
 /// What every clean live run shows: both children exit 0, no reference missing, no
 /// steady-state allocation, no joint-limit violation, no guard trip, the plant published; and
 /// that the figures judged were there to judge: every cycle's telemetry arrived, every period of
-/// the stream was cycled or counted as skipped, setpoints were answered, and no cycle answered an older one than
-/// it could see.
+/// the stream was cycled or counted as skipped, setpoints were answered, and no cycle answered an
+/// older one than it could see.
 pub fn check_clean_run(report: &Value) {
     assert_eq!(u(report, "/controller_exit"), 0);
     assert_eq!(u(report, "/plant_exit"), 0);
