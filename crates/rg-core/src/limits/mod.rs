@@ -808,6 +808,23 @@ mod tests {
             m
         }
 
+        /// The step from `m` that keeps its step and change and adds `jerk` (shares of each
+        /// joint's jerk bound): a candidate within the jerk bound by construction.
+        fn continued(lim: &JointLimiter<3>, m: &Motion<3>, jerk: [f64; 3]) -> Vector<3> {
+            m.q + m.step + m.change + Vector::<3>::from_fn(|i, _| jerk[i] * lim.max_step_jerk[i])
+        }
+
+        /// Whether the limiter must pass `q` after `m` as it is: within the velocity,
+        /// acceleration and jerk bounds, and able to brake to rest 1e-9 inside the limits.
+        fn can_follow(lim: &JointLimiter<3>, m: &Motion<3>, q: &Vector<3>) -> bool {
+            let next = m.then(*q);
+            (0..3).all(|i| {
+                next.step[i].abs() <= lim.max_step[i]
+                    && next.change[i].abs() <= lim.max_step_change[i]
+                    && (next.change[i] - m.change[i]).abs() <= lim.max_step_jerk[i]
+            }) && stops_inside(lim, &m.q, next, 1e-9)
+        }
+
         /// The limiter's kind ([`lim`]), the start, the goals with their periods, the last
         /// goal's periods: what [`reached`] drives.
         type State = (u8, [f64; 3], Vec<([f64; 3], usize)>, usize);
@@ -845,24 +862,16 @@ mod tests {
             ) {
                 let lim = lim(kind);
                 let m = reached(&lim, start, &goals, last);
-                let task = m.q + m.step + m.change + Vector::<3>::from_fn(|i, _| jerk[i] * lim.max_step_jerk[i]);
+                let task = continued(&lim, &m, jerk);
                 let self_motion = Vector::<3>::from_fn(|i, _| spare[i] * size);
                 let candidate = task + self_motion;
                 let l = lim.limit_task_first(&m, &candidate, &self_motion, &HELD);
                 prop_assert!(lim.guard(&m, &l.q_next), "{m:?} -> {}", l.q_next);
                 prop_assert!(stops_inside(&lim, &m.q, m.then(l.q_next), -1e-12), "{m:?} -> {}", l.q_next);
-                let safe = |q: &Vector<3>| {
-                    let next = m.then(*q);
-                    (0..3).all(|i| {
-                        next.step[i].abs() <= lim.max_step[i]
-                            && next.change[i].abs() <= lim.max_step_change[i]
-                            && (next.change[i] - m.change[i]).abs() <= lim.max_step_jerk[i]
-                    }) && stops_inside(&lim, &m.q, next, 1e-9)
-                };
-                if safe(&candidate) {
+                if can_follow(&lim, &m, &candidate) {
                     prop_assert_eq!(l.q_next, candidate, "a safe candidate passes whole, from {:?}", m);
                     prop_assert_eq!(l.self_motion_scale, 1.0);
-                } else if safe(&task) {
+                } else if can_follow(&lim, &m, &task) {
                     let share = l.self_motion_scale;
                     prop_assert!(share < 1.0, "limited, so the self-motion gave way: {share}");
                     prop_assert!(
@@ -879,12 +888,8 @@ mod tests {
             ) {
                 let lim = lim(kind);
                 let m = reached(&lim, start, &goals, last);
-                let candidate = m.q + m.step + m.change + Vector::<3>::from_fn(|i, _| jerk[i] * lim.max_step_jerk[i]);
-                let next = m.then(candidate);
-                let within = (0..3).all(|i| {
-                    next.step[i].abs() <= lim.max_step[i] && next.change[i].abs() <= lim.max_step_change[i]
-                });
-                prop_assume!(within && stops_inside(&lim, &m.q, next, 1e-9));
+                let candidate = continued(&lim, &m, jerk);
+                prop_assume!(can_follow(&lim, &m, &candidate));
                 let l = lim.limit(&m, &candidate, &HELD);
                 prop_assert_eq!(l.q_next, candidate, "from {:?}", m);
                 prop_assert!(l.scale == 1.0 && !l.accelerating && !l.jerk_limited && l.clamped == 0);
