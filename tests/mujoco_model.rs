@@ -101,17 +101,19 @@ fn the_mujoco_plant_runs_the_panda_circle_with_the_real_controller() {
             .expect("rg-controller"),
     );
     let summary = dir.join("plant.json");
-    let mut plant = Command::new(&py)
-        .arg(script())
-        .args(["run", "--instance", &instance, "--urdf"])
-        .arg(urdf())
-        .arg(format!("--start={}", start.join(",")))
-        .args(["--duration", "60", "--out"])
-        .arg(&summary)
-        .stdout(std::process::Stdio::null())
-        .stderr(log("plant.log"))
-        .spawn()
-        .expect("the MuJoCo plant");
+    let mut plant = common::Kid(
+        Command::new(&py)
+            .arg(script())
+            .args(["run", "--instance", &instance, "--urdf"])
+            .arg(urdf())
+            .arg(format!("--start={}", start.join(",")))
+            .args(["--duration", "60", "--out"])
+            .arg(&summary)
+            .stdout(std::process::Stdio::null())
+            .stderr(log("plant.log"))
+            .spawn()
+            .expect("the MuJoCo plant"),
+    );
     let harness = Command::new(common::bin_dir().join("rg-harness"))
         .args(["run", "--attach", "--duration", "3", "--instance", &instance, "--config"])
         .arg(&config)
@@ -119,12 +121,10 @@ fn the_mujoco_plant_runs_the_panda_circle_with_the_real_controller() {
         .arg(dir.join("out"))
         .output()
         .expect("rg-harness");
-    common::signal(&controller, libc::SIGTERM);
     common::stop(controller);
     // SIGTERM: the plant writes its summary and exits.
-    // SAFETY: kill(2) on our own child's pid.
-    unsafe { libc::kill(plant.id() as i32, libc::SIGTERM) };
-    let status = plant.wait().expect("plant exits");
+    common::signal(&plant, libc::SIGTERM);
+    let status = plant.0.wait().expect("plant exits");
     let plant_log = std::fs::read_to_string(dir.join("plant.log")).unwrap_or_default();
     assert!(status.success(), "the plant: {status}\n{plant_log}");
     assert!(harness.status.success(), "rg-harness: {}", String::from_utf8_lossy(&harness.stderr));
@@ -135,8 +135,10 @@ fn the_mujoco_plant_runs_the_panda_circle_with_the_real_controller() {
     assert!(s["references"].as_u64().expect("count") > 0, "{s}");
     let peaks = s["torque_peak"].as_array().expect("peaks");
     let limits = s["torque_limit"].as_array().expect("limits");
+    // Every joint was driven (gravity alone asks for torque), within its motor's limit.
     for (i, (p, l)) in peaks.iter().zip(limits).enumerate() {
-        assert!(p.as_f64().expect("peak") <= l.as_f64().expect("limit"), "joint {}: {s}", i + 1);
+        let (p, l) = (p.as_f64().expect("peak"), l.as_f64().expect("limit"));
+        assert!(p > 0.0 && p <= l, "joint {}: {s}", i + 1);
     }
     // Saturation is reported, not judged: a plant descheduled by a loaded VM meets a reference
     // that moved on and may saturate catching up (quiet runs: 0 periods; without the motors'

@@ -68,17 +68,6 @@ def forward_kinematics(model, body, q):
     return [float(v) for v in data.xpos[b]], [[float(v) for v in row] for row in data.xmat[b].reshape(3, 3)]
 
 
-def effort_limits(urdf_path, joints):
-    """Each moving joint's `<limit effort="…">`, N·m, in the URDF's order."""
-    with open(urdf_path) as f:
-        text = f.read()
-    limits = []
-    for m in re.finditer(r'<joint\b[^>]*type="(revolute|prismatic|continuous)"[^>]*>(.*?)</joint>', text, re.S):
-        e = re.search(r'effort="([^"]+)"', m.group(2))
-        limits.append(float(e.group(1)) if e else math.inf)
-    return limits[:joints]
-
-
 def run(a):
     import rg_ipc
 
@@ -92,7 +81,8 @@ def run(a):
         raise SystemExit(f"--start has {len(q0)} joints, the model {n}")
     data.qpos[:] = q0
     mujoco.mj_forward(model, data)
-    tau_max = effort_limits(a.urdf, n)
+    # The URDF's `<limit effort>`, as MuJoCo's import reads it (its joints' actuator force range).
+    tau_max = [float(hi) if limited else math.inf for (_, hi), limited in zip(model.jnt_actfrcrange, model.jnt_actfrclimited)]
     kp, kd = (KP + [KP[-1]] * n)[:n], (KD + [KD[-1]] * n)[:n]
     driver = rg_ipc.ServoDriver(a.instance, joints=n)
     stop = []
@@ -104,9 +94,8 @@ def run(a):
     err_max, err_sq, judged = [0.0] * n, [0.0] * n, 0
     references, ticks = 0, 0
     last_seq = 0
-    period = 1.0 / a.rate
     start = time.monotonic()
-    deadline = start
+    ticker = rg_ipc.Ticker(a.rate)
     while not stop and time.monotonic() - start < a.duration:
         ref = driver.newest_reference()
         fresh = ref is not None and rg_ipc.monotonic_ns() - driver.last_received_ns <= a.reference_timeout_ms * 1e6
@@ -122,21 +111,15 @@ def run(a):
             judged += 1
         # PD toward the reference, gravity and Coriolis compensated, within the motors' torque.
         for i in range(n):
-            tau = kp[i] * (target[i] - data.qpos[i]) - kd[i] * data.qvel[i] + data.qfrc_bias[i]
-            peak[i] = max(peak[i], min(abs(tau), tau_max[i]))
-            if abs(tau) > tau_max[i]:
-                saturated[i] += 1
-                tau = math.copysign(tau_max[i], tau)
+            wanted = float(kp[i] * (target[i] - data.qpos[i]) - kd[i] * data.qvel[i] + data.qfrc_bias[i])
+            tau = max(-tau_max[i], min(tau_max[i], wanted))
+            saturated[i] += tau != wanted
+            peak[i] = max(peak[i], abs(tau))
             data.qfrc_applied[i] = tau
         mujoco.mj_step(model, data)
         driver.step([float(v) for v in data.qpos[:n]])
         ticks += 1
-        deadline += period
-        pause = deadline - time.monotonic()
-        if pause > 0:
-            time.sleep(pause)
-        else:
-            deadline = time.monotonic()
+        ticker.wait()
     summary = {
         "ticks": ticks,
         "references": references,

@@ -58,7 +58,7 @@ def main():
     refused_ever = False
     held = {"silent": 0, "after_shutdown": 0, "moved_while_held": 0.0}
     start = time.monotonic()
-    deadline = start
+    ticker = rg_ipc.Ticker(a.rate)
     while time.monotonic() - start < a.duration:
         ref = driver.newest_reference()
         fresh = ref is not None and rg_ipc.monotonic_ns() - driver.last_received_ns <= a.reference_timeout_ms * 1e6
@@ -84,12 +84,7 @@ def main():
         if a.fault_at is not None and time.monotonic() - start >= a.fault_at:
             status |= rg_ipc.DriveStatus.DRIVE_FAULT
         driver.step(q, status=status)
-        deadline += period
-        pause = deadline - time.monotonic()
-        if pause > 0:
-            time.sleep(pause)
-        else:
-            deadline = time.monotonic()
+        ticker.wait()
     summary = summarise(driver.received)
     summary["refused"] = refused_ever
     summary["moved"] = max(abs(qi - si) for qi, si in zip(q, start_q))

@@ -4,4 +4,4 @@ for a planner (`SetpointStream`) and a servo driver (`ServoDriver`) in `rg_ipc.p
 """
 from .messages import *  # noqa: F401,F403
 from .ports import Instance, receive_all  # noqa: F401
-from .peers import SetpointStream, ServoDriver, monotonic_ns  # noqa: F401
+from .peers import SetpointStream, ServoDriver, Ticker, monotonic_ns  # noqa: F401

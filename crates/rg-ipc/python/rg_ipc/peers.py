@@ -11,6 +11,25 @@ def monotonic_ns():
     return time.clock_gettime_ns(time.CLOCK_MONOTONIC)
 
 
+class Ticker:
+    """A fixed-rate clock with absolute deadlines, what a driver's loop ticks on: `wait()`
+    sleeps until the next deadline, one period after the last; when that is already past (the
+    loop ran late) it returns at once and the deadlines start again from now, skipping the
+    periods missed rather than running a burst."""
+
+    def __init__(self, rate):
+        self.period = 1.0 / rate
+        self.deadline = time.monotonic()
+
+    def wait(self):
+        self.deadline += self.period
+        pause = self.deadline - time.monotonic()
+        if pause > 0:
+            time.sleep(pause)
+        else:
+            self.deadline = time.monotonic()
+
+
 class SetpointStream:
     """A setpoint publisher: `send(target, feed_forward=None)` stamps and numbers each setpoint
     (seq from 1, stamp = the time the target is for, default now) and notifies setpoint_ready.
