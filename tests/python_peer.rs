@@ -374,6 +374,27 @@ print(json.dumps({"start": p0, "reached": reached, "pose_reference": list(tel.po
     }
 }
 
+/// `rg_ipc.Ticker`: each deadline one period after the last; a loop late by many periods gets
+/// its next deadline from now, not a burst of past ones (its state, not the clock, is checked).
+#[test]
+fn the_ticker_keeps_absolute_deadlines_and_skips_what_a_late_loop_missed() {
+    let script = r#"
+import time, rg_ipc
+t = rg_ipc.Ticker(1000.0)
+first = t.deadline
+t.wait()
+t.wait()
+assert abs(t.deadline - (first + 0.002)) < 1e-9, (t.deadline, first)
+t.deadline -= 1.0  # as if the loop had run 1 s late
+before = time.monotonic()
+t.wait()
+assert t.deadline >= before, (t.deadline, before)
+print("ok")
+"#;
+    let out = run_python(&["-c", script]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
 /// The goal API's rotation vectors: matrix and back, and a turn from one orientation to another
 /// then applied, round-trip to 1e-8 over random rotations, half turns (where the rotation
 /// vector's axis comes from the diagonal) included.
