@@ -196,6 +196,7 @@ where
     let mut plant_pause = Silence::new(200, 60, plant_lost);
     // Where an allocation happened, should one happen: the first few (cycle, ms, phase, count).
     let mut blame = Blame::default();
+    let mut phases = PhaseCheck::default();
     loop {
         let t = t0.elapsed().as_millis() as u64;
         blame.phase(k, t, "between passes");
@@ -272,7 +273,9 @@ where
             state.reference_seq = r.seq;
             last = r;
         }
-        let _ = ports::newest(&telemetry_sub);
+        if let Some(t) = ports::newest(&telemetry_sub) {
+            phases.saw(&t);
+        }
         blame.phase(k, t, "the peer's receives");
         if counting && cycles >= COUNTED && t > 600 {
             break;
@@ -283,8 +286,68 @@ where
     assert_eq!(runner.allocations.steady(), 0, "{tag}: the runner's own judgement");
     assert_eq!(runner.controller.guard_trips(), 0, "{tag}");
     assert!(last.q_ref.iter().all(|v| v.is_finite()));
+    phases.judge(tag, &runner.stats, runner.cycles());
     replay_recordings::<K, O, N, M, R>(runner, replay_model, method, &settings, &record_dir, tag);
     (seen, last, cycles)
+}
+
+/// The phases of the cycle in the telemetry and the runner's histograms
+/// (`rg_ipc::messages::phase`): up to the limits they add up to no more than the compute time;
+/// a stepping cycle has a target and a step, a holding one neither; every cycle has its
+/// setpoints, state, limits and publish phases in the histograms.
+#[derive(Default)]
+struct PhaseCheck {
+    samples: u64,
+    stepping: u64,
+    holding: u64,
+    wrong: Vec<String>,
+}
+
+impl PhaseCheck {
+    fn saw(&mut self, t: &rg_ipc::ControllerTelemetry) {
+        use rg_ipc::messages::{phase, status as s};
+        if t.status & s::SHUTDOWN != 0 {
+            return;
+        }
+        self.samples += 1;
+        let ns = t.phase_ns;
+        let to_limits: u64 = ns[..=phase::LIMITS].iter().map(|&v| u64::from(v)).sum();
+        let hold = t.status & (s::NO_SETPOINT | s::STALE | s::FAULT | s::BRAKING) != 0 && ns[phase::TARGET] == 0;
+        let well = to_limits <= t.compute_ns
+            && ns[phase::PUBLISH] > 0
+            && ns[phase::LIMITS] > 0
+            && if hold { ns[phase::STEP] == 0 } else { ns[phase::TARGET] > 0 && ns[phase::STEP] > 0 };
+        if hold {
+            self.holding += 1;
+        } else {
+            self.stepping += 1;
+        }
+        if !well && self.wrong.len() < 4 {
+            self.wrong
+                .push(format!("cycle {} status {:#x}: phases {ns:?}, compute {} ns", t.cycle, t.status, t.compute_ns));
+        }
+    }
+
+    fn judge(&self, tag: &str, stats: &rg_controller::runner::LoopStats, cycles: u64) {
+        use rg_ipc::messages::phase;
+        assert!(self.wrong.is_empty(), "{tag}: {:?}", self.wrong);
+        assert!(
+            self.stepping > 1000 && self.holding > 0,
+            "{tag}: {} stepping, {} holding samples",
+            self.stepping,
+            self.holding
+        );
+        for p in [phase::SETPOINTS, phase::STATE, phase::LIMITS, phase::PUBLISH] {
+            assert_eq!(stats.phases[p].len(), cycles, "{tag}: {} recorded once a cycle", phase::NAMES[p]);
+        }
+        // The bookkeeping after the publish is recorded the cycle after: none for the last.
+        for p in [phase::HISTOGRAMS, phase::TELEMETRY, phase::RECORD] {
+            assert_eq!(stats.phases[p].len(), cycles - 1, "{tag}: {} recorded once a cycle", phase::NAMES[p]);
+        }
+        let steps = stats.phases[phase::STEP].len();
+        assert!(steps > 0 && steps < cycles, "{tag}: {steps} steps in {cycles} cycles");
+        assert_eq!(stats.phases[phase::TARGET].len(), steps, "{tag}: a target with every step");
+    }
 }
 
 /// Which phase of [`loop_passes`] allocated: the thread's count is read after each phase, and

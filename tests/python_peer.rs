@@ -42,7 +42,8 @@ out["constants"] = {"LAYOUT_VERSION": rg_ipc.LAYOUT_VERSION, "FAULT_DRIVE": rg_i
                     "FOLLOWING": rg_ipc.Fault.FOLLOWING_ERROR, "JERK": rg_ipc.Status.JERK_LIMITED,
                     "SELF_MOTION": rg_ipc.Status.SELF_MOTION_LIMITED,
                     "OTHER_SOURCE": rg_ipc.SetpointCheck.OTHER_SOURCE, "BRAKING": rg_ipc.Status.BRAKING,
-                    "ESTOP": rg_ipc.DriveStatus.EMERGENCY_STOP, "RELEASE": rg_ipc.FLAG_RELEASE}
+                    "ESTOP": rg_ipc.DriveStatus.EMERGENCY_STOP, "RELEASE": rg_ipc.FLAG_RELEASE,
+                    "PHASES": rg_ipc.PHASES}
 from rg_ipc import ports
 out["services"] = [ports.FIXED_SUBSCRIBERS, ports.FIXED_SETPOINT_PUBLISHERS, ports.FIXED_NODES,
                    ports.DEFAULT_PEERS, ports.SETPOINT_BUFFER, ports.RECORD_BUFFER]
@@ -75,6 +76,7 @@ print(json.dumps(out))
     assert_eq!(c["BRAKING"].as_u64(), Some(status::BRAKING.into()));
     assert_eq!(c["ESTOP"].as_u64(), Some(drive_status::EMERGENCY_STOP.into()));
     assert_eq!(c["RELEASE"].as_u64(), Some(Setpoint::FLAG_RELEASE.into()));
+    assert_eq!(c["PHASES"], serde_json::json!(rg_ipc::messages::phase::NAMES), "the phases' names, in order");
     // The services' room and buffers, as rg_ipc::ports fixes them.
     use rg_ipc::ports::{Capacity, Services};
     let services = [

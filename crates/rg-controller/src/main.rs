@@ -271,6 +271,12 @@ fn summary<K, O, const N: usize, const M: usize, const R: usize>(
         eprintln!("rg-controller: wake-up lateness {}", stats.wakeup.percentiles().line_us());
     }
     eprintln!("rg-controller: compute (wake → published) {}", stats.compute.percentiles().line_us());
+    eprintln!("rg-controller: phases of the cycle ({:.0} ns a stamp):", rg_rt::clock::stamp_cost_ns());
+    for (name, h) in rg_ipc::messages::phase::NAMES.iter().zip(&stats.phases) {
+        if !h.is_empty() {
+            eprintln!("rg-controller:   {name:<10} {}", h.percentiles().line_ns());
+        }
+    }
     if !stats.setpoint_age.is_empty() {
         eprintln!("rg-controller: setpoint age at use {}", stats.setpoint_age.percentiles().line_us());
     }

@@ -23,6 +23,13 @@
 //! `kill -9` removes its dead predecessor's ports and adds its own, possibly between two
 //! passes, so the port counts may not change; its first sample arrives a few cycles later,
 //! hence the judge's window looks back as well.) Steady-state must be 0.
+//!
+//! **Phases.** Each pass stamps the end of every phase of its cycle with the monotonic clock
+//! ([`rg_ipc::messages::phase`]: setpoints, state, the cycle's target, step and limits, publish,
+//! histograms, telemetry, record), nine clock reads a stepping cycle
+//! ([`rg_rt::clock::stamp_cost_ns`] says what one costs: about 20 ns on a TSC clock source).
+//! Each phase's duration goes into its histogram ([`LoopStats::phases`]) and the telemetry
+//! (`phase_ns`), so a deployment sees where its cycle's time goes without a profiler.
 use std::time::Duration;
 
 use iceoryx2::port::listener::Listener;
@@ -32,6 +39,7 @@ use iceoryx2::port::subscriber::Subscriber;
 use rg_config::Mode;
 use rg_core::kinematics::Kinematics;
 use rg_core::objective::Objective;
+use rg_ipc::messages::phase;
 use rg_ipc::ports::{self, Ipc, PortError, Services};
 use rg_ipc::time::Instant;
 use rg_ipc::{ControllerTelemetry, JointReference, JointState, Setpoint};
@@ -144,6 +152,30 @@ pub struct LoopStats {
     pub compute: LatencyHistogram,
     /// Setpoint stamp → the cycle that used it.
     pub setpoint_age: LatencyHistogram,
+    /// Each phase of the cycle, by [`phase`] index (`TARGET` and `STEP` of stepping cycles only).
+    pub phases: [LatencyHistogram; phase::COUNT],
+}
+
+/// A pass's phase stamps: each phase's duration, ns, from the end of the one before.
+#[derive(Debug, Clone, Copy)]
+struct PhaseClock {
+    last_ns: u64,
+    ns: [u32; phase::COUNT],
+}
+
+impl PhaseClock {
+    /// Phase `p` ended at `at_ns`; the next starts there.
+    fn end_at(&mut self, p: usize, at_ns: u64) {
+        self.ns[p] = u32::try_from(at_ns.saturating_sub(self.last_ns)).unwrap_or(u32::MAX);
+        self.last_ns = at_ns.max(self.last_ns);
+    }
+
+    /// Phase `p` ends now; returns now.
+    fn end(&mut self, p: usize) -> u64 {
+        let now = monotonic_ns();
+        self.end_at(p, now);
+        now
+    }
 }
 
 /// The loop's state around a [`Controller`].
@@ -175,6 +207,7 @@ where
     cycles: u64,
     last_cycle_ns: u64,
     counted_from: u64,
+    phases: PhaseClock,
 }
 
 impl<K, O, const N: usize, const M: usize, const R: usize> Runner<K, O, N, M, R>
@@ -184,6 +217,8 @@ where
 {
     /// A loop for `controller` on `ports`, clocked at `period` (busy-waiting the last `spin`
     /// before each deadline; zero: none) unless `settings.mode` is triggered.
+    /// The controller's own phases are stamped with the monotonic clock
+    /// ([`Controller::with_clock`]).
     pub fn new(
         controller: Controller<K, O, N, M, R>,
         settings: &Settings,
@@ -192,7 +227,7 @@ where
         ports: &ControllerPorts,
     ) -> Self {
         Self {
-            controller,
+            controller: controller.with_clock(monotonic_ns),
             mode: settings.mode,
             setpoint_timeout: settings.setpoint_timeout,
             clock: PeriodicClock::new(period).with_spin(spin),
@@ -203,6 +238,7 @@ where
                 wakeup: LatencyHistogram::new(),
                 compute: LatencyHistogram::new(),
                 setpoint_age: LatencyHistogram::new(),
+                phases: core::array::from_fn(|_| LatencyHistogram::new()),
             },
             send_failures: 0,
             receive_failures: 0,
@@ -216,6 +252,7 @@ where
             cycles: 0,
             last_cycle_ns: monotonic_ns(),
             counted_from: thread_allocations(),
+            phases: PhaseClock { last_ns: 0, ns: [0; phase::COUNT] },
         }
     }
 
@@ -273,6 +310,7 @@ where
     /// panic.
     pub fn pass(&mut self, ports: &ControllerPorts) -> Pass {
         let (now, lateness, skipped) = self.wait(ports);
+        self.phases.last_ns = now;
         let at = Instant::from_ns(now);
         if let Some(rec) = &mut self.recorder {
             rec.before_offers(&self.controller);
@@ -312,6 +350,7 @@ where
             }
             any_setpoint = true;
         }
+        self.phases.end(phase::SETPOINTS);
         let drained = ports::newest_with_origin(&ports.state_sub);
         self.receive_failures += u64::from(drained.failed);
         let state_in = drained.newest;
@@ -330,11 +369,21 @@ where
             return Pass::Idle;
         }
         self.last_cycle_ns = now;
-        let inputs_ns = monotonic_ns();
+        let inputs_ns = self.phases.end(phase::STATE);
         let report = self.controller.cycle(at, skipped, None, state.as_ref(), &mut self.reference);
+        let stamps = report.stamps;
+        // A holding cycle has neither target nor step: its brake is all limits.
+        for (p, at_ns) in [(phase::TARGET, stamps.target_ns), (phase::STEP, stamps.step_ns)] {
+            self.phases.end_at(p, if at_ns == 0 { self.phases.last_ns } else { at_ns });
+        }
         self.reference.inputs_ns = inputs_ns;
-        self.reference.step_done_ns = monotonic_ns();
-        self.publish(ports, now, lateness, report.new_setpoint);
+        self.reference.step_done_ns = self.phases.end(phase::LIMITS);
+        self.publish(ports, now);
+        self.phases.end(phase::PUBLISH);
+        self.record_histograms(lateness, stamps.target_ns != 0, report.new_setpoint, now);
+        self.phases.end(phase::HISTOGRAMS);
+        self.send_telemetry(ports, now, lateness);
+        self.phases.end(phase::TELEMETRY);
         if let Some(rec) = &mut self.recorder {
             rec.after_cycle(now, skipped, state.as_ref(), &self.reference, rg_rt::signal::take_record_request());
         }
@@ -346,6 +395,7 @@ where
         let counted_to = thread_allocations();
         self.allocations.record(self.reference.seq, counted_to - self.counted_from, event);
         self.counted_from = counted_to;
+        self.phases.end(phase::RECORD);
         Pass::Cycle(report.status)
     }
 
@@ -364,30 +414,49 @@ where
         }
     }
 
-    /// Publish the reference (+ notify), record timing, publish telemetry.
-    fn publish(&mut self, ports: &ControllerPorts, now: u64, lateness: i64, new_setpoint: bool) {
+    /// Publish the reference, notify.
+    fn publish(&mut self, ports: &ControllerPorts, now: u64) {
         self.reference.publish_ns = monotonic_ns();
         if ports::send(&ports.reference_pub, self.reference).is_err() {
             self.send_failures += 1;
         }
-        let compute_ns = self.reference.publish_ns.saturating_sub(now);
         if ports.reference_ready.notify().is_err() {
             self.send_failures += 1;
         }
         self.cycles += 1;
-        self.stats.compute.record(compute_ns);
+        self.telemetry.compute_ns = self.reference.publish_ns.saturating_sub(now);
+    }
+
+    /// After the reference is out: its timing into the histograms, the phases among it (this
+    /// cycle's up to the publish; telemetry and record the previous cycle's, none before the
+    /// second cycle; target and step only when the cycle `stepped`).
+    fn record_histograms(&mut self, lateness: i64, stepped: bool, new_setpoint: bool, now: u64) {
+        self.stats.compute.record(self.telemetry.compute_ns);
         if self.mode != Mode::Triggered {
             self.stats.wakeup.record_signed(lateness);
         }
         let stamp = self.controller.setpoint_stamp_ns();
-        let age = if stamp > 0 { now.saturating_sub(stamp) } else { 0 };
+        self.telemetry.setpoint_age_ns = if stamp > 0 { now.saturating_sub(stamp) } else { 0 };
         if new_setpoint {
-            self.stats.setpoint_age.record(age);
+            self.stats.setpoint_age.record(self.telemetry.setpoint_age_ns);
         }
+        for (p, &ns) in self.phases.ns.iter().enumerate().take(phase::HISTOGRAMS) {
+            if stepped || !matches!(p, phase::TARGET | phase::STEP) {
+                self.stats.phases[p].record(u64::from(ns));
+            }
+        }
+        if self.cycles > 1 {
+            for p in [phase::HISTOGRAMS, phase::TELEMETRY, phase::RECORD] {
+                self.stats.phases[p].record(u64::from(self.phases.ns[p]));
+            }
+        }
+    }
+
+    /// The telemetry sample: health, timing, phases.
+    fn send_telemetry(&mut self, ports: &ControllerPorts, now: u64, lateness: i64) {
         self.fill_health(now);
         self.telemetry.wakeup_lateness_ns = lateness;
-        self.telemetry.compute_ns = compute_ns;
-        self.telemetry.setpoint_age_ns = age;
+        self.telemetry.phase_ns = self.phases.ns;
         if ports::send(&ports.telemetry_pub, self.telemetry).is_err() {
             self.send_failures += 1;
         }
@@ -432,6 +501,7 @@ where
         let mut failed = u64::from(ports::send(&ports.reference_pub, self.reference).is_err());
         failed += u64::from(ports.reference_ready.notify().is_err());
         self.fill_health(now);
+        self.telemetry.phase_ns = [0; phase::COUNT];
         failed += u64::from(ports::send(&ports.telemetry_pub, self.telemetry).is_err());
         self.send_failures += failed;
         self.reference

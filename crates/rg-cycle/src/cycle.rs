@@ -83,6 +83,13 @@ pub struct ControllerModel<K, O, const N: usize, const M: usize> {
     limiter: JointLimiter<N>,
     /// The guard's bounds: the model's, kept apart from `limiter` so a wrong limiter is caught.
     guard: JointLimiter<N>,
+    /// What stamps the cycle's phases ([`Controller::with_clock`]; by default none: 0).
+    clock: fn() -> u64,
+}
+
+/// The clock of a controller that stamps nothing.
+fn unclocked() -> u64 {
+    0
 }
 
 /// Everything of the controller that changes from cycle to cycle, one plain value: the
@@ -148,6 +155,19 @@ pub struct CycleReport {
     pub status: Status,
     /// Whether a new setpoint was accepted this cycle.
     pub new_setpoint: bool,
+    /// When its own phases ended.
+    pub stamps: CycleStamps,
+}
+
+/// When a cycle's phases ended, by the controller's clock ([`Controller::with_clock`]): its
+/// checks and target (`rg_ipc::messages::phase::TARGET`), its resolver step (`STEP`). Both 0
+/// without a clock, and in a holding cycle, which has neither (its brake is all limits).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct CycleStamps {
+    /// The checks and faults done, the target for the step set.
+    pub target_ns: u64,
+    /// The resolver's step done.
+    pub step_ns: u64,
 }
 
 impl<K, O, const N: usize, const M: usize, const R: usize> Controller<K, O, N, M, R>
@@ -185,6 +205,7 @@ where
             rotation_rows: model.rotation_rows,
             limiter,
             guard: limiter,
+            clock: unclocked,
         };
         let state = ControllerState {
             resolver,
@@ -266,6 +287,14 @@ where
     /// that show the guard catches a limiter that lets a bad reference through.
     pub fn with_limiter(mut self, limiter: JointLimiter<N>) -> Self {
         self.model.limiter = limiter;
+        self
+    }
+
+    /// Stamp the end of the cycle's own phases with `clock` (ns; the controller process's
+    /// monotonic clock) into [`CycleReport::stamps`]: two calls a stepping cycle, none in a
+    /// holding one. It changes no result: a replay runs without one.
+    pub fn with_clock(mut self, clock: fn() -> u64) -> Self {
+        self.model.clock = clock;
         self
     }
 
@@ -448,6 +477,7 @@ where
         self.state.seq += 1;
         let stale = self.state.setpoint_at.is_some_and(|t| now.saturating_since(t) > s.setpoint_timeout);
         let mut basis_mask = 0;
+        let mut stamps = CycleStamps::default();
         let hold = if self.state.stopping {
             true
         } else if self.state.fault != Fault::None {
@@ -470,10 +500,11 @@ where
                 Some(t) if s.mode == Mode::Triggered && new_setpoint => t,
                 _ => now,
             };
-            bits |= self.step(q_k, clock.saturating_sub(self.state.stream.delay()), &mut basis_mask);
+            let t = clock.saturating_sub(self.state.stream.delay());
+            bits |= self.step(q_k, t, &mut basis_mask, &mut stamps);
         }
         self.fill(out, now, bits, basis_mask);
-        CycleReport { status: bits, new_setpoint }
+        CycleReport { status: bits, new_setpoint, stamps }
     }
 
     /// Step 4's hold: the reference brakes to rest ([`JointLimiter::brake`]), checked by the
@@ -512,7 +543,7 @@ where
     /// (speed-limited) target at `t`, the joint limiter, the guard. Returns the status bits
     /// it set.
     #[inline]
-    fn step(&mut self, q_k: Vector<N>, t: Instant, basis_mask: &mut u32) -> Status {
+    fn step(&mut self, q_k: Vector<N>, t: Instant, basis_mask: &mut u32, stamps: &mut CycleStamps) -> Status {
         let s = self.model.settings;
         let mut bits = Status::OK;
         let goal = match self.state.stream.target_at(&self.model.kin, t) {
@@ -540,6 +571,7 @@ where
         let next =
             self.state.target.next(&self.model.kin, &self.state.p, &self.state.p_prepared, &goal, goal_step.as_ref());
         let (p_next, p_next_prepared) = (next.p, next.prepared);
+        stamps.target_ns = (self.model.clock)();
         if next.limited {
             bits |= Status::TARGET_LIMITED;
             if self.state.check == SetpointCheck::Ok {
@@ -560,6 +592,7 @@ where
             &measured
         };
         let out = self.state.resolver.step_from(&self.model.kin, data, &self.model.objective, &input, &targets);
+        stamps.step_ns = (self.model.clock)();
         match out.status {
             StepStatus::Ok => {}
             StepStatus::Degenerate => bits |= Status::DEGENERATE,

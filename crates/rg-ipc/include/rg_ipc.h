@@ -22,9 +22,22 @@
 extern "C" {
 #endif
 
-#define RG_LAYOUT_VERSION 5u
+#define RG_LAYOUT_VERSION 6u
 #define RG_MAX_JOINTS 8
 #define RG_MAX_TASK 6
+
+/* Indices of RgControllerTelemetry.phase_ns: the phases of a cycle, in the order they run
+ * (crates/rg-ipc/src/messages.rs, module phase). */
+#define RG_PHASE_SETPOINTS 0
+#define RG_PHASE_STATE 1
+#define RG_PHASE_TARGET 2
+#define RG_PHASE_STEP 3
+#define RG_PHASE_LIMITS 4
+#define RG_PHASE_PUBLISH 5
+#define RG_PHASE_HISTOGRAMS 6
+#define RG_PHASE_TELEMETRY 7
+#define RG_PHASE_RECORD 8
+#define RG_PHASE_COUNT 9
 
 /* Status bits of RgJointReference.status and RgControllerTelemetry.status. */
 #define RG_STATUS_OK 0u
@@ -166,6 +179,8 @@ typedef struct RgControllerTelemetry {
     uint64_t pose_measured_ns;       /* when that state arrived (0: none yet) */
     uint32_t task_dim;               /* M */
     uint32_t _reserved;
+    uint32_t phase_ns[RG_PHASE_COUNT]; /* ns each phase took, RG_PHASE_*; TELEMETRY and RECORD: the previous cycle's */
+    uint32_t _reserved2;
 } RgControllerTelemetry;
 
 #ifdef __cplusplus
@@ -212,7 +227,7 @@ RG_STATIC_ASSERT(offsetof(RgJointState, status) == 96, "RgJointState.status");
 RG_STATIC_ASSERT(offsetof(RgJointState, _reserved) == 100, "RgJointState._reserved");
 RG_STATIC_ASSERT(offsetof(RgJointState, reference_received_ns) == 104, "RgJointState.reference_received_ns");
 
-RG_STATIC_ASSERT(sizeof(RgControllerTelemetry) == 224, "RgControllerTelemetry size");
+RG_STATIC_ASSERT(sizeof(RgControllerTelemetry) == 264, "RgControllerTelemetry size");
 RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, status) == 4, "RgControllerTelemetry.status");
 RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, cycle) == 8, "RgControllerTelemetry.cycle");
 RG_STATIC_ASSERT(offsetof(RgControllerTelemetry, cycle_start_ns) == 16, "RgControllerTelemetry.cycle_start_ns");

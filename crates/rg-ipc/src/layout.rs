@@ -110,6 +110,8 @@ pub fn messages() -> [Message; 4] {
                 pose_measured_ns,
                 task_dim,
                 _reserved,
+                phase_ns,
+                _reserved2,
             ]
         ),
     ]

@@ -62,7 +62,7 @@
 //! | | status | 96 | u32 ([`drive_status`]; non-zero latches [`fault::DRIVE`]) |
 //! | | _reserved | 100 | u32 |
 //! | | reference_received_ns | 104 | u64 (when that reference was taken in; 0: none) |
-//! | `ControllerTelemetry` (224 B) | layout_version | 0 | u32 |
+//! | `ControllerTelemetry` (264 B) | layout_version | 0 | u32 |
 //! | | status | 4 | u32 |
 //! | | cycle | 8 | u64 |
 //! | | cycle_start_ns | 16 | u64 |
@@ -83,6 +83,8 @@
 //! | | pose_measured_ns | 208 | u64 (when that state arrived; 0: none yet) |
 //! | | task_dim | 216 | u32 (M: 2, 3 or 6) |
 //! | | _reserved | 220 | u32 |
+//! | | phase_ns | 224 | [u32; 9] (how long each phase of the cycle took, ns, [`phase`]) |
+//! | | _reserved2 | 260 | u32 |
 use bytemuck::{Pod, Zeroable};
 #[cfg(feature = "transport")]
 use iceoryx2::prelude::ZeroCopySend;
@@ -92,8 +94,8 @@ use iceoryx2::prelude::ZeroCopySend;
 /// reserved space in `JointReference`, `task_error` became the position error; 4: the setpoint
 /// stream — `Setpoint::source_id` took reserved space, `FLAG_RELEASE`, telemetry 112 B with the
 /// refusal counts; 5: telemetry 224 B with the end effector's pose at the reference and at the
-/// measured state).
-pub const LAYOUT_VERSION: u32 = 5;
+/// measured state; 6: telemetry 264 B with the duration of each phase of the cycle).
+pub const LAYOUT_VERSION: u32 = 6;
 /// Capacity of the joint arrays.
 pub const MAX_JOINTS: usize = 8;
 /// Capacity of the task arrays.
@@ -355,6 +357,40 @@ codes! {
     }
 }
 
+/// The phases of a controller cycle, in the order they run, as indices of
+/// `ControllerTelemetry::phase_ns`. From the wake-up: the setpoints, the joint state, the
+/// cycle's own three (checks and target, resolver step, limits), the reference's publish, then
+/// the bookkeeping after it. A holding cycle (no setpoint, stale, fault, braking) has no target
+/// or step: its brake counts in `LIMITS`, `TARGET` and `STEP` read 0. Their sum up to `PUBLISH`
+/// is `compute_ns` but for the stamps' own cost.
+pub mod phase {
+    /// Every setpoint that arrived drained and offered to the stream (the black box's snapshot
+    /// and its copy of each included).
+    pub const SETPOINTS: usize = 0;
+    /// The newest joint state drained.
+    pub const STATE: usize = 1;
+    /// The cycle's checks and faults, the stream's goal and the smoothed target.
+    pub const TARGET: usize = 2;
+    /// The resolver's step (RG: eqs 10–15).
+    pub const STEP: usize = 3;
+    /// The joint limiter and the guard (and the step again when the self-motion gave way), the
+    /// error and objective at the new reference, the reference written.
+    pub const LIMITS: usize = 4;
+    /// The reference published and `reference_ready` notified.
+    pub const PUBLISH: usize = 5;
+    /// The loop's latency histograms recorded.
+    pub const HISTOGRAMS: usize = 6;
+    /// The telemetry filled (the end effector's pose: one or two forward kinematics) and sent.
+    pub const TELEMETRY: usize = 7;
+    /// The black box's copy of the cycle and the allocation count.
+    pub const RECORD: usize = 8;
+    /// How many.
+    pub const COUNT: usize = 9;
+    /// Each phase's name, by index.
+    pub const NAMES: [&str; COUNT] =
+        ["setpoints", "state", "target", "step", "limits", "publish", "histograms", "telemetry", "record"];
+}
+
 /// Bits of `JointState::status`, set by the servo driver. Any non-zero status (these bits, or
 /// driver-specific ones in bits 16–31; bits 4–15 are reserved, zero) latches [`fault::DRIVE`]:
 /// the controller brakes to rest and holds until a setpoint with `FLAG_RESET` arrives while the
@@ -552,6 +588,13 @@ pub struct ControllerTelemetry {
     pub task_dim: u32,
     /// Zero.
     pub _reserved: u32,
+    /// How long each phase of the cycle took, ns, indexed by [`phase`] (saturated at
+    /// `u32::MAX`). The phases up to `HISTOGRAMS` are this cycle's; `TELEMETRY` and `RECORD`
+    /// come after this sample is sent, so they are the previous cycle's. All zero in a
+    /// `SHUTDOWN` sample.
+    pub phase_ns: [u32; phase::COUNT],
+    /// Zero.
+    pub _reserved2: u32,
 }
 
 macro_rules! zeroed {
@@ -621,7 +664,7 @@ mod tests {
 
     #[test]
     fn telemetry_layout() {
-        assert_eq!(size_of::<ControllerTelemetry>(), 224);
+        assert_eq!(size_of::<ControllerTelemetry>(), 264);
         assert_eq!(offset_of!(ControllerTelemetry, status), 4);
         assert_eq!(offset_of!(ControllerTelemetry, cycle), 8);
         assert_eq!(offset_of!(ControllerTelemetry, cycle_start_ns), 16);
@@ -642,6 +685,8 @@ mod tests {
         assert_eq!(offset_of!(ControllerTelemetry, pose_measured_ns), 208);
         assert_eq!(offset_of!(ControllerTelemetry, task_dim), 216);
         assert_eq!(offset_of!(ControllerTelemetry, _reserved), 220);
+        assert_eq!(offset_of!(ControllerTelemetry, phase_ns), 224);
+        assert_eq!(offset_of!(ControllerTelemetry, _reserved2), 260);
     }
 
     #[test]

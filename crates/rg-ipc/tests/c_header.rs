@@ -26,6 +26,10 @@ fn expectations() -> Vec<(String, u64)> {
     v.push(("RG_LAYOUT_VERSION".into(), LAYOUT_VERSION.into()));
     v.push(("RG_MAX_JOINTS".into(), MAX_JOINTS as u64));
     v.push(("RG_MAX_TASK".into(), MAX_TASK as u64));
+    for (i, name) in rg_ipc::messages::phase::NAMES.iter().enumerate() {
+        v.push((format!("RG_PHASE_{}", name.to_uppercase()), i as u64));
+    }
+    v.push(("RG_PHASE_COUNT".into(), rg_ipc::messages::phase::COUNT as u64));
     v.push(("RG_STATUS_OK".into(), status::OK.into()));
     for (bit, name) in status::NAMES {
         v.push((format!("RG_STATUS_{}", name.to_uppercase()), bit.into()));

@@ -21,6 +21,23 @@ pub fn monotonic_ns() -> u64 {
     ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
 }
 
+/// What one [`monotonic_ns`] costs on this machine, ns: the least mean of 16 runs of 1000
+/// calls (about 0.5 ms; for start-up, to say what a cycle's phase stamps cost).
+pub fn stamp_cost_ns() -> f64 {
+    const CALLS: u64 = 1000;
+    (0..16)
+        .map(|_| {
+            let start = monotonic_ns();
+            let mut sink = 0u64;
+            for _ in 0..CALLS {
+                sink = sink.wrapping_add(core::hint::black_box(monotonic_ns()));
+            }
+            core::hint::black_box(sink);
+            (monotonic_ns() - start) as f64 / CALLS as f64
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// Sleep until CLOCK_MONOTONIC reaches `deadline_ns` (absolute), resuming after signals.
 #[inline]
 pub fn sleep_until_ns(deadline_ns: u64) {

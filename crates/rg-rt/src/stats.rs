@@ -128,6 +128,14 @@ impl LatencyHistogram {
 }
 
 impl Percentiles {
+    /// One line: `p50 … p99 … p99.9 … max … (n)` in ns, for phases well under a microsecond.
+    pub fn line_ns(&self) -> String {
+        format!(
+            "p50 {} ns  p99 {} ns  p99.9 {} ns  max {} ns  (n = {})",
+            self.p50, self.p99, self.p999, self.max, self.count
+        )
+    }
+
     /// One line: `p50 … p99 … p99.9 … max … (n)` in µs.
     pub fn line_us(&self) -> String {
         let us = |v: u64| v as f64 / 1e3;

@@ -7,9 +7,12 @@ Each structure's `type_name()` is the Rust `#[type_name]`, which iceoryx2 matche
 """
 import ctypes
 
-LAYOUT_VERSION = 5
+LAYOUT_VERSION = 6
 MAX_JOINTS = 8
 MAX_TASK = 6
+# The phases of a controller cycle, in the order they run: the names of
+# ControllerTelemetry.phase_ns's entries (TELEMETRY and RECORD are the previous cycle's).
+PHASES = ["setpoints", "state", "target", "step", "limits", "publish", "histograms", "telemetry", "record"]
 
 
 class Status:
@@ -155,7 +158,8 @@ class JointState(ctypes.Structure):
 
 class ControllerTelemetry(ctypes.Structure):
     """Per-cycle timing and health (service rg/<instance>/telemetry), and where the end effector
-    is at the reference and at the measured state (the task's coordinates), 224 bytes."""
+    is at the reference and at the measured state (the task's coordinates), and how long each
+    phase of the cycle took (`phase_ns`, indexed as PHASES), 264 bytes."""
 
     _fields_ = [
         ("layout_version", _u32),
@@ -179,6 +183,8 @@ class ControllerTelemetry(ctypes.Structure):
         ("pose_measured_ns", _u64),
         ("task_dim", _u32),
         ("_reserved", _u32),
+        ("phase_ns", _u32 * len(PHASES)),
+        ("_reserved2", _u32),
     ]
 
     @staticmethod
