@@ -13,32 +13,19 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use rg_config::system::{ControllerConfig, Mode};
-use rg_config::{Method, Scenario};
+use rg_config::Scenario;
 use rg_core::kinematics::Kinematics;
 use rg_core::objective::Objective;
-use rg_cycle::cycle::Controller;
+use rg_harness::bench::hot::{HotCycle, HotPlant as Plant};
 use rg_ipc::messages::status;
-use rg_ipc::{JointReference, JointState, Setpoint};
 use rg_model::Model;
-
-const PERIOD_NS: u64 = 1_000_000;
 
 fn scenario(rel: &str) -> Scenario {
     Scenario::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("config").join(rel)).expect(rel)
 }
 
-/// The joint state a bench feeds the controller.
-#[derive(Clone, Copy, PartialEq)]
-enum Plant {
-    /// None: open loop.
-    None,
-    /// The ideal plant's: the last reference.
-    Ideal,
-    /// The reference before the last one: a servo a cycle behind.
-    Lagging,
-}
-
-/// One cycle per iteration at 1 kHz, a fresh setpoint each, the path walked forth and back.
+/// One cycle per iteration at 1 kHz, a fresh setpoint each, the path walked forth and back
+/// ([`HotCycle`], which `rg-harness bench` times too).
 fn bench_cycle<K, O, const N: usize, const M: usize, const R: usize>(
     c: &mut Criterion,
     name: &str,
@@ -46,39 +33,16 @@ fn bench_cycle<K, O, const N: usize, const M: usize, const R: usize>(
     model: Model<K, O, N, M>,
     plant: Plant,
 ) where
-    K: Kinematics<N, M> + Clone,
-    O: Objective<N, K::Data> + Clone,
+    K: Kinematics<N, M>,
+    O: Objective<N, K::Data>,
 {
     let mode = if plant == Plant::None { Mode::OpenLoop } else { Mode::ClosedLoop };
     let cfg = ControllerConfig { rate_hz: 1000.0, mode, ..ControllerConfig::default() };
-    let settings = cfg.settings(sc.alpha);
-    let p0 = model.p0();
-    let path: Vec<Vec<f64>> = (0..sc.samples).map(|k| model.target(&p0, k).as_slice().to_vec()).collect();
-    let mut controller = Controller::<K, O, N, M, R>::new(model, Method::Rg, settings, None);
-    let mut reference = JointReference::default();
-    let mut state = JointState { joint_count: N as u32, ..JointState::default() };
-    let mut previous = reference;
-    let (mut now, mut k) = (PERIOD_NS, 0u64);
-    c.bench_function(name, |b| {
-        b.iter(|| {
-            now += PERIOD_NS;
-            k += 1;
-            let leg = path.len().max(2) as u64 - 1;
-            let i = k % (2 * leg);
-            let sample = &path[(if i <= leg { i } else { 2 * leg - i }) as usize];
-            controller.offer(&Setpoint::new(k, now - PERIOD_NS, sample), 1, rg_ipc::time::Instant::from_ns(now));
-            let measured = if plant == Plant::Lagging { &previous } else { &reference };
-            state.seq = k;
-            state.stamp_ns = now;
-            state.reference_seq = measured.seq;
-            state.q[..N].copy_from_slice(&measured.q_ref[..N]);
-            let st = (plant != Plant::None).then_some(&state);
-            previous = reference;
-            black_box(controller.cycle(rg_ipc::time::Instant::from_ns(now), 0, None, st, &mut reference));
-        })
-    });
+    let mut hot = HotCycle::<K, O, N, M, R>::new(model, cfg.settings(sc.alpha), plant);
+    c.bench_function(name, |b| b.iter(|| black_box(hot.once())));
     // A bench of a stale, faulted or braking controller would time the wrong branch (a bench
     // left out by a filter ran no cycle).
+    let reference = hot.reference();
     let off_path = status::STALE | status::FAULT | status::GUARD_TRIPPED | status::SHUTDOWN | status::DEGENERATE;
     assert!(reference.seq == 0 || reference.status & off_path == 0, "{name}: status {:#x}", reference.status);
 }

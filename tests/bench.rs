@@ -42,6 +42,30 @@ fn a_short_bench_run_writes_every_file_and_the_report_schema() {
         assert!(report.pointer(key).is_some_and(Value::is_number), "{key}: {report:#}");
     }
     assert!(report.pointer("/ratio/e2e_p50_minus_ipc_floor_ns").is_some_and(Value::is_i64));
+    // In situ: the hot step and cycle, before and after, and the live cycle's phases sleeping
+    // and spinning, with the ratios that judge them.
+    for key in [
+        "/ratio/compute_p50_over_hot_step",
+        "/ratio/compute_p99_over_hot_step",
+        "/ratio/compute_p50_over_hot_cycle",
+        "/ratio/spinning_compute_p50_over_hot_step",
+    ] {
+        assert!(
+            report.pointer(key).and_then(Value::as_f64).is_some_and(|r| r.is_finite() && r > 0.0),
+            "{key}: {report:#}"
+        );
+    }
+    let i = &report["in_situ"];
+    for key in ["/hot_before/step/median_ns", "/hot_after/step/median_ns", "/hot_before/cycle/min_ns", "/stamp_ns"] {
+        assert!(i.pointer(key).and_then(Value::as_f64).is_some_and(|v| v > 0.0), "{key}: {i:#}");
+    }
+    for run in ["sleeping", "spinning"] {
+        let names: Vec<&str> =
+            i[run]["phases"].as_array().expect("phases").iter().filter_map(|p| p["phase"].as_str()).collect();
+        assert_eq!(names, rg_ipc::messages::phase::NAMES, "{run}: every phase, in order");
+        assert!(i[run]["compute"]["count"].as_u64().is_some_and(|c| c > 100), "{run}: {i:#}");
+    }
+    assert!(stdout.contains("compute p50 / hot step"), "{stdout}");
     // The round trip hop by hop, both sides: the controller stamps its inputs taken in and its
     // step's end, the echo its receive and no step.
     let (t, f) = (&report["triggered"]["hops"], &report["baseline"]["ipc_floor_hops"]);

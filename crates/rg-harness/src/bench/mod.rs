@@ -15,6 +15,15 @@
 //!    for its compute time beside the main job's (e.g. the Panda's pose cycle beside the
 //!    planar arm's), in `compute_by_job`.
 //!
+//! **In situ** (`in_situ`): the job's step and whole cycle in a hot loop in this process
+//! ([`hot`]), timed before the first fixed-rate phase and again after a second run of it whose
+//! controller spins to each deadline instead of sleeping (`spin_us` one µs short of the period,
+//! `fifo_priority = 0`): the live compute time and the cycle's phases
+//! (`rg_ipc::messages::phase`, from the telemetry) beside the hot figures, sleeping and
+//! spinning. Spinning keeps the caches of the controller's core warm, so the two runs separate
+//! cold caches from the work itself. The ratios `compute_p50_over_hot_step` and
+//! `compute_p99_over_hot_step` judge the live cycle against the hot step of the same run.
+//!
 //! Every quantity goes to a `.hgrm` file; `report.json`, `percentiles.png`,
 //! `wakeup_timeseries.png` and `wakeup_intervals.csv` (per-second p50/p99/max) summarise.
 use std::fmt::Write as _;
@@ -32,6 +41,7 @@ use crate::live::{self, Granted};
 
 pub mod floor;
 pub mod hops;
+pub mod hot;
 pub mod machine;
 mod plot;
 pub mod probe;
@@ -100,6 +110,70 @@ pub struct FixedRate {
     /// Setpoint published → answering reference received (includes the wait for the next
     /// cycle, up to one period).
     pub end_to_end: Percentiles,
+    /// Each phase of the controller's cycle, in order.
+    pub phases: Vec<PhaseRow>,
+}
+
+/// One phase of the controller's cycle (`rg_ipc::messages::phase`), ns.
+#[derive(Debug, Clone, Serialize)]
+pub struct PhaseRow {
+    /// Its name.
+    pub phase: &'static str,
+    /// Its duration.
+    #[serde(flatten)]
+    pub ns: Percentiles,
+}
+
+/// The cycle's phases of a run, in order (phases that never ran left out).
+fn phase_rows(m: &live::Histograms) -> Vec<PhaseRow> {
+    rg_ipc::messages::phase::NAMES
+        .iter()
+        .zip(&m.phases)
+        .filter(|(_, h)| !h.is_empty())
+        .map(|(&phase, h)| PhaseRow { phase, ns: h.percentiles() })
+        .collect()
+}
+
+/// One live run of the in-situ comparison.
+#[derive(Debug, Clone, Serialize)]
+pub struct LiveCycle {
+    /// Cycles run.
+    pub cycles: u64,
+    /// `overruns / (cycles + overruns)`, percent.
+    pub overrun_percent: f64,
+    /// Wake-up → reference published.
+    pub compute: Percentiles,
+    /// Its phases.
+    pub phases: Vec<PhaseRow>,
+}
+
+/// `in_situ`: the live cycle against the same job's work in a hot loop (module docs).
+#[derive(Debug, Clone, Serialize)]
+pub struct InSitu {
+    /// The controller's rate (the first fixed rate).
+    pub rate_hz: f64,
+    /// One monotonic-clock read in this process, ns (a stepping cycle makes nine).
+    pub stamp_ns: f64,
+    /// The hot loop before the live runs.
+    pub hot_before: hot::Hot,
+    /// The hot loop after them.
+    pub hot_after: hot::Hot,
+    /// The first fixed-rate phase: the controller sleeps to each deadline.
+    pub sleeping: LiveCycle,
+    /// The same job, the controller spinning to each deadline.
+    pub spinning: LiveCycle,
+}
+
+impl InSitu {
+    /// The hot step's median, ns: the mean of the medians before and after.
+    pub fn hot_step_ns(&self) -> f64 {
+        0.5 * (self.hot_before.step.median_ns + self.hot_after.step.median_ns)
+    }
+
+    /// The hot cycle's median, ns, the same way.
+    pub fn hot_cycle_ns(&self) -> f64 {
+        0.5 * (self.hot_before.cycle.median_ns + self.hot_after.cycle.median_ns)
+    }
 }
 
 /// The triggered phase.
@@ -140,6 +214,15 @@ pub struct Ratio {
     pub e2e_p50_vs_ipc_floor: f64,
     /// Triggered round trip p50 minus the IPC floor's p50: what the controller adds, ns.
     pub e2e_p50_minus_ipc_floor_ns: i64,
+    /// The first fixed-rate phase's compute p50 over the hot step's median (`in_situ`; issue
+    /// 34's goal ≤ 3).
+    pub compute_p50_over_hot_step: f64,
+    /// Its compute p99 over the hot step's median (goal ≤ 10).
+    pub compute_p99_over_hot_step: f64,
+    /// Its compute p50 over the hot whole cycle's median: what the live loop adds to the cycle.
+    pub compute_p50_over_hot_cycle: f64,
+    /// The spinning run's compute p50 over the hot step's median.
+    pub spinning_compute_p50_over_hot_step: f64,
 }
 
 /// `report.json` of a bench run.
@@ -160,6 +243,8 @@ pub struct BenchReport {
     pub compute_by_job: Vec<ComputeRow>,
     /// The triggered phase.
     pub triggered: Triggered,
+    /// The live cycle against the hot step and cycle.
+    pub in_situ: InSitu,
     /// Floors.
     pub baseline: Baseline,
     /// Ratios.
@@ -261,10 +346,37 @@ pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
     std::fs::create_dir_all(&opts.out).with_context(|| format!("creating {}", opts.out.display()))?;
     let machine = machine::Machine::probe();
     let mut suite = Suite { opts, base: &base, files: Vec::new(), curves: Vec::new(), compute_by_job: Vec::new() };
+    let hot_before = hot::measure(&base, HOT_ROUNDS, HOT_STEPS)?;
     let fixed = suite.fixed_rate()?;
+    let spinning = suite.spinning()?;
+    let hot_after = hot::measure(&base, HOT_ROUNDS, HOT_STEPS)?;
+    let in_situ = InSitu {
+        rate_hz: opts.rates_hz[0],
+        stamp_ns: rg_rt::clock::stamp_cost_ns(),
+        hot_before,
+        hot_after,
+        sleeping: fixed.first_live.clone(),
+        spinning,
+    };
     suite.compare()?;
     let triggered = suite.triggered()?;
-    suite.summarise(machine, fixed, triggered)
+    suite.summarise(machine, fixed, triggered, in_situ)
+}
+
+/// The hot loop's rounds and steps a round ([`hot::measure`]): about 0.1 s for a 7-joint pose
+/// job.
+const HOT_ROUNDS: usize = 51;
+const HOT_STEPS: usize = 1000;
+
+/// A run's figures for [`InSitu`].
+fn live_cycle(rep: &live::LiveReport, m: &live::Histograms) -> LiveCycle {
+    let total = rep.cycles + rep.overruns;
+    LiveCycle {
+        cycles: rep.cycles,
+        overrun_percent: if total == 0 { 0.0 } else { 100.0 * rep.overruns as f64 / total as f64 },
+        compute: m.compute.percentiles(),
+        phases: phase_rows(m),
+    }
 }
 
 fn check_options(opts: &BenchOptions) -> anyhow::Result<()> {
@@ -273,6 +385,9 @@ fn check_options(opts: &BenchOptions) -> anyhow::Result<()> {
     }
     if opts.rates_hz.iter().any(|r| !(r.is_finite() && *r > 0.0 && *r <= rg_config::system::MAX_RATE_HZ)) {
         bail!("--rate must be > 0 and ≤ {} Hz", rg_config::system::MAX_RATE_HZ);
+    }
+    if opts.rates_hz.is_empty() {
+        bail!("at least one --rate");
     }
     Ok(())
 }
@@ -299,6 +414,8 @@ struct FixedPhases {
     /// The first phase's wake-up lateness per cycle, and the OS-floor probe's beside it.
     series: Vec<(u64, i64)>,
     probe_series: Vec<(u64, i64)>,
+    /// The first phase's cycle, for [`InSitu`].
+    first_live: LiveCycle,
 }
 
 /// What the triggered phase and the IPC floor interleaved with it measured.
@@ -348,7 +465,18 @@ impl Suite<'_> {
     fn fixed_rate(&mut self) -> anyhow::Result<FixedPhases> {
         let (opts, c) = (self.opts, &self.base.controller);
         let d = toml::Value::Float(opts.duration_s);
-        let mut phases = FixedPhases { rows: Vec::new(), granted: None, series: Vec::new(), probe_series: Vec::new() };
+        let mut phases = FixedPhases {
+            rows: Vec::new(),
+            granted: None,
+            series: Vec::new(),
+            probe_series: Vec::new(),
+            first_live: LiveCycle {
+                cycles: 0,
+                overrun_percent: 0.0,
+                compute: Percentiles::default(),
+                phases: Vec::new(),
+            },
+        };
         for (i, &rate) in opts.rates_hz.iter().enumerate() {
             let name = format!("fixed_{rate:.0}hz");
             eprintln!("rg-harness bench: phase {name} ({:.0} s) …", opts.duration_s);
@@ -369,6 +497,9 @@ impl Suite<'_> {
             }
             self.compute_row(&finished, rate, &m.compute);
             phases.rows.push(fixed_rate_row(rate, &finished.report, &m, &floor));
+            if i == 0 {
+                phases.first_live = live_cycle(&finished.report, &m);
+            }
             self.curves.push((format!("controller wake-up {rate:.0} Hz"), m.wakeup));
             self.curves.push((format!("OS floor {rate:.0} Hz"), floor.wakeup));
             if i == 0 {
@@ -381,6 +512,23 @@ impl Suite<'_> {
             }
         }
         Ok(phases)
+    }
+
+    /// In situ: the first fixed-rate phase again, the controller spinning to each deadline.
+    fn spinning(&mut self) -> anyhow::Result<LiveCycle> {
+        let opts = self.opts;
+        let rate = opts.rates_hz[0];
+        let name = format!("fixed_{rate:.0}hz_spinning");
+        eprintln!("rg-harness bench: phase {name} ({:.0} s, the controller spinning) …", opts.duration_s);
+        let d = toml::Value::Float(opts.duration_s);
+        let mut keys = fixed_rate(rate, &d).to_vec();
+        let spin_us = (1e6 / rate).ceil() as i64 - 1;
+        keys.push(("controller", "spin_us", toml::Value::Integer(spin_us.max(0))));
+        keys.push(("controller", "fifo_priority", toml::Value::Integer(0)));
+        let finished = self.phase(&opts.config, &name, &keys)?;
+        let m = live::histograms(&finished.config, &finished.recording);
+        self.write_hgrm(&name, "compute", &m.compute)?;
+        Ok(live_cycle(&finished.report, &m))
     }
 
     /// Phase 3: each `--compare` job clocked at the same rates, for its compute time.
@@ -458,6 +606,7 @@ impl Suite<'_> {
         machine: machine::Machine,
         fixed: FixedPhases,
         triggered: TriggeredPhase,
+        in_situ: InSitu,
     ) -> anyhow::Result<BenchReport> {
         let out = &self.opts.out;
         let TriggeredPhase { histograms: tm, hops: trig_hops, floor_hops } = triggered;
@@ -470,6 +619,10 @@ impl Suite<'_> {
             wakeup_p99_vs_floor: first.wakeup_p99_vs_floor,
             e2e_p50_vs_ipc_floor: ratio(round_trip.p50, ipc.p50),
             e2e_p50_minus_ipc_floor_ns: round_trip.p50 as i64 - ipc.p50 as i64,
+            compute_p50_over_hot_step: in_situ.sleeping.compute.p50 as f64 / in_situ.hot_step_ns(),
+            compute_p99_over_hot_step: in_situ.sleeping.compute.p99 as f64 / in_situ.hot_step_ns(),
+            compute_p50_over_hot_cycle: in_situ.sleeping.compute.p50 as f64 / in_situ.hot_cycle_ns(),
+            spinning_compute_p50_over_hot_step: in_situ.spinning.compute.p50 as f64 / in_situ.hot_step_ns(),
         };
         let baseline = Baseline {
             os_floor_wakeup_ns: first.os_floor_wakeup,
@@ -500,6 +653,7 @@ impl Suite<'_> {
                 compute: tm.compute.percentiles(),
                 hops: trig_hops.percentiles(),
             },
+            in_situ,
             baseline,
             ratio,
             files: self.files,
@@ -531,6 +685,7 @@ fn fixed_rate_row(rate_hz: f64, rep: &live::LiveReport, m: &live::Histograms, fl
         setpoint_age: m.setpoint_age.percentiles(),
         hop_to_plant: m.reference_to_plant.percentiles(),
         end_to_end: m.end_to_end.percentiles(),
+        phases: phase_rows(m),
     }
 }
 
@@ -606,6 +761,7 @@ pub fn table(r: &BenchReport) -> String {
             f.wakeup_p99_vs_floor
         );
     }
+    in_situ_table(&mut s, r);
     let _ = writeln!(
         s,
         "triggered round trip p50 / IPC floor p50 = {:.2} (controller adds {:.1} µs)",
@@ -621,4 +777,41 @@ pub fn table(r: &BenchReport) -> String {
         }
     }
     s
+}
+
+/// The console's in-situ lines: the hot figures, each phase sleeping and spinning, the ratios.
+fn in_situ_table(s: &mut String, r: &BenchReport) {
+    let i = &r.in_situ;
+    let _ = writeln!(
+        s,
+        "in situ at {:.0} Hz, ns: hot step median {:.0} (before {:.0}, after {:.0}; min {:.0}) · hot cycle median {:.0} · a stamp {:.0}",
+        i.rate_hz,
+        i.hot_step_ns(),
+        i.hot_before.step.median_ns,
+        i.hot_after.step.median_ns,
+        i.hot_before.step.min_ns.min(i.hot_after.step.min_ns),
+        i.hot_cycle_ns(),
+        i.stamp_ns
+    );
+    let _ = writeln!(s, "  {:<12} {:>22} {:>22}", "phase", "sleeping p50 / p99", "spinning p50 / p99");
+    let find = |rows: &[PhaseRow], name: &str| rows.iter().find(|p| p.phase == name).map(|p| p.ns);
+    let mut line = |name: &str, a: Option<Percentiles>, b: Option<Percentiles>| {
+        let cell = |p: Option<Percentiles>| p.map_or("—".to_string(), |p| format!("{} / {}", p.p50, p.p99));
+        let _ = writeln!(s, "  {:<12} {:>22} {:>22}", name, cell(a), cell(b));
+    };
+    for name in rg_ipc::messages::phase::NAMES {
+        line(name, find(&i.sleeping.phases, name), find(&i.spinning.phases, name));
+    }
+
+    line("compute", Some(i.sleeping.compute), Some(i.spinning.compute));
+    let hp = i.hot_before.cycle_phases_ns;
+    let _ = writeln!(s, "  hot cycle's own phases p50: target {} · step {} · limits {}", hp[0], hp[1], hp[2]);
+    let _ = writeln!(
+        s,
+        "compute p50 / hot step = {:.1}, p99 / hot step = {:.1} (goals ≤ 3 and ≤ 10); p50 / hot cycle = {:.1}; spinning p50 / hot step = {:.1}",
+        r.ratio.compute_p50_over_hot_step,
+        r.ratio.compute_p99_over_hot_step,
+        r.ratio.compute_p50_over_hot_cycle,
+        r.ratio.spinning_compute_p50_over_hot_step
+    );
 }

@@ -287,6 +287,10 @@ pub struct Histograms {
     pub wakeup: LatencyHistogram,
     /// `|start_k − start_{k−1} − T|` over consecutive cycles (telemetry).
     pub period_error: LatencyHistogram,
+    /// Each phase of the controller's cycle (telemetry `phase_ns`, by
+    /// `rg_ipc::messages::phase` index; a phase reading 0 did not run: `target` and `step` of
+    /// a holding cycle, the previous cycle's of the first).
+    pub phases: [LatencyHistogram; rg_ipc::messages::phase::COUNT],
     /// Setpoints that some reference answered.
     pub answered: u64,
 }
@@ -315,6 +319,7 @@ pub fn histograms(cfg: &SystemConfig, rec: &MessageLog) -> Histograms {
         reference_to_plant: LatencyHistogram::new(),
         wakeup: LatencyHistogram::new(),
         period_error: LatencyHistogram::new(),
+        phases: core::array::from_fn(|_| LatencyHistogram::new()),
         answered: 0,
     };
     let mut publish_by_seq = BTreeMap::new();
@@ -347,6 +352,11 @@ pub fn histograms(cfg: &SystemConfig, rec: &MessageLog) -> Histograms {
     for (i, t) in telemetry.iter().enumerate() {
         if fixed_rate {
             h.wakeup.record_signed(t.wakeup_lateness_ns);
+        }
+        for (hist, &ns) in h.phases.iter_mut().zip(&t.phase_ns) {
+            if ns > 0 {
+                hist.record(u64::from(ns));
+            }
         }
         if i > 0 && telemetry[i - 1].cycle + 1 == t.cycle {
             let dt = t.cycle_start_ns as i64 - telemetry[i - 1].cycle_start_ns as i64;
