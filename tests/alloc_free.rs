@@ -168,9 +168,15 @@ where
     let origin = rg_cycle::recording::Provenance { instance: tag.into(), ..Default::default() };
     let target = Target { dir: record_dir.clone(), origin, shape: (N, M) };
     let recorder = Recorder::start(2000, target).expect("recorder");
-    let mut runner =
-        Runner::new(controller, &settings, Duration::from_secs_f64(1.0 / c.rate_hz), Duration::ZERO, &ports_)
-            .with_recorder(recorder);
+    // The Panda's loop warms its caches up before each deadline (`controller.warm_up`): a
+    // spin of 2 µs, the cycle run on a shadow copy when it starts.
+    let warm_up = tag == "panda";
+    let spin = if warm_up { Duration::from_micros(2) } else { Duration::ZERO };
+    let mut runner = Runner::new(controller, &settings, Duration::from_secs_f64(1.0 / c.rate_hz), spin, &ports_)
+        .with_recorder(recorder);
+    if warm_up {
+        runner = runner.with_warm_up();
+    }
     let mut state = JointState { joint_count: N as u32, ..JointState::default() };
     state.q[..N].copy_from_slice(start.as_slice());
     let (mut seen, mut cycles, mut k) = (0u32, 0u64, 0u64);
@@ -545,7 +551,8 @@ fn the_loop_allocates_nothing_triggered_ps_with_idle_passes() {
     expect_bits("triggered", seen, &[s::STALE, s::SETPOINT_REJECTED, s::TARGET_LIMITED]);
 }
 
-/// The same loop on the Panda's pose task (7 joints, M = 6, the max-volume basis, H1).
+/// The same loop on the Panda's pose task (7 joints, M = 6, the max-volume basis, H1), with the
+/// warm-up before each deadline.
 #[test]
 fn the_loop_allocates_nothing_for_the_panda_pose_task() {
     use rg_ipc::messages::status as s;

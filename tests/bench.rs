@@ -49,6 +49,8 @@ fn a_short_bench_run_writes_every_file_and_the_report_schema() {
         "/ratio/compute_p99_over_hot_step",
         "/ratio/compute_p50_over_hot_cycle",
         "/ratio/spinning_compute_p50_over_hot_step",
+        "/ratio/warmed_compute_p50_over_hot_step",
+        "/ratio/warmed_compute_p99_over_hot_step",
     ] {
         assert!(
             report.pointer(key).and_then(Value::as_f64).is_some_and(|r| r.is_finite() && r > 0.0),
@@ -59,7 +61,7 @@ fn a_short_bench_run_writes_every_file_and_the_report_schema() {
     for key in ["/hot_before/step/median_ns", "/hot_after/step/median_ns", "/hot_before/cycle/min_ns", "/stamp_ns"] {
         assert!(i.pointer(key).and_then(Value::as_f64).is_some_and(|v| v > 0.0), "{key}: {i:#}");
     }
-    for run in ["sleeping", "spinning"] {
+    for run in ["sleeping", "spinning", "warmed"] {
         let names: Vec<&str> =
             i[run]["phases"].as_array().expect("phases").iter().filter_map(|p| p["phase"].as_str()).collect();
         assert_eq!(names, rg_ipc::messages::phase::NAMES, "{run}: every phase, in order");

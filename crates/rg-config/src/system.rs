@@ -16,6 +16,7 @@
 //! fifo_priority = 0              # 1–99: SCHED_FIFO (a warning if refused); 0: normal
 //! lock_memory = true             # mlockall (a warning if refused)
 //! spin_us = 0                    # busy-wait the last µs before each deadline (off by default)
+//! warm_up = false                # with spin_us: at the spin's start, pre-run the cycle on a copy (warm caches)
 //! poll_us = 0                    # triggered: busy-poll the setpoint event this long before blocking (off by default)
 //! isolated_core = false          # the pinned core is isolated (isolcpus): only then may SCHED_FIFO busy-wait
 //! state_timeout_ms = 20.0        # closed loop: no joint state for this long → own reference, PLANT_LOST
@@ -128,6 +129,11 @@ pub struct ControllerConfig {
     pub lock_memory: bool,
     /// Busy-wait before each deadline, µs.
     pub spin_us: u64,
+    /// With `spin_us > 0`: when the spin starts, run the cycle once on a copy of the controller
+    /// (and look at the setpoint subscriber), so that its code and data are in the caches when
+    /// the deadline comes (`rg_controller::runner`). It costs a cycle's CPU each period on top
+    /// of the spin's; opt-in, and under SCHED_FIFO only on an isolated core, as the spin.
+    pub warm_up: bool,
     /// Triggered mode: busy-poll the `setpoint_ready` event for this long before blocking, µs
     /// (the opt-in low-latency wait; 0: block at once).
     pub poll_us: u64,
@@ -211,6 +217,7 @@ impl Default for ControllerConfig {
             fifo_priority: 0,
             lock_memory: true,
             spin_us: 0,
+            warm_up: false,
             poll_us: 0,
             isolated_core: false,
             record_seconds: 4.0,
@@ -470,6 +477,16 @@ impl SystemConfig {
                 format!("is {}; must be below the period ({period_us:.0} µs)", c.spin_us),
             );
         }
+        if c.warm_up && (c.spin_us == 0 || c.mode == Mode::Triggered) {
+            return bad(
+                "controller.warm_up",
+                format!(
+                    "is true with spin_us = {} and mode = {}: the warm-up runs when the spin before a deadline starts, so it needs spin_us > 0 and a clocked mode",
+                    c.spin_us,
+                    c.mode.as_str()
+                ),
+            );
+        }
         if !(0.0..=60.0).contains(&c.record_seconds) {
             return bad("controller.record_seconds", format!("is {}; allowed 0 (off) to 60", c.record_seconds));
         }
@@ -720,6 +737,8 @@ mod tests {
             ("[controller]\nalpha = -1.0", "controller.alpha"),
             ("[controller]\nfifo_priority = 120", "controller.fifo_priority"),
             ("[controller]\nspin_us = 5000", "controller.spin_us"),
+            ("[controller]\nwarm_up = true", "controller.warm_up"),
+            ("[controller]\nspin_us = 50\nwarm_up = true\nmode = \"triggered\"", "controller.warm_up"),
             ("[controller]\nfifo_priority = 10\npoll_us = 50", "controller.fifo_priority"),
             ("[controller]\npoll_us = 1000000", "controller.poll_us"),
             ("[controller]\nrecord_seconds = -1.0", "controller.record_seconds"),

@@ -131,8 +131,8 @@ fn run_model<K, O, const N: usize, const M: usize, const R: usize>(
     model: Model<K, O, N, M>,
 ) -> anyhow::Result<()>
 where
-    K: Kinematics<N, M>,
-    O: Objective<N, K::Data>,
+    K: Kinematics<N, M> + Clone,
+    O: Objective<N, K::Data> + Clone,
 {
     let c = &cfg.controller;
     let node = ports::open_node(&format!("rg-controller.{}", names.instance())).context("creating the node")?;
@@ -176,6 +176,9 @@ where
         .with_event_poll(Duration::from_micros(c.poll_us));
     if let Some(recorder) = recorder {
         runner = runner.with_recorder(recorder);
+    }
+    if c.warm_up {
+        runner = runner.with_warm_up();
     }
 
     // ---- the cycle: no allocation, no lock, no panic in `pass` ----
@@ -246,8 +249,8 @@ fn summary<K, O, const N: usize, const M: usize, const R: usize>(
     runner: &Runner<K, O, N, M, R>,
     recordings: Option<(u64, u64)>,
 ) where
-    K: Kinematics<N, M>,
-    O: Objective<N, K::Data>,
+    K: Kinematics<N, M> + Clone,
+    O: Objective<N, K::Data> + Clone,
 {
     let (clock, allocations, stats) = (runner.clock(), &runner.allocations, &runner.stats);
     eprintln!(

@@ -30,6 +30,13 @@
 //! ([`rg_rt::clock::stamp_cost_ns`] says what one costs: about 20 ns on a TSC clock source).
 //! Each phase's duration goes into its histogram ([`LoopStats::phases`]) and the telemetry
 //! (`phase_ns`), so a deployment sees where its cycle's time goes without a profiler.
+//!
+//! **Warm-up** (`controller.warm_up`, opt-in, with `spin_us`): when the spin before a deadline
+//! starts, the pass copies the controller into a shadow, runs one cycle on it at the deadline
+//! and asks the setpoint subscriber whether samples wait, then spins to the deadline. The real
+//! cycle then finds its code, its data and iceoryx2's in the caches. Nothing of the shadow's
+//! is published or kept. It costs one cycle and one copy of the controller each period, on top
+//! of the spin.
 use std::time::Duration;
 
 use iceoryx2::port::listener::Listener;
@@ -208,12 +215,41 @@ where
     last_cycle_ns: u64,
     counted_from: u64,
     phases: PhaseClock,
+    warm_up: Option<WarmUp<K, O, N, M, R>>,
+}
+
+/// The shadow a warm-up cycles (module docs).
+struct WarmUp<K, O, const N: usize, const M: usize, const R: usize>
+where
+    K: Kinematics<N, M>,
+{
+    shadow: Controller<K, O, N, M, R>,
+    reference: JointReference,
+}
+
+impl<K, O, const N: usize, const M: usize, const R: usize> WarmUp<K, O, N, M, R>
+where
+    K: Kinematics<N, M> + Clone,
+    O: Objective<N, K::Data> + Clone,
+{
+    /// Copy `controller`, run its cycle at `deadline_ns` on the copy, look at `setpoints`.
+    fn run(
+        &mut self,
+        controller: &Controller<K, O, N, M, R>,
+        setpoints: &Subscriber<Ipc, Setpoint, ()>,
+        deadline_ns: u64,
+    ) {
+        self.shadow.clone_from(controller);
+        let _ = std::hint::black_box(setpoints.has_samples());
+        let at = Instant::from_ns(deadline_ns);
+        std::hint::black_box(self.shadow.cycle(at, 0, None, None, &mut self.reference));
+    }
 }
 
 impl<K, O, const N: usize, const M: usize, const R: usize> Runner<K, O, N, M, R>
 where
-    K: Kinematics<N, M>,
-    O: Objective<N, K::Data>,
+    K: Kinematics<N, M> + Clone,
+    O: Objective<N, K::Data> + Clone,
 {
     /// A loop for `controller` on `ports`, clocked at `period` (busy-waiting the last `spin`
     /// before each deadline; zero: none) unless `settings.mode` is triggered.
@@ -253,7 +289,16 @@ where
             last_cycle_ns: monotonic_ns(),
             counted_from: thread_allocations(),
             phases: PhaseClock { last_ns: 0, ns: [0; phase::COUNT] },
+            warm_up: None,
         }
+    }
+
+    /// Warm the caches up when the spin before each deadline starts (`controller.warm_up`;
+    /// module docs). Without a spin it never runs.
+    pub fn with_warm_up(mut self) -> Self {
+        let shadow = self.controller.clone();
+        self.warm_up = Some(WarmUp { shadow, reference: JointReference::default() });
+        self
     }
 
     /// In triggered mode, busy-poll the setpoint event for up to `poll` before blocking
@@ -409,7 +454,13 @@ where
             ports::wait_for_event_polling(listener, self.event_poll, TRIGGERED_POLL);
             (monotonic_ns(), 0, 0)
         } else {
-            let tick = self.clock.wait();
+            let tick = match &mut self.warm_up {
+                Some(w) => {
+                    let controller = &self.controller;
+                    self.clock.wait_warming(|deadline| w.run(controller, &ports.setpoint_sub, deadline))
+                }
+                None => self.clock.wait(),
+            };
             (tick.woke_ns, tick.lateness_ns(), tick.skipped)
         }
     }

@@ -143,11 +143,18 @@ impl PeriodicClock {
 
     /// Wait for the next deadline (skipping those already past) and return the tick.
     pub fn wait(&mut self) -> Tick {
+        self.wait_warming(|_| {})
+    }
+
+    /// [`PeriodicClock::wait`], calling `warm(deadline_ns)` when the spin starts (with a spin
+    /// set; else never): work that readies the caches for the deadline.
+    pub fn wait_warming(&mut self, warm: impl FnOnce(u64)) -> Tick {
         let (deadline, skipped) = advance(self.next_ns, monotonic_ns(), self.period_ns);
         self.overruns += skipped;
         self.longest_skip = self.longest_skip.max(skipped);
         if self.spin_ns > 0 {
             sleep_until_ns(deadline.saturating_sub(self.spin_ns));
+            warm(deadline);
             while monotonic_ns() < deadline {
                 core::hint::spin_loop();
             }

@@ -16,7 +16,7 @@ use rg_cycle::cycle::{Controller, CycleReport};
 use rg_ipc::{JointReference, JointState, Setpoint};
 use rg_model::{AnyResolver, Method, Model, Settings};
 use rg_rt::clock::monotonic_ns;
-use rg_rt::stats::LatencyHistogram;
+use rg_rt::stats::{LatencyHistogram, Percentiles};
 use serde::Serialize;
 
 /// The joint state a [`HotCycle`] feeds its controller.
@@ -119,10 +119,10 @@ pub struct Hot {
     /// The job's whole cycle open loop ([`HotCycle`]): stream, target, step, limiter, guard,
     /// the error and objective at the new reference.
     pub cycle: Timed,
-    /// The medians of the hot cycle's own phases, stamped as the live controller stamps them,
-    /// ns: `[target, step, limits]` (`rg_ipc::messages::phase`; `target` includes the
-    /// setpoint's offer, which the live loop counts in `setpoints`).
-    pub cycle_phases_ns: [u64; 3],
+    /// The hot cycle's own phases, stamped as the live controller stamps them, ns:
+    /// `[target, step, limits]` (`rg_ipc::messages::phase`; `target` includes the setpoint's
+    /// offer, which the live loop counts in `setpoints`). Their tails are the work's own.
+    pub cycle_phases: [Percentiles; 3],
 }
 
 /// Time `f` (`steps` calls a round, `rounds` rounds after one untimed).
@@ -198,6 +198,6 @@ impl ModelVisitor for Measure {
                 }
             }
         }
-        Hot { step, cycle, cycle_phases_ns: phases.map(|h| h.percentiles().p50) }
+        Hot { step, cycle, cycle_phases: phases.map(|h| h.percentiles()) }
     }
 }

@@ -21,8 +21,10 @@
 //! `fifo_priority = 0`): the live compute time and the cycle's phases
 //! (`rg_ipc::messages::phase`, from the telemetry) beside the hot figures, sleeping and
 //! spinning. Spinning keeps the caches of the controller's core warm, so the two runs separate
-//! cold caches from the work itself. The ratios `compute_p50_over_hot_step` and
-//! `compute_p99_over_hot_step` judge the live cycle against the hot step of the same run.
+//! cold caches from the work itself. A third run adds the opt-in warm-up
+//! (`controller.warm_up`: the cycle pre-run on a copy when the spin starts). The ratios
+//! `compute_p50_over_hot_step` and `compute_p99_over_hot_step` judge the live cycle (sleeping,
+//! as deployed by default) against the hot step of the same run.
 //!
 //! Every quantity goes to a `.hgrm` file; `report.json`, `percentiles.png`,
 //! `wakeup_timeseries.png` and `wakeup_intervals.csv` (per-second p50/p99/max) summarise.
@@ -162,6 +164,8 @@ pub struct InSitu {
     pub sleeping: LiveCycle,
     /// The same job, the controller spinning to each deadline.
     pub spinning: LiveCycle,
+    /// Spinning, with the warm-up (`controller.warm_up`).
+    pub warmed: LiveCycle,
 }
 
 impl InSitu {
@@ -223,6 +227,10 @@ pub struct Ratio {
     pub compute_p50_over_hot_cycle: f64,
     /// The spinning run's compute p50 over the hot step's median.
     pub spinning_compute_p50_over_hot_step: f64,
+    /// The warmed run's compute p50 over the hot step's median.
+    pub warmed_compute_p50_over_hot_step: f64,
+    /// The warmed run's compute p99 over the hot step's median.
+    pub warmed_compute_p99_over_hot_step: f64,
 }
 
 /// `report.json` of a bench run.
@@ -348,7 +356,8 @@ pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
     let mut suite = Suite { opts, base: &base, files: Vec::new(), curves: Vec::new(), compute_by_job: Vec::new() };
     let hot_before = hot::measure(&base, HOT_ROUNDS, HOT_STEPS)?;
     let fixed = suite.fixed_rate()?;
-    let spinning = suite.spinning()?;
+    let spinning = suite.spinning(false)?;
+    let warmed = suite.spinning(true)?;
     let hot_after = hot::measure(&base, HOT_ROUNDS, HOT_STEPS)?;
     let in_situ = InSitu {
         rate_hz: opts.rates_hz[0],
@@ -357,6 +366,7 @@ pub fn run(opts: &BenchOptions) -> anyhow::Result<BenchReport> {
         hot_after,
         sleeping: fixed.first_live.clone(),
         spinning,
+        warmed,
     };
     suite.compare()?;
     let triggered = suite.triggered()?;
@@ -514,17 +524,19 @@ impl Suite<'_> {
         Ok(phases)
     }
 
-    /// In situ: the first fixed-rate phase again, the controller spinning to each deadline.
-    fn spinning(&mut self) -> anyhow::Result<LiveCycle> {
+    /// In situ: the first fixed-rate phase again, the controller spinning to each deadline,
+    /// with the warm-up when `warm`.
+    fn spinning(&mut self, warm: bool) -> anyhow::Result<LiveCycle> {
         let opts = self.opts;
         let rate = opts.rates_hz[0];
-        let name = format!("fixed_{rate:.0}hz_spinning");
+        let name = format!("fixed_{rate:.0}hz_{}", if warm { "warmed" } else { "spinning" });
         eprintln!("rg-harness bench: phase {name} ({:.0} s, the controller spinning) …", opts.duration_s);
         let d = toml::Value::Float(opts.duration_s);
         let mut keys = fixed_rate(rate, &d).to_vec();
         let spin_us = (1e6 / rate).ceil() as i64 - 1;
         keys.push(("controller", "spin_us", toml::Value::Integer(spin_us.max(0))));
         keys.push(("controller", "fifo_priority", toml::Value::Integer(0)));
+        keys.push(("controller", "warm_up", toml::Value::Boolean(warm)));
         let finished = self.phase(&opts.config, &name, &keys)?;
         let m = live::histograms(&finished.config, &finished.recording);
         self.write_hgrm(&name, "compute", &m.compute)?;
@@ -623,6 +635,8 @@ impl Suite<'_> {
             compute_p99_over_hot_step: in_situ.sleeping.compute.p99 as f64 / in_situ.hot_step_ns(),
             compute_p50_over_hot_cycle: in_situ.sleeping.compute.p50 as f64 / in_situ.hot_cycle_ns(),
             spinning_compute_p50_over_hot_step: in_situ.spinning.compute.p50 as f64 / in_situ.hot_step_ns(),
+            warmed_compute_p50_over_hot_step: in_situ.warmed.compute.p50 as f64 / in_situ.hot_step_ns(),
+            warmed_compute_p99_over_hot_step: in_situ.warmed.compute.p99 as f64 / in_situ.hot_step_ns(),
         };
         let baseline = Baseline {
             os_floor_wakeup_ns: first.os_floor_wakeup,
@@ -793,25 +807,30 @@ fn in_situ_table(s: &mut String, r: &BenchReport) {
         i.hot_cycle_ns(),
         i.stamp_ns
     );
-    let _ = writeln!(s, "  {:<12} {:>22} {:>22}", "phase", "sleeping p50 / p99", "spinning p50 / p99");
+    let _ = writeln!(s, "  {:<12} {:>20} {:>20} {:>20}", "phase", "sleeping p50 / p99", "spinning", "warmed up");
     let find = |rows: &[PhaseRow], name: &str| rows.iter().find(|p| p.phase == name).map(|p| p.ns);
-    let mut line = |name: &str, a: Option<Percentiles>, b: Option<Percentiles>| {
+    let mut line = |name: &str, a: Option<Percentiles>, b: Option<Percentiles>, c: Option<Percentiles>| {
         let cell = |p: Option<Percentiles>| p.map_or("—".to_string(), |p| format!("{} / {}", p.p50, p.p99));
-        let _ = writeln!(s, "  {:<12} {:>22} {:>22}", name, cell(a), cell(b));
+        let _ = writeln!(s, "  {:<12} {:>20} {:>20} {:>20}", name, cell(a), cell(b), cell(c));
     };
     for name in rg_ipc::messages::phase::NAMES {
-        line(name, find(&i.sleeping.phases, name), find(&i.spinning.phases, name));
+        line(name, find(&i.sleeping.phases, name), find(&i.spinning.phases, name), find(&i.warmed.phases, name));
     }
-
-    line("compute", Some(i.sleeping.compute), Some(i.spinning.compute));
-    let hp = i.hot_before.cycle_phases_ns;
-    let _ = writeln!(s, "  hot cycle's own phases p50: target {} · step {} · limits {}", hp[0], hp[1], hp[2]);
+    line("compute", Some(i.sleeping.compute), Some(i.spinning.compute), Some(i.warmed.compute));
+    let hp = &i.hot_before.cycle_phases;
     let _ = writeln!(
         s,
-        "compute p50 / hot step = {:.1}, p99 / hot step = {:.1} (goals ≤ 3 and ≤ 10); p50 / hot cycle = {:.1}; spinning p50 / hot step = {:.1}",
+        "  hot cycle's own phases p50 / p99: target {} / {} · step {} / {} · limits {} / {}",
+        hp[0].p50, hp[0].p99, hp[1].p50, hp[1].p99, hp[2].p50, hp[2].p99
+    );
+    let _ = writeln!(
+        s,
+        "compute p50 / hot step = {:.1}, p99 / hot step = {:.1} (goals ≤ 3 and ≤ 10); p50 / hot cycle = {:.1}; spinning p50 / hot step = {:.1}; warmed up p50, p99 / hot step = {:.1}, {:.1}",
         r.ratio.compute_p50_over_hot_step,
         r.ratio.compute_p99_over_hot_step,
         r.ratio.compute_p50_over_hot_cycle,
-        r.ratio.spinning_compute_p50_over_hot_step
+        r.ratio.spinning_compute_p50_over_hot_step,
+        r.ratio.warmed_compute_p50_over_hot_step,
+        r.ratio.warmed_compute_p99_over_hot_step
     );
 }
