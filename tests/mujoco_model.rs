@@ -8,15 +8,14 @@ use std::process::Command;
 
 mod common;
 
-/// MuJoCo's wheel carries its library: nothing else to install; iceoryx2's is the contract's.
-const PACKAGES: [&str; 2] = ["mujoco==4.2.0", "iceoryx2==0.9.3"];
-
 fn python() -> PathBuf {
-    common::venv("python-mujoco-4.2.0", &PACKAGES)
+    // MuJoCo's wheel carries its library: nothing else to install; iceoryx2's is the contract's.
+    use rg_harness::live::mujoco::{PACKAGES, VENV};
+    common::venv(VENV, &PACKAGES)
 }
 
 fn script() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("crates/rg-plant/python/mujoco_plant.py")
+    rg_harness::live::mujoco::script()
 }
 
 fn urdf() -> PathBuf {
@@ -75,66 +74,35 @@ fn mujocos_panda_is_rg_cores_panda_with_every_links_mass() {
     eprintln!("MuJoCo's Panda: {mass} kg, flange within {worst:e} of rg-core's");
 }
 
-/// The Panda's pose circle (`config/panda.toml`, open loop) with the real controller, the MuJoCo
-/// plant in place of `rg-plant` (state first, at the scenario's start), and `rg-harness run
-/// --attach` for 3 s: a clean run by the harness's verdict, 0 allocations, the plant followed
-/// the references within its motors' torque (measured: peaks 0.7-20 N·m against 12 and 87, no
-/// period saturated).
+/// `rg-harness run --config config/panda_mujoco.toml` for 3 s: the harness makes the MuJoCo
+/// environment (first use) and starts the real controller and the MuJoCo plant in place of
+/// `rg-plant` (state first, at the scenario's start). A clean run by the harness's verdict, 0
+/// allocations, the plant's summary in the report: it followed the references within its
+/// motors' torque (measured: peaks 0.7-20 N·m against 12 and 87, no period saturated).
 #[test]
-fn the_mujoco_plant_runs_the_panda_circle_with_the_real_controller() {
-    // The venv first (its first making takes tens of seconds): the controller, started before
-    // it, would wait for a plant's first state in vain (start_timeout_ms; seen in CI).
-    let py = python();
+fn the_harness_runs_the_panda_circle_on_the_mujoco_plant() {
     let dir = common::temp_dir("mujoco-plant");
     let instance = common::unique_instance("mujoco");
-    let config = common::config_dir().join("panda.toml");
-    let start = rg_config::SystemConfig::load(&config).expect("panda.toml").scenario.start_rad();
-    let start: Vec<String> = start.iter().map(|v| format!("{v:.17e}")).collect();
-    let log = |name: &str| std::fs::File::create(dir.join(name)).expect("log");
-    let controller = common::Kid(
-        Command::new(common::bin_dir().join("rg-controller"))
-            .arg("--config")
-            .arg(&config)
-            .args(["--instance", &instance])
-            .stderr(log("rg-controller.log"))
-            .spawn()
-            .expect("rg-controller"),
-    );
-    let summary = dir.join("plant.json");
-    let mut plant = common::Kid(
-        Command::new(&py)
-            .arg(script())
-            .args(["run", "--instance", &instance, "--urdf"])
-            .arg(urdf())
-            .arg(format!("--start={}", start.join(",")))
-            .args(["--duration", "60", "--out"])
-            .arg(&summary)
-            .stdout(std::process::Stdio::null())
-            .stderr(log("plant.log"))
-            .spawn()
-            .expect("the MuJoCo plant"),
-    );
     let harness = Command::new(common::bin_dir().join("rg-harness"))
-        .args(["run", "--attach", "--duration", "3", "--instance", &instance, "--config"])
-        .arg(&config)
+        .args(["run", "--duration", "3", "--instance", &instance, "--config"])
+        .arg(common::config_dir().join("panda_mujoco.toml"))
+        .arg("--bin-dir")
+        .arg(common::bin_dir())
         .arg("--out")
         .arg(dir.join("out"))
         .output()
         .expect("rg-harness");
-    common::stop(controller);
-    // SIGTERM: the plant writes its summary and exits.
-    common::signal(&plant, libc::SIGTERM);
-    let status = plant.0.wait().expect("plant exits");
-    let plant_log = std::fs::read_to_string(dir.join("plant.log")).unwrap_or_default();
-    assert!(status.success(), "the plant: {status}\n{plant_log}");
-    assert!(harness.status.success(), "rg-harness: {}", String::from_utf8_lossy(&harness.stderr));
+    let stderr = String::from_utf8_lossy(&harness.stderr);
+    assert!(harness.status.success(), "rg-harness: {stderr}");
     let report = common::read_json(&dir.join("out/report.json"));
     assert_eq!(common::u(&report, "/allocations_in_cycle"), 0);
+    assert_eq!(common::u(&report, "/plant_exit"), 0, "{stderr}");
     assert!(common::u(&report, "/states_received") > 0, "the MuJoCo plant published");
-    let s = common::read_json(&summary);
+    let s = &report["plant_summary"];
     assert!(s["references"].as_u64().expect("count") > 0, "{s}");
     let peaks = s["torque_peak"].as_array().expect("peaks");
     let limits = s["torque_limit"].as_array().expect("limits");
+    assert_eq!(peaks.len(), 7, "{s}");
     // Every joint was driven (gravity alone asks for torque), within its motor's limit.
     for (i, (p, l)) in peaks.iter().zip(limits).enumerate() {
         let (p, l) = (p.as_f64().expect("peak"), l.as_f64().expect("limit"));
@@ -144,4 +112,19 @@ fn the_mujoco_plant_runs_the_panda_circle_with_the_real_controller() {
     // that moved on and may saturate catching up (quiet runs: 0 periods; without the motors'
     // armature, joint 7 chattered at its limit for 1786).
     eprintln!("MuJoCo plant: {s}");
+}
+
+/// `rg-plant` refuses the MuJoCo model by name, with the file (it is the harness's peer).
+#[test]
+fn rg_plant_refuses_the_mujoco_model() {
+    let out = Command::new(common::bin_dir().join("rg-plant"))
+        .arg("--config")
+        .arg(common::config_dir().join("panda_mujoco.toml"))
+        .output()
+        .expect("rg-plant");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && stderr.contains("panda_mujoco.toml") && stderr.contains("rg-harness run"),
+        "{stderr}"
+    );
 }

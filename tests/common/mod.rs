@@ -227,28 +227,7 @@ pub fn read_json(path: &Path) -> Value {
 
 /// `target/<name>/bin/python`: a virtual environment with `packages` installed from PyPI, made
 /// on first use under a file lock (the tests of a binary run in parallel processes) and reused
-/// by later runs.
+/// by later runs ([`rg_harness::venv::ensure`], which the harness's MuJoCo runs use too).
 pub fn venv(name: &str, packages: &[&str]) -> PathBuf {
-    use std::os::fd::AsRawFd as _;
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target").join(name);
-    std::fs::create_dir_all(dir.parent().expect("target")).expect("target dir");
-    let lock = std::fs::File::create(dir.with_extension("lock")).expect("lock file");
-    // SAFETY: flock(2) on a file descriptor we own; released when `lock` is dropped.
-    assert_eq!(unsafe { libc::flock(lock.as_raw_fd(), libc::LOCK_EX) }, 0, "flock");
-    let python = dir.join("bin/python");
-    let ready = dir.join("ready");
-    // The marker names the packages installed: a venv made for another list is made again.
-    if std::fs::read_to_string(&ready).ok().as_deref() != Some(packages.join(" ").as_str()) {
-        let _ = std::fs::remove_dir_all(&dir);
-        let ok = Command::new("python3").args(["-m", "venv"]).arg(&dir).status().expect("python3 -m venv");
-        assert!(ok.success(), "python3 -m venv failed");
-        let ok = Command::new(&python)
-            .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check"])
-            .args(packages)
-            .status()
-            .expect("pip install");
-        assert!(ok.success(), "pip install {packages:?} failed");
-        std::fs::write(&ready, packages.join(" ")).expect("marker");
-    }
-    python
+    rg_harness::venv::ensure(name, packages).unwrap_or_else(|e| panic!("{e:#}"))
 }

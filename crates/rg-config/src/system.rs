@@ -48,7 +48,8 @@
 //!
 //! [plant]                        # rg-plant
 //! rate_hz = 1000.0
-//! model = "ideal"                # ideal (q = q_ref) | servo (critically damped, limited)
+//! model = "ideal"                # ideal (q = q_ref) | servo (critically damped, limited) | mujoco (see below)
+//! # urdf = "robots/panda_inertial.urdf"  # mujoco: the robot with inertials, relative to this file
 //! bandwidth_hz = 10.0            # servo: natural frequency
 //! max_velocity = 3.0             # servo: rad/s
 //! max_acceleration = 30.0        # servo: rad/s²
@@ -103,6 +104,11 @@ pub enum PlantModel {
     Ideal,
     /// Per joint a critically damped second-order servo with velocity and acceleration limits.
     Servo,
+    /// MuJoCo's rigid-body dynamics of `plant.urdf` (masses, gravity, torque limits): a Python
+    /// peer on the contract (`crates/rg-plant/python/mujoco_plant.py`), which `rg-harness run`
+    /// starts in a virtual environment it makes under `target/` on first use. `rg-plant`
+    /// refuses it.
+    Mujoco,
 }
 
 /// `[controller]`.
@@ -316,6 +322,9 @@ pub struct PlantConfig {
     pub max_velocity: f64,
     /// Servo acceleration limit, rad/s².
     pub max_acceleration: f64,
+    /// `model = "mujoco"`: the robot's URDF with inertials, relative to the config file (as
+    /// read: [`SystemConfig::plant_urdf`] resolves it).
+    pub urdf: String,
 }
 
 impl Default for PlantConfig {
@@ -326,6 +335,7 @@ impl Default for PlantConfig {
             bandwidth_hz: 10.0,
             max_velocity: 3.0,
             max_acceleration: 30.0,
+            urdf: String::new(),
         }
     }
 }
@@ -606,6 +616,23 @@ impl SystemConfig {
                 )
             }
         };
+        if file.plant.model == PlantModel::Mujoco {
+            if file.plant.urdf.is_empty() {
+                return bad(
+                    "plant.urdf",
+                    "is missing: model = \"mujoco\" needs the robot's URDF with inertials (masses), e.g. \"robots/panda_inertial.urdf\"".into(),
+                );
+            }
+            if !dir.join(&file.plant.urdf).is_file() {
+                return bad(
+                    "plant.urdf",
+                    format!("is {:?}: no such file relative to {}", file.plant.urdf, dir.display()),
+                );
+            }
+            if matches!(scenario.arm, crate::scenario::Arm::Planar(_)) {
+                return bad("plant.model", "is \"mujoco\" with a planar arm: MuJoCo runs a chain's URDF".into());
+            }
+        }
         let deployment = file.robot.is_some();
         if deployment && c.start != StartPosture::Measured {
             return bad(
@@ -627,6 +654,12 @@ impl SystemConfig {
             harness: file.harness,
             services: file.services,
         })
+    }
+
+    /// `plant.urdf` resolved against the config file's directory (`None`: not set).
+    pub fn plant_urdf(&self) -> Option<PathBuf> {
+        let dir = self.path.parent().unwrap_or(Path::new("."));
+        (!self.plant.urdf.is_empty()).then(|| dir.join(&self.plant.urdf))
     }
 
     /// The room every service of the instance has (`[services]`).
@@ -751,6 +784,9 @@ mod tests {
             ("[controller]\nplant_lost_cycles = 0", "controller.plant_lost_cycles"),
             ("[controller]\nalpha = 0.0", "controller.alpha"),
             ("[plant]\nrate_hz = 0.0", "plant.rate_hz"),
+            ("[plant]\nmodel = \"mujoco\"", "plant.urdf"),
+            ("[plant]\nmodel = \"mujoco\"\nurdf = \"robots/nowhere.urdf\"", "plant.urdf"),
+            ("[plant]\nmodel = \"mujoco\"\nurdf = \"robots/panda_inertial.urdf\"", "plant.model"),
             ("[harness]\nsetpoint_rate_hz = 1e9", "harness.setpoint_rate_hz"),
             ("[harness]\npasses = 0", "harness.passes"),
             ("[plant]\nmax_velocity = 0.0", "plant.max_velocity"),

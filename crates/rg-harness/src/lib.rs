@@ -13,5 +13,6 @@ pub mod paper;
 pub mod plot;
 pub mod replay;
 pub mod streams;
+pub mod venv;
 
 pub use rg_config::ConfigError;

@@ -87,6 +87,8 @@ impl Servo {
                     self.v[i] = (target - self.q[i]) / self.dt;
                     self.q[i] = target;
                 }
+                // Refused at start-up (`rg-plant`'s main): MuJoCo is a peer of its own.
+                PlantModel::Mujoco => {}
                 PlantModel::Servo => {
                     let w = self.omega;
                     let (v_max, a_max) = (self.v_max[i], self.a_max[i]);

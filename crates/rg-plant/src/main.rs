@@ -37,6 +37,12 @@ fn main() {
 
 fn run(cli: &Cli) -> anyhow::Result<()> {
     let (cfg, names) = SystemConfig::load_for(&cli.config, cli.instance.as_deref())?;
+    if cfg.plant.model == rg_config::system::PlantModel::Mujoco {
+        anyhow::bail!(
+            "{}: plant.model = \"mujoco\" is the MuJoCo plant (crates/rg-plant/python/mujoco_plant.py), which `rg-harness run` starts; rg-plant emulates \"ideal\" and \"servo\"",
+            cfg.path.display()
+        );
+    }
     cfg.enter_domain()?;
     rg_rt::signal::install_termination_handler().context("installing the SIGINT/SIGTERM handler")?;
     ports::quiet_logs();

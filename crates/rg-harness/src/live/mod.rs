@@ -39,6 +39,7 @@ mod children;
 mod delays;
 pub mod inject;
 mod message_log;
+pub mod mujoco;
 mod options;
 mod own_ports;
 mod path_clock;
@@ -108,12 +109,24 @@ pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
 
     let config_path = std::fs::canonicalize(&cfg.path).unwrap_or_else(|_| cfg.path.clone());
     let mut children = Vec::new();
+    let mujoco = !attach && cfg.plant.model == rg_config::system::PlantModel::Mujoco;
+    let plant_summary = opts.out.join("plant.json");
     if !attach {
+        // MuJoCo's environment first: the controller waits for a first state only so long.
+        let python = if mujoco { Some(mujoco::python()?) } else { None };
+        std::fs::create_dir_all(&opts.out).with_context(|| format!("creating {}", opts.out.display()))?;
+        let _ = std::fs::remove_file(&plant_summary);
         // The controller's black box writes into the run's directory.
         let record_dir = opts.out.join("recordings");
         let record = [OsStr::new("--record-dir"), record_dir.as_os_str()];
         children.push(Guard::spawn("rg-controller", &dir, &config_path, names.instance(), &record)?);
-        children.push(Guard::spawn("rg-plant", &dir, &config_path, names.instance(), &[])?);
+        match &python {
+            Some(py) => {
+                let max_s = cfg.harness.duration_s + 120.0;
+                children.push(mujoco::spawn(py, &cfg, names.instance(), &plant_summary, max_s)?);
+            }
+            None => children.push(Guard::spawn("rg-plant", &dir, &config_path, names.instance(), &[])?),
+        }
     }
 
     let mut rec = MessageLog::default();
@@ -146,7 +159,14 @@ pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
     let (controller_exit, plant_exit) = if attach { (None, None) } else { stop_children(&p, &mut rec, children)? };
     p.drain(&mut rec, Duration::ZERO);
 
-    let report = report::build(&cfg, &rec, streamed_s, controller_exit, plant_exit);
+    let mut report = report::build(&cfg, &rec, streamed_s, controller_exit, plant_exit);
+    if mujoco {
+        let text = std::fs::read_to_string(&plant_summary)
+            .with_context(|| format!("the MuJoCo plant left no summary in {}", plant_summary.display()))?;
+        let summary: serde_json::Value = serde_json::from_str(&text).context("the MuJoCo plant's summary")?;
+        eprintln!("rg-harness: {}", mujoco::console_line(&summary));
+        report.plant_summary = Some(summary);
+    }
     report::write(&report, &cfg, &rec, &opts.out)?;
     Ok(Finished { report, recording: rec, config: cfg, granted })
 }

@@ -194,6 +194,10 @@ pub struct LiveReport {
     pub controller_exit: Option<i32>,
     /// Exit code of `rg-plant` (`null` with `--attach`).
     pub plant_exit: Option<i32>,
+    /// What the MuJoCo plant reported of the simulated robot (`plant.model = "mujoco"`; its
+    /// `plant.json`: torque peaks against the motors' limits, periods saturated, references
+    /// taken), else `null`.
+    pub plant_summary: Option<serde_json::Value>,
 }
 
 /// `after_last_hold`: the regular references after the last one that held (carried
@@ -549,6 +553,7 @@ pub fn build(
         last_fault: fault::name(regular.last().map_or(0, |(r, _)| r.fault)).into(),
         controller_exit,
         plant_exit,
+        plant_summary: None,
     }
 }
 
