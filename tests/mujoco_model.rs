@@ -112,6 +112,16 @@ fn the_harness_runs_the_panda_circle_on_the_mujoco_plant() {
     // that moved on and may saturate catching up (quiet runs: 0 periods; without the motors'
     // armature, joint 7 chattered at its limit for 1786).
     eprintln!("MuJoCo plant: {s}");
+    // What the simulated robot did: its measured states' path, against 3× what a 4 s run
+    // measured (2026-12-21: 6.05 mm and 3.84° at most, rms 3.09 mm; the reference's own 1.02
+    // mm: the wrist's lag under these gains).
+    let measured = &report["tracking"]["measured_path"];
+    let (mm, deg) = (common::f(measured, "/max_position_error_mm"), common::f(measured, "/max_orientation_error_deg"));
+    assert!(mm > 0.0 && mm <= 18.2 && deg <= 11.5, "{measured}");
+    // The robot lags its reference: its orientation is further off the path than the
+    // reference's (3.84° against 0.08°).
+    let told = common::f(&report["tracking"]["path"], "/max_orientation_error_deg");
+    assert!(deg > 2.0 * told, "measured {deg}° against the reference's {told}°");
 }
 
 /// `rg-plant` refuses the MuJoCo model by name, with the file (it is the harness's peer).

@@ -68,9 +68,14 @@ pub struct Tracking {
     /// Streaming runs: `f(q_ref)` at each cycle against the streamed path at the cycle's time
     /// less the interpolation delay (the motion the stream describes, not the setpoints).
     pub path: Option<PathTracking>,
+    /// Streaming runs: the same for the *measured* joint states, `f(q)` of each state the
+    /// plant or driver published against the path at the state's `stamp_ns` (less the delay):
+    /// what the robot did, not what it was told. Between the first regular reference and the
+    /// last.
+    pub measured_path: Option<PathTracking>,
 }
 
-/// `tracking.path`.
+/// `tracking.path`, `tracking.measured_path`.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct PathTracking {
     /// The delay the comparison allows for (`interpolation_delay_ms`), ms.
@@ -761,6 +766,7 @@ fn tracking(
         min_limit_margin: min_margin,
         objective: objective_trace(regular),
         path: model.and_then(|m| path_tracking(cfg, m, rec, regular)),
+        measured_path: model.and_then(|m| measured_path_tracking(cfg, m, rec, regular)),
     };
     (tracking, violations)
 }
@@ -791,18 +797,48 @@ fn path_tracking(
     rec: &MessageLog,
     regular: &[(JointReference, u64)],
 ) -> Option<PathTracking> {
-    let clock = rec.path_clock?;
     let n = model.joints();
+    let rows = regular.iter().filter(|(r, _)| r.setpoint_seq > 0).map(|(r, _)| (r.cycle_start_ns, &r.q_ref[..n]));
+    path_errors(cfg, model, rec, rows)
+}
+
+/// `tracking.measured_path`: the joint states stamped from the first regular reference that
+/// answers a setpoint to the last regular reference.
+fn measured_path_tracking(
+    cfg: &SystemConfig,
+    model: &dyn rg_config::model::Evaluate,
+    rec: &MessageLog,
+    regular: &[(JointReference, u64)],
+) -> Option<PathTracking> {
+    let n = model.joints();
+    let first = regular.iter().find(|(r, _)| r.setpoint_seq > 0)?.0.cycle_start_ns;
+    let last = regular.last()?.0.cycle_start_ns;
+    let rows = rec
+        .states
+        .iter()
+        .filter(|s| s.joint_count as usize == n && (first..=last).contains(&s.stamp_ns))
+        .map(|s| (s.stamp_ns, &s.q[..n]));
+    path_errors(cfg, model, rec, rows)
+}
+
+/// Each `(t_ns, q)` of `rows`: `f(q)` against the streamed path at `t_ns` less the
+/// interpolation delay (rows before the path's start left out).
+fn path_errors<'a>(
+    cfg: &SystemConfig,
+    model: &dyn rg_config::model::Evaluate,
+    rec: &MessageLog,
+    rows: impl Iterator<Item = (u64, &'a [f64])>,
+) -> Option<PathTracking> {
+    let clock = rec.path_clock?;
     let delay_ns = (cfg.controller.interpolation_delay_ms * 1e6) as u64;
     let mut t = PathTracking { delay_ms: cfg.controller.interpolation_delay_ms, ..PathTracking::default() };
-    let rows: Vec<_> =
-        regular.iter().filter(|(r, _)| r.setpoint_seq > 0 && r.cycle_start_ns >= clock.t0_ns + delay_ns).collect();
+    let rows: Vec<_> = rows.filter(|(at, _)| *at >= clock.t0_ns + delay_ns).collect();
     let every = (rows.len() / 200).max(1);
     let (mut sum_p, mut sum_r) = (0.0, 0.0);
-    for (i, (r, _)) in rows.iter().enumerate() {
-        let tau = (r.cycle_start_ns - clock.t0_ns - delay_ns) as f64 * 1e-9;
+    for (i, &(at, q)) in rows.iter().enumerate() {
+        let tau = (at - clock.t0_ns - delay_ns) as f64 * 1e-9;
         let (p, _) = clock.point(model, tau);
-        let (e_p, e_r) = model.errors_at(&r.q_ref[..n], &p);
+        let (e_p, e_r) = model.errors_at(q, &p);
         let (mm, deg) = (e_p * 1e3, e_r.to_degrees());
         t.max_position_error_mm = t.max_position_error_mm.max(mm);
         t.max_orientation_error_deg = t.max_orientation_error_deg.max(deg);
@@ -954,6 +990,18 @@ pub fn table(report: &LiveReport) -> String {
         let _ = write!(
             s,
             "\npath tracking (delay {} ms): position max {:.3} mm, rms {:.3} mm · orientation max {:.3}°, rms {:.3}°",
+            p.delay_ms,
+            p.max_position_error_mm,
+            p.rms_position_error_mm,
+            p.max_orientation_error_deg,
+            p.rms_orientation_error_deg
+        );
+    }
+    if let Some(p) = &report.tracking.measured_path {
+        let _ = write!(
+            s,
+            "
+the robot's path, measured states (delay {} ms): position max {:.3} mm, rms {:.3} mm · orientation max {:.3}°, rms {:.3}°",
             p.delay_ms,
             p.max_position_error_mm,
             p.rms_position_error_mm,
