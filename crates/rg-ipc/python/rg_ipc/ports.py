@@ -15,7 +15,7 @@ P is the number of foreign peers (`peers`, the system config's `[services] peers
 default). Every service: at most 8 + P nodes; publish-subscribe: 2 borrowed samples per
 subscriber, safe overflow on. iceoryx2 opens an existing service only if it has at least the
 room asked for, so pass the instance's `peers` (the first process creates the services). See
-crates/rg-ipc/README.md.
+crates/rg-ipc/README.md, "Services of instance `<i>`".
 """
 import ctypes
 
