@@ -27,7 +27,7 @@
 //! **Phases.** Each pass stamps the end of every phase of its cycle with the monotonic clock
 //! ([`rg_ipc::messages::phase`]: setpoints, state, the cycle's target, step and limits, publish,
 //! histograms, telemetry, record), nine clock reads a stepping cycle
-//! ([`rg_rt::clock::stamp_cost_ns`] says what one costs: about 20 ns on a TSC clock source).
+//! ([`rg_rt::clock::stamp_cost_ns`] says what one costs: 31–34 ns on this project's VM, a TSC clock source).
 //! Each phase's duration goes into its histogram ([`LoopStats::phases`]) and the telemetry
 //! (`phase_ns`), so a deployment sees where its cycle's time goes without a profiler.
 //!

@@ -361,8 +361,8 @@ codes! {
 /// `ControllerTelemetry::phase_ns`. From the wake-up: the setpoints, the joint state, the
 /// cycle's own three (checks and target, resolver step, limits), the reference's publish, then
 /// the bookkeeping after it. A holding cycle (no setpoint, stale, fault, braking) has no target
-/// or step: its brake counts in `LIMITS`, `TARGET` and `STEP` read 0. Their sum up to `PUBLISH`
-/// is `compute_ns` but for the stamps' own cost.
+/// or step: its brake counts in `LIMITS`, `TARGET` and `STEP` read 0. Their sum up to `LIMITS`
+/// is at most `compute_ns`, which ends when the publish begins.
 pub mod phase {
     /// Every setpoint that arrived drained and offered to the stream (the black box's snapshot
     /// and its copy of each included).

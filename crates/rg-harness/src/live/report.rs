@@ -986,28 +986,21 @@ pub fn table(report: &LiveReport) -> String {
         report.safety.max_step_jerk_over_bound * 100.0,
         report.safety.jerk_violations,
     );
-    if let Some(p) = &report.tracking.path {
-        let _ = write!(
-            s,
-            "\npath tracking (delay {} ms): position max {:.3} mm, rms {:.3} mm · orientation max {:.3}°, rms {:.3}°",
-            p.delay_ms,
-            p.max_position_error_mm,
-            p.rms_position_error_mm,
-            p.max_orientation_error_deg,
-            p.rms_orientation_error_deg
-        );
-    }
-    if let Some(p) = &report.tracking.measured_path {
-        let _ = write!(
-            s,
-            "
-the robot's path, measured states (delay {} ms): position max {:.3} mm, rms {:.3} mm · orientation max {:.3}°, rms {:.3}°",
-            p.delay_ms,
-            p.max_position_error_mm,
-            p.rms_position_error_mm,
-            p.max_orientation_error_deg,
-            p.rms_orientation_error_deg
-        );
+    for (what, path) in [
+        ("path tracking", &report.tracking.path),
+        ("the robot's path, measured states", &report.tracking.measured_path),
+    ] {
+        if let Some(p) = path {
+            let _ = write!(
+                s,
+                "\n{what} (delay {} ms): position max {:.3} mm, rms {:.3} mm · orientation max {:.3}°, rms {:.3}°",
+                p.delay_ms,
+                p.max_position_error_mm,
+                p.rms_position_error_mm,
+                p.max_orientation_error_deg,
+                p.rms_orientation_error_deg
+            );
+        }
     }
     s
 }
