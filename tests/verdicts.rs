@@ -4,9 +4,9 @@
 //! a reference over the velocity bound (3), an allocation in a steady-state cycle (4), a lost
 //! reference (5), no telemetry (6).
 //!
-//! And the real controller with a planted allocation: `rg-controller-planted`, built here with
-//! the test-only feature `planted-allocation`, is `rg-controller` allocating once, in its
-//! counted pass at cycle 1500; the harness, running it and the real plant, must exit 4.
+//! And the real controller with a planted allocation: rg-controller's example `planted` (built
+//! with the suite) is `rg-controller`'s process allocating once, in its counted pass at cycle
+//! 1500; the harness, running it and the real plant, must exit 4.
 //!
 //! The stand-in is the input, not the thing tested: the controller's own streams are judged by
 //! every other live test; here the harness must catch what a broken controller would send.
@@ -121,14 +121,14 @@ fn the_harness_exits_with_each_flaws_code_and_names_it() {
     }
 }
 
-/// `rg-controller-planted` (built now, in this test's profile, with the test-only feature) in a
-/// directory of its own as `rg-controller`, beside the real `rg-plant`: a `--bin-dir` for the
-/// harness in which the controller allocates once in its loop.
+/// rg-controller's example `planted` (`crates/rg-controller/examples/planted.rs`, built by
+/// [`common::bin_dir`] with the binaries) in a directory of its own as `rg-controller`, beside
+/// the real `rg-plant`: a `--bin-dir` for the harness in which the controller allocates once in
+/// its loop.
 fn planted_bin_dir() -> std::path::PathBuf {
     let bins = common::bin_dir();
-    common::cargo_build(&["-p", "rg-controller", "--features", "planted-allocation", "--bin", "rg-controller-planted"]);
     let dir = common::temp_dir("planted-bins");
-    std::os::unix::fs::symlink(bins.join("rg-controller-planted"), dir.join("rg-controller")).expect("link");
+    std::os::unix::fs::symlink(bins.join("examples/planted"), dir.join("rg-controller")).expect("link");
     std::os::unix::fs::symlink(bins.join("rg-plant"), dir.join("rg-plant")).expect("link");
     dir
 }

@@ -44,7 +44,13 @@ pub fn run(name: &str, method: Method) -> Run {
 /// `rg-plant` could otherwise be missing or stale. Up to date, the build is a no-op.
 pub fn bin_dir() -> PathBuf {
     static BUILD: std::sync::Once = std::sync::Once::new();
-    BUILD.call_once(|| cargo_build(&["-p", "rg-controller", "-p", "rg-plant", "-p", "rg-harness"]));
+    // With the planted-allocation controller (rg-controller's example `planted`,
+    // `tests/verdicts.rs`) in the same build: one resolution of features, one build of
+    // rg-controller's library for both (a build of its own rebuilt the library, ~22 s, and held
+    // cargo's lock while every other test's build waited).
+    BUILD.call_once(|| {
+        cargo_build(&["-p", "rg-controller", "-p", "rg-plant", "-p", "rg-harness", "--bins", "--example", "planted"])
+    });
     profile_dir()
 }
 

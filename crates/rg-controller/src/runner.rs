@@ -216,7 +216,14 @@ where
     counted_from: u64,
     phases: PhaseClock,
     warm_up: Option<WarmUp<K, O, N, M, R>>,
+    pass_hook: Option<PassHook>,
 }
+
+/// A function the loop calls once a pass with the reference's `seq`, inside the region whose
+/// allocations are counted ([`Runner::with_pass_hook`]): the seam a test build uses to plant a
+/// fault in the real pass (`examples/planted.rs` allocates at one cycle, to prove that the
+/// count and the harness's exit code 4 catch it). `rg-controller` sets none.
+pub type PassHook = fn(seq: u64);
 
 /// The shadow a warm-up cycles (module docs).
 struct WarmUp<K, O, const N: usize, const M: usize, const R: usize>
@@ -290,7 +297,14 @@ where
             counted_from: thread_allocations(),
             phases: PhaseClock { last_ns: 0, ns: [0; phase::COUNT] },
             warm_up: None,
+            pass_hook: None,
         }
+    }
+
+    /// Call `hook` once in every pass, inside the counted region ([`PassHook`]).
+    pub fn with_pass_hook(mut self, hook: PassHook) -> Self {
+        self.pass_hook = Some(hook);
+        self
     }
 
     /// Warm the caches up when the spin before each deadline starts (`controller.warm_up`;
@@ -435,8 +449,9 @@ where
         let now_fingerprint = ports.services.connection_fingerprint();
         let event = new_peer || now_fingerprint != self.fingerprint;
         self.fingerprint = now_fingerprint;
-        #[cfg(feature = "planted-allocation")]
-        planted::allocation(self.reference.seq);
+        if let Some(hook) = self.pass_hook {
+            hook(self.reference.seq);
+        }
         let counted_to = thread_allocations();
         self.allocations.record(self.reference.seq, counted_to - self.counted_from, event);
         self.counted_from = counted_to;
@@ -556,21 +571,5 @@ where
         failed += u64::from(ports::send(&ports.telemetry_pub, self.telemetry).is_err());
         self.send_failures += failed;
         self.reference
-    }
-}
-
-/// Test-only fault injection (feature `planted-allocation`, binary `rg-controller-planted`):
-/// the allocation the proofs of rule 2 must catch, planted in the real pass.
-#[cfg(feature = "planted-allocation")]
-pub mod planted {
-    /// The cycle (reference `seq`) whose pass allocates: 1.5 s into a 1 kHz run, in the
-    /// steady state.
-    pub const AT_CYCLE: u64 = 1500;
-
-    /// One 64-byte heap allocation, kept from being optimised away, at cycle [`AT_CYCLE`].
-    pub fn allocation(seq: u64) {
-        if seq == AT_CYCLE {
-            drop(std::hint::black_box(vec![0u8; 64]));
-        }
     }
 }
