@@ -369,10 +369,8 @@ fn a_killed_harness_takes_its_children_down_cleanly() {
 
 #[test]
 fn an_overrun_burst_latches_a_fault_that_a_reset_clears() {
-    // The limit is far above what a slow VM's late wake-ups add up to between the reset and the
-    // end of the run (a CI run on a stalled VM skipped ~140 periods a second besides the
-    // freeze; with a limit of 100 they re-latched the fault within 0.4 s of the reset), and far
-    // below the freeze's own skip.
+    // The limit is far below the freeze's own skip (about 500 periods) and far above what a
+    // quiet VM's late wake-ups add up to.
     let (dir, instance, config, controller, plant) = system("overrun", "overrun_fault_periods = 300");
     let harness = attach(&dir, &config, &instance, "run", "3", Some("reset@2.6"));
     std::thread::sleep(Duration::from_millis(800));
@@ -386,7 +384,24 @@ fn an_overrun_burst_latches_a_fault_that_a_reset_clears() {
     check_safe(&report);
     assert!(u(&report, "/longest_skip") > 300, "{report:#}");
     assert!(count(&report, "/faults/fault/overruns") > 0, "{report:#}");
-    assert_eq!(report["last_fault"], "none", "{report:#}");
+    // Judged on counts, not on the run's timing: the freeze latched the fault, the reset
+    // cleared it, and each time the fault latched, more than the limit's 300 periods had been
+    // skipped since the episode before began. A VM that stalls after the reset can latch it
+    // again, rightly; a monitor that latched on fewer skipped periods (or did not forget the
+    // burst at the reset) fails here.
+    let episodes: Vec<(&str, u64)> = report["faults"]["episodes"]
+        .as_array()
+        .expect("faults.episodes")
+        .iter()
+        .map(|e| (e["fault"].as_str().unwrap_or_default(), e["skipped_before"].as_u64().unwrap_or_default()))
+        .collect();
+    assert!(
+        episodes.windows(2).any(|w| w[0].0 == "overruns" && w[1].0 == "none"),
+        "the reset cleared it: {episodes:?}"
+    );
+    for w in episodes.windows(2).filter(|w| w[0].0 == "none" && w[1].0 == "overruns") {
+        assert!(w[1].1 > 300, "latched after {} skipped periods: {episodes:?}", w[1].1);
+    }
 }
 
 #[test]

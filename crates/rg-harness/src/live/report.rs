@@ -18,7 +18,7 @@ use anyhow::Context as _;
 use rg_config::model::Evaluate;
 use rg_config::SystemConfig;
 use rg_ipc::messages::{fault, setpoint_check, status};
-use rg_ipc::JointReference;
+use rg_ipc::{ControllerTelemetry, JointReference};
 use rg_rt::stats::{LatencyHistogram, Percentiles};
 use serde::Serialize;
 
@@ -234,6 +234,34 @@ pub struct Faults {
     pub setpoint_check: BTreeMap<String, u64>,
     /// Per latched `fault` code name (`none` excluded).
     pub fault: BTreeMap<String, u64>,
+    /// The telemetry's runs of one latched fault, in order (the first
+    /// [`FaultEpisode::KEPT`]): when each fault latched and cleared, and how many periods the
+    /// controller had skipped in between. A verdict on an overrun fault counts those periods
+    /// instead of timing the run.
+    pub episodes: Vec<FaultEpisode>,
+}
+
+/// `faults.episodes`: consecutive telemetry samples with the same latched fault (`none`
+/// included), one controller run at a time (a restart begins a new episode).
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize)]
+pub struct FaultEpisode {
+    /// The fault's name (`none`, `overruns`, `plant_lost`, …).
+    pub fault: String,
+    /// Its first sample's `cycle`.
+    pub from_cycle: u64,
+    /// Telemetry samples in it.
+    pub samples: u64,
+    /// Periods the controller skipped from the previous episode's first cycle (the run's
+    /// start, for a run's first) up to and including this one's first cycle: all the overrun
+    /// monitor saw before this fault latched. Telemetry `overruns` counts every skipped period,
+    /// so lost telemetry samples lose nothing here.
+    pub skipped_before: u64,
+}
+
+impl FaultEpisode {
+    /// The episodes a report keeps (a fault that latches and clears every few cycles would
+    /// otherwise fill it).
+    pub const KEPT: usize = 64;
 }
 
 /// `safety`: every reference received, in arrival order (across controller restarts).
@@ -688,7 +716,35 @@ fn faults(rec: &MessageLog) -> Faults {
             *faults.fault.entry(fault::name(r.fault).into()).or_insert(0) += 1;
         }
     }
+    faults.episodes = fault_episodes(&rec.telemetry);
     faults
+}
+
+/// [`FaultEpisode`]s of `telemetry`, in arrival order.
+fn fault_episodes(telemetry: &[ControllerTelemetry]) -> Vec<FaultEpisode> {
+    let mut episodes: Vec<FaultEpisode> = Vec::new();
+    // The previous sample's cycle and the current episode's first `overruns`.
+    let (mut last_cycle, mut started_at) = (0, 0);
+    for t in telemetry {
+        let restart = t.cycle < last_cycle;
+        let base = if restart { 0 } else { started_at };
+        last_cycle = t.cycle;
+        if let Some(e) = episodes.last_mut().filter(|e| !restart && e.fault == fault::name(t.fault)) {
+            e.samples += 1;
+            continue;
+        }
+        if episodes.len() == FaultEpisode::KEPT {
+            break;
+        }
+        episodes.push(FaultEpisode {
+            fault: fault::name(t.fault).into(),
+            from_cycle: t.cycle,
+            samples: 1,
+            skipped_before: t.overruns.saturating_sub(base),
+        });
+        started_at = t.overruns;
+    }
+    episodes
 }
 
 /// [`AfterHold`] of `rec`'s `regular` references.
@@ -1045,6 +1101,37 @@ mod tests {
     /// Joint 1 (absolute angles: θ1 up, θ2 down by the same) moved by `x`.
     fn joint1(x: f64) -> [f64; 4] {
         [x, 0.0, 0.0, 0.0]
+    }
+
+    /// Episodes from telemetry: each run of one fault, the periods skipped before it counted
+    /// from the previous one's start, a restart beginning anew.
+    #[test]
+    fn fault_episodes_count_the_periods_skipped_before_each_latch() {
+        // cycle, fault, overruns so far
+        let samples =
+            [(1, 0, 0), (2, 0, 0), (3, 2, 500), (5, 2, 501), (6, 0, 501), (7, 0, 520), (8, 2, 900), (1, 2, 3)];
+        let telemetry: Vec<_> = samples
+            .iter()
+            .map(|&(cycle, f, overruns)| ControllerTelemetry { cycle, fault: f, overruns, ..Default::default() })
+            .collect();
+        let e = |fault: &str, from_cycle, samples, skipped_before| FaultEpisode {
+            fault: fault.into(),
+            from_cycle,
+            samples,
+            skipped_before,
+        };
+        let overruns = fault::name(2);
+        assert_eq!(
+            fault_episodes(&telemetry),
+            [
+                e("none", 1, 2, 0),
+                e(overruns, 3, 2, 500),
+                e("none", 6, 2, 1),
+                e(overruns, 8, 1, 399),
+                e(overruns, 1, 1, 3),
+            ]
+        );
+        assert!(fault_episodes(&[]).is_empty());
     }
 
     /// A gap within a controller run is missing references; a restart (`seq` from 1 again)
