@@ -186,8 +186,9 @@ impl Default for Weights {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ObjectiveSpec {
-    /// H1, joint-range availability on the relative angles (eq 25); needs `[limits]`.
-    JointRange,
+    /// H1, joint-range availability on the relative angles (eq 25); needs `[limits]`. (No
+    /// fields, as a struct variant: see `PathSpec::Hold`.)
+    JointRange {},
     /// H2, distance from the obstacle's centre to the line of link `link` (1-based; eq 26);
     /// needs `[obstacle]`.
     Obstacle {
@@ -574,7 +575,7 @@ fn planar(f: &File, path: &Path) -> Result<PlanarArm, ConfigError> {
         .clone()
         .ok_or_else(|| bad("objective.kind", "missing: joint_range, obstacle or manipulability".into()))?;
     match objective {
-        ObjectiveSpec::JointRange if f.limits.is_none() => {
+        ObjectiveSpec::JointRange {} if f.limits.is_none() => {
             return Err(bad("objective.kind", "`joint_range` needs a [limits] table".into()))
         }
         ObjectiveSpec::Obstacle { .. } if f.obstacle.is_none() => {
@@ -691,6 +692,20 @@ mod tests {
     #[test]
     fn the_shipped_scenario_is_valid() {
         assert!(Scenario::parse(FIG2, Path::new("fig2.toml")).is_ok());
+    }
+
+    /// A kind without keys of its own refuses any beside `kind` (serde skipped them in silence
+    /// while `hold` and `joint_range` were unit variants).
+    #[test]
+    fn a_kind_with_no_keys_refuses_a_stray_key() {
+        let hold = FIG2.replacen("kind = \"line\"", "kind = \"hold\"", 1);
+        assert!(Scenario::parse(&hold.replacen("to = [2.5, 0.7]", "", 1), Path::new("s.toml")).is_ok());
+        for text in [hold, FIG2.replacen("kind = \"joint_range\"", "kind = \"joint_range\"\nlink = 2", 1)] {
+            match Scenario::parse(&text, Path::new("s.toml")) {
+                Err(ConfigError::Parse { message, .. }) => assert!(message.contains("unknown field"), "{message}"),
+                other => panic!("expected a refusal: {other:?}"),
+            }
+        }
     }
 
     #[test]

@@ -20,8 +20,10 @@ pub enum PathSpec {
         #[cfg_attr(feature = "serde", serde(default = "default_normal"))]
         normal: [f64; 3],
     },
-    /// Keep the end effector at `f(q^0)`: a self-motion.
-    Hold,
+    /// Keep the end effector at `f(q^0)`: a self-motion. (A struct variant with no fields,
+    /// not a unit one: serde's `deny_unknown_fields` skips a tagged unit variant, which would
+    /// take `kind = "hold"` with any other key in silence.)
+    Hold {},
 }
 
 #[cfg(feature = "serde")]
@@ -43,7 +45,7 @@ impl PathSpec {
         K: Kinematics<N, M>,
     {
         match self {
-            PathSpec::Hold => *p0,
+            PathSpec::Hold {} => *p0,
             PathSpec::Line { to } => {
                 let to = Vector::<M>::from_fn(|i, _| to.get(i).copied().unwrap_or(f64::NAN));
                 kin.task_step(p0, &(kin.task_delta(p0, &to) * s))

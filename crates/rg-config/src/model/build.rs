@@ -60,7 +60,7 @@ fn planar_model<const N: usize>(sc: &Scenario, p: &PlanarArm) -> Model<Planar<N>
         None => ([f64::NEG_INFINITY; N], [f64::INFINITY; N]),
     };
     let objective = match (&p.objective, &p.obstacle) {
-        (ObjectiveSpec::JointRange, _) => {
+        (ObjectiveSpec::JointRange {}, _) => {
             ScenarioObjective::Range(JointRange { lower, upper, coordinates: JointCoordinates::PlanarRelative })
         }
         (ObjectiveSpec::Obstacle { link }, Some(d)) => {
