@@ -16,7 +16,7 @@
 //! the hold and the step again in a basis without it.
 //!
 //! It also prints the Panda's end pose at the benches' posture, for checking another library's
-//! model of the arm against ours (README, "Against KDL").
+//! model of the arm against ours (`benches/README.md`, "The step and the cycle in a loop").
 use std::hint::black_box;
 use std::time::Instant;
 

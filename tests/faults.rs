@@ -1,4 +1,4 @@
-//! Faults and bad input with the real binaries over real shared memory (README "Safety"). Each
+//! Faults and bad input with the real binaries over real shared memory (crates/rg-cycle/README.md, "Safety"). Each
 //! test runs on its own instance. Every run's report is checked for the same safety facts:
 //! every reference finite, inside the joint limits, no joint moving more than
 //! `max_joint_velocity / rate_hz` between consecutive references (across restarts too), no
@@ -289,7 +289,7 @@ fn a_killed_controller_restarts_on_the_same_instance_from_the_plants_posture() {
         assert!(restart.elapsed() < Duration::from_secs(30), "the restarted controller never published");
         std::thread::sleep(Duration::from_micros(200));
     }
-    // Reported, not asserted (the VM stalls): README "Safety" quotes it.
+    // Reported, not asserted (the VM stalls): crates/rg-cycle/README.md quotes it.
     eprintln!("restarted controller: first reference {:?} after spawn", restart.elapsed());
     let report = finish(harness, &dir, "run");
     stop(controller);
@@ -406,7 +406,7 @@ fn an_overrun_burst_latches_a_fault_that_a_reset_clears() {
 
 #[test]
 fn under_a_busy_neighbour_the_guard_never_trips() {
-    // The stress run of README "Safety": the other core busy (here a spinning thread; the README
+    // The stress run of crates/rg-cycle/README.md: the other core busy (here a spinning thread; the README
     // shows the stress-ng command) while the default job runs. Overruns are counted, not judged.
     let stop_spin = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
     let flag = stop_spin.clone();

@@ -8,39 +8,14 @@
 //! `start_deg` (absolute angles), `[limits]` on the relative angles in degrees, `[obstacle]`
 //! (a disc), `[objective] kind = "joint_range" | "obstacle" | "manipulability"` (H1, H2, H3).
 //!
-//! **A spatial chain** (`config/robots/*.toml`):
-//! ```toml
-//! robot = "panda"                 # panda | iiwa14 | ur5e | a URDF file, relative to this file
-//! # base = "panda_link0"          # URDF: the chain's first link, its frame the base frame (default: the root)
-//! # tip = "iiwa_link_ee"          # URDF: the end link (default: the end of the one moving branch)
-//! task = "pose"                   # pose (M = 6) | position (M = 3)
-//! start = [0.0, -0.8, 0.0, -2.6, 0.0, 0.4, 0.8]   # rad
-//! # tool = { xyz = [0.0, 0.0, 0.1034], rpy = [0.0, 0.0, -0.785] }   # m, rad; after the end link
-//! [joint_limits]                  # optional per-joint overrides of the model's limits
-//! # lower = [...]; upper = [...]  # rad (m for a prismatic joint, and m/s, m/s², m/s³ below)
-//! # velocity = [...]              # rad/s
-//! # acceleration = [...]          # rad/s² (the reference and the plant's servo model)
-//! # jerk = [...]                  # rad/s³ (the reference; a URDF has none: max_joint_jerk alone)
-//! [objectives]                    # a weighted sum, each weight ≥ 0 (0: off)
-//! joint_range = 1.0               # H1 on the model's limits
-//! manipulability = 0.0            # √det(J Jᵀ) of the task's rows
-//! clearance = 0.0                 # smallest link-capsule to obstacle-sphere clearance
-//! link_radius = 0.06              # capsule radius of every link, m
-//! [[obstacles]]                   # at most 8 spheres, base frame
-//! centre = [0.5, 0.0, 0.4]
-//! radius = 0.1
-//! ```
+//! **A spatial chain** (`config/robots/*.toml`): `robot` (panda, iiwa14, ur5e or a URDF file),
+//! `base`, `tip`, `task`, `start` in rad, `tool`, `[joint_limits]`, `[objectives]`,
+//! `[[obstacles]]`.
 //!
-//! Both: `samples` (≥ 2), `alpha` (> 0), `[path]` and `[resolver]`:
-//! * `[path] kind = "line", to = [...]`: a straight segment from `f(q^0)` to `to` (M entries;
-//!   a pose line turns the orientation at a constant rate about one axis, on SO(3));
-//!   `kind = "circle", radius = r, normal = [nx, ny, nz]`: one lap of a circle through `f(q^0)`
-//!   in the plane through it normal to `normal` (the planar arm: its plane), orientation held;
-//!   `kind = "hold"`: the end effector stays at `f(q^0)` (a self-motion).
-//! * `[resolver]`: `correction` (true), `hysteresis` (≥ 1), `max_joint_step` (rad per step,
-//!   `inf` for none), `basis = "exhaustive" | "max_volume"` (planar default exhaustive, chains
-//!   max_volume), `initial_basis` (1-based basic joints). The paper's scenarios replay the
-//!   scheme as printed: hysteresis 1 (the best-conditioned basis at every step) and no step bound.
+//! Both: `samples`, `alpha`, `[path]` and `[resolver]`. Every key, with its unit, default and
+//! allowed range, is documented in one place: `config/README.md` ("Scenario keys"; kept true by
+//! `crates/rg-config/tests/docs.rs`). The paper's scenarios replay the scheme as printed:
+//! hysteresis 1 (the best-conditioned basis at every step) and no step bound.
 use std::path::{Path, PathBuf};
 
 use rg_core::basis::BasisPolicy;

@@ -1,69 +1,10 @@
 //! The system configuration (`config/default.toml` and friends), read by all three processes.
 //!
-//! ```toml
-//! instance = "default"           # services rg/<instance>/<topic>
-//! domain = ""                    # iceoryx2 world: "" = iceoryx2's default; a name (letters, digits, -)
-//!                                # keeps these processes apart from other domains' (prefix rg<domain>_)
-//! scenario = "paper/fig2.toml"   # arm, start, path, objective; relative to this file
-//!
-//! [controller]                   # rg-controller
-//! rate_hz = 1000.0
-//! mode = "open_loop"             # open_loop | closed_loop | triggered
-//! method = "rg"                  # rg | pg | ps
-//! # alpha = 0.1                  # gradient step per cycle (the paper's α); default: the scenario's α
-//! # alpha_per_s = 100.0          # or per second: α = alpha_per_s / rate_hz, the same self-motion at any rate
-//! # cpu = 1                      # pin the cycle thread; default: not pinned
-//! fifo_priority = 0              # 1–99: SCHED_FIFO (a warning if refused); 0: normal
-//! lock_memory = true             # mlockall (a warning if refused)
-//! spin_us = 0                    # busy-wait the last µs before each deadline (off by default)
-//! warm_up = false                # with spin_us: at the spin's start, pre-run the cycle on a copy (warm caches)
-//! poll_us = 0                    # triggered: busy-poll the setpoint event this long before blocking (off by default)
-//! isolated_core = false          # the pinned core is isolated (isolcpus): only then may SCHED_FIFO busy-wait
-//! state_timeout_ms = 20.0        # closed loop: no joint state for this long → own reference, PLANT_LOST
-//! plant_lost_cycles = 20         # this many PLANT_LOST cycles in a row latch FAULT (like libfranka); open loop: once a state came
-//! start = "measured"             # measured: publish nothing before a joint state, start exactly there | scenario: the scenario's posture, no wait (a run with no plant)
-//! start_timeout_ms = 5000.0      # measured: no joint state this long → exit 3, nothing published
-//! following_error = 0.2          # rad: |q_ref − q_measured| beyond this on any joint …
-//! following_error_cycles = 50    # … this many cycles in a row latch FAULT following_error (0.0 above: off)
-//! setpoint_timeout_ms = 100.0    # no valid setpoint for this long → hold the posture, STALE
-//! max_task_speed = 1.7           # m/s (planar: length unit/s): the target moves toward the setpoints' goal within
-//! max_task_acceleration = 13.0   # m/s²    these bounds on the norm of its translation (rg_core::smooth_target;
-//! max_task_jerk = 6500.0         # m/s³    the defaults are Franka's Cartesian limits)
-//! max_rotation_speed = 2.5       # rad/s: the same for the rotation of a pose task's target
-//! max_rotation_acceleration = 25.0  # rad/s²
-//! max_rotation_jerk = 12500.0    # rad/s³
-//! max_joint_velocity = 3.0       # rad/s: cap on every joint's velocity limit (chains: min with the model's)
-//! max_joint_acceleration = 30.0  # rad/s²: cap on every joint's acceleration limit (chains: min with the model's)
-//! max_joint_jerk = 10000.0       # rad/s³: cap on every joint's jerk limit (chains: min with the model's)
-//! max_prismatic_velocity = 0.5   # m/s: the same three caps on prismatic joints (rails, lifts), in metres
-//! max_prismatic_acceleration = 2.0  # m/s²
-//! max_prismatic_jerk = 1000.0    # m/s³
-//! interpolation_delay_ms = 0.0   # the target is the setpoint stream interpolated this long ago (UR's lookahead)
-//! max_extrapolation_ms = 0.0     # past the newest setpoint, extrapolate its velocity this long at most, then stop
-//! setpoint_source = 0            # 0: follow the first publisher heard; > 0: only setpoints with this source_id
-//! overrun_fault_periods = 0      # > 0: an overrun burst skipping more periods latches FAULT; 0: never
-//! fault_reset = "command"        # command (a setpoint with FLAG_RESET clears a fault) | restart
-//! record_seconds = 4.0           # black box: keep this long of every cycle's inputs and outputs (0: off)
-//! record_dir = ""                # where recordings go; "" = <temp dir>/rg-recordings (rg-controller --record-dir overrides)
-//!
-//! [plant]                        # rg-plant
-//! rate_hz = 1000.0
-//! model = "ideal"                # ideal (q = q_ref) | servo (critically damped, limited) | mujoco (see below)
-//! # urdf = "robots/panda_inertial.urdf"  # mujoco: the robot with inertials, relative to this file
-//! bandwidth_hz = 10.0            # servo: natural frequency
-//! max_velocity = 3.0             # servo: rad/s
-//! max_acceleration = 30.0        # servo: rad/s²
-//!
-//! [harness]                      # rg-harness run
-//! duration_s = 5.0
-//! setpoint_rate_hz = 1000.0      # one path sample per setpoint; the path runs forth and back
-//! lock_step = false              # wait for each setpoint's reference before the next one
-//! # passes = 1                   # stop after this many legs of the path instead of duration_s
-//!
-//! [services]                     # the instance's iceoryx2 services (rg_ipc::ports::Capacity)
-//! peers = 4                      # room for this many foreign peers (0 to 16) beside plant or driver, harness,
-//!                                #   monitor, tunnel, recorder; every process of the instance must agree
-//! ```
+//! Its keys (`instance`, `domain`, `scenario` or `[robot]`, `[controller]`, `[plant]`,
+//! `[harness]`, `[services]`), each with its unit, default and allowed range, and the rules
+//! that tie them together, are documented in one place: `config/README.md`
+//! (`crates/rg-config/tests/docs.rs` fails when that page and [`ControllerConfig`],
+//! [`PlantConfig`], [`HarnessConfig`] or [`ServicesConfig`] disagree).
 //!
 //! A **deployment** config names no scenario: a `[robot]` table holds the arm (a chain
 //! scenario's keys without its demo: `robot`, `tip`, `task`, `tool`, `[robot.joint_limits]`,

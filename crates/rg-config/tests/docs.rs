@@ -1,5 +1,6 @@
-//! The configuration reference cannot drift: `config/README.md` documents every key the config
-//! structs accept and no key they refuse.
+//! The docs cannot drift: `config/README.md` documents every key the config structs accept
+//! and no key they refuse, every TOML example in the docs parses, and every link between the
+//! docs finds its file and its heading.
 //!
 //! The accepted keys come from the structs themselves: each table is `deny_unknown_fields`, so
 //! a probe key written into it makes serde list the keys it expects ("unknown field `…`,
@@ -163,5 +164,134 @@ fn config_readme_names_every_value_of_each_enumerated_key() {
         for v in values {
             assert!(row.contains(&format!("`{v}`")), "config/README.md: {key}'s row does not name `{v}`: {row}");
         }
+    }
+}
+
+/// The Markdown files whose TOML examples are checked.
+fn docs() -> Vec<PathBuf> {
+    let ws = workspace();
+    let mut files = vec![
+        ws.join("README.md"),
+        ws.join("config/README.md"),
+        ws.join("benches/README.md"),
+        ws.join("tests/README.md"),
+    ];
+    for crate_dir in std::fs::read_dir(ws.join("crates")).expect("crates/").flatten() {
+        files.push(crate_dir.path().join("README.md"));
+    }
+    files.retain(|f| f.is_file());
+    files
+}
+
+/// The ```toml blocks of `text`.
+fn toml_blocks(text: &str) -> Vec<String> {
+    let mut blocks = Vec::new();
+    let mut current: Option<String> = None;
+    for line in text.lines() {
+        match (&mut current, line.trim_start()) {
+            (None, "```toml") => current = Some(String::new()),
+            (Some(block), "```") => {
+                blocks.push(std::mem::take(block));
+                current = None;
+            }
+            (Some(block), _) => {
+                block.push_str(line.trim_start());
+                block.push('\n');
+            }
+            (None, _) => {}
+        }
+    }
+    blocks
+}
+
+/// Every TOML example in the docs parses and passes the checks, as what it is: a system config
+/// (it names `scenario` or `[robot]`), a scenario (it has `samples`, in `config/robots/`), or a
+/// system config's tables (parsed after `scenario = "paper/fig2.toml"`).
+#[test]
+fn every_toml_example_in_the_docs_parses() {
+    let mut checked = 0;
+    for file in docs() {
+        let text = std::fs::read_to_string(&file).expect("doc");
+        for (i, block) in toml_blocks(&text).iter().enumerate() {
+            let has = |prefix: &str| block.lines().any(|l| l.starts_with(prefix));
+            let result = if has("scenario") || has("[robot]") {
+                SystemConfig::parse(block, &config_dir().join("example.toml")).map(|_| ())
+            } else if has("samples") {
+                Scenario::parse(block, &config_dir().join("robots/example.toml")).map(|_| ())
+            } else {
+                let text = format!("scenario = \"paper/fig2.toml\"\n{block}");
+                SystemConfig::parse(&text, &config_dir().join("example.toml")).map(|_| ())
+            };
+            if let Err(e) = result {
+                panic!("{}: TOML example {} does not parse: {e}\n{block}", file.display(), i + 1);
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked >= 3, "only {checked} TOML examples found");
+}
+
+/// GitHub's anchor of a heading: lower case, punctuation dropped, spaces as `-`.
+fn anchor(heading: &str) -> String {
+    let text = heading.trim_start_matches('#').trim().to_lowercase();
+    text.chars()
+        .filter(|c| c.is_alphanumeric() || *c == '-' || *c == ' ' || *c == '_')
+        .map(|c| if c == ' ' { '-' } else { c })
+        .collect()
+}
+
+/// Every relative link in the docs (`[text](path#anchor)`) names a file that exists and, with
+/// an anchor into a Markdown file, one of its headings.
+#[test]
+fn every_link_between_the_docs_resolves() {
+    let mut checked = 0;
+    for file in docs() {
+        let text = std::fs::read_to_string(&file).expect("doc");
+        let dir = file.parent().expect("dir");
+        let mut in_code = false;
+        for line in text.lines() {
+            if line.trim_start().starts_with("```") {
+                in_code = !in_code;
+            }
+            if in_code {
+                continue;
+            }
+            for (i, _) in line.match_indices("](") {
+                let rest = &line[i + 2..];
+                let Some(end) = rest.find(')') else { continue };
+                let link = &rest[..end];
+                if link.starts_with("http") || link.contains(' ') {
+                    continue;
+                }
+                let (path, fragment) = link.split_once('#').unwrap_or((link, ""));
+                let target = if path.is_empty() { file.clone() } else { dir.join(path) };
+                assert!(target.exists(), "{}: the link {link:?} names no file", file.display());
+                if !fragment.is_empty() {
+                    let doc = std::fs::read_to_string(&target).expect("linked doc");
+                    let found = doc.lines().filter(|l| l.starts_with('#')).any(|h| anchor(h) == fragment);
+                    assert!(found, "{}: the link {link:?} names no heading of {}", file.display(), target.display());
+                }
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked >= 20, "only {checked} links found");
+}
+
+/// Every TOML file in `config/` says its units, in a comment line beginning `# Units:`.
+#[test]
+fn every_config_file_states_its_units() {
+    let mut files = Vec::new();
+    for dir in ["", "paper", "robots"] {
+        for entry in std::fs::read_dir(config_dir().join(dir)).expect("config dir").flatten() {
+            if entry.path().extension().is_some_and(|e| e == "toml") {
+                files.push(entry.path());
+            }
+        }
+    }
+    assert!(files.len() >= 20, "{} config files", files.len());
+    for f in files {
+        let text = std::fs::read_to_string(&f).expect("config file");
+        assert!(text.lines().any(|l| l.starts_with("# Units:")), "{}: no `# Units:` comment", f.display());
     }
 }

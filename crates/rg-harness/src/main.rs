@@ -61,7 +61,7 @@ enum Command {
         remote: bool,
         /// Fault injection, `KIND@START[+LENGTH],…` in seconds of streaming; kinds nan, inf,
         /// huge, unreachable, wrong_version, wrong_dim, jump, pause, reset, replay,
-        /// second_source, late_burst (README "Safety").
+        /// second_source, late_burst (crates/rg-cycle/README.md, "Testing the safety layer").
         #[arg(long)]
         inject: Option<String>,
         /// Setpoints per second (default `harness.setpoint_rate_hz`, at most the controller's
@@ -76,7 +76,7 @@ enum Command {
         stream_jitter_us: f64,
     },
     /// Latency and jitter suite: fixed-rate at 1 kHz and 10 kHz with an OS-floor probe alongside,
-    /// triggered with a raw iceoryx2 ping-pong floor interleaved; one report (README "Measuring").
+    /// triggered with a raw iceoryx2 ping-pong floor interleaved; one report (benches/README.md).
     Bench {
         /// System configuration of the fixed-rate job.
         #[arg(long, default_value = "config/default.toml")]
@@ -103,7 +103,7 @@ enum Command {
         compare: Vec<PathBuf>,
     },
     /// Tracking against setpoint rate, interpolation delay and feed-forward, measured in one run
-    /// (README "Setpoint streams"): a table, a plot, a JSON.
+    /// (crates/rg-cycle/README.md, "Setpoint streams"): a table, a plot, a JSON.
     Streams {
         /// The job.
         #[arg(long, default_value = "config/panda.toml")]
@@ -128,7 +128,7 @@ enum Command {
         bin_dir: Option<PathBuf>,
     },
     /// A live terminal view of a running controller, read-only: status, codes, rate, overruns,
-    /// latency percentiles, joints against their limits, task error (README "Monitoring").
+    /// latency percentiles, joints against their limits, task error (crates/rg-harness/README.md, "monitor").
     Monitor {
         /// The job's system config (instance, limits, task).
         #[arg(long, default_value = "config/default.toml")]

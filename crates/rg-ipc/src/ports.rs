@@ -19,7 +19,7 @@
 //! subscribers are the plant or servo driver (or the controller, on `state` and `setpoint`),
 //! the harness, the monitor, the tunnel and a recorder; the 3 fixed setpoint publishers the
 //! planner, a second source and the tunnel. With `P = 4` the three record services' data segments take
-//! 9 × 4098 samples each, about 25 MB of shared memory in all (README, "Room for every peer").
+//! 9 × 4098 samples each, about 25 MB of shared memory in all (crates/rg-ipc/README.md, "Services of instance").
 //!
 //! iceoryx2 opens an existing service only if it has at least the room asked for, so the
 //! process that creates the services (whichever starts first) must ask for the largest `P`:

@@ -1,5 +1,5 @@
 //! `rg-harness bench`: latency and jitter against the floors the OS and the transport impose
-//! in the same run (README "Measuring").
+//! in the same run (benches/README.md).
 //!
 //! Phases, each `duration` seconds, one after the other on the same machine:
 //! 1. **fixed-rate** at 1 kHz and 10 kHz (or `--rate`): the configured job with the controller
