@@ -389,17 +389,27 @@ print(json.dumps({"start": p0, "reached": reached, "pose_reference": list(tel.po
 /// its next deadline from now, not a burst of past ones (its state, not the clock, is checked).
 #[test]
 fn the_ticker_keeps_absolute_deadlines_and_skips_what_a_late_loop_missed() {
+    // On a clock of the test's own (`peers.time` replaced: `monotonic` reads it, `sleep`
+    // advances it), so the verdict is the ticker's logic, not how late the VM ran Python (a run
+    // under two busy loops woke late and saw its deadlines restart).
     let script = r#"
-import time, rg_ipc
-t = rg_ipc.Ticker(1000.0)
+import rg_ipc.peers as peers
+class Clock:
+    now = 100.0
+    def monotonic(self): return self.now
+    def sleep(self, s): self.now += s
+clock = peers.time = Clock()
+t = peers.Ticker(1000.0)
 first = t.deadline
 t.wait()
 t.wait()
-assert abs(t.deadline - (first + 0.002)) < 1e-9, (t.deadline, first)
-t.deadline -= 1.0  # as if the loop had run 1 s late
-before = time.monotonic()
+assert abs(t.deadline - (first + 0.002)) < 1e-12 and clock.now == t.deadline, (t.deadline, first, clock.now)
+clock.now += 1.0  # the loop ran 1 s late
+late = clock.now
 t.wait()
-assert t.deadline >= before, (t.deadline, before)
+assert t.deadline == late and clock.now == late, (t.deadline, late)  # no sleep, no burst: from now
+t.wait()
+assert abs(t.deadline - (late + 0.001)) < 1e-12 and clock.now == t.deadline, (t.deadline, late)
 print("ok")
 "#;
     let out = run_python(&["-c", script]);
