@@ -1,5 +1,6 @@
 // KDL's closest peer of `panda_pose/rg`, timed by hand (not in CI: it needs Debian's
-// liborocos-kdl-dev). Build and run beside `cargo bench --bench steps` (README, "Against KDL"):
+// liborocos-kdl-dev). Build and run beside `cargo bench --bench steps` (benches/README.md,
+// "The step against its peers"):
 //
 //   g++ -O3 -march=native benches/kdl/pinv_nso.cpp -o target/kdl_pinv_nso \
 //       $(pkg-config --cflags --libs orocos-kdl)
@@ -22,16 +23,12 @@
 #include <cstdio>
 #include <vector>
 
+#include "../panda_dh.hpp"
+
 using namespace KDL;
 
 int main() {
-  const double H = M_PI / 2;
-  const double a[7] = {0, 0, 0, 0.0825, -0.0825, 0, 0.088};
-  const double d[7] = {0.333, 0, 0.316, 0, 0.384, 0, 0};
-  const double alpha[7] = {0, -H, H, H, -H, H, H};
-  const double lower[7] = {-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973};
-  const double upper[7] = {2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973};
-  const double posture[7] = {0.1, -0.4, 0.3, -1.8, 0.2, 1.5, 0.7};
+  using namespace panda_dh;
 
   // Modified DH: each origin is RotX(alpha) TransX(a) TransZ(d), then the joint's RotZ(q).
   auto origin = [&](int i) {
@@ -40,7 +37,7 @@ int main() {
   Chain chain;
   chain.addSegment(Segment(Joint(Joint::Fixed), origin(0)));
   for (int i = 0; i < 7; i++)
-    chain.addSegment(Segment(Joint(Joint::RotZ), i < 6 ? origin(i + 1) : Frame(Vector(0, 0, 0.107))));
+    chain.addSegment(Segment(Joint(Joint::RotZ), i < 6 ? origin(i + 1) : Frame(Vector(0, 0, flange_d))));
 
   JntArray mid(7), weights(7), q(7), qdot(7);
   for (int i = 0; i < 7; i++) {

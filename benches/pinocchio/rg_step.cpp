@@ -25,6 +25,8 @@
 #include <string>
 #include <vector>
 
+#include "../panda_dh.hpp"
+
 using Vector6 = Eigen::Matrix<double, 6, 1>;
 using Vector7 = Eigen::Matrix<double, 7, 1>;
 using Matrix6 = Eigen::Matrix<double, 6, 6>;
@@ -91,15 +93,9 @@ struct Peer {
   }
 };
 
-// The Panda as `rg_core::chain::panda()` and the KDL peer build it: modified DH (each origin
-// RotX(alpha) TransX(a) TransZ(d), then the joint's RotZ), the flange 0.107 m after joint 7.
+// The Panda as `rg_core::chain::panda()` and the KDL peer build it (`benches/panda_dh.hpp`).
 void build_panda(Peer& peer) {
-  const double h = M_PI / 2;
-  const double a[7] = {0, 0, 0, 0.0825, -0.0825, 0, 0.088};
-  const double d[7] = {0.333, 0, 0.316, 0, 0.384, 0, 0};
-  const double alpha[7] = {0, -h, h, h, -h, h, h};
-  const double lower[7] = {-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973};
-  const double upper[7] = {2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973};
+  using namespace panda_dh;
   pinocchio::JointIndex parent = 0;
   for (int i = 0; i < 7; ++i) {
     const pinocchio::SE3 origin =
@@ -113,7 +109,7 @@ void build_panda(Peer& peer) {
     peer.upper[i] = upper[i];
   }
   peer.flange = peer.model.addFrame(pinocchio::Frame(
-      "flange", parent, pinocchio::SE3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, 0.107)),
+      "flange", parent, pinocchio::SE3(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, panda_dh::flange_d)),
       pinocchio::OP_FRAME));
   peer.data = pinocchio::Data(peer.model);
 }
@@ -121,8 +117,7 @@ void build_panda(Peer& peer) {
 int main() {
   Peer peer;
   build_panda(peer);
-  Vector7 q;
-  q << 0.1, -0.4, 0.3, -1.8, 0.2, 1.5, 0.7;
+  const Vector7 q(panda_dh::posture);
 
   pinocchio::forwardKinematics(peer.model, peer.data, q);
   pinocchio::updateFramePlacement(peer.model, peer.data, peer.flange);
