@@ -1,9 +1,10 @@
 //! The paper's section 5 in two parts:
 //! * [`published`]: the qualitative results the paper states, each as an assertion on our runs
 //!   of the scenarios in `config/paper/`, as qualitative as the paper puts them;
-//! * [`snapshots`]: our own figures of the same runs (the README quotes them), regression
-//!   checks, each with its tolerance and why. A change there is a change in the resolver's
-//!   arithmetic or in the scenario, to be looked at, not a claim of the paper broken.
+//! * [`snapshots`]: our own figures of the same runs (`crates/rg-harness/README.md` quotes
+//!   them), regression checks, each with its tolerance and why. A change there is a change in
+//!   the resolver's arithmetic or in the scenario, to be looked at, not a claim of the paper
+//!   broken.
 mod common;
 
 use common::run;
@@ -97,9 +98,9 @@ mod published {
     }
 }
 
-/// Our figures of the same runs, as the README quotes them: the tolerance of each is the digits
-/// printed there (a figure that moves in its last printed digit is a README to update), counts
-/// and samples exactly (they are integers of a deterministic run).
+/// Our figures of the same runs, as `crates/rg-harness/README.md` quotes them: the tolerance of
+/// each is the digits printed there (a figure that moves in its last printed digit is a table
+/// to update), counts and samples exactly (they are integers of a deterministic run).
 mod snapshots {
     use super::*;
 
@@ -138,7 +139,7 @@ mod snapshots {
     fn fig4_link_4_clearances() {
         for (m, want) in [(Method::Ps, -0.100), (Method::Pg, 0.024), (Method::Rg, 0.034)] {
             let d = run("fig4", m).summary.min_link_obstacle_distance.expect("fig4 has a disc")[3];
-            assert!((d - want).abs() < 0.0005, "{m:?} link 4 clearance {d} (README {want})");
+            assert!((d - want).abs() < 0.0005, "{m:?} link 4 clearance {d} (quoted {want})");
         }
     }
 

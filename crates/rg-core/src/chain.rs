@@ -627,7 +627,8 @@ pub(crate) mod tests {
     }
 
     /// The Panda's flange at the benches' posture (`benches/cases::ARM_Q`), to the 12 digits the
-    /// README quotes for KDL's model of the same arm and ours (`benches/kdl/pinv_nso.cpp`).
+    /// `benches/README.md` quotes for KDL's and Pinocchio's models of the same arm and ours
+    /// (`benches/panda_dh.hpp`).
     #[test]
     fn the_panda_pose_at_the_benches_posture_is_the_one_kdl_gives() {
         let p = panda().pose(&q_samples()[1]).p;
