@@ -2,7 +2,8 @@
 //! iceoryx2 0.9.3 from PyPI in a virtual environment this test makes under `target/`): its model,
 //! `config/robots/panda_inertial.urdf` as MuJoCo loads it, has the kinematics of
 //! `rg_core::chain::panda()` at the flange, to 1e-9 over random postures, and every link's mass;
-//! and as a plant process it runs the Panda's pose circle with the real controller and harness.
+//! and as a plant process it runs the Panda's pose circle, open and closed loop, with the real
+//! controller and harness.
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -74,18 +75,17 @@ fn mujocos_panda_is_rg_cores_panda_with_every_links_mass() {
     eprintln!("MuJoCo's Panda: {mass} kg, flange within {worst:e} of rg-core's");
 }
 
-/// `rg-harness run --config config/panda_mujoco.toml` for 3 s: the harness makes the MuJoCo
-/// environment (first use) and starts the real controller and the MuJoCo plant in place of
-/// `rg-plant` (state first, at the scenario's start). A clean run by the harness's verdict, 0
-/// allocations, the plant's summary in the report: it followed the references within its
-/// motors' torque (measured: peaks 0.7-20 N·m against 12 and 87, no period saturated).
-#[test]
-fn the_harness_runs_the_panda_circle_on_the_mujoco_plant() {
+/// `rg-harness run --config <config>` for 3 s: the harness makes the MuJoCo environment (first
+/// use) and starts the real controller and the MuJoCo plant in place of `rg-plant` (state first,
+/// at the scenario's start). Asserts a clean run by the harness's verdict, 0 allocations, the
+/// plant's summary in the report with every joint driven within its motor's torque, and the
+/// robot's tracking from its joint states; returns the report.
+fn run_on_mujoco(config: &str) -> serde_json::Value {
     let dir = common::temp_dir("mujoco-plant");
     let instance = common::unique_instance("mujoco");
     let harness = Command::new(common::bin_dir().join("rg-harness"))
         .args(["run", "--duration", "3", "--instance", &instance, "--config"])
-        .arg(common::config_dir().join("panda_mujoco.toml"))
+        .arg(common::config_dir().join(config))
         .arg("--bin-dir")
         .arg(common::bin_dir())
         .arg("--out")
@@ -103,7 +103,8 @@ fn the_harness_runs_the_panda_circle_on_the_mujoco_plant() {
     let peaks = s["torque_peak"].as_array().expect("peaks");
     let limits = s["torque_limit"].as_array().expect("limits");
     assert_eq!(peaks.len(), 7, "{s}");
-    // Every joint was driven (gravity alone asks for torque), within its motor's limit.
+    // Every joint was driven (gravity alone asks for torque), and no torque was commanded
+    // beyond its motor's limit.
     for (i, (p, l)) in peaks.iter().zip(limits).enumerate() {
         let (p, l) = (p.as_f64().expect("peak"), l.as_f64().expect("limit"));
         assert!(p > 0.0 && p <= l, "joint {}: {s}", i + 1);
@@ -111,17 +112,42 @@ fn the_harness_runs_the_panda_circle_on_the_mujoco_plant() {
     // Saturation is reported, not judged: a plant descheduled by a loaded VM meets a reference
     // that moved on and may saturate catching up (quiet runs: 0 periods; without the motors'
     // armature, joint 7 chattered at its limit for 1786).
-    eprintln!("MuJoCo plant: {s}");
-    // What the simulated robot did: its measured states' path, against 3× what a 4 s run
-    // measured (2026-12-21: 6.05 mm and 3.84° at most, rms 3.09 mm; the reference's own 1.02
-    // mm: the wrist's lag under these gains).
-    let measured = &report["tracking"]["measured_path"];
-    let (mm, deg) = (common::f(measured, "/max_position_error_mm"), common::f(measured, "/max_orientation_error_deg"));
-    assert!(mm > 0.0 && mm <= 18.2 && deg <= 11.5, "{measured}");
-    // The robot lags its reference: its orientation is further off the path than the
-    // reference's (3.84° against 0.08°).
-    let told = common::f(&report["tracking"]["path"], "/max_orientation_error_deg");
+    eprintln!("{config}: MuJoCo plant: {s}");
+    // The joints' tracking, judged by the harness from the joint states: every joint, some
+    // error (a plant with masses lags), and the worst joint's series for tracking.png.
+    let joints = &report["tracking"]["joints"];
+    assert_eq!(joints["max"].as_array().map(Vec::len), Some(7), "{joints}");
+    assert!(common::f(joints, "/max/0") > 0.0 && common::u(joints, "/states") > 1000, "{joints}");
+    assert!(joints["series"].as_array().is_some_and(|s| s.len() > 100), "{joints}");
+    assert!(dir.join("out/tracking.png").is_file() && dir.join("out/states.csv").is_file());
+    report
+}
+
+/// The measured states' path error, mm and degrees at most.
+fn measured(report: &serde_json::Value) -> (f64, f64) {
+    let m = &report["tracking"]["measured_path"];
+    (common::f(m, "/max_position_error_mm"), common::f(m, "/max_orientation_error_deg"))
+}
+
+/// The Panda circle on MuJoCo, open loop (`config/panda_mujoco.toml`) then closed loop
+/// (`config/panda_mujoco_closed.toml`), in one test so that the two meet the same machine.
+/// Open loop, the robot lags its reference: its hand is further off the path than the
+/// reference (measured 2026-12-21, 3 s: 3.4 mm and 3.66° at most, the reference's 0.25 mm and
+/// 0.01°), and both bounds are 3× what was measured. Closed loop, each cycle starts from the
+/// measured joints and corrects the hand's orientation that the wrist's lag turned: at most
+/// half the open loop's (measured 0.81°, a quarter).
+#[test]
+fn the_harness_runs_the_panda_circle_on_the_mujoco_plant_open_and_closed_loop() {
+    let open = run_on_mujoco("panda_mujoco.toml");
+    let (mm, deg) = measured(&open);
+    assert!(mm > 0.0 && mm <= 18.2 && deg <= 11.5, "{}", open["tracking"]["measured_path"]);
+    let told = common::f(&open["tracking"]["path"], "/max_orientation_error_deg");
     assert!(deg > 2.0 * told, "measured {deg}° against the reference's {told}°");
+    let closed = run_on_mujoco("panda_mujoco_closed.toml");
+    assert_eq!(closed["mode"], "closed_loop");
+    let (closed_mm, closed_deg) = measured(&closed);
+    assert!(closed_mm > 0.0 && closed_mm <= 18.2, "{}", closed["tracking"]["measured_path"]);
+    assert!(closed_deg < 0.5 * deg, "closed loop {closed_deg}° against open loop's {deg}°");
 }
 
 /// `rg-plant` refuses the MuJoCo model by name, with the file (it is the harness's peer).

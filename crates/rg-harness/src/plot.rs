@@ -257,3 +257,48 @@ fn arm(run: &Run, sc: &Scenario, path: &Path) -> anyhow::Result<()> {
     chart.draw_series(LineSeries::new(ee, BLACK.stroke_width(2))).map_err(err)?;
     root.present().map_err(err)
 }
+
+/// One panel of [`measured`]: lines of `(t_s, value)` points.
+pub struct Panel {
+    /// The panel's caption.
+    pub caption: String,
+    /// Each line's legend and points; the first black, the second red.
+    pub lines: Vec<(&'static str, Vec<(f64, f64)>)>,
+}
+
+/// `tracking.png` of a live run: one panel per [`Panel`], stacked on a shared time axis (s).
+/// The live run draws the reference's and the measured states' path errors, and its worst
+/// joint's reference against its measured position.
+pub fn measured(panels: &[Panel], path: &Path) -> anyhow::Result<()> {
+    let root = BitMapBackend::new(path, (900, 300 * panels.len().max(1) as u32)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let points = || panels.iter().flat_map(|p| &p.lines).flat_map(|l| &l.1);
+    let t_end = points().map(|p| p.0).fold(1e-3, f64::max);
+    for (area, panel) in root.split_evenly((panels.len().max(1), 1)).iter().zip(panels) {
+        let values = || panel.lines.iter().flat_map(|l| &l.1).map(|p| p.1);
+        let (lo, hi) = (values().fold(f64::INFINITY, f64::min), values().fold(f64::NEG_INFINITY, f64::max));
+        let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
+        let pad = ((hi - lo) * 0.05).max(1e-6);
+        let mut b = ChartBuilder::on(area);
+        b.margin(10).x_label_area_size(30).y_label_area_size(60);
+        if have_font() {
+            b.caption(&panel.caption, ("sans-serif", 18));
+        }
+        let mut chart = b.build_cartesian_2d(0.0..t_end, (lo - pad)..(hi + pad)).map_err(err)?;
+        let mut mesh = chart.configure_mesh();
+        if !have_font() {
+            mesh.x_labels(0).y_labels(0);
+        }
+        mesh.draw().map_err(err)?;
+        for ((legend, line), c) in panel.lines.iter().zip([BLACK, RGBColor(214, 39, 40)]) {
+            let drawn = chart.draw_series(LineSeries::new(line.iter().copied(), c.stroke_width(2))).map_err(err)?;
+            if have_font() {
+                drawn.label(*legend).legend(move |(x, y)| PathElement::new([(x, y), (x + 15, y)], c));
+            }
+        }
+        if have_font() {
+            chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw().map_err(err)?;
+        }
+    }
+    root.present().map_err(err)
+}

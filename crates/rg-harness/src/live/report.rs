@@ -73,6 +73,9 @@ pub struct Tracking {
     /// what the robot did, not what it was told. Between the first regular reference and the
     /// last.
     pub measured_path: Option<PathTracking>,
+    /// Each joint state against the reference it was measured under, per joint
+    /// ([`super::joint_tracking`]): the robot's joint tracking error, for every plant.
+    pub joints: Option<super::JointTracking>,
 }
 
 /// `tracking.path`, `tracking.measured_path`.
@@ -823,6 +826,7 @@ fn tracking(
         objective: objective_trace(regular),
         path: model.and_then(|m| path_tracking(cfg, m, rec, regular)),
         measured_path: model.and_then(|m| measured_path_tracking(cfg, m, rec, regular)),
+        joints: super::joint_tracking::joint_tracking(cfg.scenario.joints(), rec, regular),
     };
     (tracking, violations)
 }
@@ -949,7 +953,8 @@ pub fn samples(cfg: &SystemConfig, rec: &MessageLog) -> anyhow::Result<Vec<Sampl
 
 /// Write `report.json`, `trajectory.csv` (the offline runner's columns, [`samples`]) and the
 /// offline runner's figures of the recording (`joints.png`, `objective.png`, `task_error.png`,
-/// and `arm.png` for the planar arm) into `out`.
+/// and `arm.png` for the planar arm), the joint states (`states.csv`) and the robot's tracking
+/// from them (`tracking.png`, [`measured_panels`]) into `out`.
 pub fn write(report: &LiveReport, cfg: &SystemConfig, rec: &MessageLog, out: &Path) -> anyhow::Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let json = serde_json::to_string_pretty(report)?;
@@ -960,7 +965,70 @@ pub fn write(report: &LiveReport, cfg: &SystemConfig, rec: &MessageLog, out: &Pa
     crate::paper::write_csv(&rows, sc, &out.join("trajectory.csv"))?;
     let (lower, upper, _) = sc.evaluator()?.bounds();
     let summary = crate::paper::summarise(sc, cfg.controller.method, &lower, &upper, &rows);
-    crate::plot::figures(&[Run { samples: rows, summary }], sc, out)
+    crate::plot::figures(&[Run { samples: rows, summary }], sc, out)?;
+    write_states(rec, sc.joints(), &out.join("states.csv"))?;
+    let panels = measured_panels(report);
+    if !panels.is_empty() {
+        crate::plot::measured(&panels, &out.join("tracking.png")).context("tracking.png")?;
+    }
+    Ok(())
+}
+
+/// `states.csv`: every joint state received, `t_s,q1..qN` (`t_s` on the path's clock, or from
+/// the first state; joint units): what the robot did, for `rg-harness render` and for plots of
+/// one's own.
+fn write_states(rec: &MessageLog, n: usize, path: &Path) -> anyhow::Result<()> {
+    use std::io::Write as _;
+    let states: Vec<_> = rec.states.iter().filter(|s| s.joint_count as usize == n).collect();
+    let t0 = rec.path_clock.map_or(states.first().map_or(0, |s| s.stamp_ns), |c| c.t0_ns);
+    let file = std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
+    let mut w = std::io::BufWriter::new(file);
+    let header: Vec<String> = (1..=n).map(|i| format!("q{i}")).collect();
+    writeln!(w, "t_s,{}", header.join(","))?;
+    for s in states {
+        let q: Vec<String> = s.q[..n].iter().map(|v| v.to_string()).collect();
+        writeln!(w, "{},{}", (s.stamp_ns as f64 - t0 as f64) * 1e-9, q.join(","))?;
+    }
+    w.flush().with_context(|| format!("writing {}", path.display()))
+}
+
+/// `tracking.png`'s panels: the reference's and the measured states' path errors (position,
+/// and orientation for a pose task), and the worst joint's reference against its measured
+/// position (degrees, or mm for a prismatic joint).
+fn measured_panels(report: &LiveReport) -> Vec<crate::plot::Panel> {
+    let t = &report.tracking;
+    let mut panels = Vec::new();
+    let (told, did) = (t.path.as_ref(), t.measured_path.as_ref());
+    if told.is_some() || did.is_some() {
+        let line = |p: Option<&PathTracking>, pick: fn(&(f64, f64, f64)) -> f64| {
+            p.map_or_else(Vec::new, |p| p.series.iter().map(|s| (s.0, pick(s))).collect())
+        };
+        let legends = ["reference", "measured state"];
+        panels.push(crate::plot::Panel {
+            caption: format!("{}: path error, position (mm)", report.scenario),
+            lines: vec![(legends[0], line(told, |s| s.1)), (legends[1], line(did, |s| s.1))],
+        });
+        if report.orientation {
+            panels.push(crate::plot::Panel {
+                caption: format!("{}: path error, orientation (deg)", report.scenario),
+                lines: vec![(legends[0], line(told, |s| s.2)), (legends[1], line(did, |s| s.2))],
+            });
+        }
+    }
+    if let Some(j) = &t.joints {
+        let (scale, unit) = match report.joint_kinds.get(j.worst - 1) {
+            Some(rg_core::chain::JointKind::Prismatic) => (1e3, "mm"),
+            _ => (180.0 / std::f64::consts::PI, "deg"),
+        };
+        panels.push(crate::plot::Panel {
+            caption: format!("joint {} ({unit}), the worst tracked", j.worst),
+            lines: vec![
+                ("reference", j.series.iter().map(|s| (s.0, s.1 * scale)).collect()),
+                ("measured", j.series.iter().map(|s| (s.0, s.2 * scale)).collect()),
+            ],
+        });
+    }
+    panels
 }
 
 /// The console table.
@@ -1057,6 +1125,17 @@ pub fn table(report: &LiveReport) -> String {
                 p.rms_orientation_error_deg
             );
         }
+    }
+    if let Some(j) = &report.tracking.joints {
+        let list = |v: &[f64]| v.iter().map(|e| format!("{e:.4}")).collect::<Vec<_>>().join(" ");
+        let _ = write!(
+            s,
+            "\njoint tracking, measured against the reference applied ({} states): max {} · rms {} (joint units; worst joint {})",
+            j.states,
+            list(&j.max),
+            list(&j.rms),
+            j.worst
+        );
     }
     s
 }
