@@ -98,6 +98,10 @@ fn run_on_mujoco(config: &str) -> serde_json::Value {
     assert_eq!(common::u(&report, "/allocations_in_cycle"), 0);
     assert_eq!(common::u(&report, "/plant_exit"), 0, "{stderr}");
     assert!(common::u(&report, "/states_received") > 0, "the MuJoCo plant published");
+    // The robot kept up: no fault latched (the following-error guard judges the measured
+    // joints against the references; with `plant.damping = "rest"` the circle's lap latched it).
+    assert_eq!(report["last_fault"], "none", "{:#}", report["faults"]);
+    assert_eq!(report["faults"]["fault"], serde_json::json!({}), "{:#}", report["faults"]);
     let s = &report["plant_summary"];
     assert!(s["references"].as_u64().expect("count") > 0, "{s}");
     let peaks = s["torque_peak"].as_array().expect("peaks");
@@ -131,23 +135,27 @@ fn measured(report: &serde_json::Value) -> (f64, f64) {
 
 /// The Panda circle on MuJoCo, open loop (`config/panda_mujoco.toml`) then closed loop
 /// (`config/panda_mujoco_closed.toml`), in one test so that the two meet the same machine.
-/// Open loop, the robot lags its reference: its hand is further off the path than the
-/// reference (measured 2026-12-21, 3 s: 3.4 mm and 3.66° at most, the reference's 0.25 mm and
-/// 0.01°), and both bounds are 3× what was measured. Closed loop, each cycle starts from the
-/// measured joints and corrects the hand's orientation that the wrist's lag turned: at most
-/// half the open loop's (measured 0.81°, a quarter).
+/// Bounds are 3× the worst measured (2026-12-21; the plant's PD damping the velocity error
+/// against the reference's, `plant.damping = "reference"`):
+/// - open loop, 3 s, quiet and under two busy loops: the measured states' path error at most
+///   0.36 mm and 0.35° (the reference's own 0.21 mm and 0.01°); with `damping = "rest"` the
+///   wrist lagged to 3.4 mm and 3.7°, so the bound tells the two apart;
+/// - closed loop, whose reference restarts from the measured joints each cycle and so takes
+///   the plant's damping away (the differenced reference velocity carries the measured one):
+///   over the whole 16 s lap at most 7.0 mm and 1.9°, a 3 s run 0.25-1.0 mm.
 #[test]
 fn the_harness_runs_the_panda_circle_on_the_mujoco_plant_open_and_closed_loop() {
     let open = run_on_mujoco("panda_mujoco.toml");
     let (mm, deg) = measured(&open);
-    assert!(mm > 0.0 && mm <= 18.2 && deg <= 11.5, "{}", open["tracking"]["measured_path"]);
+    assert!(mm > 0.0 && mm <= 1.1 && deg <= 1.06, "{}", open["tracking"]["measured_path"]);
+    // The robot is not its reference: its hand is off the path by more than the reference's
+    // (0.22° against 0.01°).
     let told = common::f(&open["tracking"]["path"], "/max_orientation_error_deg");
     assert!(deg > 2.0 * told, "measured {deg}° against the reference's {told}°");
     let closed = run_on_mujoco("panda_mujoco_closed.toml");
     assert_eq!(closed["mode"], "closed_loop");
     let (closed_mm, closed_deg) = measured(&closed);
-    assert!(closed_mm > 0.0 && closed_mm <= 18.2, "{}", closed["tracking"]["measured_path"]);
-    assert!(closed_deg < 0.5 * deg, "closed loop {closed_deg}° against open loop's {deg}°");
+    assert!(closed_mm > 0.0 && closed_mm <= 21.0 && closed_deg <= 5.8, "{}", closed["tracking"]["measured_path"]);
 }
 
 /// `rg-plant` refuses the MuJoCo model by name, with the file (it is the harness's peer).

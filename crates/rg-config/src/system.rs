@@ -52,6 +52,29 @@ pub enum PlantModel {
     Mujoco,
 }
 
+/// `plant.damping`: what the MuJoCo plant's joint PD damps.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlantDamping {
+    /// The velocity error against the reference's velocity (differenced from the last two
+    /// references): a joint following a moving reference does not lag it.
+    #[default]
+    Reference,
+    /// The joint's velocity, toward rest, as libfranka's joint impedance example: a joint
+    /// moving at `v` lags its reference by `kd·v/kp`.
+    Rest,
+}
+
+impl PlantDamping {
+    /// The name in the config (and the MuJoCo plant's `--damping`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Reference => "reference",
+            Self::Rest => "rest",
+        }
+    }
+}
+
 /// `[controller]`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -266,6 +289,8 @@ pub struct PlantConfig {
     /// `model = "mujoco"`: the robot's URDF with inertials, relative to the config file (as
     /// read: [`SystemConfig::plant_urdf`] resolves it).
     pub urdf: String,
+    /// `model = "mujoco"`: what the joint PD damps.
+    pub damping: PlantDamping,
 }
 
 impl Default for PlantConfig {
@@ -277,6 +302,7 @@ impl Default for PlantConfig {
             max_velocity: 3.0,
             max_acceleration: 30.0,
             urdf: String::new(),
+            damping: PlantDamping::Reference,
         }
     }
 }

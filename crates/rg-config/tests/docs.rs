@@ -106,6 +106,7 @@ fn variants() -> Vec<(&'static str, Vec<String>)> {
         ("controller.start", "controller", "start"),
         ("controller.fault_reset", "controller", "fault_reset"),
         ("plant.model", "plant", "model"),
+        ("plant.damping", "plant", "damping"),
     ] {
         out.push((key, expected(&system_error(&format!("{sys}[{table}]\n{name} = \"zz_probe\"\n")))));
     }

@@ -3,12 +3,13 @@ dynamics on the project's contract (issue 33). The model is loaded from the URDF
 (MuJoCo's own URDF import; fixed links kept as bodies so the flange has a frame).
 
     python mujoco_plant.py run --instance I --urdf config/robots/panda_inertial.urdf \
-        --start q1,...,q7 [--rate 1000] [--duration 10] [--out summary.json]
+        --start q1,...,q7 [--rate 1000] [--duration 10] [--damping reference|rest] [--out summary.json]
 
 steps MuJoCo at --rate Hz on the clock (one step of 1/rate s a period) as a servo driver
 would run the robot: it publishes the measured joints from its first tick (state first, at
---start), and applies to each joint the torque of a PD law toward the newest reference with
-gravity and Coriolis compensation, clipped to the URDF's `effort` limits (the Panda: 87 N·m on
+--start), and applies to each joint the torque of a PD law toward the newest reference and its
+velocity (differenced from the last two; `--damping rest`: toward rest, as libfranka's joint
+impedance example) with gravity and Coriolis compensation, clipped to the URDF's `effort` limits (the Panda: 87 N·m on
 joints 1-4, 12 on 5-7). With no fresh reference (--reference-timeout-ms), or after SHUTDOWN, it
 holds the last one. Needs `iceoryx2` and `mujoco` from PyPI and the project's `rg_ipc` package
 on the path. On exit (--duration, SIGTERM or SIGINT) it prints, and with --out writes, a JSON
@@ -51,12 +52,16 @@ KD = [50.0, 50.0, 50.0, 20.0, 20.0, 20.0, 10.0]
 _COMPILER = '<mujoco><compiler fusestatic="false" discardvisual="true" balanceinertia="false"/></mujoco>'
 
 
-def load_model(urdf_path):
-    """MuJoCo's model of the URDF at `urdf_path`, with MuJoCo's compiler settings added."""
+def urdf_xml(urdf_path):
+    """The URDF at `urdf_path` with MuJoCo's compiler settings added, as MuJoCo reads it."""
     with open(urdf_path) as f:
         text = f.read()
-    text = re.sub(r"(<robot\b[^>]*>)", r"\1" + _COMPILER, text, count=1)
-    return mujoco.MjModel.from_xml_string(text)
+    return re.sub(r"(<robot\b[^>]*>)", r"\1" + _COMPILER, text, count=1)
+
+
+def load_model(urdf_path):
+    """MuJoCo's model of the URDF at `urdf_path` ([`urdf_xml`])."""
+    return mujoco.MjModel.from_xml_string(urdf_xml(urdf_path))
 
 
 def forward_kinematics(model, body, q):
@@ -89,6 +94,13 @@ def run(a):
     signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
     signal.signal(signal.SIGINT, lambda *_: stop.append(1))
     target = list(q0)
+    # The reference's velocity, differenced from the last two references (their cycles' wake
+    # times): the PD damps the velocity error, not the velocity, so a joint following a moving
+    # reference does not lag it by kd·v/kp. With --damping rest it stays 0, as in libfranka's
+    # example: on the Panda circle's lap joint 7 (kd/kp = 0.2 s) lagged 0.21 rad and latched the
+    # controller's following_error (0.2 rad).
+    target_velocity = [0.0] * n
+    previous = None
     peak = [0.0] * n
     saturated = [0] * n
     err_max, err_sq, judged = [0.0] * n, [0.0] * n, 0
@@ -104,14 +116,23 @@ def run(a):
             last_seq = ref.seq
         if fresh and not ref.status & rg_ipc.Status.SHUTDOWN:
             target = list(ref.q_ref[:n])
+            if a.damping == "reference" and previous is not None and ref.cycle_start_ns > previous[0]:
+                dt = (ref.cycle_start_ns - previous[0]) * 1e-9
+                target_velocity = [(target[i] - previous[1][i]) / dt for i in range(n)]
+            if previous is None or ref.cycle_start_ns > previous[0]:
+                previous = (ref.cycle_start_ns, target)
             for i in range(n):
                 e = abs(target[i] - data.qpos[i])
                 err_max[i] = max(err_max[i], e)
                 err_sq[i] += e * e
             judged += 1
+        else:
+            target_velocity = [0.0] * n
         # PD toward the reference, gravity and Coriolis compensated, within the motors' torque.
         for i in range(n):
-            wanted = float(kp[i] * (target[i] - data.qpos[i]) - kd[i] * data.qvel[i] + data.qfrc_bias[i])
+            wanted = float(
+                kp[i] * (target[i] - data.qpos[i]) + kd[i] * (target_velocity[i] - data.qvel[i]) + data.qfrc_bias[i]
+            )
             tau = max(-tau_max[i], min(tau_max[i], wanted))
             saturated[i] += tau != wanted
             peak[i] = max(peak[i], abs(tau))
@@ -129,6 +150,7 @@ def run(a):
         "torque_limit": tau_max,
         "saturated_periods": saturated,
         "mass": float(model.body_subtreemass[0]),
+        "damping": a.damping,
     }
     text = json.dumps(summary)
     print(text)
@@ -147,6 +169,10 @@ def main():
     r.add_argument("--rate", type=float, default=1000.0)
     r.add_argument("--duration", type=float, default=10.0)
     r.add_argument("--reference-timeout-ms", type=float, default=20.0)
+    r.add_argument(
+        "--damping", choices=["reference", "rest"], default="reference",
+        help="what the PD damps: the velocity error against the reference's (default), or the velocity",
+    )
     r.add_argument("--out", default=None)
     fk = sub.add_parser("fk", help="a body's frame at q, and the total mass, as JSON")
     fk.add_argument("--urdf", required=True)

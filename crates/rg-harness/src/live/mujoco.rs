@@ -13,9 +13,9 @@ use rg_config::SystemConfig;
 
 use super::children::Guard;
 
-/// MuJoCo and iceoryx2's Python binding, pinned (the tests' `tests/mujoco_model.rs` uses the
-/// same environment).
-pub const PACKAGES: [&str; 2] = ["mujoco==4.2.0", "iceoryx2==0.9.3"];
+/// MuJoCo and iceoryx2's Python binding, and Pillow for `rg-harness render`'s PNG and GIF
+/// files, pinned (the tests' `tests/mujoco_model.rs` uses the same environment).
+pub const PACKAGES: [&str; 3] = ["mujoco==4.2.0", "iceoryx2==0.9.3", "pillow==12.0.0"];
 
 /// The environment's directory under `target/`.
 pub const VENV: &str = "python-mujoco-4.2.0";
@@ -46,7 +46,8 @@ pub(crate) fn spawn(
         .args(["run", "--instance", instance, "--urdf"])
         .arg(&urdf)
         .arg(format!("--start={}", start.join(",")))
-        .args(["--rate", &cfg.plant.rate_hz.to_string(), "--duration", &max_s.to_string(), "--out"])
+        .args(["--rate", &cfg.plant.rate_hz.to_string(), "--duration", &max_s.to_string()])
+        .args(["--damping", cfg.plant.damping.as_str(), "--out"])
         .arg(summary)
         .stdout(std::process::Stdio::null());
     Guard::start("mujoco_plant.py", cmd).with_context(|| format!("starting the MuJoCo plant {}", script().display()))
