@@ -192,6 +192,24 @@ enum Command {
         #[arg(long, default_value = "config")]
         config_dir: PathBuf,
     },
+    /// Draw a run of `rg-harness run` with MuJoCo, offscreen (EGL; no GPU or display): the
+    /// robot as its joint states put it, the hand's reference path and its measured path, into
+    /// `<run>/render/frame_NNNN.png` and `<run>/render.gif` (crates/rg-harness/README.md).
+    Render {
+        /// The run's output directory (its `states.csv` and `trajectory.csv`).
+        #[arg(long, default_value = "runs/latest")]
+        run: PathBuf,
+        /// The run's system config: its `plant.urdf` is the robot drawn.
+        #[arg(long, default_value = "config/panda_mujoco.toml")]
+        config: PathBuf,
+        /// The robot's URDF, in place of the config's `plant.urdf` (e.g. a servo-model run:
+        /// config/robots/panda_inertial.urdf).
+        #[arg(long)]
+        urdf: Option<PathBuf>,
+        /// Frames per second of the run's time.
+        #[arg(long, default_value_t = 20.0)]
+        fps: f64,
+    },
     /// Re-run the controller's cycle on a black-box recording (`rg-controller` writes them on a
     /// fault, on SIGUSR1 and when it stops): every recorded reference must come out bit for
     /// bit; plot the window (joints and limits, task error, status bits).
@@ -229,6 +247,11 @@ fn main() {
 fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Kinematics { robot, base, tip, q } => kinematics_cmd(&robot, base.as_deref(), tip.as_deref(), &q),
+        Command::Render { run, config, urdf, fps } => {
+            let r = rg_harness::render::run(&rg_harness::render::RenderOptions { run, config, urdf, fps })?;
+            println!("rendered {} frames: {} (the first: {})", r.frames, r.gif.display(), r.first.display());
+            Ok(())
+        }
         Command::Replay { file, config, out } => replay_cmd(rg_harness::replay::ReplayOptions { file, config, out }),
         Command::Echo { instance, cpu } => rg_harness::bench::floor::echo(&instance, cpu),
         Command::Monitor { config, instance, interval_ms, duration, plain } => {
