@@ -508,7 +508,9 @@ where
     }
 
     /// Step 4's hold: the reference brakes to rest ([`JointLimiter::brake`]), checked by the
-    /// guard (the previous reference repeated, were it refused). Returns the status bits it set.
+    /// guard; were it refused, the hardest stop one period allows
+    /// ([`JointLimiter::emergency_brake`]), and were that refused too, the previous reference
+    /// repeated. Returns the status bits it set.
     fn brake(&mut self) -> Status {
         self.state.candidate = None;
         self.state.target.restart();
@@ -522,7 +524,12 @@ where
         } else {
             bits |= Status::GUARD_TRIPPED;
             self.state.guard_trips += 1;
-            self.state.motion.q
+            let hard = self.state.motion.q + self.model.limiter.emergency_brake(&self.state.motion);
+            if self.model.guard.guard(&self.state.motion, &hard) {
+                hard
+            } else {
+                self.state.motion.q
+            }
         };
         self.state.motion = self.state.motion.then(q_next);
         self.measure();

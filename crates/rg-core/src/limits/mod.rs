@@ -121,8 +121,12 @@ pub struct Limited<const N: usize> {
 
 /// Relative slack of the guard's step checks (rounding of the scaling).
 const STEP_SLACK: f64 = 1e-9;
-/// Absolute slack of the guard's position and step checks, rad.
+/// Absolute slack of the guard's step checks, rad.
 const POSITION_SLACK: f64 = 1e-12;
+/// Absolute slack of the guard's joint-limit check, rad: the report's judge's (`rg-harness`'s
+/// `joint_limit_violations`), well above the rounding of a stop the limiter plans to end at
+/// the limit (seen: 1.1e-12 past it tripped the guard when this slack was 1e-12).
+const LIMIT_SLACK: f64 = 1e-9;
 /// Absolute slack of the stopping-range check (rounding of the clamp and the closed form), rad:
 /// below the guard's.
 const ROOM_SLACK: f64 = 1e-13;
@@ -202,6 +206,21 @@ impl<const N: usize> JointLimiter<N> {
         Vector::<N>::from_fn(|i, _| {
             let (d, c) = (motion.step[i], motion.change[i]);
             d + brake_change(d, c, &self.bounds(i))
+        })
+    }
+
+    /// The step after `motion` that slows each joint as much as one period allows: the change
+    /// that stops it, within its acceleration bound and, where that window allows, its jerk
+    /// bound; it does not plan the stop ahead as [`Self::brake`] does. The guard's second
+    /// candidate when it refuses the brake, where repeating the previous reference would
+    /// exceed the acceleration bound of a joint that moves.
+    pub fn emergency_brake(&self, motion: &Motion<N>) -> Vector<N> {
+        Vector::<N>::from_fn(|i, _| {
+            let b = self.bounds(i);
+            let (d, c) = (motion.step[i], motion.change[i]);
+            let stop = (-d).clamp(-b.change, b.change);
+            let (lo, hi) = ((c - b.jerk).max(-b.change), (c + b.jerk).min(b.change));
+            d + if lo <= hi { stop.clamp(lo, hi) } else { stop }
         })
     }
 
@@ -509,7 +528,7 @@ impl<const N: usize> JointLimiter<N> {
         }
         let (theta, theta_prev) = (self.coordinates.limited(q), self.coordinates.limited(&prev.q));
         let excess = |t: f64, i: usize| (self.lower[i] - t).max(t - self.upper[i]).max(0.0);
-        (0..N).all(|i| excess(theta[i], i) <= excess(theta_prev[i], i) + POSITION_SLACK)
+        (0..N).all(|i| excess(theta[i], i) <= excess(theta_prev[i], i) + LIMIT_SLACK)
     }
 
     /// The smallest distance of `q` to a limit, over the joints (negative: outside).
@@ -522,6 +541,39 @@ impl<const N: usize> JointLimiter<N> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The Panda's joint 2 decelerating at its 7.5 rad/s² bound toward its lower limit, the
+    /// numbers of a recording of issue 33's MuJoCo run in closed loop: the brake plans its stop
+    /// to end at the limit, and ended 1.1e-12 rad past it, which the guard refused while its
+    /// slack was 1e-12 (mutation: `LIMIT_SLACK` = 1e-12 fails the first assertion). Its
+    /// fallback then repeated the previous reference, 1.12× the acceleration bound. Were the
+    /// brake refused (a joint 1.5 µrad from the limit, constructed), the emergency brake stops
+    /// inside within every bound, and the guard takes it.
+    #[test]
+    fn the_guard_takes_a_stop_at_the_limit_and_the_emergency_brake_one_the_brake_overshoots() {
+        let dt = 1e-3;
+        let joint = JointLimits { lower: -1.7628, upper: 1.7628, velocity: 2.175 };
+        let l = JointLimiter::new(&[joint], dt).with_accelerations(&[7.5], dt).with_jerks(&[3750.0], dt);
+        let moving = |q: f64| Motion {
+            q: Vector::<1>::new(q),
+            step: Vector::<1>::new(-8.379165319372106e-6),
+            change: Vector::<1>::new(7.499999999938112e-6),
+        };
+        let recorded = moving(-1.762797685418439);
+        let braked = recorded.q + l.brake(&recorded);
+        assert!(braked[0] < -1.7628 && l.guard(&recorded, &braked), "{:e} past the limit", -1.7628 - braked[0]);
+        let m = moving(-1.7628 + 1.5e-6);
+        let braked = m.q + l.brake(&m);
+        assert!(!l.guard(&m, &braked) && braked[0] < -1.7628, "the brake ends past the limit: {braked}");
+        let hard = m.q + l.emergency_brake(&m);
+        assert!(l.guard(&m, &hard) && hard[0] >= -1.7628, "{hard}");
+        // Repeating the previous reference, the last fallback, is over the acceleration bound.
+        assert!(!l.guard(&m, &m.q));
+        // At rest it stays at rest; with no acceleration bound it stops at once.
+        assert_eq!(l.emergency_brake(&Motion::at_rest(m.q)), Vector::<1>::zeros());
+        let free = JointLimiter::new(&[joint], dt);
+        assert_eq!(free.emergency_brake(&m), Vector::<1>::zeros());
+    }
 
     fn limiter() -> JointLimiter<3> {
         let l = |lower, upper, velocity| JointLimits { lower, upper, velocity };
