@@ -17,8 +17,8 @@
 //!
 //! Between setpoints it blocks on the controller's `reference_ready` event and
 //! drains references, joint states and telemetry, stamping each reference on receipt. At the
-//! end it sends SIGTERM to both children, collects the controller's final (`SHUTDOWN`)
-//! reference, checks both exit codes and writes the report.
+//! end it sends SIGTERM to the controller, collects its final (`SHUTDOWN`) reference, then
+//! stops the plant, checks both exit codes and writes the report.
 //!
 //! The children get `PR_SET_PDEATHSIG = SIGTERM`: if the harness itself dies (even by
 //! SIGKILL) they stop cleanly instead of running on. With `--attach` the harness spawns nothing
@@ -214,17 +214,22 @@ fn wait_until_ready(
     }
 }
 
-/// SIGTERM to both children, the controller's last (`SHUTDOWN`) reference collected, then
-/// their exit codes: `(controller, plant)`.
+/// SIGTERM to the controller, its last (`SHUTDOWN`) reference collected, then SIGTERM to the
+/// plant, and their exit codes: `(controller, plant)`. The plant outlives the controller, as a
+/// servo driver does: stopped together, a plant that exits first (the MuJoCo plant, seen) makes
+/// the controller's last cycles latch `plant_lost`.
 fn stop_children(p: &Ports, rec: &mut MessageLog, children: Vec<Guard>) -> anyhow::Result<(Option<i32>, Option<i32>)> {
-    for g in &children {
-        g.terminate();
+    if let Some(controller) = children.first() {
+        controller.terminate();
     }
     let deadline = Instant::now() + Duration::from_secs(5);
     while Instant::now() < deadline
         && rec.references.last().is_none_or(|(r, _)| r.status & rg_ipc::messages::status::SHUTDOWN == 0)
     {
         p.drain(rec, Duration::from_millis(5));
+    }
+    for plant in children.iter().skip(1) {
+        plant.terminate();
     }
     let mut it = children.into_iter();
     match (it.next(), it.next()) {
