@@ -5,15 +5,17 @@ dynamics on the project's contract (issue 33). The model is loaded from the URDF
     python mujoco_plant.py run --instance I --urdf config/robots/panda_inertial.urdf \
         --start q1,...,q7 [--rate 1000] [--duration 10] [--damping reference|rest] [--out summary.json]
 
-steps MuJoCo at --rate Hz on the clock (one step of 1/rate s a period) as a servo driver
-would run the robot: it publishes the measured joints from its first tick (state first, at
---start), and applies to each joint the torque of a PD law toward the newest reference and its
-velocity (differenced from the last two; `--damping rest`: toward rest, as libfranka's joint
-impedance example) with gravity and Coriolis compensation, clipped to the URDF's `effort` limits (the Panda: 87 N·m on
-joints 1-4, 12 on 5-7). With no fresh reference (--reference-timeout-ms), or after SHUTDOWN, it
+steps MuJoCo at --rate Hz on the clock (one step of 1/rate s a period; a late tick catches up
+the periods it missed, so the physics keeps the wall clock's time) as a servo driver would run
+the robot: it publishes the measured joints from its first tick (state first, at --start), and
+applies to each joint the torque of a PD law toward the newest reference and its velocity
+(differenced from the last two; `--damping rest`: toward rest, as libfranka's joint impedance
+example) with gravity and Coriolis compensation, clipped to the URDF's `effort` limits (the
+Panda: 87 N·m on joints 1-4, 12 on 5-7). With no fresh reference (--reference-timeout-ms), or after SHUTDOWN, it
 holds the last one. Needs `iceoryx2` and `mujoco` from PyPI and the project's `rg_ipc` package
 on the path. On exit (--duration, SIGTERM or SIGINT) it prints, and with --out writes, a JSON
-summary: references received, the joint tracking error (the newest reference against the
+summary: references received, ticks, physics steps and those that caught up late ticks (the
+physics keeps the wall clock's time), the joint tracking error (the newest reference against the
 measured joint, per joint, max and rms), the torque used against its limit (peak |tau| per
 joint) and the periods each joint spent saturated.
 
@@ -42,6 +44,10 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 # kg·m² about its axis) makes the PD's damping unstable at a 1 ms step (seen: joint 7 chattering
 # at its 12 N·m limit).
 ARMATURE = 0.1
+
+# The most physics steps one late tick catches up (50 ms at 1 kHz); a longer stall drops the
+# time, as a frozen simulator would.
+MAX_CATCH_UP = 50
 
 # Joint impedance gains, N·m/rad and N·m·s/rad: libfranka's joint impedance example's.
 KP = [600.0, 600.0, 600.0, 600.0, 250.0, 150.0, 50.0]
@@ -94,6 +100,7 @@ def run(a):
     signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
     signal.signal(signal.SIGINT, lambda *_: stop.append(1))
     target = list(q0)
+    applied = target  # the reference the last physics step followed
     # The reference's velocity, differenced from the last two references (their cycles' wake
     # times): the PD damps the velocity error, not the velocity, so a joint following a moving
     # reference does not lag it by kd·v/kp. With --damping rest it stays 0, as in libfranka's
@@ -104,7 +111,7 @@ def run(a):
     peak = [0.0] * n
     saturated = [0] * n
     err_max, err_sq, judged = [0.0] * n, [0.0] * n, 0
-    references, ticks = 0, 0
+    references, ticks, steps, caught_up = 0, 0, 0, 0
     last_seq = 0
     start = time.monotonic()
     ticker = rg_ipc.Ticker(a.rate)
@@ -128,21 +135,39 @@ def run(a):
             judged += 1
         else:
             target_velocity = [0.0] * n
-        # PD toward the reference, gravity and Coriolis compensated, within the motors' torque.
-        for i in range(n):
-            wanted = float(
-                kp[i] * (target[i] - data.qpos[i]) + kd[i] * (target_velocity[i] - data.qvel[i]) + data.qfrc_bias[i]
-            )
-            tau = max(-tau_max[i], min(tau_max[i], wanted))
-            saturated[i] += tau != wanted
-            peak[i] = max(peak[i], abs(tau))
-            data.qfrc_applied[i] = tau
-        mujoco.mj_step(model, data)
+        # The physics keeps the wall clock's time: a tick that came late steps MuJoCo once for
+        # every period since the last (at most MAX_CATCH_UP), each with the joints' PD, as a
+        # robot's own joint controllers go on while its driver's loop is descheduled. Without it
+        # a loaded host slowed the simulated robot against its references (seen: 1.2° off the
+        # path where a quiet run was 0.22°).
+        # The steps caught up follow the reference from the one applied last to the newest in
+        # equal parts (else the newest, ahead of their time, is a step input: seen saturating).
+        due = int((time.monotonic() - start) * a.rate) + 1
+        k = min(max(due - steps, 1), MAX_CATCH_UP)
+        if k > 1:
+            target_velocity = [(target[i] - applied[i]) * a.rate / k for i in range(n)]
+        for j in range(k):
+            goal = [applied[i] + (target[i] - applied[i]) * (j + 1) / k for i in range(n)]
+            # PD toward the reference, gravity and Coriolis compensated, within the motors' torque.
+            for i in range(n):
+                wanted = float(
+                    kp[i] * (goal[i] - data.qpos[i]) + kd[i] * (target_velocity[i] - data.qvel[i]) + data.qfrc_bias[i]
+                )
+                tau = max(-tau_max[i], min(tau_max[i], wanted))
+                saturated[i] += tau != wanted
+                peak[i] = max(peak[i], abs(tau))
+                data.qfrc_applied[i] = tau
+            mujoco.mj_step(model, data)
+        applied = target
+        caught_up += k - 1
+        steps = max(steps + k, due)
         driver.step([float(v) for v in data.qpos[:n]])
         ticks += 1
         ticker.wait()
     summary = {
         "ticks": ticks,
+        "steps": steps,
+        "catch_up_steps": caught_up,
         "references": references,
         "joint_error_max": err_max,
         "joint_error_rms": [math.sqrt(v / judged) if judged else 0.0 for v in err_sq],
