@@ -23,25 +23,30 @@ fn urdf() -> PathBuf {
     common::config_dir().join("robots/panda_inertial.urdf")
 }
 
-#[test]
-fn mujocos_panda_is_rg_cores_panda_with_every_links_mass() {
-    // Postures spread over the joint ranges (a fixed LCG: the same every run).
-    let chain = rg_core::chain::panda();
+/// The largest difference, over 20 postures spread over `chain`'s joint ranges, between
+/// `chain`'s flange and MuJoCo's frame of `body` in the URDF at `urdf` (position and rotation
+/// entries), and MuJoCo's report (`joints`, `mass`).
+fn against_mujoco<const N: usize>(
+    chain: &rg_core::chain::Chain<N>,
+    urdf: &std::path::Path,
+    body: &str,
+) -> (f64, serde_json::Value) {
+    // A fixed LCG: the same postures every run.
     let mut x: u64 = 0x2545_f491_4f6c_dd1d;
     let mut uniform = || {
         x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         (x >> 11) as f64 / (1u64 << 53) as f64
     };
-    let postures: Vec<rg_core::Vector<7>> = (0..20)
+    let postures: Vec<rg_core::Vector<N>> = (0..20)
         .map(|_| {
-            rg_core::Vector::<7>::from_fn(|i, _| {
+            rg_core::Vector::<N>::from_fn(|i, _| {
                 let l = chain.limits[i];
                 l.lower + (l.upper - l.lower) * uniform()
             })
         })
         .collect();
     let mut cmd = Command::new(python());
-    cmd.arg(script()).args(["fk", "--urdf"]).arg(urdf()).args(["--body", "panda_link8"]);
+    cmd.arg(script()).args(["fk", "--urdf"]).arg(urdf).args(["--body", body]);
     for q in &postures {
         // `--q=…`: a value that starts with a minus sign is not taken for an option.
         cmd.arg(format!("--q={}", q.iter().map(|v| format!("{v:.17e}")).collect::<Vec<_>>().join(",")));
@@ -49,7 +54,7 @@ fn mujocos_panda_is_rg_cores_panda_with_every_links_mass() {
     let out = cmd.output().expect("python");
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
-    assert_eq!(report["joints"], 7, "the arm's seven joints and nothing else: {report}");
+    assert_eq!(report["joints"], N, "the arm's joints and nothing else: {report}");
     let mut worst: f64 = 0.0;
     for (q, frame) in postures.iter().zip(report["frames"].as_array().expect("frames")) {
         let pose = chain.kinematics(q).pose;
@@ -61,18 +66,43 @@ fn mujocos_panda_is_rg_cores_panda_with_every_links_mass() {
             }
         }
     }
+    (worst, report)
+}
+
+/// The URDF's masses, summed.
+fn urdf_mass(urdf: &std::path::Path) -> f64 {
+    let text = std::fs::read_to_string(urdf).expect("urdf");
+    text.split("<mass value=\"")
+        .skip(1)
+        .map(|rest| rest.split('"').next().and_then(|v| v.parse::<f64>().ok()).expect("a mass"))
+        .sum()
+}
+
+#[test]
+fn mujocos_panda_is_rg_cores_panda_with_every_links_mass() {
+    let (worst, report) = against_mujoco(&rg_core::chain::panda(), &urdf(), "panda_link8");
     // 6.7e-16 measured (2026-12-21): the same numbers, rounded differently.
     assert!(worst < 1e-9, "MuJoCo against rg-core at the flange: {worst}");
     // Every inertial of the URDF is in MuJoCo's model: the total mass is their sum.
-    let text = std::fs::read_to_string(urdf()).expect("urdf");
-    let sum: f64 = text
-        .split("<mass value=\"")
-        .skip(1)
-        .map(|rest| rest.split('"').next().and_then(|v| v.parse::<f64>().ok()).expect("a mass"))
-        .sum();
-    let mass = report["mass"].as_f64().expect("mass");
+    let (mass, sum) = (report["mass"].as_f64().expect("mass"), urdf_mass(&urdf()));
     assert!((mass - sum).abs() < 1e-9 && mass > 17.0, "{mass} kg against the URDF's {sum} kg");
     eprintln!("MuJoCo's Panda: {mass} kg, flange within {worst:e} of rg-core's");
+}
+
+/// A 6-axis arm by the same mechanism: rg-core's chain of `config/robots/ur5_inertial.urdf`
+/// (base_link to tool0, as `config/robots/ur5_circle.toml` cuts it) is MuJoCo's, with every
+/// link's mass.
+#[test]
+fn mujocos_ur5_is_rg_cores_chain_of_the_same_urdf() {
+    let path = common::config_dir().join("robots/ur5_inertial.urdf");
+    let text = std::fs::read_to_string(&path).expect("urdf");
+    let chain = rg_core::urdf::serial_chain_between(&text, None, Some("tool0")).expect("chain");
+    let chain = chain.chain::<6>().expect("six joints");
+    let (worst, report) = against_mujoco(&chain, &path, "tool0");
+    assert!(worst < 1e-9, "MuJoCo against rg-core at tool0: {worst}");
+    let (mass, sum) = (report["mass"].as_f64().expect("mass"), urdf_mass(&path));
+    assert!((mass - sum).abs() < 1e-9 && mass > 20.0, "{mass} kg against the URDF's {sum} kg");
+    eprintln!("MuJoCo's UR5: {mass} kg, tool0 within {worst:e} of rg-core's");
 }
 
 /// `rg-harness run --config <config>` for 3 s: the harness makes the MuJoCo environment (first
@@ -80,7 +110,7 @@ fn mujocos_panda_is_rg_cores_panda_with_every_links_mass() {
 /// at the scenario's start). Asserts a clean run by the harness's verdict, 0 allocations, the
 /// plant's summary in the report with every joint driven within its motor's torque, and the
 /// robot's tracking from its joint states; returns the report.
-fn run_on_mujoco(config: &str) -> serde_json::Value {
+fn run_on_mujoco(config: &str, joints: usize) -> serde_json::Value {
     let dir = common::temp_dir("mujoco-plant");
     let instance = common::unique_instance("mujoco");
     let harness = Command::new(common::bin_dir().join("rg-harness"))
@@ -106,7 +136,7 @@ fn run_on_mujoco(config: &str) -> serde_json::Value {
     assert!(s["references"].as_u64().expect("count") > 0, "{s}");
     let peaks = s["torque_peak"].as_array().expect("peaks");
     let limits = s["torque_limit"].as_array().expect("limits");
-    assert_eq!(peaks.len(), 7, "{s}");
+    assert_eq!(peaks.len(), joints, "{s}");
     // Every joint was driven (gravity alone asks for torque), and no torque was commanded
     // beyond its motor's limit.
     for (i, (p, l)) in peaks.iter().zip(limits).enumerate() {
@@ -119,10 +149,10 @@ fn run_on_mujoco(config: &str) -> serde_json::Value {
     eprintln!("{config}: MuJoCo plant: {s}");
     // The joints' tracking, judged by the harness from the joint states: every joint, some
     // error (a plant with masses lags), and the worst joint's series for tracking.png.
-    let joints = &report["tracking"]["joints"];
-    assert_eq!(joints["max"].as_array().map(Vec::len), Some(7), "{joints}");
-    assert!(common::f(joints, "/max/0") > 0.0 && common::u(joints, "/states") > 1000, "{joints}");
-    assert!(joints["series"].as_array().is_some_and(|s| s.len() > 100), "{joints}");
+    let tracked = &report["tracking"]["joints"];
+    assert_eq!(tracked["max"].as_array().map(Vec::len), Some(joints), "{tracked}");
+    assert!(common::f(tracked, "/max/0") > 0.0 && common::u(tracked, "/states") > 1000, "{tracked}");
+    assert!(tracked["series"].as_array().is_some_and(|s| s.len() > 100), "{tracked}");
     assert!(dir.join("out/tracking.png").is_file() && dir.join("out/states.csv").is_file());
     report
 }
@@ -133,29 +163,46 @@ fn measured(report: &serde_json::Value) -> (f64, f64) {
     (common::f(m, "/max_position_error_mm"), common::f(m, "/max_orientation_error_deg"))
 }
 
-/// The Panda circle on MuJoCo, open loop (`config/panda_mujoco.toml`) then closed loop
-/// (`config/panda_mujoco_closed.toml`), in one test so that the two meet the same machine.
-/// Bounds are 3× the worst measured (2026-12-21; the plant's PD damping the velocity error
-/// against the reference's, `plant.damping = "reference"`):
-/// - open loop, 3 s, quiet and under two busy loops: the measured states' path error at most
-///   0.36 mm and 0.35° (the reference's own 0.21 mm and 0.01°); with `damping = "rest"` the
-///   wrist lagged to 3.4 mm and 3.7°, so the bound tells the two apart;
-/// - closed loop, whose reference restarts from the measured joints each cycle and so takes
-///   the plant's damping away (the differenced reference velocity carries the measured one):
-///   over the whole 16 s lap at most 7.0 mm and 1.9°, a 3 s run 0.25-1.0 mm.
+/// The largest joint tracking error of a run (rad), from the harness's `tracking.joints`.
+fn worst_joint(report: &serde_json::Value) -> f64 {
+    let max = report["tracking"]["joints"]["max"].as_array().expect("joints");
+    max.iter().filter_map(serde_json::Value::as_f64).fold(0.0, f64::max)
+}
+
+/// 3× the UR5's worst measured path error, mm: 7.48 and 7.46 in two 3 s runs (2026-12-21), in
+/// the first 0.2 s, when the self-motion turns joint 4 from -90° at up to 2 rad/s and the arm
+/// lags (rms 1.6-1.7 mm; the reference's own 0.65-0.80 mm).
+const UR5_BOUND_MM: f64 = 22.5;
+
+/// The circles on MuJoCo, one run after another in one test so that two MuJoCo runs never
+/// share the machine (seen: two in parallel doubled the measured error): the Panda open loop
+/// (`config/panda_mujoco.toml`), closed loop (`config/panda_mujoco_closed.toml`), and the
+/// UR5, a 6-axis arm by the same mechanism (`config/ur5_mujoco.toml`, N = 6, M = 3). Bounds are
+/// 3× the worst measured (2026-12-21, 3 s; the plant's PD damping the velocity error against
+/// the reference's, `plant.damping = "reference"`), quiet and loaded:
+/// - Panda, open loop: the measured states' path error at most 1.37 mm and 0.43° (quiet 0.24
+///   mm, 0.22°), the largest joint tracking error 0.0124 rad (quiet 0.0053). With `damping =
+///   "rest"` the wrist lags 0.044 rad in these 3 s, and the joint bound fails (the mutation
+///   that checks it);
+/// - Panda, closed loop, whose reference restarts from the measured joints each cycle and so
+///   takes the plant's damping away: over the whole 16 s lap at most 7.0 mm and 2.5°.
 #[test]
-fn the_harness_runs_the_panda_circle_on_the_mujoco_plant_open_and_closed_loop() {
-    let open = run_on_mujoco("panda_mujoco.toml");
+fn the_harness_runs_the_panda_and_ur5_circles_on_the_mujoco_plant() {
+    let open = run_on_mujoco("panda_mujoco.toml", 7);
     let (mm, deg) = measured(&open);
-    assert!(mm > 0.0 && mm <= 1.1 && deg <= 1.06, "{}", open["tracking"]["measured_path"]);
+    assert!(mm > 0.0 && mm <= 4.1 && deg <= 1.3, "{}", open["tracking"]["measured_path"]);
+    assert!(worst_joint(&open) <= 0.037, "{}", open["tracking"]["joints"]["max"]);
     // The robot is not its reference: its hand is off the path by more than the reference's
     // (0.22° against 0.01°).
     let told = common::f(&open["tracking"]["path"], "/max_orientation_error_deg");
     assert!(deg > 2.0 * told, "measured {deg}° against the reference's {told}°");
-    let closed = run_on_mujoco("panda_mujoco_closed.toml");
+    let closed = run_on_mujoco("panda_mujoco_closed.toml", 7);
     assert_eq!(closed["mode"], "closed_loop");
     let (closed_mm, closed_deg) = measured(&closed);
-    assert!(closed_mm > 0.0 && closed_mm <= 21.0 && closed_deg <= 5.8, "{}", closed["tracking"]["measured_path"]);
+    assert!(closed_mm > 0.0 && closed_mm <= 21.0 && closed_deg <= 7.5, "{}", closed["tracking"]["measured_path"]);
+    let ur5 = run_on_mujoco("ur5_mujoco.toml", 6);
+    let (ur5_mm, _) = measured(&ur5);
+    assert!(ur5_mm > 0.0 && ur5_mm <= UR5_BOUND_MM, "{}", ur5["tracking"]["measured_path"]);
 }
 
 /// `rg-plant` refuses the MuJoCo model by name, with the file (it is the harness's peer).
