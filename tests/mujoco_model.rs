@@ -182,8 +182,8 @@ const UR5_BOUND_MM: f64 = 22.5;
 /// the reference's, `plant.damping = "reference"`), quiet and loaded:
 /// - Panda, open loop: the measured states' path error at most 1.37 mm and 0.43° (quiet 0.24
 ///   mm, 0.22°), the largest joint tracking error 0.0124 rad (quiet 0.0053). With `damping =
-///   "rest"` the wrist lags 0.044 rad in these 3 s, and the joint bound fails (the mutation
-///   that checks it);
+///   "rest"` the wrist lags and the hand turns 3.66° off the path in these 3 s: the
+///   orientation bound fails (the mutation that checks it);
 /// - Panda, closed loop, whose reference restarts from the measured joints each cycle and so
 ///   takes the plant's damping away: its oscillation grows with the load. Quiet, over the
 ///   whole 16 s lap, at most 6.93 mm and 2.49°; 3 s beside the rest of the suite at

@@ -144,7 +144,7 @@ def run(a):
         # equal parts (else the newest, ahead of their time, is a step input: seen saturating).
         due = int((time.monotonic() - start) * a.rate) + 1
         k = min(max(due - steps, 1), MAX_CATCH_UP)
-        if k > 1:
+        if k > 1 and a.damping == "reference":
             target_velocity = [(target[i] - applied[i]) * a.rate / k for i in range(n)]
         for j in range(k):
             goal = [applied[i] + (target[i] - applied[i]) * (j + 1) / k for i in range(n)]
