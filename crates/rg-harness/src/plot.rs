@@ -33,6 +33,15 @@ pub fn have_font() -> bool {
     })
 }
 
+/// How a joint of `kind` is drawn: the factor from its unit and the unit drawn (degrees, or mm
+/// for a prismatic joint).
+pub fn display_scale(kind: rg_core::chain::JointKind) -> (f64, &'static str) {
+    match kind {
+        rg_core::chain::JointKind::Revolute => (180.0 / std::f64::consts::PI, "deg"),
+        rg_core::chain::JointKind::Prismatic => (1000.0, "mm"),
+    }
+}
+
 fn colour(m: Method) -> RGBColor {
     match m {
         Method::Ps => RGBColor(120, 120, 120),
@@ -78,11 +87,7 @@ fn joints(runs: &[Run], sc: &Scenario, path: &Path) -> anyhow::Result<()> {
     let samples = sc.samples as f64;
     let kinds = sc.joint_kinds();
     for (i, panel) in panels.iter().enumerate().take(n) {
-        // Degrees, or mm for a prismatic joint.
-        let (scale, unit) = match kinds[i] {
-            rg_core::chain::JointKind::Revolute => (180.0 / std::f64::consts::PI, "deg"),
-            rg_core::chain::JointKind::Prismatic => (1000.0, "mm"),
-        };
+        let (scale, unit) = display_scale(kinds[i]);
         let (lim_lo, lim_hi) = (lower[i] * scale, upper[i] * scale);
         let mut lo = if lim_lo.is_finite() { lim_lo - 10.0 } else { -100.0f64 };
         let mut hi = if lim_hi.is_finite() { lim_hi + 10.0 } else { 100.0f64 };

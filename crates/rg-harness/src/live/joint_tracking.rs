@@ -9,7 +9,7 @@
 //! the motors' torque limits (issue 33).
 use std::collections::HashMap;
 
-use rg_ipc::JointReference;
+use rg_ipc::{JointReference, JointState};
 use serde::Serialize;
 
 use super::MessageLog;
@@ -33,16 +33,24 @@ pub struct JointTracking {
     pub series: Vec<(f64, f64, f64)>,
 }
 
+/// The joint states of `n` joints stamped from the first regular reference that answers a
+/// setpoint to the last regular reference (`None`: no such reference): the window that
+/// `tracking.joints` and `tracking.measured_path` judge.
+pub(super) fn measured_states<'a>(
+    n: usize,
+    rec: &'a MessageLog,
+    regular: &[(JointReference, u64)],
+) -> Option<impl Iterator<Item = &'a JointState>> {
+    let first = regular.iter().find(|(r, _)| r.setpoint_seq > 0)?.0.cycle_start_ns;
+    let last = regular.last()?.0.cycle_start_ns;
+    Some(rec.states.iter().filter(move |s| s.joint_count as usize == n && (first..=last).contains(&s.stamp_ns)))
+}
+
 /// [`JointTracking`] of `rec`'s states against its `regular` references (`None`: no state
 /// judged).
 pub fn joint_tracking(n: usize, rec: &MessageLog, regular: &[(JointReference, u64)]) -> Option<JointTracking> {
-    let first = regular.iter().find(|(r, _)| r.setpoint_seq > 0)?.0.cycle_start_ns;
-    let last = regular.last()?.0.cycle_start_ns;
     let by_seq: HashMap<u64, &JointReference> = regular.iter().map(|(r, _)| (r.seq, r)).collect();
-    let judged: Vec<(u64, &[f64], &[f64])> = rec
-        .states
-        .iter()
-        .filter(|s| s.joint_count as usize == n && (first..=last).contains(&s.stamp_ns))
+    let judged: Vec<(u64, &[f64], &[f64])> = measured_states(n, rec, regular)?
         .filter_map(|s| by_seq.get(&s.reference_seq).map(|r| (s.stamp_ns, &r.q_ref[..n], &s.q[..n])))
         .collect();
     let t0 = rec.path_clock.map_or(judged.first()?.0, |c| c.t0_ns);
@@ -74,7 +82,6 @@ pub fn joint_tracking(n: usize, rec: &MessageLog, regular: &[(JointReference, u6
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rg_ipc::JointState;
 
     fn reference(seq: u64, at: u64, q: [f64; 2]) -> (JointReference, u64) {
         let mut r = JointReference { seq, setpoint_seq: seq, cycle_start_ns: at, ..JointReference::default() };

@@ -871,13 +871,7 @@ fn measured_path_tracking(
     regular: &[(JointReference, u64)],
 ) -> Option<PathTracking> {
     let n = model.joints();
-    let first = regular.iter().find(|(r, _)| r.setpoint_seq > 0)?.0.cycle_start_ns;
-    let last = regular.last()?.0.cycle_start_ns;
-    let rows = rec
-        .states
-        .iter()
-        .filter(|s| s.joint_count as usize == n && (first..=last).contains(&s.stamp_ns))
-        .map(|s| (s.stamp_ns, &s.q[..n]));
+    let rows = super::joint_tracking::measured_states(n, rec, regular)?.map(|s| (s.stamp_ns, &s.q[..n]));
     path_errors(cfg, model, rec, rows)
 }
 
@@ -1016,10 +1010,8 @@ fn measured_panels(report: &LiveReport) -> Vec<crate::plot::Panel> {
         }
     }
     if let Some(j) = &t.joints {
-        let (scale, unit) = match report.joint_kinds.get(j.worst - 1) {
-            Some(rg_core::chain::JointKind::Prismatic) => (1e3, "mm"),
-            _ => (180.0 / std::f64::consts::PI, "deg"),
-        };
+        let kind = report.joint_kinds.get(j.worst - 1).copied().unwrap_or(rg_core::chain::JointKind::Revolute);
+        let (scale, unit) = crate::plot::display_scale(kind);
         panels.push(crate::plot::Panel {
             caption: format!("joint {} ({unit}), the worst tracked", j.worst),
             lines: vec![
