@@ -218,9 +218,10 @@ impl<const N: usize> JointLimiter<N> {
         Vector::<N>::from_fn(|i, _| {
             let b = self.bounds(i);
             let (d, c) = (motion.step[i], motion.change[i]);
-            let stop = (-d).clamp(-b.change, b.change);
+            // max/min, not clamp: clamp panics on a NaN bound, and the cycle panics on nothing.
+            let stop = (-d).max(-b.change).min(b.change);
             let (lo, hi) = ((c - b.jerk).max(-b.change), (c + b.jerk).min(b.change));
-            d + if lo <= hi { stop.clamp(lo, hi) } else { stop }
+            d + if lo <= hi { stop.max(lo).min(hi) } else { stop }
         })
     }
 
