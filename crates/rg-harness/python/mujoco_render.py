@@ -121,11 +121,11 @@ def main():
     frames, trail = [], []
     next_t = states[0][0] if states else 0.0
     for row in states:
-        data.qpos[:] = row[1:]
-        mujoco.mj_kinematics(model, data)
         if row[0] < next_t:
             continue
         next_t += 1.0 / a.fps
+        data.qpos[:] = row[1:]
+        mujoco.mj_kinematics(model, data)
         trail.append(data.xpos[hand].copy())
         renderer.update_scene(data, camera)
         for p in trail:
