@@ -47,6 +47,8 @@
 //! the velocity, acceleration and jerk bounds of the previous motion, and no joint further
 //! outside its limits than before.
 pub mod brake;
+#[cfg(test)]
+mod golden;
 pub mod step_box;
 
 use crate::chain::JointLimits;
@@ -418,7 +420,8 @@ impl<const N: usize> JointLimiter<N> {
     /// The shares `λ` for which `task + λ·self_motion` keeps every joint inside the (widened)
     /// limits and within the velocity, acceleration and jerk bounds of `prev`: each bound is
     /// linear in `λ`, so they are an interval (`None`: empty; the velocity bound is finite, so
-    /// a self-motion that is not zero bounds it on both sides).
+    /// a self-motion that is not zero bounds it on both sides). The bounds of joints the
+    /// self-motion leaves alone are not in it: the caller's `accepts` judges them.
     fn share_interval(
         &self,
         theta_prev: &Vector<N>,
@@ -427,16 +430,13 @@ impl<const N: usize> JointLimiter<N> {
         self_motion: &Vector<N>,
     ) -> Option<(f64, f64)> {
         let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        // A bound the self-motion does not move (s = 0) is left to `accepts`, which judges
+        // every share before it is taken: a task outside it fails there for any λ.
         let mut fit = |a: f64, s: f64, lower: f64, upper: f64| {
-            if s == 0.0 {
-                if a < lower || a > upper {
-                    hi = f64::NEG_INFINITY;
-                }
-            } else {
+            if s != 0.0 {
                 let (l, h) = ((lower - a) / s, (upper - a) / s);
-                let (l, h) = if s > 0.0 { (l, h) } else { (h, l) };
-                lo = lo.max(l);
-                hi = hi.min(h);
+                lo = lo.max(l.min(h));
+                hi = hi.min(l.max(h));
             }
         };
         let (theta_task, theta_motion) = (self.coordinates.limited(task), self.coordinates.limited(self_motion));
@@ -623,31 +623,92 @@ mod tests {
     }
 
     /// The lower limits as the upper ones: a candidate below them is clamped onto them; moving
-    /// toward them on every joint at once (the room-to-stop check's quick path must not wave
-    /// such a step through), the reference brakes in time and comes to rest inside.
+    /// toward either on every joint at once (the room-to-stop check's quick path must not wave
+    /// such a step through; mutations: its `theta[i] + r <= upper` made `>`, and `theta[i] <
+    /// lo` made `==`), the reference brakes in time and comes to rest inside.
     #[test]
     fn the_lower_limits_clamp_and_brake_as_the_upper_ones() {
         let l =
             limiter().limit(&rest(Vector::<3>::new(-0.995, 0.0, -0.49)), &Vector::<3>::new(-1.005, 0.0, -0.51), &HELD);
         assert_eq!(l.q_next, Vector::<3>::new(-1.0, 0.0, -0.5));
         assert_eq!(l.clamped, 0b101);
-        for lim in [accelerating(), jerky()] {
+        for (lim, sign) in [(accelerating(), -1.0), (jerky(), -1.0), (accelerating(), 1.0), (jerky(), 1.0)] {
             let mut m = Motion {
-                q: Vector::<3>::new(-0.9, -0.9, -0.4),
-                step: Vector::<3>::repeat(-0.004),
+                q: Vector::<3>::new(0.9, 0.9, 0.4) * sign,
+                step: Vector::<3>::repeat(0.004 * sign),
                 change: Vector::zeros(),
             };
             for _ in 0..600 {
-                let target = m.q + Vector::<3>::repeat(-0.01);
+                let target = m.q + Vector::<3>::repeat(0.01 * sign);
                 let l = lim.limit(&m, &target, &m.step);
                 assert!(lim.guard(&m, &l.q_next), "{m:?} → {}", l.q_next);
                 m = m.then(l.q_next);
-                assert!((0..3).all(|i| m.q[i] >= lim.lower[i] - 1e-12), "{m:?}");
+                assert!((0..3).all(|i| m.q[i] >= lim.lower[i] - 1e-12 && m.q[i] <= lim.upper[i] + 1e-12), "{m:?}");
             }
+            let limit = |i: usize| if sign < 0.0 { lim.lower[i] } else { lim.upper[i] };
             assert!(
-                (0..3).all(|i| m.q[i] < lim.lower[i] + 1e-3) && m.step.amax() < 1e-4,
+                (0..3).all(|i| (m.q[i] - limit(i)).abs() < 1e-3) && m.step.amax() < 1e-4,
                 "at rest at the limits: {m:?}"
             );
+        }
+    }
+
+    /// A candidate exactly on its limits is inside them: passed as it is, nothing reported
+    /// clamped (mutations: `theta[i] < lo` → `<=`, `theta[i] > hi` → `>=`).
+    #[test]
+    fn a_candidate_on_its_limits_is_not_clamped() {
+        let lim = limiter();
+        let at = Vector::<3>::new(-1.0, 1.0, 0.5);
+        let l = lim.limit(&rest(Vector::<3>::new(-0.995, 0.995, 0.495)), &at, &HELD);
+        assert_eq!((l.q_next, l.clamped), (at, 0));
+    }
+
+    /// A long stop of the planar arm (more than [`RELATIVE_PERIODS`] periods): the enclosure of
+    /// the relative angles' range contains every relative angle the brake visits (to 1e-9: the
+    /// closed form and 500 periods of the brake differ by 3e-12 after 2.1 rad), and is no
+    /// wider than the two joints' ranges together (mutations: either difference of the
+    /// enclosure made a sum or a quotient, `i == 0` made `!=`).
+    #[test]
+    fn the_relative_range_of_a_long_stop_encloses_the_brake() {
+        let lim = JointLimiter {
+            coordinates: JointCoordinates::PlanarRelative,
+            lower: [-100.0; 3],
+            upper: [100.0; 3],
+            max_step_change: [2e-5; 3],
+            max_step_jerk: [2.5e-6; 3],
+            ..jerky()
+        };
+        for (step, change) in [
+            ([0.009, 0.004, -0.018], [1e-5, 0.0, -1e-5]),
+            ([-0.008, 0.005, 0.019], [0.0, -1e-5, 0.0]),
+            ([0.009, -0.0049, 0.0], [-1e-5, 1e-5, 0.0]),
+        ] {
+            let prev = Motion { q: Vector::zeros(), step: Vector::from(step), change: Vector::zeros() };
+            let dq = prev.step + Vector::<3>::from(change);
+            let (lo, hi) = lim.relative_stopping_range(&prev, &dq);
+            let next = prev.then(dq);
+            let (jlo, jhi) = lim.stopping_range(&next);
+            let theta0 = lim.coordinates.limited(&next.q);
+            let (mut min, mut max) = (Vector::<3>::zeros(), Vector::<3>::zeros());
+            let (mut m, mut periods) = (next, 0);
+            while !m.is_at_rest() {
+                m = m.then(m.q + lim.brake(&m));
+                let theta = lim.coordinates.limited(&m.q) - theta0;
+                (min, max) = (min.inf(&theta), max.sup(&theta));
+                periods += 1;
+            }
+            assert!(periods > RELATIVE_PERIODS, "a long stop: {periods} periods");
+            for i in 0..3 {
+                let width = if i == 0 { jhi[0] - jlo[0] } else { jhi[i] - jlo[i] + jhi[i - 1] - jlo[i - 1] };
+                assert!(
+                    lo[i] <= min[i] + 1e-9 && max[i] <= hi[i] + 1e-9 && hi[i] - lo[i] <= width + 1e-9,
+                    "θ{i}: [{}, {}] visited, [{}, {}] enclosed, joints' width {width}",
+                    min[i],
+                    max[i],
+                    lo[i],
+                    hi[i]
+                );
+            }
         }
     }
 
