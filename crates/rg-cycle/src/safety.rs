@@ -200,6 +200,8 @@ mod tests {
         m.reset();
         assert!(!m.record(Instant::from_ns(1_000_000_000), 5));
         assert!(!m.record(Instant::from_ns(3_000_000_000), 8), "more than 1 s later: a new burst");
+        // Exactly one second is not less than one second: a new burst (mutation: `<` → `<=`).
+        assert!(!m.record(Instant::from_ns(4_000_000_000), 8), "exactly 1 s later: a new burst");
         assert!(!OverrunMonitor::new(0).record(Instant::from_ns(0), 1_000_000));
     }
 }
