@@ -99,7 +99,7 @@ pub(crate) fn release_inverse(y: f64, j: f64) -> f64 {
     }
     let yy = y.abs();
     let tri = |n: f64| j * n * (n + 1.0) * 0.5;
-    let mut n = floor((sqrt(1.0 + 8.0 * yy / j) - 1.0) * 0.5).max(0.0);
+    let mut n = ramp_guess(yy, j);
     if tri(n) > yy {
         n = (n - 1.0).max(0.0);
     } else if tri(n + 1.0) <= yy {
@@ -112,6 +112,13 @@ pub(crate) fn release_inverse(y: f64, j: f64) -> f64 {
     } else {
         x
     }
+}
+
+/// The first guess of [`release_inverse`]'s `n` for `|y| = yy`, the root of `j n(n + 1)/2 = yy`
+/// rounded down: exact but for the rounding of the square root, which one step either way
+/// corrects.
+fn ramp_guess(yy: f64, j: f64) -> f64 {
+    floor((sqrt(1.0 + 8.0 * yy / j) - 1.0) * 0.5).max(0.0)
 }
 
 /// The step the joint reaches whatever it does: `d + release(c)`.
@@ -292,6 +299,90 @@ mod tests {
             hi = hi.max(pos);
         }
         Err(TestCaseError::fail(format!("no rest from ({d0}, {c0})")))
+    }
+
+    /// `|x| = n j + r` with `0 ≤ r < j` where `⌊x/j⌋` rounds: one step past a multiple of j
+    /// whose quotient rounds up (27.7 / 0.1), one whose remainder rounds to j, and every
+    /// multiple and its two neighbours on three bounds (mutations: the corrections' `-`, `+=`
+    /// and `-=` swapped, and `r < 0` made `<=`).
+    #[test]
+    fn split_keeps_its_remainder_below_the_bound() {
+        let check = |x: f64, j: f64| {
+            let (n, r) = split(x, j);
+            assert!(n >= 0.0 && n == floor(n) && (0.0..j).contains(&r), "{x} = {n}·{j} + {r}");
+            assert!((n * j + r - x).abs() <= 4.0 * f64::EPSILON * x, "{x} = {n}·{j} + {r}");
+        };
+        check(27.7, 0.1);
+        check(0.1395007259253625, 0.0003842995204555441);
+        for j in [0.1, 2.5e-5, 3.75e-6] {
+            for k in 1..400 {
+                let x = k as f64 * j;
+                for x in [x, x.next_down(), x.next_up()] {
+                    check(x, j);
+                }
+            }
+        }
+    }
+
+    /// A release that ends at rest travels what `release_travel` says, either sign: the sum
+    /// of the steps, the change one jerk bound nearer 0 each period (mutation: its `−t`
+    /// made `t`).
+    #[test]
+    fn release_travel_is_the_sum_of_the_steps_to_rest() {
+        let j = 2.5e-5;
+        for c in [3.0 * j, 7.3 * j, 0.4 * j, -3.0 * j, -7.3 * j] {
+            let (mut d, mut change, mut travel) = (-release(c, j), c, 0.0);
+            while change != 0.0 {
+                change = toward_zero(change, j);
+                d += change;
+                travel += d;
+            }
+            assert!(
+                d.abs() < 1e-18 && (travel - release_travel(c, j)).abs() < 1e-15,
+                "{c}: {travel} vs {}",
+                release_travel(c, j)
+            );
+        }
+    }
+
+    /// `release_inverse` undoes `after_release` on every ramp: at each multiple of `j`, its two
+    /// neighbours and the middle between multiples, on four bounds, where the first guess of `n`
+    /// is a square root that rounds (mutations: the corrections' `n − 1` made `n + 1`, `n + 1`
+    /// made `n − 1` or `n·1`).
+    #[test]
+    fn release_inverse_undoes_the_release_on_every_ramp() {
+        for j in [0.1, 2.5e-5, 3.75e-6, 1e-7] {
+            for k in 0..400 {
+                let x = k as f64 * j;
+                for x in [x, x.next_down().max(0.0), x.next_up(), x + 0.5 * j] {
+                    for x in [x, -x] {
+                        let back = release_inverse(after_release(x, j), j);
+                        assert!((back - x).abs() <= 1e-9 * j, "{x} → {back} (j = {j})");
+                    }
+                }
+            }
+            // The ramps' ends y = j n(n+1)/2 = after_release(n j), where the square root's
+            // guess of n comes out one too high or too low (both seen).
+            for n in 0..2000 {
+                let y = j * n as f64 * (n as f64 + 1.0) * 0.5;
+                for y in [y, y.next_down().max(0.0), y.next_up()] {
+                    let back = release_inverse(y, j);
+                    assert!((back - n as f64 * j).abs() <= 1e-9 * j, "{y} → {back}, not {n}·{j}");
+                }
+            }
+        }
+    }
+
+    /// Without a jerk bound a change is released at once: no travel, and a joint whose step is
+    /// 0 stops where it is, whatever its change (mutation: `release_travel`'s `j == ∞ || c ==
+    /// 0` made `&&`, which is ∞·0 = NaN there; `stop_range`'s min and max happen to drop it).
+    #[test]
+    fn without_a_jerk_bound_a_change_is_released_at_once() {
+        for c in [5e-5, -5e-5] {
+            assert_eq!((release(c, f64::INFINITY), release_travel(c, f64::INFINITY)), (0.0, 0.0));
+            let b = StepBounds { step: 0.01, change: 1e-4, jerk: f64::INFINITY };
+            assert_eq!(stop_range(0.0, c, &b), (0.0, 0.0));
+        }
     }
 
     #[test]
