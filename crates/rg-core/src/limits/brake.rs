@@ -325,14 +325,14 @@ mod tests {
     }
 
     /// A release that ends at rest travels what `release_travel` says, either sign: the sum
-    /// of the steps, the change one jerk bound nearer 0 each period (mutation: its `−t`
-    /// made `t`).
+    /// of the steps, the change one jerk bound nearer 0 each period, at rest within 10 periods
+    /// here (mutation: its `−t` made `t`).
     #[test]
     fn release_travel_is_the_sum_of_the_steps_to_rest() {
         let j = 2.5e-5;
         for c in [3.0 * j, 7.3 * j, 0.4 * j, -3.0 * j, -7.3 * j] {
             let (mut d, mut change, mut travel) = (-release(c, j), c, 0.0);
-            while change != 0.0 {
+            for _ in 0..10 {
                 change = toward_zero(change, j);
                 d += change;
                 travel += d;

@@ -696,6 +696,7 @@ mod tests {
                 let theta = lim.coordinates.limited(&m.q) - theta0;
                 (min, max) = (min.inf(&theta), max.sup(&theta));
                 periods += 1;
+                assert!(periods < 5000, "the brake comes to rest: {m:?}");
             }
             assert!(periods > RELATIVE_PERIODS, "a long stop: {periods} periods");
             for i in 0..3 {

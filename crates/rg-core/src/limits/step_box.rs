@@ -130,9 +130,8 @@ impl<const N: usize> StepBox<N> {
                 }
             } else {
                 let (a, b) = ((lower - t) / m, (upper - t) / m);
-                let (a, b) = if m > 0.0 { (a, b) } else { (b, a) };
-                lo = lo.max(a);
-                hi = hi.min(b);
+                lo = lo.max(a.min(b));
+                hi = hi.min(a.max(b));
             }
         };
         for i in 0..N {
@@ -382,5 +381,130 @@ mod tests {
         // A relative angle exactly at its limit may stand still (the faces' inset stops there).
         let at = Motion::at_rest(JointCoordinates::PlanarRelative.joints(&Vector::<3>::new(0.0, r, 0.0)));
         assert!(lim.step_box(&at, &at.q).contains(&Vector::zeros()));
+    }
+
+    /// A chain's box `[-1, 2] × [-0.5, 0.25]` and a planar one with relative faces `[-0.25,
+    /// 0.5]` on `dθ_1 = dq_1 − dq_0`.
+    fn boxes() -> (StepBox<2>, StepBox<2>) {
+        let mut chain = StepBox::unbounded(JointCoordinates::Direct);
+        chain.lower = Vector::<2>::new(-1.0, -0.5);
+        chain.upper = Vector::<2>::new(2.0, 0.25);
+        let mut planar = StepBox::unbounded(JointCoordinates::PlanarRelative);
+        planar.relative_lower[1] = -0.25;
+        planar.relative_upper[1] = 0.5;
+        (chain, planar)
+    }
+
+    /// Each face, to [`SLACK`]: half of it past is inside, twice is outside, reported with
+    /// the face and the distance, on the joint's own step first, then on its relative angle
+    /// (mutations: each slack's sign or operator, `&&` made `||`, the relative angle's `i >
+    /// 0` and its difference, `excess`'s comparisons and distances).
+    #[test]
+    fn each_face_holds_to_its_slack_and_reports_what_crossed_it() {
+        let (chain, planar) = boxes();
+        let (half, twice) = (0.5 * SLACK, 2.0 * SLACK);
+        for (i, lo, hi) in [(0, -1.0, 2.0), (1, -0.5, 0.25)] {
+            let at = |d: f64| Vector::<2>::from_fn(|k, _| if k == i { d } else { 0.0 });
+            assert!(chain.contains(&at(lo - half)) && chain.contains(&at(hi + half)));
+            assert!(!chain.contains(&at(lo - twice)) && !chain.contains(&at(hi + twice)));
+            assert_eq!(chain.excess(&at(lo - half), i), None);
+            assert_eq!(chain.excess(&at(hi + half), i), None);
+            assert_eq!(chain.excess(&at(lo - 0.5), i), Some(Excess { joint: i, relative: false, face: lo, by: 0.5 }));
+            assert_eq!(chain.excess(&at(hi + 0.5), i), Some(Excess { joint: i, relative: false, face: hi, by: 0.5 }));
+        }
+        assert!(!chain.contains(&Vector::<2>::new(3.0, 0.0)), "a chain has no relative angles to pass it");
+        // dθ_1 = dq_1 − dq_0: 0.75 − 0.5 = 0.25 inside; 1.0 − 0.25 = 0.75 past 0.5 by 0.25.
+        assert!(planar.contains(&Vector::<2>::new(0.5, 0.75)));
+        assert!(
+            planar.contains(&Vector::<2>::new(0.5, 0.25 + half))
+                && !planar.contains(&Vector::<2>::new(0.5, 0.25 - twice))
+        );
+        assert!(
+            planar.contains(&Vector::<2>::new(0.5, 1.0 + half))
+                && !planar.contains(&Vector::<2>::new(0.5, 1.0 + twice))
+        );
+        let over = Vector::<2>::new(0.25, 1.0);
+        assert!(!planar.contains(&over));
+        assert_eq!(planar.excess(&over, 1), Some(Excess { joint: 1, relative: true, face: 0.5, by: 0.25 }));
+        assert_eq!(
+            planar.excess(&Vector::<2>::new(0.5, 0.0), 1),
+            Some(Excess { joint: 1, relative: true, face: -0.25, by: 0.25 })
+        );
+        assert_eq!(planar.excess(&over, 0), None, "θ_0 = q_0 is unbounded here");
+    }
+
+    /// The shares `λ` of `task + λ·motion` inside the box, face by face; a coordinate the
+    /// motion leaves alone is inside, on its faces too, or empties it (mutations: the constant
+    /// answers, `m == 0` made `!=`, its comparisons, a quotient made `%`).
+    #[test]
+    fn the_shares_are_the_faces_divided_by_the_motion() {
+        let (chain, planar) = boxes();
+        // Joint 0: −1 ≤ 0.5 + λ ≤ 2 → λ ∈ [−1.5, 1.5]; joint 1: −0.5 ≤ 0 − 0.5 λ ≤ 0.25 → [−0.5, 1].
+        assert_eq!(chain.shares(&Vector::<2>::new(0.5, 0.0), &Vector::<2>::new(1.0, -0.5)), (-0.5, 1.0));
+        assert_eq!(chain.shares(&Vector::<2>::new(0.5, 0.0), &Vector::<2>::new(0.25, 0.0)), (-6.0, 6.0));
+        // A coordinate the motion leaves alone on its face (where a hold puts it) is inside.
+        assert_eq!(chain.shares(&Vector::<2>::new(0.5, 0.25), &Vector::<2>::new(0.25, 0.0)), (-6.0, 6.0));
+        assert_eq!(chain.shares(&Vector::<2>::new(0.5, -0.5), &Vector::<2>::new(0.25, 0.0)), (-6.0, 6.0));
+        let (lo, hi) = chain.shares(&Vector::<2>::new(0.5, 0.5), &Vector::<2>::new(0.25, 0.0));
+        assert!(lo > hi, "joint 1's task is outside and the motion leaves it alone: ({lo}, {hi})");
+        let (lo, hi) = chain.shares(&Vector::<2>::new(0.5, -0.75), &Vector::<2>::new(0.25, 0.0));
+        assert!(lo > hi, "below it too: ({lo}, {hi})");
+        let (lo, hi) = chain.shares(&Vector::<2>::new(0.5, f64::NAN), &Vector::<2>::new(0.25, 0.0));
+        assert!(lo > hi, "a NaN task is never inside: ({lo}, {hi})");
+        // dθ_1 = 0.25 + λ(−0.5) ∈ [−0.25, 0.5] → λ ∈ [−0.5, 1].
+        assert_eq!(planar.shares(&Vector::<2>::new(0.0, 0.25), &Vector::<2>::new(0.5, 0.0)), (-0.5, 1.0));
+    }
+
+    /// The faces' inset: [`INSET`] off each end, at most half the width, and never past
+    /// standing still (mutations: its `0.5 *`, `hi − lo`, `lo + by` and `hi − by` swapped).
+    #[test]
+    fn the_faces_are_pulled_in_by_the_inset_and_never_past_standing_still() {
+        assert_eq!(inset(-1.0, 2.0), (-1.0 + INSET, 2.0 - INSET));
+        assert_eq!(inset(-1.0, -0.5), (-1.0 + INSET, -0.5), "0 is outside: the high end stays");
+        assert_eq!(inset(0.5, 0.5 + 1e-12), (0.5, 0.5 + 0.5e-12), "half the width, the low end stays");
+        assert_eq!(inset(-1e-12, 3e-12), (0.0, 3e-12 - 2e-12));
+    }
+
+    /// A step from another start than the reference (closed loop) has the same faces in
+    /// position: the box shifts by the start's offset, on a chain's joints and on the planar
+    /// arm's relative angles (mutations: each shift's difference made a sum or a quotient).
+    #[test]
+    fn the_box_from_another_start_shifts_by_its_offset() {
+        let lim = limiter();
+        let prev = Motion::at_rest(Vector::<3>::new(0.0, 0.3, 0.2));
+        let from = prev.q + Vector::<3>::new(0.01, -0.02, 0.03);
+        let bx = lim.step_box(&prev, &from);
+        for i in 0..3 {
+            assert!((bx.lower[i] - (lim.lower[i] + INSET - from[i])).abs() < 1e-15, "joint {i}: {}", bx.lower[i]);
+            assert!((bx.upper[i] - (lim.upper[i] - INSET - from[i])).abs() < 1e-15, "joint {i}: {}", bx.upper[i]);
+        }
+        let planar = JointLimiter { coordinates: JointCoordinates::PlanarRelative, ..lim };
+        let bx = planar.step_box(&prev, &from);
+        let theta = JointCoordinates::PlanarRelative.limited(&from);
+        for i in 0..3 {
+            let (lo, hi) = (bx.relative_lower[i], bx.relative_upper[i]);
+            assert!((lo - (lim.lower[i] + INSET - theta[i])).abs() < 1e-15, "θ{i}: {lo}");
+            assert!((hi - (lim.upper[i] - INSET - theta[i])).abs() < 1e-15, "θ{i}: {hi}");
+        }
+    }
+
+    /// Moving toward a limit, the face is the last step after which the gentle brake, a
+    /// quarter of the joint's acceleration and jerk ([`APPROACH`]), still stops inside: a
+    /// step a hair beyond it does not (mutations: the gentle bounds' `* APPROACH` made `/` or
+    /// `+`).
+    #[test]
+    fn the_face_is_the_last_step_the_gentle_brake_stops_from() {
+        let lim = limiter();
+        let prev = Motion {
+            q: Vector::<3>::new(0.67, 0.0, 0.0),
+            step: Vector::<3>::new(4e-3, 0.0, 0.0),
+            change: Vector::zeros(),
+        };
+        let full = lim.bounds(0);
+        let gentle = StepBounds { step: full.step, change: 0.25 * full.change, jerk: 0.25 * full.jerk };
+        let hi = lim.step_box(&prev, &prev.q).upper[0];
+        assert!(hi < prev.step[0] + full.change, "the face cuts the reach: {hi}");
+        assert!(lim.joint_has_room(0, &prev, hi, &gentle), "{hi}");
+        assert!(!lim.joint_has_room(0, &prev, hi + 1e-9, &gentle), "{hi}");
     }
 }
