@@ -132,7 +132,13 @@ pub fn release_step(d: f64, c: f64, b: &StepBounds) -> f64 {
 /// `3 a/j + 2` on the jerk ramps, and the step onto the bound and the last one. The limiter's
 /// room-to-stop check takes the exact range only when a joint is within this of a limit.
 pub fn reach_bound(d: f64, c: f64, b: &StepBounds) -> f64 {
-    let w = d.abs().max(release_step(d, c, b).abs());
+    reach(d.abs().max(release_step(d, c, b).abs()), b)
+}
+
+/// How far a brake that is never faster than `w` goes at most: `w/a` periods along the
+/// acceleration bound, `3 a/j + 2` on the ramps, the step onto the bound and the last one.
+/// [`reach_bound`]'s, and the step box's quick bound over the steps a joint can reach.
+pub fn reach(w: f64, b: &StepBounds) -> f64 {
     w * (w / b.change + 3.0 * b.change / b.jerk + 4.0)
 }
 

@@ -19,7 +19,7 @@
 //!
 //! For the planar arm the box is on the relative angles' steps `dθ`; the room to stop before
 //! their limits, which couples two joints, is left to the limiter.
-use super::brake::{brake_change, stop_range, StepBounds};
+use super::brake::{brake_change, reach, reach_bound, stop_range, StepBounds};
 use super::{JointCoordinates, JointLimiter, Motion, BISECTIONS, ROOM_SLACK};
 use crate::Vector;
 
@@ -201,8 +201,7 @@ impl<const N: usize> JointLimiter<N> {
             ((d - full.change).max(-full.step).max(lo), (d + full.change).min(full.step).min(hi));
         // Far from both limits for every stop from a step this period can reach (see
         // `joint_has_room`): the faces are the limits themselves.
-        let w = reach_lo.abs().max(reach_hi.abs());
-        let far = w * (w / gentle.change + 3.0 * full.change / full.jerk + 4.0);
+        let far = reach(reach_lo.abs().max(reach_hi.abs()), &gentle);
         if far.is_finite() && q + reach_lo - far >= self.lower[i].min(q) && q + reach_hi + far <= self.upper[i].max(q) {
             return inset(lo, hi);
         }
@@ -228,10 +227,8 @@ impl<const N: usize> JointLimiter<N> {
         let c = (d - prev.step[i]).max((-b.change).max(c_prev - b.jerk)).min(b.change.min(c_prev + b.jerk));
         let (q_prev, q) = (prev.q[i], prev.q[i] + d);
         let (lower, upper) = ((self.lower[i] - ROOM_SLACK).min(q_prev), (self.upper[i] + ROOM_SLACK).max(q_prev));
-        // Far from both limits for any stop from `d`: no need of the closed form. A stop from
-        // `w` lasts at most `w/a` periods on the acceleration bound and `3 a/j + 4` on the ramps.
-        let w = d.abs();
-        let reach = w * (w / b.change + 3.0 * b.change / b.jerk + 4.0);
+        // Far from both limits for any stop from `d`: no need of the closed form.
+        let reach = reach_bound(d, c, b);
         if reach.is_finite() && q - reach >= lower && q + reach <= upper {
             return true;
         }
