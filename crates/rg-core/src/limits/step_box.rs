@@ -492,16 +492,37 @@ mod tests {
     #[test]
     fn the_face_is_the_last_step_the_gentle_brake_stops_from() {
         let lim = limiter();
-        let prev = Motion {
-            q: Vector::<3>::new(0.67, 0.0, 0.0),
-            step: Vector::<3>::new(4e-3, 0.0, 0.0),
-            change: Vector::zeros(),
-        };
         let full = lim.bounds(0);
         let gentle = StepBounds { step: full.step, change: 0.25 * full.change, jerk: 0.25 * full.jerk };
-        let hi = lim.step_box(&prev, &prev.q).upper[0];
-        assert!(hi < prev.step[0] + full.change, "the face cuts the reach: {hi}");
-        assert!(lim.joint_has_room(0, &prev, hi, &gentle), "{hi}");
-        assert!(!lim.joint_has_room(0, &prev, hi + 1e-9, &gentle), "{hi}");
+        // At 0.67 rad the face still lets the joint speed up; at 0.674 it must slow down.
+        for (q, speeding) in [(0.67, true), (0.674, false)] {
+            let prev = Motion {
+                q: Vector::<3>::new(q, 0.0, 0.0),
+                step: Vector::<3>::new(4e-3, 0.0, 0.0),
+                change: Vector::zeros(),
+            };
+            let hi = lim.step_box(&prev, &prev.q).upper[0];
+            assert!(hi < prev.step[0] + full.change, "the face cuts the reach: {hi}");
+            assert_eq!(hi > prev.step[0], speeding, "{hi}");
+            assert!(lim.joint_has_room(0, &prev, hi, &gentle), "{hi}");
+            assert!(!lim.joint_has_room(0, &prev, hi + 1e-9, &gentle), "{hi}");
+            // The same, period by period: the step, its change as far as the gentle jerk
+            // allows from rest (the limiter scales the rest), then the gentle brake to rest
+            // (mutations: the change's window `c_prev ∓ j` made `/` or `*`).
+            let farthest = |d: f64| {
+                let (mut d, mut c, mut q) = (d, (d - prev.step[0]).max(-gentle.jerk).min(gentle.jerk), prev.q[0] + d);
+                let mut top = q;
+                for _ in 0..10_000 {
+                    c = brake_change(d, c, &gentle);
+                    d += c;
+                    q += d;
+                    top = top.max(q);
+                }
+                assert_eq!((d, c), (0.0, 0.0), "at rest");
+                top
+            };
+            assert!(farthest(hi) <= lim.upper[0] + 1e-12, "{} past the limit", farthest(hi) - lim.upper[0]);
+            assert!(farthest(hi + 1e-6) > lim.upper[0], "a step beyond the face would not stop inside");
+        }
     }
 }
