@@ -428,6 +428,10 @@ mod tests {
             Some(Excess { joint: 1, relative: true, face: -0.25, by: 0.25 })
         );
         assert_eq!(planar.excess(&over, 0), None, "θ_0 = q_0 is unbounded here");
+        // θ_0 = q_0 is the joint's own step, not a relative angle (mutation: `i > 0` made `>=`).
+        let mut first = planar;
+        first.relative_upper[0] = 0.125;
+        assert_eq!(first.excess(&over, 0), Some(Excess { joint: 0, relative: false, face: 0.125, by: 0.125 }));
     }
 
     /// The shares `λ` of `task + λ·motion` inside the box, face by face; a coordinate the
