@@ -576,6 +576,24 @@ mod tests {
         assert_eq!(free.emergency_brake(&m), Vector::<1>::zeros());
     }
 
+    /// The emergency brake slows each joint as much as one period's jerk allows: a joint
+    /// moving at a steady step changes it by one jerk bound against its motion, either way
+    /// (mutations: the window's `c − j` made `c / j`, `c + j` made `c · j`, `lo <= hi` made
+    /// `>`).
+    #[test]
+    fn the_emergency_brake_slows_by_one_jerk_bound_a_period() {
+        let dt = 1e-3;
+        let joint = JointLimits { lower: -1.0, upper: 1.0, velocity: 2.0 };
+        let l = JointLimiter::new(&[joint], dt).with_accelerations(&[7.5], dt).with_jerks(&[3750.0], dt);
+        let j = l.max_step_jerk[0];
+        for d in [8e-6, -8e-6] {
+            let m = Motion { q: Vector::<1>::new(0.0), step: Vector::<1>::new(d), change: Vector::<1>::zeros() };
+            let step = l.emergency_brake(&m)[0];
+            assert!((step - (d - j * d.signum())).abs() < 1e-18, "{d}: {step}");
+            assert!(l.guard(&m, &(m.q + Vector::<1>::new(step))));
+        }
+    }
+
     fn limiter() -> JointLimiter<3> {
         let l = |lower, upper, velocity| JointLimits { lower, upper, velocity };
         JointLimiter::new(&[l(-1.0, 1.0, 2.0), l(-1.0, 1.0, 1.0), l(-0.5, 0.5, 4.0)], 0.01)
