@@ -52,19 +52,13 @@ impl Draw {
     }
 }
 
-/// The five limiters: 0 jerk-bounded on direct limits; 1 the same bounds on a planar arm's
-/// relative angles; 2 acceleration only; 3 relative angles with stops longer than the
-/// [`RELATIVE_PERIODS`] followed exactly (the enclosure), its episodes starting in motion; 4
-/// velocity only.
+/// The five limiters: 0–2 the property tests' (jerk-bounded on direct limits, the same bounds
+/// on a planar arm's relative angles, acceleration only); 3 relative angles with stops longer
+/// than the [`RELATIVE_PERIODS`] followed exactly (the enclosure), its episodes starting in
+/// motion; 4 velocity only.
 fn limiter(kind: usize) -> JointLimiter<3> {
-    let l = |lower, upper, velocity| JointLimits { lower, upper, velocity };
-    let velocity = JointLimiter::new(&[l(-1.0, 1.0, 2.0), l(-1.0, 1.0, 1.0), l(-0.5, 0.5, 4.0)], 0.01);
-    let accelerating = velocity.with_accelerations(&[1.0; 3], 0.01);
-    let jerky = accelerating.with_jerks(&[25.0; 3], 0.01);
     match kind {
-        0 => jerky,
-        1 => JointLimiter { coordinates: JointCoordinates::PlanarRelative, max_step: [0.01, 0.005, 0.02], ..jerky },
-        2 => accelerating,
+        0..=2 => super::tests::properties::lim(kind as u8),
         3 => JointLimiter {
             coordinates: JointCoordinates::PlanarRelative,
             lower: [-3.0; 3],
@@ -73,7 +67,7 @@ fn limiter(kind: usize) -> JointLimiter<3> {
             max_step_change: [2e-5; 3],
             max_step_jerk: [2.5e-6; 3],
         },
-        _ => velocity,
+        _ => super::tests::limiter(),
     }
 }
 

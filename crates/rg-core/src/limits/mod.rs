@@ -594,7 +594,7 @@ mod tests {
         }
     }
 
-    fn limiter() -> JointLimiter<3> {
+    pub(super) fn limiter() -> JointLimiter<3> {
         let l = |lower, upper, velocity| JointLimits { lower, upper, velocity };
         JointLimiter::new(&[l(-1.0, 1.0, 2.0), l(-1.0, 1.0, 1.0), l(-0.5, 0.5, 4.0)], 0.01)
     }
@@ -757,7 +757,7 @@ mod tests {
         assert!(lim.margin(&l.q_next) >= -1e-12);
     }
 
-    fn accelerating() -> JointLimiter<3> {
+    pub(super) fn accelerating() -> JointLimiter<3> {
         // a T² = 1e-4 per period on every joint; no jerk bound.
         limiter().with_accelerations(&[1.0; 3], 0.01)
     }
@@ -778,7 +778,7 @@ mod tests {
         assert_eq!(l.q_next, Vector::<3>::new(0.00495, 0.0, 0.0));
     }
 
-    fn jerky() -> JointLimiter<3> {
+    pub(super) fn jerky() -> JointLimiter<3> {
         // j T³ = 2.5e-5 per period: the acceleration bound is reached in 4 periods.
         accelerating().with_jerks(&[25.0; 3], 0.01)
     }
@@ -879,14 +879,14 @@ mod tests {
     /// and a candidate that is within the bounds and can stop inside the limits is passed
     /// exactly as it is (liveness: a limiter that holds back a safe step fails this, as the
     /// mutants of the room-to-stop check did, which the unit tests above did not see).
-    mod properties {
+    pub(super) mod properties {
         use super::*;
         use proptest::prelude::*;
 
         /// Kind 0: `jerky()`'s bounds on direct joint limits; 1: on the relative angles of a
         /// planar arm (slower joints there, so that every stop is one the exact relative range
         /// follows); 2: `accelerating()`'s, no jerk bound.
-        fn lim(kind: u8) -> JointLimiter<3> {
+        pub(in crate::limits) fn lim(kind: u8) -> JointLimiter<3> {
             match kind {
                 0 => jerky(),
                 1 => JointLimiter {
