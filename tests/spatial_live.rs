@@ -49,9 +49,13 @@ fn the_panda_pose_task_runs_live_with_a_servo_plant() {
     // check was skipped whenever the target was limited: it judged almost no run.)
     assert!(f(&report, "/tracking/max_position_error_mm") < 2.0, "{report:#}");
     assert!(f(&report, "/tracking/max_orientation_error_deg") < 0.5, "{report:#}");
-    // At the end the reference has caught up with the goal, unless the run ended while it was
-    // still catching up after a stall (its last cycle TARGET_LIMITED: seen once, with the
-    // harness 148 periods behind at 4 test threads); then the error is within the bound above.
+    // At the end, 50 cycles after the last setpoint (counted, `live::SETTLE_CYCLES`), the
+    // reference has caught up with the goal, unless the run ended while it was still catching up
+    // after a stall (its last cycle TARGET_LIMITED: seen once, with the harness 148 periods
+    // behind at 4 test threads); then the error is within the bound above. (A run under
+    // `stress-ng --cpu 2` that ended 0.2 mm away was the smooth target circling the goal, fixed
+    // since: `smooth_target`'s `a_target_circling_a_goal_at_rest_settles_on_it`. Measured after,
+    // 8 runs under that load: at most 1.05e-6.)
     let catching_up = report["last_status"].as_array().is_some_and(|s| s.iter().any(|v| v == "target_limited"));
     let final_bound = if catching_up { 2e-3 } else { 1e-4 };
     if catching_up {

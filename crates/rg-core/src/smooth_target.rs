@@ -27,7 +27,9 @@
 //!    fits), within the group's bounds scaled by its share of the gap's direction, but never
 //!    below the share its own motion and the goal's step need: the group heads for the goal,
 //!    not along a diagonal of the box, and the norm stays within `√k` times the bounds (`k` the
-//!    group's size).
+//!    group's size). Toward a goal at rest a coordinate's share never shrinks while the approach
+//!    lasts: were it to follow the gap's direction as the target passes the goal, it could take
+//!    away the bounds the coordinate's brake needs, and the target would circle the goal.
 //!
 //! One coordinate's approach ([`approach`]) picks each period the largest change of step toward
 //! the goal, within the jerk, acceleration and velocity bounds (the release step included),
@@ -82,6 +84,10 @@ pub struct SmoothTarget<T, const M: usize> {
     goal: Option<(Vector<M>, T)>,
     /// Each group's direction while on a straight approach (step 2 of the module docs).
     lines: [Option<Vector<M>>; 2],
+    /// Each coordinate's share of its group's bounds while it approaches a goal at rest apart
+    /// (step 3 of the module docs; 0: not on such an approach). It only grows while the goal
+    /// stays, so the brake one period planned is within the next period's bounds too.
+    shares: Vector<M>,
 }
 
 /// What one period gave.
@@ -105,6 +111,7 @@ impl<T: Copy, const M: usize> SmoothTarget<T, M> {
             change: Vector::zeros(),
             goal: None,
             lines: [None; 2],
+            shares: Vector::zeros(),
         }
     }
 
@@ -115,6 +122,7 @@ impl<T: Copy, const M: usize> SmoothTarget<T, M> {
         self.change = Vector::zeros();
         self.goal = None;
         self.lines = [None; 2];
+        self.shares = Vector::zeros();
     }
 
     /// Whether the target is at rest with no goal (new, or [`SmoothTarget::restart`]ed): every
@@ -161,7 +169,7 @@ impl<T: Copy, const M: usize> SmoothTarget<T, M> {
                 continue;
             }
             let g = Group { gap: &gap, goal_step: &goal_step, step: &self.step, change: &self.change, rows };
-            limited |= g.next(&b, line, &mut step);
+            limited |= g.next(&b, line, &mut self.shares, &mut step);
         }
         self.change = step - self.step;
         self.step = step;
@@ -190,13 +198,16 @@ fn norm_of(rows: &core::ops::Range<usize>, f: impl Fn(usize) -> f64) -> f64 {
 
 impl<const M: usize> Group<'_, M> {
     /// Write the group's new step into `out`'s rows; whether it is not the gap.
-    fn next(&self, b: &StepBounds, line: &mut Option<Vector<M>>, out: &mut Vector<M>) -> bool {
+    fn next(&self, b: &StepBounds, line: &mut Option<Vector<M>>, shares: &mut Vector<M>, out: &mut Vector<M>) -> bool {
         if self.passes(b) {
             *line = None;
+            self.rows.clone().for_each(|i| shares[i] = 0.0);
             return false;
         }
-        if !self.straight(b, line, out) {
-            self.each_coordinate(b, out);
+        if self.straight(b, line, out) {
+            self.rows.clone().for_each(|i| shares[i] = 0.0);
+        } else {
+            self.each_coordinate(b, shares, out);
         }
         true
     }
@@ -204,14 +215,19 @@ impl<const M: usize> Group<'_, M> {
     /// Step 3 of the module docs. Each coordinate's bounds are the group's scaled by its share of
     /// the gap's direction, so the group heads for the goal rather than along a diagonal of
     /// the box, but never below the share its own motion and the goal's step need: within them
-    /// the coordinate can go on, or stop.
-    fn each_coordinate(&self, b: &StepBounds, out: &mut Vector<M>) {
+    /// the coordinate can go on, or stop. Toward a goal at rest a share never shrinks (`shares`):
+    /// were it to follow the gap's direction as it turns, a coordinate whose brake the last
+    /// period planned could lose the bounds for it, and the target would circle the goal.
+    fn each_coordinate(&self, b: &StepBounds, shares: &mut Vector<M>, out: &mut Vector<M>) {
         let distance = self.norm(|i| self.gap[i]);
+        let at_rest = self.rows.clone().all(|i| self.goal_step[i] == 0.0);
         for i in self.rows.clone() {
             let (g, dg, d, c) = (self.gap[i], self.goal_step[i], self.step[i], self.change[i]);
             let direction = if distance > 0.0 { g.abs() / distance } else { 1.0 };
             let motion = (d.abs() / b.step).max(c.abs() / b.change).max(dg.abs() / b.step);
-            let share = direction.max(motion).min(1.0);
+            let kept = if at_rest { shares[i] } else { 0.0 };
+            let share = direction.max(motion).max(kept).min(1.0);
+            shares[i] = if share.is_nan() { 0.0 } else { share };
             let bi = if share.is_nan() || share <= 0.0 {
                 *b
             } else {
@@ -418,6 +434,7 @@ impl<T, const M: usize> SmoothTarget<T, M> {
         for line in &self.lines {
             w.put_option(line.as_ref(), |w, u| u.save(w));
         }
+        self.shares.save(w);
     }
 
     /// Restore what [`SmoothTarget::save`] wrote; `prepare` makes a goal's prepared form.
@@ -435,6 +452,7 @@ impl<T, const M: usize> SmoothTarget<T, M> {
                 u.restore(r).map(|()| u)
             })?;
         }
+        self.shares.restore(r)?;
         Ok(())
     }
 }
@@ -552,8 +570,63 @@ mod tests {
         panic!("not arrived: {p}");
     }
 
+    /// A planar target moving with step `d` and change `c` (per period), `gap` short of a goal
+    /// at rest, under the Panda job's task bounds: the periods until it stands on the goal, each
+    /// within √2 times the bounds (step 3 of the module docs).
+    fn settles(gap: Vector<2>, d: Vector<2>, c: Vector<2>) -> Option<usize> {
+        let arm = Planar::new([1.0; 4]);
+        let b = bounds(0.5, 13.0, 6500.0);
+        let mut t = SmoothTarget::<Vector<2>, 2>::new(TaskBounds { linear: b, angular: b }, 0);
+        let goal = Vector::<2>::new(0.13, 0.58);
+        let mut p = goal - gap;
+        (t.step, t.change, t.goal) = (d, c, Some((goal, goal)));
+        let still = Vector::<2>::zeros();
+        let within = |x: f64, bound: f64| x <= bound * core::f64::consts::SQRT_2 * (1.0 + 1e-9);
+        for k in 0..5000 {
+            let (d0, c0) = (t.step, t.change);
+            let next = t.next::<_, 4>(&arm, &p, &p, &goal, Some(&still));
+            let step = next.p - p;
+            assert!(within(step.norm(), b.step) && within((step - d0).norm(), b.change), "{k}: {step}");
+            assert!(within((step - d0 - c0).norm(), b.jerk), "{k}: jerk");
+            p = next.p;
+            if !next.limited && t.step == still {
+                return Some(k);
+            }
+        }
+        None
+    }
+
+    /// Seen live (a Panda pose run under load, 2026-12-21): after the goal stopped, the target
+    /// circled it at 0.13 mm and 27 mm/s, the coordinates' shares of the gap turning with it, so
+    /// that neither coordinate ever had the bounds to brake.
+    #[test]
+    fn a_target_circling_a_goal_at_rest_settles_on_it() {
+        let (r, v) = (1.28e-4, 0.027e-3);
+        let centripetal = v * v / r;
+        let k = settles(Vector::<2>::new(0.0, r), Vector::<2>::new(v, 0.0), Vector::<2>::new(0.0, centripetal));
+        assert!(k.is_some_and(|k| k < 200), "{k:?}");
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(300))]
+        /// From any motion within the bounds, a goal at rest in any direction is reached (the
+        /// shares of each coordinate do not let a turning gap starve a coordinate's brake).
+        #[test]
+        fn a_goal_at_rest_is_reached_from_any_motion(
+            gap in prop::array::uniform2(-1e-2f64..1e-2), v in prop::array::uniform2(-0.7f64..0.7),
+            a in prop::array::uniform2(-0.7f64..0.7),
+        ) {
+            let b = bounds(0.5, 13.0, 6500.0);
+            let d = Vector::<2>::new(v[0], v[1]) * b.step;
+            // A change its release (the jerk-limited ramp to 0) leaves within the velocity bound.
+            let c = Vector::<2>::from_fn(|i, _| {
+                let c = a[i] * b.change;
+                if (d[i] + release(c, b.jerk)).abs() <= b.step { c } else { 0.0 }
+            });
+            let k = settles(Vector::<2>::new(gap[0], gap[1]), d, c);
+            prop_assert!(k.is_some(), "not settled from gap {gap:?}, step {d}, change {c}");
+        }
+
         /// From any state within the bounds, toward any goal moving at a speed within them: every
         /// period within the bounds, and a goal at rest reached.
         #[test]

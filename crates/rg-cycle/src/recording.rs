@@ -39,8 +39,9 @@ use crate::cycle::Controller;
 pub const MAGIC: [u8; 8] = *b"RGBBOX\0\x01";
 
 /// The file format's version ([`Header::format_version`]; 2: the controller's snapshot keeps
-/// the reference's change of step, for the jerk bound; 3: and the smooth target's motion).
-pub const FORMAT_VERSION: u32 = 3;
+/// the reference's change of step, for the jerk bound; 3: and the smooth target's motion; 4: and
+/// its coordinates' shares of the bounds toward a goal at rest).
+pub const FORMAT_VERSION: u32 = 4;
 
 /// Words a snapshot may take (the 7-joint pose controller with a full stream needs about 1700).
 pub const SNAPSHOT_WORDS: usize = 2048;

@@ -153,11 +153,7 @@ pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
     // Read at the end of streaming: the controller asks for these after creating its ports.
     let granted = children.first().and_then(|g| g.child.as_ref()).map(|c| Granted::of(c.id()));
 
-    // Let the last references arrive, then stop the children.
-    let settle = Instant::now() + Duration::from_millis(50);
-    while Instant::now() < settle {
-        p.drain(&mut rec, Duration::from_millis(5));
-    }
+    settle(&cfg, &p, &mut rec);
     let (controller_exit, plant_exit) = if attach { (None, None) } else { stop_children(&p, &mut rec, children)? };
     p.drain(&mut rec, Duration::ZERO);
 
@@ -171,6 +167,26 @@ pub fn run_recorded(opts: &LiveOptions) -> anyhow::Result<Finished> {
     }
     report::write(&report, &cfg, &rec, &opts.out)?;
     Ok(Finished { report, recording: rec, config: cfg, granted })
+}
+
+/// Cycles a fixed-rate controller runs after the last setpoint before the children are stopped:
+/// the final figures (`final_task_error`, the last status) come this many cycles after the stream,
+/// on a loaded machine that skips periods as on a quiet one (50 ms at 1 kHz, the window this count
+/// replaces).
+const SETTLE_CYCLES: usize = 50;
+
+/// Lets the last references arrive: [`SETTLE_CYCLES`] more of a fixed-rate controller, counted,
+/// within 2 s plus four times their nominal time (a controller that stops publishing does not
+/// hang the run; the report then counts what is missing); 50 ms for a triggered one, which
+/// cycles on setpoints only.
+fn settle(cfg: &SystemConfig, p: &Ports, rec: &mut MessageLog) {
+    let counted = cfg.controller.mode != Mode::Triggered && !cfg.harness.lock_step;
+    let nominal = Duration::from_secs_f64(SETTLE_CYCLES as f64 / cfg.controller.rate_hz);
+    let until = Instant::now() + if counted { Duration::from_secs(2) + 4 * nominal } else { Duration::from_millis(50) };
+    let wanted = rec.references.len() + SETTLE_CYCLES;
+    while Instant::now() < until && !(counted && rec.references.len() >= wanted) {
+        p.drain(rec, Duration::from_millis(5));
+    }
 }
 
 /// Ready: the controller subscribed to setpoints and publishes references; the plant publishes
