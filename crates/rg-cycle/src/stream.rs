@@ -473,6 +473,109 @@ mod tests {
         offer(&mut s, &own, 7, 1).expect("the configured source");
     }
 
+    /// The Hermite segment reproduces any cubic from its ends' positions and velocities, and
+    /// `velocity_at` is its derivative: a cubic path with velocities that differ at the two
+    /// ends (the test above has both at rest), sampled inside the segment.
+    #[test]
+    fn a_hermite_segment_is_the_cubic_through_its_ends_and_its_velocity_the_derivative() {
+        let arm = Planar::<2>::unit();
+        // p(τ) = (1 + 2τ − 30τ² + 900τ³, −τ + 40τ²), τ in s; its derivative.
+        let p = |tau: f64| [1.0 + 2.0 * tau - 30.0 * tau * tau + 900.0 * tau.powi(3), -tau + 40.0 * tau * tau];
+        let v = |tau: f64| [2.0 - 60.0 * tau + 2700.0 * tau * tau, -1.0 + 80.0 * tau];
+        let ff = |seq, t_ms: u64| {
+            let tau = (t_ms - 100) as f64 * 1e-3;
+            let mut m = sp(seq, t_ms, p(tau));
+            m.flags = Setpoint::FLAG_FEED_FORWARD;
+            m.feed_forward[..2].copy_from_slice(&v(tau));
+            m
+        };
+        let mut s = stream(30, 0);
+        offer(&mut s, &ff(1, 100), 7, 100).expect("accepted");
+        offer(&mut s, &ff(2, 130), 7, 130).expect("accepted");
+        for t_us in [100_001u64, 107_000, 115_000, 121_500, 129_999] {
+            let t = Instant::from_ns(t_us * 1000);
+            let tau = (t_us - 100_000) as f64 * 1e-6;
+            let (at, phase) = s.target_at(&arm, t).expect("target");
+            assert_eq!(phase, Phase::Interpolated);
+            let (want, want_v) = (p(tau), v(tau));
+            assert!(
+                (at[0] - want[0]).abs() < 1e-12 && (at[1] - want[1]).abs() < 1e-12,
+                "{t_us} µs: {at} against {want:?}"
+            );
+            let vel = s.velocity_at(&arm, t).expect("a velocity");
+            assert!(
+                (vel[0] - want_v[0]).abs() < 1e-9 && (vel[1] - want_v[1]).abs() < 1e-9,
+                "{t_us} µs: {vel} against {want_v:?}"
+            );
+        }
+    }
+
+    /// With three setpoints the target is on the segment around `t`: the oldest is forgotten
+    /// once the second is at or before `t`.
+    #[test]
+    fn the_target_is_on_the_segment_around_its_time() {
+        let arm = Planar::<2>::unit();
+        let mut s = stream(20, 0);
+        offer(&mut s, &sp(1, 100, [1.0, 0.0]), 7, 100).expect("accepted");
+        offer(&mut s, &sp(2, 110, [1.2, 0.0]), 7, 110).expect("accepted");
+        offer(&mut s, &sp(3, 120, [1.2, 0.4]), 7, 120).expect("accepted");
+        let (at, _) = s.target_at(&arm, Instant::from_ns(105 * MS)).expect("target");
+        assert!((at - Vector::<2>::new(1.1, 0.0)).norm() < 1e-12, "first segment: {at}");
+        let (at, _) = s.target_at(&arm, Instant::from_ns(110 * MS)).expect("target");
+        assert_eq!(at, Vector::<2>::new(1.2, 0.0), "on the second setpoint, bit for bit");
+        let (at, _) = s.target_at(&arm, Instant::from_ns(115 * MS)).expect("target");
+        assert!((at - Vector::<2>::new(1.2, 0.2)).norm() < 1e-12, "second segment: {at}");
+        let v = s.velocity_at(&arm, Instant::from_ns(115 * MS)).expect("a velocity");
+        assert!((v - Vector::<2>::new(0.0, 40.0)).norm() < 1e-9, "the second segment's: {v}");
+    }
+
+    /// The boundaries, each on the side the module docs give it: a stamp exactly the handover
+    /// time ahead is taken; a velocity one whole interval past the newest setpoint is zero (the
+    /// next was due); the extrapolation at exactly its limit still extrapolates.
+    #[test]
+    fn the_stream_s_boundaries_fall_on_their_documented_sides() {
+        let arm = Planar::<2>::unit();
+        let mut s = stream(0, 20);
+        assert_eq!(s.newest(), None);
+        assert_eq!(s.delay(), Duration::ZERO);
+        assert_eq!(stream(10, 0).delay(), Duration::from_ns(10 * MS));
+        offer(&mut s, &sp(1, 0, [1.0, 0.0]), 7, 0).expect("accepted");
+        offer(&mut s, &sp(2, 110, [1.1, 0.0]), 7, 10).expect("a stamp the handover time ahead");
+        assert_eq!(s.newest(), Some(Instant::from_ns(110 * MS)));
+        let (_, phase) = s.target_at(&arm, Instant::from_ns(130 * MS)).expect("target");
+        assert_eq!(phase, Phase::Extrapolated, "at the limit");
+        let (_, phase) = s.target_at(&arm, Instant::from_ns(130 * MS + 1)).expect("target");
+        assert_eq!(phase, Phase::Ended);
+        let mut s = stream(0, 0);
+        offer(&mut s, &sp(1, 0, [1.0, 0.0]), 7, 0).expect("accepted");
+        offer(&mut s, &sp(2, 10, [1.1, 0.2]), 7, 10).expect("accepted");
+        assert_ne!(s.velocity_at(&arm, Instant::from_ns(20 * MS - 1)), Some(Vector::zeros()), "the next not yet due");
+        assert_eq!(s.velocity_at(&arm, Instant::from_ns(20 * MS)), Some(Vector::zeros()), "the next due");
+    }
+
+    /// A full stream saves and restores, every sample and the source (its id's both halves),
+    /// and the refusal count goes on from where it was.
+    #[test]
+    fn a_full_stream_round_trips_through_a_snapshot() {
+        let mut s = stream(0, 0);
+        let origin = (3u128 << 64) | 5;
+        for k in 0..(CAPACITY as u64 + 3) {
+            offer(&mut s, &sp(k + 1, k + 1, [1.0 + k as f64 * 1e-3, 0.5]), origin, k + 1).expect("accepted");
+        }
+        assert_eq!(offer(&mut s, &sp(1, 70, [1.0, 0.0]), 8, 70), Err(SetpointCheck::OtherSource));
+        assert_eq!(offer(&mut s, &sp(2, 71, [1.0, 0.0]), 8, 71), Err(SetpointCheck::OtherSource));
+        assert_eq!(s.other_source_count(), 2);
+        let mut buf = [0u64; 1024];
+        let mut w = Words::new(&mut buf);
+        s.save(&mut w);
+        let n = w.len();
+        let mut back = stream(0, 0);
+        back.restore(&mut Reader::new(&buf[..n])).expect("restored");
+        assert_eq!(back.samples.len(), CAPACITY);
+        assert!(back.samples.iter().eq(s.samples.iter()));
+        assert_eq!((back.source, back.last_seq, back.other_source), (s.source, s.last_seq, 2));
+    }
+
     /// A pose target between two setpoints turns about one fixed axis (SO(3), not the rotation
     /// vector's components).
     #[test]
