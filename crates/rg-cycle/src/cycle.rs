@@ -1118,6 +1118,254 @@ mod tests {
         assert_ne!(c.cycle(Instant::from_ns(2 * MS), 0, Some(&reset), None, &mut r).status.bits() & status::FAULT, 0);
     }
 
+    /// A fresh state farther than `following_error` from the reference, `following_error_cycles`
+    /// in a row, latches `following_error` (exactly at the bound does not count, nor a state of
+    /// another arm); a reset clears it only once the state is back within the bound.
+    #[test]
+    fn a_following_error_latches_after_its_cycles_and_a_reset_clears_it_once_back() {
+        let cfg = ControllerConfig { following_error: 0.5, following_error_cycles: 3, ..Default::default() };
+        // No self-motion: the reference stands, and a state's offset from it stays what it is.
+        let mut c = new(&fig2(), cfg.settings(0.0), None);
+        let mut r = JointReference::default();
+        let q = *c.q();
+        let p0 = c.kinematics().task(&q);
+        let hold = |seq, flags| Setpoint { flags, ..Setpoint::new(seq, 0, &[p0[0], p0[1]]) };
+        c.cycle(Instant::from_ns(0), 0, Some(&hold(1, 0)), Some(&state_at(&q)), &mut r);
+        assert_eq!(c.measured(), Some((&q, Instant::from_ns(0))));
+        // Off by exactly the bound on joint 2, then by more, on both sides of the reference.
+        let off = |dq: f64| state_at(&(q + Vector::<4>::new(0.0, dq, 0.0, 0.0)));
+        for k in 1..=5 {
+            let st = off(0.5);
+            c.cycle(Instant::from_ns(k * MS), 0, None, Some(&st), &mut r);
+            assert_eq!(r.fault, fault::NONE, "exactly the bound, cycle {k}");
+        }
+        // Another arm's state (wrong joint count) is not taken, whatever it says.
+        let other = JointState { joint_count: 7, ..off(2.0) };
+        for k in 6..=9 {
+            c.cycle(Instant::from_ns(k * MS), 0, None, Some(&other), &mut r);
+            assert_eq!(r.fault, fault::NONE, "another arm's state, cycle {k}");
+        }
+        for (k, dq) in [(10, 0.6), (11, -0.6)] {
+            let st = off(dq);
+            c.cycle(Instant::from_ns(k * MS), 0, None, Some(&st), &mut r);
+            assert_eq!(r.fault, fault::NONE, "{} cycles over", k - 9);
+        }
+        let st = off(0.6);
+        c.cycle(Instant::from_ns(12 * MS), 0, None, Some(&st), &mut r);
+        assert_eq!(r.fault, fault::FOLLOWING_ERROR, "the third cycle over");
+        assert_eq!(c.fault(), Fault::FollowingError);
+        // A reset while still off does nothing; a setpoint without the flag neither.
+        c.cycle(Instant::from_ns(13 * MS), 0, Some(&hold(2, Setpoint::FLAG_RESET)), Some(&off(0.6)), &mut r);
+        assert_eq!(r.fault, fault::FOLLOWING_ERROR, "still off");
+        c.cycle(Instant::from_ns(14 * MS), 0, Some(&hold(3, 0)), Some(&off(0.0)), &mut r);
+        assert_eq!(r.fault, fault::FOLLOWING_ERROR, "back, but no reset");
+        c.cycle(Instant::from_ns(15 * MS), 0, Some(&hold(4, Setpoint::FLAG_RESET)), Some(&off(0.0)), &mut r);
+        assert_eq!(r.fault, fault::NONE, "back and reset");
+    }
+
+    /// Open loop, once a state has come the controller watches it: its silence is `PLANT_LOST`
+    /// and, after `plant_lost_cycles`, the fault (before any state, never).
+    #[test]
+    fn an_open_loop_controller_watches_the_plant_once_it_has_reported() {
+        let mut c = controller(Mode::OpenLoop);
+        let mut r = JointReference::default();
+        let q = *c.q();
+        for k in 0..30 {
+            let rep = c.cycle(Instant::from_ns(k * MS), 0, None, None, &mut r);
+            assert_eq!(rep.status.bits() & (status::PLANT_LOST | status::FAULT), 0, "no state yet, cycle {k}");
+        }
+        c.cycle(Instant::from_ns(30 * MS), 0, None, Some(&state_at(&q)), &mut r);
+        let mut latched = None;
+        for k in 31..80 {
+            let rep = c.cycle(Instant::from_ns(k * MS), 0, None, None, &mut r);
+            assert_eq!(rep.status.bits() & status::PLANT_LOST != 0, k > 50, "20 ms state timeout, cycle {k}");
+            if r.fault == fault::PLANT_LOST {
+                latched.get_or_insert(k);
+            }
+        }
+        assert_eq!(latched, Some(70), "the 20th lost cycle");
+    }
+
+    /// One skipped period is `OVERRUN`, not a fault; the burst the config names is.
+    #[test]
+    fn an_overrun_is_reported_and_only_a_burst_latches() {
+        let cfg = ControllerConfig { overrun_fault_periods: 5, ..Default::default() };
+        let mut c = new(&fig2(), cfg.settings(0.1), None);
+        let mut r = JointReference::default();
+        let rep = c.cycle(Instant::from_ns(MS), 1, None, None, &mut r);
+        assert_eq!(rep.status.bits() & (status::OVERRUN | status::FAULT), status::OVERRUN);
+        assert_eq!(c.fault(), Fault::None);
+        let rep = c.cycle(Instant::from_ns(10 * MS), 6, None, None, &mut r);
+        assert_ne!(rep.status.bits() & status::FAULT, 0);
+        assert_eq!(c.fault(), Fault::Overruns);
+    }
+
+    /// What the controller says of itself: the setpoint it answers, its check, the refusals
+    /// (all, and another source's), and the last reference before exit.
+    #[test]
+    fn the_controller_reports_its_setpoints_refusals_and_last_reference() {
+        let mut c = controller(Mode::OpenLoop);
+        let mut r = JointReference::default();
+        let shut = c.shutdown_reference(Instant::from_ns(7));
+        assert_eq!((shut.seq, shut.status), (1, status::SHUTDOWN | status::NO_SETPOINT));
+        assert_eq!((shut.joint_count, shut.cycle_start_ns), (4, 7));
+        let p0 = c.kinematics().task(c.q());
+        let sp = Setpoint::new(1, 42, &[p0[0], p0[1]]);
+        assert_eq!(c.offer(&sp, 5, Instant::from_ns(MS)), SetpointCheck::Ok);
+        assert_eq!((c.setpoint_check(), c.setpoint_stamp_ns()), (SetpointCheck::Ok, 42));
+        let bad = Setpoint::new(2, 43, &[f64::NAN, 0.0]);
+        assert_eq!(c.offer(&bad, 5, Instant::from_ns(MS)), SetpointCheck::NonFinite);
+        assert_eq!(c.setpoint_check(), SetpointCheck::NonFinite);
+        let other = Setpoint::new(1, 44, &[p0[0], p0[1]]);
+        for _ in 0..2 {
+            assert_eq!(c.offer(&other, 6, Instant::from_ns(MS)), SetpointCheck::OtherSource);
+        }
+        assert_eq!(c.refused_setpoints(), (3, 2));
+        assert_eq!(c.setpoint_stamp_ns(), 42, "a refused setpoint changes nothing");
+        c.cycle(Instant::from_ns(2 * MS), 0, None, None, &mut r);
+        assert_eq!((r.seq, r.setpoint_seq, r.setpoint_stamp_ns), (2, 1, 42));
+        let shut = c.shutdown_reference(Instant::from_ns(3 * MS));
+        assert_eq!((shut.seq, shut.status), (3, status::SHUTDOWN));
+        assert_eq!(&shut.q_ref[..4], c.q().as_slice());
+        assert_eq!(shut.setpoint_check, setpoint_check::OTHER_SOURCE);
+        // With a fault latched the last reference says so.
+        let cfg = ControllerConfig { overrun_fault_periods: 5, ..Default::default() };
+        let mut c = new(&fig2(), cfg.settings(0.1), None);
+        c.cycle(Instant::from_ns(MS), 6, None, None, &mut r);
+        let shut = c.shutdown_reference(Instant::from_ns(2 * MS));
+        assert_eq!(shut.status, status::SHUTDOWN | status::NO_SETPOINT | status::FAULT);
+        assert_eq!(shut.fault, fault::OVERRUNS);
+    }
+
+    /// A stop requested mid-motion: from the next cycle the reference brakes to rest, never
+    /// turning back (a jerk-limited brake first ramps the acceleration down, so a step may still
+    /// grow), the guard quiet, the setpoints no longer followed; then it holds.
+    #[test]
+    fn a_requested_stop_brakes_the_motion_to_rest_and_holds() {
+        let mut c = new(&fig2(), ControllerConfig::default().settings(0.1), None);
+        let mut r = JointReference::default();
+        let p0 = c.kinematics().task(c.q());
+        // A path at 0.2 m/s along x, for 50 ms: the joints move.
+        for k in 1..=50u64 {
+            let x = p0[0] - 2e-4 * k as f64;
+            c.cycle(Instant::from_ns(k * MS), 0, Some(&Setpoint::new(k, 0, &[x, p0[1]])), None, &mut r);
+        }
+        let moving = c.state().motion.step;
+        assert!(moving.amax() > 1e-4, "{moving}");
+        c.request_stop();
+        for k in 51..400u64 {
+            let before = *c.q();
+            let x = p0[0] - 2e-4 * k as f64;
+            let rep = c.cycle(Instant::from_ns(k * MS), 0, Some(&Setpoint::new(k, 0, &[x, p0[1]])), None, &mut r);
+            let step = c.q() - before;
+            assert_eq!(rep.status.bits() & status::GUARD_TRIPPED, 0, "cycle {k}");
+            for i in 0..4 {
+                assert!(step[i] * moving[i] >= 0.0, "cycle {k}, joint {i}: {step} against {moving}");
+            }
+            assert_ne!(rep.status.bits() & status::BRAKING, 0, "cycle {k}");
+            if c.at_rest() {
+                let held = *c.q();
+                let rep = c.cycle(Instant::from_ns((k + 1) * MS), 0, None, None, &mut r);
+                assert_eq!(rep.status.bits() & status::BRAKING, 0, "at rest");
+                assert_eq!(*c.q(), held, "held");
+                assert_eq!(c.guard_trips(), 0);
+                return;
+            }
+        }
+        panic!("not at rest");
+    }
+
+    /// Triggered, a cycle is its setpoint's, at its stamp: past it nothing is extrapolated
+    /// (whatever the arrival time), and the goal's step is its change since the last cycle, not
+    /// the stamps' rate. A steady stream stamped 10 ms apart, one setpoint a cycle, 20 µm each:
+    /// once the target has caught up it is the goal itself (TARGET_LIMITED clear); read at the
+    /// stamps' rate the goal would seem to move a tenth of that and the target stay limited.
+    #[test]
+    fn a_triggered_cycle_is_its_setpoint_s_at_its_stamp() {
+        let cfg = ControllerConfig { mode: Mode::Triggered, max_extrapolation_ms: 20.0, ..Default::default() };
+        let mut c = new(&fig2(), cfg.settings(0.0), None);
+        let p0 = c.kinematics().task(c.q());
+        let mut r = JointReference::default();
+        for k in 0..200u64 {
+            let x = p0[0] - 2e-5 * k as f64;
+            let sp = Setpoint::new(k + 1, (1 + 10 * k) * MS, &[x, p0[1]]);
+            // Arriving 5 ms after its stamp.
+            let rep = c.cycle(Instant::from_ns((6 + 10 * k) * MS), 0, Some(&sp), None, &mut r);
+            assert_eq!(rep.status.bits() & status::EXTRAPOLATING, 0, "cycle {k}");
+            if k >= 150 {
+                assert_eq!(rep.status.bits() & status::TARGET_LIMITED, 0, "cycle {k}");
+                assert_eq!(*c.p(), Vector::<2>::new(x, p0[1]), "the setpoint itself, cycle {k}");
+            }
+        }
+    }
+
+    /// The step bounded by the resolver's own `max_joint_step` says so (`STEP_BOUNDED`).
+    #[test]
+    fn a_step_the_resolver_bounds_is_reported() {
+        let mut sc = fig2();
+        sc.resolver.max_joint_step = 1e-5;
+        let mut c = new(&sc, settings(Mode::OpenLoop), None);
+        let p0 = c.kinematics().task(c.q());
+        let mut r = JointReference::default();
+        let sp = Setpoint::new(1, 0, &[p0[0] - 1e-3, p0[1]]);
+        let rep = c.cycle(Instant::from_ns(MS), 0, Some(&sp), None, &mut r);
+        assert_ne!(rep.status.bits() & status::STEP_BOUNDED, 0, "{:#x}", rep.status.bits());
+        assert!((c.q() - new(&fig2(), settings(Mode::OpenLoop), None).q()).amax() <= 1e-5 * (1.0 + 1e-12));
+    }
+
+    /// When the self-motion gives way (`SELF_MOTION_LIMITED`), the step is taken again with that
+    /// share of α, so that its correction (eq 14) is the one for the motion taken: the task is
+    /// kept. The Panda's circle at five times its speed, the controller's default bounds: 101 of
+    /// 3000 cycles gave way, their errors at most 1.2e-8 m and 2.5e-8 rad (bounds 3× those);
+    /// the same step with the whole α, α + share or α / share left 5e-7 to 1.8e-5.
+    #[test]
+    fn a_step_whose_self_motion_gives_way_keeps_the_task() {
+        let sc = Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/robots/panda_circle.toml"))
+            .expect("the Panda's circle");
+        let model = sc.pose_model().expect("pose");
+        let cfg = ControllerConfig { max_task_speed: 0.5, max_rotation_speed: 1.0, ..Default::default() };
+        let mut c = Controller::<_, _, 7, 6, 1>::new(model.clone(), Method::Rg, cfg.settings(0.1), None);
+        let p0 = model.p0();
+        let mut r = JointReference::default();
+        let mut gave_way = 0;
+        for k in 1..=3000u64 {
+            let t = model.target(&p0, 5 * k as usize);
+            let rep = c.cycle(Instant::from_ns(k * MS), 0, Some(&Setpoint::new(k, 0, t.as_slice())), None, &mut r);
+            if rep.status.bits() & status::SELF_MOTION_LIMITED != 0 {
+                gave_way += 1;
+                assert!(r.task_error < 3.6e-8 && r.orientation_error < 7.6e-8, "cycle {k}: {r:?}");
+            }
+        }
+        assert!(gave_way >= 50, "{gave_way}");
+    }
+
+    /// A setpoint exactly `setpoint_timeout` old is not stale yet.
+    #[test]
+    fn a_setpoint_is_stale_only_past_its_timeout() {
+        let mut c = controller(Mode::OpenLoop);
+        let p0 = c.kinematics().task(c.q());
+        let mut r = JointReference::default();
+        c.cycle(Instant::from_ns(0), 0, Some(&Setpoint::new(1, 0, &[p0[0], p0[1]])), None, &mut r);
+        let rep = c.cycle(Instant::from_ns(100 * MS), 0, None, None, &mut r);
+        assert_eq!(rep.status.bits() & status::STALE, 0, "100 ms: the timeout itself");
+        let rep = c.cycle(Instant::from_ns(100 * MS + 1), 0, None, None, &mut r);
+        assert_ne!(rep.status.bits() & status::STALE, 0);
+    }
+
+    /// Without a clock the cycle's stamps are 0; with one they are its readings.
+    #[test]
+    fn an_unclocked_controller_stamps_nothing() {
+        let mut c = controller(Mode::OpenLoop);
+        let p0 = c.kinematics().task(c.q());
+        let mut r = JointReference::default();
+        let sp = Setpoint::new(1, 0, &[p0[0] - 1e-3, p0[1]]);
+        let rep = c.cycle(Instant::from_ns(MS), 0, Some(&sp), None, &mut r);
+        assert_eq!(rep.stamps, CycleStamps::default());
+        let mut c = controller(Mode::OpenLoop).with_clock(|| 77);
+        let rep = c.cycle(Instant::from_ns(MS), 0, Some(&sp), None, &mut r);
+        assert_eq!(rep.stamps, CycleStamps { target_ns: 77, step_ns: 77 });
+    }
+
     #[test]
     fn a_closed_loop_state_far_away_moves_the_reference_at_the_velocity_limit() {
         let mut c = new(&fig2(), ControllerConfig { mode: Mode::ClosedLoop, ..Default::default() }.settings(0.1), None);
@@ -1162,6 +1410,36 @@ mod tests {
         let mut good = controller(Mode::OpenLoop);
         let rep = good.cycle(Instant::from_ns(0), 0, Some(&Setpoint::new(1, 0, &[target[0], target[1]])), None, &mut r);
         assert_eq!(rep.status.bits() & status::GUARD_TRIPPED, 0);
+    }
+
+    /// A limiter whose acceleration bound is four times the model's: the guard refuses its steps
+    /// and, on a stop, its brake too, and counts each refusal (23 while moving, 2 braking here).
+    #[test]
+    fn the_guard_counts_the_brakes_it_refuses() {
+        let c = new(&fig2(), ControllerConfig::default().settings(0.1), None);
+        let model = *c.limiter();
+        let loose = JointLimiter { max_step_change: model.max_step_change.map(|x| 4.0 * x), ..model };
+        let mut c = c.with_limiter(loose);
+        let mut r = JointReference::default();
+        let p0 = c.kinematics().task(c.q());
+        for k in 1..=50u64 {
+            let x = p0[0] - 2e-4 * k as f64;
+            c.cycle(Instant::from_ns(k * MS), 0, Some(&Setpoint::new(k, 0, &[x, p0[1]])), None, &mut r);
+        }
+        let moving = c.guard_trips();
+        assert!(moving > 0);
+        c.request_stop();
+        let mut tripped = 0;
+        for k in 51..400u64 {
+            let rep = c.cycle(Instant::from_ns(k * MS), 0, None, None, &mut r);
+            tripped += u64::from(rep.status.bits() & status::GUARD_TRIPPED != 0);
+            if c.at_rest() {
+                break;
+            }
+        }
+        assert!(c.at_rest());
+        assert!(tripped > 0);
+        assert_eq!(c.guard_trips(), moving + tripped);
     }
 
     /// A controller restored from a snapshot into a fresh one built from the same scenario
