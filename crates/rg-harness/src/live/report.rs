@@ -1253,6 +1253,125 @@ mod tests {
         assert_eq!(codes, [3, 4, 5, 6, 7]);
     }
 
+    /// Each unsafe kind alone makes the run unsafe; a local run with nothing wrong and its
+    /// telemetry and states received has no problem at all (none missing is not "missing").
+    #[test]
+    fn each_unsafe_kind_alone_fails_the_run_and_a_clean_one_passes() {
+        let cfg = config();
+        let mut rec = stream(&cfg, 10, |_| joint1(0.0));
+        rec.telemetry.push(ControllerTelemetry::default());
+        rec.states.push(rg_ipc::JointState::default());
+        let clean = report(&rec);
+        assert!(clean.problems(false).is_empty(), "{:?}", clean.problems(false));
+        let safety = |f: fn(&mut Safety)| {
+            let mut r = clean.clone();
+            f(&mut r.safety);
+            r
+        };
+        let each = [
+            safety(|s| s.non_finite_references = 1),
+            safety(|s| s.step_violations = 1),
+            safety(|s| s.acceleration_violations = 1),
+            safety(|s| s.jerk_violations = 1),
+            LiveReport { guard_trips: 1, ..clean.clone() },
+            LiveReport { joint_limit_violations: 1, ..clean.clone() },
+        ];
+        for (i, r) in each.iter().enumerate() {
+            let problems = r.problems(false);
+            assert_eq!(problems.len(), 1, "kind {i}: {problems:?}");
+            assert_eq!(NotClean(problems).exit_code(), 3, "kind {i}");
+        }
+    }
+
+    /// A step's bound scales with the cycles it spans: the `seq` difference from the reference
+    /// before it, 1 after a restart or for a repeated `seq` (the SHUTDOWN reference); and a
+    /// repeated `seq` is neither a gap nor a new run.
+    #[test]
+    fn the_cycles_a_step_spans_and_a_repeated_seq() {
+        let at = |seq| JointReference { seq, ..JointReference::default() };
+        assert_eq!(cycles_apart(None, &at(8)), 1);
+        assert_eq!(cycles_apart(Some(&at(5)), &at(8)), 3);
+        assert_eq!(cycles_apart(Some(&at(5)), &at(5)), 1, "a repeated seq");
+        assert_eq!(cycles_apart(Some(&at(5)), &at(1)), 1, "a restart");
+        let cfg = config();
+        let mut rec = stream(&cfg, 3, |_| joint1(0.0));
+        let last = rec.references[2];
+        rec.references.push(last);
+        assert_eq!(continuity(&rec), (0, 1));
+    }
+
+    /// The bounds the report judges by, per period and per second, as the config gives them
+    /// (1 rad/s, 100 rad/s², 1e5 rad/s³ at 1 kHz), and the fastest joint velocity measured.
+    #[test]
+    fn the_report_states_its_bounds_and_the_velocity_measured() {
+        let cfg = config();
+        let r = report(&stream(&cfg, 100, |k| joint1(-4e-4 * k.saturating_sub(49) as f64)));
+        let s = &r.safety;
+        let close = |v: &[f64], want: f64| v.len() == 4 && v.iter().all(|x| (x - want).abs() <= 1e-12 * want);
+        assert!((s.allowed_joint_step - 1e-3).abs() < 1e-15, "{}", s.allowed_joint_step);
+        assert!(close(&s.allowed_joint_steps, 1e-3), "{:?}", s.allowed_joint_steps);
+        assert!(close(&s.allowed_step_changes, 1e-4), "{:?}", s.allowed_step_changes);
+        assert!(close(&s.allowed_step_jerks, 1e-4), "{:?}", s.allowed_step_jerks);
+        assert!(close(&s.joint_velocity_bounds, 1.0), "{:?}", s.joint_velocity_bounds);
+        assert!(close(&s.joint_acceleration_bounds, 100.0), "{:?}", s.joint_acceleration_bounds);
+        assert!(close(&s.joint_jerk_bounds, 1e5), "{:?}", s.joint_jerk_bounds);
+        // Joint 1 at 0.4 rad/s from seq 50 on.
+        assert!((s.joint_velocity_max[0] - 0.4).abs() < 1e-9, "{:?}", s.joint_velocity_max);
+    }
+
+    /// Joint 1's positions for seq 0..=100: at rest, then from seq `from` on its step grows by
+    /// `change` a period up to `top` (moving down), and stays there.
+    fn ramp(from: u64, change: f64, top: f64) -> Vec<f64> {
+        let (mut q, mut d) = (0.0f64, 0.0f64);
+        let mut path = vec![0.0];
+        for k in 1..=100u64 {
+            if k >= from {
+                d = (d + change).min(top);
+            }
+            q -= d;
+            path.push(q);
+        }
+        path
+    }
+
+    /// A reference exactly on a bound is within it (the tolerances are for rounding): steps of
+    /// exactly the velocity bound, reached by changes of exactly the acceleration bound, reached
+    /// by jerks of exactly the jerk bound, count no violation.
+    #[test]
+    fn a_reference_on_its_bounds_is_no_violation() {
+        let cfg = config();
+        // Jerk 1e-4 a period for one period, then the change 1e-4 held until the step is 1e-3.
+        let path = ramp(50, 1e-4, 1e-3);
+        let r = report(&stream(&cfg, 100, |k| joint1(path[k as usize])));
+        let s = &r.safety;
+        assert!((s.max_step_over_bound - 1.0).abs() < 1e-9, "{}", s.max_step_over_bound);
+        assert!((s.max_step_change_over_bound - 1.0).abs() < 1e-9, "{}", s.max_step_change_over_bound);
+        assert!((s.max_step_jerk_over_bound - 1.0).abs() < 1e-9, "{}", s.max_step_jerk_over_bound);
+        assert_eq!((s.step_violations, s.acceleration_violations, s.jerk_violations), (0, 0, 0));
+        // Per second: 100 rad/s² and 1e5 rad/s³ on joint 1, nothing on the others.
+        assert!((s.joint_acceleration_max[0] - 100.0).abs() < 1e-6, "{:?}", s.joint_acceleration_max);
+        assert!((s.joint_jerk_max[0] - 1e5).abs() < 1e-3, "{:?}", s.joint_jerk_max);
+        assert_eq!((s.joint_acceleration_max[2], s.joint_jerk_max[2]), (0.0, 0.0));
+    }
+
+    /// A step across a lost reference spans two cycles and may be twice the bound; a reference
+    /// delivered twice (the same `seq`) is no step, and its repeat no stop: neither is counted.
+    #[test]
+    fn a_step_across_a_gap_and_a_repeated_reference_are_judged_by_the_cycles() {
+        let cfg = config();
+        // Joint 1 at 0.9 of the velocity bound, reached gently before seq 20.
+        let path = ramp(1, 5e-5, 9e-4);
+        let mut rec = stream(&cfg, 100, |k| joint1(path[k as usize]));
+        rec.references.retain(|(r, _)| r.seq != 60);
+        let twice = rec.references[80];
+        rec.references.insert(81, twice);
+        let r = report(&rec);
+        let s = &r.safety;
+        assert_eq!((s.step_violations, s.acceleration_violations, s.jerk_violations), (0, 0, 0));
+        assert!((s.max_step_over_bound - 0.9).abs() < 1e-9, "{}", s.max_step_over_bound);
+        assert_eq!(r.references_missing, 1);
+    }
+
     #[test]
     fn a_clean_stream_reports_no_violation() {
         let cfg = config();
