@@ -96,14 +96,17 @@ print(json.dumps(out))
 }
 
 /// A closed-loop controller for the main job's arm, interpolating a 100 Hz stream, with more
-/// `[controller]` keys in `extra`.
+/// `[controller]` keys in `extra`. The Python driver is no real-time peer: the plant counts as
+/// lost after 100 ms and 200 cycles of silence, not the defaults' 20 ms and 20 (a driver
+/// descheduled for longer latched `plant_lost` in 1 of 10 suite runs at `--test-threads 4`,
+/// 2026-12-22); these tests judge the contract, not the driver's timing.
 fn write_config(dir: &Path, instance: &str, extra: &str) -> PathBuf {
     let scenario = common::config_dir().join("paper/fig2.toml");
     let path = dir.join(format!("{instance}.toml"));
     std::fs::write(
         &path,
         format!(
-            "instance = {instance:?}\nscenario = {:?}\n[controller]\nmode = \"closed_loop\"\ninterpolation_delay_ms = 20.0\nmax_extrapolation_ms = 20.0\n{extra}",
+            "instance = {instance:?}\nscenario = {:?}\n[controller]\nmode = \"closed_loop\"\ninterpolation_delay_ms = 20.0\nmax_extrapolation_ms = 20.0\nstate_timeout_ms = 100.0\nplant_lost_cycles = 200\n{extra}",
             scenario.to_string_lossy()
         ),
     )

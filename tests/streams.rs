@@ -50,12 +50,16 @@ fn a_100_hz_stream_is_interpolated_into_a_smooth_1_khz_reference() {
             let (skip, overruns, cycles) =
                 (u(&report, "/longest_skip"), u(&report, "/overruns"), u(&report, "/cycles"));
             let harness_late = u(&report, "/setpoint_periods_skipped");
-            let quiet = skip <= 8 && overruns * 20 <= cycles && harness_late == 0;
+            // A fault the machine caused (the loopback plant starved past the plant timeout,
+            // under `stress-ng --cpu 2` once in 20 suite runs, 2026-12-22) holds the arm while the
+            // path goes on: no measure of interpolation either.
+            let faulted = report["faults"]["fault"].as_object().is_some_and(|m| !m.is_empty());
+            let quiet = skip <= 8 && overruns * 20 <= cycles && harness_late == 0 && !faulted;
             last = Some((report, quiet));
             if quiet {
                 break;
             }
-            eprintln!("{tag} attempt {attempt}: a stall (controller: {overruns} periods skipped, {skip} at once; harness: {harness_late}): run again");
+            eprintln!("{tag} attempt {attempt}: a stall (controller: {overruns} periods skipped, {skip} at once; harness: {harness_late}; a fault: {faulted}): run again");
         }
         let (report, quiet) = last.expect("one attempt");
         let rms = f(&report, "/tracking/path/rms_position_error_mm");
