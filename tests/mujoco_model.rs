@@ -195,13 +195,13 @@ fn the_harness_runs_the_panda_and_ur5_circles_on_the_mujoco_plant() {
     let open = run_on_mujoco("panda_mujoco.toml", 7);
     let (mm, deg) = measured(&open);
     assert!(mm > 0.0 && mm <= 4.1 && deg <= 1.3, "{}", open["tracking"]["measured_path"]);
-    assert!(worst_joint(&open) <= 0.037, "{}", open["tracking"]["joints"]["max"]);
     // The robot is not its reference: a plant with masses lags it, joint by joint (at worst
-    // 0.0053 rad quiet, 0.0124 loaded; the bound a fifth of the quiet figure). This compared the
-    // hand's orientation error with the reference's own (0.22° against 0.01° quiet), until a
-    // run at `--test-threads 4` (2026-12-22) had the reference's own error grow with its
-    // stalls to 0.11° against a measured 0.22°: it judged the load, not the plant.
-    assert!(worst_joint(&open) >= 1e-3, "{}", open["tracking"]["joints"]["max"]);
+    // 0.0053 rad quiet, 0.0124 loaded; the lower bound a fifth of the quiet figure, the upper 3×
+    // the loaded one). The lower bound compared the hand's orientation error with the
+    // reference's own (0.22° against 0.01° quiet), until a run at `--test-threads 4`
+    // (2026-12-22) had the reference's own error grow with its stalls to 0.11° against a
+    // measured 0.22°: it judged the load, not the plant.
+    assert!((1e-3..=0.037).contains(&worst_joint(&open)), "{}", open["tracking"]["joints"]["max"]);
     let closed = run_on_mujoco("panda_mujoco_closed.toml", 7);
     assert_eq!(closed["mode"], "closed_loop");
     let (closed_mm, closed_deg) = measured(&closed);

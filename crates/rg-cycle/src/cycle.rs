@@ -778,6 +778,21 @@ mod tests {
         Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/paper/fig2.toml")).expect("fig2")
     }
 
+    /// A robot scenario of `config/robots`.
+    fn robot(file: &str) -> Scenario {
+        Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/robots").join(file)).expect(file)
+    }
+
+    /// The controller's defaults with the Panda job's task speeds (`config/panda.toml`).
+    fn panda_job() -> ControllerConfig {
+        ControllerConfig { max_task_speed: 0.5, max_rotation_speed: 1.0, ..Default::default() }
+    }
+
+    /// Setpoint `k` of a path from `p0` along −x at 0.2 m/s (1 kHz), stamped 0.
+    fn along_x(p0: &Vector<2>, k: u64) -> Setpoint {
+        Setpoint::new(k, 0, &[p0[0] - 2e-4 * k as f64, p0[1]])
+    }
+
     fn new(sc: &Scenario, settings: Settings, start: Option<Vector<4>>) -> Fig2 {
         Controller::new(sc.planar_model::<4>().expect("4 joints"), Method::Rg, settings, start)
     }
@@ -862,10 +877,6 @@ mod tests {
     /// state off the reference (every step from there, on data of its own).
     #[test]
     fn matches_the_offline_step_on_a_chain() {
-        let robot = |file: &str| {
-            Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/robots").join(file))
-                .expect("a robot scenario")
-        };
         let iiwa = robot("iiwa14_position.toml").position_model().expect("7 joints, position");
         let panda = robot("panda_circle.toml").pose_model().expect("7 joints, pose");
         for lag in [0.0, 1e-8] {
@@ -1247,16 +1258,14 @@ mod tests {
         let p0 = c.kinematics().task(c.q());
         // A path at 0.2 m/s along x, for 50 ms: the joints move.
         for k in 1..=50u64 {
-            let x = p0[0] - 2e-4 * k as f64;
-            c.cycle(Instant::from_ns(k * MS), 0, Some(&Setpoint::new(k, 0, &[x, p0[1]])), None, &mut r);
+            c.cycle(Instant::from_ns(k * MS), 0, Some(&along_x(&p0, k)), None, &mut r);
         }
         let moving = c.state().motion.step;
         assert!(moving.amax() > 1e-4, "{moving}");
         c.request_stop();
         for k in 51..400u64 {
             let before = *c.q();
-            let x = p0[0] - 2e-4 * k as f64;
-            let rep = c.cycle(Instant::from_ns(k * MS), 0, Some(&Setpoint::new(k, 0, &[x, p0[1]])), None, &mut r);
+            let rep = c.cycle(Instant::from_ns(k * MS), 0, Some(&along_x(&p0, k)), None, &mut r);
             let step = c.q() - before;
             assert_eq!(rep.status.bits() & status::GUARD_TRIPPED, 0, "cycle {k}");
             for i in 0..4 {
@@ -1320,10 +1329,9 @@ mod tests {
     /// the same step with the whole α, α + share or α / share left 5e-7 to 1.8e-5.
     #[test]
     fn a_step_whose_self_motion_gives_way_keeps_the_task() {
-        let sc = Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/robots/panda_circle.toml"))
-            .expect("the Panda's circle");
+        let sc = robot("panda_circle.toml");
         let model = sc.pose_model().expect("pose");
-        let cfg = ControllerConfig { max_task_speed: 0.5, max_rotation_speed: 1.0, ..Default::default() };
+        let cfg = panda_job();
         let mut c = Controller::<_, _, 7, 6, 1>::new(model.clone(), Method::Rg, cfg.settings(0.1), None);
         let p0 = model.p0();
         let mut r = JointReference::default();
@@ -1423,8 +1431,7 @@ mod tests {
         let mut r = JointReference::default();
         let p0 = c.kinematics().task(c.q());
         for k in 1..=50u64 {
-            let x = p0[0] - 2e-4 * k as f64;
-            c.cycle(Instant::from_ns(k * MS), 0, Some(&Setpoint::new(k, 0, &[x, p0[1]])), None, &mut r);
+            c.cycle(Instant::from_ns(k * MS), 0, Some(&along_x(&p0, k)), None, &mut r);
         }
         let moving = c.guard_trips();
         assert!(moving > 0);
@@ -1481,10 +1488,9 @@ mod tests {
     /// every reference keeps all three bounds.
     #[test]
     fn a_held_pose_after_a_pause_is_reached_without_overshoot_and_held() {
-        let sc = Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/robots/panda_circle.toml"))
-            .expect("panda");
+        let sc = robot("panda_circle.toml");
         let model = sc.pose_model().expect("pose");
-        let cfg = ControllerConfig { max_task_speed: 0.5, max_rotation_speed: 1.0, ..Default::default() };
+        let cfg = panda_job();
         let p0 = model.p0();
         let path: Vec<_> = (0..500).map(|k| model.target(&p0, k)).collect();
         let mut c = Controller::<_, _, 7, 6, 1>::new(model, Method::Rg, cfg.settings(sc.alpha), None);
@@ -1525,8 +1531,7 @@ mod tests {
     /// same posture after 0.5 s, to within the discretisation.
     #[test]
     fn a_gradient_step_per_second_moves_the_spare_joints_alike_at_any_rate() {
-        let sc = Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/robots/panda_circle.toml"))
-            .expect("panda");
+        let sc = robot("panda_circle.toml");
         let after = |rate_hz: f64| {
             let model = sc.pose_model().expect("pose");
             let p0 = model.p0();
