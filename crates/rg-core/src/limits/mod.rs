@@ -141,8 +141,14 @@ const RELATIVE_PERIODS: usize = 400;
 const SHARE_INSET: f64 = 1e-6;
 /// Bisection steps of the self-motion's share (exact to 2⁻¹⁶).
 const SHARE_BISECTIONS: u32 = 16;
-/// Bisection steps toward the braking step (the fraction kept is exact to 2⁻²⁴).
+/// Bisection steps of the step box's faces (exact to 2⁻²⁴ of the way).
 const BISECTIONS: u32 = 24;
+/// Bisection steps of [`JointLimiter::limit`]'s blends toward braking (5 and 6), exact to
+/// 2⁻¹² of the way: both ends are within one jerk bound of the previous change, so the step
+/// kept is within 5·10⁻⁴ jerk bounds of the boundary found. Each step checks every joint's
+/// stop, and they set the limiter's tail: 24 steps (2⁻²⁴) took the hot Panda cycle's limits
+/// phase to a p99 of 12.0–12.4 µs, 12 steps to 5.2–5.3 µs (issue 34).
+const BLEND_BISECTIONS: u32 = 12;
 
 /// Scale `dq` as a whole so that no `|dq_i|` exceeds `max_step[i]`; returns the scale (1 when
 /// untouched; 0 when `dq` was not finite and has been zeroed).
@@ -359,7 +365,7 @@ impl<const N: usize> JointLimiter<N> {
             // The largest fraction of the way from the braking step to `dq` that leaves room
             // (the velocity, acceleration and jerk bounds hold at both ends, so on the way).
             let (mut lo, mut hi) = (0.0, 1.0);
-            for _ in 0..BISECTIONS {
+            for _ in 0..BLEND_BISECTIONS {
                 let mid = 0.5 * (lo + hi);
                 if self.room_to_stop(&theta_prev, prev, &(braking + (dq - braking) * mid)) {
                     lo = mid;
@@ -381,7 +387,7 @@ impl<const N: usize> JointLimiter<N> {
             if approach.iter().all(|v| v.is_finite()) && self.room_to_stop(&theta_prev, prev, &approach) {
                 accelerating = true;
                 let (mut lo, mut hi) = (0.0, 1.0);
-                for _ in 0..BISECTIONS {
+                for _ in 0..BLEND_BISECTIONS {
                     let mid = 0.5 * (lo + hi);
                     let step = approach + (dq - approach) * mid;
                     let gap = q - prev.q - step;
