@@ -209,8 +209,9 @@ pub struct LiveReport {
 }
 
 /// `after_last_hold`: the regular references after the last one that held (carried
-/// `NO_SETPOINT`, `STALE` or `FAULT`; the whole run if none did), and the setpoints sent
-/// since that reference's wake. A controller that resumed after a pause, a lost harness or a
+/// `NO_SETPOINT`, `STALE` or `FAULT`; the whole run if none did) to the end of the stream (the
+/// first cycle that woke after the last setpoint was visible), and the setpoints sent since
+/// that reference's wake. A controller that resumed after a pause, a lost harness or a
 /// reset follows every setpoint from then on, however late the VM ran it: `behind` is 0 and
 /// `setpoints_answered > 0`. These are counts of the run's own events, so a verdict on them
 /// does not depend on how many periods a loaded machine let pass.
@@ -753,6 +754,13 @@ fn fault_episodes(telemetry: &[ControllerTelemetry]) -> Vec<FaultEpisode> {
 /// [`AfterHold`] of `rec`'s `regular` references.
 fn after_last_hold(rec: &MessageLog, regular: &[(JointReference, u64)]) -> AfterHold {
     const HOLD: u32 = status::NO_SETPOINT | status::STALE | status::FAULT;
+    // The stream ends with the first cycle that woke after its last setpoint was visible: a
+    // hold after it is the stream's end (the harness's wait outlasting the setpoint timeout on
+    // a loaded machine, seen under stress-ng), not a lapse of the stream.
+    let end = rec.sent.iter().map(|s| s.visible_ns).max().map_or(regular.len(), |last| {
+        regular.iter().position(|(r, _)| r.cycle_start_ns > last).map_or(regular.len(), |i| i + 1)
+    });
+    let regular = &regular[..end];
     let first = regular.iter().rposition(|(r, _)| r.status & HOLD != 0).map_or(0, |i| i + 1);
     let since_ns = first.checked_sub(1).map_or(0, |i| regular[i].0.cycle_start_ns);
     let after = &regular[first..];
@@ -1511,5 +1519,36 @@ mod tests {
         assert_eq!((a.cycles, a.setpoints_sent, a.behind), (100, 90, 1));
         let a = report(&stream(&cfg, 10, |_| [0.0; 4])).after_last_hold;
         assert_eq!((a.cycles, a.setpoints_sent, a.setpoints_answered, a.behind), (10, 0, 0, 0));
+    }
+
+    /// A hold after the stream ended (the last setpoint visible at 9.6 ms; cycles 11–15
+    /// stale, the harness's wait having outlasted the timeout) is not the last hold: the one
+    /// of cycles 3–4 is, and the stream ends with cycle 10, the first to wake after it
+    /// (mutation: without the end, `cycles` is 0).
+    #[test]
+    fn a_hold_after_the_stream_ended_is_not_the_last_hold() {
+        const MS: u64 = 1_000_000;
+        let mut rec = stream(&config(), 15, |_| [0.0; 4]);
+        for j in 1..10 {
+            rec.sent.push(crate::live::Sent {
+                stamp_ns: j * MS + MS / 2,
+                sent_ns: j * MS + 55 * MS / 100,
+                visible_ns: j * MS + 6 * MS / 10,
+            });
+        }
+        rec.first_setpoint_ns = MS + MS / 2;
+        for (r, _) in &mut rec.references {
+            let k = r.seq;
+            r.cycle_start_ns = k * MS;
+            if k > 1 {
+                r.setpoint_seq = (k - 1).min(9);
+                r.setpoint_stamp_ns = r.setpoint_seq * MS + MS / 2;
+            }
+            if (3..=4).contains(&k) || k > 10 {
+                r.status = status::STALE;
+            }
+        }
+        let a = report(&rec).after_last_hold;
+        assert_eq!((a.cycles, a.setpoints_sent, a.setpoints_answered, a.behind), (6, 6, 6, 0));
     }
 }
