@@ -190,25 +190,56 @@ const UR5_BOUND_MM: f64 = 22.5;
 ///   `--test-threads 4`, 36.9 mm and 6.9°. The bound is 3× the latter: the robot follows the
 ///   circle (0.4 m across) and does not run away, which is what closed loop on these
 ///   dynamics can promise (crates/rg-harness/README.md, "Closed loop is worse here").
+///
+/// A plant the load starved (its MuJoCo steps taken late to catch up with real time) meets a
+/// reference that moved on: seen under `stress-ng --cpu 2` (2026-12-22), 264 late steps, 83
+/// torque-saturated periods and 1.42° against the open loop's 1.3°. A run outside its bounds
+/// whose plant fell behind is said and run again, up to [`ATTEMPTS`] times
+/// ([`judged_on_mujoco`]); a plant that kept time is judged at once.
 #[test]
 fn the_harness_runs_the_panda_and_ur5_circles_on_the_mujoco_plant() {
-    let open = run_on_mujoco("panda_mujoco.toml", 7);
-    let (mm, deg) = measured(&open);
-    assert!(mm > 0.0 && mm <= 4.1 && deg <= 1.3, "{}", open["tracking"]["measured_path"]);
     // The robot is not its reference: a plant with masses lags it, joint by joint (at worst
     // 0.0053 rad quiet, 0.0124 loaded; the lower bound a fifth of the quiet figure, the upper 3×
     // the loaded one). The lower bound compared the hand's orientation error with the
     // reference's own (0.22° against 0.01° quiet), until a run at `--test-threads 4`
     // (2026-12-22) had the reference's own error grow with its stalls to 0.11° against a
     // measured 0.22°: it judged the load, not the plant.
-    assert!((1e-3..=0.037).contains(&worst_joint(&open)), "{}", open["tracking"]["joints"]["max"]);
-    let closed = run_on_mujoco("panda_mujoco_closed.toml", 7);
-    assert_eq!(closed["mode"], "closed_loop");
-    let (closed_mm, closed_deg) = measured(&closed);
-    assert!(closed_mm > 0.0 && closed_mm <= 111.0 && closed_deg <= 21.0, "{}", closed["tracking"]["measured_path"]);
-    let ur5 = run_on_mujoco("ur5_mujoco.toml", 6);
-    let (ur5_mm, _) = measured(&ur5);
-    assert!(ur5_mm > 0.0 && ur5_mm <= UR5_BOUND_MM, "{}", ur5["tracking"]["measured_path"]);
+    let open_fits = |r: &serde_json::Value| {
+        let (mm, deg) = measured(r);
+        mm > 0.0 && mm <= 4.1 && deg <= 1.3 && (1e-3..=0.037).contains(&worst_joint(r))
+    };
+    let open = judged_on_mujoco("panda_mujoco.toml", 7, open_fits);
+    assert!(open_fits(&open), "{} {}", open["tracking"]["measured_path"], open["tracking"]["joints"]["max"]);
+    let closed_fits = |r: &serde_json::Value| {
+        let (mm, deg) = measured(r);
+        r["mode"] == "closed_loop" && mm > 0.0 && mm <= 111.0 && deg <= 21.0
+    };
+    let closed = judged_on_mujoco("panda_mujoco_closed.toml", 7, closed_fits);
+    assert!(closed_fits(&closed), "{}", closed["tracking"]["measured_path"]);
+    let ur5_fits = |r: &serde_json::Value| {
+        let mm = measured(r).0;
+        mm > 0.0 && mm <= UR5_BOUND_MM
+    };
+    let ur5 = judged_on_mujoco("ur5_mujoco.toml", 6, ur5_fits);
+    assert!(ur5_fits(&ur5), "{}", ur5["tracking"]["measured_path"]);
+}
+
+/// Runs of one MuJoCo job, at most this many when the plant fell behind.
+const ATTEMPTS: usize = 3;
+
+/// [`run_on_mujoco`] until `fits` holds, the plant keeps real time (no late steps) or
+/// [`ATTEMPTS`] runs were made: the last run, for the caller to judge.
+fn judged_on_mujoco(config: &str, joints: usize, fits: impl Fn(&serde_json::Value) -> bool) -> serde_json::Value {
+    let mut attempt = 1;
+    loop {
+        let report = run_on_mujoco(config, joints);
+        let late = common::u(&report["plant_summary"], "/catch_up_steps");
+        if fits(&report) || late == 0 || attempt == ATTEMPTS {
+            return report;
+        }
+        eprintln!("{config} attempt {attempt}: outside its bounds, the plant {late} steps late: run again");
+        attempt += 1;
+    }
 }
 
 /// `rg-plant` refuses the MuJoCo model by name, with the file (it is the harness's peer).
