@@ -499,6 +499,114 @@ mod tests {
         panic!("no arrival at {goal}: at {x}, step {d}, change {c}");
     }
 
+    /// Each group's bounds per period: velocity · T, acceleration · T², jerk · T³.
+    #[test]
+    fn the_bounds_per_period_are_the_rates_times_powers_of_the_period() {
+        let t = 2e-3;
+        let b = TaskBounds::per_period(t, [1.7, 2.5], [13.0, 25.0], [6500.0, 12_500.0]);
+        assert_eq!(b.linear, StepBounds { step: 1.7 * t, change: 13.0 * t * t, jerk: 6500.0 * t * t * t });
+        assert_eq!(b.angular, StepBounds { step: 2.5 * t, change: 25.0 * t * t, jerk: 12_500.0 * t * t * t });
+    }
+
+    /// A period keeps the goal and the motion (the step taken and its change from the last);
+    /// a restart puts the target at rest and forgets the goal, the lines and the shares.
+    #[test]
+    fn a_period_keeps_the_motion_and_a_restart_forgets_it() {
+        let arm = Planar::new([1.0; 4]);
+        let b = bounds(1.0, 10.0, 5000.0);
+        let mut t = SmoothTarget::<Vector<2>, 2>::new(TaskBounds { linear: b, angular: b }, 0);
+        assert!(t.restarted());
+        let (p, goal) = (Vector::<2>::new(1.0, 2.0), Vector::<2>::new(1.3, 1.6));
+        // Moving across the gap (step 3 of the module docs).
+        t.step = Vector::<2>::new(0.0, 0.5 * b.step);
+        t.goal = Some((goal, goal));
+        let before = t.step;
+        let next = t.next::<_, 4>(&arm, &p, &p, &goal, Some(&Vector::<2>::zeros()));
+        assert!(next.limited && !t.restarted());
+        assert_eq!(next.p, p + t.step);
+        assert_eq!(t.change, t.step - before);
+        assert!(t.shares.iter().all(|s| *s > 0.0), "{}", t.shares);
+        t.lines = [Some(Vector::<2>::new(0.6, 0.8)); 2];
+        t.restart();
+        assert!(t.restarted());
+        let zero = Vector::<2>::zeros();
+        assert_eq!((t.step, t.change, t.lines, t.shares), (zero, zero, [None; 2], zero));
+    }
+
+    /// A target at rest `offset` from a planar goal that moves by `v` a period from `start`, its
+    /// step inferred (`goal_step` `None`, as the triggered controller has it), for 3000
+    /// periods, each within √2 times the bounds `b`: the period it first stands on the goal,
+    /// the periods each coordinate first comes within 1 nm of the goal's, how far it strays
+    /// after, the last period it is off, and whether the last period was limited.
+    fn catch_up(b: &StepBounds, v: Vector<2>, offset: Vector<2>) -> (Option<usize>, [usize; 2], f64, usize, bool) {
+        let arm = Planar::new([1.0; 4]);
+        let start = Vector::<2>::new(1.0, 2.0);
+        let within = |x: f64, bound: f64| x <= bound * core::f64::consts::SQRT_2 * (1.0 + 1e-9);
+        let mut t = SmoothTarget::<Vector<2>, 2>::new(TaskBounds { linear: *b, angular: *b }, 0);
+        let mut p = start + offset;
+        let (mut caught, mut first, mut off, mut last_off, mut limited) = (None, [0; 2], 0.0f64, 0, true);
+        for k in 0..3000 {
+            let goal = start + v * k as f64;
+            let (d0, c0) = (t.step, t.change);
+            let next = t.next::<_, 4>(&arm, &p, &p, &goal, None);
+            let step = next.p - p;
+            assert!(within(step.norm(), b.step) && within((step - d0).norm(), b.change), "{k}: {step}");
+            assert!(within((step - d0 - c0).norm(), b.jerk), "{k}: jerk");
+            p = next.p;
+            for i in 0..2 {
+                if first[i] == 0 && (p[i] - goal[i]).abs() < 1e-9 {
+                    first[i] = k;
+                }
+            }
+            match caught {
+                None if p == goal => caught = Some(k),
+                Some(_) if p != goal => (off, last_off) = (off.max((p - goal).norm()), k),
+                _ => {}
+            }
+            limited = next.limited;
+        }
+        (caught, first, off, last_off, limited)
+    }
+
+    /// A goal moving within the bounds, its step inferred from the goals, is followed bit for
+    /// bit from on it; from behind or beside it, at rest, the target catches it up, heading for
+    /// it (both coordinates arrive together), and then stays on it after a wobble of a few
+    /// periods.
+    #[test]
+    fn a_moving_goal_is_caught_up_and_followed_its_step_inferred() {
+        let arm = Planar::new([1.0; 4]);
+        let b = bounds(1.0, 10.0, 5000.0);
+        let v = Vector::<2>::new(0.6, -0.3) * b.step;
+        let start = Vector::<2>::new(1.0, 2.0);
+        // On the goal, moving with it.
+        let mut t = SmoothTarget::<Vector<2>, 2>::new(TaskBounds { linear: b, angular: b }, 0);
+        (t.step, t.goal) = (v, Some((start, start)));
+        let mut p = start;
+        for k in 1..100 {
+            let goal = start + v * k as f64;
+            let next = t.next::<_, 4>(&arm, &p, &p, &goal, None);
+            assert!(!next.limited, "{k}");
+            assert_eq!(next.p, goal);
+            p = next.p;
+        }
+        // From 2.2 cm behind. Measured: on it at period 233, both coordinates then (heading
+        // along the box's diagonal, y would arrive at 106 and x at 193); off it for 3 periods
+        // after by at most 5.3 µm (1.06 jerk bounds: the plan that passed through looks two
+        // periods ahead, and the third's jerk did not fit).
+        let (caught, first, off, last_off, limited) = catch_up(&b, v, Vector::<2>::new(-0.02, 0.01));
+        assert!(caught.is_some_and(|k| (200..270).contains(&k)), "{caught:?}");
+        assert!(first[0].abs_diff(first[1]) <= 3, "{first:?}");
+        assert!(off <= 3.0 * b.jerk && last_off < 400 && !limited, "off by {off:e} until {last_off}");
+        // From 2 cm beside a track along x: x must first match the goal's speed, its share of
+        // the bounds being the goal's step's (the gap's direction is across). Measured: on it
+        // at period 235 (267 were x's share the gap's direction alone), x within 1 nm at 204
+        // and y at 208, and on it for good.
+        let along_x = Vector::<2>::new(0.6 * b.step, 0.0);
+        let (caught, first, off, _, limited) = catch_up(&b, along_x, Vector::<2>::new(0.0, 0.02));
+        assert!(caught.is_some_and(|k| (225..=245).contains(&k)), "{caught:?}");
+        assert!(first[0].abs_diff(first[1]) <= 10 && off == 0.0 && !limited, "{first:?}, off by {off:e}");
+    }
+
     #[test]
     fn a_rest_to_rest_move_arrives_without_overshoot() {
         let b = bounds(1.7, 13.0, 6500.0);
