@@ -39,6 +39,8 @@ extern crate std;
 
 pub mod basis;
 pub mod chain;
+#[cfg(test)]
+mod golden;
 pub mod kinematics;
 pub mod limits;
 pub mod linalg;

@@ -533,6 +533,36 @@ mod tests {
         assert_eq!((t.step, t.change, t.lines, t.shares), (zero, zero, [None; 2], zero));
     }
 
+    /// A target saved mid-approach (shares kept, lines set) and restored into a fresh one is
+    /// the same and goes on bit for bit (mutations: `save` as `()`, `restore` as `Ok(())`).
+    #[test]
+    fn a_restored_target_goes_on_as_the_saved_one() {
+        let arm = Planar::new([1.0; 4]);
+        let b = bounds(1.0, 10.0, 5000.0);
+        let fresh = || SmoothTarget::<Vector<2>, 2>::new(TaskBounds { linear: b, angular: b }, 0);
+        let (mut t, goal) = (fresh(), Vector::<2>::new(1.3, 1.6));
+        let mut p = Vector::<2>::new(1.0, 2.0);
+        t.step = Vector::<2>::new(0.0, 0.5 * b.step);
+        for _ in 0..20 {
+            p = t.next::<_, 4>(&arm, &p, &p, &goal, None).p;
+        }
+        t.lines[1] = Some(Vector::<2>::new(0.6, 0.8));
+        assert!(t.shares.iter().all(|s| *s > 0.0) && t.goal.is_some(), "{}", t.shares);
+        let mut buf = [0u64; 64];
+        let mut w = Words::new(&mut buf);
+        t.save(&mut w);
+        let n = w.len();
+        let mut back = fresh();
+        back.restore(&mut Reader::new(&buf[..n]), |g| *g).expect("restored");
+        assert_eq!(back, t);
+        let mut q = p;
+        for k in 0..50 {
+            let (a, c) = (t.next::<_, 4>(&arm, &p, &p, &goal, None), back.next::<_, 4>(&arm, &q, &q, &goal, None));
+            assert_eq!(a, c, "{k}");
+            (p, q) = (a.p, c.p);
+        }
+    }
+
     /// A target at rest `offset` from a planar goal that moves by `v` a period from `start`, its
     /// step inferred (`goal_step` `None`, as the triggered controller has it), for 3000
     /// periods, each within √2 times the bounds `b`: the period it first stands on the goal,
@@ -763,6 +793,134 @@ mod tests {
                 }
             }
             prop_assert!(arrived, "not arrived: gap {}, step {d}", goal - x);
+        }
+    }
+
+    /// The smooth target's golden output ([`crate::golden`]): drawn episodes of a planar target
+    /// and of the Panda's pose target, their goals jumping, moving within the bounds and beyond
+    /// them, and resting, their steps given (a clocked stream) or inferred (triggered); and
+    /// [`approach`] alone on drawn states, inside the bounds and at their edges. The digests
+    /// sum each period's change of step over its jerk bound, so the searches' own paths
+    /// (`approach`'s regula falsi lands within `2e-6 j` of the boundary) are pinned too.
+    mod golden {
+        use super::*;
+        use crate::golden::{check, Digest, Draw};
+        use crate::task::PoseTask;
+
+        const GOLDEN: &str = include_str!("smooth_target.golden");
+        const EPISODES: usize = 8;
+        const PERIODS: usize = 400;
+
+        /// One episode of a target of `kin` with `bounds` from `p0`: the goal's moves are `size`
+        /// (linear, angular) at most; its step given when `given`.
+        #[allow(clippy::too_many_arguments)]
+        fn episode<K, const N: usize, const M: usize>(
+            kin: &K,
+            bounds: TaskBounds,
+            rotation_rows: usize,
+            p0: Vector<M>,
+            size: [f64; 2],
+            draw: &mut Draw,
+            given: bool,
+        ) -> std::vec::Vec<f64>
+        where
+            K: Kinematics<N, M>,
+            K::Target: Copy,
+        {
+            let linear = M - rotation_rows;
+            let group = |i: usize| if i < linear { (bounds.linear, size[0]) } else { (bounds.angular, size[1]) };
+            let mut t = SmoothTarget::<K::Target, M>::new(bounds, rotation_rows);
+            let (mut p, mut goal) = (p0, p0);
+            let mut prepared = kin.target(&p);
+            let mut v = Vector::<M>::zeros();
+            let mut digest = std::vec![0.0; 2 * M + 3];
+            for k in 0..PERIODS {
+                if k == 0 || draw.chance(1.0 / 30.0) {
+                    match draw.next() % 3 {
+                        0 => {
+                            goal = p + Vector::<M>::from_fn(|i, _| draw.uniform(-1.0, 1.0) * group(i).1);
+                            v = Vector::zeros();
+                        }
+                        1 => v = Vector::<M>::from_fn(|i, _| draw.uniform(-1.3, 1.3) * group(i).0.step),
+                        _ => v = Vector::zeros(),
+                    }
+                }
+                goal += v;
+                let next = t.next::<K, N>(kin, &p, &prepared, &goal, given.then_some(&v));
+                (p, prepared) = (next.p, next.prepared);
+                for i in 0..M {
+                    digest[i] += p[i];
+                }
+                digest[M] += f64::from(u8::from(next.limited));
+                digest[M + 1] += (0..M).map(|i| t.change[i] / group(i).0.jerk).sum::<f64>();
+                digest[M + 2] += (0..M).map(|i| t.step[i] / group(i).0.step).sum::<f64>();
+            }
+            digest[M + 3..].copy_from_slice(p.as_slice());
+            digest
+        }
+
+        /// `approach` on drawn states of one coordinate: the sums of its change over the jerk
+        /// bound and of that squared.
+        fn approaches(draw: &mut Draw) -> std::vec::Vec<f64> {
+            let b = StepBounds { step: 1.7e-3, change: 13e-6, jerk: 6.5e-6 };
+            let mut digest = std::vec![0.0; 2];
+            for _ in 0..2000 {
+                let gap = draw.uniform(-5.0, 5.0) * b.step * if draw.chance(0.3) { 1e-3 } else { 1.0 };
+                let goal_step = if draw.chance(0.5) { draw.uniform(-1.2, 1.2) * b.step } else { 0.0 };
+                let d = draw.uniform(-1.0, 1.0) * b.step;
+                let c = draw.uniform(-1.0, 1.0) * b.change;
+                let x = approach(gap, goal_step, d, c, &b) / b.jerk;
+                digest[0] += x;
+                digest[1] += x * x;
+            }
+            digest
+        }
+
+        fn digests() -> std::vec::Vec<Digest> {
+            let planar = Planar::new([1.0; 4]);
+            let pose = PoseTask { chain: crate::chain::panda() };
+            let b = |v: f64, a: f64, j: f64| bounds(v, a, j);
+            let panda = TaskBounds { linear: b(1.7, 13.0, 6500.0), angular: b(2.5, 25.0, 12_500.0) };
+            let slow = TaskBounds { linear: b(0.5, 13.0, 6500.0), angular: b(0.5, 13.0, 6500.0) };
+            let mut out = std::vec::Vec::new();
+            for kind in 0..4 {
+                for e in 0..EPISODES {
+                    let mut draw = Draw(0x57A7_0000 + (kind as u64) * 1000 + e as u64);
+                    let given = e % 2 == 0;
+                    let d = match kind {
+                        0 => episode::<_, 4, 2>(
+                            &planar,
+                            panda,
+                            0,
+                            Vector::<2>::new(1.2, 2.1),
+                            [0.05, 0.0],
+                            &mut draw,
+                            given,
+                        ),
+                        1 => episode::<_, 4, 2>(
+                            &planar,
+                            slow,
+                            0,
+                            Vector::<2>::new(0.4, 2.9),
+                            [0.2, 0.0],
+                            &mut draw,
+                            given,
+                        ),
+                        2 => {
+                            let p0 = Vector::<6>::from_column_slice(&[0.4, 0.1, 0.5, 2.0, 0.5, -0.3]);
+                            episode::<_, 7, 6>(&pose, panda, 3, p0, [0.05, 0.3], &mut draw, given)
+                        }
+                        _ => approaches(&mut draw),
+                    };
+                    out.push((kind, e, d));
+                }
+            }
+            out
+        }
+
+        #[test]
+        fn the_smooth_target_does_what_it_did() {
+            check("smooth_target::tests::golden", "src/smooth_target.golden", GOLDEN, &digests());
         }
     }
 }

@@ -16,40 +16,17 @@
 //!
 //! and the commit says why the output changed.
 use super::*;
+use crate::golden::Draw;
 
 /// The snapshot, one line per episode: the limiter's kind, the episode, the digest.
 const GOLDEN: &str = include_str!("limiter.golden");
 /// Episodes per limiter and periods per episode.
 const EPISODES: usize = 24;
 const PERIODS: usize = 240;
-/// Agreement asked of each digest value: relative, with an absolute floor (rounding only).
-const TOLERANCE: f64 = 1e-10;
 
-/// SplitMix64: the draws are the same on every machine and build.
-struct Draw(u64);
-
-impl Draw {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `[lo, hi)`.
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * ((self.next() >> 11) as f64 / (1u64 << 53) as f64)
-    }
-
-    fn vector(&mut self, lo: f64, hi: f64) -> Vector<3> {
-        Vector::<3>::from_fn(|_, _| self.uniform(lo, hi))
-    }
-
-    /// `true` with probability `p`.
-    fn chance(&mut self, p: f64) -> bool {
-        self.uniform(0.0, 1.0) < p
-    }
+/// Three draws in `[lo, hi)`.
+fn vector(draw: &mut Draw, lo: f64, hi: f64) -> Vector<3> {
+    Vector::<3>::from_fn(|_, _| draw.uniform(lo, hi))
 }
 
 /// The five limiters: 0–2 the property tests' (jerk-bounded on direct limits, the same bounds
@@ -100,8 +77,8 @@ fn episode(kind: usize, index: usize) -> [f64; 16] {
                 0 => Goal::Far(
                     lim.coordinates.joints(&Vector::<3>::from_fn(|i, _| draw.uniform(-1.5, 1.5) * lim.upper[i])),
                 ),
-                1 => Goal::Continue(draw.vector(-1.3, 1.3)),
-                _ => Goal::Moving(m.q + draw.vector(-0.05, 0.05), draw.vector(-0.01, 0.01)),
+                1 => Goal::Continue(vector(&mut draw, -1.3, 1.3)),
+                _ => Goal::Moving(m.q + vector(&mut draw, -0.05, 0.05), vector(&mut draw, -0.01, 0.01)),
             };
         }
         let (candidate, goal_step) = match &mut goal {
@@ -116,7 +93,7 @@ fn episode(kind: usize, index: usize) -> [f64; 16] {
             }
         };
         let size = [0.0, 1e-4, 1e-3, 1e-2][(draw.next() % 4) as usize];
-        let mut self_motion = draw.vector(-1.0, 1.0) * size;
+        let mut self_motion = vector(&mut draw, -1.0, 1.0) * size;
         if draw.chance(0.25) {
             // A joint the self-motion leaves alone: its task step alone must fit.
             self_motion[(draw.next() % 3) as usize] = 0.0;
@@ -150,43 +127,8 @@ fn digests() -> std::vec::Vec<(usize, usize, [f64; 16])> {
     (0..5).flat_map(|kind| (0..episodes(kind)).map(move |e| (kind, e, episode(kind, e)))).collect()
 }
 
-fn format(digests: &[(usize, usize, [f64; 16])]) -> std::string::String {
-    use core::fmt::Write;
-    let mut out = std::string::String::from(
-        "# rg-core limits::golden: kind episode, then 16 digest values (see golden.rs). Re-bless:\n\
-         # RG_BLESS=1 cargo test -p rg-core --lib limits::golden\n",
-    );
-    for (kind, e, d) in digests {
-        let _ = write!(out, "{kind} {e}");
-        for v in d {
-            let _ = write!(out, " {v:.17e}");
-        }
-        out.push('\n');
-    }
-    out
-}
-
 #[test]
 fn the_limiter_does_what_it_did() {
-    let now = digests();
-    if std::env::var_os("RG_BLESS").is_some() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/src/limits/limiter.golden");
-        std::fs::write(path, format(&now)).expect("write the golden file");
-        return;
-    }
-    let golden: std::vec::Vec<std::vec::Vec<f64>> = GOLDEN
-        .lines()
-        .filter(|l| !l.starts_with('#') && !l.is_empty())
-        .map(|l| l.split_whitespace().map(|v| v.parse().expect("a number")).collect())
-        .collect();
-    assert_eq!(golden.len(), now.len(), "episodes in limiter.golden");
-    for ((kind, e, d), g) in now.iter().zip(&golden) {
-        assert_eq!((g[0], g[1]), (*kind as f64, *e as f64), "episode order");
-        for (j, (v, w)) in d.iter().zip(&g[2..]).enumerate() {
-            assert!(
-                (v - w).abs() <= TOLERANCE * w.abs().max(1.0),
-                "limiter {kind}, episode {e}, digest value {j}: {v:e}, golden {w:e} (see golden.rs to re-bless)"
-            );
-        }
-    }
+    let now: std::vec::Vec<_> = digests().into_iter().map(|(kind, e, d)| (kind, e, d.to_vec())).collect();
+    crate::golden::check("limits::golden", "src/limits/limiter.golden", GOLDEN, &now);
 }
