@@ -563,6 +563,100 @@ mod tests {
         }
     }
 
+    /// Where the acceleration bound is many jerk bounds, the release step (what the change
+    /// still adds while the jerk brings it to 0) is what binds: a goal 0.995 of the velocity
+    /// bound ahead, moving at the bound, with the target's change at half its bound, has each
+    /// step of the plan within the bounds but its release steps beyond. The target does not
+    /// pass through, as a group or as a coordinate (mutations: the release terms of
+    /// `Group::passes` and `passes_1d`). The first period's release alone never refuses: with
+    /// the jerk within its bound the second's is at least as large (`release(c + j) = c +
+    /// release(c)`), which `.config/mutants.toml` says.
+    #[test]
+    fn a_pass_through_whose_release_step_is_too_fast_is_refused() {
+        let arm = Planar::new([1.0; 4]);
+        let b = StepBounds { step: 1e-3, change: 1e-5, jerk: 1e-6 };
+        let mut t = SmoothTarget::<Vector<2>, 2>::new(TaskBounds { linear: b, angular: b }, 0);
+        let (g, c) = (0.995e-3, 5e-6);
+        (t.step, t.change) = (Vector::<2>::new(g - c, 0.0), Vector::<2>::new(c, 0.0));
+        let goal = Vector::<2>::new(1.0, 2.0);
+        let p = goal - Vector::<2>::new(g, 0.0);
+        let goal_step = Vector::<2>::new(g + c, 0.0);
+        assert!(release(c, b.jerk) > 1.0001 * (b.step - g), "the release step is beyond the bound");
+        let next = t.next::<_, 4>(&arm, &p, &p, &goal, Some(&goal_step));
+        assert!(next.limited && next.p[0] < goal[0], "{}", next.p - goal);
+        // The first period's release step within the bound, the second's beyond: the goal
+        // 0.9895 of the bound ahead, the target's change rising by half a jerk bound to the
+        // goal's step (mutations: the second release terms).
+        let mut t = SmoothTarget::<Vector<2>, 2>::new(TaskBounds { linear: b, angular: b }, 0);
+        let g = 0.9895e-3;
+        (t.step, t.change) = (Vector::<2>::new(g - c, 0.0), Vector::<2>::new(c, 0.0));
+        let p = goal - Vector::<2>::new(g, 0.0);
+        let goal_step = Vector::<2>::new(g + c + 0.5 * b.jerk, 0.0);
+        assert!(g + release(c, b.jerk) <= b.step && goal_step[0] + release(c + 0.5 * b.jerk, b.jerk) > 1.005 * b.step);
+        let next = t.next::<_, 4>(&arm, &p, &p, &goal, Some(&goal_step));
+        assert!(next.limited && next.p[0] < goal[0], "{}", next.p - goal);
+    }
+
+    /// Decelerating toward a goal near the velocity bound, the release step (what the falling
+    /// change still takes off) is below the step: the plan passes, as a group and, beside a
+    /// coordinate far from its goal, as a coordinate alone (mutation: the first release's `+`
+    /// as `-`, which counts it as speed).
+    #[test]
+    fn a_decelerating_pass_through_is_taken() {
+        let arm = Planar::new([1.0; 4]);
+        let b = StepBounds { step: 1e-3, change: 1e-5, jerk: 1e-6 };
+        let (g, c) = (0.995e-3, -5e-6);
+        let goal = Vector::<2>::new(1.0, 2.0);
+        let goal_step = Vector::<2>::new(g + c, 0.0);
+        for far in [0.0, 0.05] {
+            let mut t = SmoothTarget::<Vector<2>, 2>::new(TaskBounds { linear: b, angular: b }, 0);
+            (t.step, t.change) = (Vector::<2>::new(g - c, 0.0), Vector::<2>::new(c, 0.0));
+            let p = goal - Vector::<2>::new(g, far);
+            let next = t.next::<_, 4>(&arm, &p, &p, &goal, Some(&goal_step));
+            assert_eq!(next.limited, far > 0.0);
+            assert!((next.p[0] - goal[0]).abs() <= 1e-15, "{far}: {}", next.p - goal);
+        }
+    }
+
+    /// `approach` from states outside the bounds (a foreign or rounded state): beyond the
+    /// velocity bound the brake keeps them (mutation: `||` as `&&`); exactly on its goal but
+    /// moving, a coordinate brakes as hard as the jerk bound allows, also when the goal is
+    /// faster (mutation: `d - goal_step` as `+`, which then speeds it up).
+    #[test]
+    fn approach_brakes_outside_the_bounds_and_on_the_goal_keeps_up_with_it() {
+        let b = bounds(1.0, 10.0, 5000.0);
+        for d in [1.5 * b.step, -1.5 * b.step] {
+            assert_eq!(approach(0.01, 0.0, d, 0.0, &b), brake_change(d, 0.0, &b), "{d}");
+        }
+        // On the goal, still moving: it brakes at the jerk bound, whatever the goal's speed.
+        assert_eq!(approach(0.0, 0.5 * b.step, 0.2 * b.step, 0.0, &b), -b.jerk);
+        assert_eq!(approach(0.0, -0.5 * b.step, -0.2 * b.step, 0.0, &b), b.jerk);
+    }
+
+    /// A motion along the gap whose release step is beyond the velocity bound is not taken on
+    /// the straight line (mutation: the release step's `+` in `Group::straight`), and a target
+    /// on a goal at rest, moving with a change across its step, brakes with the whole bounds
+    /// (mutation: `distance > 0` as `>=`, which leaves it its motion's share).
+    #[test]
+    fn straight_refuses_a_release_beyond_the_bound_and_on_the_goal_the_brake_has_its_bounds() {
+        let arm = Planar::new([1.0; 4]);
+        let b = StepBounds { step: 1e-3, change: 1e-5, jerk: 1e-6 };
+        let mut t = SmoothTarget::<Vector<2>, 2>::new(TaskBounds { linear: b, angular: b }, 0);
+        let u = Vector::<2>::new(0.6, 0.8);
+        (t.step, t.change) = (u * 0.999e-3, u * 5e-6);
+        let goal = Vector::<2>::new(1.0, 2.0);
+        let p = goal - u * 0.05;
+        t.next::<_, 4>(&arm, &p, &p, &goal, Some(&Vector::<2>::zeros()));
+        assert_eq!(t.lines[0], None);
+        let b = bounds(0.5, 13.0, 6500.0);
+        let mut t = SmoothTarget::<Vector<2>, 2>::new(TaskBounds { linear: b, angular: b }, 0);
+        (t.step, t.change, t.goal) = (Vector::<2>::new(0.3e-3, 0.0), Vector::<2>::new(0.0, 5e-6), Some((goal, goal)));
+        let c0 = t.change;
+        t.next::<_, 4>(&arm, &goal, &goal, &goal, Some(&Vector::<2>::zeros()));
+        // x brakes at the whole jerk bound (with its motion's share, 0.6 of it).
+        assert!((t.change[0] - c0[0] + b.jerk).abs() <= 1e-9 * b.jerk, "{}", t.change[0] - c0[0]);
+    }
+
     /// A target at rest `offset` from a planar goal that moves by `v` a period from `start`, its
     /// step inferred (`goal_step` `None`, as the triggered controller has it), for 3000
     /// periods, each within √2 times the bounds `b`: the period it first stands on the goal,
