@@ -48,6 +48,7 @@ fn a_short_bench_run_writes_every_file_and_the_report_schema() {
         "/ratio/compute_p50_over_hot_step",
         "/ratio/compute_p99_over_hot_step",
         "/ratio/compute_p50_over_hot_cycle",
+        "/ratio/compute_p99_over_hot_cycle",
         "/ratio/spinning_compute_p50_over_hot_step",
         "/ratio/warmed_compute_p50_over_hot_step",
         "/ratio/warmed_compute_p99_over_hot_step",

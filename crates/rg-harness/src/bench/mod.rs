@@ -24,7 +24,9 @@
 //! cold caches from the work itself. A third run adds the opt-in warm-up
 //! (`controller.warm_up`: the cycle pre-run on a copy when the spin starts). The ratios
 //! `compute_p50_over_hot_step` and `compute_p99_over_hot_step` judge the live cycle (sleeping,
-//! as deployed by default) against the hot step of the same run.
+//! as deployed by default) against the hot step of the same run, `compute_p50_over_hot_cycle`
+//! and `compute_p99_over_hot_cycle` against the same whole cycle hot (its own work: what the
+//! live loop adds).
 //!
 //! Every quantity goes to a `.hgrm` file; `report.json`, `percentiles.png`,
 //! `wakeup_timeseries.png` and `wakeup_intervals.csv` (per-second p50/p99/max) summarise.
@@ -225,6 +227,8 @@ pub struct Ratio {
     pub compute_p99_over_hot_step: f64,
     /// Its compute p50 over the hot whole cycle's median: what the live loop adds to the cycle.
     pub compute_p50_over_hot_cycle: f64,
+    /// Its compute p99 over the hot whole cycle's median.
+    pub compute_p99_over_hot_cycle: f64,
     /// The spinning run's compute p50 over the hot step's median.
     pub spinning_compute_p50_over_hot_step: f64,
     /// The warmed run's compute p50 over the hot step's median.
@@ -634,6 +638,7 @@ impl Suite<'_> {
             compute_p50_over_hot_step: in_situ.sleeping.compute.p50 as f64 / in_situ.hot_step_ns(),
             compute_p99_over_hot_step: in_situ.sleeping.compute.p99 as f64 / in_situ.hot_step_ns(),
             compute_p50_over_hot_cycle: in_situ.sleeping.compute.p50 as f64 / in_situ.hot_cycle_ns(),
+            compute_p99_over_hot_cycle: in_situ.sleeping.compute.p99 as f64 / in_situ.hot_cycle_ns(),
             spinning_compute_p50_over_hot_step: in_situ.spinning.compute.p50 as f64 / in_situ.hot_step_ns(),
             warmed_compute_p50_over_hot_step: in_situ.warmed.compute.p50 as f64 / in_situ.hot_step_ns(),
             warmed_compute_p99_over_hot_step: in_situ.warmed.compute.p99 as f64 / in_situ.hot_step_ns(),
@@ -825,10 +830,11 @@ fn in_situ_table(s: &mut String, r: &BenchReport) {
     );
     let _ = writeln!(
         s,
-        "compute p50 / hot step = {:.1}, p99 / hot step = {:.1} (goals ≤ 3 and ≤ 10); p50 / hot cycle = {:.1}; spinning p50 / hot step = {:.1}; warmed up p50, p99 / hot step = {:.1}, {:.1}",
+        "compute p50 / hot step = {:.1}, p99 / hot step = {:.1} (goals ≤ 3 and ≤ 10); p50, p99 / hot cycle = {:.1}, {:.1}; spinning p50 / hot step = {:.1}; warmed up p50, p99 / hot step = {:.1}, {:.1}",
         r.ratio.compute_p50_over_hot_step,
         r.ratio.compute_p99_over_hot_step,
         r.ratio.compute_p50_over_hot_cycle,
+        r.ratio.compute_p99_over_hot_cycle,
         r.ratio.spinning_compute_p50_over_hot_step,
         r.ratio.warmed_compute_p50_over_hot_step,
         r.ratio.warmed_compute_p99_over_hot_step
