@@ -391,6 +391,28 @@ mod tests {
         }
     }
 
+    /// The brake's last period, where rounding would leave a step of 1e-21 to 5e-20: −d lies
+    /// just outside the jerk window `[c − j, c + j]` by rounding though `|d + c| ≤ j`, so the
+    /// clamp leaves `d + x` a few ulps from 0 and the snap takes the step out (five states a
+    /// search found; mutations: the snap's conditions). Without an acceleration bound the joint
+    /// stops at once (mutation: `-d` as `d`).
+    #[test]
+    fn the_last_period_of_a_stop_takes_out_what_rounding_left() {
+        let states = [
+            (1.4979730125717517e-4, 4.0258845326238016e-4, 5.523857545195553e-4, 7.189540535815593e-4),
+            (-2.0317142124459588e-4, -2.2415162158495965e-4, 4.273230428295555e-4, 1.1884482650300469e-3),
+            (2.595196177076249e-6, -2.6298963459267673e-4, 2.603944384156005e-4, 9.364643553455929e-4),
+            (1.1297276210010358e-4, -3.000859457400676e-4, 1.87113183639964e-4, 5.297629673065464e-4),
+            (-2.781099106919143e-4, 1.0197771555068113e-3, 7.41667244814897e-4, 1.7326871486969884e-3),
+        ];
+        for (d, c, j, a) in states {
+            let b = StepBounds { step: 1.0, change: a, jerk: j };
+            assert_eq!(d + brake_change(d, c, &b), 0.0, "({d:e}, {c:e})");
+        }
+        let b = StepBounds { step: 0.01, change: f64::INFINITY, jerk: f64::INFINITY };
+        assert_eq!(brake_change(3e-3, 1e-4, &b), -3e-3);
+    }
+
     #[test]
     fn the_panda_stops_from_full_speed_within_its_bounds() {
         // The Panda's joint 2 at 1 kHz: 2.175 rad/s, 7.5 rad/s², 3750 rad/s³.
