@@ -69,12 +69,14 @@ fn a_100_hz_stream_is_interpolated_into_a_smooth_1_khz_reference() {
         // mm. Measured in quiet runs (2026-12-21, three runs): rms 0.043–0.094 mm, max
         // 0.51–0.59 mm, 0.023–0.064°; the bounds are about 1×, 3.4× and 1.6× the largest.
         // A stall's catch-up error grows with the stall: seen 2.6 mm max, 0.54 mm rms, 0.16°
-        // after 16 ms (16 periods skipped at once). Twice that per ms of the run's own stall
+        // after 16 ms (16 periods skipped at once), and under `stress-ng --cpu 2` (2026-12-22,
+        // three attempts all stalled, the last with 566 periods skipped, 11 at once) 4.42 mm,
+        // 0.58 mm rms and 0.37°. Three times the worse of the two per ms of the run's own stall
         // (the controller's longest skip, and 10 ms per setpoint period the harness skipped)
-        // is added to the quiet bounds.
+        // is added to the quiet bounds: 0.16 mm rms, 1.2 mm and 0.1° a ms.
         let stall_ms = (u(&report, "/longest_skip") + 10 * u(&report, "/setpoint_periods_skipped")) as f64;
         let (rms_bound, max_bound, deg_bound) =
-            if quiet { (0.1, 2.0, 0.1) } else { (0.1 + 0.07 * stall_ms, 2.0 + 0.33 * stall_ms, 0.1 + 0.02 * stall_ms) };
+            if quiet { (0.1, 2.0, 0.1) } else { (0.1 + 0.16 * stall_ms, 2.0 + 1.2 * stall_ms, 0.1 + 0.1 * stall_ms) };
         if !quiet {
             eprintln!("{tag}: no quiet run in {ATTEMPTS}: judged against a {stall_ms} ms stall's bounds");
         }
