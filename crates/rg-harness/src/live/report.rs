@@ -1521,6 +1521,28 @@ mod tests {
         assert_eq!((a.cycles, a.setpoints_sent, a.setpoints_answered, a.behind), (10, 0, 0, 0));
     }
 
+    /// `tracking.objective`: the first and last H, the extremes, and every second reference of
+    /// 250 in the series (mutations: the fields dropped, `len / 100` as `*` or `%`, the first
+    /// and the sampling tests inverted, `%` as `/` or `+`).
+    #[test]
+    fn the_objective_trace_keeps_its_ends_its_extremes_and_a_hundred_samples() {
+        // All above 0 and all below: the extremes start from ±∞, not from 0.
+        for offset in [2.0, -2.0] {
+            let h = |k: u64| (k as f64 * 0.1).sin() + offset;
+            let mut rec = stream(&config(), 250, |_| [0.0; 4]);
+            for (r, _) in &mut rec.references {
+                r.objective = h(r.seq);
+            }
+            let o = report(&rec).tracking.objective;
+            assert_eq!((o.first, o.last), (h(1), h(250)));
+            let all: std::vec::Vec<f64> = (1..=250).map(h).collect();
+            assert_eq!(o.min, all.iter().copied().fold(f64::INFINITY, f64::min));
+            assert_eq!(o.max, all.iter().copied().fold(f64::NEG_INFINITY, f64::max));
+            let expected: std::vec::Vec<(u64, f64)> = (1..=250).step_by(2).map(|k| (k, h(k))).collect();
+            assert_eq!(o.series, expected);
+        }
+    }
+
     /// A hold after the stream ended (the last setpoint visible at 9.6 ms; cycles 11–15
     /// stale, the harness's wait having outlasted the timeout) is not the last hold: the one
     /// of cycles 3–4 is, and the stream ends with cycle 10, the first to wake after it
