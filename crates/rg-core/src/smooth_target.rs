@@ -468,6 +468,11 @@ mod tests {
         StepBounds { step: v * t, change: a * t * t, jerk: j * t * t * t }
     }
 
+    /// A planar target at rest, both groups with the bounds `b`.
+    fn planar_target(b: StepBounds) -> SmoothTarget<Vector<2>, 2> {
+        SmoothTarget::new(TaskBounds { linear: b, angular: b }, 0)
+    }
+
     /// One coordinate from rest at 0 to rest at `goal`: the periods it takes and the states.
     fn rest_to_rest(goal: f64, b: &StepBounds) -> (usize, f64, f64) {
         let (mut x, mut d, mut c) = (0.0f64, 0.0f64, 0.0f64);
@@ -514,7 +519,7 @@ mod tests {
     fn a_period_keeps_the_motion_and_a_restart_forgets_it() {
         let arm = Planar::new([1.0; 4]);
         let b = bounds(1.0, 10.0, 5000.0);
-        let mut t = SmoothTarget::<Vector<2>, 2>::new(TaskBounds { linear: b, angular: b }, 0);
+        let mut t = planar_target(b);
         assert!(t.restarted());
         let (p, goal) = (Vector::<2>::new(1.0, 2.0), Vector::<2>::new(1.3, 1.6));
         // Moving across the gap (step 3 of the module docs).
@@ -539,7 +544,7 @@ mod tests {
     fn a_restored_target_goes_on_as_the_saved_one() {
         let arm = Planar::new([1.0; 4]);
         let b = bounds(1.0, 10.0, 5000.0);
-        let fresh = || SmoothTarget::<Vector<2>, 2>::new(TaskBounds { linear: b, angular: b }, 0);
+        let fresh = || planar_target(b);
         let (mut t, goal) = (fresh(), Vector::<2>::new(1.3, 1.6));
         let mut p = Vector::<2>::new(1.0, 2.0);
         t.step = Vector::<2>::new(0.0, 0.5 * b.step);
@@ -575,7 +580,7 @@ mod tests {
     fn a_pass_through_whose_release_step_is_too_fast_is_refused() {
         let arm = Planar::new([1.0; 4]);
         let b = StepBounds { step: 1e-3, change: 1e-5, jerk: 1e-6 };
-        let mut t = SmoothTarget::<Vector<2>, 2>::new(TaskBounds { linear: b, angular: b }, 0);
+        let mut t = planar_target(b);
         let (g, c) = (0.995e-3, 5e-6);
         (t.step, t.change) = (Vector::<2>::new(g - c, 0.0), Vector::<2>::new(c, 0.0));
         let goal = Vector::<2>::new(1.0, 2.0);
@@ -587,7 +592,7 @@ mod tests {
         // The first period's release step within the bound, the second's beyond: the goal
         // 0.9895 of the bound ahead, the target's change rising by half a jerk bound to the
         // goal's step (mutations: the second release terms).
-        let mut t = SmoothTarget::<Vector<2>, 2>::new(TaskBounds { linear: b, angular: b }, 0);
+        let mut t = planar_target(b);
         let g = 0.9895e-3;
         (t.step, t.change) = (Vector::<2>::new(g - c, 0.0), Vector::<2>::new(c, 0.0));
         let p = goal - Vector::<2>::new(g, 0.0);
@@ -609,7 +614,7 @@ mod tests {
         let goal = Vector::<2>::new(1.0, 2.0);
         let goal_step = Vector::<2>::new(g + c, 0.0);
         for far in [0.0, 0.05] {
-            let mut t = SmoothTarget::<Vector<2>, 2>::new(TaskBounds { linear: b, angular: b }, 0);
+            let mut t = planar_target(b);
             (t.step, t.change) = (Vector::<2>::new(g - c, 0.0), Vector::<2>::new(c, 0.0));
             let p = goal - Vector::<2>::new(g, far);
             let next = t.next::<_, 4>(&arm, &p, &p, &goal, Some(&goal_step));
@@ -641,7 +646,7 @@ mod tests {
     fn straight_refuses_a_release_beyond_the_bound_and_on_the_goal_the_brake_has_its_bounds() {
         let arm = Planar::new([1.0; 4]);
         let b = StepBounds { step: 1e-3, change: 1e-5, jerk: 1e-6 };
-        let mut t = SmoothTarget::<Vector<2>, 2>::new(TaskBounds { linear: b, angular: b }, 0);
+        let mut t = planar_target(b);
         let u = Vector::<2>::new(0.6, 0.8);
         (t.step, t.change) = (u * 0.999e-3, u * 5e-6);
         let goal = Vector::<2>::new(1.0, 2.0);
@@ -649,7 +654,7 @@ mod tests {
         t.next::<_, 4>(&arm, &p, &p, &goal, Some(&Vector::<2>::zeros()));
         assert_eq!(t.lines[0], None);
         let b = bounds(0.5, 13.0, 6500.0);
-        let mut t = SmoothTarget::<Vector<2>, 2>::new(TaskBounds { linear: b, angular: b }, 0);
+        let mut t = planar_target(b);
         (t.step, t.change, t.goal) = (Vector::<2>::new(0.3e-3, 0.0), Vector::<2>::new(0.0, 5e-6), Some((goal, goal)));
         let c0 = t.change;
         t.next::<_, 4>(&arm, &goal, &goal, &goal, Some(&Vector::<2>::zeros()));
@@ -666,7 +671,7 @@ mod tests {
         let arm = Planar::new([1.0; 4]);
         let start = Vector::<2>::new(1.0, 2.0);
         let within = |x: f64, bound: f64| x <= bound * core::f64::consts::SQRT_2 * (1.0 + 1e-9);
-        let mut t = SmoothTarget::<Vector<2>, 2>::new(TaskBounds { linear: *b, angular: *b }, 0);
+        let mut t = planar_target(*b);
         let mut p = start + offset;
         let (mut caught, mut first, mut off, mut last_off, mut limited) = (None, [0; 2], 0.0f64, 0, true);
         for k in 0..3000 {
@@ -703,7 +708,7 @@ mod tests {
         let v = Vector::<2>::new(0.6, -0.3) * b.step;
         let start = Vector::<2>::new(1.0, 2.0);
         // On the goal, moving with it.
-        let mut t = SmoothTarget::<Vector<2>, 2>::new(TaskBounds { linear: b, angular: b }, 0);
+        let mut t = planar_target(b);
         (t.step, t.goal) = (v, Some((start, start)));
         let mut p = start;
         for k in 1..100 {
@@ -746,7 +751,7 @@ mod tests {
     fn unbounded_limits_pass_through_bit_for_bit() {
         let arm = Planar::new([1.0; 4]);
         let inf = StepBounds { step: f64::INFINITY, change: f64::INFINITY, jerk: f64::INFINITY };
-        let mut t = SmoothTarget::<Vector<2>, 2>::new(TaskBounds { linear: inf, angular: inf }, 0);
+        let mut t = planar_target(inf);
         let mut p = Vector::<2>::new(1.0, 2.0);
         for k in 0..50 {
             let goal = Vector::<2>::new(1.0 + 0.37 * k as f64, 2.0 - (k as f64).sin());
@@ -762,7 +767,7 @@ mod tests {
     fn a_far_goal_is_approached_along_the_straight_line_within_the_norm_bounds() {
         let arm = Planar::new([1.0; 4]);
         let b = bounds(1.0, 10.0, 5000.0);
-        let mut t = SmoothTarget::<Vector<2>, 2>::new(TaskBounds { linear: b, angular: b }, 0);
+        let mut t = planar_target(b);
         let start = Vector::<2>::new(1.0, 2.0);
         let goal = Vector::<2>::new(1.3, 1.6);
         let mut p = start;
@@ -808,7 +813,7 @@ mod tests {
     fn settles(gap: Vector<2>, d: Vector<2>, c: Vector<2>) -> Option<usize> {
         let arm = Planar::new([1.0; 4]);
         let b = bounds(0.5, 13.0, 6500.0);
-        let mut t = SmoothTarget::<Vector<2>, 2>::new(TaskBounds { linear: b, angular: b }, 0);
+        let mut t = planar_target(b);
         let goal = Vector::<2>::new(0.13, 0.58);
         let mut p = goal - gap;
         (t.step, t.change, t.goal) = (d, c, Some((goal, goal)));
@@ -973,9 +978,8 @@ mod tests {
         fn digests() -> std::vec::Vec<Digest> {
             let planar = Planar::new([1.0; 4]);
             let pose = PoseTask { chain: crate::chain::panda() };
-            let b = |v: f64, a: f64, j: f64| bounds(v, a, j);
-            let panda = TaskBounds { linear: b(1.7, 13.0, 6500.0), angular: b(2.5, 25.0, 12_500.0) };
-            let slow = TaskBounds { linear: b(0.5, 13.0, 6500.0), angular: b(0.5, 13.0, 6500.0) };
+            let panda = TaskBounds { linear: bounds(1.7, 13.0, 6500.0), angular: bounds(2.5, 25.0, 12_500.0) };
+            let slow = TaskBounds { linear: bounds(0.5, 13.0, 6500.0), angular: bounds(0.5, 13.0, 6500.0) };
             let mut out = std::vec::Vec::new();
             for kind in 0..4 {
                 for e in 0..EPISODES {
